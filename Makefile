@@ -1,0 +1,36 @@
+# Every user-facing target bootstraps .venv from requirements.lock (exact versions) first.
+PYTHON ?= python3
+VENV   := .venv
+PY     := $(VENV)/bin/python
+STAMP  := $(VENV)/.installed
+
+.PHONY: figures test audit proofs bench clean venv
+
+venv: $(STAMP)
+
+# Rebuilt when missing or older than the lock or pyproject.
+$(STAMP): requirements.lock pyproject.toml
+	@test -x $(PY) || $(PYTHON) -m venv $(VENV)
+	$(PY) -m pip install --quiet --upgrade pip
+	$(PY) -m pip install --quiet -r requirements.lock
+	$(PY) -m pip install --quiet --no-deps --no-build-isolation -e .
+	@touch $(STAMP)
+
+figures: $(STAMP)
+	MPLBACKEND=Agg $(PY) -m paper_repro.cli figures --outdir figures
+
+test: $(STAMP)
+	MPLBACKEND=Agg $(PY) -m pytest -q
+
+audit: $(STAMP)
+	$(PY) -m paper_repro.cli audit --json figures/audit.json --markdown AUDIT.md
+
+proofs: $(STAMP)
+	@set -e; for f in proofs/*.py; do echo "== $$f"; $(PY) $$f; done
+
+bench: $(STAMP)
+	$(PY) benchmarks/run.py
+
+clean:
+	rm -rf $(VENV) build *.egg-info .pytest_cache .hypothesis
+	find . -name __pycache__ -type d -prune -exec rm -rf {} +

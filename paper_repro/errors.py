@@ -1,0 +1,50 @@
+"""Typed errors of the package, and the CLI exit code each one maps to.
+
+- ``ModelError`` (a ``ValueError``): the user's input is malformed (exit 2).
+- ``HypothesisError``: the input is well formed but a hypothesis of the paper's theorems
+  fails for it (no common G0, Gd not anti-Hurwitz at this mu, an LMI infeasible at this rho)
+  (exit 3). The message names the hypothesis and carries its evidence.
+- ``SolverError``: a numerical solver failed or returned a result that did not verify (exit 1).
+"""
+
+from __future__ import annotations
+
+
+class PaperReproError(Exception):
+    """Base class of every error the package raises on purpose."""
+
+    exit_code = 1
+
+
+class ModelError(PaperReproError, ValueError):
+    """Malformed input: wrong shapes, non-finite or complex numbers, missing keys, bad files."""
+
+    exit_code = 2
+
+
+class UncontrollableModeError(ModelError):
+    """A mode (A_i, B_i) is not controllable; the message names the mode and the eigenvalue."""
+
+
+class HypothesisError(PaperReproError):
+    """A hypothesis of the paper's theorems fails for this (well-formed) input."""
+
+    exit_code = 3
+
+
+class NoCommonDilationError(HypothesisError):
+    """eq:homogeneous_eq0-eq:homogeneous_eq have no common solution (G0, Y0_i)."""
+
+
+class MuNotAdmissibleError(HypothesisError):
+    """Gd = I + mu G0 (eq:Gh_def) is not anti-Hurwitz at the requested mu."""
+
+
+class LMIInfeasibleError(HypothesisError):
+    """The LMIs eq:homogeneous_identitiesf / eq:MLF_LMI are infeasible at the requested rho."""
+
+
+class SolverError(PaperReproError):
+    """A numerical solver failed, or its answer did not pass verification."""
+
+    exit_code = 1
