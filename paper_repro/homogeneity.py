@@ -1,0 +1,443 @@
+"""Homogenization of a switched linear system (Theorem 1, item 1, label theorem:free_disturbances).
+
+Unknowns: a COMMON G0 (n x n) and per-mode Y0_i (m x n) solving the linear equations
+
+    A_i G0 - G0 A_i + B_i Y0_i = A_i,   i = 1..N          (eq:homogeneous_eq0)
+    G0 B_i = 0,                          i = 1..N          (eq:homogeneous_eq)
+
+Written in Kronecker form M z = b with z = (vec G0, vec Y0_1, ..., vec Y0_N) (row-major vec).
+They are solved two ways that must agree:
+
+- numerically (least squares, SVD): the minimum-norm solution, the relative residual, the rank of M
+  and the dimension of the solution set, with an orthonormal basis of the free directions;
+- exactly over the rationals (sympy ``DomainMatrix`` over QQ): the minimum-norm solution (the same
+  point as the numeric one, computed exactly), a basis of the free directions, or an exact
+  infeasibility certificate: rank M < rank [M | b], and a left null vector y (y^T M = 0,
+  y^T b != 0) whose support names the conflicting equations.
+
+Then, for a degree mu: Gd = I + mu G0 (eq:Gh_def), its anti-Hurwitz test and the exact interval of
+admissible mu (from the eigenvalues of G0), K0_i = Y0_i (G0 - I)^{-1} and A0_i = A_i + B_i K0_i
+(eq:A0_def), the residuals of eq:homogeneous_identities (A0 Gd = (Gd + mu I) A0, Gd B = B), which
+are the commutator condition eq:commutator for the closed loop A0_i, and the nilpotency of A0_i
+(Lemma lem:Matrix). The dilation d(s) = expm(s Gd) itself lives in :mod:`paper_repro.dilation`.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from fractions import Fraction
+from typing import Sequence
+
+import numpy as np
+import sympy
+from sympy.polys.domains import QQ
+from sympy.polys.matrices import DomainMatrix
+
+from .errors import ModelError, MuNotAdmissibleError, NoCommonDilationError
+from .model import SwitchedLinearSystem
+
+__all__ = [
+    "Equation",
+    "NumericSolution",
+    "ExactSolution",
+    "HomogeneitySolution",
+    "MuInterval",
+    "IdentityResiduals",
+    "Homogenization",
+    "solve_homogeneity",
+    "solve_per_mode",
+    "generator",
+    "admissible_mu",
+    "identity_residuals",
+    "homogenize",
+]
+
+#: Relative residual below which the numeric least-squares solution counts as a solution.
+#: The equations have O(1) integer-like coefficients for the systems at hand; 1e-9 relative
+#: (DESIGN.md's tolerance for equation residuals) leaves ~6 digits of room above rounding.
+RESIDUAL_TOL = 1e-9
+
+
+@dataclass(frozen=True)
+class Equation:
+    """One scalar equation of M z = b: ``kind`` is "eq:homogeneous_eq0" or "eq:homogeneous_eq",
+    ``mode`` 0-based, ``entry`` the (row, col) of the matrix equation, 1-based as printed."""
+
+    kind: str
+    mode: int
+    entry: tuple[int, int]
+
+    def __str__(self) -> str:
+        return f"mode {self.mode + 1}, {self.kind} entry ({self.entry[0]},{self.entry[1]})"
+
+
+def _equations(As: Sequence, Bs: Sequence, n: int, m: int):
+    """Rows of M and b as sparse dicts, generic in the scalar type (float or sympy Rational)."""
+    N = len(As)
+    rows, rhs, labels = [], [], []
+    g = lambda r, c: r * n + c  # noqa: E731  (index of G0[r, c])
+    y = lambda i, j, c: n * n + i * m * n + j * n + c  # noqa: E731  (index of Y0_i[j, c])
+    for i, (A, B) in enumerate(zip(As, Bs)):
+        for r in range(n):
+            for c in range(n):
+                row: dict[int, object] = {}
+                for k in range(n):
+                    if A[r, k] != 0:  # (A G0)[r, c] = sum_k A[r, k] G0[k, c]
+                        row[g(k, c)] = row.get(g(k, c), 0) + A[r, k]
+                    if A[k, c] != 0:  # (G0 A)[r, c] = sum_k G0[r, k] A[k, c]
+                        row[g(r, k)] = row.get(g(r, k), 0) - A[k, c]
+                for j in range(m):
+                    if B[r, j] != 0:
+                        row[y(i, j, c)] = row.get(y(i, j, c), 0) + B[r, j]
+                rows.append(row)
+                rhs.append(A[r, c])
+                labels.append(Equation("eq:homogeneous_eq0", i, (r + 1, c + 1)))
+        for r in range(n):
+            for c in range(m):
+                rows.append({g(r, k): B[k, c] for k in range(n) if B[k, c] != 0})
+                rhs.append(0)
+                labels.append(Equation("eq:homogeneous_eq", i, (r + 1, c + 1)))
+    return rows, rhs, labels, n * n + N * m * n
+
+
+def _split(z, n: int, m: int, N: int, as_matrix):
+    G0 = as_matrix(z[: n * n], n, n)
+    Y0 = tuple(as_matrix(z[n * n + i * m * n: n * n + (i + 1) * m * n], m, n) for i in range(N))
+    return G0, Y0
+
+
+@dataclass(frozen=True)
+class NumericSolution:
+    """Least-squares answer. ``G0``/``Y0`` is the minimum-norm least-squares point (a solution when
+    ``exists``); ``residual`` = ||M z - b|| / max(||b||, 1); ``rank`` of M (SVD, singular values
+    below max(M.shape) * eps * sigma_max are zero); ``nullity`` = unknowns - rank, the dimension of
+    the solution set; ``free_directions``: an orthonormal basis of ker M as (G0, (Y0_i)) pairs."""
+
+    exists: bool
+    G0: np.ndarray
+    Y0: tuple[np.ndarray, ...]
+    residual: float
+    rank: int
+    n_unknowns: int
+    n_equations: int
+    nullity: int
+    free_directions: tuple[tuple[np.ndarray, tuple[np.ndarray, ...]], ...]
+    tol: float = RESIDUAL_TOL
+
+
+@dataclass(frozen=True)
+class ExactSolution:
+    """Exact answer over QQ. When ``exists``: ``G0``/``Y0`` is the exact minimum-norm solution and
+    ``free_directions`` a basis of ker M. When not: ``rank_coefficient`` < ``rank_augmented`` and
+    ``conflict`` lists the equations with a nonzero weight in a left null vector y of M with
+    y^T b != 0 (``conflict_weights``, the weights, and ``conflict_value`` = y^T b): summing those
+    equations with those weights gives 0 = conflict_value."""
+
+    exists: bool
+    rank_coefficient: int
+    rank_augmented: int
+    G0: sympy.Matrix | None
+    Y0: tuple[sympy.Matrix, ...] | None
+    free_directions: tuple[tuple[sympy.Matrix, tuple[sympy.Matrix, ...]], ...]
+    conflict: tuple[Equation, ...] = ()
+    conflict_weights: tuple[sympy.Rational, ...] = ()
+    conflict_value: sympy.Rational | None = None
+
+
+@dataclass(frozen=True)
+class HomogeneitySolution:
+    """Both answers for the modes ``modes`` (0-based) of a system; ``agree`` says whether they agree
+    on existence, on the dimension of the solution set and (when a solution exists) on the
+    minimum-norm point to ``RESIDUAL_TOL`` relative."""
+
+    modes: tuple[int, ...]
+    numeric: NumericSolution
+    exact: ExactSolution
+    agree: bool
+
+    @property
+    def exists(self) -> bool:
+        """The exact verdict (decisive: the data are exact rationals)."""
+        return self.exact.exists
+
+    @property
+    def G0(self) -> np.ndarray:
+        return self.numeric.G0
+
+    @property
+    def Y0(self) -> tuple[np.ndarray, ...]:
+        return self.numeric.Y0
+
+    def certificate(self) -> str:
+        """A one-line account of why no solution exists (empty when one exists)."""
+        if self.exists:
+            return ""
+        ex = self.exact
+        eqs = "; ".join(str(e) for e in ex.conflict[:6]) + ("; ..." if len(ex.conflict) > 6 else "")
+        return (
+            f"exact rank of the coefficient matrix {ex.rank_coefficient} < rank of the augmented matrix "
+            f"{ex.rank_augmented}; a weighted sum of {len(ex.conflict)} equations reads 0 = {ex.conflict_value} "
+            f"({eqs}); numeric least-squares residual {self.numeric.residual:.3g}"
+        )
+
+
+def _solve_numeric(rows, rhs, n_unknowns, n, m, N) -> NumericSolution:
+    M = np.zeros((len(rows), n_unknowns))
+    for r, row in enumerate(rows):
+        for c, v in row.items():
+            M[r, c] = float(v)
+    b = np.array([float(v) for v in rhs])
+    U, s, Vt = np.linalg.svd(M, full_matrices=True)
+    tol = max(M.shape) * np.finfo(float).eps * (s[0] if s.size else 0.0)
+    rank = int(np.sum(s > tol))
+    z = Vt[:rank].T @ ((U[:, :rank].T @ b) / s[:rank])
+    residual = float(np.linalg.norm(M @ z - b) / max(np.linalg.norm(b), 1.0))
+    as_np = lambda v, r, c: np.asarray(v, dtype=float).reshape(r, c)  # noqa: E731
+    G0, Y0 = _split(z, n, m, N, as_np)
+    free = tuple(_split(v, n, m, N, as_np) for v in Vt[rank:])
+    return NumericSolution(
+        exists=residual < RESIDUAL_TOL, G0=G0, Y0=Y0, residual=residual, rank=rank,
+        n_unknowns=n_unknowns, n_equations=len(rows), nullity=n_unknowns - rank, free_directions=free,
+    )
+
+
+def _solve_exact(rows, rhs, labels, n_unknowns, n, m, N) -> ExactSolution:
+    n_eq = len(rows)
+    dense = [[QQ(0)] * (n_unknowns + 1) for _ in range(n_eq)]
+    for r, row in enumerate(rows):
+        for c, v in row.items():
+            dense[r][c] = QQ(int(sympy.Rational(v).p), int(sympy.Rational(v).q))
+        dense[r][n_unknowns] = QQ(int(sympy.Rational(rhs[r]).p), int(sympy.Rational(rhs[r]).q))
+    aug = DomainMatrix(dense, (n_eq, n_unknowns + 1), QQ)
+    M = aug[:, :n_unknowns]
+    rank_M, rank_aug = M.rank(), aug.rank()
+    as_sym = lambda v, r, c: sympy.Matrix(r, c, [QQ.to_sympy(x) for x in v])  # noqa: E731
+    kernel = M.nullspace().to_Matrix() if rank_M < n_unknowns else sympy.zeros(0, n_unknowns)
+    free = tuple(_split(list(kernel.row(k)), n, m, N, lambda v, r, c: sympy.Matrix(r, c, v))
+                 for k in range(kernel.rows))
+    if rank_M < rank_aug:
+        # left null vector of M not orthogonal to b: y^T M = 0, y^T b != 0
+        left = M.transpose().nullspace().to_Matrix()
+        bvec = sympy.Matrix(n_eq, 1, [QQ.to_sympy(dense[r][n_unknowns]) for r in range(n_eq)])
+        best = None
+        for k in range(left.rows):
+            y = left.row(k)
+            val = (y * bvec)[0]
+            if val != 0 and (best is None or sum(1 for w in y if w != 0) < sum(1 for w in best[0] if w != 0)):
+                best = (y, val)
+        y, val = best
+        support = [r for r in range(n_eq) if y[r] != 0]
+        return ExactSolution(
+            exists=False, rank_coefficient=rank_M, rank_augmented=rank_aug, G0=None, Y0=None,
+            free_directions=free, conflict=tuple(labels[r] for r in support),
+            conflict_weights=tuple(y[r] for r in support), conflict_value=val,
+        )
+    # minimum-norm solution: the unique solution in the row space of M. With R a basis of that row
+    # space, z = R c and M R has full column rank, so c solves the (consistent) normal equations.
+    Ms = M.to_Matrix()
+    bvec = sympy.Matrix(n_eq, 1, [QQ.to_sympy(dense[r][n_unknowns]) for r in range(n_eq)])
+    R = sympy.Matrix.hstack(*Ms.T.columnspace())
+    MR = DomainMatrix.from_Matrix(Ms * R).convert_to(QQ)
+    c = (MR.transpose() * MR).lu_solve(MR.transpose() * DomainMatrix.from_Matrix(bvec).convert_to(QQ)).to_Matrix()
+    z = list(R * c)
+    G0, Y0 = _split(z, n, m, N, lambda v, r, c_: sympy.Matrix(r, c_, v))
+    return ExactSolution(exists=True, rank_coefficient=rank_M, rank_augmented=rank_aug, G0=G0, Y0=Y0,
+                         free_directions=free)
+
+
+def solve_homogeneity(system: SwitchedLinearSystem, *, modes: Sequence[int] | None = None) -> HomogeneitySolution:
+    """Solve eq:homogeneous_eq0-eq:homogeneous_eq for a G0 common to ``modes`` (default: all).
+
+    Returns a :class:`HomogeneitySolution`; it does not raise when no solution exists (the
+    ``exact`` part then holds the certificate). The returned point is the minimum-norm solution in
+    the joint unknown (G0, Y0_1, ..., Y0_N); other solutions differ from it by the free directions.
+    """
+    modes = tuple(range(system.N)) if modes is None else tuple(modes)
+    if not modes or any(not 0 <= i < system.N for i in modes):
+        raise ModelError(f"modes must be a non-empty subset of 0..{system.N - 1}, got {modes}")
+    n, m, N = system.n, system.m, len(modes)
+    exact_rows = _equations([system.modes[i].A_exact for i in modes], [system.modes[i].B_exact for i in modes], n, m)
+    rows, rhs, labels, n_unknowns = exact_rows
+    labels = [Equation(e.kind, modes[e.mode], e.entry) for e in labels]
+    numeric = _solve_numeric(rows, rhs, n_unknowns, n, m, N)
+    exact = _solve_exact(rows, rhs, labels, n_unknowns, n, m, N)
+    agree = numeric.exists == exact.exists and numeric.rank == exact.rank_coefficient
+    if agree and exact.exists:
+        ref = np.array([float(v) for v in exact.G0] + [float(v) for Y in exact.Y0 for v in Y])
+        num = np.concatenate([numeric.G0.ravel()] + [Y.ravel() for Y in numeric.Y0])
+        agree = bool(np.linalg.norm(num - ref) <= RESIDUAL_TOL * max(1.0, np.linalg.norm(ref)))
+    return HomogeneitySolution(modes=modes, numeric=numeric, exact=exact, agree=agree)
+
+
+def solve_per_mode(system: SwitchedLinearSystem) -> tuple[HomogeneitySolution, ...]:
+    """Each mode on its own (a per-mode G0_i): shows whether the obstacle to a common G0 is the
+    common requirement or a single mode."""
+    return tuple(solve_homogeneity(system, modes=(i,)) for i in range(system.N))
+
+
+# --- the generator, admissible degrees ------------------------------------------------------------
+def generator(G0: np.ndarray, mu: float) -> np.ndarray:
+    """Gd = I_n + mu G0 (eq:Gh_def). Shape (n, n)."""
+    G0 = np.asarray(G0, dtype=float)
+    return np.eye(G0.shape[0]) + mu * G0
+
+
+@dataclass(frozen=True)
+class MuInterval:
+    """The open interval (lower, upper) of mu for which Gd = I + mu G0 is anti-Hurwitz.
+
+    With a = Re(lambda) over the eigenvalues lambda of G0, Re eig(Gd) = 1 + mu a > 0 for all of
+    them iff max_{a>0} (-1/a) < mu < min_{a<0} (-1/a). Bounds are +-inf when no eigenvalue
+    has that sign. ``exact``: the bounds as sympy numbers when G0 was exact."""
+
+    lower: float
+    upper: float
+    eigenvalues: tuple[complex, ...]
+    exact_lower: sympy.Expr | None = None
+    exact_upper: sympy.Expr | None = None
+
+    def contains(self, mu: float) -> bool:
+        return self.lower < mu < self.upper
+
+    def __str__(self) -> str:
+        lo = str(self.exact_lower) if self.exact_lower is not None else f"{self.lower:.6g}"
+        hi = str(self.exact_upper) if self.exact_upper is not None else f"{self.upper:.6g}"
+        return f"({lo}, {hi})"
+
+
+def admissible_mu(G0: np.ndarray | sympy.Matrix) -> MuInterval:
+    """The interval of mu for which I + mu G0 is anti-Hurwitz (exact when G0 is a sympy matrix)."""
+    if isinstance(G0, sympy.MatrixBase):
+        eig = G0.eigenvals()
+        # sign of each real part, exactly where sympy can decide it, else at 50 digits
+        reals = [(a, a.is_positive if a.is_zero is not True else False) for a in (sympy.re(lam) for lam in eig)]
+        signs = [(a, float(sympy.N(a, 50)) if pos is None else (1.0 if pos else (-1.0 if a.is_negative else 0.0)))
+                 for a, pos in reals]
+        pos = [-1 / a for a, sg in signs if sg > 0]
+        neg = [-1 / a for a, sg in signs if sg < 0]
+        lo_x = sympy.Max(*pos) if pos else sympy.S.NegativeInfinity
+        hi_x = sympy.Min(*neg) if neg else sympy.S.Infinity
+        eigs = tuple(complex(sympy.N(lam, 30)) for lam, k in eig.items() for _ in range(k))
+        return MuInterval(lower=float(lo_x), upper=float(hi_x), eigenvalues=eigs, exact_lower=lo_x, exact_upper=hi_x)
+    lam = np.linalg.eigvals(np.asarray(G0, dtype=float))
+    a = lam.real
+    # tiny real parts are rounding of exact zeros: they impose no bound
+    scale = max(1.0, float(np.max(np.abs(lam))))
+    pos, neg = a[a > 1e-12 * scale], a[a < -1e-12 * scale]
+    return MuInterval(
+        lower=float(np.max(-1 / pos)) if pos.size else -np.inf,
+        upper=float(np.min(-1 / neg)) if neg.size else np.inf,
+        eigenvalues=tuple(complex(z) for z in lam),
+    )
+
+
+# --- identities -----------------------------------------------------------------------------------
+@dataclass(frozen=True)
+class IdentityResiduals:
+    """Relative residuals of eq:homogeneous_identities for one mode:
+    ``commutator`` = ||A0 Gd - (Gd + mu I) A0||_F / (||A0||_F ||Gd||_F) (this is eq:commutator for
+    C = A0), ``Gd_B`` = ||Gd B - B||_F / ||B||_F, ``nilpotency`` = ||A0^n||_F / ||A0||_F^n
+    (Lemma lem:Matrix; 0 for A0 = 0). ``exact``: whether each identity holds exactly (None when the
+    data were not exact)."""
+
+    commutator: float
+    Gd_B: float
+    nilpotency: float
+    exact_commutator: bool | None = None
+    exact_Gd_B: bool | None = None
+    exact_nilpotent: bool | None = None
+
+    def holds(self, tol: float = RESIDUAL_TOL) -> bool:
+        return max(self.commutator, self.Gd_B, self.nilpotency) <= tol
+
+
+def identity_residuals(*, A0: np.ndarray, B: np.ndarray, Gd: np.ndarray, mu: float) -> IdentityResiduals:
+    """Residuals of A0 Gd = (Gd + mu I) A0 and Gd B = B, and of A0^n = 0 (float data)."""
+    A0, B, Gd = (np.asarray(M, dtype=float) for M in (A0, B, Gd))
+    n = A0.shape[0]
+    nA, nB = np.linalg.norm(A0), np.linalg.norm(B)
+    comm = np.linalg.norm(A0 @ Gd - (Gd + mu * np.eye(n)) @ A0) / max(nA * np.linalg.norm(Gd), np.finfo(float).tiny)
+    nil = np.linalg.norm(np.linalg.matrix_power(A0, n)) / nA**n if nA > 0 else 0.0
+    return IdentityResiduals(commutator=float(comm), Gd_B=float(np.linalg.norm(Gd @ B - B) / max(nB, 1e-300)),
+                             nilpotency=float(nil))
+
+
+@dataclass(frozen=True)
+class Homogenization:
+    """The homogenization of a switched system at degree ``mu`` (Theorem 1, item 1).
+
+    ``G0`` (n, n) common generator solving eq:homogeneous_eq0-eq:homogeneous_eq, ``Gd = I + mu G0``
+    (eq:Gh_def), ``K0[i] = Y0[i] (G0 - I)^{-1}`` (m, n) and ``A0[i] = A_i + B_i K0[i]`` (n, n)
+    (eq:A0_def), ``residuals[i]`` of eq:homogeneous_identities, ``mu_interval`` the admissible
+    degrees, ``cond_G0_minus_I`` the 2-norm condition number of G0 - I (the proof of Theorem 1
+    claims G0 - I is invertible), ``solution`` the underlying :class:`HomogeneitySolution`.
+    ``G0_exact``/``K0_exact``/``A0_exact`` are exact when mu is given as an exact rational."""
+
+    mu: float
+    G0: np.ndarray
+    Gd: np.ndarray
+    Y0: tuple[np.ndarray, ...]
+    K0: tuple[np.ndarray, ...]
+    A0: tuple[np.ndarray, ...]
+    residuals: tuple[IdentityResiduals, ...]
+    mu_interval: MuInterval
+    cond_G0_minus_I: float
+    solution: HomogeneitySolution
+    Gd_exact: sympy.Matrix | None = None
+    K0_exact: tuple[sympy.Matrix, ...] | None = None
+    A0_exact: tuple[sympy.Matrix, ...] | None = None
+
+
+def _rational(mu: float | str | sympy.Rational | Fraction) -> sympy.Rational:
+    if isinstance(mu, float):
+        return sympy.Rational(repr(mu))
+    return sympy.Rational(mu)
+
+
+def homogenize(system: SwitchedLinearSystem, *, mu: float, solution: HomogeneitySolution | None = None) -> Homogenization:
+    """Homogenize ``system`` at degree ``mu`` with the common G0 of :func:`solve_homogeneity`.
+
+    Raises :class:`NoCommonDilationError` (with the exact certificate and the per-mode answers)
+    when eq:homogeneous_eq0-eq:homogeneous_eq have no common solution, and
+    :class:`MuNotAdmissibleError` (with the admissible interval) when Gd is not anti-Hurwitz.
+    ``mu`` is read as the decimal it prints as (``-0.1`` -> -1/10) for the exact path.
+    """
+    if not np.isfinite(mu):
+        raise ModelError(f"mu must be a finite number, got {mu}")
+    sol = solve_homogeneity(system) if solution is None else solution
+    if not sol.exists:
+        per_mode = solve_per_mode(system)
+        alone = ", ".join(f"mode {i + 1}: {'solvable' if s.exists else 'not solvable'}" for i, s in enumerate(per_mode))
+        raise NoCommonDilationError(
+            f"no common G0 solves eq:homogeneous_eq0-eq:homogeneous_eq: {sol.certificate()}; each mode alone: {alone}"
+        )
+    G0x, Y0x = sol.exact.G0, sol.exact.Y0
+    mux = _rational(mu)
+    interval = admissible_mu(G0x)
+    if not interval.contains(float(mux)):
+        raise MuNotAdmissibleError(
+            f"Gd = I + mu G0 is not anti-Hurwitz at mu = {mu}: eigenvalues of G0 "
+            f"{[round(z.real, 9) for z in interval.eigenvalues]} admit mu in {interval} only"
+        )
+    n = system.n
+    I = sympy.eye(n)
+    Gdx = I + mux * G0x
+    W = (G0x - I).inv()  # invertible: the proof of Theorem 1, item 1 (checked exactly here)
+    K0x = tuple(Y * W for Y in Y0x)
+    A0x = tuple(md.A_exact + md.B_exact * K for md, K in zip(system.modes, K0x))
+    to_np = lambda M: np.array(M.tolist(), dtype=float)  # noqa: E731
+    Gd, K0, A0 = to_np(Gdx), tuple(map(to_np, K0x)), tuple(map(to_np, A0x))
+    residuals = []
+    for md, A0i, A0ix in zip(system.modes, A0, A0x):
+        r = identity_residuals(A0=A0i, B=md.B, Gd=Gd, mu=float(mux))
+        residuals.append(IdentityResiduals(
+            commutator=r.commutator, Gd_B=r.Gd_B, nilpotency=r.nilpotency,
+            exact_commutator=(A0ix * Gdx - (Gdx + mux * I) * A0ix).is_zero_matrix,
+            exact_Gd_B=(Gdx * md.B_exact - md.B_exact).is_zero_matrix,
+            exact_nilpotent=(A0ix**n).is_zero_matrix,
+        ))
+    return Homogenization(
+        mu=float(mu), G0=to_np(G0x), Gd=Gd, Y0=tuple(map(to_np, Y0x)), K0=K0, A0=A0, residuals=tuple(residuals),
+        mu_interval=interval, cond_G0_minus_I=float(np.linalg.cond(to_np(G0x - I))), solution=sol,
+        Gd_exact=Gdx, K0_exact=K0x, A0_exact=A0x,
+    )
