@@ -1,0 +1,212 @@
+"""Shared scaffolding of the proof scripts in ``proofs/``.
+
+Every script proves one identity of the paper from first principles (it never imports
+``paper_repro``) and ends with ``run(prove)``: ``prove(broken=...)`` returns a :class:`Report`,
+``run`` prints it (``--json`` prints one JSON object instead) and exits 0 when every check of the
+proof machinery holds, 1 otherwise. The hidden flag ``--break`` asks the script to perturb the
+identity it proves; the checks must then fail (``tests/test_proofs.py`` asserts it), which shows
+that they are not vacuous.
+
+Agreement of the paper's *printed* formulas with the derivation is a separate matter: it is
+reported as :class:`PaperComparison` entries and the top-level ``paper_agrees`` field, and never
+changes the exit code (a disagreement is a finding, not a failed proof).
+
+The module also holds the small noncommutative rewriting engine used by the proofs with
+non-commuting matrix symbols (:func:`nc_reduce`).
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from collections.abc import Callable, Mapping
+from dataclasses import dataclass, field
+
+import sympy as sp
+
+__all__ = [
+    "Check",
+    "PaperComparison",
+    "Report",
+    "nc_reduce",
+    "nc_symbols",
+    "is_zero_matrix",
+    "run",
+]
+
+
+@dataclass(frozen=True)
+class Check:
+    """One verified step: ``value`` is the exact result (as a string), ``holds`` its verdict."""
+
+    name: str
+    holds: bool
+    value: str
+
+
+@dataclass(frozen=True)
+class PaperComparison:
+    """A formula as printed in the paper against the one the script derives."""
+
+    key: str
+    printed: str
+    derived: str
+    matches: bool
+    note: str = ""
+
+
+@dataclass(frozen=True)
+class Report:
+    """What a proof script establishes; ``holds`` is the conjunction of its checks."""
+
+    name: str
+    statement: str
+    where: str
+    checks: tuple[Check, ...]
+    comparisons: tuple[PaperComparison, ...] = ()
+    notes: Mapping[str, str] = field(default_factory=dict)
+    broken: bool = False
+
+    @property
+    def holds(self) -> bool:
+        return bool(self.checks) and all(c.holds for c in self.checks)
+
+    @property
+    def paper_agrees(self) -> bool | None:
+        if not self.comparisons:
+            return None
+        return all(c.matches for c in self.comparisons)
+
+    def details(self) -> dict[str, str]:
+        out: dict[str, str] = {}
+        for c in self.checks:
+            out[c.name] = c.value
+            out[f"{c.name}_holds"] = str(c.holds)
+        for p in self.comparisons:
+            out[f"printed_{p.key}"] = p.printed
+            out[f"derived_{p.key}"] = p.derived
+            out[f"printed_{p.key}_matches"] = str(p.matches)
+            if p.note:
+                out[f"note_{p.key}"] = p.note
+        out.update({f"note_{k}": v for k, v in self.notes.items()})
+        return out
+
+    def to_json(self) -> dict:
+        return {
+            "name": self.name,
+            "statement": self.statement,
+            "where": self.where,
+            "holds": self.holds,
+            "paper_agrees": self.paper_agrees,
+            "broken": self.broken,
+            "details": self.details(),
+        }
+
+    def to_text(self) -> str:
+        lines = [f"{self.name}  [{self.where}]{'  (--break: perturbed identity)' if self.broken else ''}",
+                 f"  claim: {self.statement}"]
+        for c in self.checks:
+            lines.append(f"  [{'ok' if c.holds else 'FAIL'}] {c.name}: {_shorten(c.value)}")
+        for p in self.comparisons:
+            lines.append(f"  [paper {'agrees' if p.matches else 'DISAGREES'}] {p.key}: "
+                         f"printed {p.printed}; derived {p.derived}")
+            if p.note:
+                lines.append(f"      {p.note}")
+        for k, v in self.notes.items():
+            lines.append(f"  note {k}: {v}")
+        agrees = {None: "n/a", True: "yes", False: "NO (see above)"}[self.paper_agrees]
+        lines.append(f"  => proof checks {'HOLD' if self.holds else 'FAIL'}; paper agrees: {agrees}")
+        return "\n".join(lines)
+
+
+def _shorten(text: str, limit: int = 160) -> str:
+    return text if len(text) <= limit else text[: limit - 3] + "..."
+
+
+def run(prove: Callable[..., Report], argv: list[str] | None = None) -> None:
+    """Parse ``--json`` / ``--break``, call ``prove(broken=...)``, print, exit 0 iff it holds."""
+    parser = argparse.ArgumentParser(description=(prove.__doc__ or "").strip().splitlines()[0])
+    parser.add_argument("--json", action="store_true", help="print one JSON object")
+    parser.add_argument("--break", dest="broken", action="store_true", help=argparse.SUPPRESS)
+    args = parser.parse_args(argv)
+    report = prove(broken=args.broken)
+    print(json.dumps(report.to_json(), indent=1) if args.json else report.to_text())
+    sys.exit(0 if report.holds else 1)
+
+
+# --------------------------------------------------------------------------------------------
+# Noncommutative polynomials in matrix symbols
+# --------------------------------------------------------------------------------------------
+
+Word = tuple[sp.Symbol, ...]
+
+
+def nc_symbols(names: str) -> tuple[sp.Symbol, ...]:
+    """Non-commuting symbols (matrices of compatible shapes), e.g. ``nc_symbols("A B G0")``."""
+    return sp.symbols(names, commutative=False, seq=True)
+
+
+def _terms(expr: sp.Expr) -> dict[Word, sp.Expr]:
+    """Expand ``expr`` into {word of noncommutative symbols: commutative coefficient}."""
+    out: dict[Word, sp.Expr] = {}
+    for term in sp.Add.make_args(sp.expand(expr)):
+        coeff, factors = term.args_cnc()
+        word: list[sp.Symbol] = []
+        for f in factors:
+            base, exp = f.as_base_exp()
+            if not (base.is_Symbol and exp.is_Integer and exp > 0):
+                raise ValueError(f"nc_reduce: factor {f} is not a positive power of a symbol")
+            word.extend([base] * int(exp))
+        out[tuple(word)] = out.get(tuple(word), 0) + sp.Mul(*coeff)
+    return out
+
+
+def nc_reduce(expr: sp.Expr, rules: Mapping[sp.Expr, sp.Expr], *, max_steps: int = 100_000) -> sp.Expr:
+    """Normal form of a noncommutative polynomial under the rewriting rules ``word -> replacement``.
+
+    ``expr`` is a polynomial in non-commuting symbols (:func:`nc_symbols`) with commutative
+    coefficients (any sympy expressions in commutative symbols). Each rule's left side is a
+    product of non-commuting symbols (a word); wherever it occurs as a contiguous factor of a
+    monomial it is replaced by the right side (a polynomial; ``1`` for the identity matrix).
+    The caller orients the rules so that rewriting terminates (e.g. always moving one symbol to
+    the left); ``max_steps`` guards against a non-terminating set. Coefficients of the normal
+    form are simplified exactly, so an identity holds iff the result is ``0``.
+    """
+    lhs = [(tuple(_single_word(k)), _terms(v)) for k, v in rules.items()]
+    todo = list(_terms(expr).items())
+    normal: dict[Word, sp.Expr] = {}
+    steps = 0
+    while todo:
+        steps += 1
+        if steps > max_steps:
+            raise RuntimeError("nc_reduce: rewriting did not terminate; check the rules' orientation")
+        word, coeff = todo.pop()
+        hit = _first_match(word, lhs)
+        if hit is None:
+            normal[word] = normal.get(word, 0) + coeff
+            continue
+        i, pattern, replacement = hit
+        prefix, suffix = word[:i], word[i + len(pattern):]
+        todo.extend((prefix + w + suffix, coeff * c) for w, c in replacement.items())
+    return sp.Add(*(sp.simplify(c) * sp.Mul(*w) for w, c in normal.items()))
+
+
+def _single_word(expr: sp.Expr) -> Word:
+    terms = _terms(expr)
+    if len(terms) != 1 or next(iter(terms.values())) != 1:
+        raise ValueError(f"nc_reduce: rule left side {expr} must be a single word")
+    return next(iter(terms))
+
+
+def _first_match(word: Word, rules: list[tuple[Word, dict[Word, sp.Expr]]]):
+    for i in range(len(word)):
+        for pattern, replacement in rules:
+            if word[i:i + len(pattern)] == pattern:
+                return i, pattern, replacement
+    return None
+
+
+def is_zero_matrix(m: sp.MatrixBase) -> bool:
+    """Exact test that every entry simplifies to 0."""
+    return all(sp.simplify(e) == 0 for e in m)
