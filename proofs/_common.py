@@ -29,10 +29,13 @@ __all__ = [
     "Check",
     "PaperComparison",
     "Report",
+    "LinearSolution",
     "nc_reduce",
     "nc_symbols",
     "is_zero_matrix",
+    "random_invertible",
     "run",
+    "solve_linear",
 ]
 
 
@@ -210,3 +213,50 @@ def _first_match(word: Word, rules: list[tuple[Word, dict[Word, sp.Expr]]]):
 def is_zero_matrix(m: sp.MatrixBase) -> bool:
     """Exact test that every entry simplifies to 0."""
     return all(sp.simplify(e) == 0 for e in m)
+
+
+# --------------------------------------------------------------------------------------------
+# Exact linear algebra over QQ shared by the instance checks
+# --------------------------------------------------------------------------------------------
+
+@dataclass(frozen=True)
+class LinearSolution:
+    """All solutions of a linear matrix equation: matrices affine in the free ``parameters``."""
+
+    matrices: tuple[sp.Matrix, ...]
+    parameters: tuple[sp.Symbol, ...]
+
+    def at(self, values: Mapping[sp.Symbol, sp.Expr]) -> tuple[sp.Matrix, ...]:
+        return tuple(m.subs(values) for m in self.matrices)
+
+    def sample(self, rng) -> tuple[sp.Matrix, ...]:
+        """One solution, every free parameter a random non-zero integer in [-3, 3]."""
+        return self.at({p: rng.choice([-3, -2, -1, 1, 2, 3]) for p in self.parameters})
+
+
+def solve_linear(equations: Callable[..., object], shapes: list[tuple[int, int]]) -> LinearSolution | None:
+    """Solve ``equations(*unknown_matrices) == 0`` exactly (sympy ``linsolve``); None if inconsistent.
+
+    ``equations`` receives one symbolic matrix per entry of ``shapes`` and returns a matrix or a
+    list of matrices that must vanish; they must be affine in the unknowns.
+    """
+    unknowns = [sp.Matrix(r, c, lambda i, j, k=k: sp.Symbol(f"u{k}_{i}_{j}")) for k, (r, c) in enumerate(shapes)]
+    residuals = equations(*unknowns)
+    residuals = residuals if isinstance(residuals, (list, tuple)) else [residuals]
+    eqs = [e for m in residuals for e in m]
+    symbols = [s for m in unknowns for s in m]
+    solutions = list(sp.linsolve(eqs, symbols))
+    if not solutions:
+        return None
+    values = dict(zip(symbols, solutions[0]))
+    params = tuple(sorted(set().union(*(sp.sympify(v).free_symbols for v in values.values())) & set(symbols),
+                          key=str))
+    return LinearSolution(tuple(m.xreplace(values) for m in unknowns), params)
+
+
+def random_invertible(rng, size: int, *, bound: int = 3) -> sp.Matrix:
+    """A random integer matrix with entries in [-bound, bound] and non-zero determinant."""
+    while True:
+        S = sp.Matrix(size, size, lambda r, s: rng.randint(-bound, bound))
+        if S.det() != 0:
+            return S

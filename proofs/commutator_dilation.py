@@ -24,7 +24,7 @@ import random
 
 import sympy as sp
 
-from _common import Check, Report, is_zero_matrix, nc_reduce, nc_symbols, run
+from _common import Check, Report, is_zero_matrix, nc_reduce, nc_symbols, run, solve_linear
 
 SEED = 20240613
 ORDER = 8  # truncation order of the exponential series in step 2
@@ -71,15 +71,6 @@ def converse_check() -> Check:
     return Check("converse_dM_ds_at_0", holds, f"dM/ds(0) = {derivative_at_0}")
 
 
-def _commutator_solution(G: sp.Matrix, mu: sp.Rational, rng: random.Random) -> sp.Matrix:
-    """A random non-zero C with C G - G C = mu C (exact null space over QQ); zero if none."""
-    n = G.rows
-    Cs = sp.Matrix(n, n, lambda r, q: sp.Symbol(f"c{r}{q}"))
-    basis = sp.Matrix(list(Cs * G - G * Cs - mu * Cs)).jacobian(list(Cs)).nullspace()
-    vec = sum((sp.Integer(rng.choice([-3, -2, -1, 1, 2, 3])) * b for b in basis), sp.zeros(n * n, 1))
-    return sp.Matrix(n, n, list(vec))
-
-
 def instance_checks(rng: random.Random, c: int) -> list[Check]:
     s = sp.Symbol("s", real=True)
     S = sp.Matrix([[1, 2, 0], [0, 1, -1], [1, 0, 1]])
@@ -91,7 +82,7 @@ def instance_checks(rng: random.Random, c: int) -> list[Check]:
     G_jordan = R * T * R.inv()
     results, ok = {}, True
     for label, G, mu in (("diagonalizable", G_diag, mu_diag), ("jordan", G_jordan, mu_jordan)):
-        C = _commutator_solution(G, c * mu, rng)
+        (C,) = solve_linear(lambda C: C * G - G * C - c * mu * C, [(G.rows, G.rows)]).sample(rng)
         expG = (G * s).exp()
         residual = (C * expG - sp.exp(mu * s) * expG * C).applyfunc(sp.simplify)
         this_ok = not C.is_zero_matrix and is_zero_matrix(residual)

@@ -13,7 +13,7 @@ Proof checked here, step by step:
    characteristic polynomial is t^n and X^n = 0 by Cayley-Hamilton.
 4. Exact rational instances, n = 2..5: A = S D S^{-1} with integer D, S (so that eq:matrix_equation
    has non-zero solutions), X a random rational point of the solution space (computed exactly as
-   a null space over QQ); check X != 0, X A - A X = X, tr(X^k) = 0, charpoly(X) = t^n, X^n = 0.
+   sympy linsolve over QQ); check X != 0, X A - A X = X, tr(X^k) = 0, charpoly(X) = t^n, X^n = 0.
 
 ``--break`` makes the hypothesis X A - A X = 2 X while the claims keep the lemma's coefficients
 (k X^k); the base case and the induction step must then fail.
@@ -25,7 +25,7 @@ import random
 
 import sympy as sp
 
-from _common import Check, Report, nc_reduce, nc_symbols, run
+from _common import Check, Report, nc_reduce, nc_symbols, random_invertible, run, solve_linear
 
 SEED = 20240611
 
@@ -93,13 +93,6 @@ def newton_checks() -> list[Check]:
     ]
 
 
-def _random_invertible(rng: random.Random, size: int) -> sp.Matrix:
-    while True:
-        S = sp.Matrix(size, size, lambda r, s: rng.randint(-3, 3))
-        if S.det() != 0:
-            return S
-
-
 def instance_checks(rng: random.Random) -> list[Check]:
     """Step 4: exact random solution pairs (A, X) over QQ, n = 2..5."""
     t = sp.Symbol("t")
@@ -110,23 +103,18 @@ def instance_checks(rng: random.Random) -> list[Check]:
         # 0, 1, ..., n-1 (solutions of nilpotency index n) for odd n, a random multiset otherwise.
         spectrum = list(range(size)) if size % 2 else [0, 1] + [rng.choice([0, 1, 2]) for _ in range(size - 2)]
         D = sp.diag(*sorted(spectrum))
-        S = _random_invertible(rng, size)
+        S = random_invertible(rng, size)
         A = S * D * S.inv()
-        Xs = sp.Matrix(size, size, lambda r, s: sp.Symbol(f"x{r}{s}"))
-        lin = sp.Matrix(list(Xs * A - A * Xs - Xs))
-        basis = lin.jacobian(list(Xs)).nullspace()
-        coeffs = [sp.Rational(rng.randint(-9, 9), rng.randint(1, 5)) for _ in basis]
-        if all(cf == 0 for cf in coeffs):
-            coeffs[0] = sp.Integer(1)
-        X = sp.Matrix(size, size, list(sum((cf * b for cf, b in zip(coeffs, basis)), sp.zeros(size * size, 1))))
+        family = solve_linear(lambda X: X * A - A * X - X, [(size, size)])
+        (X,) = family.sample(rng)
         residual = X * A - A * X - X
         traces = [(X ** kk).trace() for kk in range(1, size + 1)]
         charpoly = X.charpoly(t).as_expr()
-        index = next(kk for kk in range(1, size + 1) if (X ** kk).is_zero_matrix)
+        index = next((kk for kk in range(1, size + 1) if (X ** kk).is_zero_matrix), None)
         this_ok = (not X.is_zero_matrix and residual.is_zero_matrix and all(v == 0 for v in traces)
                    and sp.expand(charpoly - t ** size) == 0 and (X ** size).is_zero_matrix)
         ok &= this_ok
-        results[size] = {"dim_solution_space": len(basis), "nilpotency_index": index,
+        results[size] = {"dim_solution_space": len(family.parameters), "nilpotency_index": index,
                          "charpoly": str(charpoly), "traces": [str(v) for v in traces], "ok": this_ok}
     return [Check("exact_instances_n2to5", ok, str(results))]
 

@@ -26,7 +26,7 @@ import random
 import sympy as sp
 from sympy.utilities.iterables import partitions
 
-from _common import Check, Report, nc_reduce, nc_symbols, run
+from _common import Check, Report, nc_reduce, nc_symbols, random_invertible, run
 
 SEED = 20240612
 
@@ -102,10 +102,7 @@ def instance_checks(rng: random.Random, step: int) -> list[Check]:
         N = sp.Matrix(n, n, lambda r, s: sp.Rational(rng.randint(-4, 4), rng.randint(1, 3)) if s > r else 0)
         if n >= 4:
             N[0, n - 1] = N[1, 2] = 0  # vary the Jordan structure away from a single block
-        while True:
-            S = sp.Matrix(n, n, lambda r, s: rng.randint(-2, 2))
-            if S.det() != 0:
-                break
+        S = random_invertible(rng, n, bound=2)
         X = S * N * S.inv()
         A, sizes = solution_for(X, step)
         residual = X * A - A * X - X
