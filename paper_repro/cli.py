@@ -105,7 +105,7 @@ def _cmd_simulate(args: argparse.Namespace) -> int:
 def _cmd_audit(args: argparse.Namespace) -> int:
     from . import audit
 
-    report = audit.run_audit()
+    report = audit.run_audit(only=tuple(args.only) if args.only else None)
     print(audit.render_table(report))
     if args.json:
         audit.write_json(report, args.json)
@@ -157,6 +157,7 @@ def build_parser() -> argparse.ArgumentParser:
     s.set_defaults(func=_cmd_simulate)
 
     a = sub.add_parser("audit", help="check the paper's claims and published numbers")
+    a.add_argument("--only", nargs="+", metavar="ID", help="check only these claim ids")
     a.add_argument("--json", metavar="OUT")
     a.add_argument("--markdown", metavar="OUT")
     a.set_defaults(func=_cmd_audit)
