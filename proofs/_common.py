@@ -33,6 +33,9 @@ __all__ = [
     "nc_reduce",
     "nc_symbols",
     "is_zero_matrix",
+    "EXAMPLE1_MODES",
+    "homogeneity_solutions",
+    "random_controllable",
     "random_invertible",
     "run",
     "solve_linear",
@@ -260,3 +263,30 @@ def random_invertible(rng, size: int, *, bound: int = 3) -> sp.Matrix:
         S = sp.Matrix(size, size, lambda r, s: rng.randint(-bound, bound))
         if S.det() != 0:
             return S
+
+
+def random_controllable(rng, n: int, m: int) -> tuple[sp.Matrix, sp.Matrix]:
+    """A random integer pair (A, B), n x n and n x m, with rank [B, AB, ..., A^{n-1} B] = n."""
+    while True:
+        A = sp.Matrix(n, n, lambda i, j: rng.randint(-2, 2))
+        B = sp.Matrix(n, m, lambda i, j: rng.randint(-2, 2))
+        if sp.Matrix.hstack(*[A ** k * B for k in range(n)]).rank() == n:
+            return A, B
+
+
+def homogeneity_solutions(A: sp.Matrix, B: sp.Matrix, *, c: int = 1,
+                          with_g0b: bool = True) -> LinearSolution | None:
+    """All exact (G0, Y0) with A G0 - G0 A + B Y0 = c A (eq:homogeneous_eq0, c = 1) and, when
+    ``with_g0b``, G0 B = 0 (eq:homogeneous_eq); None when there is none. (c != 1 is for --break.)"""
+    def equations(G, Y):
+        return [A * G - G * A + B * Y - c * A, G * B] if with_g0b else [A * G - G * A + B * Y - c * A]
+    return solve_linear(equations, [(A.rows, A.rows), (B.cols, A.rows)])
+
+
+# Example 1 of Sec. V (both modes), transcribed exactly from the paper.
+EXAMPLE1_MODES = (
+    (sp.Matrix([[0, 2, 2, 0], [0, 0, 3, 0], [0, 0, 0, 1], [0, 0, 0, 0]]),
+     sp.Matrix([[0, 0], [0, 0], [0, 0], [1, 2]])),
+    (sp.Matrix([[0, 1, 0, 0], [0, 0, 3, 0], [0, 0, 0, 1], [0, 0, 0, 0]]),
+     sp.Matrix([[0, 0], [0, 0], [0, 0], [-1, -2]])),
+)

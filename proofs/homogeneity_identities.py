@@ -29,21 +29,13 @@ import random
 
 import sympy as sp
 
-from _common import (Check, PaperComparison, Report, is_zero_matrix, nc_reduce, nc_symbols, run,
-                     solve_linear)
+from _common import (EXAMPLE1_MODES, Check, PaperComparison, Report, homogeneity_solutions, is_zero_matrix,
+                     nc_reduce, nc_symbols, random_controllable, run)
 
 SEED = 20240614
 ORDER = 8  # truncation order of the exponential series in step 3
 MU_EXP = sp.Rational(-1, 10)  # the mu of Example 1, used for the exact matrix exponential
 SAMPLES = 20  # draws from a solution family when looking for a counterexample
-
-# Example 1 (Sec. V), both modes, exact.
-EXAMPLE1 = (
-    (sp.Matrix([[0, 2, 2, 0], [0, 0, 3, 0], [0, 0, 0, 1], [0, 0, 0, 0]]),
-     sp.Matrix([[0, 0], [0, 0], [0, 0], [1, 2]])),
-    (sp.Matrix([[0, 1, 0, 0], [0, 0, 3, 0], [0, 0, 0, 1], [0, 0, 0, 0]]),
-     sp.Matrix([[0, 0], [0, 0], [0, 0], [-1, -2]])),
-)
 
 A, B, G0, Y0, W = nc_symbols("A B G0 Y0 W")
 mu = sp.Symbol("mu")
@@ -115,33 +107,19 @@ def paper_comparisons() -> list[PaperComparison]:
     return out
 
 
-def _mode_solution(Am: sp.Matrix, Bm: sp.Matrix, c: int, rng):
-    """A random exact solution (G0, Y0) of eq:homogeneous_eq0 (right side c A) and eq:homogeneous_eq."""
-    family = solve_linear(lambda G, Y: [Am * G - G * Am + Bm * Y - c * Am, G * Bm], [(Am.rows, Am.rows), (Bm.cols, Am.rows)])
-    return None if family is None else family.sample(rng)
-
-
-def _random_controllable(rng, n: int, m: int) -> tuple[sp.Matrix, sp.Matrix]:
-    while True:
-        Am = sp.Matrix(n, n, lambda i, j: rng.randint(-2, 2))
-        Bm = sp.Matrix(n, m, lambda i, j: rng.randint(-2, 2))
-        if sp.Matrix.hstack(*[Am ** k * Bm for k in range(n)]).rank() == n:
-            return Am, Bm
-
-
 def instance_checks(rng, c: int) -> list[Check]:
     s = sp.Symbol("s", real=True)
-    cases = {"example1_mode1": EXAMPLE1[0], "example1_mode2": EXAMPLE1[1],
-             "random_n3_m1": _random_controllable(rng, 3, 1), "random_n4_m2": _random_controllable(rng, 4, 2)}
+    cases = {"example1_mode1": EXAMPLE1_MODES[0], "example1_mode2": EXAMPLE1_MODES[1],
+             "random_n3_m1": random_controllable(rng, 3, 1), "random_n4_m2": random_controllable(rng, 4, 2)}
     results, ok = {}, True
     for label, (Am, Bm) in cases.items():
         n = Am.rows
-        sol = _mode_solution(Am, Bm, c, rng)
-        if sol is None:
+        family = homogeneity_solutions(Am, Bm, c=c)
+        if family is None:
             ok = False
             results[label] = "eq:homogeneous_eq0-eq:homogeneous_eq have no solution"
             continue
-        G0m, Y0m = sol
+        G0m, Y0m = family.sample(rng)
         K0m = Y0m * (G0m - sp.eye(n)).inv()
         A0m, Gdm = Am + Bm * K0m, sp.eye(n) + mu * G0m
         identity = (A0m * Gdm - (Gdm + mu * sp.eye(n)) * A0m).applyfunc(sp.expand)
@@ -155,9 +133,9 @@ def instance_checks(rng, c: int) -> list[Check]:
 
 def necessity_instance_check(rng, c: int) -> Check:
     """A random controllable pair, eq:homogeneous_eq dropped: a solution with G0 B K0 != 0 breaks the identity."""
-    Am, Bm = _random_controllable(rng, 3, 1)
+    Am, Bm = random_controllable(rng, 3, 1)
     n = Am.rows
-    family = solve_linear(lambda G, Y: Am * G - G * Am + Bm * Y - c * Am, [(n, n), (Bm.cols, n)])
+    family = homogeneity_solutions(Am, Bm, c=c, with_g0b=False)
     if family is None:
         return Check("instance_without_G0B_identity_fails", False, "eq:homogeneous_eq0 alone has no solution")
     # Some members of the family have G0 B K0 = 0 or the eigenvalue 1; draw until one has neither.
