@@ -1,0 +1,623 @@
+"""The LMIs of Theorem 1 (theorem:free_disturbances, eq:homogeneous_identitiesf) and Theorem 3
+(theorem:free_disturbances_MLF, eq:MLF_LMI): solved with cvxpy + CLARABEL, verified after every
+solve on the returned K_i and P_i, and certified exactly (:mod:`paper_repro.certificate`).
+
+Inputs are plain arrays: per mode A0_i (n, n) = A_i + B_i K0_i (eq:A0_def) and B_i (n, m), and the
+generator Gd (n, n) (eq:Gh_def), meeting eq:homogeneous_identities
+``A0_i Gd = (Gd + mu I) A0_i``, ``Gd B_i = B_i`` (checked here, relative residual <= 1e-9).
+
+The problems. With ``L_i(X, Y_i) = X A0_i^T + A0_i X + B_i Y_i + Y_i^T B_i^T`` and
+``G(X) = Gd X + X Gd^T``::
+
+    common (Theorem 1):   L_i(X, Y_i) + rho G(X) <= -margin I  for every mode i,
+                          G(X) >= margin I,   I <= X <= t I,   t <= cond_bound;
+    multiple (Theorem 3): the same for each mode alone, with its own X_i, Y_i, rho_i;
+    objective:            minimize t, i.e. the best-conditioned X;
+    K_i = Y_i X_i^{-1} (eq:K_matrices),  P_i = X_i^{-1}.
+
+Scaling. The LMIs are positively homogeneous in (X, Y): (cX, cY), c > 0, solves them whenever
+(X, Y) does. ``X >= I`` fixes that scale (lambda_min(X) >= 1) and at the same time makes X > 0
+strict with a margin; with ``X <= cond_bound I`` it bounds cond(X) by one more LMI. A trace
+normalization would not keep lambda_min(X) away from 0 and would need a separate margin for X > 0.
+
+Margins. The strict G(X) > 0 and also the theorem's non-strict block (<= 0) are imposed with
+``margin`` (in the units lambda_min(X) >= 1): a strictly negative block is what lets the
+verification and the exact certificate survive the solver's tolerance and the rounding of K and P.
+The default 1e-3 is far above CLARABEL's 1e-8 feasibility tolerance and the float64 error of
+recomputing X = P^{-1} (about cond(X)^2 eps <= 1e-8 at cond(X) <= 1e4), and costs a relative
+~1e-3 in the largest rho (G(X) has eigenvalues of order 1 at this scale). The verification demands
+half the margin (``margin / 2``) back on the returned K, P.
+
+rho. When the identities hold, a solution at one rho maps to a solution at any other rho by the
+dilation (:func:`dilate`: rho -> e^{mu s} rho), with the same control law eq:u and the same
+settling-time bound eq:finite_time_stability. So for mu != 0 the feasible set in rho is empty or
+all of (0, inf), and only the conditioning of X limits it: ``maximize_rho`` maximizes rho subject
+to cond(X) <= cond_bound. That is a generalized eigenvalue problem (rho * X is not affine), solved
+by bisection on feasibility, which is monotone: a solution at rho solves every smaller rho > 0
+(G(X) > 0). The result reports the bracket [largest rho shown feasible, smallest rho not shown
+feasible] with hi / lo <= 1 + rho_rtol.
+"""
+
+from __future__ import annotations
+
+import math
+import warnings
+from dataclasses import dataclass
+from typing import Sequence
+
+import cvxpy as cp
+import numpy as np
+import scipy.linalg
+
+from . import certificate as _certificate
+from .errors import HypothesisError, LMIInfeasibleError, ModelError, SolverError
+
+__all__ = [
+    "DEFAULT_MARGIN",
+    "DEFAULT_COND_BOUND",
+    "DEFAULT_RHO_RTOL",
+    "IDENTITY_TOL",
+    "Check",
+    "LMIDesign",
+    "RhoBound",
+    "DilatedSolution",
+    "synthesize",
+    "verify",
+    "largest_rho",
+    "dilate",
+]
+
+DEFAULT_MARGIN = 1e-3
+DEFAULT_COND_BOUND = 1e4
+DEFAULT_RHO_RTOL = 1e-3
+IDENTITY_TOL = 1e-9  # DESIGN.md: identities at 1e-9 relative
+# The bisection's search range for rho: below RHO_FLOOR the design is useless, and above RHO_CEIL
+# the margin-scaled problem is numerically meaningless.
+RHO_FLOOR, RHO_CEIL = 1e-6, 1e6
+# Safety factor on the float64 error bound n * eps * ||M|| of a symmetric eigenvalue computation.
+_ROUNDOFF_FACTOR = 32.0
+_SCS_SETTINGS = dict(eps_abs=1e-8, eps_rel=1e-8, max_iters=100_000)
+
+
+@dataclass(frozen=True)
+class Check:
+    """One verification: the measured ``value``, whether it ``holds`` against ``tolerance``, and a
+    ``description`` saying exactly what was computed and how it is compared."""
+
+    value: float
+    holds: bool
+    tolerance: float
+    description: str
+
+
+@dataclass(frozen=True, eq=False)
+class LMIDesign:
+    """A verified solution of eq:homogeneous_identitiesf (``lyapunov="common"``) or eq:MLF_LMI
+    (``"multiple"``).
+
+    ``K``: per mode (m, n), eq:K_matrices. ``P``, ``X``: per mode (n, n), P = X^{-1} (for common,
+    the same object repeated). ``Y``: per mode (m, n). ``rho``: a float (common) or one per mode.
+    ``rho_bracket``: None for a given rho; when maximized, (shown feasible, not shown feasible),
+    one pair per mode for multiple. ``scaling``: how the homogeneous scale of (X, Y) was fixed.
+    ``solver``: the solver(s) whose answer was verified. ``checks``: name -> :class:`Check`
+    (:func:`verify` plus the identities). ``certificate``: the exact
+    :class:`~paper_repro.certificate.Certificate` or None. ``mu``: the degree fitted to
+    eq:homogeneous_identities (None when every A0_i = 0). ``notes``: statements to read.
+    """
+
+    K: tuple[np.ndarray, ...]
+    P: tuple[np.ndarray, ...]
+    X: tuple[np.ndarray, ...]
+    Y: tuple[np.ndarray, ...]
+    rho: float | tuple[float, ...]
+    rho_bracket: tuple | None
+    lyapunov: str
+    scaling: str
+    margin: float
+    cond_bound: float
+    solver: str
+    checks: dict[str, Check]
+    certificate: _certificate.Certificate | None
+    mu: float | None
+    notes: tuple[str, ...] = ()
+
+
+@dataclass(frozen=True)
+class RhoBound:
+    """Per mode, the largest rho with P A_cl + A_cl^T P + rho (P Gd + Gd^T P) <= 0 (``rho``, nan
+    when there is none), lambda_min(P Gd + Gd^T P) (``G_min_eig``), and ``notes``."""
+
+    rho: tuple[float, ...]
+    G_min_eig: tuple[float, ...]
+    notes: tuple[str, ...]
+
+
+@dataclass(frozen=True)
+class DilatedSolution:
+    """The image of (K, P, rho) under the dilation d(s) (see :func:`dilate`)."""
+
+    K: np.ndarray
+    P: np.ndarray
+    rho: float
+    s: float
+
+
+def _matrix(a, where: str) -> np.ndarray:
+    try:
+        arr = np.asarray(a)
+    except (TypeError, ValueError) as exc:
+        raise ModelError(f"{where}: not a numeric array ({exc})") from exc
+    if arr.dtype.kind == "c" or arr.dtype.kind not in "biuf":
+        raise ModelError(f"{where}: expected real numbers, got dtype {arr.dtype}")
+    arr = arr.astype(float)
+    if arr.ndim != 2:
+        raise ModelError(f"{where}: expected a matrix, got shape {arr.shape}")
+    if not np.all(np.isfinite(arr)):
+        raise ModelError(f"{where}: non-finite entries")
+    return arr
+
+
+def _per_mode(a, where: str, N: int | None = None) -> list[np.ndarray]:
+    """A sequence of matrices (or a 3-D array); a single matrix is one mode (or shared by N modes)."""
+    items = [a] * (N or 1) if np.ndim(a) == 2 else list(a)
+    if N is not None and len(items) != N:
+        raise ModelError(f"{where}: expected {N} per-mode matrices, got {len(items)}")
+    return [_matrix(x, f"{where}[{i + 1}]") for i, x in enumerate(items)]
+
+
+def _per_mode_rho(rho, N: int) -> list[float]:
+    items = [rho] * N if np.ndim(rho) == 0 else list(rho)
+    if len(items) != N:
+        raise ModelError(f"rho: expected a number or {N} per-mode numbers, got {len(items)}")
+    out = []
+    for r in items:
+        if isinstance(r, (bool, np.bool_)) or not isinstance(r, (int, float, np.integer, np.floating)):
+            raise ModelError(f"rho must be a real number, got {r!r}")
+        if not (math.isfinite(r) and r > 0):
+            raise ModelError(f"rho must be a positive finite number (Theorems 1 and 3), got {r}")
+        out.append(float(r))
+    return out
+
+
+def _check_shapes(A0s, Bs, Gd) -> int:
+    n = Gd.shape[0]
+    if Gd.shape != (n, n):
+        raise ModelError(f"Gd must be square, got shape {Gd.shape}")
+    if len(A0s) == 0:
+        raise ModelError("at least one mode is needed")
+    if len(Bs) != len(A0s):
+        raise ModelError(f"{len(A0s)} matrices A0 but {len(Bs)} matrices B")
+    for i, (A, B) in enumerate(zip(A0s, Bs)):
+        if A.shape != (n, n) or B.shape[0] != n or B.shape[1] == 0:
+            raise ModelError(f"mode {i + 1}: A0 {A.shape} and B {B.shape} do not fit Gd {Gd.shape}")
+    return n
+
+
+def _frozen(a: np.ndarray) -> np.ndarray:
+    a = np.array(a, dtype=float)
+    a.setflags(write=False)
+    return a
+
+
+def _sym(M: np.ndarray) -> np.ndarray:
+    return (M + M.T) / 2
+
+
+def _roundoff(n: int, *norms: float) -> float:
+    """Float64 error bound of eigenvalues of a symmetric matrix formed from terms of these 2-norms."""
+    return _ROUNDOFF_FACTOR * n * np.finfo(float).eps * sum(norms)
+
+
+def _fit_degree(A0s: Sequence[np.ndarray], Gd: np.ndarray) -> float | None:
+    """Least-squares mu in A0_i Gd - Gd A0_i = mu A0_i over all modes (exact when the identities hold)."""
+    den = sum(float(np.sum(A * A)) for A in A0s)
+    if den == 0:
+        return None
+    return sum(float(np.sum(A * (A @ Gd - Gd @ A))) for A in A0s) / den
+
+
+def _identity_checks(A0s, Bs, Gd, mu: float | None, labels: Sequence[int]) -> dict[str, Check]:
+    out = {}
+    nG = np.linalg.norm(Gd)
+    for A, B, i in zip(A0s, Bs, labels):
+        comm = 0.0 if mu is None else np.linalg.norm(A @ Gd - (Gd + mu * np.eye(len(Gd))) @ A) / max(
+            np.linalg.norm(A) * nG, np.finfo(float).tiny)
+        gb = np.linalg.norm(Gd @ B - B) / max(np.linalg.norm(B), np.finfo(float).tiny)
+        value = float(max(comm, gb))
+        out[f"mode{i}.homogeneity"] = Check(
+            value, value <= IDENTITY_TOL, IDENTITY_TOL,
+            "max(||A0 Gd - (Gd + mu I) A0||_F / (||A0||_F ||Gd||_F), ||Gd B - B||_F / ||B||_F) <= tolerance, "
+            "mu fitted by least squares over all modes (eq:homogeneous_identities)")
+    return out
+
+
+def _mode_checks(A0, B, Gd, K, P, rho: float, margin: float, label: int) -> dict[str, Check]:
+    """The verification of one mode on the returned K, P (see :func:`verify`)."""
+    n = len(Gd)
+    tag = f"mode{label}"
+    nan = float("nan")
+    try:
+        X = _sym(np.linalg.solve(P, np.eye(n)))
+    except np.linalg.LinAlgError:
+        X = None
+    if X is not None and np.all(np.isfinite(X)):
+        Y = K @ X
+        S = A0 @ X + B @ Y
+        GX = Gd @ X
+        lmi = float(np.linalg.eigvalsh(S + S.T + rho * (GX + GX.T)).max())
+        g = float(np.linalg.eigvalsh(GX + GX.T).min())
+    else:
+        lmi = g = nan
+    PG = P @ Gd
+    nP = np.linalg.norm(P, 2)
+    tol_P = _roundoff(n, nP)
+    tol_PG = _roundoff(n, 2 * nP * np.linalg.norm(Gd, 2))
+    p_min = float(np.linalg.eigvalsh(_sym(P)).min())
+    pg_min = float(np.linalg.eigvalsh(PG + PG.T).min())
+    half = margin / 2
+    return {
+        f"{tag}.lmi": Check(lmi, lmi <= -half, half,
+                            "lambda_max(X A0^T + A0 X + B Y + Y^T B^T + rho (Gd X + X Gd^T)) <= -tolerance with "
+                            "X = P^{-1}, Y = K X (eq:homogeneous_identitiesf / eq:MLF_LMI; tolerance = margin/2)"),
+        f"{tag}.G": Check(g, g >= half, half,
+                          "lambda_min(Gd X + X Gd^T) >= tolerance with X = P^{-1} (tolerance = margin/2)"),
+        f"{tag}.P": Check(p_min, p_min >= tol_P, tol_P,
+                          "lambda_min(P) >= tolerance (float64 round-off bound: P > 0, i.e. X > 0)"),
+        f"{tag}.PGd": Check(pg_min, pg_min >= tol_PG, tol_PG,
+                            "lambda_min(P Gd + Gd^T P) >= tolerance (float64 round-off bound)"),
+    }
+
+
+def verify(*, A0, B, Gd, K, P, rho, margin: float = DEFAULT_MARGIN) -> dict[str, Check]:
+    """Verify (K_i, P_i) against eq:homogeneous_identitiesf / eq:MLF_LMI in float64, on the given
+    K and P (not on solver variables). ``A0``, ``B``, ``K``: per mode; ``P``: one (n, n) or one
+    per mode; ``rho``: a number or one per mode. Per mode i (1-based), with X = P^{-1}, Y = K X:
+
+    - ``mode{i}.lmi``   lambda_max(L_i(X, Y) + rho G(X)) <= -margin/2;
+    - ``mode{i}.G``     lambda_min(G(X)) >= margin/2;
+    - ``mode{i}.P``, ``mode{i}.PGd``  lambda_min(P), lambda_min(P Gd + Gd^T P) above the float64
+      round-off bound 32 n eps ||.||.
+
+    The congruent Lyapunov form P (L + rho G) P = P A_cl + A_cl^T P + rho (P Gd + Gd^T P) is not
+    checked in float64: its eigenvalues are ~cond(X)^2 smaller than those of L + rho G while its
+    round-off is not, so the check would be inconclusive exactly where it matters; the exact
+    certificate (:mod:`paper_repro.certificate`) decides that form instead.
+
+    The margin/2 thresholds are in the scale of :func:`synthesize` (lambda_min(X) >= 1); for gains
+    and P from elsewhere use :func:`largest_rho`, which is scale-free.
+    """
+    A0s = _per_mode(A0, "A0")
+    N = len(A0s)
+    Bs, Ks, Ps = _per_mode(B, "B", N), _per_mode(K, "K", N), _per_mode(P, "P", N)
+    Gd = _matrix(Gd, "Gd")
+    n = _check_shapes(A0s, Bs, Gd)
+    for i, (Kk, Pk, Bk) in enumerate(zip(Ks, Ps, Bs)):
+        if Kk.shape != (Bk.shape[1], n) or Pk.shape != (n, n):
+            raise ModelError(f"mode {i + 1}: K {Kk.shape} or P {Pk.shape} does not fit n = {n}, m = {Bk.shape[1]}")
+    rhos = _per_mode_rho(rho, N)
+    out: dict[str, Check] = {}
+    for i in range(N):
+        out.update(_mode_checks(A0s[i], Bs[i], Gd, Ks[i], Ps[i], rhos[i], margin, i + 1))
+    return out
+
+
+class _ModeSet:
+    """The cvxpy problem for a set of modes sharing one X, with rho a Parameter (DPP: compiled once)."""
+
+    def __init__(self, A0s, Bs, Gd, *, margin: float, cond_bound: float, labels: Sequence[int]):
+        n = len(Gd)
+        self.A0s, self.Bs, self.Gd, self.labels, self.margin = A0s, Bs, Gd, tuple(labels), margin
+        self.X = cp.Variable((n, n), symmetric=True)
+        self.Y = [cp.Variable((B.shape[1], n)) for B in Bs]
+        self.rho = cp.Parameter(nonneg=True)
+        t = cp.Variable()
+        I = np.eye(n)
+        GX = Gd @ self.X
+        cons = [self.X >> I, self.X << t * I, t <= cond_bound, GX + GX.T >> margin * I]
+        for A, B, Y in zip(A0s, Bs, self.Y):
+            S = A @ self.X + B @ Y + self.rho * GX
+            cons.append(S + S.T << -margin * I)
+        self.problem = cp.Problem(cp.Minimize(t), cons)
+
+    def solve(self, rho: float, solver: str) -> str:
+        self.rho.value = rho
+        settings = _SCS_SETTINGS if solver == "SCS" else {}
+        with warnings.catch_warnings():  # inaccurate statuses are handled by the caller
+            warnings.simplefilter("ignore", UserWarning)
+            self.problem.solve(solver=solver, **settings)
+        return self.problem.status
+
+    def design(self):
+        """(K list, P, X, Y list) from the solver's X, Y: P = X^{-1}, K_i = Y_i X^{-1}."""
+        X = _sym(np.asarray(self.X.value))
+        P = _sym(np.linalg.solve(X, np.eye(len(X))))
+        Ys = [np.asarray(Y.value) for Y in self.Y]
+        Ks = [np.linalg.solve(X, Y.T).T for Y in Ys]
+        return Ks, P, X, Ys
+
+
+@dataclass(frozen=True)
+class _Outcome:
+    kind: str  # "feasible" | "infeasible" | "failed"
+    rho: float
+    reason: str = ""
+    solver: str = ""
+    K: tuple = ()
+    P: np.ndarray | None = None
+    X: np.ndarray | None = None
+    Y: tuple = ()
+    checks: dict | None = None
+
+
+def _attempt(ms: _ModeSet, rho: float) -> _Outcome:
+    """Solve at rho with CLARABEL, falling back to SCS; feasible only if the result verifies."""
+    reasons: list[str] = []
+    first = None
+    for solver in ("CLARABEL", "SCS"):
+        try:
+            status = ms.solve(rho, solver)
+        except cp.error.SolverError as exc:
+            reasons.append(f"{solver} raised {exc}")
+            continue
+        if solver == "CLARABEL":
+            first = status
+            if status == cp.INFEASIBLE:
+                return _Outcome("infeasible", rho, f"CLARABEL: {status}")
+        elif status in (cp.INFEASIBLE, cp.INFEASIBLE_INACCURATE) and first == cp.INFEASIBLE_INACCURATE:
+            return _Outcome("infeasible", rho, f"CLARABEL: {first}, SCS: {status}")
+        if status in (cp.OPTIMAL, cp.OPTIMAL_INACCURATE) and ms.X.value is not None:
+            Ks, P, X, Ys = ms.design()
+            checks = {}
+            for A, B, K, label in zip(ms.A0s, ms.Bs, Ks, ms.labels):
+                checks.update(_mode_checks(A, B, ms.Gd, K, P, rho, ms.margin, label))
+            failed = [k for k, c in checks.items() if not c.holds]
+            if not failed:
+                return _Outcome("feasible", rho, status, solver, tuple(Ks), P, X, tuple(Ys), checks)
+            reasons.append(f"{solver}: status {status} but verification failed ({', '.join(failed)})")
+        else:
+            reasons.append(f"{solver}: status {status}")
+    return _Outcome("failed", rho, "; ".join(reasons))
+
+
+def _maximize(ms: _ModeSet, *, rtol: float) -> tuple[_Outcome | None, tuple[float, float], list[str]]:
+    """Bisection (geometric) for the largest rho with a verified solution, in [RHO_FLOOR, RHO_CEIL].
+
+    Returns the best verified outcome (None if no rho >= RHO_FLOOR is feasible), the bracket
+    (largest shown feasible, smallest not shown feasible) and notes on solver failures met."""
+    notes: list[str] = []
+
+    def run(r: float) -> _Outcome:
+        out = _attempt(ms, r)
+        if out.kind == "failed":
+            notes.append(f"rho = {r:.6g} counted as not shown feasible: {out.reason}")
+        return out
+
+    step = 4.0
+    best = run(1.0)
+    lo, hi = (1.0, None) if best.kind == "feasible" else (None, 1.0)
+    while lo is None:
+        r = hi / step
+        if r < RHO_FLOOR:
+            return None, (0.0, hi), notes
+        out = run(r)
+        if out.kind == "feasible":
+            lo, best = r, out
+        else:
+            hi = r
+    while hi is None:
+        r = lo * step
+        if r > RHO_CEIL:
+            notes.append(f"feasible up to the search ceiling rho = {lo:.6g}; the bracket's upper end is not a bound")
+            return best, (lo, math.inf), notes
+        out = run(r)
+        if out.kind == "feasible":
+            lo, best = r, out
+        else:
+            hi = r
+    while hi / lo > 1 + rtol:
+        r = math.sqrt(lo * hi)
+        out = run(r)
+        if out.kind == "feasible":
+            lo, best = r, out
+        else:
+            hi = r
+    return best, (lo, hi), notes
+
+
+def _fmt_modes(labels: Sequence[int]) -> str:
+    return ("mode " if len(labels) == 1 else "modes ") + ", ".join(map(str, labels))
+
+
+def _common_infeasible(A0s, Bs, Gd, rho: float, *, margin, cond_bound, what: str) -> LMIInfeasibleError:
+    """The error for an infeasible common problem, with each mode's feasibility alone at ``rho``."""
+    limits = f"(margin {margin:g}, cond(X) <= {cond_bound:g})"
+    if len(A0s) == 1:
+        return LMIInfeasibleError(f"eq:homogeneous_identitiesf infeasible {what} {limits}; "
+                                  "try a smaller rho or a larger cond_bound")
+    alone = {}
+    for i, (A, B) in enumerate(zip(A0s, Bs), start=1):
+        alone[i] = _attempt(_ModeSet([A], [B], Gd, margin=margin, cond_bound=cond_bound, labels=[i]), rho).kind
+    ok = [i for i, k in alone.items() if k == "feasible"]
+    bad = [i for i, k in alone.items() if k != "feasible"]
+    text = (f"no common X satisfies eq:homogeneous_identitiesf {what} {limits}; "
+            f"each mode alone at rho = {rho:g}: ")
+    text += "; ".join(f"{_fmt_modes(v)} {k}" for k, v in (("feasible", ok), ("not feasible", bad)) if v)
+    if ok and not bad:
+        text += ("; a mode-dependent Lyapunov function (Theorem 3, eq:MLF_LMI) may serve: use lyapunov=\"multiple\" "
+                 "(CLI --lyapunov multiple)")
+    else:
+        text += "; try a smaller rho or a larger cond_bound"
+    return LMIInfeasibleError(text)
+
+
+SCALING = "lambda_min(X) >= 1 (X >= I) fixes the scale of the homogeneous LMIs; X <= t I, t <= cond_bound; minimize t"
+
+
+def synthesize(*, A0, B, Gd, rho=None, lyapunov: str = "common", margin: float = DEFAULT_MARGIN,
+               cond_bound: float = DEFAULT_COND_BOUND, maximize_rho: bool = False, certify: bool = True,
+               rho_rtol: float = DEFAULT_RHO_RTOL) -> LMIDesign:
+    """Solve eq:homogeneous_identitiesf (``lyapunov="common"``, Theorem 1) or eq:MLF_LMI
+    (``"multiple"``, Theorem 3) for K_i = Y_i X^{-1} (eq:K_matrices) and P = X^{-1}.
+
+    ``A0``: per mode (n, n) (eq:A0_def); ``B``: per mode (n, m); ``Gd`` (n, n) (eq:Gh_def).
+    Exactly one of ``rho`` (> 0; for multiple also one per mode) and ``maximize_rho=True``.
+    ``margin`` (default 1e-3) and ``cond_bound`` (default 1e4): see the module docstring; the
+    condition-number bound I <= X <= cond_bound I applies at a given rho too. ``rho_rtol``: the
+    bisection stops when hi / lo <= 1 + rho_rtol. ``certify``: attach the exact certificate.
+
+    Raises ModelError (bad input), HypothesisError (eq:homogeneous_identities fail beyond 1e-9
+    relative), LMIInfeasibleError (infeasible: for common, with each mode's feasibility alone and
+    a pointer to ``lyapunov="multiple"``), SolverError (CLARABEL and the SCS fallback gave no
+    answer that verifies). A returned design has passed every check.
+    """
+    if lyapunov not in ("common", "multiple"):
+        raise ModelError(f"lyapunov must be 'common' or 'multiple', got {lyapunov!r}")
+    if (rho is None) == (not maximize_rho):
+        raise ModelError("give exactly one of rho and maximize_rho=True")
+    for name, v, low in (("margin", margin, 0.0), ("cond_bound", cond_bound, 1.0)):
+        if not (isinstance(v, (int, float)) and math.isfinite(v) and (v > low if name == "margin" else v >= low)):
+            raise ModelError(f"{name} must be a finite number {'> 0' if name == 'margin' else '>= 1'}, got {v!r}")
+    if not (0 < rho_rtol < 1):
+        raise ModelError(f"rho_rtol must be in (0, 1), got {rho_rtol}")
+    A0s = _per_mode(A0, "A0")
+    N = len(A0s)
+    Bs = _per_mode(B, "B", N)
+    Gd = _matrix(Gd, "Gd")
+    _check_shapes(A0s, Bs, Gd)
+    rhos = None if rho is None else _per_mode_rho(rho, N)
+    if rhos is not None and lyapunov == "common" and len(set(rhos)) > 1:
+        raise ModelError("lyapunov='common' takes one rho for all modes")
+    mu = _fit_degree(A0s, Gd)
+    identities = _identity_checks(A0s, Bs, Gd, mu, range(1, N + 1))
+    broken = [k for k, c in identities.items() if not c.holds]
+    if broken:
+        raise HypothesisError(
+            "eq:homogeneous_identities fail (" + ", ".join(f"{k} = {identities[k].value:.3g}" for k in broken)
+            + f" > {IDENTITY_TOL:g}, mu fitted = {mu}): the LMIs would not give eq:lyapunov_decay")
+    settings = dict(margin=margin, cond_bound=cond_bound)
+    notes: list[str] = []
+
+    groups = [list(range(N))] if lyapunov == "common" else [[i] for i in range(N)]
+    outcomes, brackets = [], []
+    for g in groups:
+        ms = _ModeSet([A0s[i] for i in g], [Bs[i] for i in g], Gd, labels=[i + 1 for i in g], **settings)
+        if maximize_rho:
+            out, bracket, more = _maximize(ms, rtol=rho_rtol)
+            notes.extend(f"{_fmt_modes([i + 1 for i in g])}: {t}" for t in more)
+            if out is None:
+                if lyapunov == "common":
+                    raise _common_infeasible(A0s, Bs, Gd, RHO_FLOOR, what=f"for any rho >= {RHO_FLOOR:g}", **settings)
+                raise LMIInfeasibleError(f"eq:MLF_LMI infeasible for mode {g[0] + 1} at every rho >= {RHO_FLOOR:g} "
+                                         f"(margin {margin:g}, cond(X) <= {cond_bound:g})")
+            brackets.append(bracket)
+        else:
+            out = _attempt(ms, rhos[g[0]])
+            if out.kind == "infeasible":
+                if lyapunov == "common":
+                    raise _common_infeasible(A0s, Bs, Gd, rhos[0], what=f"at rho = {rhos[0]:g}", **settings)
+                outcomes.append(out)
+                continue
+            if out.kind == "failed":
+                raise SolverError(f"CLARABEL failed on {'eq:homogeneous_identitiesf' if lyapunov == 'common' else 'eq:MLF_LMI'} "
+                                  f"({_fmt_modes([i + 1 for i in g])}, rho = {rhos[g[0]]:g}) and the SCS fallback "
+                                  f"did not verify: {out.reason}")
+        outcomes.append(out)
+    bad = [i + 1 for i, o in enumerate(outcomes) if o.kind != "feasible"]
+    if bad:
+        raise LMIInfeasibleError(f"eq:MLF_LMI infeasible for {_fmt_modes(bad)} (margin {margin:g}, "
+                                 f"cond(X) <= {cond_bound:g}, rho = {[rhos[i - 1] for i in bad]})")
+
+    if lyapunov == "common":
+        (out,) = outcomes
+        P = _frozen(out.P)
+        X = _frozen(out.X)
+        Ps, Xs = (P,) * N, (X,) * N
+        Ks, Ys = tuple(map(_frozen, out.K)), tuple(map(_frozen, out.Y))
+        rho_out: float | tuple[float, ...] = float(out.rho)
+        bracket_out = brackets[0] if brackets else None
+    else:
+        Ps = tuple(_frozen(o.P) for o in outcomes)
+        Xs = tuple(_frozen(o.X) for o in outcomes)
+        Ks = tuple(_frozen(o.K[0]) for o in outcomes)
+        Ys = tuple(_frozen(o.Y[0]) for o in outcomes)
+        rho_out = tuple(float(o.rho) for o in outcomes)
+        bracket_out = tuple(brackets) if brackets else None
+    checks = dict(identities)
+    for o in outcomes:
+        checks.update(o.checks)
+    cert = _certificate.certify(A0=A0s, B=Bs, Gd=Gd, K=Ks, P=Ps, rho=rho_out) if certify else None
+    if cert is not None and not cert.certified:
+        notes.append("exact certificate not obtained: " + "; ".join(
+            [f"{b.name}: {b.detail}" for b in cert.blocks if not b.holds] + list(cert.notes)))
+    return LMIDesign(
+        K=Ks, P=Ps, X=Xs, Y=Ys, rho=rho_out, rho_bracket=bracket_out, lyapunov=lyapunov, scaling=SCALING,
+        margin=float(margin), cond_bound=float(cond_bound),
+        solver=", ".join(sorted({o.solver for o in outcomes})), checks=checks, certificate=cert, mu=mu,
+        notes=tuple(notes),
+    )
+
+
+def largest_rho(*, A0, B, Gd, K, P) -> RhoBound:
+    """For GIVEN gains K_i and P (e.g. the paper's printed ones), per mode the largest rho for
+    which the block of eq:homogeneous_identitiesf / eq:MLF_LMI holds.
+
+    With L = X A0^T + A0 X + B Y + Y^T B^T and G = Gd X + X Gd^T (X = P^{-1}, Y = K X), the block
+    L + rho G <= 0 holds iff rho <= rho_max = lambda_min(G^{-1/2} (-L) G^{-1/2}) when G > 0. The
+    pencil (-L, G) is congruent (by P) to (-(P A_cl + A_cl^T P), P Gd + Gd^T P), A_cl = A0 + B K,
+    so rho_max is computed from that one, without inverting P (scipy.linalg.eigh, generalized).
+    rho_max may be negative (the block fails at every rho > 0). When G is not positive definite
+    (Theorem 1's hypothesis fails), the value is the largest real generalized eigenvalue c with
+    lambda_max(L_P + c G_P) <= 1e-9 ||.|| (nan if none), with a note. ``P``: one or one per mode.
+    """
+    A0s = _per_mode(A0, "A0")
+    N = len(A0s)
+    Bs, Ks, Ps = _per_mode(B, "B", N), _per_mode(K, "K", N), _per_mode(P, "P", N)
+    Gd = _matrix(Gd, "Gd")
+    n = _check_shapes(A0s, Bs, Gd)
+    rhos, gmins, notes = [], [], []
+    for i, (A, Bi, Ki, Pi) in enumerate(zip(A0s, Bs, Ks, Ps), start=1):
+        if Ki.shape != (Bi.shape[1], n) or Pi.shape != (n, n):
+            raise ModelError(f"mode {i}: K {Ki.shape} or P {Pi.shape} does not fit n = {n}, m = {Bi.shape[1]}")
+        Pi = _sym(Pi)
+        PA, PG = Pi @ (A + Bi @ Ki), Pi @ Gd
+        L, G = PA + PA.T, PG + PG.T
+        gmin = float(np.linalg.eigvalsh(G).min())
+        if np.linalg.eigvalsh(Pi).min() <= 0:
+            notes.append(f"mode {i}: P is not positive definite")
+        try:
+            r = float(scipy.linalg.eigh(-L, G, eigvals_only=True)[0])
+        except np.linalg.LinAlgError:
+            tol = 1e-9 * (np.linalg.norm(L, 2) + np.linalg.norm(G, 2))
+            cands = [c.real for c in scipy.linalg.eigvals(-L, G) if np.isfinite(c) and abs(c.imag) <= 1e-9 * max(1, abs(c))]
+            ok = [c for c in cands if np.linalg.eigvalsh(L + c * G).max() <= tol * max(1.0, abs(c))]
+            r = max(ok) if ok else float("nan")
+            notes.append(f"mode {i}: P Gd + Gd^T P is not positive definite (lambda_min = {gmin:.3g}); "
+                         "Theorem 1's hypothesis fails and rho is the largest rho with the block <= 0 (nan if none)")
+        rhos.append(r)
+        gmins.append(gmin)
+    return RhoBound(rho=tuple(rhos), G_min_eig=tuple(gmins), notes=tuple(notes))
+
+
+def dilate(*, K, P, rho: float, Gd, mu: float, s: float) -> DilatedSolution:
+    """The exact map of a solution of eq:homogeneous_identitiesf at rho to one at e^{mu s} rho.
+
+    With d(s) = expm(s Gd), eq:homogeneous_identities give A0 d(s) = e^{mu s} d(s) A0 and
+    d(s) B = e^s B, and d(s) commutes with Gd. For X' = d(s) X d(s)^T and
+    Y' = e^{(1+mu) s} Y d(s)^T this gives, exactly,
+
+        L(X', Y') + rho' G(X') = e^{mu s} d(s) [L(X, Y) + rho G(X)] d(s)^T,   rho' = e^{mu s} rho,
+
+    a congruence, so the block keeps its sign. In terms of the returned matrices:
+    ``P' = d(-s)^T P d(-s)``, ``K' = e^{(1+mu) s} K d(-s)``, ``rho' = e^{mu s} rho``.
+    The canonical norm becomes ||x||_{d,P'} = e^{-s} ||x||_{d,P}, the control law eq:u is
+    unchanged, and so is the settling-time bound eq:finite_time_stability
+    (||x0||'^{-mu} / (-mu rho') = ||x0||^{-mu} / (-mu rho)): rho alone does not measure speed.
+    ``K`` (m, n), ``P`` (n, n) for one mode (apply per mode with the same s for a common P).
+    """
+    K, P, Gd = _matrix(K, "K"), _matrix(P, "P"), _matrix(Gd, "Gd")
+    for name, v in (("rho", rho), ("mu", mu), ("s", s)):
+        if not (isinstance(v, (int, float)) and math.isfinite(v)):
+            raise ModelError(f"{name} must be a finite number, got {v!r}")
+    d_minus = scipy.linalg.expm(-s * Gd)
+    return DilatedSolution(K=math.exp((1 + mu) * s) * K @ d_minus, P=_sym(d_minus.T @ P @ d_minus),
+                           rho=math.exp(mu * s) * rho, s=float(s))
