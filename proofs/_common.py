@@ -32,6 +32,7 @@ __all__ = [
     "LinearSolution",
     "nc_reduce",
     "nc_symbols",
+    "is_positive_definite",
     "is_zero_matrix",
     "EXAMPLE1_MODES",
     "homogeneity_solutions",
@@ -290,3 +291,10 @@ EXAMPLE1_MODES = (
     (sp.Matrix([[0, 1, 0, 0], [0, 0, 3, 0], [0, 0, 0, 1], [0, 0, 0, 0]]),
      sp.Matrix([[0, 0], [0, 0], [0, 0], [-1, -2]])),
 )
+
+
+def is_positive_definite(M: sp.Matrix) -> bool:
+    """Exact test for a symmetric matrix: all leading principal minors > 0 (Sylvester's criterion)."""
+    if M != M.T:
+        return False
+    return all(M[:k, :k].det() > 0 for k in range(1, M.rows + 1))
