@@ -63,8 +63,8 @@ __all__ = [
 #: ||x||_{d,sigma} <= SETTLE_RTOL * ||x0||_{d,sigma(0)} (a millionth of the initial size).
 SETTLE_RTOL = 1e-6
 
-#: ``method="auto"`` picks Radau when t_final * max ||J||_2 exceeds this (see :func:`simulate`).
-#: An explicit Runge-Kutta method needs h ||J|| below its stability bound (about 3-6 for RK45 /
+#: ``method="auto"`` picks Radau when t_final * max rho(J) exceeds this (see :func:`_choose_method`).
+#: An explicit Runge-Kutta method needs h rho(J) below its stability bound (about 3-6 for RK45 /
 #: DOP853 on the negative real axis), i.e. at least ~S/6 steps for stability alone; above 1e3 that
 #: exceeds what accuracy at rtol ~1e-9 needs on an O(1) time scale, and the implicit method wins.
 STIFFNESS_THRESHOLD = 1e3
@@ -283,6 +283,11 @@ def _check_table(times: NDArray, modes: NDArray, *, n_modes: int, where: Callabl
         )
 
 
+def _first_nonblank(text: str) -> int:
+    """The 1-based number of the first non-blank line of ``text``."""
+    return next((i for i, line in enumerate(text.splitlines(), start=1) if line.strip()), 0)
+
+
 @dataclass(frozen=True, eq=False)
 class SwitchingTable(TimeSwitching):
     """sigma(t) = modes[k] for times[k] <= t < times[k+1]: a table of (time, mode) rows, 0-based modes,
@@ -317,14 +322,13 @@ class SwitchingTable(TimeSwitching):
             text = path.read_text(encoding="utf-8")
         except (OSError, UnicodeDecodeError) as exc:
             raise ModelError(f"cannot read switching table {path}: {exc}") from None
-        times, modes, lines = [], [], []
+        times, modes, rows = [], [], []
         for lineno, line in enumerate(text.splitlines(), start=1):
             fields = [f.strip() for f in line.split(",")]
             if fields == [""]:
                 continue
-            if not times and not lines and [f.lower() for f in fields] == ["time", "mode"]:
-                lines.append(0)  # the header: not a row
-                continue
+            if not rows and lineno == _first_nonblank(text) and [f.lower() for f in fields] == ["time", "mode"]:
+                continue  # the optional header
             if len(fields) != 2:
                 raise ModelError(f"{path}, line {lineno}: expected 'time,mode', got {line.strip()!r}")
             try:
@@ -337,12 +341,11 @@ class SwitchingTable(TimeSwitching):
                 raise ModelError(f"{path}, line {lineno}: mode {fields[1]!r} is not an integer (modes are 1..N)") from None
             times.append(t)
             modes.append(mode - 1)
-            lines.append(lineno)
-        rows = [ln for ln in lines if ln]
-        t_arr, m_arr = np.array(times, dtype=float), np.array(modes, dtype=np.int64)
+            rows.append(lineno)
         n_modes = _check_n_modes(n_modes)
         if not rows:
             raise ModelError(f"{path}: the switching table has no rows")
+        t_arr, m_arr = np.array(times, dtype=float), np.array(modes, dtype=np.int64)
         _check_table(t_arr, m_arr, n_modes=n_modes, where=lambda i: f"{path}, line {rows[i]}", base=1)
         return cls(times=t_arr, modes=m_arr, n_modes=n_modes)
 
@@ -646,11 +649,15 @@ def _segment_functions(plant: _Plant, controller: Any, sigma: int, omega: Callab
 def _choose_method(
     method: str, *, plant: _Plant, controller: Any, x0: NDArray, t_final: float, threshold: float, atol: NDArray
 ) -> tuple[str, str]:
-    """The integrator to run and why. ``auto``: S = t_final * max ||J_sigma(x)||_2 over the modes and
-    over x in {x0, x_s}, J_sigma = A_sigma + B_sigma du/dx (batched finite differences) and x_s the
-    point of the ray through x0 where V reaches the settle threshold (the homogeneous gain grows
-    towards 0 when mu < 0 and at large x when mu > 0: the two ends bracket the stiffness);
-    Radau if S > STIFFNESS_THRESHOLD, DOP853 otherwise."""
+    """The integrator to run and why. ``auto``: S = t_final * max rho(J_sigma(x)) (spectral radius)
+    over the modes and over x in {x0, x_s}, J_sigma = A_sigma + B_sigma du/dx (batched finite
+    differences) and x_s the point of the ray through x0 where V reaches the settle threshold (the
+    homogeneous gain grows towards 0 when mu < 0 and at large x when mu > 0: the two ends bracket the
+    fastest local time scale). S counts the fastest time constants in the horizon: an explicit
+    method must keep h rho(J) within its stability bound for the whole run (>= S/6 steps) while an
+    implicit one can step over them once they have decayed. Radau if S > STIFFNESS_THRESHOLD,
+    DOP853 otherwise. (The spectral radius, not ||J||_2: companion-form gains make ||J||_2 orders
+    of magnitude above the eigenvalues that limit an explicit step.)"""
     if method != "auto":
         if method not in _METHODS:
             raise ModelError(f"method {method!r} is not one of auto, {', '.join(_METHODS)}")
@@ -658,14 +665,14 @@ def _choose_method(
     if not np.any(x0):
         return "DOP853", "auto: x0 = 0"
     xs = _ray_scale(controller, x0, threshold, plant.N) * x0
-    norms = [
-        np.linalg.norm(plant.A[j] + plant.B[j] @ _fd_law_jacobian(controller, j, atol)(x), 2)
+    radii = [
+        np.max(np.abs(np.linalg.eigvals(plant.A[j] + plant.B[j] @ _fd_law_jacobian(controller, j, atol)(x))))
         for j in range(plant.N)
         for x in (x0, xs)
     ]
-    S = t_final * float(max(norms))
+    S = t_final * float(max(radii))
     chosen = "Radau" if S > STIFFNESS_THRESHOLD else "DOP853"
-    return chosen, f"auto: stiffness t_final*max||J||_2 = {S:.3g} {'>' if chosen == 'Radau' else '<='} {STIFFNESS_THRESHOLD:g}"
+    return chosen, f"auto: stiffness t_final*max rho(J) = {S:.3g} {'>' if chosen == 'Radau' else '<='} {STIFFNESS_THRESHOLD:g}"
 
 
 class _Recorder:
