@@ -12,7 +12,9 @@ import pytest
 import scipy.integrate
 
 from paper_repro import analysis as an
+from paper_repro.dilation import Dilation
 from paper_repro.errors import HypothesisError, ModelError
+from paper_repro.hnorm import HomogeneousNorm
 
 MUS = [-1.0, -0.5, -0.1, 0.0, 0.5, 1.0]
 
@@ -142,7 +144,7 @@ def test_kappa_closed_form_diagonal_2x2(g1, method):
         direct = an.disturbance_ratio(res.x, Gd=np.diag([g1, 1.0]), P=np.eye(2), E=np.array([0.0, 1.0]), mu=mu,
                                       disturbances=an.DisturbanceClass.ball(w))
         assert direct == pytest.approx(res.kappa, rel=1e-9)
-        assert math.log(an.HomogeneousNorm(Gd=np.diag([g1, 1.0]), P=np.eye(2))(res.x)) >= math.log(r) - 1e-9
+        assert math.log(HomogeneousNorm(Gd=np.diag([g1, 1.0]), P=np.eye(2))(res.x)) >= math.log(r) - 1e-9
 
 
 GENERAL = dict(Gd=np.array([[0.5, 0.2, 0.0], [0.0, 0.8, 0.0], [0.0, 0.0, 1.0]]), E=np.eye(3), mu=-0.1,
@@ -166,7 +168,6 @@ def test_kappa_general_is_monotone_and_dominates_random_points():
     assert all(k.tail_bound is not None and k.tail_bound <= k.kappa for k in ks)
 
     rng = np.random.default_rng(7)
-    from paper_repro.dilation import Dilation
     z = rng.standard_normal((4000, 3))
     z /= np.sqrt(np.einsum("ki,ij,kj->k", z, P, z))[:, None]
     for r, k in zip(rs, ks):
@@ -184,7 +185,6 @@ def test_kappa_everywhere_matched_blows_up_unless_mu_is_minus_one():
     ke = an.kappa_everywhere(Gd=Gd, P=P, E=E, mu=-0.2, disturbances=W)
     assert ke.infinite is True and ke.rate_is_exact and ke.rate == pytest.approx(0.8, rel=1e-12)
     best = an.kappa_outside(1.0, Gd=Gd, P=P, E=E, mu=-0.2, disturbances=W)
-    from paper_repro.dilation import Dilation
     for s in (-2.0, -10.0, -30.0):
         x = Dilation(Gd).apply(s, best.z)
         direct = an.disturbance_ratio(x, Gd=Gd, P=P, E=E, mu=-0.2, disturbances=W)
@@ -200,7 +200,6 @@ def test_kappa_everywhere_general_lower_bound_is_attained_by_the_direct_ratio():
     P = _general_P()
     ke = an.kappa_everywhere(P=P, **GENERAL)
     assert ke.infinite is True and not ke.rate_is_exact and ke.rate > 0
-    from paper_repro.dilation import Dilation
     L = np.linalg.cholesky(P)
     _, w_star = GENERAL["disturbances"].extreme(L.T @ GENERAL["E"])
     for s in (-1.0, -5.0, -20.0):
