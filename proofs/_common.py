@@ -32,6 +32,7 @@ __all__ = [
     "LinearSolution",
     "nc_reduce",
     "nc_symbols",
+    "nc_transpose",
     "is_positive_definite",
     "is_zero_matrix",
     "EXAMPLE1_MODES",
@@ -197,6 +198,13 @@ def nc_reduce(expr: sp.Expr, rules: Mapping[sp.Expr, sp.Expr], *, max_steps: int
         prefix, suffix = word[:i], word[i + len(pattern):]
         todo.extend((prefix + w + suffix, coeff * c) for w, c in replacement.items())
     return sp.Add(*(sp.simplify(c) * sp.Mul(*w) for w, c in normal.items()))
+
+
+def nc_transpose(expr: sp.Expr, transposes: Mapping[sp.Symbol, sp.Symbol]) -> sp.Expr:
+    """Transpose of a noncommutative polynomial: reverse every word and map each symbol to its
+    transpose (``transposes`` lists each pair once, ``{x: xT, P: P}``; a symmetric one maps to itself)."""
+    pairs = {**transposes, **{v: k for k, v in transposes.items()}}
+    return sp.Add(*(c * sp.Mul(*(pairs[f] for f in reversed(w))) for w, c in _terms(expr).items()))
 
 
 def _single_word(expr: sp.Expr) -> Word:
