@@ -20,7 +20,6 @@ from paper_repro.errors import ModelError
 from paper_repro.model import SwitchedLinearSystem
 from paper_repro.simulate import (
     SETTLE_RTOL,
-    STIFFNESS_THRESHOLD,
     PeriodicSwitching,
     RandomDwellSwitching,
     StateDependentDwellSwitching,
@@ -162,7 +161,8 @@ def test_switches_exactly_at_table_times(two_modes, tmp_path):
         x = sl.expm((b - a) * two_modes["Acl"][s]) @ x
 
 
-def test_no_rhs_evaluation_straddles_a_switch(two_modes):
+@pytest.mark.parametrize("method", ["Radau", "LSODA", "DOP853"])
+def test_no_rhs_evaluation_straddles_a_switch(two_modes, method):
     """Every right-hand-side evaluation f(t, x) in mode s has t inside a segment [t_k, t_{k+1}] of
     mode s: pairs (controller call, omega call) made by one evaluation share the same x."""
     log = []
@@ -174,7 +174,7 @@ def test_no_rhs_evaluation_straddles_a_switch(two_modes):
 
     sw = PeriodicSwitching(period=0.23, n_modes=2)
     res = simulate(two_modes["modes"], law, x0=two_modes["x0"], t_final=2.0, switching=sw, omega=omega,
-                   method="Radau")
+                   method=method)
     sched = sw.schedule(2.0)
     starts = np.append(sched.times, 2.0)
     first_w = next(i for i, e in enumerate(log) if e[0] == "w")  # simulate's own check of omega(0, x0)
@@ -257,18 +257,20 @@ def test_step_and_time_caps(one_mode):
     assert res.stop_reason == "max_wall_time" and res.n_steps == 0
 
 
-def test_auto_method_rule(one_mode):
-    """The rule: Radau iff t_final * max rho(A + B du/dx) > STIFFNESS_THRESHOLD (here du/dx = K)."""
+def test_auto_is_lsoda_and_records_stiffness(one_mode):
+    """auto = LSODA; its stiff (BDF) steps are counted: none for poles -1..-4 over 2 s, some for
+    poles -1e3..-4e3 over 1 s (after the fast transient a nonstiff method is held to h ~ 1/4000 by
+    stability alone, which is LSODA's criterion for switching to BDF); both accurate."""
     A, B, x0 = one_mode["A"], one_mode["B"], one_mode["x0"]
+    stiff_steps = []
     for poles, t_final in (([-1, -2, -3, -4.0], 2.0), ([-1e3, -2e3, -3e3, -4e3], 1.0)):
         K = chain_gain(poles)
-        S = t_final * np.max(np.abs(np.linalg.eigvals(A + B @ K)))
-        law = LinearLaw([K], [lyap_P(A + B @ K)])
-        res = simulate([(A, B)], law, x0=x0, t_final=t_final, settle_threshold=0.0)
-        assert res.method == ("Radau" if S > STIFFNESS_THRESHOLD else "DOP853"), (res.method, res.method_reason)
+        res = simulate([(A, B)], LinearLaw([K], [lyap_P(A + B @ K)]), x0=x0, t_final=t_final, settle_threshold=0.0)
+        assert res.method == "LSODA" and res.jacobian == "fd" and res.method_reason.startswith("auto")
         ref = exact(A + B @ K, x0, res.t)
         assert np.max(np.abs(res.x - ref)) <= 1e3 * 1e-9 * np.max(np.abs(ref))
-    assert res.method == "Radau" and res.jacobian == "fd"  # the stiff case is the second
+        stiff_steps.append(res.n_stiff_steps)
+    assert stiff_steps[0] == 0 and stiff_steps[1] > 0, stiff_steps
 
 
 # --- sampled data ---------------------------------------------------------------------------------
