@@ -1,0 +1,579 @@
+"""The canonical homogeneous norm ||x||_d, the projection pi_d(x) and the gradient of ||x||_d.
+
+For a dilation d(s) = exp(s Gd) and the weighted norm ||y||_P = sqrt(y^T P y) with P > 0 and
+P Gd + Gd^T P > 0 (paper, Notation), the map s -> ||d(-s) x||_P is strictly decreasing, and the
+canonical homogeneous norm induced by ||.||_P is ||0||_d = 0 and, for x != 0,
+
+    ||x||_d = e^{s*},   s* the unique root of  F(s) = ln ||d(-s) x||_P = 0.
+
+It is d-homogeneous of degree 1, ||d(s) x||_d = e^s ||x||_d. Further (proof of Theorem 1,
+theorem:free_disturbances, and its use in eq:u / eq:u_M):
+
+    pi_d(x) = d(-ln ||x||_d) x                        (so ||pi_d(x)||_P = 1),
+    d||x||_d/dx = ||x||_d pi^T P d(-ln ||x||_d) / (pi^T P Gd pi),   pi = pi_d(x).
+
+Algorithm. With Q = P Gd + Gd^T P, F'(s) = -(1/2) y^T Q y / y^T P y, y = d(-s)x, so F' lies in
+[-b, -a] where a = lambda_min / 2 and b = lambda_max / 2 of the pencil (Q, P), i.e. of
+P^{1/2} Gd P^{-1/2} + P^{-1/2} Gd^T P^{1/2}. Hence F(s) = rho - c s with c in [a, b] and
+rho = ln ||x||_P: s* lies in the bracket [min(rho/a, rho/b), max(rho/a, rho/b)]. Newton's method on
+F starts from s0 = rho / sigma0, sigma0 = -F'(0) (the first Newton step from s = 0); a step that
+leaves the current bracket is replaced by bisection, so the iteration always converges. Everything
+is done in log space (x is rescaled by max_i |x_i|, d(-s)x is kept as exp(log_scale) * direction by
+``Dilation.propagate``), so |x| from 1e-300 to 1e300 neither overflows nor underflows; ``log`` gives
+ln ||x||_d even where ||x||_d itself is not a finite double.
+
+With the eigendecomposition Gd = V L V^{-1} (``Dilation`` methods "diagonal" and "eigen"), one
+evaluation of F and F' costs O(n^2) per point and no matrix exponential, vectorized over points.
+Defective Gd (Jordan blocks) use the stacked scipy.linalg.expm of ``Dilation`` ("expm"): exact, but
+about 20 us per point and Newton step. A single point with a real spectrum (the case Gd = I + mu G0
+of the paper's examples) takes a pure-Python path that avoids numpy's per-call overhead.
+
+Tolerance: ``tol`` bounds the last Newton correction of s* = ln ||x||_d, i.e. the relative error of
+||x||_d (plus 4 ulp of s* when |s*| is so large that tol is below its spacing). The attainable
+accuracy is about cond(V) * u times the conditioning of ||.||_d at x (u = 1.1e-16); see ``Dilation``.
+"""
+
+from __future__ import annotations
+
+import functools
+import math
+import operator
+from dataclasses import dataclass
+
+import numpy as np
+import scipy.linalg
+
+from paper_repro.dilation import Dilation, real_square_matrix
+from paper_repro.errors import ModelError, SolverError
+
+__all__ = [
+    "HomogeneousNorm",
+    "NormEvaluation",
+    "gradient",
+    "hnorm",
+    "hnorm_bisection",
+    "log_hnorm",
+    "projection",
+]
+
+# Newton converges in about 5 steps here; bisection from the widest bracket a double allows
+# (|s| <= 1e6, width >= tol) needs < 70 halvings. Past this, something is wrong: SolverError.
+MAX_ITERATIONS = 200
+
+# Symmetry of P is checked at the package's identity tolerance (DESIGN.md, "Tolerances"); P is
+# then replaced by (P + P^T)/2.
+SYMMETRY_RTOL = 1e-9
+
+_EPS = float(np.finfo(float).eps)
+
+
+@dataclass(frozen=True)
+class NormEvaluation:
+    """ln ||x||_d and pi_d(x) from one solve.
+
+    log_norm: float for x (n,), (N,) array for x (N, n); -inf at x = 0.
+    projection: pi_d(x) = d(-ln ||x||_d) x, same shape as x; 0 at x = 0 by convention (the paper
+    defines pi_d on x != 0 only).
+    """
+
+    log_norm: float | np.ndarray
+    projection: np.ndarray
+
+    @property
+    def norm(self) -> float | np.ndarray:
+        """||x||_d = exp(log_norm); inf where ||x||_d exceeds the largest double."""
+        with np.errstate(over="ignore"):
+            value = np.exp(self.log_norm)
+        return float(value) if np.ndim(value) == 0 else value
+
+
+class HomogeneousNorm:
+    """The canonical homogeneous norm ||.||_d induced by ||y||_P = sqrt(y^T P y), d(s) = exp(s Gd).
+
+    Does the precomputation once (eigendecomposition, bracket rates, pure-Python copies for the
+    single-point path); the control law and the closed-loop right-hand side call it at every step.
+
+    Parameters
+    ----------
+    Gd : (n, n) real anti-Hurwitz generator.
+    P : (n, n) symmetric positive definite with P Gd + Gd^T P positive definite.
+    tol : tolerance on s* = ln ||x||_d, i.e. relative tolerance on ||x||_d (default 1e-12).
+    method : ``Dilation`` method ("diagonal", "eigen", "expm", None = automatic).
+
+    Raises ModelError (a ValueError) when Gd or P are malformed (shape, NaN, complex), when P is
+    not symmetric positive definite, or when P Gd + Gd^T P is not positive definite; the message
+    gives the smallest eigenvalue.
+    """
+
+    def __init__(self, *, Gd, P, tol: float = 1e-12, method: str | None = None):
+        G = real_square_matrix(Gd, name="Gd")
+        Pm = real_square_matrix(P, name="P")
+        if Pm.shape != G.shape:
+            raise ModelError(f"P has shape {Pm.shape} but Gd has shape {G.shape}")
+        if not (isinstance(tol, (int, float)) and math.isfinite(tol) and tol > 0):
+            raise ModelError(f"tol must be a positive finite number, got {tol!r}")
+        asym = float(np.linalg.norm(Pm - Pm.T)) / max(float(np.linalg.norm(Pm)), np.finfo(float).tiny)
+        if asym > SYMMETRY_RTOL:
+            raise ModelError(f"P is not symmetric: ||P - P^T|| / ||P|| = {asym:.3g} > {SYMMETRY_RTOL:g}")
+        Pm = 0.5 * (Pm + Pm.T)
+        lam_P = float(np.linalg.eigvalsh(Pm)[0])
+        if not lam_P > 0.0:
+            raise ModelError(f"P is not positive definite: smallest eigenvalue {lam_P:.6g}")
+        Q = Pm @ G + G.T @ Pm
+        lam_Q = float(np.linalg.eigvalsh(Q)[0])
+        if not lam_Q > 0.0:
+            raise ModelError(
+                "P Gd + Gd^T P is not positive definite (the dilation is not monotone in "
+                f"||.||_P): smallest eigenvalue {lam_Q:.6g}"
+            )
+        rates = scipy.linalg.eigh(Q, Pm, eigvals_only=True)
+        self._a = 0.5 * float(rates[0])
+        self._b = 0.5 * float(rates[-1])
+        if not self._a > 0.0:  # rounding in the generalized eigensolver for a barely-PD Q
+            raise ModelError(f"P Gd + Gd^T P is not positive definite relative to P: rate {self._a:.3g}")
+        self._dilation = Dilation(G, method=method)
+        self._P = Pm
+        self._Q = Q
+        self._tol = float(tol)
+        self._transposed: Dilation | None = None
+        for arr in (self._P, self._Q):
+            arr.setflags(write=False)
+        self._scalar = _ScalarSolver(self) if self._dilation.method != "expm" and self._dilation.is_real_spectrum else None
+
+    # ------------------------------------------------------------------ properties
+    @property
+    def dilation(self) -> Dilation:
+        return self._dilation
+
+    @property
+    def Gd(self) -> np.ndarray:
+        return self._dilation.Gd
+
+    @property
+    def P(self) -> np.ndarray:
+        return self._P
+
+    @property
+    def n(self) -> int:
+        return self._dilation.n
+
+    @property
+    def tol(self) -> float:
+        return self._tol
+
+    @property
+    def rate_bounds(self) -> tuple[float, float]:
+        """(a, b): -dF/ds lies in [a, b], so e^{-b s} <= ||d(-s)y||_P / ||y||_P <= e^{-a s}, s >= 0."""
+        return self._a, self._b
+
+    def __repr__(self) -> str:
+        return f"HomogeneousNorm(n={self.n}, method={self._dilation.method!r}, tol={self._tol:g})"
+
+    # ------------------------------------------------------------------ public evaluation
+    def __call__(self, x) -> float | np.ndarray:
+        """||x||_d: a float for x (n,), an (N,) array for x (N, n); 0 at x = 0."""
+        log_norm = self.log(x)
+        with np.errstate(over="ignore"):
+            value = np.exp(log_norm)
+        return float(value) if np.ndim(value) == 0 else value
+
+    def log(self, x) -> float | np.ndarray:
+        """ln ||x||_d (finite for every finite nonzero x, even where ||x||_d overflows); -inf at 0."""
+        X, single = self._validate(x)
+        if single and self._scalar is not None:
+            return self._scalar.solve(X[0].tolist(), with_projection=False)[0]
+        log_norm = self._solve(X, with_projection=False)[0]
+        return float(log_norm[0]) if single else log_norm
+
+    def projection(self, x) -> np.ndarray:
+        """pi_d(x) = d(-ln ||x||_d) x, on the unit sphere ||.||_P = 1; 0 at x = 0 (convention)."""
+        return self.evaluate(x).projection
+
+    def evaluate(self, x) -> NormEvaluation:
+        """ln ||x||_d and pi_d(x) from a single solve (what eq:u needs)."""
+        X, single = self._validate(x)
+        if single and self._scalar is not None:
+            log_norm, proj = self._scalar.solve(X[0].tolist(), with_projection=True)
+            return NormEvaluation(log_norm=log_norm, projection=np.array(proj))
+        log_norm, proj = self._solve(X, with_projection=True)
+        if single:
+            return NormEvaluation(log_norm=float(log_norm[0]), projection=proj[0])
+        return NormEvaluation(log_norm=log_norm, projection=proj)
+
+    def gradient(self, x) -> np.ndarray:
+        """d||x||_d/dx = ||x||_d pi^T P d(-ln ||x||_d) / (pi^T P Gd pi), same shape as x.
+
+        The row vector d(-s)^T P pi is computed with the dilation generated by Gd^T, in log-scaled
+        form, so the result overflows only where the gradient itself does. Raises ModelError at
+        x = 0, where ||.||_d is not differentiable.
+        """
+        X, single = self._validate(x)
+        zero = ~np.any(X, axis=1)
+        if np.any(zero):
+            raise ModelError(
+                f"the gradient of ||x||_d is undefined at x = 0 (rows {np.flatnonzero(zero).tolist()})"
+            )
+        log_norm, pi = self._solve(X, with_projection=True)
+        if self._transposed is None:
+            self._transposed = Dilation(self.Gd.T)
+        row = self._transposed.log_apply(-log_norm, pi @ self._P)
+        denominator = 0.5 * np.einsum("ki,ij,kj->k", pi, self._Q, pi)
+        with np.errstate(over="ignore"):
+            scale = np.exp(log_norm + row.log_scale) / denominator
+        grad = scale[:, None] * row.direction
+        return grad[0] if single else grad
+
+    # ------------------------------------------------------------------ internals
+    def _validate(self, x) -> tuple[np.ndarray, bool]:
+        X = np.asarray(x)
+        if X.dtype.kind not in "iuf":
+            raise ModelError(f"x must be a real numeric array, got dtype {X.dtype}")
+        if X.ndim not in (1, 2) or X.shape[-1] != self.n:
+            raise ModelError(f"x must have shape ({self.n},) or (N, {self.n}), got {X.shape}")
+        X = X.astype(float, copy=False)
+        # math.isfinite on a short list is ~5x cheaper than numpy's call overhead.
+        finite = all(map(math.isfinite, X.tolist())) if X.ndim == 1 else np.isfinite(X).all()
+        if not finite:
+            raise ModelError("x has non-finite entries (NaN or inf)")
+        return (X[None, :], True) if X.ndim == 1 else (X, False)
+
+    def _solve(self, X: np.ndarray, *, with_projection: bool) -> tuple[np.ndarray, np.ndarray | None]:
+        """Vectorized safeguarded Newton on X (N, n): ln ||x_k||_d (N,) and pi_d(x_k) (N, n) or None."""
+        N = X.shape[0]
+        log_norm = np.full(N, -np.inf)
+        proj = np.zeros_like(X) if with_projection else None
+        XT = np.ascontiguousarray(X.T)  # points along the last axis: fast reductions over n
+        peak = np.abs(XT).max(axis=0)
+        nonzero = np.flatnonzero(peak > 0.0)
+        if nonzero.size == 0:
+            return log_norm, proj
+        if nonzero.size < N:
+            XT, peak = XT[:, nonzero], peak[nonzero]
+        log_r = np.log(peak)
+        XhT = XT / peak
+        rho = log_r + 0.5 * np.log(np.sum((self._P @ XhT) * XhT, axis=0))
+        lo, hi = _bracket(rho, self._a, self._b)
+        kind = _PropagateResidual if self._dilation.method == "expm" else _ModalResidual
+        residual = kind(self, XhT, log_r)
+        s0 = np.clip(residual.initial_guess(rho), lo, hi)
+        s = _newton(residual, s=s0, lo=lo, hi=hi, tol=self._tol)
+        log_norm[nonzero] = s
+        if with_projection:
+            proj[nonzero] = residual.projection(s)
+        return log_norm, proj
+
+
+def _bracket(rho, a: float, b: float):
+    """[lo, hi] containing s* = rho / c for some c in [a, b], widened by rounding allowances.
+
+    Widening is harmless (the bracket only safeguards Newton); it covers the rounding of F.
+    """
+    s_a, s_b = rho / a, rho / b
+    lo, hi = np.minimum(s_a, s_b), np.maximum(s_a, s_b)
+    pad = 1e-12 + 1e-9 * np.abs(s_a)
+    return lo - pad, hi + pad
+
+
+def _newton(residual, *, s: np.ndarray, lo: np.ndarray, hi: np.ndarray, tol: float) -> np.ndarray:
+    """Safeguarded Newton for the decreasing F of ``residual`` on every point, vectorized.
+
+    F(lo) > 0 >= F(hi) is maintained; a Newton step leaving [lo, hi] is replaced by the midpoint.
+    A point stops when its last correction, or half its bracket width, is <= tol + 4 ulp(s): the
+    second rule ends the cycle between two neighbouring values that rounding noise in F (about
+    u |s| max|l|) can cause when it exceeds tol, as it can for |s| in the hundreds. The working set is compacted (and the
+    residual restricted to it) once fewer than half of its points still move, so that a few slow
+    points do not keep the whole batch iterating, and there is no fancy indexing at every step.
+    Returns s (the input array, updated in place).
+    """
+    out = s
+    work = None  # None: every point; else the indices (into out) of the working set
+    for _ in range(MAX_ITERATIONS):
+        F, dF = residual(s)
+        above = F > 0.0
+        np.copyto(lo, s, where=above)
+        np.copyto(hi, s, where=~above)
+        step = s - F / dF
+        outside = ~((step >= lo) & (step <= hi))
+        np.copyto(step, 0.5 * (lo + hi), where=outside)
+        threshold = tol + 4.0 * _EPS * np.abs(s)
+        moving = (np.abs(step - s) > threshold) & (hi - lo > 2.0 * threshold)
+        s[...] = step
+        n_moving = int(np.count_nonzero(moving))
+        if work is not None:
+            out[work] = s
+        if n_moving == 0:
+            return out
+        if n_moving < s.size // 2:
+            work = np.flatnonzero(moving) if work is None else work[moving]
+            s, lo, hi = s[moving], lo[moving], hi[moving]
+            residual = residual.restrict(moving)
+    raise SolverError(
+        f"homogeneous norm: Newton/bisection did not converge for {s.size} points "
+        f"in {MAX_ITERATIONS} iterations"
+    )
+
+
+class _ModalResidual:
+    """F(s) = ln ||d(-s) x||_P and F'(s) for x = r x^ in modal coordinates, no matrix exponential.
+
+    With z = V^{-1} x^ and w = e^{-sL} z: ||d(-s)x^||_P^2 = w^H H w with H = V^H P V, and
+    y^T Q y = w^H H1 w with H1_ij = H_ij (conj(l_i) + l_j). ln|w_i| is shifted by its maximum
+    over i before exponentiating (no overflow or underflow). Points lie along the last axis,
+    (n, K), where numpy's reductions over the small first axis are fast.
+    """
+
+    __slots__ = ("_log_r", "_log_modulus", "_phase", "_lam", "_V", "_HH1", "_log_H_diag")
+
+    def __init__(self, norm: HomogeneousNorm, XhT: np.ndarray, log_r: np.ndarray):
+        dil = norm.dilation
+        V, lam = dil.eigenvectors, dil.eigenvalues
+        H = V.conj().T @ norm.P @ V
+        H = 0.5 * (H + H.conj().T)
+        self._HH1 = np.vstack([H, H * (lam.conj()[:, None] + lam[None, :])])
+        self._log_H_diag = np.log(np.diag(H).real)
+        self._lam, self._V, self._log_r = lam, V, log_r
+        z = dil.eigenvectors_inverse @ XhT
+        modulus = np.abs(z)
+        with np.errstate(divide="ignore"):
+            self._log_modulus = np.log(modulus)
+        if np.iscomplexobj(z):
+            self._phase = np.divide(z, modulus, out=np.zeros_like(z), where=modulus > 0.0)
+        else:
+            self._phase = np.sign(z)
+
+    def initial_guess(self, rho: np.ndarray) -> np.ndarray:
+        """max_i of the root for mode i alone, |z_i| e^{-s Re l_i} sqrt(H_ii) r = 1.
+
+        Neglecting the cross terms of w^H H w makes this a guess only (Newton corrects it), but a
+        better one than rho / sigma0: about one Newton step fewer on spread-out batches.
+        """
+        single = (self._log_r + self._log_modulus + 0.5 * self._log_H_diag[:, None]) / self._lam.real[:, None]
+        return single.max(axis=0)
+
+    def restrict(self, keep: np.ndarray) -> _ModalResidual:
+        new = object.__new__(_ModalResidual)
+        new._HH1, new._lam, new._V = self._HH1, self._lam, self._V
+        new._log_H_diag = self._log_H_diag
+        new._log_r = self._log_r[keep]
+        new._log_modulus = self._log_modulus[:, keep]
+        new._phase = self._phase[:, keep]
+        return new
+
+    def _modal(self, s: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """(top, w): e^{-sL} z = e^top w with max_i |w_i| = 1, shapes (K,), (n, K)."""
+        lam = self._lam
+        w = np.multiply.outer(-lam.real, s)
+        w += self._log_modulus
+        top = w.max(axis=0)
+        w -= top
+        np.exp(w, out=w)
+        if np.iscomplexobj(lam):
+            w = w * self._phase * np.exp(np.multiply.outer(-1j * lam.imag, s))
+        else:
+            w *= self._phase
+        return top, w
+
+    def __call__(self, s: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        top, w = self._modal(s)
+        n = w.shape[0]
+        Hw = (self._HH1 @ w).reshape(2, n, -1)  # H w and H1 w in one product
+        Hw *= w.conj()
+        q0, q1 = Hw.sum(axis=1).real
+        return self._log_r + top + 0.5 * np.log(q0), -0.5 * q1 / q0
+
+    def projection(self, s: np.ndarray) -> np.ndarray:
+        """d(-s_k) x_k, (K, n); at s = s* this is pi_d(x_k)."""
+        top, w = self._modal(s)
+        y = (self._V @ w).real.T  # conjugate eigenpairs: the imaginary part is rounding
+        with np.errstate(over="ignore"):
+            return np.exp(self._log_r + top)[:, None] * y
+
+
+class _PropagateResidual:
+    """F(s) and F'(s) from d(-s)x^ computed by ``Dilation.propagate`` (the expm method)."""
+
+    __slots__ = ("_dilation", "_P", "_Q", "_prepared", "_log_r")
+
+    def __init__(self, norm: HomogeneousNorm, XhT: np.ndarray, log_r: np.ndarray):
+        self._dilation, self._P, self._Q = norm.dilation, norm.P, norm._Q
+        self._prepared, self._log_r = norm.dilation.prepare(XhT.T), log_r
+
+    def initial_guess(self, rho: np.ndarray) -> np.ndarray:
+        """rho / sigma0 with sigma0 = -F'(0): the first Newton step from s = 0."""
+        x = self._prepared.x
+        sigma0 = 0.5 * np.einsum("ki,ij,kj->k", x, self._Q, x) / np.einsum("ki,ij,kj->k", x, self._P, x)
+        return rho / sigma0
+
+    def restrict(self, keep: np.ndarray) -> _PropagateResidual:
+        new = object.__new__(_PropagateResidual)
+        new._dilation, new._P, new._Q = self._dilation, self._P, self._Q
+        new._prepared, new._log_r = self._prepared.subset(keep), self._log_r[keep]
+        return new
+
+    def __call__(self, s: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        y = self._dilation.propagate(-s, self._prepared)
+        d = y.direction
+        yPy = np.einsum("ki,ij,kj->k", d, self._P, d)
+        yQy = np.einsum("ki,ij,kj->k", d, self._Q, d)
+        return self._log_r + y.log_scale + 0.5 * np.log(yPy), -0.5 * yQy / yPy
+
+    def projection(self, s: np.ndarray) -> np.ndarray:
+        """d(-s_k) x_k, (K, n); at s = s* this is pi_d(x_k)."""
+        y = self._dilation.propagate(-s, self._prepared)
+        with np.errstate(over="ignore"):
+            return np.exp(self._log_r + y.log_scale)[:, None] * y.direction
+
+
+class _ScalarSolver:
+    """Pure-Python copy of ``_newton`` with ``_ModalResidual`` for one point, real spectrum.
+
+    Same algorithm and stopping rule as the vectorized path (the tests check that they agree);
+    numpy costs ~1 us per call on tiny arrays, so for n ~ 4 plain Python floats are much faster.
+    """
+
+    __slots__ = ("_n", "_tol", "_a", "_b", "_P", "_V", "_Vinv", "_lam", "_H", "_H1", "_half_log_H_diag")
+
+    def __init__(self, norm: HomogeneousNorm):
+        dil = norm.dilation
+        V, lam = dil.eigenvectors, dil.eigenvalues
+        H = V.T @ norm.P @ V
+        H = 0.5 * (H + H.T)
+        self._n = norm.n
+        self._tol = norm.tol
+        self._a, self._b = norm.rate_bounds
+        self._P = [tuple(row) for row in norm.P.tolist()]
+        self._V = [tuple(row) for row in V.tolist()]
+        self._Vinv = [tuple(row) for row in dil.eigenvectors_inverse.tolist()]
+        self._lam = tuple(lam.tolist())
+        self._H = [tuple(row) for row in H.tolist()]
+        self._H1 = [tuple(row) for row in (H * (lam[:, None] + lam[None, :])).tolist()]
+        self._half_log_H_diag = tuple((0.5 * np.log(np.diag(H))).tolist())
+
+    def solve(self, x: list[float], *, with_projection: bool) -> tuple[float, list[float] | None]:
+        """(ln ||x||_d, pi_d(x) as a list or None) for one point x given as a list of floats."""
+        mul, log, exp = operator.mul, math.log, math.exp
+        r = max(map(abs, x))
+        if r == 0.0:
+            return -math.inf, ([0.0] * self._n if with_projection else None)
+        xh = [v / r for v in x]
+        log_r = log(r)
+        xPx = sum(map(mul, xh, [sum(map(mul, row, xh)) for row in self._P]))
+        rho = log_r + 0.5 * log(xPx)
+        s_a, s_b = rho / self._a, rho / self._b
+        pad = 1e-12 + 1e-9 * abs(s_a)
+        lo, hi = min(s_a, s_b) - pad, max(s_a, s_b) + pad
+        z = [sum(map(mul, row, xh)) for row in self._Vinv]
+        log_z = [log(abs(v)) if v else -math.inf for v in z]
+        sign = [math.copysign(1.0, v) for v in z]
+        lam, H, H1, tol = self._lam, self._H, self._H1, self._tol
+        s = max((log_r + lz + lh) / li for lz, lh, li in zip(log_z, self._half_log_H_diag, lam))
+        s = min(max(s, lo), hi)
+        for _ in range(MAX_ITERATIONS):
+            log_w = [lz - s * li for lz, li in zip(log_z, lam)]
+            top = max(log_w)
+            w = [g * exp(lw - top) for g, lw in zip(sign, log_w)]
+            q0 = sum(map(mul, w, [sum(map(mul, row, w)) for row in H]))
+            q1 = sum(map(mul, w, [sum(map(mul, row, w)) for row in H1]))
+            F = log_r + top + 0.5 * log(q0)
+            if F > 0.0:
+                lo = s
+            elif F < 0.0:
+                hi = s
+            s_new = s + 2.0 * F * q0 / q1
+            if not lo <= s_new <= hi:
+                s_new = 0.5 * (lo + hi)
+            threshold = tol + 4.0 * _EPS * abs(s)
+            moving = abs(s_new - s) > threshold and hi - lo > 2.0 * threshold
+            s = s_new
+            if not moving:
+                break
+        else:
+            raise SolverError(f"homogeneous norm: no convergence in {MAX_ITERATIONS} iterations")
+        if not with_projection:
+            return s, None
+        log_w = [lz - s * li for lz, li in zip(log_z, lam)]
+        top = max(log_w)
+        w = [g * exp(lw - top) for g, lw in zip(sign, log_w)]
+        scale = exp(log_r + top)
+        return s, [scale * sum(map(mul, row, w)) for row in self._V]
+
+
+# ---------------------------------------------------------------------- module functions
+@functools.lru_cache(maxsize=32)
+def _cached(Gd_key: bytes, P_key: bytes, n: int, tol: float) -> HomogeneousNorm:
+    shape = (n, n)
+    return HomogeneousNorm(
+        Gd=np.frombuffer(Gd_key).reshape(shape), P=np.frombuffer(P_key).reshape(shape), tol=tol
+    )
+
+
+def _norm_for(Gd, P, tol) -> HomogeneousNorm:
+    """A cached HomogeneousNorm for (Gd, P, tol), so repeated module-level calls are cheap."""
+    G = real_square_matrix(Gd, name="Gd")
+    Pm = real_square_matrix(P, name="P")
+    if Pm.shape != G.shape:
+        raise ModelError(f"P has shape {Pm.shape} but Gd has shape {G.shape}")
+    if not (isinstance(tol, (int, float)) and math.isfinite(tol) and tol > 0):
+        raise ModelError(f"tol must be a positive finite number, got {tol!r}")
+    return _cached(np.ascontiguousarray(G).tobytes(), np.ascontiguousarray(Pm).tobytes(), G.shape[0], float(tol))
+
+
+def hnorm(x, Gd, P, *, tol: float = 1e-12) -> float | np.ndarray:
+    """||x||_d for d(s) = exp(s Gd) and ||y||_P = sqrt(y^T P y): float for x (n,), (N,) for (N, n).
+
+    hnorm(0) == 0. Raises ModelError (a ValueError) when P is not symmetric positive definite or
+    P Gd + Gd^T P is not positive definite (message with the smallest eigenvalue), and for
+    malformed input. Relative accuracy ``tol``; see the module docstring.
+    """
+    return _norm_for(Gd, P, tol)(x)
+
+
+def log_hnorm(x, Gd, P, *, tol: float = 1e-12) -> float | np.ndarray:
+    """ln ||x||_d (finite for every finite x != 0, -inf at 0); shapes as ``hnorm``."""
+    return _norm_for(Gd, P, tol).log(x)
+
+
+def projection(x, Gd, P, *, tol: float = 1e-12) -> np.ndarray:
+    """pi_d(x) = d(-ln ||x||_d) x, with ||pi_d(x)||_P = 1 for x != 0 and pi_d(0) = 0."""
+    return _norm_for(Gd, P, tol).projection(x)
+
+
+def gradient(x, Gd, P, *, tol: float = 1e-12) -> np.ndarray:
+    """d||x||_d/dx (proof of theorem:free_disturbances); same shape as x; ModelError at x = 0."""
+    return _norm_for(Gd, P, tol).gradient(x)
+
+
+def hnorm_bisection(x, Gd, P, *, tol: float = 1e-12) -> float | np.ndarray:
+    """Reference ||x||_d by plain bisection on s with scipy.linalg.expm at every step.
+
+    Independent of the Newton solver and of ``Dilation``: the bracket is found by doubling from
+    [-1, 1] and g(s) = ln ||expm(-s Gd) x||_P is evaluated directly (no log scaling, so meant for
+    moderate |x|, where expm(-s Gd) does not overflow). Stops when the bracket is narrower than
+    2 tol, so ln ||x||_d is within tol. One point costs ~45 expm calls: a reference, not a tool.
+    Inputs are validated as in ``hnorm``.
+    """
+    norm = _norm_for(Gd, P, tol)
+    X, single = norm._validate(x)
+    G, Pm = norm.Gd, norm.P
+
+    def g(s: float, v: np.ndarray) -> float:
+        y = scipy.linalg.expm(-s * G) @ v
+        return 0.5 * math.log(float(y @ Pm @ y))
+
+    out = np.zeros(X.shape[0])
+    for k, v in enumerate(X):
+        if not np.any(v):
+            continue
+        lo, hi = -1.0, 1.0
+        while g(lo, v) <= 0.0:
+            lo *= 2.0
+        while g(hi, v) >= 0.0:
+            hi *= 2.0
+        while hi - lo > 2.0 * tol + 4.0 * _EPS * max(abs(lo), abs(hi)):
+            mid = 0.5 * (lo + hi)
+            if g(mid, v) > 0.0:
+                lo = mid
+            else:
+                hi = mid
+        out[k] = math.exp(0.5 * (lo + hi))
+    return float(out[0]) if single else out
