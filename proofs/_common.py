@@ -23,6 +23,7 @@ import sys
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
 
+import mpmath as mp
 import sympy as sp
 
 __all__ = [
@@ -35,6 +36,7 @@ __all__ = [
     "nc_transpose",
     "is_positive_definite",
     "is_zero_matrix",
+    "mp_hnorm",
     "EXAMPLE1_MODES",
     "homogeneity_solutions",
     "random_controllable",
@@ -306,3 +308,18 @@ def is_positive_definite(M: sp.Matrix) -> bool:
     if M != M.T:
         return False
     return all(M[:k, :k].det() > 0 for k in range(1, M.rows + 1))
+
+
+def mp_hnorm(x, Gd, P):
+    """Canonical homogeneous norm ||x||_d = e^s, s the root of ||e^{-s Gd} x||_P^2 = 1, at mpmath's
+    working precision (x, Gd, P mpmath matrices; P > 0 and P Gd + Gd^T P > 0, so the left side
+    is strictly decreasing in s). Bracketed root finding (Illinois), x != 0."""
+    def f(s):
+        z = mp.expm(-s * Gd) * x
+        return (z.T * P * z)[0] - 1
+    lo, hi = mp.mpf(-1), mp.mpf(1)
+    while f(lo) < 0:
+        lo *= 2
+    while f(hi) > 0:
+        hi *= 2
+    return mp.exp(mp.findroot(f, (lo, hi), solver="illinois"))

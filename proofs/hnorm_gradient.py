@@ -29,7 +29,7 @@ from __future__ import annotations
 import mpmath as mp
 import sympy as sp
 
-from _common import (Check, PaperComparison, Report, is_positive_definite, nc_reduce, nc_symbols,
+from _common import (Check, PaperComparison, Report, is_positive_definite, mp_hnorm, nc_reduce, nc_symbols,
                      nc_transpose, run)
 
 ORDER = 8
@@ -114,19 +114,6 @@ def symbolic_instance_checks(broken: bool) -> list[Check]:
     return [Check("exact_instances_symbolic_x_s", ok, str(results))]
 
 
-def _mp_hnorm(x, Gd, P):
-    """||x||_d for the mpmath matrices Gd, P: the root of s -> ||d(-s) x||_P^2 - 1 (decreasing)."""
-    def f(s):
-        z = mp.expm(-s * Gd) * x
-        return (z.T * P * z)[0] - 1
-    lo, hi = mp.mpf(-1), mp.mpf(1)
-    while f(lo) < 0:
-        lo *= 2
-    while f(hi) > 0:
-        hi *= 2
-    return mp.exp(mp.findroot(f, (lo, hi), solver="illinois"))
-
-
 def numeric_checks(broken: bool) -> list[Check]:
     Gd_s, P_s = INSTANCES["n3"]
     results, ok = {}, True
@@ -134,7 +121,7 @@ def numeric_checks(broken: bool) -> list[Check]:
         Gd, P = mp.matrix(Gd_s.tolist()), mp.matrix(P_s.tolist())
         for point in POINTS:
             x = mp.matrix([mp.mpf(sp.Rational(c).p) / sp.Rational(c).q for c in point])
-            N = _mp_hnorm(x, Gd, P)
+            N = mp_hnorm(x, Gd, P)
             D = mp.expm(-mp.log(N) * Gd)
             pi = D * x
             row = (pi.T * P * D)
@@ -144,7 +131,7 @@ def numeric_checks(broken: bool) -> list[Check]:
             def along(i, xi):
                 y = x.copy()
                 y[i] = xi
-                return _mp_hnorm(y, Gd, P)
+                return mp_hnorm(y, Gd, P)
             numeric = [mp.diff(lambda xi, i=i: along(i, xi), x[i]) for i in range(3)]
             err = max(abs(a - b) for a, b in zip(claimed, numeric)) / max(abs(b) for b in numeric)
             ok &= err < REL_TOL
