@@ -23,10 +23,18 @@ normalization would not keep lambda_min(X) away from 0 and would need a separate
 Margins. The strict G(X) > 0 and also the theorem's non-strict block (<= 0) are imposed with
 ``margin`` (in the units lambda_min(X) >= 1): a strictly negative block is what lets the
 verification and the exact certificate survive the solver's tolerance and the rounding of K and P.
-The default 1e-3 is far above CLARABEL's 1e-8 feasibility tolerance and the float64 error of
-recomputing X = P^{-1} (about cond(X)^2 eps <= 1e-8 at cond(X) <= 1e4), and costs a relative
-~1e-3 in the largest rho (G(X) has eigenvalues of order 1 at this scale). The verification demands
-half the margin (``margin / 2``) back on the returned K, P.
+The default 1e-3 costs a relative ~1e-3 in the largest rho (G(X) has eigenvalues of order 1 at
+this scale) and is far above the float64 error of the returned blocks at cond(X) <= 1e4. It is
+not always far above the solver's error: CLARABEL's residuals are relative to the data, and Y
+reaches 1e6 when cond(X) nears 1e4, so an "almost solved" answer may spend a part of the margin.
+The verification (:func:`verify`) therefore demands a negative block beyond a bound on its float64
+error, not the full margin back, and reports what is left (scale-free: relative to X).
+
+Infeasibility. CLARABEL's "infeasible" is taken as an answer. When it returns nothing usable, a
+necessary condition with Y eliminated (Finsler's lemma: if some Y_i makes the block <= -margin I,
+then B_i^perp^T (A0_i X + X A0_i^T + rho G(X)) B_i^perp <= -margin I for an orthonormal basis
+B_i^perp of ker B_i^T) is solved over the compact set I <= X <= cond_bound I, where infeasibility
+is detected reliably; its infeasibility proves the full problem's.
 
 rho. When the identities hold, a solution at one rho maps to a solution at any other rho by the
 dilation (:func:`dilate`: rho -> e^{mu s} rho), with the same control law eq:u and the same
@@ -76,7 +84,13 @@ IDENTITY_TOL = 1e-9  # DESIGN.md: identities at 1e-9 relative
 RHO_FLOOR, RHO_CEIL = 1e-6, 1e6
 # Safety factor on the float64 error bound n * eps * ||M|| of a symmetric eigenvalue computation.
 _ROUNDOFF_FACTOR = 32.0
-_SCS_SETTINGS = dict(eps_abs=1e-8, eps_rel=1e-8, max_iters=100_000)
+# SCS (first order) as the fallback: residuals 1e-6, well inside the 1e-3 margin at moderate
+# cond(X); 20000 iterations bound a fallback to about a second at n <= 8.
+_SCS_SETTINGS = dict(eps_abs=1e-6, eps_rel=1e-6, max_iters=20_000)
+# CLARABEL at 1e-10 instead of its default 1e-8: near the largest rho, Y reaches 1e6 and answers
+# at the default tolerance were seen to break the block by 4e-4 (a sign change); the verification
+# gates acceptance either way.
+_CLARABEL_SETTINGS = dict(tol_feas=1e-10, tol_gap_abs=1e-10, tol_gap_rel=1e-10)
 
 
 @dataclass(frozen=True)
@@ -185,8 +199,6 @@ def _check_shapes(A0s, Bs, Gd) -> int:
         raise ModelError(f"Gd must be square, got shape {Gd.shape}")
     if len(A0s) == 0:
         raise ModelError("at least one mode is needed")
-    if len(Bs) != len(A0s):
-        raise ModelError(f"{len(A0s)} matrices A0 but {len(Bs)} matrices B")
     for i, (A, B) in enumerate(zip(A0s, Bs)):
         if A.shape != (n, n) or B.shape[0] != n or B.shape[1] == 0:
             raise ModelError(f"mode {i + 1}: A0 {A.shape} and B {B.shape} do not fit Gd {Gd.shape}")
@@ -231,60 +243,64 @@ def _identity_checks(A0s, Bs, Gd, mu: float | None, labels: Sequence[int]) -> di
     return out
 
 
-def _mode_checks(A0, B, Gd, K, P, rho: float, margin: float, label: int) -> dict[str, Check]:
+def _pencil_extreme(M: np.ndarray, P: np.ndarray, *, largest: bool) -> tuple[float, float]:
+    """The largest (or smallest) eigenvalue of the symmetric-definite pencil (M, P), i.e. of
+    P^{-1/2} M P^{-1/2}, and a float64 error bound for it: 32 n eps (||M|| ||P^{-1}|| + |lambda| cond(P))
+    (the Cholesky-based reduction's bound, Golub & Van Loan Sec. 8.7), nan when P is not > 0."""
+    n = len(P)
+    try:
+        w = scipy.linalg.eigh(M, P, eigvals_only=True)
+    except np.linalg.LinAlgError:
+        return float("nan"), float("nan")
+    lam = float(w[-1] if largest else w[0])
+    p = np.linalg.eigvalsh(P)
+    tol = _roundoff(n, np.linalg.norm(M, 2) / p[0] + abs(lam) * p[-1] / p[0])
+    return lam, tol
+
+
+def _mode_checks(A0, B, Gd, K, P, rho: float, label: int) -> dict[str, Check]:
     """The verification of one mode on the returned K, P (see :func:`verify`)."""
     n = len(Gd)
     tag = f"mode{label}"
-    nan = float("nan")
-    try:
-        X = _sym(np.linalg.solve(P, np.eye(n)))
-    except np.linalg.LinAlgError:
-        X = None
-    if X is not None and np.all(np.isfinite(X)):
-        Y = K @ X
-        S = A0 @ X + B @ Y
-        GX = Gd @ X
-        lmi = float(np.linalg.eigvalsh(S + S.T + rho * (GX + GX.T)).max())
-        g = float(np.linalg.eigvalsh(GX + GX.T).min())
-    else:
-        lmi = g = nan
-    PG = P @ Gd
-    nP = np.linalg.norm(P, 2)
-    tol_P = _roundoff(n, nP)
-    tol_PG = _roundoff(n, 2 * nP * np.linalg.norm(Gd, 2))
-    p_min = float(np.linalg.eigvalsh(_sym(P)).min())
-    pg_min = float(np.linalg.eigvalsh(PG + PG.T).min())
-    half = margin / 2
+    P = _sym(P)
+    PA, PG = P @ (A0 + B @ K), P @ Gd
+    lmi, tol_lmi = _pencil_extreme(PA + PA.T + rho * (PG + PG.T), P, largest=True)
+    g, tol_g = _pencil_extreme(PG + PG.T, P, largest=False)
+    p_min = float(np.linalg.eigvalsh(P).min())
+    tol_P = _roundoff(n, np.linalg.norm(P, 2))
     return {
-        f"{tag}.lmi": Check(lmi, lmi <= -half, half,
-                            "lambda_max(X A0^T + A0 X + B Y + Y^T B^T + rho (Gd X + X Gd^T)) <= -tolerance with "
-                            "X = P^{-1}, Y = K X (eq:homogeneous_identitiesf / eq:MLF_LMI; tolerance = margin/2)"),
-        f"{tag}.G": Check(g, g >= half, half,
-                          "lambda_min(Gd X + X Gd^T) >= tolerance with X = P^{-1} (tolerance = margin/2)"),
+        f"{tag}.lmi": Check(lmi, lmi <= -tol_lmi, tol_lmi,
+                            "lambda_max of X^{-1/2} (X A0^T + A0 X + B Y + Y^T B^T + rho (Gd X + X Gd^T)) X^{-1/2}, "
+                            "X = P^{-1}, Y = K X (eq:homogeneous_identitiesf / eq:MLF_LMI), computed as the pencil "
+                            "(P A_cl + A_cl^T P + rho (P Gd + Gd^T P), P), must be <= -tolerance (float64 error bound)"),
+        f"{tag}.PGd": Check(g, g >= tol_g, tol_g,
+                            "lambda_min of the pencil (P Gd + Gd^T P, P) = of X^{-1/2} (Gd X + X Gd^T) X^{-1/2}, "
+                            "must be >= tolerance (float64 error bound)"),
         f"{tag}.P": Check(p_min, p_min >= tol_P, tol_P,
-                          "lambda_min(P) >= tolerance (float64 round-off bound: P > 0, i.e. X > 0)"),
-        f"{tag}.PGd": Check(pg_min, pg_min >= tol_PG, tol_PG,
-                            "lambda_min(P Gd + Gd^T P) >= tolerance (float64 round-off bound)"),
+                          "lambda_min(P) >= tolerance (float64 round-off bound 32 n eps ||P||): P > 0, i.e. X > 0"),
     }
 
 
-def verify(*, A0, B, Gd, K, P, rho, margin: float = DEFAULT_MARGIN) -> dict[str, Check]:
+def verify(*, A0, B, Gd, K, P, rho) -> dict[str, Check]:
     """Verify (K_i, P_i) against eq:homogeneous_identitiesf / eq:MLF_LMI in float64, on the given
     K and P (not on solver variables). ``A0``, ``B``, ``K``: per mode; ``P``: one (n, n) or one
-    per mode; ``rho``: a number or one per mode. Per mode i (1-based), with X = P^{-1}, Y = K X:
+    per mode; ``rho``: a number or one per mode. Per mode i (1-based), with X = P^{-1}, Y = K X,
+    L = X A0^T + A0 X + B Y + Y^T B^T and G = Gd X + X Gd^T:
 
-    - ``mode{i}.lmi``   lambda_max(L_i(X, Y) + rho G(X)) <= -margin/2;
-    - ``mode{i}.G``     lambda_min(G(X)) >= margin/2;
-    - ``mode{i}.P``, ``mode{i}.PGd``  lambda_min(P), lambda_min(P Gd + Gd^T P) above the float64
-      round-off bound 32 n eps ||.||.
+    - ``mode{i}.lmi``  lambda_max(X^{-1/2} (L + rho G) X^{-1/2}) < 0;
+    - ``mode{i}.PGd``  lambda_min(X^{-1/2} G X^{-1/2}) > 0 (the same as P Gd + Gd^T P > 0);
+    - ``mode{i}.P``    lambda_min(P) > 0;
 
-    The congruent Lyapunov form P (L + rho G) P = P A_cl + A_cl^T P + rho (P Gd + Gd^T P) is not
-    checked in float64: its eigenvalues are ~cond(X)^2 smaller than those of L + rho G while its
-    round-off is not, so the check would be inconclusive exactly where it matters; the exact
-    certificate (:mod:`paper_repro.certificate`) decides that form instead.
+    each beyond a float64 error bound (the check's ``tolerance``). The blocks are measured relative
+    to X, which makes the values scale-free (the same for (cX, cY)) and lets them be computed
+    without inverting P: X^{-1/2} (L + rho G) X^{-1/2} is similar to P^{-1/2} M P^{-1/2} with
+    M = P (L + rho G) P = P A_cl + A_cl^T P + rho (P Gd + Gd^T P), A_cl = A0 + B K, so its
+    eigenvalues are those of the pencil (M, P). Recomputing X = P^{-1} in float64 instead would
+    cost cond(P) digits (about 1e-4 absolute in the block at cond(X) = 1e4 with gains ~1e3).
 
-    The margin/2 thresholds are in the scale of :func:`synthesize` (lambda_min(X) >= 1); for gains
-    and P from elsewhere use :func:`largest_rho`, which is scale-free.
+    The design margin is not demanded back: the solver may spend part of it within its tolerance,
+    which is harmless as long as the block stays negative beyond round-off (``value`` shows what
+    is left). The exact certificate (:mod:`paper_repro.certificate`) removes the float caveat.
     """
     A0s = _per_mode(A0, "A0")
     N = len(A0s)
@@ -297,7 +313,7 @@ def verify(*, A0, B, Gd, K, P, rho, margin: float = DEFAULT_MARGIN) -> dict[str,
     rhos = _per_mode_rho(rho, N)
     out: dict[str, Check] = {}
     for i in range(N):
-        out.update(_mode_checks(A0s[i], Bs[i], Gd, Ks[i], Ps[i], rhos[i], margin, i + 1))
+        out.update(_mode_checks(A0s[i], Bs[i], Gd, Ks[i], Ps[i], rhos[i], i + 1))
     return out
 
 
@@ -318,14 +334,23 @@ class _ModeSet:
             S = A @ self.X + B @ Y + self.rho * GX
             cons.append(S + S.T << -margin * I)
         self.problem = cp.Problem(cp.Minimize(t), cons)
+        # The necessary condition with Y eliminated (module docstring), over I <= X <= cond_bound I.
+        elim = [self.X >> I, self.X << cond_bound * I, GX + GX.T >> margin * I]
+        for A, B in zip(A0s, Bs):
+            W = scipy.linalg.null_space(B.T)
+            if W.shape[1]:
+                S = A @ self.X + self.rho * GX
+                elim.append(W.T @ (S + S.T) @ W << -margin * np.eye(W.shape[1]))
+        self.eliminated = cp.Problem(cp.Minimize(0), elim)
 
-    def solve(self, rho: float, solver: str) -> str:
+    def solve(self, rho: float, solver: str, *, eliminated: bool = False) -> str:
         self.rho.value = rho
-        settings = _SCS_SETTINGS if solver == "SCS" else {}
+        problem = self.eliminated if eliminated else self.problem
+        settings = _SCS_SETTINGS if solver == "SCS" else _CLARABEL_SETTINGS
         with warnings.catch_warnings():  # inaccurate statuses are handled by the caller
             warnings.simplefilter("ignore", UserWarning)
-            self.problem.solve(solver=solver, **settings)
-        return self.problem.status
+            problem.solve(solver=solver, **settings)
+        return problem.status
 
     def design(self):
         """(K list, P, X, Y list) from the solver's X, Y: P = X^{-1}, K_i = Y_i X^{-1}."""
@@ -350,26 +375,29 @@ class _Outcome:
 
 
 def _attempt(ms: _ModeSet, rho: float) -> _Outcome:
-    """Solve at rho with CLARABEL, falling back to SCS; feasible only if the result verifies."""
+    """Solve at rho: CLARABEL; if it gives no verified answer, the eliminated necessary condition
+    (a proof of infeasibility when it is infeasible), then SCS. Feasible only if the answer verifies."""
     reasons: list[str] = []
-    first = None
-    for solver in ("CLARABEL", "SCS"):
+    for solver in ("CLARABEL", "eliminated", "SCS"):
         try:
+            if solver == "eliminated":
+                status = ms.solve(rho, "CLARABEL", eliminated=True)
+                if status == cp.INFEASIBLE:
+                    return _Outcome("infeasible", rho, "; ".join(reasons + [
+                        "CLARABEL: the necessary condition with Y eliminated is infeasible"]))
+                reasons.append(f"eliminated necessary condition: {status}")
+                continue
             status = ms.solve(rho, solver)
         except cp.error.SolverError as exc:
             reasons.append(f"{solver} raised {exc}")
             continue
-        if solver == "CLARABEL":
-            first = status
-            if status == cp.INFEASIBLE:
-                return _Outcome("infeasible", rho, f"CLARABEL: {status}")
-        elif status in (cp.INFEASIBLE, cp.INFEASIBLE_INACCURATE) and first == cp.INFEASIBLE_INACCURATE:
-            return _Outcome("infeasible", rho, f"CLARABEL: {first}, SCS: {status}")
+        if solver == "CLARABEL" and status == cp.INFEASIBLE:
+            return _Outcome("infeasible", rho, f"CLARABEL: {status}")
         if status in (cp.OPTIMAL, cp.OPTIMAL_INACCURATE) and ms.X.value is not None:
             Ks, P, X, Ys = ms.design()
             checks = {}
             for A, B, K, label in zip(ms.A0s, ms.Bs, Ks, ms.labels):
-                checks.update(_mode_checks(A, B, ms.Gd, K, P, rho, ms.margin, label))
+                checks.update(_mode_checks(A, B, ms.Gd, K, P, rho, label))
             failed = [k for k, c in checks.items() if not c.holds]
             if not failed:
                 return _Outcome("feasible", rho, status, solver, tuple(Ks), P, X, tuple(Ys), checks)
