@@ -89,8 +89,8 @@ class Controller(Protocol):
 
     Optional, used when present:
 
-    - ``controller.jacobian(x, sigma)`` -> du/dx (m, n): the exact Jacobian of the law for the
-      implicit integrators (otherwise it is formed by finite differences through the batch path);
+    - ``controller.jacobian(x, sigma)`` -> du/dx (m, n): the exact Jacobian of the law (e.g. from
+      the gradient of ||x||_d) for the implicit integrators (otherwise they difference f themselves);
     - ``controller.gain(x, sigma)`` -> (N, m, n) for x (N, n): the frozen state-dependent gain
       K_h(x) with u(x) = K_h(x) x, i.e. K_h = K0_sigma + ||x||^{1+mu} K_sigma d(-ln ||x||) for eq:u,
       needed by the semi-implicit sampled scheme.
@@ -510,8 +510,8 @@ class SimulationResult:
 
     ``method``: the integrator that ran ("Radau", "DOP853", ..., or "zoh-explicit" /
     "zoh-semi-implicit") and ``method_reason`` why; ``rtol``/``atol`` (None for fixed-step),
-    ``step`` (h, fixed-step only), ``jacobian`` ("controller", "fd" (batched finite differences),
-    "solver" (the solver's own) or None); ``settle_threshold`` (in units of V), ``settled_at`` (the
+    ``step`` (h, fixed-step only), ``jacobian`` ("exact" (the controller's), "solver" (the solver's
+    own differences) or None for explicit methods); ``settle_threshold`` (in units of V), ``settled_at`` (the
     first time V_sigma <= threshold, None if never), ``stop_reason`` and a human ``message``;
     ``switch_times`` (the mode changes that took place); solver statistics ``n_steps`` (accepted
     steps; ``n_stiff_steps`` of them taken by LSODA in its BDF mode), ``n_rhs_evals`` (for the
@@ -611,21 +611,6 @@ def _auto_atol(controller: Any, *, n: int, N: int, threshold: float, x0: NDArray
     if threshold <= 0:
         return np.full(n, cap)
     return np.array([min(cap, _ray_scale(controller, np.eye(n)[j], 1e-2 * threshold, N)) for j in range(n)])
-
-
-def _fd_law_jacobian(controller: Any, sigma: int, atol: NDArray) -> Callable[[NDArray], NDArray]:
-    """du/dx by forward differences in ONE batched call of the law on the n+1 points x, x + h_j e_j,
-    with h_j = sqrt(eps) max(|x_j|, atol_j). Accuracy O(sqrt(eps)) relative is ample: in Radau/BDF
-    the Jacobian only drives the Newton iteration, the error control is on the solution."""
-    eps = math.sqrt(np.finfo(float).eps)
-
-    def jac(x: NDArray) -> NDArray:
-        h = eps * np.maximum(np.abs(x), atol)
-        X = np.vstack([x, x + np.diag(h)])
-        U = np.asarray(controller(X, sigma), dtype=float)
-        return ((U[1:] - U[0]) / h[:, None]).T
-
-    return jac
 
 
 def _segment_functions(plant: _Plant, controller: Any, sigma: int, omega: Callable | None, law_jac):
@@ -768,7 +753,7 @@ def simulate(
     method: str = "auto",
     rtol: float = 1e-9,
     atol: float | Sequence[float] | None = None,
-    jacobian: Literal["auto", "fd", "solver"] = "auto",
+    jacobian: Literal["auto", "exact", "solver"] = "auto",
     settle_threshold: float | None = None,
     on_settle: Literal["stop", "hold"] = "stop",
     t_eval: Sequence[float] | None = None,
@@ -795,9 +780,11 @@ def simulate(
     (Petzold 1983); ``n_stiff_steps`` counts the BDF steps. Measured on the n = 4 chain with the
     homogeneous law (mu = -0.5 and -1, gains ~1e3, rtol 1e-9): LSODA 0.2-0.3 s, BDF 0.5-0.8 s,
     DOP853 0.8-1.4 s, Radau 1.8-2.5 s, with settle times agreeing to 4e-9 relative; scipy's Radau
-    pays its Python-level Newton iterations at every step. For the implicit methods,
-    ``jacobian="auto"`` uses ``controller.jacobian`` if the controller has one and batched finite
-    differences ("fd") otherwise; "solver" leaves it to scipy's own finite differences.
+    pays its Python-level Newton iterations at every step. Jacobian of the implicit methods:
+    A_sigma + B_sigma du/dx with the exact du/dx of ``controller.jacobian`` ("exact"; "auto" uses it
+    when the controller has one), or the solver's own finite differences of f ("solver"; "auto"
+    otherwise). On that chain the exact Jacobian saves ~20% of LSODA's f evaluations at equal step
+    counts: at n = 4 it hardly pays, which is why differences remain the fallback.
 
     Settling: the event V_sigma(x(t)) = ``settle_threshold`` (default SETTLE_RTOL * V_{sigma_0}(x0))
     is checked at every accepted step and located on the step's dense output with brentq (time
@@ -820,8 +807,8 @@ def simulate(
     signal = _signal(switching, plant)
     if on_settle not in ("stop", "hold"):
         raise ModelError(f"on_settle must be 'stop' or 'hold', got {on_settle!r}")
-    if jacobian not in ("auto", "fd", "solver"):
-        raise ModelError(f"jacobian must be 'auto', 'fd' or 'solver', got {jacobian!r}")
+    if jacobian not in ("auto", "exact", "solver"):
+        raise ModelError(f"jacobian must be 'auto', 'exact' or 'solver', got {jacobian!r}")
     if not (math.isfinite(rtol) and rtol > 0):
         raise ModelError(f"rtol must be finite and > 0, got {rtol}")
     schedule = signal.schedule(t_final) if isinstance(signal, TimeSwitching) else None
@@ -840,18 +827,17 @@ def simulate(
         reason = "given"
     else:
         raise ModelError(f"method {method!r} is not one of auto, {', '.join(_METHODS)}")
-    implicit = method in _IMPLICIT
     jac_kind = None
-    if implicit:
+    if method in _IMPLICIT:
         has_jac = callable(getattr(controller, "jacobian", None))
-        jac_kind = ("controller" if has_jac else "fd") if jacobian == "auto" else jacobian
+        if jacobian == "exact" and not has_jac:
+            raise ModelError("jacobian='exact' needs a controller with a jacobian(x, sigma) method")
+        jac_kind = ("exact" if has_jac else "solver") if jacobian == "auto" else jacobian
 
     def law_jacobian(sigma: int) -> Callable[[NDArray], NDArray] | None:
-        if jac_kind == "controller":
-            return lambda x: np.asarray(controller.jacobian(x, sigma), dtype=float)
-        if jac_kind == "fd":
-            return _fd_law_jacobian(controller, sigma, atol_arr)
-        return None
+        if jac_kind != "exact":
+            return None
+        return lambda x: np.asarray(controller.jacobian(x, sigma), dtype=float)
 
     rec = _Recorder()
     switches: list[float] = []
@@ -881,7 +867,7 @@ def simulate(
             break
         held_from, end_recorded = t, False
         if settled_at is None:
-            rhs, jac = _segment_functions(plant, controller, sigma, omega, law_jacobian(sigma) if implicit else None)
+            rhs, jac = _segment_functions(plant, controller, sigma, omega, law_jacobian(sigma))
             options: dict[str, Any] = dict(rtol=rtol, atol=atol_arr, max_step=max_step)
             if jac is not None:
                 options["jac"] = jac

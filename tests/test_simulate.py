@@ -266,11 +266,27 @@ def test_auto_is_lsoda_and_records_stiffness(one_mode):
     for poles, t_final in (([-1, -2, -3, -4.0], 2.0), ([-1e3, -2e3, -3e3, -4e3], 1.0)):
         K = chain_gain(poles)
         res = simulate([(A, B)], LinearLaw([K], [lyap_P(A + B @ K)]), x0=x0, t_final=t_final, settle_threshold=0.0)
-        assert res.method == "LSODA" and res.jacobian == "fd" and res.method_reason.startswith("auto")
+        assert res.method == "LSODA" and res.jacobian == "solver" and res.method_reason.startswith("auto")
         ref = exact(A + B @ K, x0, res.t)
         assert np.max(np.abs(res.x - ref)) <= 1e3 * 1e-9 * np.max(np.abs(ref))
         stiff_steps.append(res.n_stiff_steps)
     assert stiff_steps[0] == 0 and stiff_steps[1] > 0, stiff_steps
+
+
+class LinearLawWithJacobian(LinearLaw):
+    def jacobian(self, x, sigma):
+        return self.K[sigma]
+
+
+@pytest.mark.parametrize("method", ["LSODA", "Radau", "BDF"])
+def test_exact_jacobian_is_used(one_mode, method):
+    law = LinearLawWithJacobian(one_mode["law"].K, one_mode["law"].P)
+    res = simulate([(one_mode["A"], one_mode["B"])], law, x0=one_mode["x0"], t_final=2.0, method=method)
+    assert res.jacobian == "exact" and res.n_jac_evals >= 1
+    assert np.max(np.abs(res.x - exact(one_mode["Acl"], one_mode["x0"], res.t))) <= 1e3 * 1e-9 * 2.0
+    with pytest.raises(ModelError, match="jacobian"):
+        simulate([(one_mode["A"], one_mode["B"])], one_mode["law"], x0=one_mode["x0"], t_final=1.0,
+                 method=method, jacobian="exact")
 
 
 # --- sampled data ---------------------------------------------------------------------------------

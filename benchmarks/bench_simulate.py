@@ -1,0 +1,91 @@
+"""Benchmarks of paper_repro.simulate (run by `make bench` through benchmarks/run.py).
+
+Design: the paper's Example 1 (Sec. V, n = 4, two modes, mu = -0.1, rho = 2, x0 = [2, 0, 0, 0]),
+re-derived by ``paper_repro.design.design`` with one dilation per mode (``dilation="per-mode"``:
+no common G0 exists for this example, see the audit) and a common P (eq:u). The paper prints no
+switching signal (Fig. 1 has no image) and no horizon: we use modes 1, 2 in turn for 1 s each and the
+horizon T = max_sigma ||x0||_{d,sigma}^{-mu} / (-mu rho), the settling-time bound of
+eq:finite_time_stability, with the disturbance omega = 0.8 sin(10 t) on both inputs (reading
+"both_inputs" of Fig. 3's setting).
+
+Figures:
+- one adaptive closed-loop run over [0, T] at rtol 1e-9 (target: under 1 s);
+- the Monte Carlo batch (:func:`simulate_batch`, explicit ZOH at h = 1e-3 over [0, T], random
+  initial conditions with |x0| ~ 2 and an independent random switching signal each, minimum dwell
+  0.1 s) for 250, 500 and 1000 trajectories: seconds (target: 1000 under 60 s) and the cost per
+  trajectory relative to the 250 batch (target: linear, ratio within 1.5).
+"""
+
+from __future__ import annotations
+
+import time
+
+import numpy as np
+
+from paper_repro import paper
+from paper_repro.design import design
+from paper_repro.simulate import PeriodicSwitching, random_switching_signals, simulate, simulate_batch
+
+H = 1e-3
+BATCHES = (250, 500, 1000)
+
+
+def _example1():
+    ex = paper.example(1)
+    mu, rho = float(ex.mu.array()), float(ex.rho.array())
+    system = paper.example_system(1, disturbance_reading="both_inputs")
+    d = design(system, mu=mu, rho=rho, lyapunov="common", dilation="per-mode", certify=False)
+    controller = d.controller()
+    x0 = np.asarray(ex.x0.array(), dtype=float).reshape(-1)
+    omega = ex.disturbance("both_inputs")
+    T = max(controller.lyapunov(x0, j) ** (-mu) / (-mu * rho) for j in range(system.N))
+    return system, controller, x0, omega, float(T)
+
+
+def run() -> list[dict]:
+    system, controller, x0, omega, T = _example1()
+    w = omega.omega
+
+    def omega_p(t, x):
+        return np.atleast_1d(w(t))
+
+    simulate(system, controller, x0=x0, t_final=0.1, switching=PeriodicSwitching(period=1.0, n_modes=2),
+             omega=omega_p)  # warm-up (first-call costs of numpy/scipy)
+    t0 = time.perf_counter()
+    res = simulate(system, controller, x0=x0, t_final=T, switching=PeriodicSwitching(period=1.0, n_modes=2),
+                   omega=omega_p, rtol=1e-9)
+    single = time.perf_counter() - t0
+    rows = [dict(
+        name=f"Example 1 adaptive run, T = {T:.3g} s, rtol 1e-9 ({res.method}, {res.n_steps} steps, "
+             f"{res.stop_reason})",
+        value=single, unit="s", baseline=None, ratio=None, target="< 1 s", ok=single < 1.0,
+    )]
+
+    rng = np.random.default_rng(2024)
+    X = rng.normal(size=(max(BATCHES), system.n))
+    X *= 2.0 / np.linalg.norm(X, axis=1, keepdims=True)
+    signals = random_switching_signals(max(BATCHES), min_dwell=0.1, n_modes=system.N, seed=7)
+
+    def omega_b(t, X):
+        return w(t)  # (p,), broadcast over the batch
+
+    times = {}
+    for B in BATCHES:
+        t0 = time.perf_counter()
+        simulate_batch(system, controller, x0=X[:B], t_final=T, h=H, switching=signals[:B], omega=omega_b)
+        times[B] = time.perf_counter() - t0
+    per = {B: times[B] / B for B in BATCHES}
+    for B in BATCHES:
+        rows.append(dict(
+            name=f"Monte Carlo batch, {B} trajectories, h = {H:g}, {int(np.ceil(T / H))} steps",
+            value=times[B], unit="s", baseline=None if B == BATCHES[0] else f"batch of {BATCHES[0]}",
+            ratio=None if B == BATCHES[0] else per[B] / per[BATCHES[0]],
+            target="< 60 s" if B == 1000 else ("per-trajectory ratio < 1.5" if B != BATCHES[0] else "-"),
+            ok=(times[B] < 60.0) if B == 1000 else (B == BATCHES[0] or per[B] / per[BATCHES[0]] < 1.5),
+        ))
+    return rows
+
+
+if __name__ == "__main__":
+    for row in run():
+        print(row)
