@@ -282,7 +282,8 @@ class LinearLawWithJacobian(LinearLaw):
 def test_exact_jacobian_is_used(one_mode, method):
     law = LinearLawWithJacobian(one_mode["law"].K, one_mode["law"].P)
     res = simulate([(one_mode["A"], one_mode["B"])], law, x0=one_mode["x0"], t_final=2.0, method=method)
-    assert res.jacobian == "exact" and res.n_jac_evals >= 1
+    assert res.jacobian == "exact"
+    assert res.n_jac_evals >= (0 if method == "LSODA" else 1)  # LSODA in Adams mode needs none
     assert np.max(np.abs(res.x - exact(one_mode["Acl"], one_mode["x0"], res.t))) <= 1e3 * 1e-9 * 2.0
     with pytest.raises(ModelError, match="jacobian"):
         simulate([(one_mode["A"], one_mode["B"])], one_mode["law"], x0=one_mode["x0"], t_final=1.0,
