@@ -36,6 +36,7 @@ __all__ = [
     "nc_transpose",
     "is_positive_definite",
     "is_zero_matrix",
+    "mp_dilation",
     "mp_hnorm",
     "EXAMPLE1_MODES",
     "homogeneity_solutions",
@@ -310,12 +311,24 @@ def is_positive_definite(M: sp.Matrix) -> bool:
     return all(M[:k, :k].det() > 0 for k in range(1, M.rows + 1))
 
 
-def mp_hnorm(x, Gd, P):
-    """Canonical homogeneous norm ||x||_d = e^s, s the root of ||e^{-s Gd} x||_P^2 = 1, at mpmath's
-    working precision (x, Gd, P mpmath matrices; P > 0 and P Gd + Gd^T P > 0, so the left side
-    is strictly decreasing in s). Bracketed root finding (Illinois), x != 0."""
+def mp_dilation(Gd: sp.Matrix) -> Callable:
+    """s -> d(s) = e^{s Gd} at mpmath's working precision (sympy rationals convert exactly), from the exact eigendecomposition
+    Gd = V diag(lambda) V^{-1} (Gd rational, diagonalizable with rational eigenvalues): only scalar
+    exponentials per call, no matrix exponential in the root-finding loop."""
+    V, L = Gd.diagonalize()
+    if not all(e.is_rational for e in (*V, *L.diagonal())):
+        raise ValueError("mp_dilation: Gd must be diagonalizable with rational eigenvalues")
+    Vm, Vinv, lam = mp.matrix(V.tolist()), mp.matrix(V.inv().tolist()), [mp.mpf(e) for e in L.diagonal()]
+    return lambda s: Vm * mp.diag([mp.exp(l * s) for l in lam]) * Vinv
+
+
+def mp_hnorm(x, dilation: Callable, P):
+    """Canonical homogeneous norm ||x||_d = e^s, s the root of ||d(-s) x||_P^2 = 1, at mpmath's
+    working precision (x, P mpmath matrices, ``dilation`` from :func:`mp_dilation`; P > 0 and
+    P Gd + Gd^T P > 0, so the left side is strictly decreasing in s). Bracketed root finding
+    (Illinois), x != 0."""
     def f(s):
-        z = mp.expm(-s * Gd) * x
+        z = dilation(-s) * x
         return (z.T * P * z)[0] - 1
     lo, hi = mp.mpf(-1), mp.mpf(1)
     while f(lo) < 0:

@@ -41,7 +41,7 @@ lam = sp.Symbol("lambda")
 
 
 def symbolic_checks(broken: bool) -> list[Check]:
-    half, half_inv = (Rinv, R) if broken else (R, Rinv)  # the claimed X^{1/2} and its inverse
+    half = Rinv if broken else R  # the claimed X^{1/2}
     Xinv = Rinv * Rinv
     constraint = nc_reduce(zT * half * Xinv * half * z - zT * z, INVERSE)
     M = half * KT * K * half
@@ -74,18 +74,13 @@ def _lambda_max_at_least(poly: sp.Poly, value: sp.Rational) -> bool:
     return poly.count_roots(value, sp.oo) > 0
 
 
-def _mp(A: sp.Matrix) -> mp.matrix:
-    """A rational sympy matrix at mpmath's working precision."""
-    return mp.matrix([[mp.mpf(e.p) / e.q for e in row] for row in A.tolist()])
-
-
 def _attained_numerically(M: sp.Matrix, half: sp.Matrix, Km: sp.Matrix, X: sp.Matrix) -> bool:
     """|K pi*|^2 / pi*^T X^{-1} pi* = lambda_max(M) at pi* = half v, v the top eigenvector of M."""
     with mp.workdps(DIGITS):
-        evals, evecs = mp.eigsy(_mp(M))
+        evals, evecs = mp.eigsy(mp.matrix(M.tolist()))
         top = max(range(M.rows), key=lambda i: evals[i])
-        star = _mp(half) * evecs[:, top]
-        ratio = mp.norm(_mp(Km) * star) ** 2 / (star.T * _mp(X.inv()) * star)[0]
+        star = mp.matrix(half.tolist()) * evecs[:, top]
+        ratio = mp.norm(mp.matrix(Km.tolist()) * star) ** 2 / (star.T * mp.matrix(X.inv().tolist()) * star)[0]
         return abs(ratio - evals[top]) < TIGHT_TOL * evals[top]
 
 

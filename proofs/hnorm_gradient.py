@@ -29,8 +29,8 @@ from __future__ import annotations
 import mpmath as mp
 import sympy as sp
 
-from _common import (Check, PaperComparison, Report, is_positive_definite, mp_hnorm, nc_reduce, nc_symbols,
-                     nc_transpose, run)
+from _common import (Check, PaperComparison, Report, is_positive_definite, mp_dilation, mp_hnorm, nc_reduce,
+                     nc_symbols, nc_transpose, run)
 
 ORDER = 8
 DIGITS = 50
@@ -118,11 +118,11 @@ def numeric_checks(broken: bool) -> list[Check]:
     Gd_s, P_s = INSTANCES["n3"]
     results, ok = {}, True
     with mp.workdps(DIGITS):
-        Gd, P = mp.matrix(Gd_s.tolist()), mp.matrix(P_s.tolist())
+        Gd, P, dil = mp.matrix(Gd_s.tolist()), mp.matrix(P_s.tolist()), mp_dilation(Gd_s)
         for point in POINTS:
-            x = mp.matrix([mp.mpf(sp.Rational(c).p) / sp.Rational(c).q for c in point])
-            N = mp_hnorm(x, Gd, P)
-            D = mp.expm(-mp.log(N) * Gd)
+            x = mp.matrix([sp.Rational(c) for c in point])
+            N = mp_hnorm(x, dil, P)
+            D = dil(-mp.log(N))
             pi = D * x
             row = (pi.T * P * D)
             q = (pi.T * P * Gd * pi)[0]
@@ -131,7 +131,7 @@ def numeric_checks(broken: bool) -> list[Check]:
             def along(i, xi):
                 y = x.copy()
                 y[i] = xi
-                return mp_hnorm(y, Gd, P)
+                return mp_hnorm(y, dil, P)
             numeric = [mp.diff(lambda xi, i=i: along(i, xi), x[i]) for i in range(3)]
             err = max(abs(a - b) for a, b in zip(claimed, numeric)) / max(abs(b) for b in numeric)
             ok &= err < REL_TOL

@@ -31,8 +31,8 @@ import random
 import mpmath as mp
 import sympy as sp
 
-from _common import (Check, PaperComparison, Report, homogeneity_solutions, is_positive_definite, mp_hnorm,
-                     nc_reduce, nc_symbols, nc_transpose, run, solve_linear)
+from _common import (Check, PaperComparison, Report, homogeneity_solutions, is_positive_definite, mp_dilation,
+                     mp_hnorm, nc_reduce, nc_symbols, nc_transpose, run, solve_linear)
 
 SEED = 20240616
 DIGITS = 50
@@ -115,20 +115,21 @@ def instance_checks(broken: bool) -> list[Check]:
     exponent = 1 + 2 * mu_v if broken else 1 + mu_v
     results, ok = {"G0": str(G0m.tolist()), "K0": str(K0m.tolist()), "X": str(Xm.tolist()), "lmi_exact": lmi_ok}, lmi_ok
     with mp.workdps(DIGITS):
-        Gd_, P_, A0_, B_, K_, M_ = (mp.matrix(m.tolist()) for m in (Gdm, Pm, A0m, Bm, Km, Mm))
-        mu_, rho_ = mp.mpf(mu_v.p) / mu_v.q, mp.mpf(rho_v.p) / rho_v.q
+        P_, A0_, B_, K_, M_ = (mp.matrix(m.tolist()) for m in (Pm, A0m, Bm, Km, Mm))
+        Gd_, dil = mp.matrix(Gdm.tolist()), mp_dilation(Gdm)
+        mu_, rho_ = mp.mpf(mu_v), mp.mpf(rho_v)
 
         def field(y):
-            Ny = mp_hnorm(y, Gd_, P_)
-            return A0_ * y + Ny ** (1 + mu_) * B_ * (K_ * (mp.expm(-mp.log(Ny) * Gd_) * y))
+            Ny = mp_hnorm(y, dil, P_)
+            return A0_ * y + Ny ** (1 + mu_) * B_ * (K_ * (dil(-mp.log(Ny)) * y))
         for point in ((1, 0), (sp.Rational(-3, 10), sp.Rational(7, 10)), (5, -8)):
-            y = mp.matrix([mp.mpf(sp.Rational(c).p) / sp.Rational(c).q for c in point])
-            Ny = mp_hnorm(y, Gd_, P_)
-            pi = mp.expm(-mp.log(Ny) * Gd_) * y
+            y = mp.matrix([sp.Rational(c) for c in point])
+            Ny = mp_hnorm(y, dil, P_)
+            pi = dil(-mp.log(Ny)) * y
             qy = (pi.T * P_ * Gd_ * pi)[0]
             formula = Ny ** (1 + (2 * mu_ if broken else mu_)) * (pi.T * P_ * M_ * pi)[0] / qy
             f = field(y)
-            numeric = mp.diff(lambda h: mp_hnorm(y + h * f, Gd_, P_), 0)
+            numeric = mp.diff(lambda h: mp_hnorm(y + h * f, dil, P_), 0)
             err = abs(numeric - formula) / abs(numeric)
             bound_ok = numeric <= -rho_ * Ny ** (1 + mu_)
             ok &= bool(err < REL_TOL and bound_ok)

@@ -70,7 +70,7 @@ def comparison_lemma() -> tuple[Check, sp.Expr]:
 
 
 def settling_times(c: int) -> tuple[list[Check], sp.Expr, sp.Expr]:
-    w, v = candidate(c)
+    w, _ = candidate(c)
     # Finite time (mu = -m < 0): the base w reaches 0.
     T_fts = sp.solve(sp.Eq(w.subs(mu, -m), 0), t)[0]
     fts_ok = sp.simplify(T_fts - v0 ** m / (m * rho)) == 0
