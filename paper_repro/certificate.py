@@ -260,13 +260,14 @@ def certify(*, A0: Sequence, B: Sequence, Gd, K: Sequence, P, rho, mu=None,
     if any(data[f"rho[{i + 1}]"].value[()] <= 0 for i in range(N)):
         raise ModelError(f"rho must be > 0 (Theorems 1 and 3), got {rhos}")
     G = data["Gd"].value
-    n = G.shape[0] if G.ndim == 2 else -1
-    if G.ndim != 2 or G.shape != (n, n):
+    if G.ndim != 2 or G.shape[0] != G.shape[1]:
         raise ModelError(f"Gd must be square, got shape {G.shape}")
+    n = G.shape[0]
+    A0x = [data[f"A0[{i + 1}]"].value for i in range(N)]
+    Bx = [data[f"B[{i + 1}]"].value for i in range(N)]
     Kx = [rationalize(k, where=f"K[{i + 1}]", recover=False).value for i, k in enumerate(Ks)]
     Px = [rationalize(p, where=f"P[{i + 1}]", recover=False).value for i, p in enumerate(Ps)]
-    for i in range(N):
-        A, Bi, Ki, Pi = data[f"A0[{i + 1}]"].value, data[f"B[{i + 1}]"].value, Kx[i], Px[i]
+    for i, (A, Bi, Ki, Pi) in enumerate(zip(A0x, Bx, Kx, Px)):
         if A.shape != (n, n) or Pi.shape != (n, n) or Bi.ndim != 2 or Bi.shape[0] != n or Ki.shape != (Bi.shape[1], n):
             raise ModelError(f"mode {i + 1}: shapes A0 {A.shape}, B {Bi.shape}, K {Ki.shape}, P {Pi.shape} "
                              f"do not fit n = {n}")
@@ -275,8 +276,8 @@ def certify(*, A0: Sequence, B: Sequence, Gd, K: Sequence, P, rho, mu=None,
     if mu is not None:
         mux = data["mu"].value[()]
     else:
-        num = sum(((A * (A @ G - G @ A)).sum() for A in (data[f"A0[{i + 1}]"].value for i in range(N))), Fraction(0))
-        den = sum(((A * A).sum() for A in (data[f"A0[{i + 1}]"].value for i in range(N))), Fraction(0))
+        num = sum(((A * (A @ G - G @ A)).sum() for A in A0x), Fraction(0))
+        den = sum(((A * A).sum() for A in A0x), Fraction(0))
         mux = num / den if den else None
         notes.append("mu inferred exactly from the data" if den else "every A0_i = 0: the identities hold for any mu")
     data_error = max(r.max_error for r in data.values())
@@ -287,11 +288,11 @@ def certify(*, A0: Sequence, B: Sequence, Gd, K: Sequence, P, rho, mu=None,
 
     I = np.array([[Fraction(int(i == j)) for j in range(n)] for i in range(n)], dtype=object)
     blocks: list[ExactCheck] = []
-    for i in range(N):
+    mu_term = (mux if mux is not None else Fraction(0)) * I  # every A0_i = 0 when mux is None
+    for i, (A, Bi, Ki, Pi) in enumerate(zip(A0x, Bx, Kx, Px)):
         tag = f"mode{i + 1}"
-        A, Bi, Ki, Pi = data[f"A0[{i + 1}]"].value, data[f"B[{i + 1}]"].value, Kx[i], Px[i]
         r = data[f"rho[{i + 1}]"].value[()]
-        comm = A @ G - (G + (mux if mux is not None else Fraction(0)) * I) @ A
+        comm = A @ G - (G + mu_term) @ A
         gb = G @ Bi - Bi
         ok = not any(v != 0 for v in comm.flat) and not any(v != 0 for v in gb.flat)
         worst = max([abs(float(v)) for v in comm.flat] + [abs(float(v)) for v in gb.flat])

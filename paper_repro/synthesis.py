@@ -110,7 +110,8 @@ class LMIDesign:
     (``"multiple"``).
 
     ``K``: per mode (m, n), eq:K_matrices. ``P``, ``X``: per mode (n, n), P = X^{-1} (for common,
-    the same object repeated). ``Y``: per mode (m, n). ``rho``: a float (common) or one per mode.
+    the same object repeated). ``Y``: per mode (m, n). X and Y are the solver's values, K and P
+    are computed from them, and the checks and the certificate are on K and P. ``rho``: a float (common) or one per mode.
     ``rho_bracket``: None for a given rho; when maximized, (shown feasible, not shown feasible),
     one pair per mode for multiple. ``scaling``: how the homogeneous scale of (X, Y) was fixed.
     ``solver``: the solver(s) whose answer was verified. ``checks``: name -> :class:`Check`
@@ -161,9 +162,12 @@ def _matrix(a, where: str) -> np.ndarray:
         arr = np.asarray(a)
     except (TypeError, ValueError) as exc:
         raise ModelError(f"{where}: not a numeric array ({exc})") from exc
-    if arr.dtype.kind == "c" or arr.dtype.kind not in "biuf":
+    if arr.dtype.kind not in "biufO":
         raise ModelError(f"{where}: expected real numbers, got dtype {arr.dtype}")
-    arr = arr.astype(float)
+    try:
+        arr = arr.astype(float)  # object arrays of exact rationals (Fraction, sympy) are read as floats
+    except (TypeError, ValueError) as exc:
+        raise ModelError(f"{where}: expected real numbers ({exc})") from exc
     if arr.ndim != 2:
         raise ModelError(f"{where}: expected a matrix, got shape {arr.shape}")
     if not np.all(np.isfinite(arr)):
@@ -374,37 +378,46 @@ class _Outcome:
     checks: dict | None = None
 
 
+def _solve_and_verify(ms: _ModeSet, rho: float, solver: str, reasons: list[str]) -> _Outcome | None:
+    """One solver on the full problem: an outcome if it proves infeasibility (CLARABEL only) or
+    gives an answer that verifies, else None with the reason appended."""
+    try:
+        status = ms.solve(rho, solver)
+    except cp.error.SolverError as exc:
+        reasons.append(f"{solver} raised {exc}")
+        return None
+    if solver == "CLARABEL" and status == cp.INFEASIBLE:
+        return _Outcome("infeasible", rho, f"CLARABEL: {status}")
+    if status not in (cp.OPTIMAL, cp.OPTIMAL_INACCURATE) or ms.X.value is None:
+        reasons.append(f"{solver}: status {status}")
+        return None
+    Ks, P, X, Ys = ms.design()
+    checks = {}
+    for A, B, K, label in zip(ms.A0s, ms.Bs, Ks, ms.labels):
+        checks.update(_mode_checks(A, B, ms.Gd, K, P, rho, label))
+    failed = [k for k, c in checks.items() if not c.holds]
+    if failed:
+        reasons.append(f"{solver}: status {status} but verification failed ({', '.join(failed)})")
+        return None
+    return _Outcome("feasible", rho, status, solver, tuple(Ks), P, X, tuple(Ys), checks)
+
+
 def _attempt(ms: _ModeSet, rho: float) -> _Outcome:
-    """Solve at rho: CLARABEL; if it gives no verified answer, the eliminated necessary condition
-    (a proof of infeasibility when it is infeasible), then SCS. Feasible only if the answer verifies."""
+    """Solve at rho: CLARABEL; if it gives no verified answer, the necessary condition with Y
+    eliminated (its infeasibility proves the problem's), then SCS. Feasible only if verified."""
     reasons: list[str] = []
-    for solver in ("CLARABEL", "eliminated", "SCS"):
-        try:
-            if solver == "eliminated":
-                status = ms.solve(rho, "CLARABEL", eliminated=True)
-                if status == cp.INFEASIBLE:
-                    return _Outcome("infeasible", rho, "; ".join(reasons + [
-                        "CLARABEL: the necessary condition with Y eliminated is infeasible"]))
-                reasons.append(f"eliminated necessary condition: {status}")
-                continue
-            status = ms.solve(rho, solver)
-        except cp.error.SolverError as exc:
-            reasons.append(f"{solver} raised {exc}")
-            continue
-        if solver == "CLARABEL" and status == cp.INFEASIBLE:
-            return _Outcome("infeasible", rho, f"CLARABEL: {status}")
-        if status in (cp.OPTIMAL, cp.OPTIMAL_INACCURATE) and ms.X.value is not None:
-            Ks, P, X, Ys = ms.design()
-            checks = {}
-            for A, B, K, label in zip(ms.A0s, ms.Bs, Ks, ms.labels):
-                checks.update(_mode_checks(A, B, ms.Gd, K, P, rho, label))
-            failed = [k for k, c in checks.items() if not c.holds]
-            if not failed:
-                return _Outcome("feasible", rho, status, solver, tuple(Ks), P, X, tuple(Ys), checks)
-            reasons.append(f"{solver}: status {status} but verification failed ({', '.join(failed)})")
-        else:
-            reasons.append(f"{solver}: status {status}")
-    return _Outcome("failed", rho, "; ".join(reasons))
+    out = _solve_and_verify(ms, rho, "CLARABEL", reasons)
+    if out is not None:
+        return out
+    try:
+        status = ms.solve(rho, "CLARABEL", eliminated=True)
+    except cp.error.SolverError as exc:
+        status = f"CLARABEL raised {exc}"
+    if status == cp.INFEASIBLE:
+        return _Outcome("infeasible", rho, "; ".join(reasons + ["the necessary condition with Y eliminated is infeasible"]))
+    reasons.append(f"necessary condition with Y eliminated: {status}")
+    out = _solve_and_verify(ms, rho, "SCS", reasons)
+    return out if out is not None else _Outcome("failed", rho, "; ".join(reasons))
 
 
 def _maximize(ms: _ModeSet, *, rtol: float) -> tuple[_Outcome | None, tuple[float, float], list[str]]:
@@ -420,7 +433,7 @@ def _maximize(ms: _ModeSet, *, rtol: float) -> tuple[_Outcome | None, tuple[floa
             notes.append(f"rho = {r:.6g} counted as not shown feasible: {out.reason}")
         return out
 
-    step = 4.0
+    step = 4.0  # bracket by factors of 4 from rho = 1, then bisect
     best = run(1.0)
     lo, hi = (1.0, None) if best.kind == "feasible" else (None, 1.0)
     while lo is None:
