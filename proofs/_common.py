@@ -336,3 +336,7 @@ def mp_hnorm(x, dilation: Callable, P):
     while f(hi) > 0:
         hi *= 2
     return mp.exp(mp.findroot(f, (lo, hi), solver="illinois"))
+
+
+if __name__ == "__main__":  # `make proofs` runs every proofs/*.py, this module included
+    print("proofs/_common.py: shared scaffolding of the proof scripts (no identity of its own)")

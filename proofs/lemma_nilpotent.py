@@ -31,7 +31,7 @@ SEED = 20240611
 
 
 def induction_checks(c: int) -> list[Check]:
-    """Steps 1: base case and induction step with the hypothesis X A - A X = c X."""
+    """Step 1: base case and induction step with the hypothesis X A - A X = c X."""
     X, A, Z = nc_symbols("X A Z")  # Z stands for X^k
     k = sp.Symbol("k", positive=True, integer=True)
     # Rules move A to the left (terminating); Z X = X Z since both are powers of X.
