@@ -412,21 +412,33 @@ def _proof(script: str) -> dict[str, Any]:
     return data
 
 
-def _proof_claim(id: str, script: str, *, where: str, statement: str, use_paper_agrees: bool = False):
+def _proof_claim(id: str, script: str, *, where: str, statement: str, compare: tuple[str, ...] = ()):
+    """A claim backed by proofs/<script>.py. Without ``compare`` the verdict is whether the proof
+    went through; with it, whether the paper's printed formulas ``printed_<key>`` agree with what the
+    proof derived (``printed_<key>_matches`` in the script's details), the proof having gone through."""
+
     @_claim(id, where=where, statement=statement,
-            method=f"sympy proof proofs/{script}.py (run with --json; exit 0 when the proof machinery verified it)")
+            method=f"sympy proof proofs/{script}.py (run with --json; exit 0 when the proof machinery verified it)"
+                   + (f"; compared with the printed formula(s) {', '.join(compare)}" if compare else ""))
     def _():
         data = _proof(script)
-        ev = {"proof": {"command": f"python proofs/{script}.py", "exit_code": data.get("exit_code"),
-                        "holds": data.get("holds"), "paper_agrees": data.get("paper_agrees")},
-              "details": data.get("details", data.get("error"))}
-        if data.get("holds") is None:
+        details = data.get("details", {})
+        ev: dict[str, Any] = {"proof": {"command": f"python proofs/{script}.py", "exit_code": data.get("exit_code"),
+                                        "holds": data.get("holds")}}
+        if data.get("holds") is None or data.get("exit_code") != 0:
+            ev["error"] = data.get("error", "the proof did not go through")
+            return ("not-checkable" if data.get("holds") is None else "fails"), ev
+        if not compare:
+            ev["details"] = details
+            return "holds", ev
+        matches = []
+        for key in compare:
+            ev[key] = {"printed": details.get(f"printed_{key}"), "derived": details.get(f"derived_{key}"),
+                       "matches": details.get(f"printed_{key}_matches"), "note": details.get(f"note_{key}")}
+            matches.append(details.get(f"printed_{key}_matches"))
+        if any(m is None for m in matches):
             return "not-checkable", ev
-        if use_paper_agrees:
-            if data.get("paper_agrees") is None:
-                return "ambiguous", ev
-            return ("holds" if data["paper_agrees"] and data["holds"] else "fails"), ev
-        return ("holds" if data["holds"] and data.get("exit_code") == 0 else "fails"), ev
+        return ("holds" if all(m == "True" for m in matches) else "fails"), ev
 
 
 _proof_claim("paper.lemma_nilpotent", "lemma_nilpotent", where="lem:Matrix",
@@ -437,19 +449,35 @@ _proof_claim("paper.corollary_commutator", "commutator_dilation", where="cor:lin
              statement="C Gd - Gd C = mu C if and only if C d(s) = e^{mu s} d(s) C for all s.")
 _proof_claim("paper.thm1_identities", "homogeneity_identities", where="eq:homogeneous_identities",
              statement="From eq:homogeneous_eq0-eq:homogeneous_eq, eq:Gh_def and eq:A0_def: Gd B = B and "
-                       "A0 Gd = (Gd + mu I) A0.")
+                       "A0 Gd = (Gd + mu I) A0 (and the three lines of the proof of Theorem 1, item 1).")
+_proof_claim("paper.thm1_identities_notation", "homogeneity_identities", where="eq:homogeneous_identities",
+             statement="eq:homogeneous_identities prints the second identity as G_sigma B_sigma = B_sigma.",
+             compare=("statement_Gd_B",))
 _proof_claim("paper.I_minus_G0_invertible", "I_minus_G0_invertible", where="Proof of Theorem 1, item 1)",
              statement="G0 - I is invertible for any solution G0 when (A, B) is controllable.")
 _proof_claim("paper.control_bound", "control_bound", where="eq:control_bound",
-             statement="|K pi| <= sqrt(lambda_max(X^{1/2} K^T K X^{1/2})) on the unit sphere pi^T X^{-1} pi = 1.")
+             statement="|K pi| <= sqrt(lambda_max(X^{1/2} K^T K X^{1/2})) on the unit sphere pi^T X^{-1} pi = 1, "
+                       "hence |u| <= |K0 x| + k_tilde ||x||_d^{1+mu}.")
 _proof_claim("paper.hnorm_gradient", "hnorm_gradient", where="Proof of Theorem 1 (gradient of ||x||_d)",
              statement="d||x||_d/dx = ||x||_d x^T d^T P d / (x^T d^T P Gd d x) with d = d(-ln||x||_d).")
 _proof_claim("paper.lyapunov_decay_algebra", "lyapunov_decay", where="eq:lyapunov_decay (proof of Theorem 1)",
              statement="The LMI eq:homogeneous_identitiesf with P = X^{-1} gives d/dt ||x||_d <= -rho ||x||_d^{1+mu}.")
+_proof_claim("paper.proof_thm1_euclidean_norm", "lyapunov_decay", where="Proof of Theorem 1 (expression of d/dt ||x||_d)",
+             statement="The proof's intermediate line writes ||x||^{1+mu} (Euclidean) in front of B K d(-ln||x||_d) x.",
+             compare=("proof_line_euclidean_norm",))
 _proof_claim("paper.fts_settling_formula", "settling_time_formulas", where="eq:finite_time_stability",
-             statement="The printed settling-time bounds eq:finite_time_stability, eq:exp_stability, "
-                       "eq:nearly_fixed_time_stability follow from integrating eq:lyapunov_decay.",
-             use_paper_agrees=True)
+             statement="For mu in [-1, 0): x(t) = 0 for t >= t0 + ||x0||_d^{-mu}/(-mu rho).", compare=("fts",))
+_proof_claim("paper.exp_formula", "settling_time_formulas", where="eq:exp_stability",
+             statement="For mu = 0: ||x(t)||_d <= e^{-rho t} ||x0||_d.", compare=("exp",))
+_proof_claim("paper.nfxts_time_formula", "settling_time_formulas", where="eq:nearly_fixed_time_stability",
+             statement="For mu > 0 and any r > 0: ||x(t)||_d <= r for all t >= 1/(mu rho), independently of x0.",
+             compare=("nfxts",))
+_proof_claim("paper.proof_thm1_inequality_direction", "settling_time_formulas",
+             where="Proof of Theorem 1 (after eq:lyapunov_decay)",
+             statement="||x(t)||_d^{-mu} <= ||x0||_d^{-mu} + mu rho t for all mu != 0.", compare=("proof_inequality",))
+_proof_claim("paper.stability_notions_constants", "settling_time_formulas", where="Sec. III-A (theorem on V' <= -kappa V^alpha)",
+             statement="T(x0) <= V0^{1-alpha}/(kappa (1-alpha)) for 0 <= alpha < 1, and T_max = iota^{alpha-1}/(rho (alpha-1)) "
+                       "for alpha > 1.", compare=("secIIIA_finite_time", "secIIIA_fixed_time"))
 
 
 # --- rendering ------------------------------------------------------------------------------------
