@@ -1,0 +1,155 @@
+"""Tests of the command line: `paper-repro design` exit codes, messages and JSON (DESIGN.md)."""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from paper_repro.cli import main
+
+TWO_CHAINS = """name = "two chains"
+[[modes]]
+A = [[0, 1, 0], [0, 0, 2], [0, 0, 0]]
+B = [[0], [0], [1]]
+[[modes]]
+A = [[0, 2, 0], [0, 0, 1], [0, 0, 0]]
+B = [[0], [0], ["1/2"]]
+"""
+
+# x1' = x2 vs x1' = x3: chains of different structure, no common G0 (see test_homogeneity)
+NO_COMMON_G0 = """[[modes]]
+A = [[0, 1, 0], [0, 0, 1], [0, 0, 0]]
+B = [[0], [0], [1]]
+[[modes]]
+A = [[0, 0, 1], [1, 0, 0], [0, 0, 0]]
+B = [[0], [0], [1]]
+"""
+
+# The unactuated coupling x1' = +-x2 changes sign between modes. With B = e2 the (1,1) entry of the
+# LMI block of eq:homogeneous_identitiesf is 2 a x12 + 2 rho g1 x11 (a = +-1, g1 > 0, x11 > 0), so a
+# common X needs x12 < 0 and -x12 < 0 at once: impossible; each mode alone is feasible.
+SIGN_FLIP = """[[modes]]
+A = [[0, 1], [0, 0]]
+B = [[0], [1]]
+[[modes]]
+A = [[0, -1], [0, 0]]
+B = [[0], [1]]
+"""
+
+UNCONTROLLABLE = """[[modes]]
+A = [[0, 1], [0, 0]]
+B = [[0], [1]]
+[[modes]]
+A = [[1, 0], [0, -3]]
+B = [[1], [0]]
+"""
+
+
+def write(tmp_path: Path, text: str, name: str = "sys.toml") -> str:
+    f = tmp_path / name
+    f.write_text(text)
+    return str(f)
+
+
+def run(argv, capsys):
+    code = main(argv)
+    out, err = capsys.readouterr()
+    return code, out, err
+
+
+def test_design_success_writes_the_design_file(tmp_path, capsys):
+    out_json = tmp_path / "d.json"
+    code, out, err = run(["design", write(tmp_path, TWO_CHAINS), "--mu", "-0.2", "--rho", "1", "--json",
+                          str(out_json)], capsys)
+    assert code == 0, err
+    assert "exact certificate: certified" in out
+    d = json.loads(out_json.read_text())
+    assert d["schema"] == "paper-repro/design/1"
+    assert d["system"] == {"name": "two chains", "n": 3, "m": 1, "modes": 2}
+    assert d["mu"] == -0.2 and d["rho"] == 1.0 and d["lyapunov"] == "common"
+    np.testing.assert_allclose(d["Gd"], np.diag([1.4, 1.2, 1.0]), atol=1e-12)  # I + mu diag(-2, -1, 0)
+    assert all(c["holds"] for c in d["checks"].values())
+    assert d["certified"] is True
+    P = [np.array(md["P"]) for md in d["modes"]]
+    np.testing.assert_array_equal(P[0], P[1])  # common Lyapunov function: one P
+    for md in d["modes"]:
+        A0, B, K0 = (np.array(md[k]) for k in ("A0", "B", "K0"))
+        np.testing.assert_allclose(A0, np.array(md["A"]) + B @ K0, atol=1e-12)
+
+
+def test_design_per_mode_dilation_json(tmp_path, capsys):
+    out_json = tmp_path / "d.json"
+    code, out, err = run(["design", write(tmp_path, NO_COMMON_G0), "--mu", "-0.2", "--rho", "0.5", "--dilation",
+                          "per-mode", "--json", str(out_json)], capsys)
+    assert code == 0, err
+    assert "do not cover switching" in out
+    d = json.loads(out_json.read_text())
+    assert d["G0"] is None and d["Gd"] is None and d["dilation"] == "per-mode"
+    assert all("Gd" in md and "G0" in md for md in d["modes"])
+    assert not np.allclose(d["modes"][0]["G0"], d["modes"][1]["G0"])
+
+
+@pytest.mark.parametrize(
+    "text, args, match",
+    [
+        (NO_COMMON_G0, ["--mu", "-0.2", "--rho", "1"], "NoCommonDilationError: no common G0.*rank"),
+        (TWO_CHAINS, ["--mu", "0.6", "--rho", "1"], r"not anti-Hurwitz at mu = 0.6.*\(-oo, 1/2\)"),
+        (SIGN_FLIP, ["--mu", "-0.5", "--rho", "1"], "LMIInfeasibleError.*each mode alone.*multiple"),
+    ],
+)
+def test_design_hypothesis_failures_exit_3(tmp_path, capsys, text, args, match):
+    code, out, err = run(["design", write(tmp_path, text), *args], capsys)
+    assert code == 3
+    assert len(err.strip().splitlines()) == 1
+    import re
+
+    assert re.search(match, err), err
+
+
+def test_sign_flip_is_feasible_with_multiple_lyapunov_functions(tmp_path, capsys):
+    code, out, err = run(["design", write(tmp_path, SIGN_FLIP), "--mu", "-0.5", "--rho", "1", "--lyapunov",
+                          "multiple"], capsys)
+    assert code == 0, err
+
+
+@pytest.mark.parametrize(
+    "text, args, match",
+    [
+        (UNCONTROLLABLE, ["--mu", "-0.2", "--rho", "1"], "mode 2: .*not controllable.*-3"),
+        ("[[modes]]\nA = [[0, 1]]\nB = [[0]]\n", ["--mu", "-0.2", "--rho", "1"], "square"),
+        ("modes = [", ["--mu", "-0.2", "--rho", "1"], "not valid TOML"),
+        (TWO_CHAINS, ["--mu", "-0.2", "--rho", "-1"], "rho must be a positive"),
+        (TWO_CHAINS, ["--mu", "nan", "--rho", "1"], "mu must be a finite"),
+    ],
+)
+def test_design_bad_input_exit_2(tmp_path, capsys, text, args, match):
+    code, out, err = run(["design", write(tmp_path, text), *args], capsys)
+    assert code == 2
+    assert len(err.strip().splitlines()) == 1
+    import re
+
+    assert re.search(match, err), err
+
+
+@pytest.mark.parametrize(
+    "argv",
+    [
+        ["design", "missing.toml", "--mu", "-0.2", "--rho", "1"],
+        ["design", "x.toml", "--mu", "-0.2"],  # neither --rho nor --max-rho
+        ["design", "x.toml", "--mu", "-0.2", "--rho", "1", "--max-rho"],
+        ["design", "x.toml", "--mu", "abc", "--rho", "1"],
+        ["design", "x.toml", "--mu", "-0.2", "--rho", "1", "--lyapunov", "both"],
+    ],
+)
+def test_design_bad_options_exit_2_one_line(tmp_path, argv):
+    """Through the real console entry point: exit 2, one line on stderr, no traceback."""
+    proc = subprocess.run([sys.executable, "-m", "paper_repro.cli", *argv], capture_output=True, text=True,
+                          cwd=tmp_path)
+    assert proc.returncode == 2, proc.stderr
+    assert len(proc.stderr.strip().splitlines()) == 1, proc.stderr
+    assert "Traceback" not in proc.stderr
