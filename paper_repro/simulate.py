@@ -27,7 +27,7 @@ from __future__ import annotations
 import math
 import time
 from abc import ABC, abstractmethod
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, Callable, Literal, Protocol, Sequence, runtime_checkable
 
@@ -36,7 +36,7 @@ import scipy.linalg
 from numpy.typing import NDArray
 from scipy import integrate, optimize
 
-from .errors import ModelError, SolverError
+from .errors import ModelError
 from .model import SwitchedLinearSystem
 
 __all__ = [

@@ -514,3 +514,101 @@ def test_system_object_and_csv(two_modes, tmp_path):
     np.testing.assert_array_equal(data[:, 1], res.sigma + 1)
     np.testing.assert_array_equal(data[:, 2:6], res.x)
     np.testing.assert_array_equal(data[:, 7], res.V)
+
+
+# --- the homogeneous law eq:u / eq:u_M (paper_repro.controller) --------------------------------------
+MU, RHO = -0.3, 0.25
+
+
+@pytest.fixture(scope="module")
+def homogeneous():
+    """Two modes meeting the hypotheses of Theorem theorem:free_disturbances_MLF, built directly.
+
+    Mode 1: the chain A0 (shift), B = e_4, G0 = diag(-3, -2, -1, 0), Gd = I + mu G0, so that
+    A0 Gd = (Gd + mu I) A0 and Gd B = B (eq:homogeneous_identities); the plant is A = A0 - B K0 with
+    an arbitrary K0, so that A + B K0 = A0 (eq:A0_def). K places the poles of A0 + B K at -1..-4 and
+    P solves P M + M^T P = -I with M = A0 + B K + rho Gd, hence P(A0 + BK) + (A0 + BK)^T P
+    + rho (P Gd + Gd^T P) = -I < 0 (eq:homogeneous_identitiesf with X = P^{-1}, Y = K X).
+    Mode 2 is mode 1 in the coordinates D x (D diagonal, commuting with Gd): A0_2 = D A0 D^-1,
+    B_2 = D B, K_2 = K D^-1, P_2 = D^-1 P D^-1 (then V_2(x) = V_1(D^-1 x))."""
+    ctrl = pytest.importorskip("paper_repro.controller")
+    A0, B = chain()
+    Gd = np.eye(4) + MU * np.diag([-3.0, -2.0, -1.0, 0.0])
+    np.testing.assert_allclose(A0 @ Gd, (Gd + MU * np.eye(4)) @ A0, atol=1e-15)
+    np.testing.assert_allclose(Gd @ B, B, atol=1e-15)
+    K = chain_gain([-1.0, -2.0, -3.0, -4.0])
+    M = A0 + B @ K + RHO * Gd
+    P = sl.solve_continuous_lyapunov(M.T, -np.eye(4))
+    assert np.linalg.eigvalsh(P).min() > 0 and np.linalg.eigvalsh(P @ Gd + Gd.T @ P).min() > 0
+    K0 = np.array([[0.5, -1.0, 2.0, 0.3]])
+    D = np.diag([1.0, 2.0, 0.5, 1.5])
+    Di = np.linalg.inv(D)
+    modes = [(A0 - B @ K0, B), (D @ A0 @ Di - D @ B @ K0 @ Di, D @ B)]
+    law = ctrl.HomogeneousController(K0=[K0, K0 @ Di], K=[K, K @ Di], P=[P, Di @ P @ Di], Gd=Gd, mu=MU)
+    return dict(modes=modes, law=law, Gd=Gd, x0=np.array([1.0, 0.5, -0.5, 0.0]))
+
+
+def decay_envelope(V0, t):
+    """V(t)^{-mu} <= V0^{-mu} + mu rho t: eq:lyapunov_decay integrated (mu < 0)."""
+    return V0 ** (-MU) + MU * RHO * np.asarray(t)
+
+
+def test_homogeneous_settles_within_the_finite_time_bound(homogeneous):
+    """Theorem theorem:free_disturbances (one mode): the settle time is below the bound
+    eq:finite_time_stability, T = V0^{-mu} / (-mu rho), and V^{-mu} stays under the integrated
+    decay eq:lyapunov_decay along the whole run (tolerance 1e-7 V0^{-mu}: rtol 1e-9 on x moves V by
+    ~1e-9 relative, hnorm is exact to 1e-12)."""
+    law, x0 = homogeneous["law"], homogeneous["x0"]
+    res = simulate(homogeneous["modes"][:1], law, x0=x0, t_final=30.0)
+    V0 = law.lyapunov(x0, 0)
+    assert res.stop_reason == "settled" and res.settled_at <= V0 ** (-MU) / (-MU * RHO)
+    assert np.all(res.V ** (-MU) <= decay_envelope(V0, res.t) + 1e-7 * V0 ** (-MU))
+    assert np.all(np.diff(res.V) < 0)
+    # the controller's batch path agrees with the single-point law the solver used
+    np.testing.assert_allclose(res.u[5], law(res.x[5], 0), rtol=1e-12)
+
+
+def test_homogeneous_mode_dependent_decay_on_every_segment(homogeneous):
+    """Theorem theorem:free_disturbances_MLF: on each segment [t_k, t_{k+1}) of mode sigma_k,
+    V_sigma_k decays as eq:ILF_Dynamics says, V^{-mu}(t) <= V^{-mu}(t_k) + mu rho (t - t_k)."""
+    law, x0 = homogeneous["law"], homogeneous["x0"]
+    res = simulate(homogeneous["modes"], law, x0=x0, t_final=5.0,
+                   switching=PeriodicSwitching(period=0.7, n_modes=2))
+    starts = np.concatenate([[0.0], res.switch_times])
+    assert res.switch_times.size >= 5
+    for k, t_k in enumerate(starts):
+        seg = (res.t >= t_k) & (res.sigma == k % 2)
+        if k + 1 < starts.size:
+            seg &= res.t <= starts[k + 1]
+        V = res.V[seg]
+        bound = V[0] ** (-MU) + MU * RHO * (res.t[seg] - t_k)
+        assert np.all(V ** (-MU) <= bound + 1e-7 * V[0] ** (-MU)), k
+    np.testing.assert_allclose(res.V_modes[:, 1], law.lyapunov(res.x @ np.diag([1, 0.5, 2, 1 / 1.5]), 0),
+                               rtol=1e-10)  # V_2(x) = V_1(D^-1 x)
+
+
+def test_homogeneous_sampled_and_batch_converge(homogeneous):
+    """The ZOH implementation of eq:u_M converges to the adaptive solution at first order (away from
+    the origin, where the law is smooth: compared at t = 1, V still ~ V0/2), and the batch agrees."""
+    law, x0 = homogeneous["law"], homogeneous["x0"]
+    sw = PeriodicSwitching(period=0.25, n_modes=2)
+    ref = simulate(homogeneous["modes"], law, x0=x0, t_final=1.0, switching=sw, rtol=1e-11)
+    hs = [5e-3, 2.5e-3, 1.25e-3]  # switch period 0.25 and t = 1 on every grid
+    errs = [np.linalg.norm(simulate_sampled(homogeneous["modes"], law, x0=x0, t_final=1.0, h=h, switching=sw).x[-1]
+                           - ref.x[-1]) for h in hs]
+    orders = np.log2(np.array(errs[:-1]) / np.array(errs[1:]))
+    assert np.all((orders > 0.8) & (orders < 1.2)), (errs, orders)
+    X0 = np.stack([x0, -x0, 0.5 * x0[::-1]])
+    batch = simulate_batch(homogeneous["modes"], law, x0=X0, t_final=1.0, h=1e-3, switching=sw)
+    for b in range(3):
+        one = simulate_sampled(homogeneous["modes"], law, x0=X0[b], t_final=1.0, h=1e-3, switching=sw)
+        np.testing.assert_allclose(batch.x_final[b], one.x[-1], rtol=1e-10, atol=1e-13)
+
+
+def test_homogeneous_hold_after_settling(homogeneous):
+    law, x0 = homogeneous["law"], homogeneous["x0"]
+    res = simulate(homogeneous["modes"][:1], law, x0=x0, t_final=30.0, on_settle="hold",
+                   t_eval=np.linspace(0, 30, 301))
+    assert res.stop_reason == "settled_hold" and res.t[-1] == 30.0
+    after = res.t >= res.settled_at
+    assert np.all(res.x[after] == res.x[after][0]) and res.V[after][0] == pytest.approx(res.settle_threshold)
