@@ -43,7 +43,7 @@ from dataclasses import dataclass
 import numpy as np
 import scipy.linalg
 
-from paper_repro.dilation import Dilation, real_square_matrix
+from paper_repro.dilation import Dilation, ScaledVectors, real_square_matrix
 from paper_repro.errors import ModelError, SolverError
 
 __all__ = [
@@ -65,6 +65,7 @@ MAX_ITERATIONS = 200
 SYMMETRY_RTOL = 1e-9
 
 _EPS = float(np.finfo(float).eps)
+_LOG_MAX = math.log(float(np.finfo(float).max))
 
 
 @dataclass(frozen=True)
@@ -110,8 +111,7 @@ class HomogeneousNorm:
         Pm = real_square_matrix(P, name="P")
         if Pm.shape != G.shape:
             raise ModelError(f"P has shape {Pm.shape} but Gd has shape {G.shape}")
-        if not (isinstance(tol, (int, float)) and math.isfinite(tol) and tol > 0):
-            raise ModelError(f"tol must be a positive finite number, got {tol!r}")
+        tol = _positive_tolerance(tol)
         asym = float(np.linalg.norm(Pm - Pm.T)) / max(float(np.linalg.norm(Pm)), np.finfo(float).tiny)
         if asym > SYMMETRY_RTOL:
             raise ModelError(f"P is not symmetric: ||P - P^T|| / ||P|| = {asym:.3g} > {SYMMETRY_RTOL:g}")
@@ -131,6 +131,11 @@ class HomogeneousNorm:
         self._b = 0.5 * float(rates[-1])
         if not self._a > 0.0:  # rounding in the generalized eigensolver for a barely-PD Q
             raise ModelError(f"P Gd + Gd^T P is not positive definite relative to P: rate {self._a:.3g}")
+        # |F''| <= 2 b (g + b) with g = ||P^{1/2} Gd P^{-1/2}||_2 (= ||L^T Gd L^{-T}||_2, P = L L^T),
+        # so the Newton error after a step delta is <= K delta^2 (see ``_newton``).
+        L = np.linalg.cholesky(Pm)
+        g = float(np.linalg.norm(scipy.linalg.solve_triangular(L, (L.T @ G).T, lower=True).T, 2))
+        self._newton_constant = (self._b * g + self._b**2) / self._a * (self._b / self._a) ** 2
         self._dilation = Dilation(G, method=method)
         self._P = Pm
         self._Q = Q
@@ -138,7 +143,8 @@ class HomogeneousNorm:
         self._transposed: Dilation | None = None
         for arr in (self._P, self._Q):
             arr.setflags(write=False)
-        self._scalar = _ScalarSolver(self) if self._dilation.method != "expm" and self._dilation.is_real_spectrum else None
+        modal_real = self._dilation.method != "expm" and self._dilation.is_real_spectrum
+        self._scalar = _ScalarSolver(self) if modal_real and self.n >= 2 else None
 
     # ------------------------------------------------------------------ properties
     @property
@@ -173,9 +179,10 @@ class HomogeneousNorm:
     def __call__(self, x) -> float | np.ndarray:
         """||x||_d: a float for x (n,), an (N,) array for x (N, n); 0 at x = 0."""
         log_norm = self.log(x)
+        if isinstance(log_norm, float):
+            return math.exp(log_norm) if log_norm < _LOG_MAX else math.inf
         with np.errstate(over="ignore"):
-            value = np.exp(log_norm)
-        return float(value) if np.ndim(value) == 0 else value
+            return np.exp(log_norm)
 
     def log(self, x) -> float | np.ndarray:
         """ln ||x||_d (finite for every finite nonzero x, even where ||x||_d overflows); -inf at 0."""
@@ -218,9 +225,8 @@ class HomogeneousNorm:
             self._transposed = Dilation(self.Gd.T)
         row = self._transposed.log_apply(-log_norm, pi @ self._P)
         denominator = 0.5 * np.einsum("ki,ij,kj->k", pi, self._Q, pi)
-        with np.errstate(over="ignore"):
-            scale = np.exp(log_norm + row.log_scale) / denominator
-        grad = scale[:, None] * row.direction
+        log_scale = log_norm + row.log_scale - np.log(denominator)
+        grad = ScaledVectors(log_scale=log_scale, direction=row.direction).value()
         return grad[0] if single else grad
 
     # ------------------------------------------------------------------ internals
@@ -256,11 +262,19 @@ class HomogeneousNorm:
         kind = _PropagateResidual if self._dilation.method == "expm" else _ModalResidual
         residual = kind(self, XhT, log_r)
         s0 = np.clip(residual.initial_guess(rho), lo, hi)
-        s = _newton(residual, s=s0, lo=lo, hi=hi, tol=self._tol)
+        s = _newton(residual, s=s0, lo=lo, hi=hi, tol=self._tol, K=self._newton_constant)
         log_norm[nonzero] = s
         if with_projection:
             proj[nonzero] = residual.projection(s)
         return log_norm, proj
+
+
+def _positive_tolerance(tol) -> float:
+    if isinstance(tol, bool) or not isinstance(tol, (int, float, np.floating, np.integer)):
+        raise ModelError(f"tol must be a positive finite number, got {tol!r}")
+    if not (math.isfinite(tol) and tol > 0):
+        raise ModelError(f"tol must be a positive finite number, got {tol!r}")
+    return float(tol)
 
 
 def _bracket(rho, a: float, b: float):
@@ -274,29 +288,43 @@ def _bracket(rho, a: float, b: float):
     return lo - pad, hi + pad
 
 
-def _newton(residual, *, s: np.ndarray, lo: np.ndarray, hi: np.ndarray, tol: float) -> np.ndarray:
-    """Safeguarded Newton for the decreasing F of ``residual`` on every point, vectorized.
+def _newton(residual, *, s: np.ndarray, lo: np.ndarray, hi: np.ndarray, tol: float, K: float) -> np.ndarray:
+    """Safeguarded Halley/Newton iteration for the decreasing F of ``residual``, vectorized.
 
-    F(lo) > 0 >= F(hi) is maintained; a Newton step leaving [lo, hi] is replaced by the midpoint.
-    A point stops when its last correction, or half its bracket width, is <= tol + 4 ulp(s): the
-    second rule ends the cycle between two neighbouring values that rounding noise in F (about
-    u |s| max|l|) can cause when it exceeds tol, as it can for |s| in the hundreds. The working set is compacted (and the
-    residual restricted to it) once fewer than half of its points still move, so that a few slow
-    points do not keep the whole batch iterating, and there is no fancy indexing at every step.
-    Returns s (the input array, updated in place).
+    ``residual(s)`` gives F, F', F''. F(lo) > 0 >= F(hi) is maintained. With thr = tol + 4 ulp(s):
+
+    - if the Newton step delta = -F/F' satisfies K delta^2 <= thr, take it and stop: since F' is in
+      [-b, -a] and |F''| <= 2 b (g + b), the error before the step is <= (b/a)|delta| and after it
+      <= K delta^2 (K = ``HomogeneousNorm._newton_constant``), so no confirming step is needed;
+    - else take Halley's step -2 F F' / (2 F'^2 - F F'') (third order: one step fewer than Newton
+      from the modal initial guess) if its denominator is positive and it stays in [lo, hi], else
+      the Newton step if it stays in [lo, hi], else the midpoint;
+    - a point also stops when its step is <= thr or half its bracket width is <= thr (this ends the
+      cycle between two neighbouring values that rounding noise in F, about u |s| max|l|, can cause
+      when that noise exceeds tol, as for |s| in the hundreds).
+
+    The working set is compacted (and the residual restricted to it) once fewer than half of its
+    points still move, so that a few slow points do not keep the whole batch iterating, and there
+    is no fancy indexing at every step. Returns s (the input array, updated in place).
     """
     out = s
     work = None  # None: every point; else the indices (into out) of the working set
     for _ in range(MAX_ITERATIONS):
-        F, dF = residual(s)
+        F, dF, d2F = residual(s)
         above = F > 0.0
         np.copyto(lo, s, where=above)
         np.copyto(hi, s, where=~above)
-        step = s - F / dF
-        outside = ~((step >= lo) & (step <= hi))
-        np.copyto(step, 0.5 * (lo + hi), where=outside)
         threshold = tol + 4.0 * _EPS * np.abs(s)
-        moving = (np.abs(step - s) > threshold) & (hi - lo > 2.0 * threshold)
+        newton = s - F / dF
+        newton_inside = (newton >= lo) & (newton <= hi)
+        quadratic_done = newton_inside & (K * (newton - s) ** 2 <= threshold)
+        denominator = 2.0 * dF * dF - F * d2F
+        with np.errstate(divide="ignore", invalid="ignore"):
+            step = s - 2.0 * F * dF / denominator
+        halley_ok = (denominator > 0.0) & (step >= lo) & (step <= hi) & ~quadratic_done
+        np.copyto(step, newton, where=~halley_ok)
+        np.copyto(step, 0.5 * (lo + hi), where=~(halley_ok | newton_inside))
+        moving = (np.abs(step - s) > threshold) & (hi - lo > 2.0 * threshold) & ~quadratic_done
         s[...] = step
         n_moving = int(np.count_nonzero(moving))
         if work is not None:
@@ -308,28 +336,30 @@ def _newton(residual, *, s: np.ndarray, lo: np.ndarray, hi: np.ndarray, tol: flo
             s, lo, hi = s[moving], lo[moving], hi[moving]
             residual = residual.restrict(moving)
     raise SolverError(
-        f"homogeneous norm: Newton/bisection did not converge for {s.size} points "
+        f"homogeneous norm: Halley/Newton/bisection did not converge for {s.size} points "
         f"in {MAX_ITERATIONS} iterations"
     )
 
 
 class _ModalResidual:
-    """F(s) = ln ||d(-s) x||_P and F'(s) for x = r x^ in modal coordinates, no matrix exponential.
+    """F(s) = ln ||d(-s) x||_P, F'(s), F''(s) for x = r x^ in modal coordinates, no matrix exponential.
 
-    With z = V^{-1} x^ and w = e^{-sL} z: ||d(-s)x^||_P^2 = w^H H w with H = V^H P V, and
-    y^T Q y = w^H H1 w with H1_ij = H_ij (conj(l_i) + l_j). ln|w_i| is shifted by its maximum
+    With z = V^{-1} x^ and w = e^{-sL} z: q0 = ||d(-s)x^||_P^2 = w^H H w with H = V^H P V, and
+    its derivatives -q1, q2 with q_k = w^H H_k w, (H_k)_ij = H_ij (conj(l_i) + l_j)^k; then
+    F = (ln r) + ln(q0)/2, F' = -q1/(2 q0), F'' = (q2/q0 - (q1/q0)^2)/2. ln|w_i| is shifted by its maximum
     over i before exponentiating (no overflow or underflow). Points lie along the last axis,
     (n, K), where numpy's reductions over the small first axis are fast.
     """
 
-    __slots__ = ("_log_r", "_log_modulus", "_phase", "_lam", "_V", "_HH1", "_log_H_diag")
+    __slots__ = ("_log_r", "_log_modulus", "_phase", "_lam", "_V", "_HH", "_log_H_diag")
 
     def __init__(self, norm: HomogeneousNorm, XhT: np.ndarray, log_r: np.ndarray):
         dil = norm.dilation
         V, lam = dil.eigenvectors, dil.eigenvalues
         H = V.conj().T @ norm.P @ V
         H = 0.5 * (H + H.conj().T)
-        self._HH1 = np.vstack([H, H * (lam.conj()[:, None] + lam[None, :])])
+        rates = lam.conj()[:, None] + lam[None, :]
+        self._HH = np.vstack([H, H * rates, H * rates**2])
         self._log_H_diag = np.log(np.diag(H).real)
         self._lam, self._V, self._log_r = lam, V, log_r
         z = dil.eigenvectors_inverse @ XhT
@@ -352,7 +382,7 @@ class _ModalResidual:
 
     def restrict(self, keep: np.ndarray) -> _ModalResidual:
         new = object.__new__(_ModalResidual)
-        new._HH1, new._lam, new._V = self._HH1, self._lam, self._V
+        new._HH, new._lam, new._V = self._HH, self._lam, self._V
         new._log_H_diag = self._log_H_diag
         new._log_r = self._log_r[keep]
         new._log_modulus = self._log_modulus[:, keep]
@@ -373,13 +403,14 @@ class _ModalResidual:
             w *= self._phase
         return top, w
 
-    def __call__(self, s: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    def __call__(self, s: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         top, w = self._modal(s)
         n = w.shape[0]
-        Hw = (self._HH1 @ w).reshape(2, n, -1)  # H w and H1 w in one product
+        Hw = (self._HH @ w).reshape(3, n, -1)  # H w, H1 w, H2 w in one product
         Hw *= w.conj()
-        q0, q1 = Hw.sum(axis=1).real
-        return self._log_r + top + 0.5 * np.log(q0), -0.5 * q1 / q0
+        q0, q1, q2 = Hw.sum(axis=1).real
+        m1, m2 = q1 / q0, q2 / q0
+        return self._log_r + top + 0.5 * np.log(q0), -0.5 * m1, 0.5 * (m2 - m1 * m1)
 
     def projection(self, s: np.ndarray) -> np.ndarray:
         """d(-s_k) x_k, (K, n); at s = s* this is pi_d(x_k)."""
@@ -390,12 +421,16 @@ class _ModalResidual:
 
 
 class _PropagateResidual:
-    """F(s) and F'(s) from d(-s)x^ computed by ``Dilation.propagate`` (the expm method)."""
+    """F, F', F'' from y = d(-s)x^ computed by ``Dilation.propagate`` (the expm method).
 
-    __slots__ = ("_dilation", "_P", "_Q", "_prepared", "_log_r")
+    q0 = y^T P y, q1 = y^T Q y, q2 = y^T Q2 y with Q2 = Q Gd + Gd^T Q (d/ds y = -Gd y).
+    """
+
+    __slots__ = ("_dilation", "_P", "_Q", "_Q2", "_prepared", "_log_r")
 
     def __init__(self, norm: HomogeneousNorm, XhT: np.ndarray, log_r: np.ndarray):
         self._dilation, self._P, self._Q = norm.dilation, norm.P, norm._Q
+        self._Q2 = self._Q @ norm.Gd + norm.Gd.T @ self._Q
         self._prepared, self._log_r = norm.dilation.prepare(XhT.T), log_r
 
     def initial_guess(self, rho: np.ndarray) -> np.ndarray:
@@ -406,16 +441,17 @@ class _PropagateResidual:
 
     def restrict(self, keep: np.ndarray) -> _PropagateResidual:
         new = object.__new__(_PropagateResidual)
-        new._dilation, new._P, new._Q = self._dilation, self._P, self._Q
+        new._dilation, new._P, new._Q, new._Q2 = self._dilation, self._P, self._Q, self._Q2
         new._prepared, new._log_r = self._prepared.subset(keep), self._log_r[keep]
         return new
 
-    def __call__(self, s: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    def __call__(self, s: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         y = self._dilation.propagate(-s, self._prepared)
         d = y.direction
         yPy = np.einsum("ki,ij,kj->k", d, self._P, d)
-        yQy = np.einsum("ki,ij,kj->k", d, self._Q, d)
-        return self._log_r + y.log_scale + 0.5 * np.log(yPy), -0.5 * yQy / yPy
+        m1 = np.einsum("ki,ij,kj->k", d, self._Q, d) / yPy
+        m2 = np.einsum("ki,ij,kj->k", d, self._Q2, d) / yPy
+        return self._log_r + y.log_scale + 0.5 * np.log(yPy), -0.5 * m1, 0.5 * (m2 - m1 * m1)
 
     def projection(self, s: np.ndarray) -> np.ndarray:
         """d(-s_k) x_k, (K, n); at s = s* this is pi_d(x_k)."""
@@ -427,26 +463,35 @@ class _PropagateResidual:
 class _ScalarSolver:
     """Pure-Python copy of ``_newton`` with ``_ModalResidual`` for one point, real spectrum.
 
-    Same algorithm and stopping rule as the vectorized path (the tests check that they agree);
+    Same algorithm and stopping rules as the vectorized path (the tests check that they agree);
     numpy costs ~1 us per call on tiny arrays, so for n ~ 4 plain Python floats are much faster.
+    Per Newton step it uses the pair form ||d(-s)x^||_P^2 = sum_k c_k e^{-s e_k}, k = (i <= j),
+    e_k = l_i + l_j, c_k = (2 - delta_ij) H_ij z_i z_j, and q_m = sum_k e_k^m c_k e^{-s e_k}:
+    n(n+1)/2 exponentials and three dot products, shifted by the largest exponent.
     """
 
-    __slots__ = ("_n", "_tol", "_a", "_b", "_P", "_V", "_Vinv", "_lam", "_H", "_H1", "_half_log_H_diag")
+    __slots__ = ("_n", "_tol", "_a", "_b", "_K", "_P", "_V", "_Vinv", "_lam", "_pair_first",
+                 "_pair_second", "_rates", "_pair_H", "_half_log_H_diag")
 
     def __init__(self, norm: HomogeneousNorm):
         dil = norm.dilation
         V, lam = dil.eigenvectors, dil.eigenvalues
         H = V.T @ norm.P @ V
         H = 0.5 * (H + H.T)
-        self._n = norm.n
+        n = norm.n
+        self._n = n
         self._tol = norm.tol
         self._a, self._b = norm.rate_bounds
+        self._K = norm._newton_constant
         self._P = [tuple(row) for row in norm.P.tolist()]
         self._V = [tuple(row) for row in V.tolist()]
         self._Vinv = [tuple(row) for row in dil.eigenvectors_inverse.tolist()]
         self._lam = tuple(lam.tolist())
-        self._H = [tuple(row) for row in H.tolist()]
-        self._H1 = [tuple(row) for row in (H * (lam[:, None] + lam[None, :])).tolist()]
+        pairs = [(i, j) for i in range(n) for j in range(i, n)]
+        self._pair_first = operator.itemgetter(*[i for i, _ in pairs])
+        self._pair_second = operator.itemgetter(*[j for _, j in pairs])
+        self._rates = tuple(float(lam[i] + lam[j]) for i, j in pairs)
+        self._pair_H = tuple(float(H[i, j]) * (1.0 if i == j else 2.0) for i, j in pairs)
         self._half_log_H_diag = tuple((0.5 * np.log(np.diag(H))).tolist())
 
     def solve(self, x: list[float], *, with_projection: bool) -> tuple[float, list[float] | None]:
@@ -465,24 +510,36 @@ class _ScalarSolver:
         z = [sum(map(mul, row, xh)) for row in self._Vinv]
         log_z = [log(abs(v)) if v else -math.inf for v in z]
         sign = [math.copysign(1.0, v) for v in z]
-        lam, H, H1, tol = self._lam, self._H, self._H1, self._tol
+        lam, rates, tol, K = self._lam, self._rates, self._tol, self._K
+        first, second = self._pair_first, self._pair_second  # itemgetters: C-level gathers
+        log_c = list(map(operator.add, first(log_z), second(log_z)))
+        c = list(map(mul, self._pair_H, map(mul, first(sign), second(sign))))
+        c_rate = list(map(mul, c, rates))
+        c_rate2 = list(map(mul, c_rate, rates))
         s = max((log_r + lz + lh) / li for lz, lh, li in zip(log_z, self._half_log_H_diag, lam))
         s = min(max(s, lo), hi)
         for _ in range(MAX_ITERATIONS):
-            log_w = [lz - s * li for lz, li in zip(log_z, lam)]
-            top = max(log_w)
-            w = [g * exp(lw - top) for g, lw in zip(sign, log_w)]
-            q0 = sum(map(mul, w, [sum(map(mul, row, w)) for row in H]))
-            q1 = sum(map(mul, w, [sum(map(mul, row, w)) for row in H1]))
-            F = log_r + top + 0.5 * log(q0)
+            exponents = [lc - s * e for lc, e in zip(log_c, rates)]
+            top = max(exponents)  # = 2 max_i ln|w_i|, attained on the diagonal: q0 >= lambda_min(H)
+            t = [exp(v - top) for v in exponents]
+            q0 = sum(map(mul, c, t))
+            m1 = sum(map(mul, c_rate, t)) / q0
+            m2 = sum(map(mul, c_rate2, t)) / q0
+            F = log_r + 0.5 * (top + log(q0))
             if F > 0.0:
                 lo = s
-            elif F < 0.0:
+            else:
                 hi = s
-            s_new = s + 2.0 * F * q0 / q1
-            if not lo <= s_new <= hi:
-                s_new = 0.5 * (lo + hi)
             threshold = tol + 4.0 * _EPS * abs(s)
+            newton = s + 2.0 * F / m1
+            newton_inside = lo <= newton <= hi
+            if newton_inside and K * (newton - s) ** 2 <= threshold:
+                s = newton
+                break
+            denominator = 0.5 * m1 * m1 - F * (m2 - m1 * m1) * 0.5  # 2F'^2 - F F''
+            s_new = s + F * m1 / denominator if denominator > 0.0 else math.nan
+            if not lo <= s_new <= hi:
+                s_new = newton if newton_inside else 0.5 * (lo + hi)
             moving = abs(s_new - s) > threshold and hi - lo > 2.0 * threshold
             s = s_new
             if not moving:
@@ -513,9 +570,8 @@ def _norm_for(Gd, P, tol) -> HomogeneousNorm:
     Pm = real_square_matrix(P, name="P")
     if Pm.shape != G.shape:
         raise ModelError(f"P has shape {Pm.shape} but Gd has shape {G.shape}")
-    if not (isinstance(tol, (int, float)) and math.isfinite(tol) and tol > 0):
-        raise ModelError(f"tol must be a positive finite number, got {tol!r}")
-    return _cached(np.ascontiguousarray(G).tobytes(), np.ascontiguousarray(Pm).tobytes(), G.shape[0], float(tol))
+    key_G, key_P = np.ascontiguousarray(G).tobytes(), np.ascontiguousarray(Pm).tobytes()
+    return _cached(key_G, key_P, G.shape[0], _positive_tolerance(tol))
 
 
 def hnorm(x, Gd, P, *, tol: float = 1e-12) -> float | np.ndarray:

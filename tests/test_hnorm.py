@@ -1,0 +1,404 @@
+"""Tests of paper_repro.hnorm: the canonical homogeneous norm, its projection and gradient.
+
+References used: the HCS toolbox demo value (third party), 30-digit mpmath (expm + root find,
+independent of our bracket and Newton), plain bisection with scipy's expm, finite differences,
+and the identities that define the objects (homogeneity, ||pi_d(x)||_P = 1, Euler's relation).
+"""
+
+from __future__ import annotations
+
+import math
+
+import mpmath
+import numpy as np
+import pytest
+import scipy.linalg
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from paper_repro.dilation import Dilation
+from paper_repro.errors import ModelError
+from paper_repro.hnorm import (
+    HomogeneousNorm,
+    gradient,
+    hnorm,
+    hnorm_bisection,
+    log_hnorm,
+    projection,
+)
+
+# The package's accuracy target on ln ||x||_d (DESIGN.md: the homogeneous norm at 1e-12 relative).
+TARGET = 1e-12
+
+
+def lyapunov_P(Gd: np.ndarray, Q0: np.ndarray | None = None) -> np.ndarray:
+    """P > 0 with P Gd + Gd^T P = Q0 > 0 (solvable since -Gd is Hurwitz)."""
+    n = Gd.shape[0]
+    Q0 = np.eye(n) if Q0 is None else Q0
+    P = scipy.linalg.solve_continuous_lyapunov(Gd.T, Q0)
+    return 0.5 * (P + P.T)
+
+
+MU = -0.2
+GD_CHAIN = np.eye(4) + MU * np.diag([-3.0, -2.0, -1.0, 0.0])  # eq:Gh_def, 4-chain
+_T = np.array([[1.0, 0.5, -0.3, 0.2], [0.0, 1.0, 0.7, -0.4], [0.0, 0.0, 1.0, 0.6], [0.3, 0.0, 0.0, 1.0]])
+GD_EIGEN = _T @ GD_CHAIN @ np.linalg.inv(_T)
+GD_COMPLEX = np.array([[1.0, 2.0, 0.0], [-2.0, 1.0, 0.0], [0.5, 0.0, 2.0]])
+GD_JORDAN = np.array([[1.0, 1.0, 0.0, 0.0], [0.0, 1.0, 1.0, 0.0], [0.0, 0.0, 1.0, 0.0], [0.0, 0.0, 0.5, 2.0]])
+GD_FIXED_TIME = np.eye(4) + 0.3 * np.diag([-3.0, -2.0, -1.0, 0.0])  # mu > 0: eigenvalues 0.1 .. 1
+P_HCS = np.array([[1.0, -1.0], [-1.0, 2.0]])
+GD_HCS = np.array([[3.0, 0.0], [1.0, 1.0]])
+CASES = {
+    "hcs": (GD_HCS, P_HCS),
+    "chain": (GD_CHAIN, lyapunov_P(GD_CHAIN, np.eye(4) + 0.3 * np.ones((4, 4)))),
+    "eigen": (GD_EIGEN, lyapunov_P(GD_EIGEN)),
+    "complex": (GD_COMPLEX, lyapunov_P(GD_COMPLEX)),
+    "jordan": (GD_JORDAN, lyapunov_P(GD_JORDAN)),
+    "fixed_time": (GD_FIXED_TIME, lyapunov_P(GD_FIXED_TIME)),
+}
+EXPECTED_METHOD = {"hcs": "eigen", "chain": "diagonal", "eigen": "eigen", "complex": "eigen",
+                   "jordan": "expm", "fixed_time": "diagonal"}
+
+
+def mp_log_hnorm(x: np.ndarray, Gd: np.ndarray, P: np.ndarray, dps: int = 30) -> float:
+    """ln ||x||_d at `dps` digits: mpmath.expm and a bracketed root find, nothing of ours."""
+    with mpmath.workdps(dps):
+        G, Pm, v = mpmath.matrix(Gd.tolist()), mpmath.matrix(P.tolist()), mpmath.matrix(x.tolist())
+
+        def F(s):
+            y = mpmath.expm(-s * G) * v
+            return mpmath.log((y.T * Pm * y)[0]) / 2
+
+        lo, hi = mpmath.mpf(-1), mpmath.mpf(1)
+        while F(lo) <= 0:
+            lo *= 2
+        while F(hi) >= 0:
+            hi *= 2
+        return float(mpmath.findroot(F, (lo, hi), solver="anderson"))
+
+
+def sample_points(n: int, seed: int, count: int, decades: tuple[float, float]) -> np.ndarray:
+    rng = np.random.default_rng(seed)
+    return rng.normal(size=(count, n)) * 10.0 ** rng.uniform(*decades, size=(count, 1))
+
+
+def kappa(N: HomogeneousNorm, y: np.ndarray) -> float:
+    """Condition number of ln ||.||_d at y: |grad ||y||_d| |y| / ||y||_d."""
+    return float(np.linalg.norm(N.gradient(y)) * np.linalg.norm(y) / N(y))
+
+
+# ---------------------------------------------------------------------- third-party reference
+@pytest.mark.parametrize("method", [None, "eigen", "expm"])
+def test_hcs_toolbox_reference_point(method):
+    """HCS toolbox demo_hnorm: P = [[1,-1],[-1,2]], Gd = [[3,0],[1,1]], x = [1,-1]."""
+    x = np.array([1.0, -1.0])
+    N = HomogeneousNorm(Gd=GD_HCS, P=P_HCS, method=method)
+    # Published to 12 decimals: half a unit of the 12th decimal.
+    assert abs(N(x) - 2.127069693502) <= 5e-13
+    assert abs(N(x[None, :])[0] - 2.127069693502) <= 5e-13
+
+
+def test_hcs_reference_via_module_functions():
+    x = np.array([1.0, -1.0])
+    assert abs(hnorm(x, GD_HCS, P_HCS) - 2.127069693502) <= 5e-13
+    # Bisection stops with the root inside a bracket of width 2 tol around its midpoint.
+    assert abs(hnorm_bisection(x, GD_HCS, P_HCS) - 2.127069693502) <= 5e-13 + 2.2 * 1e-12
+
+
+# ---------------------------------------------------------------------- high-precision reference
+@pytest.mark.parametrize("name", CASES)
+def test_method_choice(name):
+    Gd, P = CASES[name]
+    assert HomogeneousNorm(Gd=Gd, P=P).dilation.method == EXPECTED_METHOD[name]
+
+
+@pytest.mark.parametrize("name", CASES)
+def test_against_mpmath(name):
+    """Moderate and extreme points, batch and single-point paths, against 30-digit values."""
+    Gd, P = CASES[name]
+    n = Gd.shape[0]
+    X = np.vstack([
+        sample_points(n, seed=1, count=4, decades=(-3, 3)),
+        sample_points(n, seed=2, count=2, decades=(-300, -299)),
+        sample_points(n, seed=3, count=2, decades=(299, 300)),
+    ])
+    ref = np.array([mp_log_hnorm(x, Gd, P) for x in X])
+    # For |s| in the thousands (fixed_time: eigenvalue 0.1, s ~ 7000) the spacing of doubles near
+    # s exceeds TARGET; the stopping rule allows 4 ulp, the rounding of s * l a few more.
+    allowed = TARGET + 8 * np.finfo(float).eps * np.abs(ref)
+    N = HomogeneousNorm(Gd=Gd, P=P)
+    batch = N.log(X)
+    single = np.array([N.log(x) for x in X])
+    assert np.all(np.abs(batch - ref) <= allowed), np.abs(batch - ref)
+    assert np.all(np.abs(single - ref) <= allowed), np.abs(single - ref)
+    if N.dilation.method != "expm":  # the expm fallback must agree too
+        forced = HomogeneousNorm(Gd=Gd, P=P, method="expm").log(X)
+        assert np.all(np.abs(forced - ref) <= allowed), np.abs(forced - ref)
+
+
+def test_non_normal_generator_against_mpmath():
+    """A strongly non-normal, non-diagonal Gd (cond(V) ~ 1e2) at moderate and extreme scales."""
+    rng = np.random.default_rng(11)
+    T = np.eye(4) + np.triu(rng.normal(size=(4, 4)) * 6.0, 1)
+    Gd = T @ np.diag([1.6, 1.4, 1.2, 1.0]) @ np.linalg.inv(T)
+    P = lyapunov_P(Gd)
+    N = HomogeneousNorm(Gd=Gd, P=P)
+    assert N.dilation.method == "eigen" and N.dilation.cond_V > 50
+    X = np.vstack([sample_points(4, seed=4, count=3, decades=(-2, 2)),
+                   sample_points(4, seed=5, count=2, decades=(-300, 300))])
+    ref = np.array([mp_log_hnorm(x, Gd, P) for x in X])
+    assert np.all(np.abs(N.log(X) - ref) <= TARGET), np.abs(N.log(X) - ref)
+
+
+# ---------------------------------------------------------------------- independent reference
+@pytest.mark.parametrize("name", CASES)
+def test_newton_vs_bisection(name):
+    Gd, P = CASES[name]
+    X = sample_points(Gd.shape[0], seed=6, count=6, decades=(-4, 4))
+    newton = HomogeneousNorm(Gd=Gd, P=P).log(X)
+    bisection = np.log(hnorm_bisection(X, Gd, P, tol=1e-13))
+    # Newton within TARGET, bisection within 1e-13 (+ its final rounding of exp/log).
+    assert np.all(np.abs(newton - bisection) <= TARGET + 2e-13)
+
+
+# ---------------------------------------------------------------------- defining identities
+@settings(derandomize=True, max_examples=60, deadline=None)
+@given(
+    name=st.sampled_from(sorted(CASES)),
+    x=st.lists(st.floats(-10.0, 10.0), min_size=4, max_size=4),
+    s=st.floats(-25.0, 25.0),
+)
+def test_homogeneity(name, x, s):
+    """||d(s) x||_d = e^s ||x||_d (degree 1), in log form so that no scale overflows."""
+    Gd, P = CASES[name]
+    x = np.asarray(x[: Gd.shape[0]])
+    if not np.any(np.abs(x) > 1e-3):
+        return
+    N = HomogeneousNorm(Gd=Gd, P=P)
+    dx = Dilation(Gd).apply(s, x)
+    # Two evaluations within TARGET each, plus what rounding errors of relative size ~cond(V) u in
+    # x and in d(s)x do to ln ||.||_d: that is amplified by the condition number
+    # kappa(y) = |grad ln ||y||_d| |y|, large near slow eigendirections (e.g. hcs, x = e1, s = 6:
+    # kappa ~ 2e4, and a 1.5e-15 relative error of d(s)x moves ln ||d(s)x||_d by 6e-11).
+    cond_V = max(N.dilation.cond_V, 1.0)
+    allowed = 2 * TARGET + 10 * np.finfo(float).eps * cond_V * (kappa(N, x) + kappa(N, dx))
+    assert abs(N.log(dx) - (s + N.log(x))) <= allowed
+
+
+@pytest.mark.parametrize("name", CASES)
+def test_projection_on_unit_sphere_and_invariant(name):
+    Gd, P = CASES[name]
+    N = HomogeneousNorm(Gd=Gd, P=P)
+    X = sample_points(Gd.shape[0], seed=7, count=8, decades=(-50, 50))
+    pi = N.projection(X)
+    norm_P = np.sqrt(np.einsum("ki,ij,kj->k", pi, P, pi))
+    # ||pi||_P = exp(F(s*)) with |F(s*)| <~ |F'| tol <= b tol.
+    assert np.all(np.abs(norm_P - 1.0) <= 3 * TARGET)
+    assert np.all(np.abs(N.log(pi)) <= 2 * TARGET)
+    # pi_d(d(s) x) = pi_d(x).
+    dX = Dilation(Gd).apply(np.linspace(-5, 5, 8), X)
+    np.testing.assert_allclose(N.projection(dX), pi, rtol=0, atol=1e-11)
+    # Single-point path agrees with the batch.
+    for k in range(3):
+        np.testing.assert_allclose(N.projection(X[k]), pi[k], rtol=0, atol=1e-12)
+
+
+@pytest.mark.parametrize("name", CASES)
+def test_gradient_finite_differences(name):
+    Gd, P = CASES[name]
+    N = HomogeneousNorm(Gd=Gd, P=P)
+    X = sample_points(Gd.shape[0], seed=8, count=4, decades=(-1, 1))
+    grad = N.gradient(X)
+    n = Gd.shape[0]
+    for x, g in zip(X, grad):
+        h = 1e-5 * np.linalg.norm(x)
+        fd = np.array([(N(x + h * e) - N(x - h * e)) / (2 * h) for e in np.eye(n)])
+        # Central differences: truncation ~ h^2 N''' ~ 1e-10 |x|-relative, rounding ~ u N / h
+        # ~ 1e-11; 1e-8 of |grad| covers both.
+        assert np.linalg.norm(fd - g) <= 1e-8 * np.linalg.norm(g)
+        assert np.allclose(N.gradient(x), g, rtol=1e-12, atol=0)
+
+
+@pytest.mark.parametrize("name", CASES)
+def test_gradient_identities(name):
+    """Euler's relation grad ||x||_d . Gd x = ||x||_d, and grad(d(s)x) = e^s grad(x) d(-s)."""
+    Gd, P = CASES[name]
+    N = HomogeneousNorm(Gd=Gd, P=P)
+    dil = Dilation(Gd)
+    X = sample_points(Gd.shape[0], seed=9, count=6, decades=(-30, 30))
+    grad = N.gradient(X)
+    logN = N.log(X)
+    # In log form: the rows are scaled by ||x||_d, which may be far from 1.
+    euler = np.einsum("ki,ki->k", grad, X @ Gd.T) / np.exp(logN)
+    assert np.all(np.abs(euler - 1.0) <= 1e-11)
+    X0 = sample_points(Gd.shape[0], seed=10, count=3, decades=(-1, 1))
+    s = 2.5
+    lhs = N.gradient(dil.apply(s, X0))
+    rhs = math.exp(s) * N.gradient(X0) @ dil.matrix(-s)
+    np.testing.assert_allclose(lhs, rhs, rtol=1e-10, atol=1e-10 * np.max(np.abs(rhs)))
+
+
+# ---------------------------------------------------------------------- extremes and zero
+@pytest.mark.parametrize("name", CASES)
+def test_extremes_no_overflow(name):
+    Gd, P = CASES[name]
+    N = HomogeneousNorm(Gd=Gd, P=P)
+    rng = np.random.default_rng(12)
+    v = rng.normal(size=Gd.shape[0])
+    scales = 10.0 ** np.arange(-300, 301, 25, dtype=float)
+    X = scales[:, None] * v
+    logs = N.log(X)
+    assert np.all(np.isfinite(logs))
+    assert np.all(np.diff(logs) > 0)  # along this ray the scales are far apart: strictly ordered
+    values = N(X)
+    finite = logs < math.log(np.finfo(float).max)
+    np.testing.assert_allclose(np.log(values[finite]), logs[finite], rtol=0, atol=1e-13 * 700)
+    assert np.all(np.isinf(values[~finite]))
+    assert np.all(np.isfinite(N.projection(X)))
+    single = np.array([N.log(x) for x in X[::4]])
+    assert np.all(np.abs(single - logs[::4]) <= TARGET)
+
+
+def test_gradient_overflows_without_nan():
+    """Where the gradient exceeds the largest double its entries are +-inf or 0, never NaN."""
+    Gd, P = CASES["fixed_time"]
+    N = HomogeneousNorm(Gd=Gd, P=P)
+    X = sample_points(4, seed=15, count=4, decades=(150, 200))
+    grad = N.gradient(X)
+    assert not np.any(np.isnan(grad)) and np.any(np.isinf(grad))
+
+
+def test_fixed_time_generator_overflows_only_the_value():
+    """mu > 0: Gd has eigenvalue 0.1, so ||1e300 e_1||_d = e^{690.8/0.1}: inf, with a finite log."""
+    Gd, P = CASES["fixed_time"]
+    x = np.array([1e300, 0.0, 0.0, 0.0])
+    N = HomogeneousNorm(Gd=Gd, P=P)
+    assert math.isinf(N(x))
+    ref = mp_log_hnorm(x, Gd, P)
+    assert abs(N.log(x) - ref) <= TARGET + 4 * np.finfo(float).eps * abs(ref)
+    assert math.isfinite(log_hnorm(x, Gd, P))
+
+
+@pytest.mark.parametrize("name", CASES)
+def test_zero(name):
+    Gd, P = CASES[name]
+    n = Gd.shape[0]
+    N = HomogeneousNorm(Gd=Gd, P=P)
+    assert N(np.zeros(n)) == 0.0 and isinstance(N(np.zeros(n)), float)
+    assert hnorm(np.zeros(n), Gd, P) == 0.0
+    assert N.log(np.zeros(n)) == -math.inf
+    X = np.vstack([np.zeros(n), np.ones(n), np.zeros(n)])
+    values = N(X)
+    assert values[0] == 0.0 and values[2] == 0.0 and values[1] > 0.0
+    np.testing.assert_array_equal(N.projection(np.zeros(n)), np.zeros(n))
+    assert np.all(N.projection(np.zeros((3, n))) == 0.0)
+    with pytest.raises(ModelError, match="x = 0"):
+        N.gradient(np.zeros(n))
+    with pytest.raises(ModelError, match="rows"):
+        N.gradient(X)
+
+
+def test_subnormal_and_mixed_scale_inputs():
+    Gd, P = CASES["eigen"]
+    N = HomogeneousNorm(Gd=Gd, P=P)
+    X = np.array([[5e-324, 0.0, 0.0, 0.0], [1e300, 1e-300, 0.0, -1e-300], [1e-300, 1e300, 0.0, 0.0]])
+    ref = np.array([mp_log_hnorm(x, Gd, P) for x in X])
+    assert np.all(np.abs(N.log(X) - ref) <= TARGET)
+
+
+# ---------------------------------------------------------------------- shapes and wrappers
+def test_shapes_and_module_wrappers():
+    Gd, P = CASES["eigen"]
+    N = HomogeneousNorm(Gd=Gd, P=P)
+    X = sample_points(4, seed=13, count=5, decades=(-2, 2))
+    assert isinstance(hnorm(X[0], Gd, P), float)
+    assert hnorm(X, Gd, P).shape == (5,)
+    assert projection(X, Gd, P).shape == (5, 4) and projection(X[0], Gd, P).shape == (4,)
+    assert gradient(X, Gd, P).shape == (5, 4) and gradient(X[0], Gd, P).shape == (4,)
+    np.testing.assert_array_equal(hnorm(X, Gd, P), N(X))
+    np.testing.assert_array_equal(log_hnorm(X, Gd, P), N.log(X))
+    np.testing.assert_array_equal(projection(X, Gd, P), N.projection(X))
+    np.testing.assert_array_equal(gradient(X, Gd, P), N.gradient(X))
+    ev = N.evaluate(X)
+    np.testing.assert_array_equal(ev.log_norm, N.log(X))
+    np.testing.assert_array_equal(ev.norm, N(X))
+    assert N(X.astype(int)).shape == (5,)  # integer input is accepted and converted
+    assert N(np.ones((0, 4))).shape == (0,)
+
+
+@pytest.mark.parametrize("name", ["chain", "eigen", "hcs"])
+def test_batch_equals_per_point_loop(name):
+    Gd, P = CASES[name]
+    N = HomogeneousNorm(Gd=Gd, P=P)
+    X = sample_points(Gd.shape[0], seed=14, count=200, decades=(-10, 10))
+    batch_log, batch_pi = N.log(X), N.projection(X)
+    loop_log = np.array([N.log(x) for x in X])
+    loop_pi = np.array([N.projection(x) for x in X])
+    # Two implementations of the same iteration (numpy batch, pure-Python single point): each
+    # within TARGET of the root.
+    assert np.all(np.abs(batch_log - loop_log) <= 2 * TARGET)
+    np.testing.assert_allclose(batch_pi, loop_pi, rtol=0, atol=1e-11)
+
+
+# ---------------------------------------------------------------------- errors
+def test_error_not_positive_definite_P():
+    P = np.array([[1.0, 2.0], [2.0, 1.0]])  # eigenvalues 3, -1
+    with pytest.raises(ModelError, match=r"P is not positive definite: smallest eigenvalue -1"):
+        hnorm(np.ones(2), GD_HCS, P)
+    with pytest.raises(ValueError):  # ModelError is a ValueError (DESIGN.md API contract)
+        hnorm(np.ones(2), GD_HCS, P)
+
+
+def test_error_not_monotone():
+    # P > 0 but P Gd + Gd^T P has eigenvalue 2 - 3 sqrt(2)... indefinite for this shear.
+    Gd = np.array([[1.0, 10.0], [0.0, 1.0]])
+    P = np.eye(2)
+    lam = np.linalg.eigvalsh(P @ Gd + Gd.T @ P)[0]
+    assert lam < 0
+    message = rf"P Gd \+ Gd\^T P is not positive definite.*smallest eigenvalue {lam:.6g}"
+    with pytest.raises(ModelError, match=message):
+        HomogeneousNorm(Gd=Gd, P=P)
+    with pytest.raises(ModelError, match="not positive definite"):
+        HomogeneousNorm(Gd=-np.eye(2), P=np.eye(2))  # not anti-Hurwitz, caught by the same test
+
+
+@pytest.mark.parametrize(
+    "Gd, P, match",
+    [
+        (np.array([[1.0, np.nan], [0.0, 1.0]]), np.eye(2), "Gd has non-finite"),
+        (np.eye(2), np.array([[1.0, 0.0], [0.0, np.inf]]), "P has non-finite"),
+        (np.eye(2), np.eye(3), "shape"),
+        (np.ones((2, 3)), np.eye(2), "square"),
+        (np.eye(2), np.array([[1.0, 0.1], [0.0, 1.0]]), "not symmetric"),
+        (np.eye(2) * (1 + 0j), np.eye(2), "complex"),
+    ],
+)
+def test_bad_matrices(Gd, P, match):
+    with pytest.raises(ModelError, match=match):
+        HomogeneousNorm(Gd=Gd, P=P)
+    with pytest.raises(ModelError, match=match):
+        hnorm(np.ones(2), Gd, P)
+
+
+@pytest.mark.parametrize(
+    "x, match",
+    [
+        (np.array([1.0, np.nan]), "non-finite"),
+        (np.array([[1.0, 2.0], [np.inf, 0.0]]), "non-finite"),
+        (np.ones(3), "shape"),
+        (np.ones((2, 2, 2)), "shape"),
+        (np.array([1.0 + 1j, 0.0]), "real"),
+        (np.array(["a", "b"]), "real"),
+    ],
+)
+def test_bad_points(x, match):
+    N = HomogeneousNorm(Gd=GD_HCS, P=P_HCS)
+    for f in (N, N.log, N.projection, N.gradient):
+        with pytest.raises(ModelError, match=match):
+            f(x)
+
+
+@pytest.mark.parametrize("tol", [0.0, -1e-12, float("nan"), "1e-12", True])
+def test_bad_tolerance(tol):
+    with pytest.raises(ModelError, match="tol"):
+        HomogeneousNorm(Gd=GD_HCS, P=P_HCS, tol=tol)
