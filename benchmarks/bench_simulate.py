@@ -12,8 +12,9 @@ Figures:
 - one adaptive closed-loop run over [0, T] at rtol 1e-9 (target: under 1 s);
 - the Monte Carlo batch (:func:`simulate_batch`, explicit ZOH at h = 1e-3 over [0, T], random
   initial conditions with |x0| ~ 2 and an independent random switching signal each, minimum dwell
-  0.1 s) for 250, 500 and 1000 trajectories: seconds (target: 1000 under 60 s) and the cost per
-  trajectory relative to the 250 batch (target: linear, ratio within 1.5).
+  0.1 s) for 250, 500 and 1000 trajectories: seconds (target: 1000 under 60 s), and linearity: the
+  cost is a per-step overhead plus a cost per trajectory, so linear means the marginal cost per
+  trajectory from 500 to 1000 equals the one from 250 to 500 (target: ratio in [0.67, 1.5]).
 """
 
 from __future__ import annotations
@@ -74,15 +75,22 @@ def run() -> list[dict]:
         t0 = time.perf_counter()
         simulate_batch(system, controller, x0=X[:B], t_final=T, h=H, switching=signals[:B], omega=omega_b)
         times[B] = time.perf_counter() - t0
-    per = {B: times[B] / B for B in BATCHES}
     for B in BATCHES:
         rows.append(dict(
             name=f"Monte Carlo batch, {B} trajectories, h = {H:g}, {int(np.ceil(T / H))} steps",
             value=times[B], unit="s", baseline=None if B == BATCHES[0] else f"batch of {BATCHES[0]}",
-            ratio=None if B == BATCHES[0] else per[B] / per[BATCHES[0]],
-            target="< 60 s" if B == 1000 else ("per-trajectory ratio < 1.5" if B != BATCHES[0] else "-"),
-            ok=(times[B] < 60.0) if B == 1000 else (B == BATCHES[0] or per[B] / per[BATCHES[0]] < 1.5),
+            ratio=None if B == BATCHES[0] else times[B] / times[BATCHES[0]],
+            target="< 60 s" if B == max(BATCHES) else "-",
+            ok=times[B] < 60.0 if B == max(BATCHES) else True,
         ))
+    # cost = overhead per step + cost per trajectory: linear means a constant marginal cost
+    small, mid, large = BATCHES
+    marginal = ((times[large] - times[mid]) / (large - mid)) / ((times[mid] - times[small]) / (mid - small))
+    rows.append(dict(
+        name=f"marginal cost per trajectory, {mid}->{large} over {small}->{mid}",
+        value=marginal, unit="ratio", baseline=None, ratio=None, target="linear: in [0.67, 1.5]",
+        ok=0.67 <= marginal <= 1.5,
+    ))
     return rows
 
 
