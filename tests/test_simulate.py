@@ -141,6 +141,27 @@ def test_t_eval_samples_and_boundaries(one_mode):
 
 
 # --- switching ------------------------------------------------------------------------------------
+def test_t_eval_with_switches_and_hold(two_modes):
+    """Samples = the t_eval points plus every switching instant twice (old mode, new mode); after a
+    settle with on_settle="hold" the switching goes on (state-dependent dwell times of the held
+    state) and the held state is recorded at the remaining t_eval points."""
+    law = two_modes["law"]
+    t_eval = np.linspace(0, 6, 61)
+    sw = PeriodicSwitching(period=0.55, n_modes=2)
+    res = simulate(two_modes["modes"], law, x0=two_modes["x0"], t_final=6.0, switching=sw, t_eval=t_eval)
+    switches = 0.55 * np.arange(1, 11)
+    np.testing.assert_allclose(res.switch_times, switches, rtol=1e-15)
+    expected = np.sort(np.concatenate([t_eval[~np.isin(t_eval, res.switch_times)], np.repeat(res.switch_times, 2)]))
+    np.testing.assert_array_equal(res.t, expected)
+    thr = 0.05 * law.lyapunov(two_modes["x0"], 0)
+    held = simulate(two_modes["modes"], law, x0=two_modes["x0"], t_final=6.0, t_eval=t_eval, on_settle="hold",
+                    settle_threshold=thr, switching=StateDependentDwellSwitching(tau=lambda x, s: 0.4, n_modes=2))
+    assert held.stop_reason == "settled_hold" and held.t[-1] == 6.0
+    after = held.t > held.settled_at
+    assert np.all(held.x[after] == held.x[after][0]) and held.switch_times[-1] > held.settled_at
+    np.testing.assert_allclose(held.switch_times, 0.4 * np.arange(1, held.switch_times.size + 1), rtol=1e-12)
+
+
 def test_switches_exactly_at_table_times(two_modes, tmp_path):
     table = tmp_path / "sw.csv"
     table.write_text("time,mode\n0,1\n0.37,2\n1.1,1\n1.7,2\n5.0,1\n")
