@@ -207,6 +207,19 @@ class HomogeneousNorm:
             return NormEvaluation(log_norm=float(log_norm[0]), projection=proj[0])
         return NormEvaluation(log_norm=log_norm, projection=proj)
 
+    def point(self, x: list[float]) -> tuple[float, list[float]]:
+        """(ln ||x||_d, pi_d(x)) for one point given as a list of n floats: the hot path of eq:u.
+
+        Avoids numpy entirely when the spectrum of Gd is real (the pure-Python solver); otherwise
+        it is ``evaluate`` on an array. Checks the length and finiteness of x.
+        """
+        if len(x) != self.n or not all(map(math.isfinite, x)):
+            raise ModelError(f"x must be {self.n} finite numbers")
+        if self._scalar is not None:
+            return self._scalar.solve(x, with_projection=True)
+        ev = self.evaluate(np.asarray(x, dtype=float))
+        return ev.log_norm, ev.projection.tolist()
+
     def gradient(self, x) -> np.ndarray:
         """d||x||_d/dx = ||x||_d pi^T P d(-ln ||x||_d) / (pi^T P Gd pi), same shape as x.
 

@@ -1,0 +1,375 @@
+"""The homogeneous control laws eq:u (Theorem 1) and eq:u_M (Theorem 3), and the bound eq:control_bound.
+
+For mode sigma (0-based here; the CLI and CSV files number modes from 1), with the canonical
+homogeneous norm ||.||_{d,sigma} induced by ||y||_{P_sigma} = sqrt(y^T P_sigma y) (``hnorm``):
+
+    u(x, sigma) = K0_sigma x + ||x||_{d,sigma}^{1+mu} K_sigma d(-ln ||x||_{d,sigma}) x,   u(0) = 0,
+
+with d(s) = exp(s Gd), Gd = I + mu G0 (eq:Gh_def), K0_sigma = Y0_sigma (G0 - I)^{-1} and
+K_sigma = Y_sigma X^{-1} (eq:K_matrices). The second term is u_h = ||x||_d^{1+mu} K pi_d(x), with
+pi_d(x) = d(-ln ||x||_d) x on the unit sphere ||.||_P = 1.
+
+Two readings (``law``):
+
+- ``"proof"`` (default): the law above. It is the one the proof of Theorem 1 differentiates
+  (d/dt ||x||_d uses d(-ln ||x||_d) x = pi_d(x)), and eq:u_M prints it for Theorem 3.
+- ``"literal"``: eq:u as printed, u = K0 x + ||x||_d^{1+mu} K d(-ln ||x||) x, with the Euclidean
+  norm |x| inside the dilation (this package reads the undecorated ||x|| as the Euclidean norm).
+  It is not d-homogeneous, the decay eq:lyapunov_decay is not proven for it, and its
+  homogeneous part is not bounded by eq:control_bound (the tests show both). The proof itself
+  also prints ||x||^{1+mu} once for the prefactor, where the next line needs ||x||_d^{1+mu}.
+
+Homogeneity. ||d(s)x||_d = e^s ||x||_d and pi_d(d(s)x) = pi_d(x), so u_h(d(s)x) = e^{(1+mu)s} u_h(x):
+each component of u_h is d-homogeneous of degree 1 + mu. With Gd B = B (eq:homogeneous_identities,
+hence d(s) B = e^s B) and A0 d(s) = e^{mu s} d(s) A0, the closed loop f(x) = A x + B u =
+A0 x + B u_h(x) satisfies f(d(s)x) = e^{mu s} d(s) f(x): degree mu (Theorem 1, third item).
+
+Continuity at 0: |u_h(x)| <= k_tilde ||x||_d^{1+mu} (eq:control_bound), which tends to 0 for
+mu > -1. For mu = -1, u_h(d(s)x) = u_h(x) for every s: the law is bounded but discontinuous at 0.
+"""
+
+from __future__ import annotations
+
+import math
+import operator
+from collections.abc import Sequence
+
+import numpy as np
+
+from paper_repro.errors import ModelError
+from paper_repro.hnorm import HomogeneousNorm
+
+__all__ = ["LAWS", "HomogeneousController", "gain_from_python_control"]
+
+LAWS = ("proof", "literal")
+
+
+def gain_from_python_control(K) -> np.ndarray:
+    """Convert a gain of python-control (``control.lqr`` / ``control.place``: u = -K x) to this
+    package's sign convention u = +K x (eq:u, DESIGN.md "Conventions"): returns -K as float."""
+    arr = np.asarray(K)
+    if arr.dtype.kind not in "iuf" or arr.ndim != 2 or not np.all(np.isfinite(arr)):
+        raise ModelError(f"K must be a finite real (m, n) matrix, got shape {arr.shape}, dtype {arr.dtype}")
+    return -arr.astype(float)
+
+
+def _stack(arrays, *, name: str, ndim_each: int = 2) -> np.ndarray:
+    """A sequence of per-mode real finite matrices as one (N, rows, cols) float array."""
+    try:
+        arr = np.asarray(arrays)
+    except ValueError as exc:  # ragged sequence
+        raise ModelError(f"{name}: the per-mode matrices have different shapes") from exc
+    if arr.dtype.kind not in "iuf":
+        raise ModelError(f"{name} must hold real numbers, got dtype {arr.dtype}")
+    if arr.ndim != ndim_each + 1 or arr.shape[0] == 0:
+        raise ModelError(f"{name} must be a non-empty sequence of per-mode matrices, got shape {arr.shape}")
+    arr = arr.astype(float)
+    if not np.all(np.isfinite(arr)):
+        raise ModelError(f"{name} has non-finite entries")
+    return arr
+
+
+class HomogeneousController:
+    """The control law eq:u / eq:u_M for N modes.
+
+    Parameters (keyword-only)
+    -------------------------
+    K0 : sequence of N (m, n) arrays, K0_sigma (eq:A0_def).
+    K : sequence of N (m, n) arrays, K_sigma = Y_sigma X_sigma^{-1} (eq:K_matrices, eq:u_M).
+    P : sequence of N (n, n) arrays, P_sigma = X_sigma^{-1}; all equal for the common Lyapunov
+        function of Theorem 1.
+    Gd : (n, n) generator of the dilation (eq:Gh_def), or a sequence of N per-mode generators
+        (a per-mode dilation, beyond the paper's theorems).
+    mu : homogeneity degree.
+    law : "proof" (default) or "literal", see the module docstring.
+    tol : tolerance of the homogeneous norm (relative, default 1e-12).
+
+    Raises ModelError for inconsistent shapes, non-finite numbers, an unknown law, and (through
+    ``HomogeneousNorm``) when P_sigma or P_sigma Gd + Gd^T P_sigma is not positive definite.
+    """
+
+    def __init__(self, *, K0, K, P, Gd, mu: float, law: str = "proof", tol: float = 1e-12):
+        if law not in LAWS:
+            raise ModelError(f"law must be one of {LAWS}, got {law!r}")
+        real = isinstance(mu, (int, float, np.integer, np.floating)) and not isinstance(mu, bool)
+        if not (real and math.isfinite(mu)):
+            raise ModelError(f"mu must be a finite real number, got {mu!r}")
+        K0s, Ks, Ps = _stack(K0, name="K0"), _stack(K, name="K"), _stack(P, name="P")
+        n_modes = K0s.shape[0]
+        G = np.asarray(Gd)
+        Gds = _stack(G[None] if G.ndim == 2 else Gd, name="Gd")
+        if Gds.shape[0] == 1:
+            Gds = np.repeat(Gds, n_modes, axis=0)
+        if not (Ks.shape[0] == Ps.shape[0] == Gds.shape[0] == n_modes):
+            raise ModelError(
+                f"K0, K, P, Gd must have one entry per mode: got {n_modes}, {Ks.shape[0]}, {Ps.shape[0]}, "
+                f"{Gds.shape[0]}"
+            )
+        m, n = K0s.shape[1:]
+        if Ks.shape[1:] != (m, n) or Ps.shape[1:] != (n, n) or Gds.shape[1:] != (n, n):
+            raise ModelError(
+                f"shapes do not match: K0 {K0s.shape[1:]}, K {Ks.shape[1:]}, P {Ps.shape[1:]}, "
+                f"Gd {Gds.shape[1:]}"
+            )
+        self._K0, self._K, self._P, self._Gd = K0s, Ks, Ps, Gds
+        self._mu = float(mu)
+        self._law = law
+        self._n, self._m = n, m
+        distinct: dict[bytes, HomogeneousNorm] = {}  # one norm per distinct (Gd, P)
+        norms = []
+        for Gi, Pi in zip(Gds, Ps):
+            key = Gi.tobytes() + Pi.tobytes()
+            if key not in distinct:
+                distinct[key] = HomogeneousNorm(Gd=Gi, P=Pi, tol=tol)
+            norms.append(distinct[key])
+        self._norms = tuple(norms)
+        self._k_tilde = np.array([_k_tilde(K=Ks[i], P=Ps[i]) for i in range(n_modes)])
+        self._rows = tuple((_rows(K0s[i]), _rows(Ks[i])) for i in range(n_modes))
+        for arr in (self._K0, self._K, self._P, self._Gd, self._k_tilde):
+            arr.setflags(write=False)
+
+    # ------------------------------------------------------------------ properties
+    @property
+    def n(self) -> int:
+        return self._n
+
+    @property
+    def m(self) -> int:
+        return self._m
+
+    @property
+    def n_modes(self) -> int:
+        return self._K0.shape[0]
+
+    @property
+    def mu(self) -> float:
+        return self._mu
+
+    @property
+    def law(self) -> str:
+        return self._law
+
+    @property
+    def K0(self) -> np.ndarray:
+        """(N, m, n), read-only."""
+        return self._K0
+
+    @property
+    def K(self) -> np.ndarray:
+        """(N, m, n), read-only."""
+        return self._K
+
+    @property
+    def P(self) -> np.ndarray:
+        """(N, n, n), read-only (symmetrized by the norms)."""
+        return self._P
+
+    @property
+    def Gd(self) -> np.ndarray:
+        """(N, n, n), the generator of each mode (all equal for a common dilation)."""
+        return self._Gd
+
+    @property
+    def norms(self) -> tuple[HomogeneousNorm, ...]:
+        """The homogeneous norm ||.||_{d,sigma} of each mode (shared where (Gd, P) coincide)."""
+        return self._norms
+
+    @property
+    def k_tilde(self) -> np.ndarray:
+        """(N,): k_sigma = sqrt(lambda_max(X^{1/2} K^T K X^{1/2})), X = P^{-1} (eq:control_bound)."""
+        return self._k_tilde
+
+    def __repr__(self) -> str:
+        return (f"HomogeneousController(n={self._n}, m={self._m}, modes={self.n_modes}, mu={self._mu:g}, "
+                f"law={self._law!r})")
+
+    # ------------------------------------------------------------------ the law
+    def __call__(self, x, sigma) -> np.ndarray:
+        """u(x, sigma): x (n,) with sigma an int -> (m,); x (N, n) with sigma an int or (N,) ints
+        -> (N, m). u(0) = 0."""
+        if self._law == "proof" and _is_single(x, self._n):
+            mode = self._mode(sigma)
+            xl = x.tolist()
+            log_norm, pi = self._norms[mode].point(xl)
+            K0_rows, K_rows = self._rows[mode]
+            mul = operator.mul
+            linear = [sum(map(mul, row, xl)) for row in K0_rows]
+            if log_norm == -math.inf:
+                return np.zeros(self._m)
+            scale = math.exp((1.0 + self._mu) * log_norm)
+            return np.array([a + scale * sum(map(mul, row, pi)) for a, row in zip(linear, K_rows)])
+        X, modes, single = self._validate(x, sigma)
+        U = np.empty((X.shape[0], self._m))
+        for j, idx in self._groups(modes):
+            Xj = X[idx]
+            U[idx] = Xj @ self._K0[j].T + self._homogeneous_part(Xj, j)
+        return U[0] if single else U
+
+    def homogeneous_part(self, x, sigma) -> np.ndarray:
+        """u_h = u - K0_sigma x: ||x||_d^{1+mu} K pi_d(x) ("proof") or its literal reading; shapes as
+        ``__call__``; 0 at x = 0."""
+        X, modes, single = self._validate(x, sigma)
+        U = np.empty((X.shape[0], self._m))
+        for j, idx in self._groups(modes):
+            U[idx] = self._homogeneous_part(X[idx], j)
+        return U[0] if single else U
+
+    def lyapunov(self, x, sigma):
+        """V_sigma(x) = ||x||_{d,sigma}: a float for x (n,), (N,) for x (N, n)."""
+        if _is_single(x, self._n):
+            return self._norms[self._mode(sigma)](x)
+        X, modes, single = self._validate(x, sigma)
+        V = np.empty(X.shape[0])
+        for j, idx in self._groups(modes):
+            V[idx] = self._norms[j](X[idx])
+        return float(V[0]) if single else V
+
+    def control_bound(self, x, sigma):
+        """The right-hand side of eq:control_bound, |K0_sigma x| + k_sigma ||x||_{d,sigma}^{1+mu}
+        (Euclidean |.|): a float for x (n,), (N,) for x (N, n); 0 at x = 0."""
+        X, modes, single = self._validate(x, sigma)
+        out = np.empty(X.shape[0])
+        for j, idx in self._groups(modes):
+            Xj = X[idx]
+            out[idx] = np.linalg.norm(Xj @ self._K0[j].T, axis=1) + self._k_tilde[j] * self._scale(
+                self._norms[j].log(Xj))
+        return float(out[0]) if single else out
+
+    def gain(self, x, sigma) -> np.ndarray:
+        """The state-dependent gain K_h(x) with u(x) = K_h(x) x: K0 + ||x||_d^{1+mu} K d(-s), with
+        s = ln ||x||_d ("proof") or ln |x| ("literal"). (m, n) for x (n,), (N, m, n) for x (N, n).
+        At x = 0 it is K0 (the homogeneous part vanishes there by the convention u(0) = 0). Entries
+        of d(-s) are formed explicitly, so |s| beyond ~700 / max|eigenvalue of Gd| overflows."""
+        X, modes, single = self._validate(x, sigma)
+        G = np.empty((X.shape[0], self._m, self._n))
+        for j, idx in self._groups(modes):
+            Xj = X[idx]
+            log_norm = self._norms[j].log(Xj)
+            s = log_norm if self._law == "proof" else _log_euclidean(Xj)
+            finite = np.isfinite(s)
+            D = self._norms[j].dilation.matrix(-np.where(finite, s, 0.0))
+            with np.errstate(over="ignore", invalid="ignore"):
+                scaled = self._scale(log_norm)[:, None, None] * (self._K[j] @ D)
+            G[idx] = self._K0[j] + np.where(finite[:, None, None], scaled, 0.0)
+        return G[0] if single else G
+
+    def jacobian(self, x, sigma) -> np.ndarray:
+        """du/dx, exact: (m, n) for x (n,), (N, m, n) for x (N, n); ModelError at x = 0.
+
+        "proof": with s = ln ||x||_d, pi = pi_d(x) and grad s = pi^T P d(-s) / (pi^T P Gd pi),
+            du/dx = K0 + e^{(1+mu)s} K [I + ((1+mu) I - Gd) pi pi^T P / (pi^T P Gd pi)] d(-s).
+        "literal": with s_e = ln |x| and xi = d(-s_e) x,
+            du/dx = K0 + e^{(1+mu)s} K [d(-s_e) + (1+mu) xi grad s - Gd xi x^T / |x|^2].
+        """
+        X, modes, single = self._validate(x, sigma)
+        if np.any(~np.any(X, axis=1)):
+            raise ModelError("the control law is not differentiable at x = 0")
+        J = np.empty((X.shape[0], self._m, self._n))
+        eye = np.eye(self._n)
+        for j, idx in self._groups(modes):
+            Xj, norm, Gd, P = X[idx], self._norms[j], self._Gd[j], self._norms[j].P
+            ev = norm.evaluate(Xj)
+            s, pi = ev.log_norm, ev.projection
+            scale = self._scale(s)[:, None, None]
+            if self._law == "proof":
+                denominator = np.einsum("ki,ij,kj->k", pi, P @ Gd, pi)
+                outer = np.einsum("ki,kj->kij", pi @ ((1.0 + self._mu) * eye - Gd).T, pi @ P)
+                inner = eye + outer / denominator[:, None, None]
+                J[idx] = self._K0[j] + scale * (self._K[j] @ inner @ norm.dilation.matrix(-s))
+            else:
+                s_e = _log_euclidean(Xj)
+                D = norm.dilation.matrix(-s_e)
+                xi = np.einsum("kij,kj->ki", D, Xj)
+                grad_s = norm.gradient(Xj) / np.exp(s)[:, None]
+                term = (D + (1.0 + self._mu) * np.einsum("ki,kj->kij", xi, grad_s)
+                        - np.einsum("ki,kj->kij", xi @ Gd.T, Xj) / np.sum(Xj * Xj, axis=1)[:, None, None])
+                J[idx] = self._K0[j] + scale * (self._K[j] @ term)
+        return J[0] if single else J
+
+    # ------------------------------------------------------------------ internals
+    def _scale(self, log_norm: np.ndarray) -> np.ndarray:
+        """||x||_d^{1+mu} from ln ||x||_d, with the convention 0 at x = 0 (u(0) = 0) for every mu."""
+        with np.errstate(over="ignore", invalid="ignore"):
+            value = np.exp((1.0 + self._mu) * log_norm)
+        return np.where(log_norm == -np.inf, 0.0, value)
+
+    def _homogeneous_part(self, X: np.ndarray, mode: int) -> np.ndarray:
+        """u_h for the rows X (k, n) of one mode, (k, m)."""
+        norm = self._norms[mode]
+        if self._law == "proof":
+            ev = norm.evaluate(X)
+            return self._scale(ev.log_norm)[:, None] * (ev.projection @ self._K[mode].T)
+        log_norm = norm.log(X)
+        s_e = _log_euclidean(X)
+        nonzero = np.isfinite(s_e)
+        scaled = norm.dilation.log_apply(-np.where(nonzero, s_e, 0.0), X)  # d(-ln|x|) x, log-scaled
+        with np.errstate(over="ignore", invalid="ignore"):
+            factor = np.exp((1.0 + self._mu) * log_norm + scaled.log_scale)
+        return np.where(nonzero, factor, 0.0)[:, None] * (scaled.direction @ self._K[mode].T)
+
+    def _mode(self, sigma) -> int:
+        if isinstance(sigma, (bool, np.bool_)) or not isinstance(sigma, (int, np.integer)):
+            raise ModelError(f"sigma must be an integer mode index (0-based), got {sigma!r}")
+        if not 0 <= sigma < self.n_modes:
+            raise ModelError(f"mode {sigma} out of range: modes are 0..{self.n_modes - 1} (0-based)")
+        return int(sigma)
+
+    def _validate(self, x, sigma) -> tuple[np.ndarray, np.ndarray, bool]:
+        X = np.asarray(x)
+        if X.dtype.kind not in "iuf":
+            raise ModelError(f"x must be a real numeric array, got dtype {X.dtype}")
+        if X.ndim not in (1, 2) or X.shape[-1] != self._n:
+            raise ModelError(f"x must have shape ({self._n},) or (N, {self._n}), got {X.shape}")
+        X = X.astype(float, copy=False)
+        if not np.all(np.isfinite(X)):
+            raise ModelError("x has non-finite entries (NaN or inf)")
+        single = X.ndim == 1
+        X2 = X[None, :] if single else X
+        sig = np.asarray(sigma)
+        if sig.ndim == 0:
+            modes = np.full(X2.shape[0], self._mode(sigma), dtype=np.intp)
+        elif single:
+            raise ModelError("a single state x (n,) takes a single integer sigma")
+        else:
+            if sig.dtype.kind not in "iu" or sig.shape != (X2.shape[0],):
+                raise ModelError(
+                    f"sigma must be an int or ({X2.shape[0]},) integers, got {sig.dtype} {sig.shape}"
+                )
+            if np.any((sig < 0) | (sig >= self.n_modes)):
+                raise ModelError(f"sigma has modes outside 0..{self.n_modes - 1} (0-based)")
+            modes = sig.astype(np.intp)
+        return X2, modes, single
+
+    def _groups(self, modes: np.ndarray):
+        """(mode, row indices) for every mode present: one vectorized pass per mode, not per point."""
+        if modes.size and np.all(modes == modes[0]):
+            yield int(modes[0]), slice(None)
+            return
+        for j in np.unique(modes):
+            yield int(j), np.flatnonzero(modes == j)
+
+
+def _is_single(x, n: int) -> bool:
+    """x is one float64 state of shape (n,) (the hot path of the ODE right-hand side)."""
+    return type(x) is np.ndarray and x.shape == (n,) and x.dtype == np.float64
+
+
+def _rows(M: np.ndarray) -> tuple[tuple[float, ...], ...]:
+    return tuple(tuple(row) for row in M.tolist())
+
+
+def _log_euclidean(X: np.ndarray) -> np.ndarray:
+    """ln |x_k| (Euclidean), -inf for a zero row; scaled so that no square overflows."""
+    peak = np.max(np.abs(X), axis=1)
+    safe = np.where(peak > 0.0, peak, 1.0)
+    with np.errstate(divide="ignore"):
+        return np.log(peak) + 0.5 * np.log(np.sum((X / safe[:, None]) ** 2, axis=1))
+
+
+def _k_tilde(*, K: np.ndarray, P: np.ndarray) -> float:
+    """sqrt(lambda_max(X^{1/2} K^T K X^{1/2})) with X = P^{-1} and X^{1/2} its symmetric root."""
+    P = 0.5 * (P + P.T)
+    p, U = np.linalg.eigh(P)
+    X_half = (U / np.sqrt(p)) @ U.T
+    M = X_half @ K.T @ K @ X_half
+    return float(math.sqrt(max(float(np.linalg.eigvalsh(0.5 * (M + M.T))[-1]), 0.0)))
