@@ -189,7 +189,10 @@ class Dilation:
     Raises ModelError when Gd is not a real finite square matrix or is not anti-Hurwitz.
     """
 
-    __slots__ = ("_Gd", "_method", "_eigenvalues", "_V", "_Vinv", "_cond_V", "_shift", "_S", "_h", "_E_plus", "_E_minus")
+    __slots__ = (
+        "_Gd", "_method", "_eigenvalues", "_V", "_Vinv", "_cond_V",
+        "_shift", "_S", "_h", "_E_plus", "_E_minus",
+    )
 
     def __init__(self, Gd, *, method: str | None = None):
         G = real_square_matrix(Gd, name="Gd")

@@ -213,8 +213,10 @@ class HomogeneousNorm:
         Avoids numpy entirely when the spectrum of Gd is real (the pure-Python solver); otherwise
         it is ``evaluate`` on an array. Checks the length and finiteness of x.
         """
-        if len(x) != self.n or not all(map(math.isfinite, x)):
-            raise ModelError(f"x must be {self.n} finite numbers")
+        if len(x) != self.n:
+            raise ModelError(f"x must have {self.n} entries, got {len(x)}")
+        if not all(map(math.isfinite, x)):
+            raise ModelError("x has non-finite entries (NaN or inf)")
         if self._scalar is not None:
             return self._scalar.solve(x, with_projection=True)
         ev = self.evaluate(np.asarray(x, dtype=float))

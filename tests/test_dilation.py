@@ -30,7 +30,9 @@ GENERATORS = {
     "jordan": GD_JORDAN,
     "hcs": GD_HCS,
 }
-EXPECTED_METHOD = {"diagonal": "diagonal", "eigen": "eigen", "complex": "eigen", "jordan": "expm", "hcs": "eigen"}
+EXPECTED_METHOD = {
+    "diagonal": "diagonal", "eigen": "eigen", "complex": "eigen", "jordan": "expm", "hcs": "eigen",
+}
 
 
 def mp_expm(G: np.ndarray, s: float, dps: int = 40) -> np.ndarray:
