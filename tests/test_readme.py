@@ -1,0 +1,80 @@
+"""The README is part of the product: its commands run as printed and its quoted verdicts are current."""
+
+import json
+import os
+import re
+import shutil
+import subprocess
+import sys
+import tomllib
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from paper_repro.model import SwitchedLinearSystem
+
+ROOT = Path(__file__).resolve().parent.parent
+README = (ROOT / "README.md").read_text()
+
+
+def _section(title: str) -> str:
+    start = README.index(f"## {title}")
+    end = README.find("\n## ", start + 1)
+    return README[start:end if end != -1 else None]
+
+
+def _blocks(text: str, lang: str) -> list[str]:
+    return re.findall(rf"```{lang}\n(.*?)```", text, flags=re.S)
+
+
+def test_readme_opens_with_the_two_commands():
+    first = _blocks(README, "sh")[0]
+    assert first.split() == ["make", "figures", "make", "test"]
+    assert README.index("```sh") < README.index("\n## ")
+
+
+def test_ci_runs_the_readme_test_command():
+    ci = (ROOT / ".ci" / "run").read_text()
+    assert re.search(r"^\s*(exec\s+)?make test\s*$", ci, flags=re.M), ci
+
+
+def test_design_section_toml_is_the_example_file():
+    block = _blocks(_section("Design a controller for your own switched system"), "toml")[0]
+    printed = SwitchedLinearSystem.from_mapping(tomllib.loads(block))
+    shipped = SwitchedLinearSystem.from_toml(ROOT / "examples" / "chain3.toml")
+    assert printed.name == shipped.name and printed.N == shipped.N
+    for a, b in zip(printed.modes, shipped.modes):
+        assert a.A_exact == b.A_exact and a.B_exact == b.B_exact
+
+
+def test_design_section_commands_run_as_printed(tmp_path):
+    shutil.copytree(ROOT / "examples", tmp_path / "examples")
+    env = dict(os.environ, PATH=f"{Path(sys.executable).parent}{os.pathsep}{os.environ['PATH']}",
+               MPLBACKEND="Agg")
+    blocks = _blocks(_section("Design a controller for your own switched system"), "sh")
+    assert len(blocks) == 3
+    outputs = []
+    for block in blocks:
+        out = subprocess.run(["bash", "-e", "-c", block], cwd=tmp_path, env=env, capture_output=True, text=True,
+                             timeout=300)
+        assert out.returncode == 0, (block, out.stdout, out.stderr)
+        assert "Traceback" not in out.stderr
+        outputs.append(out)
+    assert "exact certificate: certified" in outputs[0].stdout
+    # the inadmissible mu: exit status 3 with the admissible interval on one line
+    assert "exit status 3" in outputs[1].stdout
+    assert len(outputs[1].stderr.strip().splitlines()) == 1 and "1/2" in outputs[1].stderr
+    assert "stop reason: settled" in outputs[2].stdout
+    data = np.genfromtxt(tmp_path / "run.csv", delimiter=",", names=True)
+    assert data.dtype.names == ("t", "sigma", "x1", "x2", "x3", "u1", "V")
+    assert set(np.unique(data["sigma"]).astype(int)) <= {1, 2}
+
+
+def test_quoted_verdicts_match_the_audit():
+    quoted = re.findall(r"`((?:ex\d|paper)\.[A-Za-z0-9_]+)`: \*\*(holds|fails|ambiguous|not-checkable)\*\*", README)
+    assert len(quoted) >= 8
+    audit = json.loads((ROOT / "figures" / "audit.json").read_text())
+    verdicts = {c["id"]: c["verdict"] for c in audit["claims"]}
+    for claim_id, verdict in quoted:
+        assert verdicts.get(claim_id) == verdict, f"README quotes {claim_id}: {verdict}, audit says {verdicts.get(claim_id)}"
