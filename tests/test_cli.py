@@ -1,4 +1,4 @@
-"""Tests of the command line: `paper-repro design` exit codes, messages and JSON (DESIGN.md)."""
+"""Tests of the command line: `paper-repro design` and `simulate` exit codes, messages, JSON and CSV (DESIGN.md)."""
 
 from __future__ import annotations
 
@@ -153,3 +153,81 @@ def test_design_bad_options_exit_2_one_line(tmp_path, argv):
     assert proc.returncode == 2, proc.stderr
     assert len(proc.stderr.strip().splitlines()) == 1, proc.stderr
     assert "Traceback" not in proc.stderr
+
+
+# --- simulate -------------------------------------------------------------------------------------
+@pytest.fixture(scope="module")
+def design_file(tmp_path_factory):
+    d = tmp_path_factory.mktemp("design")
+    system = d / "sys.toml"
+    system.write_text(TWO_CHAINS)
+    out = d / "design.json"
+    assert main([ "design", str(system), "--mu", "-0.5", "--rho", "1", "--json", str(out)]) == 0
+    return out
+
+
+def test_simulate_writes_the_csv_of_design_md(design_file, tmp_path, capsys):
+    csv = tmp_path / "run.csv"
+    code, out, err = run(["simulate", str(design_file), "--x0", "1,0,0", "--t-final", "4",
+                          "--switching", "periodic:0.5", "--out", str(csv)], capsys)
+    assert code == 0, err
+    assert csv.read_text().splitlines()[0] == "t,sigma,x1,x2,x3,u1,V"
+    data = np.loadtxt(csv, delimiter=",", skiprows=1)
+    t, sigma, V = data[:, 0], data[:, 1], data[:, -1]
+    assert np.all(np.diff(t) >= 0) and t[0] == 0
+    # modes numbered from 1 (DESIGN.md); periodic:0.5 puts mode 2 on [0.5, 1)
+    assert set(np.unique(sigma)) <= {1.0, 2.0} and sigma[0] == 1
+    assert np.all(sigma[(t > 0.55) & (t < 0.95)] == 2)
+    # finite time (mu = -1/2): V reaches the settling threshold well inside 4 s, and the output says so
+    assert "stop reason: settled" in out and V[-1] < 1e-5 * V[0]
+
+
+@pytest.mark.parametrize("args, match", [
+    (["--x0", "1,0", "--t-final", "1"], "--x0 has 2 entries"),
+    (["--x0", "1,nan,0", "--t-final", "1"], "non-finite"),
+    (["--x0", "1,a,0", "--t-final", "1"], "--x0"),
+    (["--x0", "1,0,0", "--t-final", "0"], "--t-final"),
+    (["--x0", "1,0,0", "--t-final", "-2"], "--t-final"),
+    (["--x0", "1,0,0", "--t-final", "1", "--switching", "periodic:-1"], "period"),
+    (["--x0", "1,0,0", "--t-final", "1", "--switching", "wobbly:3"], "switching"),
+    (["--x0", "1,0,0", "--t-final", "1", "--switching", "random:0.1"], "random"),
+])
+def test_simulate_bad_input_exit_2_one_line(design_file, capsys, args, match):
+    code, out, err = run(["simulate", str(design_file), *args], capsys)
+    assert code == 2, (out, err)
+    assert len(err.strip().splitlines()) == 1 and match in err, err
+
+
+@pytest.mark.parametrize("rows, match", [
+    ("time,mode\n0,1\n0.5,3\n", "mode"),        # names a missing mode
+    ("time,mode\n0,1\n0.7,2\n0.3,1\n", "increas"),  # out of order
+    ("time,mode\n0,1\n0.5,x\n", "not an integer"),
+])
+def test_simulate_bad_switching_table_exit_2(design_file, tmp_path, capsys, rows, match):
+    table = tmp_path / "sw.csv"
+    table.write_text(rows)
+    code, out, err = run(["simulate", str(design_file), "--x0", "1,0,0", "--t-final", "1",
+                          "--switching", f"table:{table}"], capsys)
+    assert code == 2, (out, err)
+    assert len(err.strip().splitlines()) == 1 and match in err.lower(), err
+
+
+def test_simulate_table_switching_is_followed(design_file, tmp_path, capsys):
+    table = tmp_path / "sw.csv"
+    table.write_text("time,mode\n0,2\n0.25,1\n")
+    csv = tmp_path / "run.csv"
+    code, out, err = run(["simulate", str(design_file), "--x0", "0,1,0", "--t-final", "1",
+                          "--switching", f"table:{table}", "--out", str(csv)], capsys)
+    assert code == 0, err
+    data = np.loadtxt(csv, delimiter=",", skiprows=1)
+    t, sigma = data[:, 0], data[:, 1]
+    assert np.all(sigma[t < 0.24] == 2) and np.all(sigma[t > 0.26] == 1)
+
+
+def test_simulate_unreadable_design_exit_2(tmp_path, capsys):
+    bad = tmp_path / "d.json"
+    bad.write_text("{not json")
+    code, out, err = run(["simulate", str(bad), "--x0", "1", "--t-final", "1"], capsys)
+    assert code == 2 and len(err.strip().splitlines()) == 1, err
+    code, out, err = run(["simulate", str(tmp_path / "missing.json"), "--x0", "1", "--t-final", "1"], capsys)
+    assert code == 2 and len(err.strip().splitlines()) == 1, err
