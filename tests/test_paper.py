@@ -3,7 +3,8 @@
 Each printed matrix is parsed out of the source (the bmatrix environment after the matrix name, within
 the example's paragraph range) and its entry strings are compared exactly with paper.py's strings;
 the recorded source lines, prefactors, parameters, x0, disturbances and figure facts are compared too.
-The source is looked up at <repo>/../shared/seed/; the tests that need it skip when it is absent.
+The source is the copy committed at <repo>/paper/ (identical to the team's <repo>/../shared/seed/ copy
+when that exists, which a test checks).
 """
 
 from __future__ import annotations
@@ -18,14 +19,20 @@ import sympy
 from paper_repro import paper
 from paper_repro.errors import ModelError
 
-SEED = Path(__file__).resolve().parents[1].parent / "shared" / "seed" / paper.SOURCE_NAME
+ROOT = Path(__file__).resolve().parents[1]
+SEED = ROOT / "paper" / paper.SOURCE_NAME
+SHARED_SEED = ROOT.parent / "shared" / "seed" / paper.SOURCE_NAME
 
 
 @pytest.fixture(scope="module")
 def source() -> str:
-    if not SEED.is_file():
-        pytest.skip(f"paper source not found at {SEED} (expected <repo>/../shared/seed/)")
     return SEED.read_text(encoding="utf-8")
+
+
+def test_committed_source_is_the_seed():
+    if not SHARED_SEED.is_file():
+        pytest.skip(f"no team copy at {SHARED_SEED} to compare with")
+    assert SEED.read_bytes() == SHARED_SEED.read_bytes()
 
 
 def _line_of(text: str, pos: int) -> int:
