@@ -45,6 +45,11 @@ HORIZON = {1: 10.0, 2: 5.0}
 MIN_GD_EIG = 0.5
 #: rtol of the reference simulations (the figures and the audit); atol is the simulator's default.
 RTOL = 1e-8
+#: Step cap of the reference simulations. The regular runs take < 5000 steps; Example 2's printed
+#: gains under the matlab_1e3 reading, undisturbed, reach |x| ~ 1e-8 by t ~ 1.7 s and then chatter
+#: there with steps of ~1e-6 s (V stays ~5e-5 V0, above the settle threshold): without a cap they
+#: spend the simulator's 200000 steps (~30 s each). The cap stops them there (stop_reason "max_steps").
+MAX_STEPS = 10_000
 
 
 def switching_signal(k: int) -> PeriodicSwitching:
@@ -177,7 +182,7 @@ def _run(name: str, disturbed: bool) -> SimulationResult:
     v = rederived_variant(k) if name.endswith("rederived") else variants[name]
     return simulate(v.system, v.controller, x0=paper.example(k).x0.numerals(), t_final=HORIZON[k],
                     switching=switching_signal(k), omega=disturbance(k, v.disturbance_reading) if disturbed else None,
-                    rtol=RTOL, max_wall_time=60.0)
+                    rtol=RTOL, max_steps=MAX_STEPS, max_wall_time=60.0)
 
 
 def run(variant: Variant, *, disturbed: bool = True) -> SimulationResult:
