@@ -37,7 +37,7 @@ from collections.abc import Sequence
 import numpy as np
 
 from paper_repro.errors import ModelError
-from paper_repro.hnorm import HomogeneousNorm
+from paper_repro.hnorm import HomogeneousNorm, as_states
 
 __all__ = ["LAWS", "HomogeneousController", "gain_from_python_control"]
 
@@ -315,16 +315,7 @@ class HomogeneousController:
         return int(sigma)
 
     def _validate(self, x, sigma) -> tuple[np.ndarray, np.ndarray, bool]:
-        X = np.asarray(x)
-        if X.dtype.kind not in "iuf":
-            raise ModelError(f"x must be a real numeric array, got dtype {X.dtype}")
-        if X.ndim not in (1, 2) or X.shape[-1] != self._n:
-            raise ModelError(f"x must have shape ({self._n},) or (N, {self._n}), got {X.shape}")
-        X = X.astype(float, copy=False)
-        if not np.all(np.isfinite(X)):
-            raise ModelError("x has non-finite entries (NaN or inf)")
-        single = X.ndim == 1
-        X2 = X[None, :] if single else X
+        X2, single = as_states(x, n=self._n)
         sig = np.asarray(sigma)
         if sig.ndim == 0:
             modes = np.full(X2.shape[0], self._mode(sigma), dtype=np.intp)

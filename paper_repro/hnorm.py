@@ -48,6 +48,7 @@ from paper_repro.errors import ModelError, SolverError
 
 __all__ = [
     "HomogeneousNorm",
+    "as_states",
     "NormEvaluation",
     "gradient",
     "hnorm",
@@ -246,17 +247,7 @@ class HomogeneousNorm:
 
     # ------------------------------------------------------------------ internals
     def _validate(self, x) -> tuple[np.ndarray, bool]:
-        X = np.asarray(x)
-        if X.dtype.kind not in "iuf":
-            raise ModelError(f"x must be a real numeric array, got dtype {X.dtype}")
-        if X.ndim not in (1, 2) or X.shape[-1] != self.n:
-            raise ModelError(f"x must have shape ({self.n},) or (N, {self.n}), got {X.shape}")
-        X = X.astype(float, copy=False)
-        # math.isfinite on a short list is ~5x cheaper than numpy's call overhead.
-        finite = all(map(math.isfinite, X.tolist())) if X.ndim == 1 else np.isfinite(X).all()
-        if not finite:
-            raise ModelError("x has non-finite entries (NaN or inf)")
-        return (X[None, :], True) if X.ndim == 1 else (X, False)
+        return as_states(x, n=self.n)
 
     def _solve(self, X: np.ndarray, *, with_projection: bool) -> tuple[np.ndarray, np.ndarray | None]:
         """Vectorized safeguarded Newton on X (N, n): ln ||x_k||_d (N,) and pi_d(x_k) (N, n) or None."""
@@ -648,3 +639,19 @@ def hnorm_bisection(x, Gd, P, *, tol: float = 1e-12) -> float | np.ndarray:
                 hi = mid
         out[k] = math.exp(0.5 * (lo + hi))
     return float(out[0]) if single else out
+
+
+def as_states(x, *, n: int) -> tuple[np.ndarray, bool]:
+    """A state (n,) or a batch (N, n) of real finite numbers as a float (N, n) array, and whether
+    a single state was given. Raises ModelError naming what is wrong (dtype, shape, NaN/inf)."""
+    X = np.asarray(x)
+    if X.dtype.kind not in "iuf":
+        raise ModelError(f"x must be a real numeric array, got dtype {X.dtype}")
+    if X.ndim not in (1, 2) or X.shape[-1] != n:
+        raise ModelError(f"x must have shape ({n},) or (N, {n}), got {X.shape}")
+    X = X.astype(float, copy=False)
+    # math.isfinite on a short list is ~5x cheaper than numpy's call overhead.
+    finite = all(map(math.isfinite, X.tolist())) if X.ndim == 1 else np.isfinite(X).all()
+    if not finite:
+        raise ModelError("x has non-finite entries (NaN or inf)")
+    return (X[None, :], True) if X.ndim == 1 else (X, False)
