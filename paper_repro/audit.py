@@ -14,6 +14,7 @@ against the printing precision where that is the fair test (stated per claim).
 
 from __future__ import annotations
 
+import concurrent.futures
 import functools
 import json
 import subprocess
@@ -25,9 +26,12 @@ from typing import Any, Callable
 import numpy as np
 import sympy
 
-from . import paper
+from . import paper, scenarios
+from .analysis import (DisturbanceClass, check_decay, check_settling, fixed_time_to_level, kappa_everywhere,
+                       kappa_outside, printed_nfxts_time, settling_time, time_to_level, ultimate_bound)
 from .homogeneity import admissible_mu, solve_homogeneity, solve_per_mode
 from .model import SwitchedLinearSystem, controllability
+from .synthesis import largest_rho, verify
 
 __all__ = ["Claim", "AuditReport", "run_audit", "render_table", "render_markdown", "write_json",
            "write_markdown", "claim_ids", "SCHEMA"]
@@ -122,10 +126,12 @@ def run_audit(*, only: tuple[str, ...] | None = None) -> AuditReport:
         from .errors import ModelError
 
         raise ModelError(f"unknown claim id(s) {sorted(unknown)}; see `paper-repro audit` for the list")
+    selected = [e for e in _REGISTRY if not only or e.id in only]
+    for e in selected:
+        if e.id in _PROOF_OF:
+            _proof_started(_PROOF_OF[e.id])
     claims = []
-    for e in _REGISTRY:
-        if only and e.id not in only:
-            continue
+    for e in selected:
         verdict, evidence = e.check()
         assert verdict in VERDICTS, (e.id, verdict)
         claims.append(Claim(id=e.id, where=e.where, statement=e.statement, method=e.method, verdict=verdict,
@@ -392,13 +398,365 @@ def _example_claims(k: int) -> None:
         return "ambiguous", ev
 
 
+# --- Sec. V: the printed design against the theorems, and the closed loops -------------------------
+# The closed loops are those of paper_repro.scenarios (its documented signal, horizons and readings).
+#: Simulation-derived evidence is rounded to 3 significant digits: integrator results can differ in
+#: their last digits between machines and library builds, and 3 digits is what a figure can show.
+SIM_DIGITS = 3
+#: "Converged": |x(t)| <= CONVERGED_FRACTION |x0| (Euclidean) at some sample within the horizon.
+CONVERGED_FRACTION = 1e-3
+#: The residual level under disturbance: max |x| over the last RESIDUAL_WINDOW of the horizon.
+RESIDUAL_WINDOW = 0.2
+#: Levels r of eq:nearly_fixed_time_stability checked on Example 2's trajectories: r = 1, where the
+#: printed time 1/(mu rho) equals the derived uniform time r^{-mu}/(mu rho), and r = 0.1, where it does not.
+NFXTS_LEVELS = (1.0, 0.1)
+#: The practical disturbance condition is evaluated for the decay rate eta = ETA_FRACTION rho.
+ETA_FRACTION = 0.5
+#: Sampled checks of the control law: states x = d(s) z, ||z||_P = 1, s uniform on [-S_SPAN, S_SPAN]
+#: (so ||x||_d = e^s spans e^{+-4}), seeded.
+N_STATES, S_SPAN, SAMPLE_SEED = 2000, 4.0, 0
+#: eq:lyapunov_decay on samples: d/dt ||x||_d + rho ||x||_d^{1+mu} <= DECAY_RTOL rho ||x||_d^{1+mu}.
+#: Float64 error of d/dt ||x||_d (norm and gradient at ~1e-12 relative, A x + B u summed with gains
+#: ~1e3) is below 1e-8; the LMI slack of the designs is ~1e-4 relative, so 1e-6 separates the two.
+DECAY_RTOL = 1e-6
+
+
+def _sim(x: float | None) -> float | None:
+    """A simulation-derived number to SIM_DIGITS significant digits (None and non-finite kept)."""
+    if x is None or not np.isfinite(x):
+        return x
+    return float(f"{float(x):.{SIM_DIGITS}g}")
+
+
+def _over_readings(results: dict[str, bool | None]) -> str:
+    """holds if every reading holds, fails if none does, not-checkable if none was decided, else ambiguous."""
+    values = set(results.values())
+    if values == {True}:
+        return "holds"
+    if values == {False}:
+        return "fails"
+    if values == {None}:
+        return "not-checkable"
+    return "ambiguous"
+
+
+def _reading(v: scenarios.Variant, *, disturbance: bool = True) -> str:
+    """The variant's reading tags (e.g. ``K0_zero.both_inputs``); without the disturbance tag where E
+    does not enter the check."""
+    name = v.name.removeprefix(f"ex{v.example}.published.")
+    return name if disturbance else name.removesuffix(f".{v.disturbance_reading}")
+
+
+def _lmi_variants(k: int) -> tuple[scenarios.Variant, ...]:
+    """The published variants differing in what enters the LMIs (K0, prefactor): E does not."""
+    primary = paper.example(k).disturbance_readings[0].name
+    return tuple(v for v in scenarios.published_variants(k) if v.disturbance_reading == primary)
+
+
+def _A0(v: scenarios.Variant) -> list[np.ndarray]:
+    """A0_i = A_i + B_i K0_i (eq:A0_def) with the variant's K0 reading."""
+    return [md.A + md.B @ K0 for md, K0 in zip(v.system.modes, v.controller.K0)]
+
+
+def _strictly_increasing(t: np.ndarray, *arrays: np.ndarray) -> tuple[np.ndarray, ...]:
+    """Drop all but the last sample of each repeated time (a switch is recorded twice: old, new mode)."""
+    keep = np.concatenate([t[1:] > t[:-1], [True]])
+    return (t[keep],) + tuple(a[keep] for a in arrays)
+
+
+def _run_summary(res, *, x0: np.ndarray, horizon: float) -> dict[str, Any]:
+    """The closed-loop numbers the claims use, simulation-derived ones to SIM_DIGITS digits."""
+    nx, x0n = np.linalg.norm(res.x, axis=1), float(np.linalg.norm(x0))
+    hit = np.flatnonzero(nx <= CONVERGED_FRACTION * x0n)
+    reached_horizon = res.t[-1] >= horizon
+    tail = res.t >= (1 - RESIDUAL_WINDOW) * horizon
+    return {
+        f"time_to_{CONVERGED_FRACTION:g}_x0": _sim(res.t[hit[0]]) if hit.size else None,
+        "final_norm_x": _sim(nx[-1]), "t_end": _sim(res.t[-1]),
+        # the residual needs the whole window; a run stopped before the horizon has none
+        "residual_max_norm_x_last_20pct": _sim(nx[tail].max()) if reached_horizon else None,
+        "peak_norm_u": _sim(np.linalg.norm(res.u, axis=1).max()),
+        "method": res.method, "stop_reason": res.stop_reason,
+    }
+
+
+def _closed_loop(v: scenarios.Variant) -> tuple[bool | None, dict[str, Any]]:
+    """Undisturbed and disturbed runs of ``v``; converged (undisturbed) and bounded (disturbed)."""
+    k = v.example
+    x0, horizon = paper.example(k).x0.numerals(), scenarios.HORIZON[k]
+    free = _run_summary(scenarios.run(v, disturbed=False), x0=x0, horizon=horizon)
+    dist = _run_summary(scenarios.run(v, disturbed=True), x0=x0, horizon=horizon)
+    converged = free[f"time_to_{CONVERGED_FRACTION:g}_x0"] is not None
+    residual = dist["residual_max_norm_x_last_20pct"]
+    bounded = None if residual is None else bool(residual <= np.linalg.norm(x0))
+    ok = False if not converged or bounded is False else bounded
+    return ok, {"undisturbed": free, "disturbed": dist, "converged_undisturbed": converged,
+                "bounded_disturbed": bounded, "assumptions": list(v.assumptions)}
+
+
+def _segment_decay(res, *, mu: float, rho: float) -> dict[str, Any]:
+    """eq:lyapunov_decay on each constant-mode segment of ``res`` (analysis.check_decay per segment):
+    the per-mode statement of Theorem 3, which is all a mode-dependent V_sigma can give."""
+    cut = np.concatenate([[0], np.flatnonzero(res.sigma[1:] != res.sigma[:-1]) + 1, [res.t.size]])
+    checks = []
+    for a, b in zip(cut[:-1], cut[1:]):
+        t, V = _strictly_increasing(res.t[a:b], res.V[a:b])
+        if t.size >= 2:
+            checks.append(check_decay(t, V, mu=mu, rho=rho))
+    worst = max(checks, key=lambda c: c.worst_margin)
+    return {"segments": len(checks), "holds_on_every_segment": all(c.holds for c in checks),
+            "segments_violating": sum(not c.holds for c in checks),
+            "max_excess": _sim(worst.max_excess), "at_time": _sim(worst.max_excess_time),
+            "rtol": worst.rtol, "atol": worst.atol}
+
+
+def _settling(v: scenarios.Variant) -> tuple[bool | None, dict[str, Any]]:
+    """The undisturbed run of ``v`` against eq:finite_time_stability (mu < 0) or
+    eq:nearly_fixed_time_stability (mu > 0), with V = the active mode's ||x||_{d,sigma}."""
+    res = scenarios.run(v, disturbed=False)
+    t, V = _strictly_increasing(res.t, res.V)
+    mu, rho = v.mu, float(v.rho if np.ndim(v.rho) == 0 else min(v.rho))
+    V0 = float(V[0])
+    ev: dict[str, Any] = {"mu": mu, "rho": rho, "V0": _sim(V0), "t_end": _sim(t[-1]), "stop_reason": res.stop_reason,
+                          "decay_per_segment": _segment_decay(res, mu=mu, rho=rho)}
+    if mu < 0:
+        s = check_settling(t, V, mu=mu, rho=rho, threshold=res.settle_threshold)
+        ev.update(settle_threshold=_sim(s.threshold),
+                  measured_time_to_threshold=_sim(s.measured) if np.isfinite(s.measured) else None,
+                  bound_to_threshold=_sim(s.bound), bound_to_zero_eq_finite_time_stability=_sim(
+                      settling_time(V0, mu=mu, rho=rho)), within_bound=s.holds)
+        return s.holds, ev
+    printed = printed_nfxts_time(mu=mu, rho=rho)
+    ev["printed_time_1_over_mu_rho"] = _sim(printed)
+    verdicts = []
+    for r in NFXTS_LEVELS:
+        above = np.flatnonzero(V > r)
+        # the time after which V <= r on the rest of the record (None: V > r at the end)
+        enter = 0.0 if above.size == 0 else (float(t[above[-1] + 1]) if above[-1] + 1 < t.size else None)
+        holds = None if t[-1] < printed else (enter is not None and enter <= printed)
+        verdicts.append(holds)
+        ev[f"r={r:g}"] = {"measured_time_V_stays_below_r": _sim(enter),
+                          "derived_uniform_time": _sim(fixed_time_to_level(r, mu=mu, rho=rho)),
+                          "derived_time_from_V0": _sim(time_to_level(V0, r, mu=mu, rho=rho)),
+                          "printed_claim_holds_on_record": holds}
+    ok = False if False in verdicts else (None if None in verdicts else True)
+    return ok, ev
+
+
+def _sample_states(norm, *, n: int = N_STATES, seed: int = SAMPLE_SEED) -> np.ndarray:
+    """(n, dim) states x = d(s) z with ||z||_P = 1 and s uniform on [-S_SPAN, S_SPAN] (||x||_d = e^s)."""
+    rng = np.random.default_rng(seed)
+    Y = rng.standard_normal((n, norm.n))
+    Z = Y / np.sqrt(np.einsum("ki,ij,kj->k", Y, norm.P, Y))[:, None]
+    return norm.dilation.apply(rng.uniform(-S_SPAN, S_SPAN, n), Z)
+
+
+def _sec5_claims(k: int) -> None:
+    ex = paper.example(k)
+    theorem = "Theorem 1" if ex.control_law == "eq:u" else "Theorem 3"
+    lmi_label = "eq:homogeneous_identitiesf" if ex.control_law == "eq:u" else "eq:MLF_LMI"
+    regime = "finite-time" if float(ex.mu.numerals_exact()) < 0 else "nearly fixed-time"
+    fig = ex.figure.label
+
+    @_claim(f"ex{k}.published_gains_satisfy_lmi", where=lmi_label,
+            statement=f"Example {k}: the printed K_i, P_i (P_i = X^{{-1}}, K_i = Y_i X^{{-1}}) and the printed Gd satisfy "
+                      f"{lmi_label} ({theorem}) at the stated rho = {ex.rho.entries}, with A0_i = A_i + B_i K0_i.",
+            method="For every reading of what the print leaves open (K0_i not printed: K0_zero, K0_rederived"
+                   + (("; the prefactor \\E^3: " + ", ".join(_readings(ex))) if ex.prefactor_readings else "")
+                   + "): synthesis.verify at the stated rho (lambda_max of the block relative to X, must be <= -its "
+                     "float64 error bound; lambda_min of P Gd + Gd^T P and of P) and synthesis.largest_rho (per mode "
+                     "the largest rho the printed K_i, P_i satisfy). Mode i is checked with its own printed P_i"
+                   + (" (Theorem 1 needs one common P; the printed P_1 and P_2 differ, see ex1.published_P_structure, "
+                      "so this per-mode test is necessary, not sufficient)" if ex.control_law == "eq:u" else "")
+                   + ". Verdict: holds if satisfied under every reading, fails if under none, ambiguous otherwise.")
+    def _():
+        rho = float(ex.rho.numerals_exact())
+        ev: dict[str, Any] = {"rho_stated": rho}
+        results = {}
+        for v in _lmi_variants(k):
+            A0, B, c = _A0(v), [md.B for md in v.system.modes], v.controller
+            checks = verify(A0=A0, B=B, Gd=c.Gd[0], K=list(c.K), P=list(c.P), rho=rho)
+            bound = largest_rho(A0=A0, B=B, Gd=c.Gd[0], K=list(c.K), P=list(c.P))
+            ok = all(ch.holds for ch in checks.values())
+            results[_reading(v, disturbance=False)] = ok
+            ev[_reading(v, disturbance=False)] = {
+                "satisfied_at_stated_rho": ok, "largest_rho_per_mode": list(bound.rho),
+                **{f"mode{i}": {"lmi_block_max_eig_relative_to_X": checks[f"mode{i}.lmi"].value,
+                                "lmi_tolerance": checks[f"mode{i}.lmi"].tolerance,
+                                "PGd_min_eig_relative_to_X": checks[f"mode{i}.PGd"].value,
+                                "P_min_eig": checks[f"mode{i}.P"].value} for i in range(1, ex.N + 1)},
+                "notes": list(bound.notes)}
+        return _over_readings(results), ev
+
+    @_claim(f"ex{k}.rederived_design", where=f"{theorem}, {lmi_label}",
+            statement=f"Example {k}: the paper's design procedure ({theorem}: common G0, Gd = I + mu G0, K0_i, "
+                      f"then {lmi_label}) can be carried out at the stated mu = {ex.mu.entries} and "
+                      f"rho = {ex.rho.entries}.",
+            method="scenarios.rederived: paper_repro.design at the stated mu and rho with one common dilation; when "
+                   "its hypotheses fail, the closest design the package verifies (per-mode dilation, mu moved to "
+                   "the nearest admissible value if needed), with its verification checks and exact certificate. "
+                   "Verdict: holds if the paper's own procedure succeeded (covered_by_paper), else fails.")
+    def _():
+        r = scenarios.rederived(k)
+        d = r.design
+        values = {name: c["value"] for name, c in d.checks.items()}
+        pick = lambda tag: [v for name, v in values.items() if name.endswith(tag)]  # noqa: E731
+        ev = {"covered_by_paper": r.covered_by_paper, "rule": r.rule, "mu_stated": float(ex.mu.numerals_exact()),
+              "mu_used": r.mu, "rho": r.rho, "dilation": d.dilation, "lyapunov": d.lyapunov,
+              "verified": d.verified, "certified": d.certified,
+              "worst_lmi_max_eig_relative_to_X": max(pick(".lmi")), "min_PGd_eig_relative_to_X": min(pick(".PGd")),
+              "min_P_eig": min(pick(".P")),
+              "max_identity_residual": max(v for name, v in values.items()
+                                           if "identity" in name or "homogeneity" in name or "nilpotent" in name),
+              "common_G0_exists": _common(k).exists, "notes": list(d.notes)}
+        return ("holds" if r.covered_by_paper else "fails"), ev
+
+    claim_text = (f"Example {k} ({fig}): from x0 = [{', '.join(ex.x0.entries)}], the controller {ex.control_law} "
+                  f"achieves {regime} stabilization of the switched system, also under the disturbance "
+                  f"{ex.disturbance_text} (Sec. V: 'demonstrating the effectiveness of the proposed controller in "
+                  f"achieving {regime} stabilization')")
+    rule = (f"Simulated with scenarios.run under the documented signal (periodic, T = {scenarios.SWITCHING_PERIOD:g} s; "
+            f"fig:signal1 is unpublished) over the horizon {scenarios.HORIZON[k]:g} s, undisturbed and disturbed. Per "
+            f"run: first sample with |x| <= {CONVERGED_FRACTION:g} |x0| (Euclidean), final |x|, max |x| over the last "
+            f"{RESIDUAL_WINDOW:.0%} of the horizon, peak |u|, solver and stop reason ({SIM_DIGITS} significant "
+            f"digits). A design passes if the undisturbed run reaches {CONVERGED_FRACTION:g} |x0| within the horizon "
+            "and the disturbed run reaches the horizon with its residual level <= |x0| (bounded: the weakest "
+            "reading of robustness, since a non-vanishing disturbance cannot be rejected exactly; "
+            f"ex{k}.disturbance_condition).")
+
+    @_claim(f"ex{k}.closed_loop_published", where=f"{fig}, Sec. V",
+            statement=claim_text + ", with the printed K_i, P_i, Gd and mu.",
+            method=rule + " Every reading of the print (scenarios.published_variants) is run; verdict: holds if "
+                          "every reading passes, fails if none does, ambiguous if they disagree.")
+    def _():
+        results, ev = {}, {}
+        for v in scenarios.published_variants(k):
+            results[_reading(v)], ev[_reading(v)] = _closed_loop(v)
+        return _over_readings(results), ev
+
+    @_claim(f"ex{k}.closed_loop_rederived", where=f"{fig}, Sec. V",
+            statement=claim_text + ", reproduced with the package's re-derived design (scenarios.rederived; "
+                                   "per-mode dilation, beyond the paper's theorems).",
+            method=rule + " Verdict: holds if the re-derived design passes.")
+    def _():
+        v = scenarios.rederived_variant(k)
+        ok, ev = _closed_loop(v)
+        ev["mu"], ev["rho"] = v.mu, v.rho
+        return ("holds" if ok else "fails" if ok is False else "not-checkable"), ev
+
+    if regime == "finite-time":
+        bound_where = "eq:finite_time_stability"
+        bound_statement = (f"Example {k}: the closed loop of {fig} reaches x = 0 by T(x0) <= ||x0||_d^{{-mu}}/(-mu rho) "
+                           "(eq:finite_time_stability, t0 = 0).")
+        bound_method = ("analysis.check_settling on V(t) = ||x(t)||_{d,sigma(t)} (the active mode's norm) of the "
+                        "undisturbed run: the first sample with V <= the simulator's settle threshold (1e-6 V0) "
+                        "against the comparison bound to that threshold, (thr^{-mu} - V0^{-mu})/(mu rho); the bound "
+                        "to 0, V0^{-mu}/(-mu rho), is reported too.")
+    else:
+        bound_where = "eq:nearly_fixed_time_stability"
+        bound_statement = (f"Example {k}: on the closed loop of {fig}, ||x(t)||_d <= r for all t >= 1/(mu rho), for "
+                           "any r > 0 (eq:nearly_fixed_time_stability, as printed).")
+        bound_method = (f"For r in {list(NFXTS_LEVELS)}: the time after which V(t) = ||x(t)||_{{d,sigma(t)}} stays "
+                        "<= r on the record of the undisturbed run, against the printed 1/(mu rho) "
+                        "(analysis.printed_nfxts_time), with the derived uniform time r^{-mu}/(mu rho) and the time "
+                        "from V0 (integration of v' = -rho v^{1+mu}) for comparison. Not decided when the record ends "
+                        "before 1/(mu rho).")
+
+    @_claim(f"ex{k}.settling_time_bound", where=bound_where, statement=bound_statement,
+            method=bound_method + " Every published reading is checked (verdict: holds if every reading meets the "
+                                  "bound, fails if none does, ambiguous if they disagree, not-checkable if none is "
+                                  "decided). The bound is a single-Lyapunov-function statement: the printed P_i "
+                                  + ("differ" if ex.control_law == "eq:u" else "are mode-dependent in eq:u_M")
+                                  + " and the re-derived design has per-mode dilations, so V jumps at switches and "
+                                  "the theorem's hypotheses fail for both; the per-mode part (decay of V_sigma on "
+                                  "each constant-mode segment, analysis.check_decay) is reported for each. The "
+                                  "re-derived design's numbers are evidence only, not part of the verdict.")
+    def _():
+        results, ev = {}, {}
+        for v in _lmi_variants(k):
+            results[_reading(v, disturbance=False)], ev[_reading(v, disturbance=False)] = _settling(v)
+        _, ev["rederived"] = _settling(scenarios.rederived_variant(k))
+        ev["rederived"]["note"] = ("per-mode dilation and Lyapunov functions with switching: the single-function "
+                                   "bound does not apply across switches; each segment's decay is the part a mode "
+                                   "can guarantee")
+        return _over_readings(results), ev
+
+    dis_label = "eq:dis_con" if ex.control_law == "eq:u" else "eq:dis_con_MLF"
+
+    @_claim(f"ex{k}.disturbance_condition", where=f"{dis_label}, "
+                                                  f"{'thm:disturbances' if dis_label == 'eq:dis_con' else 'thm:disturbances2'}",
+            statement=f"Example {k}: the printed disturbance {ex.disturbance_text} meets {dis_label} with the printed "
+                      "design for some kappa in (0, rho), for all x != 0, as the robustness theorem needs.",
+            method="For every reading (disturbance channel, prefactor), per mode with the printed P_i and Gd: the "
+                   "disturbance class is the box |omega_j| <= printed amplitude (analysis.DisturbanceClass.box); "
+                   "analysis.kappa_everywhere decides whether sup over x != 0 of the ratio in "
+                   f"{dis_label} is finite (proven unbounded as x -> 0 when mu + a > 0, a the monotonicity rate of "
+                   "||d(s).||_P; exact rate when Gd E = lam E). Practical version, as evidence: kappa_outside(r) at "
+                   "r = ||x0||_{d,i} and the ultimate bound (the smallest r with kappa(r) <= rho - eta) at "
+                   f"eta = {ETA_FRACTION:g} rho with its reach time from ||x0||_{{d,i}}. Verdict per reading: holds if "
+                   "kappa is finite and < rho in every mode; over readings as for the other claims.")
+    def _():
+        rho, mu = float(ex.rho.numerals_exact()), float(ex.mu.numerals_exact())
+        x0 = ex.x0.numerals()
+        results, ev, cache = {}, {}, {}
+        for v in scenarios.published_variants(k):
+            if not v.name.startswith(f"ex{k}.published.K0_zero"):  # K0 does not enter eq:dis_con
+                continue
+            name = _reading(v).removeprefix("K0_zero.")
+            W = DisturbanceClass.box([float(a) for a in ex.disturbance(v.disturbance_reading).amplitude])
+            modes, oks = {}, []
+            for i, md in enumerate(v.system.modes):
+                Gd, P = v.controller.Gd[i], v.controller.P[i]
+                key = (Gd.tobytes(), P.tobytes(), md.E.tobytes(), W)  # Example 2's modes share all three
+                if key not in cache:
+                    kw = dict(Gd=Gd, P=P, E=md.E, mu=mu, disturbances=W)
+                    V0 = float(v.controller.lyapunov(x0, i))
+                    ke = kappa_everywhere(**kw)
+                    ko = kappa_outside(V0, **kw)
+                    ub = ultimate_bound(rho=rho, eta=ETA_FRACTION * rho, v0=V0, **kw)
+                    cache[key] = {"kappa_everywhere_infinite": ke.infinite, "kappa_everywhere": ke.value,
+                                  "growth_rate_as_x_to_0": ke.rate, "rate_is_exact": ke.rate_is_exact,
+                                  "norm_x0": V0, "kappa_outside_norm_x0": ko.kappa,
+                                  "ultimate_bound_r": ub.r, "ultimate_bound_eta": ub.eta,
+                                  "reach_time_from_x0": ub.reach_time}
+                m = cache[key]
+                modes[f"mode{i + 1}"] = m
+                oks.append(None if m["kappa_everywhere_infinite"] is None else
+                           (not m["kappa_everywhere_infinite"] and m["kappa_everywhere"] < rho))
+            results[name] = False if False in oks else (None if None in oks else True)
+            ev[name] = {"disturbance_class": {"kind": W.kind, "bound": list(W.bound)}, **modes,
+                        "condition_holds": results[name]}
+        ev["rho"] = rho
+        return _over_readings(results), ev
+
+
 for _k in (1, 2):
     _example_claims(_k)
+    _sec5_claims(_k)
 
 
 # --- statements of the theory, proved in proofs/ ----------------------------------------------------
+#: claim id -> the proofs/ script behind it (run_audit starts the selected ones in the background).
+_PROOF_OF: dict[str, str] = {}
+
+
 @functools.cache
+def _proof_pool() -> concurrent.futures.ThreadPoolExecutor:
+    # One worker: the proofs (~15 s of sympy in subprocesses) then run while the main thread
+    # simulates, without competing with each other for the cores.
+    return concurrent.futures.ThreadPoolExecutor(max_workers=1, thread_name_prefix="proofs")
+
+
+@functools.cache
+def _proof_started(script: str) -> concurrent.futures.Future:
+    return _proof_pool().submit(_run_proof, script)
+
+
 def _proof(script: str) -> dict[str, Any]:
+    return _proof_started(script).result()
+
+
+def _run_proof(script: str) -> dict[str, Any]:
     """Run proofs/<script>.py --json; its exit code says whether the machinery verified its claim."""
     path = PROOFS_DIR / f"{script}.py"
     if not path.exists():
@@ -416,6 +774,7 @@ def _proof_claim(id: str, script: str, *, where: str, statement: str, compare: t
     """A claim backed by proofs/<script>.py. Without ``compare`` the verdict is whether the proof
     went through; with it, whether the paper's printed formulas ``printed_<key>`` agree with what the
     proof derived (``printed_<key>_matches`` in the script's details), the proof having gone through."""
+    _PROOF_OF[id] = script
 
     @_claim(id, where=where, statement=statement,
             method=f"sympy proof proofs/{script}.py (run with --json; exit 0 when the proof machinery verified it)"
@@ -451,7 +810,8 @@ _proof_claim("paper.thm1_identities", "homogeneity_identities", where="eq:homoge
              statement="From eq:homogeneous_eq0-eq:homogeneous_eq, eq:Gh_def and eq:A0_def: Gd B = B and "
                        "A0 Gd = (Gd + mu I) A0 (and the three lines of the proof of Theorem 1, item 1).")
 _proof_claim("paper.thm1_identities_notation", "homogeneity_identities", where="eq:homogeneous_identities",
-             statement="eq:homogeneous_identities prints the second identity as G_sigma B_sigma = B_sigma.",
+             statement="The second identity of eq:homogeneous_identities holds as printed, G_sigma B_sigma = B_sigma "
+                       "(with the generator written G_sigma, a symbol the paper does not define).",
              compare=("statement_Gd_B",))
 _proof_claim("paper.I_minus_G0_invertible", "I_minus_G0_invertible", where="Proof of Theorem 1, item 1)",
              statement="G0 - I is invertible for any solution G0 when (A, B) is controllable.")
@@ -463,7 +823,8 @@ _proof_claim("paper.hnorm_gradient", "hnorm_gradient", where="Proof of Theorem 1
 _proof_claim("paper.lyapunov_decay_algebra", "lyapunov_decay", where="eq:lyapunov_decay (proof of Theorem 1)",
              statement="The LMI eq:homogeneous_identitiesf with P = X^{-1} gives d/dt ||x||_d <= -rho ||x||_d^{1+mu}.")
 _proof_claim("paper.proof_thm1_euclidean_norm", "lyapunov_decay", where="Proof of Theorem 1 (expression of d/dt ||x||_d)",
-             statement="The proof's intermediate line writes ||x||^{1+mu} (Euclidean) in front of B K d(-ln||x||_d) x.",
+             statement="The proof's intermediate expression of the closed loop, x' = A0 x + ||x||^{1+mu} B K "
+                       "d(-ln||x||_d) x with the Euclidean ||x|| in front, is the one its next line differentiates.",
              compare=("proof_line_euclidean_norm",))
 _proof_claim("paper.fts_settling_formula", "settling_time_formulas", where="eq:finite_time_stability",
              statement="For mu in [-1, 0): x(t) = 0 for t >= t0 + ||x0||_d^{-mu}/(-mu rho).", compare=("fts",))
@@ -478,6 +839,83 @@ _proof_claim("paper.proof_thm1_inequality_direction", "settling_time_formulas",
 _proof_claim("paper.stability_notions_constants", "settling_time_formulas", where="Sec. III-A (theorem on V' <= -kappa V^alpha)",
              statement="T(x0) <= V0^{1-alpha}/(kappa (1-alpha)) for 0 <= alpha < 1, and T_max = iota^{alpha-1}/(rho (alpha-1)) "
                        "for alpha > 1.", compare=("secIIIA_finite_time", "secIIIA_fixed_time"))
+
+
+# --- statements of the theory, checked on sampled states of the re-derived designs -------------------
+def _sampled_modes():
+    """(label, design, mode index) for every mode of the re-derived designs: each mode alone meets the
+    hypotheses of Theorem 1 (its own G0_i, Gd_i; identities and LMI verified, scenarios.rederived)."""
+    return [(f"ex{k}.mode{j + 1}", scenarios.rederived(k).design, j) for k in (1, 2)
+            for j in range(len(scenarios.rederived(k).design.modes))]
+
+
+def _decay_violation(design, j: int, *, law: str) -> dict[str, Any]:
+    """max over sampled x of (d/dt ||x||_d + rho ||x||_d^{1+mu}) / (rho ||x||_d^{1+mu}) in mode j,
+    d/dt ||x||_d = grad ||x||_d (A x + B u(x)), u the law eq:u under the reading ``law``."""
+    c, md = design.controller(law=law), design.modes[j]
+    rho = float(np.atleast_1d(design.rho)[j])
+    norm = c.norms[j]
+    X = _sample_states(norm)
+    V = norm(X)
+    Vdot = np.einsum("ki,ki->k", norm.gradient(X), X @ md.A.T + c(X, j) @ md.B.T)
+    target = rho * V ** (1 + design.mu)
+    excess = (Vdot + target) / target
+    w = int(np.argmax(excess))
+    return {"max_relative_excess": float(excess[w]), "holds": bool(excess[w] <= DECAY_RTOL),
+            "worst_state": X[w], "worst_norm_d": float(V[w]), "mu": design.mu, "rho": rho}
+
+
+@_claim("paper.eq_u_dilation_argument", where="eq:u, eq:lyapunov_decay",
+        statement="eq:u as printed, u = K0 x + ||x||_d^{1+mu} K d(-ln ||x||) x with the Euclidean ||x|| inside the "
+                  "dilation, gives d/dt ||x||_d <= -rho ||x||_d^{1+mu} (eq:lyapunov_decay) under the hypotheses of "
+                  "Theorem 1.",
+        method=f"On {N_STATES} seeded states x = d(s) z per mode (||z||_P = 1, s uniform on [-{S_SPAN:g}, {S_SPAN:g}]) of "
+               "each mode of the re-derived designs (each mode alone meets Theorem 1's hypotheses): d/dt ||x||_d = "
+               "grad ||x||_d (A x + B u) for the printed law (controller law 'literal') and for the law the proof "
+               "differentiates (d(-ln ||x||_d), law 'proof', the form eq:u_M prints), against -rho ||x||_d^{1+mu} "
+               f"with relative tolerance {DECAY_RTOL:g}. Verdict: holds if the literal law meets it at every "
+               "sample, fails if it does not; not-checkable if the proof law itself fails (the test designs would "
+               "then be wrong).")
+def _():
+    ev: dict[str, Any] = {"tolerance": DECAY_RTOL}
+    proof_ok, literal_ok = True, True
+    for label, d, j in _sampled_modes():
+        proof, literal = _decay_violation(d, j, law="proof"), _decay_violation(d, j, law="literal")
+        ev[label] = {"proof_law": proof, "literal_law": literal}
+        proof_ok &= proof["holds"]
+        literal_ok &= literal["holds"]
+    if not proof_ok:
+        return "not-checkable", ev
+    return ("holds" if literal_ok else "fails"), ev
+
+
+@_claim("paper.control_bound_sampled", where="eq:control_bound",
+        statement="The control law satisfies |u(x)| <= |K0 x| + k_tilde ||x||_d^{1+mu}, k_tilde = "
+                  "sqrt(lambda_max(X^{1/2} K^T K X^{1/2})), for all x != 0 (eq:control_bound).",
+        method=f"On {N_STATES} seeded states per mode of each mode of the re-derived designs (as for "
+               "paper.eq_u_dilation_argument): the ratios |u_h(x)| / (k_tilde ||x||_d^{1+mu}) (u_h = u - K0 x) and "
+               "|u(x)| / (|K0 x| + k_tilde ||x||_d^{1+mu}) (controller.control_bound), for both readings of eq:u "
+               f"(law 'proof': d(-ln ||x||_d); 'literal': d(-ln ||x||) as printed), must be <= 1 + {TOL:g}. "
+               "Verdict: holds if both readings meet the bound, fails if neither does, ambiguous if they disagree "
+               "(paper.control_bound is the symbolic proof for the 'proof' reading).")
+def _():
+    ev: dict[str, Any] = {"tolerance": TOL}
+    results = {}
+    for law in ("proof", "literal"):
+        per, worst = {}, 0.0
+        for label, d, j in _sampled_modes():
+            c = d.controller(law=law)
+            X = _sample_states(c.norms[j])
+            V = c.norms[j](X)
+            uh = np.linalg.norm(c.homogeneous_part(X, j), axis=1) / (c.k_tilde[j] * V ** (1 + d.mu))
+            u = np.linalg.norm(c(X, j), axis=1) / c.control_bound(X, j)
+            w = int(np.argmax(uh))
+            per[label] = {"max_ratio_homogeneous_part": float(uh[w]), "max_ratio_total": float(u.max()),
+                          "worst_state": X[w], "k_tilde": float(c.k_tilde[j])}
+            worst = max(worst, float(uh.max()), float(u.max()))
+        results[law] = worst <= 1 + TOL
+        ev[f"{law}_law"] = {"holds": results[law], "max_ratio": worst, **per}
+    return _over_readings(results), ev
 
 
 # --- rendering ------------------------------------------------------------------------------------
