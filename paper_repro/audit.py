@@ -581,6 +581,7 @@ def _sec5_claims(k: int) -> None:
             results[_reading(v, disturbance=False)] = ok
             ev[_reading(v, disturbance=False)] = {
                 "satisfied_at_stated_rho": ok, "largest_rho_per_mode": list(bound.rho),
+                "K0_max_abs": float(np.abs(c.K0).max()),  # shows when two K0 readings coincide (Example 1: both 0)
                 **{f"mode{i}": {"lmi_block_max_eig_relative_to_X": checks[f"mode{i}.lmi"].value,
                                 "lmi_tolerance": checks[f"mode{i}.lmi"].tolerance,
                                 "PGd_min_eig_relative_to_X": checks[f"mode{i}.PGd"].value,
