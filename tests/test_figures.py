@@ -1,0 +1,130 @@
+"""figures/: the committed tables are current, the manifest is true, the runs are deterministic.
+
+The tables are regenerated here (``figures.make_tables``, with one audit run: ~20 s) and compared
+byte for byte with the committed files: a stale table (a number that changed in the code but not in
+figures/) fails. The figures themselves take ~30 s more to render; their hashes are checked against
+the manifest, and their contents are what ``make figures`` wrote.
+"""
+
+import hashlib
+import json
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from paper_repro import figures, paper
+
+ROOT = Path(__file__).resolve().parent.parent
+FIGURES = ROOT / "figures"
+MANIFEST = FIGURES / "MANIFEST.json"
+
+
+@pytest.fixture(scope="module")
+def audit_rows():
+    return figures._audit_rows()
+
+
+@pytest.fixture(scope="module")
+def tables(tmp_path_factory, audit_rows):
+    out = tmp_path_factory.mktemp("tables")
+    return out, figures.make_tables(outdir=out, audit_rows=audit_rows)
+
+
+@pytest.fixture(scope="module")
+def manifest():
+    return json.loads(MANIFEST.read_text())
+
+
+def test_committed_tables_are_current(tables):
+    out, artifacts = tables
+    assert {a.file for a in artifacts} == {f"{s}.{e}" for s in ("table_matrices", "table_audit_summary")
+                                          for e in ("md", "csv", "tex")}
+    for a in artifacts:
+        assert (out / a.file).read_bytes() == (FIGURES / a.file).read_bytes(), (
+            f"figures/{a.file} is stale: run `make figures`")
+
+
+def test_tables_are_deterministic(tables, audit_rows, tmp_path):
+    """A second run in this process (the audit is not re-run: the comparison with the committed files,
+    written by another process, covers it) gives the same bytes."""
+    out, artifacts = tables
+    again = figures.make_tables(outdir=tmp_path, audit_rows=audit_rows)
+    assert [a.file for a in again] == [a.file for a in artifacts]
+    for a in again:
+        assert (tmp_path / a.file).read_bytes() == (out / a.file).read_bytes()
+
+
+def test_audit_summary_lists_every_claim(tables):
+    from paper_repro import audit
+
+    out, _ = tables
+    rows = (out / "table_audit_summary.csv").read_text().splitlines()
+    assert rows[0] == "claim,verdict,where"
+    assert [r.split(",")[0] for r in rows[1:]] == list(audit.claim_ids())
+
+
+def test_table_matrices_holds_the_printed_gains(tables):
+    out, _ = tables
+    text = (out / "table_matrices.md").read_text()
+    for k in (1, 2):
+        # the first printed entry of K_1 appears (as printed, without prefactor, for Example 1)
+        assert f"| {k} | rederived |" in text
+    assert paper.example(1).K[0].entries[0][0] in text
+    assert "published (K0_zero, e3_constant)" in text and "published (K0_zero, matlab_1e3)" in text
+
+
+def test_manifest_structure(manifest):
+    assert [e["file"] for e in manifest] == sorted(e["file"] for e in manifest)
+    for e in manifest:
+        assert set(e) >= {"file", "paper_label", "variant", "command", "sha256", "caption"}
+        assert e["command"] == "make figures"
+        assert e["variant"] in ("published", "rederived", None)
+        assert e["paper_label"] in ("fig:signal1", "fig:Fig3", "fig:Fig4", None)
+        path = FIGURES / e["file"]
+        assert path.is_file(), e["file"]
+        assert hashlib.sha256(path.read_bytes()).hexdigest() == e["sha256"], f"{e['file']}: sha256 differs"
+        assert e["caption"].strip()
+    labels = {(e["paper_label"], e["variant"]) for e in manifest}
+    assert ("fig:signal1", None) in labels
+    for label in ("fig:Fig3", "fig:Fig4"):
+        assert {(label, "published"), (label, "rederived")} <= labels
+    stems = {e["file"].rsplit(".", 1)[0] for e in manifest if e["file"].endswith((".png", ".pdf"))}
+    files = {e["file"] for e in manifest}
+    assert all(f"{s}.png" in files and f"{s}.pdf" in files for s in stems)
+    assert {"fig_signal1", "fig3_published", "fig3_rederived", "fig4_published", "fig4_rederived", "lyapunov_ex1",
+            "lyapunov_ex2", "montecarlo_settling"} <= stems
+
+
+def test_manifest_says_what_was_assumed(manifest):
+    by_file = {e["file"]: e for e in manifest}
+    fig4 = by_file["fig4_published.png"]
+    for reading in paper.example(2).prefactor_readings:
+        assert reading.description in fig4["readings"]
+    assert "unpublished" in by_file["fig_signal1.png"]["caption"]
+    readme = (FIGURES / "README.md").read_text()
+    assert all(f"`{f}`" in readme for f in by_file if f != "README.md")
+
+
+def test_pdfs_are_small(manifest):
+    for e in manifest:
+        if e["file"].endswith(".pdf"):
+            assert (FIGURES / e["file"]).stat().st_size < 200_000, e["file"]
+
+
+def test_single_mode_runs_respect_the_finite_time_bound():
+    """Without switching each mode's closed loop is homogeneous for its own Gd_i, so eq:finite_time_stability
+    must hold (within the sample spacing h); with switching the per-mode design is not covered."""
+    setup = figures.MonteCarloSetup(n_switched=2, n_constant_per_mode=4, t_final=7.0, seed=3)
+    mc = figures.monte_carlo(setup)
+    single = mc.group != "switched"
+    assert single.sum() == 8
+    assert np.all(np.isfinite(mc.measured[single]))
+    assert np.all(mc.measured[single] <= mc.bound[single] + setup.h)
+
+
+def test_formatting_helpers():
+    assert figures._tex_power(1e-6) == "10^{-6}"
+    assert figures._tex_escape("a_b^{c} & 5%") == r"a\_b\textasciicircum{}\{c\} \& 5\%"
+    assert figures._cell(np.array([[1.0, -0.0], [2.5, 1e-7]]), fmt="md") == "[1, 0; 2.5, 1e-07]"
+    assert figures._cell(True, fmt="csv") == "yes" and figures._cell(None, fmt="tex") == ""
