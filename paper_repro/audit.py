@@ -515,6 +515,7 @@ def _settling(v: scenarios.Variant) -> tuple[bool | None, dict[str, Any]]:
     eq:nearly_fixed_time_stability (mu > 0), with V = the active mode's ||x||_{d,sigma}."""
     res = scenarios.run(v, disturbed=False)
     t, V = _strictly_increasing(res.t, res.V)
+    # the re-derived design has one rho per mode: the smallest is a rate every segment has
     mu, rho = v.mu, float(v.rho if np.ndim(v.rho) == 0 else min(v.rho))
     V0 = float(V[0])
     ev: dict[str, Any] = {"mu": mu, "rho": rho, "V0": _sim(V0), "t_end": _sim(t[-1]), "stop_reason": res.stop_reason,
