@@ -32,18 +32,16 @@ Every number in a caption or table is computed when this module runs. Determinis
 tables are byte-identical across runs (numbers printed to fixed significant digits); PNG and PDF are
 written without time stamps or version strings (``metadata``, ``SAVEFIG_METADATA``), which makes
 their bytes (and the manifest's sha256) reproducible for a fixed matplotlib/freetype
-(requirements.lock). The audit runs in a worker process while the simulations run.
+(requirements.lock). The audit runs last, reusing the cached simulations.
 """
 
 from __future__ import annotations
 
-import concurrent.futures
 import csv
 import functools
 import hashlib
 import io
 import json
-import multiprocessing
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -277,6 +275,18 @@ def _primary_by_prefactor(k: int) -> list[scenarios.Variant]:
             for r in paper.example(k).prefactor_readings]
 
 
+def _coinciding(variants: Sequence[scenarios.Variant]) -> str:
+    """Which readings give the same closed loop (equal K0_i, K_i, P_i and E_i), computed."""
+    groups: dict[bytes, list[str]] = {}
+    for v in variants:
+        key = b"".join(np.ascontiguousarray(M).tobytes() for M in
+                       (v.controller.K0, v.controller.K, v.controller.P, np.stack(v.system.E)))
+        groups.setdefault(key, []).append(f"[{_readings(v)}]")
+    same = [" = ".join(g) for g in groups.values() if len(g) > 1]
+    return ("Readings with identical closed loops (the curves coincide): " + "; ".join(same) + "." if same else
+            "No two readings give the same closed loop.")
+
+
 def figure_states_inputs(*, k: int, outdir: Path) -> list[Artifact]:
     """fig:Fig3 (k = 1) / fig:Fig4 (k = 2): published (primary readings) and re-derived, with disturbance."""
     ex = paper.example(k)
@@ -319,7 +329,8 @@ def figure_states_inputs(*, k: int, outdir: Path) -> list[Artifact]:
                            {v.name.split('.')[2] for v in variants[:-1]})
                + ("; " + "; ".join(f"{r.name}: {r.description}" for r in ex.prefactor_readings)
                   if ex.prefactor_readings else "")
-               + "; " + "; ".join(f"{r.name}: {r.description}" for r in ex.disturbance_readings) + ".")
+               + "; " + "; ".join(f"{r.name}: {r.description}" for r in ex.disturbance_readings) + ". "
+               + _coinciding(variants[:-1]))
     out += _save(fig, outdir=outdir, stem=f"{stem}_readings", caption=caption, paper_label=ex.figure.label,
                  variant="published", readings=sorted({a for v in variants[:-1] for a in v.assumptions}))
     return out
@@ -579,7 +590,7 @@ def table_matrices() -> Table:
 
 
 def _audit_rows() -> tuple[tuple[str, str, str], ...]:
-    """(id, verdict, where) of every audited claim (run in a worker process by make_all)."""
+    """(id, verdict, where) of every audited claim."""
     from . import audit
 
     return tuple((c.id, c.verdict, c.where) for c in audit.run_audit().claims)
@@ -651,15 +662,12 @@ def _readme(artifacts: Sequence[Artifact]) -> str:
 def make_all(*, outdir: str | Path = "figures") -> list[dict]:
     """Every artifact, figures/README.md and MANIFEST.json into outdir; returns the manifest entries.
 
-    The audit (for table_audit_summary) runs in a worker process while the figures are rendered.
+    The audit (for table_audit_summary) runs after the figures, in this process: its closed-loop
+    claims reuse the simulations the figures cached (scenarios.run).
     """
     outdir = Path(outdir)
     outdir.mkdir(parents=True, exist_ok=True)
-    with concurrent.futures.ProcessPoolExecutor(max_workers=1,
-                                                mp_context=multiprocessing.get_context("spawn")) as pool:
-        audit = pool.submit(_audit_rows)
-        artifacts = make_figures(outdir=outdir)
-        artifacts += make_tables(outdir=outdir, audit_rows=audit.result())
+    artifacts = make_figures(outdir=outdir) + make_tables(outdir=outdir)
     (outdir / "README.md").write_text(_readme(artifacts), encoding="utf-8")
     artifacts.append(Artifact(file="README.md", paper_label=None, variant=None,
                               caption="What each artifact shows, its variant and the readings it assumes."))
