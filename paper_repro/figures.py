@@ -275,6 +275,26 @@ def _primary_by_prefactor(k: int) -> list[scenarios.Variant]:
             for r in paper.example(k).prefactor_readings]
 
 
+def _A0(v: scenarios.Variant, i: int) -> np.ndarray:
+    """A0_i = A_i + B_i K0_i (eq:A0_def) of a variant's mode i."""
+    return v.system.A[i] + v.system.B[i] @ v.controller.K0[i]
+
+
+def _largest_rho(v: scenarios.Variant) -> list[float]:
+    """Per mode, the largest rho for which the LMI block holds with the variant's K_i, P_i, Gd_i."""
+    c = v.controller
+    return [synthesis.largest_rho(A0=[_A0(v, i)], B=[v.system.B[i]], Gd=c.Gd[i], K=[c.K[i]], P=c.P[i]).rho[0]
+            for i in range(v.system.N)]
+
+
+def _rho_text(v: scenarios.Variant) -> str:
+    rhos = np.broadcast_to(np.asarray(v.rho, dtype=float), (v.system.N,))
+    got = _largest_rho(v)
+    verdict = "meets" if all(g >= r for g, r in zip(got, rhos)) else "does not meet"
+    return (f"largest rho its K_i, P_i satisfy per mode: {', '.join(_num(g, 4) for g in got)} (it {verdict} the "
+            f"LMI at rho = {', '.join(_num(r, 4) for r in rhos)}; table_matrices)")
+
+
 def _coinciding(variants: Sequence[scenarios.Variant]) -> str:
     """Which readings give the same closed loop (equal K0_i, K_i, P_i and E_i), computed."""
     groups: dict[bytes, list[str]] = {}
@@ -297,7 +317,8 @@ def figure_states_inputs(*, k: int, outdir: Path) -> list[Artifact]:
     out = []
     columns = [Column(title=f"Example {k}, printed gains ({_readings(v)})", result=scenarios.run(v)) for v in shown]
     fig = _states_inputs_figure(k=k, columns=columns)
-    shown_text = "; ".join(f"[{_readings(v)}] {Outcome.of(scenarios.run(v)).describe()}" for v in shown)
+    shown_text = "; ".join(f"[{_readings(v)}] {Outcome.of(scenarios.run(v)).describe()}; {_rho_text(v)}"
+                           for v in shown)
     others_text = "; ".join(f"[{_readings(v)}] {Outcome.of(scenarios.run(v)).describe()}" for v in others)
     caption = (f"{ex.figure.caption} ({ex.figure.label}, published variant: the printed K_i, P_i, Gd, mu = "
                f"{ex.mu.entries}, control law {ex.control_law}; the paper's image is unpublished.) {setup}. "
@@ -325,11 +346,11 @@ def figure_states_inputs(*, k: int, outdir: Path) -> list[Artifact]:
                              title=f"Example {k}: every reading of the printed design, and the re-derived one")
     caption = (f"Example {k} ({ex.figure.label}), the Euclidean norm |x(t)| for every combination of readings of the "
                f"printed design and for the re-derived design (black). {setup}. Readings: "
-               + "; ".join(f"{r.name}: {r.description}" for r in ex.K0_readings if r.name in
+               + "; ".join(f"{r.name}: {r.description.rstrip('.')}" for r in ex.K0_readings if r.name in
                            {v.name.split('.')[2] for v in variants[:-1]})
-               + ("; " + "; ".join(f"{r.name}: {r.description}" for r in ex.prefactor_readings)
+               + ("; " + "; ".join(f"{r.name}: {r.description.rstrip('.')}" for r in ex.prefactor_readings)
                   if ex.prefactor_readings else "")
-               + "; " + "; ".join(f"{r.name}: {r.description}" for r in ex.disturbance_readings) + ". "
+               + "; " + "; ".join(f"{r.name}: {r.description.rstrip('.')}" for r in ex.disturbance_readings) + ". "
                + _coinciding(variants[:-1]))
     out += _save(fig, outdir=outdir, stem=f"{stem}_readings", caption=caption, paper_label=ex.figure.label,
                  variant="published", readings=sorted({a for v in variants[:-1] for a in v.assumptions}))
@@ -390,7 +411,7 @@ def figure_lyapunov(*, k: int, outdir: Path) -> list[Artifact]:
                          y=analysis.envelope(t, v0=res.V[0], mu=v.mu, rho=rho), style={"color": color, "ls": "--"},
                          sets_ylim=False)]
         texts.append(f"{name} (mu = {v.mu:g}, rho = {rho:g}): {Outcome.of(res).describe()}; "
-                     f"{decay_summary(res, mu=v.mu, rho=rho).describe()}")
+                     f"{decay_summary(res, mu=v.mu, rho=rho).describe()}; {_rho_text(v)}")
     fig = _log_curves_figure(k=k, curves=curves, ylabel=r"$V(t) = \|x(t)\|_{d,\sigma(t)}$",
                              title=f"Example {k}: homogeneous norm of the active mode vs eq:lyapunov_decay")
     caption = (f"Example {k}, both variants: V(t) = ||x(t)||_d,sigma(t), the homogeneous norm of the active mode "
@@ -542,14 +563,13 @@ def _design_rows(*, k: int, name: str, v: scenarios.Variant, G0s: Sequence[np.nd
     (synthesis.verify) at the design's rho, and the largest rho the block allows (synthesis.largest_rho)."""
     ctrl = v.controller
     rhos = np.broadcast_to(np.asarray(v.rho, dtype=float), (v.system.N,))
+    rho_max = _largest_rho(v)
     rows = [(k, name, "", "mu", v.mu, None), (k, name, "", "rho", ", ".join(_num(r, 6) for r in rhos), None),
             (k, name, "", "certified (exact LMI certificate)", certified, None)]
     for i in range(v.system.N):
-        A, B, K0, K, P, Gd = v.system.A[i], v.system.B[i], ctrl.K0[i], ctrl.K[i], ctrl.P[i], ctrl.Gd[i]
-        A0 = A + B @ K0
+        B, K0, K, P, Gd, A0 = v.system.B[i], ctrl.K0[i], ctrl.K[i], ctrl.P[i], ctrl.Gd[i], _A0(v, i)
         ident = identity_residuals(A0=A0, B=B, Gd=Gd, mu=v.mu)
         checks = synthesis.verify(A0=[A0], B=[B], Gd=Gd, K=[K], P=P, rho=rhos[i])
-        rho_max = synthesis.largest_rho(A0=[A0], B=[B], Gd=Gd, K=[K], P=P).rho[0]
         mode = f"{i + 1}"
         rows += [(k, name, mode, "G0", G0s[i], None), (k, name, mode, "Gd", Gd, None),
                  (k, name, mode, "K0", K0, None), (k, name, mode, "K", K, None), (k, name, mode, "P", P, None)]
@@ -558,8 +578,8 @@ def _design_rows(*, k: int, name: str, v: scenarios.Variant, G0s: Sequence[np.nd
                  for label, value in (("||A0 Gd - (Gd + mu I) A0|| / (||A0|| ||Gd||)", ident.commutator),
                                       ("||Gd B - B|| / ||B||", ident.Gd_B))]
         rows += [(k, name, mode, _LMI_CHECKS[key.split(".")[-1]], c.value, c.holds) for key, c in checks.items()]
-        rows.append((k, name, mode, f"largest rho the block allows (>= {_num(rhos[i], 6)} needed)", rho_max,
-                     bool(rho_max >= rhos[i])))
+        rows.append((k, name, mode, f"largest rho the block allows (>= {_num(rhos[i], 6)} needed)", rho_max[i],
+                     bool(rho_max[i] >= rhos[i])))
     return rows
 
 
