@@ -208,11 +208,12 @@ def _solve_exact(rows, rhs, labels, n_unknowns, n, m, N) -> ExactSolution:
         for c, v in row.items():
             dense[r][c] = QQ(int(sympy.Rational(v).p), int(sympy.Rational(v).q))
         dense[r][n_unknowns] = QQ(int(sympy.Rational(rhs[r]).p), int(sympy.Rational(rhs[r]).q))
-    aug = DomainMatrix(dense, (n_eq, n_unknowns + 1), QQ)
+    aug = DomainMatrix(dense, (n_eq, n_unknowns + 1), QQ).to_sparse()  # the equations are sparse
     M = aug[:, :n_unknowns]
     rank_M, rank_aug = M.rank(), aug.rank()
     as_sym = lambda v, r, c: sympy.Matrix(r, c, [QQ.to_sympy(x) for x in v])  # noqa: E731
-    kernel = M.nullspace().to_Matrix() if rank_M < n_unknowns else sympy.zeros(0, n_unknowns)
+    kernel_dm = M.nullspace().to_dense() if rank_M < n_unknowns else None
+    kernel = kernel_dm.to_Matrix() if kernel_dm is not None else sympy.zeros(0, n_unknowns)
     free = tuple(_split(list(kernel.row(k)), n, m, N, lambda v, r, c: sympy.Matrix(r, c, v))
                  for k in range(kernel.rows))
     if rank_M < rank_aug:
@@ -232,14 +233,22 @@ def _solve_exact(rows, rhs, labels, n_unknowns, n, m, N) -> ExactSolution:
             free_directions=free, conflict=tuple(labels[r] for r in support),
             conflict_weights=tuple(y[r] for r in support), conflict_value=val,
         )
-    # minimum-norm solution: the unique solution in the row space of M. With R a basis of that row
-    # space, z = R c and M R has full column rank, so c solves the (consistent) normal equations.
-    Ms = M.to_Matrix()
-    bvec = sympy.Matrix(n_eq, 1, [QQ.to_sympy(dense[r][n_unknowns]) for r in range(n_eq)])
-    R = sympy.Matrix.hstack(*Ms.T.columnspace())
-    MR = DomainMatrix.from_Matrix(Ms * R).convert_to(QQ)
-    c = (MR.transpose() * MR).lu_solve(MR.transpose() * DomainMatrix.from_Matrix(bvec).convert_to(QQ)).to_Matrix()
-    z = list(R * c)
+    # minimum-norm solution: the unique solution orthogonal to ker M. A particular solution z_p comes
+    # from rref([M | b]) (free unknowns 0); with the kernel basis as the rows of Kn, the minimum-norm
+    # point is z_p - Kn^T (Kn Kn^T)^{-1} Kn z_p. All over QQ with sparse DomainMatrix: only the small
+    # nullity x nullity Gram matrix is dense (sympy's Matrix.columnspace / dense normal equations
+    # took minutes at n = 5 on transformed data).
+    R_aug, pivots = aug.rref()
+    rows_rref = R_aug.to_sdm()
+    zp = [QQ(0)] * n_unknowns
+    for r, j in enumerate(pivots):
+        zp[j] = rows_rref.get(r, {}).get(n_unknowns, QQ(0))
+    zp_dm = DomainMatrix([[v] for v in zp], (n_unknowns, 1), QQ)
+    if kernel_dm is not None:
+        Kn = kernel_dm
+        coef = (Kn * Kn.transpose()).lu_solve(Kn * zp_dm)
+        zp_dm = zp_dm - Kn.transpose() * coef
+    z = [QQ.to_sympy(v) for v in zp_dm.to_list_flat()]
     G0, Y0 = _split(z, n, m, N, lambda v, r, c_: sympy.Matrix(r, c_, v))
     return ExactSolution(exists=True, rank_coefficient=rank_M, rank_augmented=rank_aug, G0=G0, Y0=Y0,
                          free_directions=free)
