@@ -862,14 +862,18 @@ def state_dependent_dwell_time(norm_x, *, mu: float, gamma: float, c1: float, c2
 # 5. Checks along simulated trajectories
 # ==================================================================================================
 
-def _trajectory(t, V) -> tuple[np.ndarray, np.ndarray]:
+def _trajectory(t, V, switch=None) -> tuple[np.ndarray, np.ndarray]:
+    """Validated (t, V). ``switch`` (K - 1,) bools, True where the mode changes between samples
+    k - 1 and k: there t may repeat (paper_repro.simulate records a switching instant twice, the
+    end of the old segment then the start of the new one); elsewhere t must increase strictly."""
     t, V = np.asarray(t, dtype=float), np.asarray(V, dtype=float)
     if t.ndim != 1 or t.shape != V.shape or t.size < 2:
         raise ModelError(f"t and V must be 1-D arrays of the same length >= 2, got {t.shape} and {V.shape}")
     if not (np.all(np.isfinite(t)) and np.all(np.isfinite(V))):
         raise ModelError("t and V must be finite")
-    if np.any(np.diff(t) <= 0):
-        raise ModelError("t must be strictly increasing")
+    dt = np.diff(t)
+    if np.any(dt < 0) or np.any((dt == 0) & (True if switch is None else ~switch)):
+        raise ModelError("t must be strictly increasing (a time may repeat only where sigma changes)")
     if np.any(V < 0):
         raise ModelError("V is a norm: it must be >= 0")
     return t, V
@@ -899,17 +903,18 @@ def check_decay(t, V, *, mu: float, rho: float, kappa: float = 0.0, sigma=None,
     """Check V(t_k) <= envelope(t_k - t_start; V(t_start)) for samples t (K,), V (K,).
 
     ``sigma`` (K,) mode indices: the envelope restarts at every sample where sigma changes (the
-    mode-dependent V_sigma jumps at switches, eq:Vssp). Default tolerances: rtol = 1e-6 is above the
+    mode-dependent V_sigma jumps at switches, eq:Vssp); a switching instant may then appear twice in
+    ``t``, as :func:`paper_repro.simulate.simulate` records it. Default tolerances: rtol = 1e-6 is above the
     relative error of a closed loop integrated at rtol ~1e-8 to 1e-9 over the horizon; atol = 1e-9
     covers V near a settled state, where the envelope is 0 for mu < 0.
     """
-    t, V = _trajectory(t, V)
-    if sigma is None:
+    sig = None if sigma is None else np.asarray(sigma)
+    if sig is not None and sig.shape != np.shape(t):
+        raise ModelError(f"sigma must have the shape of t {np.shape(t)}, got {sig.shape}")
+    t, V = _trajectory(t, V, None if sig is None else sig[1:] != sig[:-1])
+    if sig is None:
         start = np.zeros(t.size, dtype=int)
     else:
-        sig = np.asarray(sigma)
-        if sig.shape != t.shape:
-            raise ModelError(f"sigma must have the shape of t {t.shape}, got {sig.shape}")
         change = np.concatenate([[True], sig[1:] != sig[:-1]])
         start = np.maximum.accumulate(np.where(change, np.arange(t.size), 0))
     env = envelope(t - t[start], v0=V[start], mu=mu, rho=rho, kappa=kappa)

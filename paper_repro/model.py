@@ -348,8 +348,11 @@ def _uncontrollable_eigenvalues(A: sympy.Matrix, B: sympy.Matrix) -> tuple[compl
             T_cols.append(e)
     T = sympy.Matrix.hstack(*T_cols)
     A22 = (T.inv() * A * T)[r:, r:]
-    roots = sympy.Poly(A22.charpoly().as_expr(), sympy.Symbol("lambda")).nroots(n=30)
-    return tuple(sorted((complex(z) for z in roots), key=lambda z: (z.real, z.imag)))
+    # numeric roots of each exact square-free factor, repeated by multiplicity: mpmath's polyroots
+    # (behind nroots) does not converge on a multiple root (e.g. A22 = 0, charpoly lambda^k)
+    poly = sympy.Poly(A22.charpoly().as_expr(), sympy.Symbol("lambda"))
+    roots = [complex(z) for factor, k in poly.sqf_list()[1] for z in factor.nroots(n=30) for _ in range(k)]
+    return tuple(sorted(roots, key=lambda z: (z.real, z.imag)))
 
 
 def controllability(system: SwitchedLinearSystem) -> tuple[ControllabilityReport, ...]:

@@ -8,8 +8,8 @@ Systems meeting the hypotheses of Theorems 1 and 3 (label theorem:free_disturban
 theorem:free_disturbances_MLF). Each mode is in block-chain (Brunovsky-like) form for one common
 partition of n into m chains of lengths k_1, ..., k_m (k_j >= 1, sum n):
 
-- inside chain j, the non-actuated rows are x_{j,l}' = c_{j,l} x_{j,l+1} with coefficients c
-  that differ between modes (non-zero: each mode is controllable);
+- inside chain j, the non-actuated rows are x_{j,l}' = c_{j,l} x_{j,l+1} with non-zero
+  coefficients c (each mode is controllable), shared by the modes or not (``coefficients``);
 - the last row of each chain (the actuated row) is an arbitrary integer row a_j^T x + b_j^T u, and
   the m x m block of B on the actuated rows is invertible (different per mode).
 
@@ -52,14 +52,20 @@ __all__ = [
     "sizes",
 ]
 
-#: Chain coefficients: positive rationals of moderate spread ("positive": a common Lyapunov
-#: function is then usually feasible) or with either sign ("any": modes differ enough that a
-#: common one often is not, the setting of Theorem 3).
+#: Chain coefficients (the non-actuated rows x_{j,l}' = c x_{j,l+1}), ``coefficients=``:
+#: "common": drawn once from POSITIVE_COEFFICIENTS and shared by all modes (the modes then differ
+#: in their actuated rows and B blocks only; a common Lyapunov function exists, Theorem 1);
+#: "perturbed": the shared ones times a per-mode factor in PERTURBATION_FACTORS;
+#: "any": drawn per mode from ANY_COEFFICIENTS, signs included (modes differ enough that a common
+#: Lyapunov function often does not exist: the setting of Theorem 3).
 POSITIVE_COEFFICIENTS = (sympy.Rational(1), sympy.Rational(2), sympy.Rational(1, 2), sympy.Rational(3, 2))
 ANY_COEFFICIENTS = POSITIVE_COEFFICIENTS + (sympy.Rational(-1), sympy.Rational(-2))
+#: Per-mode factors on shared chain coefficients for ``coefficients="perturbed"``.
+PERTURBATION_FACTORS = (sympy.Rational(1), sympy.Rational(5, 4), sympy.Rational(4, 5))
+COEFFICIENT_KINDS = ("common", "perturbed", "any")
 #: Bound on cond_2(T): keeps the transformed data O(1)-conditioned so the 1e-9 tolerances of
 #: DESIGN.md stay meaningful (rounding of T A T^{-1} is ~cond(T) eps).
-MAX_COND_T = 60.0
+MAX_COND_T = 15.0
 
 
 @dataclass(frozen=True, eq=False)
@@ -119,14 +125,17 @@ def _actuated_rows(chains: tuple[int, ...]) -> list[int]:
 
 
 def _chain_mode(chains: tuple[int, ...], rng: np.random.Generator, coefficients) -> tuple[sympy.Matrix, sympy.Matrix]:
-    """One mode (A, B) in block-chain form for the partition ``chains`` (see the module docstring)."""
+    """One mode (A, B) in block-chain form for the partition ``chains`` (see the module docstring).
+    ``coefficients``: a tuple to draw each chain coefficient from, or a list of n - m fixed ones."""
     n, m = sum(chains), len(chains)
     A, B = sympy.zeros(n, n), sympy.zeros(n, m)
     start = 0
     act = _actuated_rows(chains)
+    fixed = iter(coefficients) if isinstance(coefficients, list) else None
     for k in chains:
         for l in range(k - 1):
-            A[start + l, start + l + 1] = coefficients[int(rng.integers(len(coefficients)))]
+            c = next(fixed) if fixed is not None else coefficients[int(rng.integers(len(coefficients)))]
+            A[start + l, start + l + 1] = c
         start += k
     for r in act:
         for c in range(n):
@@ -150,19 +159,28 @@ def _transform(modes, T: sympy.Matrix, E: str):
     return out
 
 
-def homogeneous_system(seed: int, *, n: int = 4, m: int = 1, N: int = 2, coefficients: str = "positive",
+def homogeneous_system(seed: int, *, n: int = 4, m: int = 1, N: int = 2, coefficients: str = "common",
                        E: str = "matched") -> Generated:
     """N modes of one block-chain structure (n states, m inputs) under a common unimodular T.
 
-    ``coefficients``: "positive" or "any" (see POSITIVE_COEFFICIENTS / ANY_COEFFICIENTS).
+    ``coefficients``: "common", "perturbed" or "any" (see COEFFICIENT_KINDS above).
     ``E``: "matched" (E_i = B_i) or "identity" (E_i = I_n: a disturbance entering every state,
     the unmatched case of Theorem thm:disturbances).
     """
+    if coefficients not in COEFFICIENT_KINDS:
+        raise ValueError(f"coefficients must be one of {COEFFICIENT_KINDS}, got {coefficients!r}")
     rng = np.random.default_rng(seed)
-    coeffs = POSITIVE_COEFFICIENTS if coefficients == "positive" else ANY_COEFFICIENTS
     chains = chain_lengths(n, m, rng)
     T = unimodular(n, rng)
-    modes = [_chain_mode(chains, rng, coeffs) for _ in range(N)]
+    shared = [POSITIVE_COEFFICIENTS[int(rng.integers(len(POSITIVE_COEFFICIENTS)))] for _ in range(n - m)]
+    if coefficients == "common":
+        per_mode = [list(shared) for _ in range(N)]
+    elif coefficients == "perturbed":
+        per_mode = [[c * PERTURBATION_FACTORS[int(rng.integers(len(PERTURBATION_FACTORS)))] for c in shared]
+                    for _ in range(N)]
+    else:
+        per_mode = [ANY_COEFFICIENTS] * N
+    modes = [_chain_mode(chains, rng, coeffs) for coeffs in per_mode]
     system = SwitchedLinearSystem.from_arrays(modes=_transform(modes, T, E), name=f"generated seed {seed}")
     G0 = np.array((T * _canonical_G0(chains) * T.inv()).tolist(), dtype=float)
     return Generated(system=system, chains=chains, T=T, G0_canonical=G0,
@@ -250,7 +268,7 @@ def sizes(draw, *, n=(2, 6), m=(1, 3), N=(1, 4)):
 
 
 @st.composite
-def systems(draw, *, n=(2, 6), m=(1, 3), N=(1, 4), coefficients: str = "positive", E: str = "matched"):
+def systems(draw, *, n=(2, 6), m=(1, 3), N=(1, 4), coefficients: str = "common", E: str = "matched"):
     """A :func:`homogeneous_system` with drawn sizes and seed."""
     nn, mm, NN = draw(sizes(n=n, m=m, N=N))
     seed = draw(st.integers(0, 2**31 - 1))
