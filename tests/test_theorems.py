@@ -515,6 +515,20 @@ def test_theorem3_minimum_dwell_time_gives_convergence(case):
     assert analysis.check_decay(res.t, res.V, mu=d.mu, rho=rho_min, sigma=res.sigma).holds
 
 
+def test_broken_theorem3_fast_switching_diverges():
+    """Broken input for Theorem 3: the same mode-dependent design switched every 5 ms, far below the
+    dwell time of eq:cdt_FTS (~3.6 s here). Each mode alone is finite-time stable, yet the switched
+    state grows: at t = 8 the smallest V_j(x) exceeds the largest V_j(x0) (so no choice of
+    Lyapunov function can hide it). The dwell-time hypothesis is not removable."""
+    g, d, ctrl, jb, ne = mlf(MLF_CASES[2])
+    x0 = unit_x0(ctrl, g.system.n, seed=5)
+    dwell = analysis.minimum_dwell_time(gamma=jb.gamma, mu=d.mu, V0=ctrl.lyapunov(x0, 0), rho=d.rho)
+    assert dwell.tau > 100 * 0.005
+    res = simulate(g.system, ctrl, x0=x0, t_final=8.0, switching=PeriodicSwitching(0.005, g.system.N), rtol=1e-8)
+    assert res.stop_reason == "t_final"
+    assert res.V_modes[-1].min() > 2 * res.V_modes[0].max()
+
+
 @pytest.mark.parametrize("case", MLF_CASES)
 def test_cor_sddt_state_dependent_dwell_time(case):
     """cor:sddt (mu < 0): switching at t_{k+1} = t_k + tau(x(t_k)), tau the corollary's dwell time
