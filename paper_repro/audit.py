@@ -29,7 +29,7 @@ import sympy
 from . import paper, scenarios
 from .analysis import (DisturbanceClass, check_decay, check_settling, fixed_time_to_level, kappa_everywhere,
                        kappa_outside, printed_nfxts_time, settling_time, time_to_level, ultimate_bound)
-from .homogeneity import admissible_mu, solve_homogeneity, solve_per_mode
+from .homogeneity import admissible_mu, homogenize, solve_homogeneity, solve_per_mode
 from .model import SwitchedLinearSystem, controllability
 from .synthesis import largest_rho, verify
 
@@ -918,6 +918,66 @@ def _():
         results[law] = worst <= 1 + TOL
         ev[f"{law}_law"] = {"holds": results[law], "max_ratio": worst, **per}
     return _over_readings(results), ev
+
+
+#: A counterexample to item 2) of the proof of Theorem 1: two controllable modes with a common G0 whose
+#: unactuated coupling x1' = +-x2 changes sign (the system of tests/test_cli.py SIGN_FLIP).
+SIGN_FLIP_MODES = (([[0, 1], [0, 0]], [[0], [1]]), ([[0, -1], [0, 0]], [[0], [1]]))
+
+
+@_claim("paper.thm1_lmi_feasible_by_controllability", where="Proof of Theorem 1, item 2)",
+        statement="Controllability of each pair (A_sigma, B_sigma) implies the feasibility of the matrix inequalities "
+                  "eq:homogeneous_identitiesf (one X for all modes) for any given K_{0,sigma}.",
+        method="Counterexample search on a two-mode system with x1' = +x2 in mode 1 and x1' = -x2 in mode 2, "
+               "B = e2 (audit.SIGN_FLIP_MODES): controllability per mode (python-control + PBH), a common G0 (exact), at mu = -1/2 "
+               "each mode's LMI alone and the common LMI (synthesis.synthesize, clarabel), and an exact argument: "
+               "with symbolic X, Y_i, K_{0,i}, Gd and rho (sympy), the sum of the (1,1) entries of the two LMI blocks "
+               "is identically 2 rho (Gd X + X Gd^T)_{11}, which is > 0 whenever Gd X + X Gd^T > 0 and rho > 0, so "
+               "the two blocks cannot both be <= 0. Verdict: fails if the exact identity holds and the modes are "
+               "controllable with a common G0; holds otherwise.")
+def _():
+    from .errors import LMIInfeasibleError
+    from .synthesis import synthesize
+
+    system = SwitchedLinearSystem.from_arrays(modes=[(A, B, B) for A, B in SIGN_FLIP_MODES])
+    ev: dict[str, Any] = {"system": {"A": [A for A, _ in SIGN_FLIP_MODES], "B": [B for _, B in SIGN_FLIP_MODES]}}
+    ev["controllable"] = [r.controllable for r in controllability(system)]
+    sol = solve_homogeneity(system)
+    ev["common_G0_exists"] = sol.exists
+    # exact: symbolic X = X^T, Y_i, K0_i, Gd, rho
+    x11, x12, x22, rho = sympy.symbols("x11 x12 x22 rho")
+    X = sympy.Matrix([[x11, x12], [x12, x22]])
+    Gd = sympy.Matrix(2, 2, sympy.symbols("g11 g12 g21 g22"))
+    M = Gd * X + X * Gd.T
+    entries = []
+    for i, (A, B) in enumerate(SIGN_FLIP_MODES):
+        A, B = sympy.Matrix(A), sympy.Matrix(B)
+        Y = sympy.Matrix(1, 2, sympy.symbols(f"y{i}_1 y{i}_2"))
+        K0 = sympy.Matrix(1, 2, sympy.symbols(f"k{i}_1 k{i}_2"))
+        A0 = A + B * K0
+        entries.append((X * A0.T + A0 * X + B * Y + Y.T * B.T + rho * M)[0, 0])
+    identity = sympy.expand(entries[0] + entries[1] - 2 * rho * M[0, 0]) == 0
+    ev["exact"] = {"entry11_mode1": str(sympy.expand(entries[0])), "entry11_mode2": str(sympy.expand(entries[1])),
+                   "sum_equals_2_rho_M11": identity}
+    if sol.exists:
+        h = homogenize(system, mu=-0.5)
+        Gd_num = h.Gd
+        A0s = [np.asarray(a, dtype=float) for a in h.A0]
+        Bs = [md.B for md in system.modes]
+        ev["each_mode_alone_feasible"] = []
+        for A0, B in zip(A0s, Bs):
+            try:
+                synthesize(A0=[A0], B=[B], Gd=Gd_num, rho=1.0, certify=False)
+                ev["each_mode_alone_feasible"].append(True)
+            except LMIInfeasibleError:
+                ev["each_mode_alone_feasible"].append(False)
+        try:
+            synthesize(A0=A0s, B=Bs, Gd=Gd_num, rho=1.0, certify=False)
+            ev["common_lmi_at_rho_1"] = "feasible"
+        except LMIInfeasibleError as exc:
+            ev["common_lmi_at_rho_1"] = f"infeasible: {exc}"
+    counterexample = identity and all(ev["controllable"]) and sol.exists
+    return ("fails" if counterexample else "holds"), ev
 
 
 # --- rendering ------------------------------------------------------------------------------------
