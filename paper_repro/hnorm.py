@@ -187,6 +187,11 @@ class HomogeneousNorm:
 
     def log(self, x) -> float | np.ndarray:
         """ln ||x||_d (finite for every finite nonzero x, even where ||x||_d overflows); -inf at 0."""
+        if self._scalar is not None and type(x) is np.ndarray and x.shape == (self.n,) and x.dtype == np.float64:
+            xs = x.tolist()  # the ODE right-hand side's case: skip the general validation
+            if not all(map(math.isfinite, xs)):
+                raise ModelError("x has non-finite entries (NaN or inf)")
+            return self._scalar.solve(xs, with_projection=False)[0]
         X, single = self._validate(x)
         if single and self._scalar is not None:
             return self._scalar.solve(X[0].tolist(), with_projection=False)[0]
@@ -521,7 +526,7 @@ class _ScalarSolver:
         log_c = list(map(operator.add, first(log_z), second(log_z)))
         c = list(map(mul, self._pair_H, map(mul, first(sign), second(sign))))
         c_rate = list(map(mul, c, rates))
-        c_rate2 = list(map(mul, c_rate, rates))
+        c_rate2 = None  # sum_k e_k^2 c_k: built on the first Halley step only
         s = max((log_r + lz + lh) / li for lz, lh, li in zip(log_z, self._half_log_H_diag, lam))
         s = min(max(s, lo), hi)
         for _ in range(MAX_ITERATIONS):
@@ -530,7 +535,6 @@ class _ScalarSolver:
             t = [exp(v - top) for v in exponents]
             q0 = sum(map(mul, c, t))
             m1 = sum(map(mul, c_rate, t)) / q0
-            m2 = sum(map(mul, c_rate2, t)) / q0
             F = log_r + 0.5 * (top + log(q0))
             if F > 0.0:
                 lo = s
@@ -542,6 +546,9 @@ class _ScalarSolver:
             if newton_inside and K * (newton - s) ** 2 <= threshold:
                 s = newton
                 break
+            if c_rate2 is None:
+                c_rate2 = list(map(mul, c_rate, rates))
+            m2 = sum(map(mul, c_rate2, t)) / q0  # only Halley's step needs it
             denominator = 0.5 * m1 * m1 - F * (m2 - m1 * m1) * 0.5  # 2F'^2 - F F''
             s_new = s + F * m1 / denominator if denominator > 0.0 else math.nan
             if not lo <= s_new <= hi:
