@@ -465,6 +465,15 @@ def _maximize(ms: _ModeSet, *, rtol: float) -> tuple[_Outcome | None, tuple[floa
     return best, (lo, hi), notes
 
 
+def _largest_rho_hint(ms: _ModeSet) -> str:
+    """What an infeasible-at-rho error adds: the largest rho shown feasible at the same margin and
+    cond(X) bound (bisection to 1 %), or that none >= RHO_FLOOR is."""
+    out, (lo, hi), _ = _maximize(ms, rtol=1e-2)
+    if out is None:
+        return f"no rho >= {RHO_FLOOR:g} is feasible at these settings"
+    return f"the largest rho shown feasible at these settings is {lo:.4g} (not shown feasible at {hi:.4g})"
+
+
 def _fmt_modes(labels: Sequence[int]) -> str:
     return ("mode " if len(labels) == 1 else "modes ") + ", ".join(map(str, labels))
 
@@ -539,7 +548,7 @@ def synthesize(*, A0, B, Gd, rho=None, lyapunov: str = "common", margin: float =
     notes: list[str] = []
 
     groups = [list(range(N))] if lyapunov == "common" else [[i] for i in range(N)]
-    outcomes, brackets = [], []
+    outcomes, brackets, hints = [], [], []
     for g in groups:
         ms = _ModeSet([A0s[i] for i in g], [Bs[i] for i in g], Gd, labels=[i + 1 for i in g], **settings)
         if maximize_rho:
@@ -555,7 +564,9 @@ def synthesize(*, A0, B, Gd, rho=None, lyapunov: str = "common", margin: float =
             out = _attempt(ms, rhos[g[0]])
             if out.kind == "infeasible":
                 if lyapunov == "common":
-                    raise _common_infeasible(A0s, Bs, Gd, rhos[0], what=f"at rho = {rhos[0]:g}", **settings)
+                    err = _common_infeasible(A0s, Bs, Gd, rhos[0], what=f"at rho = {rhos[0]:g}", **settings)
+                    raise LMIInfeasibleError(f"{err}; {_largest_rho_hint(ms)}")
+                hints.append(f"{_fmt_modes(ms.labels)}: {_largest_rho_hint(ms)}")
                 outcomes.append(out)
                 continue
             if out.kind == "failed":
@@ -566,7 +577,8 @@ def synthesize(*, A0, B, Gd, rho=None, lyapunov: str = "common", margin: float =
     bad = [i + 1 for i, o in enumerate(outcomes) if o.kind != "feasible"]
     if bad:
         raise LMIInfeasibleError(f"eq:MLF_LMI infeasible for {_fmt_modes(bad)} (margin {margin:g}, "
-                                 f"cond(X) <= {cond_bound:g}, rho = {[rhos[i - 1] for i in bad]})")
+                                 f"cond(X) <= {cond_bound:g}, rho = {[rhos[i - 1] for i in bad]}); "
+                                 + "; ".join(hints))
 
     if lyapunov == "common":
         (out,) = outcomes

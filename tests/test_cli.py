@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import re
 import subprocess
 import sys
 from pathlib import Path
@@ -231,3 +232,17 @@ def test_simulate_unreadable_design_exit_2(tmp_path, capsys):
     assert code == 2 and len(err.strip().splitlines()) == 1, err
     code, out, err = run(["simulate", str(tmp_path / "missing.json"), "--x0", "1", "--t-final", "1"], capsys)
     assert code == 2 and len(err.strip().splitlines()) == 1, err
+
+
+def test_infeasible_rho_reports_the_largest_feasible_rho(tmp_path, capsys):
+    system = write(tmp_path, TWO_CHAINS)
+    for extra in ([], ["--lyapunov", "multiple"]):
+        code, out, err = run(["design", system, "--mu", "-0.5", "--rho", "1000", *extra], capsys)
+        assert code == 3 and len(err.strip().splitlines()) == 1, err
+        found = re.findall(r"largest rho shown feasible at these settings is ([0-9.e+-]+)", err)
+        assert found, err
+        # the reported rho is feasible (the smallest of the per-mode ones for multiple: the LMIs get
+        # easier as rho decreases, rho (Gd X + X Gd^T) > 0): designing at it succeeds
+        rho = min(found, key=float)
+        code, out, err = run(["design", system, "--mu", "-0.5", "--rho", rho, "--no-certify", *extra], capsys)
+        assert code == 0, err
