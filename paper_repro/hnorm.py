@@ -481,7 +481,7 @@ class _ScalarSolver:
     n(n+1)/2 exponentials and three dot products, shifted by the largest exponent.
     """
 
-    __slots__ = ("_n", "_tol", "_a", "_b", "_K", "_P", "_V", "_Vinv", "_lam", "_pair_first",
+    __slots__ = ("_n", "_tol", "_a", "_b", "_K", "_V", "_Vinv", "_lam", "_pair_first",
                  "_pair_second", "_rates", "_pair_H", "_half_log_H_diag")
 
     def __init__(self, norm: HomogeneousNorm):
@@ -494,7 +494,6 @@ class _ScalarSolver:
         self._tol = norm.tol
         self._a, self._b = norm.rate_bounds
         self._K = norm._newton_constant
-        self._P = [tuple(row) for row in norm.P.tolist()]
         self._V = [tuple(row) for row in V.tolist()]
         self._Vinv = [tuple(row) for row in dil.eigenvectors_inverse.tolist()]
         self._lam = tuple(lam.tolist())
@@ -513,16 +512,16 @@ class _ScalarSolver:
             return -math.inf, ([0.0] * self._n if with_projection else None)
         xh = [v / r for v in x]
         log_r = log(r)
-        xPx = sum(map(mul, xh, [sum(map(mul, row, xh)) for row in self._P]))
+        z = [sum(map(mul, row, xh)) for row in self._Vinv]
+        first, second = self._pair_first, self._pair_second  # itemgetters: C-level gathers
+        xPx = sum(map(mul, self._pair_H, map(mul, first(z), second(z))))  # = z^T H z, H = V^T P V
         rho = log_r + 0.5 * log(xPx)
         s_a, s_b = rho / self._a, rho / self._b
         pad = 1e-12 + 1e-9 * abs(s_a)
         lo, hi = min(s_a, s_b) - pad, max(s_a, s_b) + pad
-        z = [sum(map(mul, row, xh)) for row in self._Vinv]
         log_z = [log(abs(v)) if v else -math.inf for v in z]
         sign = [math.copysign(1.0, v) for v in z]
         lam, rates, tol, K = self._lam, self._rates, self._tol, self._K
-        first, second = self._pair_first, self._pair_second  # itemgetters: C-level gathers
         log_c = list(map(operator.add, first(log_z), second(log_z)))
         c = list(map(mul, self._pair_H, map(mul, first(sign), second(sign))))
         c_rate = list(map(mul, c, rates))
