@@ -8,7 +8,7 @@ Figures:
   expm (``hnorm.hnorm_bisection``, the method the paper cites) and d(-ln ||x||_d) by scipy's expm,
   per point (microseconds per evaluation);
 - the package's single-point hot path (the one the ODE right-hand side calls), with its speed-up
-  over the baseline (target >= 10x) and its agreement with it (target: relative difference
+  over the baseline (targets: under 30 us per call, as the synthesis issue asks, and >= 10x) and its agreement with it (target: relative difference
   <= 1e-9, the bisection's own tolerance being 1e-12 in ln ||x||_d);
 - the batch path on 10^5 states (evaluations per second; target >= 1e5/s).
 """
@@ -63,7 +63,8 @@ def run() -> list[dict]:
     return [
         dict(name=base, value=naive * 1e6, unit="us/eval", baseline=None, ratio=None, target="-", ok=True),
         dict(name="eq:u single-point hot path (Example 1 re-derived)", value=single * 1e6, unit="us/eval",
-             baseline=base, ratio=single / naive, target="ratio <= 0.1 (>= 10x faster)", ok=single / naive <= 0.1),
+             baseline=base, ratio=single / naive, target="< 30 us and ratio <= 0.1 (>= 10x faster)",
+             ok=single < 30e-6 and single / naive <= 0.1),
         dict(name="eq:u hot path vs naive: max relative difference", value=agreement, unit="rel", baseline=base,
              ratio=None, target="<= 1e-9", ok=agreement <= 1e-9),
         dict(name=f"eq:u batch path, {N_BATCH} states", value=batch_rate, unit="evals/s", baseline=None, ratio=None,
