@@ -1,6 +1,6 @@
 """Benchmarks of paper_repro.simulate (run by `make bench` through benchmarks/run.py).
 
-Design: the paper's Example 1 (Sec. V, n = 4, two modes, mu = -0.1, rho = 2, x0 = [2, 0, 0, 0]),
+Monte Carlo design: the paper's Example 1 (Sec. V, n = 4, two modes, mu = -0.1, rho = 2, x0 = [2, 0, 0, 0]),
 re-derived by ``paper_repro.design.design`` with one dilation per mode (``dilation="per-mode"``:
 no common G0 exists for this example, see the audit) and a common P (eq:u). The paper prints no
 switching signal (Fig. 1 has no image) and no horizon: we use modes 1, 2 in turn for 1 s each and the
@@ -9,7 +9,8 @@ eq:finite_time_stability, with the disturbance omega = 0.8 sin(10 t) on both inp
 "both_inputs" of Fig. 3's setting).
 
 Figures:
-- one adaptive closed-loop run over [0, T] at rtol 1e-9 (target: under 1 s);
+- one run of each paper example over its horizon as the figures draw it (``paper_repro.scenarios``:
+  primary published reading and re-derived design), at rtol 1e-9 (target: under 1 s each);
 - the Monte Carlo batch (:func:`simulate_batch`, explicit ZOH at h = 1e-3 over [0, T], random
   initial conditions with |x0| ~ 2 and an independent random switching signal each, minimum dwell
   0.1 s) for 250, 500 and 1000 trajectories: seconds (target: 1000 under 60 s), and linearity: the
@@ -23,7 +24,7 @@ import time
 
 import numpy as np
 
-from paper_repro import paper
+from paper_repro import paper, scenarios
 from paper_repro.design import design
 from paper_repro.simulate import PeriodicSwitching, random_switching_signals, simulate, simulate_batch
 
@@ -43,6 +44,25 @@ def _example1():
     return system, controller, x0, omega, float(T)
 
 
+def _paper_runs() -> list[dict]:
+    """One run of each paper example over its horizon, as the figures draw it (scenarios: the
+    documented switching signal, the printed disturbance), at rtol 1e-9: the primary published
+    reading and the re-derived design."""
+    rows = []
+    for k in (1, 2):
+        for v in (scenarios.published_variants(k)[0], scenarios.rederived_variant(k)):
+            t0 = time.perf_counter()
+            res = simulate(v.system, v.controller, x0=paper.example(k).x0.numerals(), t_final=scenarios.HORIZON[k],
+                           switching=scenarios.switching_signal(k), omega=scenarios.disturbance(k, v.disturbance_reading),
+                           rtol=1e-9, max_steps=scenarios.MAX_STEPS)
+            seconds = time.perf_counter() - t0
+            rows.append(dict(
+                name=f"{v.name} over {scenarios.HORIZON[k]:g} s, rtol 1e-9 ({res.method}, {res.n_steps} steps, "
+                     f"{res.stop_reason})",
+                value=seconds, unit="s", baseline=None, ratio=None, target="< 1 s", ok=seconds < 1.0))
+    return rows
+
+
 def run() -> list[dict]:
     system, controller, x0, omega, T = _example1()
     w = omega.omega
@@ -52,15 +72,7 @@ def run() -> list[dict]:
 
     simulate(system, controller, x0=x0, t_final=0.1, switching=PeriodicSwitching(period=1.0, n_modes=2),
              omega=omega_p)  # warm-up (first-call costs of numpy/scipy)
-    t0 = time.perf_counter()
-    res = simulate(system, controller, x0=x0, t_final=T, switching=PeriodicSwitching(period=1.0, n_modes=2),
-                   omega=omega_p, rtol=1e-9)
-    single = time.perf_counter() - t0
-    rows = [dict(
-        name=f"Example 1 adaptive run, T = {T:.3g} s, rtol 1e-9 ({res.method}, {res.n_steps} steps, "
-             f"{res.stop_reason})",
-        value=single, unit="s", baseline=None, ratio=None, target="< 1 s", ok=single < 1.0,
-    )]
+    rows = _paper_runs()
 
     rng = np.random.default_rng(2024)
     X = rng.normal(size=(max(BATCHES), system.n))
