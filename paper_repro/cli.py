@@ -95,10 +95,44 @@ def _cmd_simulate(args: argparse.Namespace) -> int:
     print(f"  stop reason: {res.stop_reason}; settled at: {res.settled_at}")
     print(f"  final |x| = {np.linalg.norm(res.x[-1]):.3e}, final V = {res.V[-1]:.3e}, peak |u| = "
           f"{np.max(np.linalg.norm(res.u, axis=1)):.3e}")
+    for line in _bound_report(d, res):
+        print(f"  {line}")
     if args.out:
         res.to_csv(args.out)
         print(f"  wrote {args.out}")
     return 0
+
+
+def _bound_report(d, res) -> list[str]:
+    """The measured decay and settling next to the theorem's bounds (eq:lyapunov_decay integrated:
+    eq:finite_time_stability for mu < 0, eq:exp_stability for mu = 0, the level time for mu > 0).
+    With one Lyapunov function (common P and dilation) they hold on the whole run (Theorem 1);
+    otherwise only between switches, where the active V_sigma restarts the envelope (eq:Vssp)."""
+    from .analysis import check_decay, time_to_level
+
+    rhos = d.rho if isinstance(d.rho, tuple) else (d.rho,) * len(d.modes)
+    rho = min(rhos)
+    single = d.lyapunov == "common" and d.dilation == "common"
+    # simulate records a switching instant twice; with one V it is continuous there, keep one sample
+    keep = np.concatenate([[True], np.diff(res.t) > 0]) if single else slice(None)
+    t, V = res.t[keep], res.V[keep]
+    decay = check_decay(t, V, mu=d.mu, rho=rho, sigma=None if single else res.sigma)
+    scope = "the whole run (one Lyapunov function, Theorem 1)" if single else (
+        f"each of {decay.n_segments} segments between switches (mode-dependent V)")
+    lines = [f"decay V(t) <= envelope of V' = -rho V^(1+mu) (eq:lyapunov_decay, rho = {rho:g}) on {scope}: "
+             + ("holds" if decay.holds else f"VIOLATED (max excess {decay.max_excess:.3g} at t = "
+                                              f"{decay.max_excess_time:.6g})")]
+    # measured: the simulator's settling event V_sigma = threshold (located by the ODE solver)
+    bound = time_to_level(float(V[0]), res.settle_threshold, mu=d.mu, rho=rho)
+    which = "eq:finite_time_stability" if d.mu < 0 else "eq:exp_stability" if d.mu == 0 else "V' = -rho V^(1+mu)"
+    if res.settled_at is None:
+        measured, verdict = "not reached", ("run ended before the bound" if res.t[-1] < bound else "EXCEEDS the bound")
+    else:
+        measured = f"{res.settled_at:.6g} s"
+        verdict = "within the bound" if res.settled_at <= bound * (1 + 1e-6) else "EXCEEDS the bound"
+    lines.append(f"time to V <= {res.settle_threshold:.3g}: measured {measured}, bound {bound:.6g} s from V(0) "
+                 f"({which}): {verdict}" + ("" if single else " (the bound from V(0) assumes no switch)"))
+    return lines
 
 
 # --- audit / figures ------------------------------------------------------------------------------

@@ -181,6 +181,9 @@ def test_simulate_writes_the_csv_of_design_md(design_file, tmp_path, capsys):
     assert np.all(sigma[(t > 0.55) & (t < 0.95)] == 2)
     # finite time (mu = -1/2): V reaches the settling threshold well inside 4 s, and the output says so
     assert "stop reason: settled" in out and V[-1] < 1e-5 * V[0]
+    # the measured decay and settling time beside the theorem's bounds (common design: Theorem 1)
+    assert "on the whole run (one Lyapunov function, Theorem 1): holds" in out
+    assert re.search(r"measured [0-9.]+ s, bound [0-9.]+ s from V\(0\) \(eq:finite_time_stability\): within the bound", out), out
 
 
 @pytest.mark.parametrize("args, match", [
