@@ -50,6 +50,7 @@ def _cmd_design(args: argparse.Namespace) -> int:
     d = design(
         system, mu=args.mu, rho=args.rho, maximize_rho=args.max_rho, lyapunov=args.lyapunov,
         dilation=args.dilation, cond_bound=args.cond_bound, certify=not args.no_certify,
+        gain_slack=None if args.best_conditioned else args.gain_slack,
     )
     print(f"design for {system.name or args.system}: n={d.n}, m={d.m}, {len(d.modes)} modes, mu={d.mu}, "
           f"lyapunov={d.lyapunov}, dilation={d.dilation}")
@@ -173,6 +174,10 @@ def build_parser() -> argparse.ArgumentParser:
                    help="common (Theorem 1, eq:u) or mode-dependent (Theorem 3, eq:u_M) Lyapunov functions")
     d.add_argument("--dilation", choices=("common", "per-mode"), default="common",
                    help="per-mode: a G0_i per mode, beyond the paper (its switching theorems do not cover it)")
+    d.add_argument("--gain-slack", type=float, default=1.1, metavar="S",
+                   help="after the best-conditioned X, minimize the gains with cond(X) <= S times its optimum "
+                        "(default 1.1)")
+    d.add_argument("--best-conditioned", action="store_true", help="skip the gain stage: the best-conditioned X")
     d.add_argument("--no-certify", action="store_true", help="skip the exact rational certificate")
     d.add_argument("--json", metavar="OUT", help="write the design file (JSON)")
     d.set_defaults(func=_cmd_design)

@@ -30,6 +30,7 @@ import numpy as np
 from .errors import ModelError
 from .homogeneity import Homogenization, homogenize
 from .model import SwitchedLinearSystem, require_controllable
+from .synthesis import GAIN_SLACK
 
 __all__ = ["ModeDesign", "Design", "design", "SCHEMA"]
 
@@ -228,12 +229,15 @@ def design(
     dilation: str = "common",
     cond_bound: float | None = None,
     certify: bool = True,
+    gain_slack: float | None = GAIN_SLACK,
 ) -> Design:
     """Design the homogeneous controller eq:u (``lyapunov="common"``, Theorem 1) or eq:u_M
     (``lyapunov="multiple"``, Theorem 3) for ``system`` at degree ``mu``.
 
     Exactly one of ``rho`` (> 0) and ``maximize_rho=True`` is given; ``cond_bound`` bounds
-    cond(X) when rho is maximized (default: :mod:`paper_repro.synthesis`'s). Raises
+    cond(X) when rho is maximized (default: :mod:`paper_repro.synthesis`'s). ``gain_slack``: the
+    factor on cond(X) the gain stage may spend on smaller gains (None: best-conditioned X only;
+    :mod:`paper_repro.synthesis`, "Gains"). Raises
     UncontrollableModeError (exit 2), NoCommonDilationError / MuNotAdmissibleError /
     LMIInfeasibleError (exit 3) or SolverError; a returned design has passed verification.
     """
@@ -248,7 +252,7 @@ def design(
     if rho is not None and not (np.isfinite(rho) and rho > 0):
         raise ModelError(f"rho must be a positive finite number, got {rho}")
     require_controllable(system)
-    kwargs = dict(rho=rho, maximize_rho=maximize_rho, certify=certify)
+    kwargs = dict(rho=rho, maximize_rho=maximize_rho, certify=certify, gain_slack=gain_slack)
     if cond_bound is not None:
         kwargs["cond_bound"] = cond_bound
     notes: list[str] = []

@@ -310,6 +310,9 @@ def _newton(residual, *, s: np.ndarray, lo: np.ndarray, hi: np.ndarray, tol: flo
     - else take Halley's step -2 F F' / (2 F'^2 - F F'') (third order: one step fewer than Newton
       from the modal initial guess) if its denominator is positive and it stays in [lo, hi], else
       the Newton step if it stays in [lo, hi], else the midpoint;
+    - a step not shorter than half the previous one (the bracket's width at the start) is replaced
+      by the midpoint (the rule of Numerical Recipes' rtsafe): far from the root, where F' changes
+      from -a to -b, Newton and Halley can otherwise cycle between the two ends of the bracket;
     - a point also stops when its step is <= thr or half its bracket width is <= thr (this ends the
       cycle between two neighbouring values that rounding noise in F, about u |s| max|l|, can cause
       when that noise exceeds tol, as for |s| in the hundreds).
@@ -320,6 +323,7 @@ def _newton(residual, *, s: np.ndarray, lo: np.ndarray, hi: np.ndarray, tol: flo
     """
     out = s
     work = None  # None: every point; else the indices (into out) of the working set
+    last = hi - lo  # the previous step's length (the bracket's width at the start)
     for _ in range(MAX_ITERATIONS):
         F, dF, d2F = residual(s)
         above = F > 0.0
@@ -335,7 +339,12 @@ def _newton(residual, *, s: np.ndarray, lo: np.ndarray, hi: np.ndarray, tol: flo
         halley_ok = (denominator > 0.0) & (step >= lo) & (step <= hi) & ~quadratic_done
         np.copyto(step, newton, where=~halley_ok)
         np.copyto(step, 0.5 * (lo + hi), where=~(halley_ok | newton_inside))
-        moving = (np.abs(step - s) > threshold) & (hi - lo > 2.0 * threshold) & ~quadratic_done
+        # rtsafe's rule: a step not under half the previous one is not converging, bisect instead
+        # (this ends a Newton/Halley cycle between the two ends of a wide bracket)
+        slow = (np.abs(step - s) > 0.5 * last) & ~quadratic_done
+        np.copyto(step, 0.5 * (lo + hi), where=slow)
+        last = np.abs(step - s)
+        moving = (last > threshold) & (hi - lo > 2.0 * threshold) & ~quadratic_done
         s[...] = step
         n_moving = int(np.count_nonzero(moving))
         if work is not None:
@@ -344,7 +353,7 @@ def _newton(residual, *, s: np.ndarray, lo: np.ndarray, hi: np.ndarray, tol: flo
             return out
         if n_moving < s.size // 2:
             work = np.flatnonzero(moving) if work is None else work[moving]
-            s, lo, hi = s[moving], lo[moving], hi[moving]
+            s, lo, hi, last = s[moving], lo[moving], hi[moving], last[moving]
             residual = residual.restrict(moving)
     raise SolverError(
         f"homogeneous norm: Halley/Newton/bisection did not converge for {s.size} points "
@@ -528,6 +537,7 @@ class _ScalarSolver:
         c_rate2 = None  # sum_k e_k^2 c_k: built on the first Halley step only
         s = max((log_r + lz + lh) / li for lz, lh, li in zip(log_z, self._half_log_H_diag, lam))
         s = min(max(s, lo), hi)
+        last = hi - lo
         for _ in range(MAX_ITERATIONS):
             exponents = [lc - s * e for lc, e in zip(log_c, rates)]
             top = max(exponents)  # = 2 max_i ln|w_i|, attained on the diagonal: q0 >= lambda_min(H)
@@ -552,7 +562,10 @@ class _ScalarSolver:
             s_new = s + F * m1 / denominator if denominator > 0.0 else math.nan
             if not lo <= s_new <= hi:
                 s_new = newton if newton_inside else 0.5 * (lo + hi)
-            moving = abs(s_new - s) > threshold and hi - lo > 2.0 * threshold
+            if abs(s_new - s) > 0.5 * last:  # rtsafe's rule, as in _newton
+                s_new = 0.5 * (lo + hi)
+            last = abs(s_new - s)
+            moving = last > threshold and hi - lo > 2.0 * threshold
             s = s_new
             if not moving:
                 break

@@ -12,8 +12,16 @@ The problems. With ``L_i(X, Y_i) = X A0_i^T + A0_i X + B_i Y_i + Y_i^T B_i^T`` a
     common (Theorem 1):   L_i(X, Y_i) + rho G(X) <= -margin I  for every mode i,
                           G(X) >= margin I,   I <= X <= t I,   t <= cond_bound;
     multiple (Theorem 3): the same for each mode alone, with its own X_i, Y_i, rho_i;
-    objective:            minimize t, i.e. the best-conditioned X;
+    objective:            minimize t, i.e. the best-conditioned X; then, with t <= GAIN_SLACK t*
+                          (t* the optimum), minimize sum_i ||Y_i||_F (smaller gains);
     K_i = Y_i X_i^{-1} (eq:K_matrices),  P_i = X_i^{-1}.
+
+Gains. The conditioning objective alone leaves Y free within the feasible set, and the interior
+point method returns large gains there (|K| ~ 400 on examples/chain3.toml at mu = -1/2, rho = 1).
+The second stage trades at most 10 % of conditioning (GAIN_SLACK = 1.1) for gains about three times
+smaller there. Since X >= I fixes the scale, ||Y_i|| bounds ||K_i|| up to lambda_max(X) <= t. The
+second stage's answer is verified like the first; if it does not verify, the first stage's answer
+is returned and a note says so.
 
 Scaling. The LMIs are positively homogeneous in (X, Y): (cX, cY), c > 0, solves them whenever
 (X, Y) does. ``X >= I`` fixes that scale (lambda_min(X) >= 1) and at the same time makes X > 0
@@ -78,6 +86,7 @@ __all__ = [
 DEFAULT_MARGIN = 1e-3
 DEFAULT_COND_BOUND = 1e4
 DEFAULT_RHO_RTOL = 1e-3
+GAIN_SLACK = 1.1  # the conditioning the gain stage may give up (module docstring, "Gains")
 IDENTITY_TOL = 1e-9  # DESIGN.md: identities at 1e-9 relative
 # The bisection's search range for rho: below RHO_FLOOR the design is useless, and above RHO_CEIL
 # the margin-scaled problem is numerically meaningless.
@@ -327,6 +336,7 @@ class _ModeSet:
     def __init__(self, A0s, Bs, Gd, *, margin: float, cond_bound: float, labels: Sequence[int]):
         n = len(Gd)
         self.A0s, self.Bs, self.Gd, self.labels, self.margin = A0s, Bs, Gd, tuple(labels), margin
+        self.cond_bound = cond_bound
         self.X = cp.Variable((n, n), symmetric=True)
         self.Y = [cp.Variable((B.shape[1], n)) for B in Bs]
         self.rho = cp.Parameter(nonneg=True)
@@ -338,6 +348,8 @@ class _ModeSet:
             S = A @ self.X + B @ Y + self.rho * GX
             cons.append(S + S.T << -margin * I)
         self.problem = cp.Problem(cp.Minimize(t), cons)
+        self.t_cap = cp.Parameter(nonneg=True)
+        self.gain_problem = cp.Problem(cp.Minimize(sum(cp.norm(Y, "fro") for Y in self.Y)), cons + [t <= self.t_cap])
         # The necessary condition with Y eliminated (module docstring), over I <= X <= cond_bound I.
         elim = [self.X >> I, self.X << cond_bound * I, GX + GX.T >> margin * I]
         for A, B in zip(A0s, Bs):
@@ -347,9 +359,13 @@ class _ModeSet:
                 elim.append(W.T @ (S + S.T) @ W << -margin * np.eye(W.shape[1]))
         self.eliminated = cp.Problem(cp.Minimize(0), elim)
 
-    def solve(self, rho: float, solver: str, *, eliminated: bool = False) -> str:
+    def solve(self, rho: float, solver: str, *, eliminated: bool = False, t_cap: float | None = None) -> str:
+        """Solve at rho: the conditioning problem, the eliminated necessary condition, or (with
+        ``t_cap``) the gain problem; returns cvxpy's status."""
         self.rho.value = rho
         problem = self.eliminated if eliminated else self.problem
+        if t_cap is not None:
+            self.t_cap.value, problem = t_cap, self.gain_problem
         settings = _SCS_SETTINGS if solver == "SCS" else _CLARABEL_SETTINGS
         with warnings.catch_warnings():  # inaccurate statuses are handled by the caller
             warnings.simplefilter("ignore", UserWarning)
@@ -378,11 +394,12 @@ class _Outcome:
     checks: dict | None = None
 
 
-def _solve_and_verify(ms: _ModeSet, rho: float, solver: str, reasons: list[str]) -> _Outcome | None:
-    """One solver on the full problem: an outcome if it proves infeasibility (CLARABEL only) or
-    gives an answer that verifies, else None with the reason appended."""
+def _solve_and_verify(ms: _ModeSet, rho: float, solver: str, reasons: list[str], *,
+                      t_cap: float | None = None) -> _Outcome | None:
+    """One solver on the full problem (the gain problem with ``t_cap``): an outcome if it proves
+    infeasibility (CLARABEL only) or gives an answer that verifies, else None with the reason appended."""
     try:
-        status = ms.solve(rho, solver)
+        status = ms.solve(rho, solver, t_cap=t_cap)
     except cp.error.SolverError as exc:
         reasons.append(f"{solver} raised {exc}")
         return None
@@ -418,6 +435,19 @@ def _attempt(ms: _ModeSet, rho: float) -> _Outcome:
     reasons.append(f"necessary condition with Y eliminated: {status}")
     out = _solve_and_verify(ms, rho, "SCS", reasons)
     return out if out is not None else _Outcome("failed", rho, "; ".join(reasons))
+
+
+def _smaller_gains(ms: _ModeSet, out: _Outcome, notes: list[str], *, slack: float) -> _Outcome:
+    """The gain stage (module docstring, "Gains") on a verified outcome: CLARABEL on min sum ||Y_i||_F
+    with t <= slack lambda_max(X); the first stage's outcome if that does not verify."""
+    t_cap = min(slack * float(np.linalg.eigvalsh(out.X)[-1]), ms.cond_bound)
+    reasons: list[str] = []
+    refined = _solve_and_verify(ms, out.rho, "CLARABEL", reasons, t_cap=t_cap)
+    if refined is None or refined.kind != "feasible":
+        notes.append(f"{_fmt_modes(ms.labels)}: the gain stage gave no verified answer ({'; '.join(reasons)}); "
+                     "the best-conditioned design is returned")
+        return out
+    return refined
 
 
 def _maximize(ms: _ModeSet, *, rtol: float) -> tuple[_Outcome | None, tuple[float, float], list[str]]:
@@ -503,9 +533,16 @@ def _common_infeasible(A0s, Bs, Gd, rho: float, *, margin, cond_bound, what: str
 SCALING = "lambda_min(X) >= 1 (X >= I) fixes the scale of the homogeneous LMIs; X <= t I, t <= cond_bound; minimize t"
 
 
+def _scaling(gain_slack: float | None) -> str:
+    """The design's scale and objective, as stored in its JSON (``scaling``)."""
+    if gain_slack is None:
+        return SCALING
+    return f"{SCALING}, then minimize sum_i ||Y_i||_F with t <= {gain_slack:g} t* (gain stage)"
+
+
 def synthesize(*, A0, B, Gd, rho=None, lyapunov: str = "common", margin: float = DEFAULT_MARGIN,
                cond_bound: float = DEFAULT_COND_BOUND, maximize_rho: bool = False, certify: bool = True,
-               rho_rtol: float = DEFAULT_RHO_RTOL) -> LMIDesign:
+               rho_rtol: float = DEFAULT_RHO_RTOL, gain_slack: float | None = GAIN_SLACK) -> LMIDesign:
     """Solve eq:homogeneous_identitiesf (``lyapunov="common"``, Theorem 1) or eq:MLF_LMI
     (``"multiple"``, Theorem 3) for K_i = Y_i X^{-1} (eq:K_matrices) and P = X^{-1}.
 
@@ -514,6 +551,8 @@ def synthesize(*, A0, B, Gd, rho=None, lyapunov: str = "common", margin: float =
     ``margin`` (default 1e-3) and ``cond_bound`` (default 1e4): see the module docstring; the
     condition-number bound I <= X <= cond_bound I applies at a given rho too. ``rho_rtol``: the
     bisection stops when hi / lo <= 1 + rho_rtol. ``certify``: attach the exact certificate.
+    ``gain_slack`` (>= 1, default 1.1): the gain stage may raise cond(X) by this factor to make
+    sum ||Y_i||_F smallest (module docstring, "Gains"); None skips it (best-conditioned X only).
 
     Raises ModelError (bad input), HypothesisError (eq:homogeneous_identities fail beyond 1e-9
     relative), LMIInfeasibleError (infeasible: for common, with each mode's feasibility alone and
@@ -529,6 +568,8 @@ def synthesize(*, A0, B, Gd, rho=None, lyapunov: str = "common", margin: float =
             raise ModelError(f"{name} must be a finite number {'> 0' if name == 'margin' else '>= 1'}, got {v!r}")
     if not (0 < rho_rtol < 1):
         raise ModelError(f"rho_rtol must be in (0, 1), got {rho_rtol}")
+    if gain_slack is not None and not (isinstance(gain_slack, (int, float)) and 1 <= gain_slack < math.inf):
+        raise ModelError(f"gain_slack must be a finite number >= 1 or None, got {gain_slack!r}")
     A0s = _per_mode(A0, "A0")
     N = len(A0s)
     Bs = _per_mode(B, "B", N)
@@ -573,6 +614,8 @@ def synthesize(*, A0, B, Gd, rho=None, lyapunov: str = "common", margin: float =
                 raise SolverError(f"CLARABEL failed on {'eq:homogeneous_identitiesf' if lyapunov == 'common' else 'eq:MLF_LMI'} "
                                   f"({_fmt_modes([i + 1 for i in g])}, rho = {rhos[g[0]]:g}) and the SCS fallback "
                                   f"did not verify: {out.reason}")
+        if gain_slack is not None:
+            out = _smaller_gains(ms, out, notes, slack=gain_slack)
         outcomes.append(out)
     bad = [i + 1 for i, o in enumerate(outcomes) if o.kind != "feasible"]
     if bad:
@@ -603,7 +646,7 @@ def synthesize(*, A0, B, Gd, rho=None, lyapunov: str = "common", margin: float =
         notes.append("exact certificate not obtained: " + "; ".join(
             [f"{b.name}: {b.detail}" for b in cert.blocks if not b.holds] + list(cert.notes)))
     return LMIDesign(
-        K=Ks, P=Ps, X=Xs, Y=Ys, rho=rho_out, rho_bracket=bracket_out, lyapunov=lyapunov, scaling=SCALING,
+        K=Ks, P=Ps, X=Xs, Y=Ys, rho=rho_out, rho_bracket=bracket_out, lyapunov=lyapunov, scaling=_scaling(gain_slack),
         margin=float(margin), cond_bound=float(cond_bound),
         solver=", ".join(sorted({o.solver for o in outcomes})), checks=checks, certificate=cert, mu=mu,
         notes=tuple(notes),

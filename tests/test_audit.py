@@ -31,6 +31,18 @@ REQUIRED = tuple(f"ex{k}.{name}" for k in (1, 2) for name in REQUIRED_PER_EXAMPL
 # SIM_DIGITS) may move by one unit in its last digit between machines, which is at most 10^(1-d)
 # relative. ATOL covers round-off-level values (residuals ~1e-17) whose digits are noise.
 ATOL = 1e-12
+# Simulation-derived evidence (closed loops, settling times) is compared loosely: a run that ends in
+# chattering near x = 0 (Example 2's printed gains read as 1e3) or is capped at max_steps has
+# final values at the 1e-9 level and end times set by the step count, which move with the last bits
+# of the floating point (another CPU's BLAS, a change to the norm's evaluation order). Their
+# verdicts are still compared exactly.
+SIM_CLAIMS = ("closed_loop_published", "closed_loop_rederived", "settling_time_bound")
+SIM_RTOL, SIM_ATOL = 0.1, 1e-6
+# Solver-derived evidence (LMI solutions, their eigenvalue margins near the solver's tolerance,
+# bisection brackets, local maximizations) moves with the interior point iterations' rounding:
+# 1 % relative, and 1e-5 absolute for margins that sit at the solver's tolerance.
+SOLVER_CLAIMS = ("rederived_design", "published_gains_satisfy_lmi", "disturbance_condition")
+SOLVER_RTOL, SOLVER_ATOL = 1e-2, 1e-5
 
 
 @pytest.fixture(scope="module")
@@ -60,26 +72,27 @@ def test_schema(fresh):
 
 
 def _digits(x: float) -> int:
-    """Significant digits of x as written (repr of a float rounded by audit._clean)."""
-    mantissa = f"{abs(x):.17g}".split("e")[0].replace(".", "").lstrip("0").rstrip("0")
+    """Significant digits of x as written: the shortest repr that round-trips (what json writes)."""
+    mantissa = repr(abs(float(x))).split("e")[0].replace(".", "").lstrip("0").rstrip("0")
     return max(len(mantissa), 1)
 
 
-def _mismatches(a, b, path="$"):
+def _mismatches(a, b, path="$", *, rtol_floor=0.0, atol=ATOL):
     """Where two JSON values differ: structure, strings, bools and ints exactly; floats within one
-    unit of the last written digit (relative) plus ATOL."""
+    unit of the last written digit (relative, at least ``rtol_floor``) plus ``atol``."""
+    more = dict(rtol_floor=rtol_floor, atol=atol)
     if isinstance(a, dict) and isinstance(b, dict):
         if a.keys() != b.keys():
             return [f"{path}: keys {sorted(a.keys() ^ b.keys())}"]
-        return [m for k in a for m in _mismatches(a[k], b[k], f"{path}.{k}")]
+        return [m for k in a for m in _mismatches(a[k], b[k], f"{path}.{k}", **more)]
     if isinstance(a, list) and isinstance(b, list):
         if len(a) != len(b):
             return [f"{path}: length {len(a)} != {len(b)}"]
-        return [m for i, (x, y) in enumerate(zip(a, b)) for m in _mismatches(x, y, f"{path}[{i}]")]
+        return [m for i, (x, y) in enumerate(zip(a, b)) for m in _mismatches(x, y, f"{path}[{i}]", **more)]
     if isinstance(a, float) and isinstance(b, (int, float)) and not isinstance(b, bool) or \
             isinstance(b, float) and isinstance(a, (int, float)) and not isinstance(a, bool):
-        rtol = 10.0 ** (1 - min(_digits(a), _digits(b)))
-        ok = abs(a - b) <= rtol * max(abs(a), abs(b)) + ATOL
+        rtol = max(10.0 ** (1 - min(_digits(a), _digits(b))), rtol_floor)
+        ok = abs(a - b) <= rtol * max(abs(a), abs(b)) + atol
         return [] if ok else [f"{path}: {a} != {b} (rtol {rtol:g})"]
     return [] if type(a) is type(b) and a == b else [f"{path}: {a!r} != {b!r}"]
 
@@ -91,6 +104,9 @@ def test_comparer_can_fail():
     assert _mismatches({"a": 1.23456}, {"a": 1.23476})  # 6 digits
     assert _mismatches({"a": True}, {"a": 1}) and _mismatches({"a": 1}, {"b": 1})
     assert _mismatches([1.0, 2.0], [1.0]) and _mismatches("holds", "fails")
+    assert _mismatches({"a": 8.79}, {"a": 9.36}) and not _mismatches({"a": 8.79}, {"a": 8.8})
+    assert not _mismatches({"a": 8.79}, {"a": 9.36}, rtol_floor=SIM_RTOL)
+    assert _mismatches({"a": 8.79}, {"a": 11.0}, rtol_floor=SIM_RTOL)
 
 
 def test_committed_audit_is_fresh(fresh):
@@ -99,7 +115,12 @@ def test_committed_audit_is_fresh(fresh):
     assert [c["id"] for c in committed["claims"]] == [c["id"] for c in fresh["claims"]], "run `make audit`"
     verdicts = {c["id"]: c["verdict"] for c in committed["claims"]}
     assert verdicts == {c["id"]: c["verdict"] for c in fresh["claims"]}, "stale verdicts: run `make audit`"
-    problems = _mismatches(committed, fresh)
+    problems = []
+    for c, f in zip(committed["claims"], fresh["claims"]):
+        name = c["id"].split(".", 1)[1]
+        tol = (dict(rtol_floor=SIM_RTOL, atol=SIM_ATOL) if name in SIM_CLAIMS else
+               dict(rtol_floor=SOLVER_RTOL, atol=SOLVER_ATOL) if name in SOLVER_CLAIMS else {})
+        problems += _mismatches(c, f, f"$.{c['id']}", **tol)
     assert not problems, "stale evidence (run `make audit`):\n" + "\n".join(problems[:20])
 
 

@@ -402,3 +402,22 @@ def test_bad_points(x, match):
 def test_bad_tolerance(tol):
     with pytest.raises(ModelError, match="tol"):
         HomogeneousNorm(Gd=GD_HCS, P=P_HCS, tol=tol)
+
+
+# A P nearly at the edge of P Gd + Gd^T P > 0 (min eigenvalue 2.5e-3, rate bounds a = 0.03, b = 2.7),
+# from a design of tests/test_theorems.py (SIM_CASES[2], with the gain stage of synthesis): from the
+# modal guess, Newton and Halley cycled between the two ends of the wide bracket [-80.5, -0.88]
+# until rtsafe's rule (bisect when a step is not under half the previous one) was added.
+WIDE_BRACKET_GD = np.array([[1.5, 0.0, 0.0, 0.0, 0.0], [0.04991816693944354, 1.4500818330605565, 0.4500818330605565, -0.4500818330605565, 0.4500818330605565], [0.5, 0.0, 1.0, 0.0, 0.0], [-0.8003273322422259, 0.20008183306055646, 0.4500818330605565, 0.7999181669394435, 0.4500818330605565], [-1.1002454991816695, 0.0, 0.25, 0.0, 1.25]])
+WIDE_BRACKET_P = np.array([[0.48519856944942813, -0.2885541574117142, -0.24312166860195136, -0.04161847276504639, 0.12789720022031578], [-0.2885541574117142, 0.5329941626158452, 0.11352282540653677, -0.21337550019915608, -0.2544435641227626], [-0.24312166860195136, 0.11352282540653677, 0.4766515491365969, -0.18625968605835674, 0.34219186195184015], [-0.04161847276504639, -0.21337550019915608, -0.18625968605835674, 0.3700018159607096, -0.1691567683334162], [0.12789720022031578, -0.2544435641227626, 0.34219186195184015, -0.1691567683334162, 0.6187080463382222]])
+WIDE_BRACKET_X = np.array([0.038553057438147256, -0.002728766118167639, -0.008365704504294823,
+                           0.07405939236042634, 0.10550877253539465])
+
+
+def test_wide_bracket_does_not_cycle():
+    N = HomogeneousNorm(Gd=WIDE_BRACKET_GD, P=WIDE_BRACKET_P)
+    X = np.vstack([WIDE_BRACKET_X, sample_points(5, seed=11, count=200, decades=(-6, 6))])
+    ref = np.log(hnorm_bisection(X, WIDE_BRACKET_GD, WIDE_BRACKET_P, tol=1e-13))
+    single = np.array([N.log(x) for x in X])  # the pure-Python path
+    assert np.all(np.abs(single - ref) <= TARGET + 2e-13)
+    assert np.all(np.abs(N.log(X) - ref) <= TARGET + 2e-13)  # the vectorized path

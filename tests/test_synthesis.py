@@ -265,10 +265,10 @@ def test_scs_fallback_is_used_when_clarabel_fails(monkeypatch):
     A0s, Bs, Gd = system("chain4_two_modes", -0.1)
     real = synthesis._ModeSet.solve
 
-    def clarabel_down(self, rho, solver, eliminated=False):
+    def clarabel_down(self, rho, solver, eliminated=False, t_cap=None):
         if solver == "CLARABEL" and not eliminated:
             return "solver_error"
-        return real(self, rho, solver, eliminated=eliminated)
+        return real(self, rho, solver, eliminated=eliminated, t_cap=t_cap)
 
     monkeypatch.setattr(synthesis._ModeSet, "solve", clarabel_down)
     try:
@@ -311,9 +311,28 @@ def test_infeasibility_is_proven_when_clarabel_gives_no_answer(monkeypatch):
     A0, B, Gd = chain_generator([4], -0.1)
     real = synthesis._ModeSet.solve
 
-    def full_problem_down(self, rho, solver, eliminated=False):
+    def full_problem_down(self, rho, solver, eliminated=False, t_cap=None):
         return real(self, rho, solver, eliminated=True) if eliminated else "solver_error"
 
     monkeypatch.setattr(synthesis._ModeSet, "solve", full_problem_down)
     with pytest.raises(LMIInfeasibleError):
         synthesize(A0=[A0], B=[B], Gd=Gd, rho=0.5, cond_bound=2)
+
+
+@pytest.mark.parametrize("name", SYSTEMS)
+@pytest.mark.parametrize("lyapunov", ["common", "multiple"])
+def test_gain_stage_gives_smaller_verified_gains_within_the_conditioning_slack(name, lyapunov):
+    """The second stage (module docstring, "Gains"): min sum ||Y_i||_F at cond(X) <= GAIN_SLACK t*.
+    It must verify, not raise cond(X) beyond the slack (1e-6 relative: the solver's tolerance), and
+    not give larger sum ||Y_i||_F than the best-conditioned design (the latter is feasible for it)."""
+    A0s, Bs, Gd = system(name, -0.1)
+    both = {slack: synthesize(A0=A0s, B=Bs, Gd=Gd, rho=0.2, lyapunov=lyapunov, gain_slack=slack, certify=False)
+            for slack in (None, synthesis.GAIN_SLACK)}
+    first, second = both[None], both[synthesis.GAIN_SLACK]
+    assert all(c.holds for c in second.checks.values())
+    for X1, X2 in zip(first.X, second.X):
+        assert np.linalg.cond(X2) <= synthesis.GAIN_SLACK * np.linalg.eigvalsh(X1)[-1] * (1 + 1e-6)
+    size = {k: sum(np.linalg.norm(Y) for Y in d.Y) for k, d in both.items()}
+    assert size[synthesis.GAIN_SLACK] <= size[None] * (1 + 1e-6)
+    with pytest.raises(ModelError, match="gain_slack"):
+        synthesize(A0=A0s, B=Bs, Gd=Gd, rho=0.2, gain_slack=0.5)

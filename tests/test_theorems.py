@@ -40,6 +40,7 @@ from paper_repro.simulate import (
     SwitchingTable,
     simulate,
 )
+from paper_repro.synthesis import GAIN_SLACK
 
 from strategies import (
     Generated,
@@ -75,9 +76,9 @@ def generated(case, coefficients="common", E="matched") -> Generated:
 
 
 @functools.cache
-def designed(case, sign=-1, coefficients="common", E="matched", lyapunov="common"):
+def designed(case, sign=-1, coefficients="common", E="matched", lyapunov="common", gain_slack=GAIN_SLACK):
     g = generated(case, coefficients, E)
-    return g, design(g.system, mu=degree(g, sign), rho=RHO, lyapunov=lyapunov, certify=False)
+    return g, design(g.system, mu=degree(g, sign), rho=RHO, lyapunov=lyapunov, certify=False, gain_slack=gain_slack)
 
 
 def sample_states(n: int, count: int, seed: int, decades=(-4.0, 4.0)) -> np.ndarray:
@@ -431,10 +432,10 @@ def test_theorem1_nearly_fixed_time_bound_independent_of_x0(case):
 # Theorem thm:switched-homogeneous / Definition def:ds-homogeneous (eq:ds_solutions_switched)
 # ==================================================================================================
 
-def _scaled_pair(case, sign, s, *, time_sign=1):
+def _scaled_pair(case, sign, s, *, time_sign=1, coefficients="common"):
     """x(t, d(s) x0, sigma_s) and d(s) x(e^{mu s} t, x0, sigma) at common sample times t, for a
     random switching table sigma and sigma_s(t) = sigma(e^{time_sign * mu s} t)."""
-    g, d = designed(case, sign)
+    g, d = designed(case, sign, coefficients=coefficients)
     ctrl = d.controller()
     N, mu = g.system.N, d.mu
     x0 = unit_x0(ctrl, g.system.n, seed=3)
@@ -465,16 +466,20 @@ def test_switched_homogeneous_solutions_scale(case, s, sign):
     """thm:switched-homogeneous: the closed loop (each mode d-homogeneous of degree mu) is a
     d-homogeneous switched system, eq:ds_solutions_switched:
     x(t, d(s) x0, sigma_s) = d(s) x(e^{mu s} t, x0, sigma), sigma_s(t) = sigma(e^{mu s} t),
-    at 25 times, to 1e-6 relative (two runs at rtol 1e-10)."""
-    lhs, rhs = _scaled_pair(case, sign, s)
+    at 25 times, to 1e-6 relative (two runs at rtol 1e-10). Perturbed chain coefficients, so that
+    the modes' closed loops differ (see the broken-input test below)."""
+    lhs, rhs = _scaled_pair(case, sign, s, coefficients="perturbed")
     err = np.linalg.norm(lhs - rhs, axis=1) / np.linalg.norm(rhs, axis=1)
     assert np.all(err <= TRAJECTORY_RTOL), err.max()
 
 
 def test_broken_switched_homogeneous_wrong_time_scaling():
     """Broken input: the switching signal rescaled with the wrong sign, sigma(e^{-mu s} t): the
-    switches of the two runs no longer correspond and the identity fails (error > 1e-3)."""
-    lhs, rhs = _scaled_pair(CASES[1], -1, 2.0, time_sign=-1)
+    switches of the two runs no longer correspond and the identity fails (error > 1e-3). The modes
+    must differ after homogenization for the switching to matter: with common chain coefficients
+    every A0_i is the same and the gain stage of the synthesis gives the same B_i K_i, so the modes'
+    closed loops coincide; hence the perturbed coefficients here."""
+    lhs, rhs = _scaled_pair(CASES[1], -1, 2.0, time_sign=-1, coefficients="perturbed")
     err = np.linalg.norm(lhs - rhs, axis=1) / np.linalg.norm(rhs, axis=1)
     assert err.max() > 1e-3
 
@@ -487,10 +492,10 @@ MLF_CASES = [(11, 3, 1, 2), (12, 4, 2, 2), (13, 4, 1, 2)]
 
 
 @functools.cache
-def mlf(case, sign=-1):
+def mlf(case, sign=-1, gain_slack=GAIN_SLACK):
     """A mode-dependent design (lyapunov="multiple") on a system with per-mode chain coefficients of
     either sign, with gamma (eq:Vssp) and c1, c2 (eq:ILF_emode, reference: mode 1's norm)."""
-    g, d = designed(case, sign, coefficients="any", lyapunov="multiple")
+    g, d = designed(case, sign, coefficients="any", lyapunov="multiple", gain_slack=gain_slack)
     ctrl = d.controller()
     Ps = list(ctrl.P)
     jb = analysis.jump_bound(Ps, Gd=ctrl.Gd[0], mu=d.mu, n_samples=2048, n_starts=2)
@@ -519,8 +524,11 @@ def test_broken_theorem3_fast_switching_diverges():
     """Broken input for Theorem 3: the same mode-dependent design switched every 5 ms, far below the
     dwell time of eq:cdt_FTS (~3.6 s here). Each mode alone is finite-time stable, yet the switched
     state grows: at t = 8 the smallest V_j(x) exceeds the largest V_j(x0) (so no choice of
-    Lyapunov function can hide it). The dwell-time hypothesis is not removable."""
-    g, d, ctrl, jb, ne = mlf(MLF_CASES[2])
+    Lyapunov function can hide it). The dwell-time hypothesis is not removable. The design is the
+    best-conditioned one (gain_slack=None, CLI --best-conditioned): the default design's smaller
+    gains make the same fast-switched loop oscillate with only slow, non-monotone growth (V ratio
+    1.2 to 2.2 over 8 to 24 s), a weaker demonstration; the dwell time is sufficient, not necessary."""
+    g, d, ctrl, jb, ne = mlf(MLF_CASES[2], gain_slack=None)
     x0 = unit_x0(ctrl, g.system.n, seed=5)
     dwell = analysis.minimum_dwell_time(gamma=jb.gamma, mu=d.mu, V0=ctrl.lyapunov(x0, 0), rho=d.rho)
     assert dwell.tau > 100 * 0.005
