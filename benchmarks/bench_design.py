@@ -16,7 +16,6 @@ exact solve moved to sparse rational elimination).
 from __future__ import annotations
 
 import sys
-import time
 from pathlib import Path
 
 from paper_repro import paper, scenarios
@@ -26,14 +25,8 @@ from paper_repro.homogeneity import homogenize
 sys.path.insert(0, str(Path(__file__).resolve().parent.parent / "tests"))
 from strategies import homogeneous_system  # noqa: E402
 
-
-def _best(f, repeat: int = 3) -> float:
-    best = float("inf")
-    for _ in range(repeat):
-        t0 = time.perf_counter()
-        f()
-        best = min(best, time.perf_counter() - t0)
-    return best
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from _timing import best_seconds  # noqa: E402
 
 
 def run() -> list[dict]:
@@ -41,17 +34,17 @@ def run() -> list[dict]:
     for k in (1, 2):
         r = scenarios.rederived.__wrapped__(k)  # bypass functools.cache
         system = paper.example_system(k, disturbance_reading=paper.example(k).disturbance_readings[0].name)
-        t_design = _best(lambda: scenarios.rederived.__wrapped__(k))
-        t_hom = _best(lambda: [homogenize(type(system)(modes=(md,)), mu=r.mu) for md in system.modes])
+        t_design = best_seconds(lambda: scenarios.rederived.__wrapped__(k), repeat=3)
+        t_hom = best_seconds(lambda: [homogenize(type(system)(modes=(md,)), mu=r.mu) for md in system.modes], repeat=3)
         base = f"Example {k}: homogenization alone"
         rows.append(dict(name=base, value=t_hom, unit="s", baseline=None, ratio=None, target="-", ok=True))
         rows.append(dict(name=f"Example {k}: re-derived design ({r.design.dilation} dilation, mu = {r.mu:g})",
                          value=t_design, unit="s", baseline=base, ratio=t_design / t_hom, target="< 2 s",
                          ok=t_design < 2.0))
     g = homogeneous_system(5, n=6, m=3, N=4)
-    t_design = _best(lambda: design(g.system, mu=-1 / 6, rho=0.2, certify=False))
-    t_cert = _best(lambda: design(g.system, mu=-1 / 6, rho=0.2, certify=True), repeat=1)
-    t_hom = _best(lambda: homogenize(g.system, mu=-1 / 6))
+    t_design = best_seconds(lambda: design(g.system, mu=-1 / 6, rho=0.2, certify=False), repeat=3)
+    t_cert = best_seconds(lambda: design(g.system, mu=-1 / 6, rho=0.2, certify=True), repeat=1)
+    t_hom = best_seconds(lambda: homogenize(g.system, mu=-1 / 6), repeat=3)
     base = "generated n=6, m=3, N=4: homogenization alone"
     rows.append(dict(name=base, value=t_hom, unit="s", baseline=None, ratio=None, target="-", ok=True))
     rows.append(dict(name="generated n=6, m=3, N=4: common design, fixed rho", value=t_design, unit="s",

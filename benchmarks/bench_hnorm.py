@@ -15,13 +15,17 @@ Figures (each timing is the best of several repeats, which is the least disturbe
 
 from __future__ import annotations
 
-import time
+import sys
 import timeit
+from pathlib import Path
 
 import numpy as np
 import scipy.linalg
 
 from paper_repro.hnorm import HomogeneousNorm, hnorm_bisection
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from _timing import best_seconds  # noqa: E402
 
 N_POINTS = 100_000
 N_REFERENCE = 200
@@ -39,25 +43,16 @@ def _setup():
     return Gd, P, X
 
 
-def _best_seconds(f, *, repeat: int) -> float:
-    best = np.inf
-    for _ in range(repeat):
-        t0 = time.perf_counter()
-        f()
-        best = min(best, time.perf_counter() - t0)
-    return best
-
-
 def run() -> list[dict]:
     Gd, P, X = _setup()
     norm = HomogeneousNorm(Gd=Gd, P=P, tol=TOL)
     norm(X[:10])  # warm-up (first numpy calls allocate)
 
-    batch_s = _best_seconds(lambda: norm(X), repeat=5)
+    batch_s = best_seconds(lambda: norm(X), repeat=5)
     throughput = N_POINTS / batch_s
 
     sub = X[:: N_POINTS // N_REFERENCE][:N_REFERENCE]
-    ref_s = _best_seconds(lambda: hnorm_bisection(sub, Gd, P, tol=TOL), repeat=1)
+    ref_s = best_seconds(lambda: hnorm_bisection(sub, Gd, P, tol=TOL), repeat=1)
     ref_throughput = N_REFERENCE / ref_s
     agreement = float(np.max(np.abs(np.log(hnorm_bisection(sub, Gd, P, tol=TOL)) - norm.log(sub))))
 

@@ -338,12 +338,16 @@ def _newton(residual, *, s: np.ndarray, lo: np.ndarray, hi: np.ndarray, tol: flo
             step = s - 2.0 * F * dF / denominator
         halley_ok = (denominator > 0.0) & (step >= lo) & (step <= hi) & ~quadratic_done
         np.copyto(step, newton, where=~halley_ok)
-        np.copyto(step, 0.5 * (lo + hi), where=~(halley_ok | newton_inside))
+        mid = 0.5 * (lo + hi)
+        np.copyto(step, mid, where=~(halley_ok | newton_inside))
         # rtsafe's rule: a step not under half the previous one is not converging, bisect instead
         # (this ends a Newton/Halley cycle between the two ends of a wide bracket)
-        slow = (np.abs(step - s) > 0.5 * last) & ~quadratic_done
-        np.copyto(step, 0.5 * (lo + hi), where=slow)
-        last = np.abs(step - s)
+        length = np.abs(step - s)
+        slow = (length > 0.5 * last) & ~quadratic_done
+        if slow.any():
+            np.copyto(step, mid, where=slow)
+            length = np.abs(step - s)
+        last = length
         moving = (last > threshold) & (hi - lo > 2.0 * threshold) & ~quadratic_done
         s[...] = step
         n_moving = int(np.count_nonzero(moving))
