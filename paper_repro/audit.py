@@ -980,6 +980,43 @@ def _():
     return ("fails" if counterexample else "holds"), ev
 
 
+@_claim("paper.sddt_dwell_time_formula", where="cor:sddt (statement and proof)",
+        statement="The state-dependent dwell time printed in Corollary cor:sddt, tau > ||x(t_k)||_d^{-mu} "
+                  "(c2^{-mu} - gamma^{-1} c1^{-mu})/(-mu) for mu < 0 and ||x(t_k)||_d^{-mu} (gamma c1^{-mu} - "
+                  "c2^{-mu})/(mu rho_min) for mu > 0, is what the corollary's proof derives.",
+        method="sympy (positive symbols c1, c2, gamma, rho_min, v = ||x(t_k)||_d, tau; mu < 0 and mu > 0 "
+               "separately): solve for tau the inequality that the proof states must hold on each interval, "
+               "gamma [c2^{-mu} v^{-mu} + mu rho_min tau] < c1^{-mu} v^{-mu} for mu < 0 and "
+               "gamma / (c2^{-mu} v^{-mu} + mu rho_min tau) < c1^{mu} v^{mu} for mu > 0 (both linear in tau), and "
+               "compare the bound with the printed one (simplified difference). Verdict: holds if both agree, fails "
+               "otherwise. paper_repro.analysis.state_dependent_dwell_time uses the derived bound and reports the "
+               "printed one as tau_printed.")
+def _():
+    c1, c2, g, rho, v, tau = sympy.symbols("c1 c2 gamma rho_min v tau", positive=True)
+    ev: dict[str, Any] = {}
+    verdicts = []
+    for sign, label in ((-1, "mu_negative"), (1, "mu_positive")):
+        m = sympy.Symbol("m", positive=True)  # |mu|
+        mu = sign * m
+        if sign < 0:
+            lhs, rhs = g * (c2 ** (-mu) * v ** (-mu) + mu * rho * tau), c1 ** (-mu) * v ** (-mu)
+            printed = v ** (-mu) * (c2 ** (-mu) - c1 ** (-mu) / g) / (-mu)
+        else:  # gamma / D < c1^mu v^mu  <=>  D > gamma c1^{-mu} v^{-mu}, D > 0
+            lhs, rhs = g * c1 ** (-mu) * v ** (-mu), c2 ** (-mu) * v ** (-mu) + mu * rho * tau
+            printed = v ** (-mu) * (g * c1 ** (-mu) - c2 ** (-mu)) / (mu * rho)
+        # lhs < rhs is linear in tau with coefficient d(rhs - lhs)/dtau = -gamma mu rho (> 0 for mu < 0)
+        # for mu < 0 and mu rho (> 0) for mu > 0: tau > bound in both cases
+        expr = sympy.expand(rhs - lhs)
+        coeff = sympy.diff(expr, tau)
+        bound = sympy.simplify(-(expr - coeff * tau) / coeff)
+        same = sympy.simplify(bound - printed) == 0
+        ev[label] = {"derived_bound": str(bound), "printed_bound": str(printed), "agree": same,
+                     "derived_over_printed": str(sympy.simplify(bound / printed)),
+                     "tau_coefficient_positive": bool(sympy.ask(sympy.Q.positive(coeff)))}
+        verdicts.append(same)
+    return ("holds" if all(verdicts) else "fails"), ev
+
+
 # --- rendering ------------------------------------------------------------------------------------
 def render_table(report: AuditReport) -> str:
     width = max(len(c.id) for c in report.claims) if report.claims else 10
