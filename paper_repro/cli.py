@@ -152,7 +152,7 @@ def _cmd_audit(args: argparse.Namespace) -> int:
 def _cmd_figures(args: argparse.Namespace) -> int:
     from . import figures
 
-    manifest = figures.make_all(outdir=args.outdir)
+    manifest = figures.make_all(outdir=args.outdir, audit_markdown=args.audit_markdown)
     print(f"wrote {len(manifest)} artifacts to {args.outdir} (see {args.outdir}/MANIFEST.json)")
     return 0
 
@@ -203,6 +203,7 @@ def build_parser() -> argparse.ArgumentParser:
 
     f = sub.add_parser("figures", help="regenerate every figure and table")
     f.add_argument("--outdir", default="figures")
+    f.add_argument("--audit-markdown", metavar="OUT", help="also write the audit report (Markdown), e.g. AUDIT.md")
     f.set_defaults(func=_cmd_figures)
     return p
 

@@ -679,15 +679,27 @@ def _readme(artifacts: Sequence[Artifact]) -> str:
     return "\n".join(out)
 
 
-def make_all(*, outdir: str | Path = "figures") -> list[dict]:
+def make_all(*, outdir: str | Path = "figures", audit_markdown: str | Path | None = None) -> list[dict]:
     """Every artifact, figures/README.md and MANIFEST.json into outdir; returns the manifest entries.
 
-    The audit (for table_audit_summary) runs after the figures, in this process: its closed-loop
-    claims reuse the simulations the figures cached (scenarios.run).
+    The audit runs after the figures, in this process: its closed-loop claims reuse the simulations
+    the figures cached (scenarios.run). It gives table_audit_summary and ``outdir/audit.json`` (the
+    JSON of ``paper-repro audit --json``), and the full report to ``audit_markdown`` when given
+    (``make figures`` writes AUDIT.md), so that one command regenerates everything.
     """
+    from . import audit
+
     outdir = Path(outdir)
     outdir.mkdir(parents=True, exist_ok=True)
-    artifacts = make_figures(outdir=outdir) + make_tables(outdir=outdir)
+    artifacts = make_figures(outdir=outdir)
+    report = audit.run_audit()
+    artifacts += make_tables(outdir=outdir, audit_rows=tuple((c.id, c.verdict, c.where) for c in report.claims))
+    audit.write_json(report, outdir / "audit.json")
+    artifacts.append(Artifact(file="audit.json", paper_label=None, variant=None,
+                              caption="Every audited claim with its verdict, evidence and reproducing command "
+                                      "(paper-repro audit --json)."))
+    if audit_markdown is not None:
+        audit.write_markdown(report, audit_markdown)
     (outdir / "README.md").write_text(_readme(artifacts), encoding="utf-8")
     artifacts.append(Artifact(file="README.md", paper_label=None, variant=None,
                               caption="What each artifact shows, its variant and the readings it assumes."))
