@@ -1017,6 +1017,34 @@ def _():
     return ("holds" if all(verdicts) else "fails"), ev
 
 
+def _figure_claim(id: str, figure, statement: str, substitute: str) -> None:
+    """A claim about a figure's published curves: checkable only if the source has its image."""
+
+    @_claim(id, where=figure.label, statement=statement,
+            method="Whether the LaTeX source holds the figure's image (paper_repro.paper, from its \\includegraphics); "
+                   "when it does not, nothing the figure shows can be compared, and the evidence says what the "
+                   "package does instead. Verdict: not-checkable, with the reason.")
+    def _():
+        ev = {"caption": figure.caption, "source_line": figure.where.line, "image_published": figure.image_published,
+              "note": figure.note, "package_substitute": substitute,
+              "reason": "the source has no image for this figure" if not figure.image_published
+              else "the image exists, but reading curves off it is not implemented"}
+        return "not-checkable", ev
+
+
+_figure_claim("paper.fig_signal1_switching_signal", paper.SWITCHING_SIGNAL,
+              statement="Fig. fig:signal1 shows the switching signal sigma(t) used in both examples of Sec. V.",
+              substitute="paper_repro.scenarios.switching_signal: periodic, 0.5 s per mode (a documented choice), "
+                         "drawn in figures/fig_signal1; every closed-loop claim depends on it.")
+for _k, _fig in ((1, "fig3"), (2, "fig4")):
+    _figure_claim(f"ex{_k}.published_figure_curves", paper.example(_k).figure,
+                  statement=f"Fig. {paper.example(_k).figure.label} shows the states and control input of Example "
+                            f"{_k} under the printed design ({paper.example(_k).figure.caption})",
+                  substitute=f"figures/{_fig}_published, {_fig}_readings and {_fig}_rederived: the printed design "
+                             "under every reading, and the package's own design, simulated on the documented "
+                             f"signal; ex{_k}.closed_loop_published reports what each does.")
+
+
 # --- rendering ------------------------------------------------------------------------------------
 def render_table(report: AuditReport) -> str:
     width = max(len(c.id) for c in report.claims) if report.claims else 10
