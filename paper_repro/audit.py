@@ -27,7 +27,7 @@ import numpy as np
 import sympy
 
 from . import paper, scenarios
-from .analysis import (DisturbanceClass, check_decay, check_settling, fixed_time_to_level, kappa_everywhere,
+from .analysis import (DisturbanceClass, check_decay, check_settling, envelope, fixed_time_to_level, kappa_everywhere,
                        kappa_outside, printed_nfxts_time, settling_time, time_to_level, ultimate_bound)
 from .homogeneity import admissible_mu, homogenize, solve_homogeneity, solve_per_mode
 from .model import SwitchedLinearSystem, controllability
@@ -484,7 +484,14 @@ def _closed_loop(v: scenarios.Variant) -> tuple[bool | None, dict[str, Any]]:
     """Undisturbed and disturbed runs of ``v``; converged (undisturbed) and bounded (disturbed)."""
     k = v.example
     x0, horizon = paper.example(k).x0.numerals(), scenarios.HORIZON[k]
-    free = _run_summary(scenarios.run(v, disturbed=False), x0=x0, horizon=horizon)
+    res_free = scenarios.run(v, disturbed=False)
+    free = _run_summary(res_free, x0=x0, horizon=horizon)
+    # what eq:lyapunov_decay integrated allows at the end (one Lyapunov function, no switch): the
+    # scale against which "converged to 0.001 |x0|" is to be read, for mu > 0 especially
+    rho_min = float(np.min(v.rho))
+    free["V0"], free["V_end"] = _sim(res_free.V[0]), _sim(res_free.V[-1])
+    free["V_end_bound_without_switches"] = _sim(float(envelope(np.array([res_free.t[-1]]), v0=float(res_free.V[0]),
+                                                               mu=v.mu, rho=rho_min)[0]))
     dist = _run_summary(scenarios.run(v, disturbed=True), x0=x0, horizon=horizon)
     converged = free[f"time_to_{CONVERGED_FRACTION:g}_x0"] is not None
     residual = dist["residual_max_norm_x_last_20pct"]
@@ -624,7 +631,9 @@ def _sec5_claims(k: int) -> None:
             f"digits). A design passes if the undisturbed run reaches {CONVERGED_FRACTION:g} |x0| within the horizon "
             "and the disturbed run reaches the horizon with its residual level <= |x0| (bounded: the weakest "
             "reading of robustness, since a non-vanishing disturbance cannot be rejected exactly; "
-            f"ex{k}.disturbance_condition).")
+            f"ex{k}.disturbance_condition). The undisturbed run also reports V0, V at the end and the bound on it "
+            "that eq:lyapunov_decay integrated gives without switches: for mu > 0 it shows which level the theory "
+            "itself lets the state reach within the horizon.")
 
     @_claim(f"ex{k}.closed_loop_published", where=f"{fig}, Sec. V",
             statement=claim_text + ", with the printed K_i, P_i, Gd and mu.",
