@@ -16,13 +16,18 @@ Figures:
 from __future__ import annotations
 
 import math
+import sys
 import time
+from pathlib import Path
 
 import numpy as np
 import scipy.linalg
 
 from paper_repro.hnorm import hnorm_bisection
 from paper_repro.scenarios import rederived
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from _timing import best_seconds  # noqa: E402
 
 N_SINGLE = 2000
 N_NAIVE = 100
@@ -44,10 +49,12 @@ def run() -> list[dict]:
     ctrl = rederived(1).design.controller()
     X = _states(ctrl.n, N_SINGLE, seed=2024)
     ctrl(X[0], 0)  # warm-up
-    t0 = time.perf_counter()
-    for x in X:
-        ctrl(x, 0)
-    single = (time.perf_counter() - t0) / N_SINGLE
+
+    def sweep():
+        for x in X:
+            ctrl(x, 0)
+
+    single = best_seconds(sweep, repeat=5) / N_SINGLE  # as in bench_hnorm: the least disturbed sweep
     t0 = time.perf_counter()
     naive_u = [_naive(ctrl, x, 0) for x in X[:N_NAIVE]]
     naive = (time.perf_counter() - t0) / N_NAIVE
