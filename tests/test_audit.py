@@ -41,7 +41,7 @@ SIM_RTOL, SIM_ATOL = 0.1, 1e-6
 # Solver-derived evidence (LMI solutions, their eigenvalue margins near the solver's tolerance,
 # bisection brackets, local maximizations) moves with the interior point iterations' rounding:
 # 1 % relative, and 1e-5 absolute for margins that sit at the solver's tolerance.
-SOLVER_CLAIMS = ("rederived_design", "published_gains_satisfy_lmi", "disturbance_condition")
+SOLVER_CLAIMS = ("rederived_design", "published_gains_satisfy_lmi", "disturbance_condition", "adt_gamma_at_mu_zero")
 SOLVER_RTOL, SOLVER_ATOL = 1e-2, 1e-5
 
 
