@@ -80,7 +80,7 @@ def _cmd_design(args: argparse.Namespace) -> int:
 # --- simulate -------------------------------------------------------------------------------------
 def _cmd_simulate(args: argparse.Namespace) -> int:
     from .design import Design
-    from .simulate import parse_switching_spec, simulate
+    from .simulate import parse_disturbance_spec, parse_switching_spec, simulate
 
     d = Design.load(args.design)
     x0 = _floats(args.x0, what="--x0")
@@ -89,19 +89,35 @@ def _cmd_simulate(args: argparse.Namespace) -> int:
     if not (np.isfinite(args.t_final) and args.t_final > 0):
         raise ModelError(f"--t-final must be a positive number, got {args.t_final}")
     switching = parse_switching_spec(args.switching, n_modes=len(d.modes))
-    res = simulate(system=d.system(), controller=d.controller(law=args.law), x0=x0, t_final=args.t_final,
-                   switching=switching, rtol=args.rtol, atol=args.atol)
+    system = d.system()
+    omega = None if args.disturbance is None else parse_disturbance_spec(args.disturbance, p=system.p)
+    # under a disturbance the state does not settle at 0: no settle event (a held state would hide it)
+    res = simulate(system=system, controller=d.controller(law=args.law), x0=x0, t_final=args.t_final,
+                   switching=switching, omega=omega, rtol=args.rtol, atol=args.atol,
+                   settle_threshold=None if omega is None else 0.0)
     print(f"simulated {args.design} from x0 = {x0.tolist()} over [0, {args.t_final}] with {res.method} "
           f"(rtol {res.rtol:g}, atol {res.atol:g}): {res.t.size} samples, {len(res.switch_times)} switches")
+    if omega is not None:
+        print(f"  disturbance omega(t) = {omega.spec} through E_sigma (p = {system.p})")
     print(f"  stop reason: {res.stop_reason}; settled at: {res.settled_at}")
     print(f"  final |x| = {np.linalg.norm(res.x[-1]):.3e}, final V = {res.V[-1]:.3e}, peak |u| = "
           f"{np.max(np.linalg.norm(res.u, axis=1)):.3e}")
-    for line in _bound_report(d, res):
+    for line in (_bound_report(d, res) if omega is None else _residual_report(res)):
         print(f"  {line}")
     if args.out:
         res.to_csv(args.out)
         print(f"  wrote {args.out}")
     return 0
+
+
+def _residual_report(res, window: float = 0.2) -> list[str]:
+    """Under a disturbance: the level the state stays at (last ``window`` of the run). The bounds of
+    eq:lyapunov_decay do not apply: thm:disturbances needs eq:dis_con, which a disturbance that does
+    not vanish at x = 0 violates near 0 (audit exX.disturbance_condition)."""
+    tail = res.t >= (1 - window) * res.t[-1]
+    return [f"residual over the last {window:.0%} of the run: max V = {res.V[tail].max():.3e}, max |x| = "
+            f"{np.linalg.norm(res.x[tail], axis=1).max():.3e} (no settling under a disturbance that does not "
+            "vanish at 0; thm:disturbances needs eq:dis_con)"]
 
 
 def _bound_report(d, res) -> list[str]:
@@ -188,6 +204,8 @@ def build_parser() -> argparse.ArgumentParser:
     s.add_argument("--t-final", type=float, required=True, help="final time (s)")
     s.add_argument("--switching", default="periodic:1", help="periodic:T | random:MIN_DWELL:SEED | table:FILE.csv "
                    "(default periodic:1)")
+    s.add_argument("--disturbance", metavar="SPEC", help="omega(t) entering through E: sin:A:W (A sin(W t)) or "
+                   "const:V; A, V one number or p comma-separated ones (default: none)")
     s.add_argument("--law", choices=("proof", "literal"), default="proof",
                    help="proof: d(-ln||x||_d) as the proof of Theorem 1 uses; literal: d(-ln||x||) as eq:u prints")
     s.add_argument("--rtol", type=float, default=1e-8)

@@ -49,6 +49,8 @@ __all__ = [
     "StateDependentDwellSwitching",
     "random_switching_signals",
     "parse_switching_spec",
+    "Disturbance",
+    "parse_disturbance_spec",
     "SimulationResult",
     "BatchResult",
     "simulate",
@@ -482,6 +484,52 @@ def parse_switching_spec(spec: str, *, n_modes: int) -> TimeSwitching:
             raise ModelError(f"switching spec {spec!r}: {exc}") from None
         raise ModelError(f"switching spec {spec!r}: non-numeric value ({usage})") from None
     raise ModelError(f"switching spec {spec!r}: {usage}")
+
+
+@dataclass(frozen=True)
+class Disturbance:
+    """omega(t) = offset + amplitude * sin(frequency t), componentwise, shape (p,) (the CLI's
+    ``--disturbance``; enters through E_sigma in eq:switched_linear). ``spec`` is what was parsed."""
+
+    spec: str
+    amplitude: NDArray
+    frequency: float
+    offset: NDArray
+
+    def __call__(self, t: float, x) -> NDArray:
+        return self.offset + self.amplitude * math.sin(self.frequency * t)
+
+
+def parse_disturbance_spec(spec: str, *, p: int) -> Disturbance:
+    """The CLI's ``--disturbance SPEC``: ``sin:A:W`` (omega_j = A_j sin(W t)), ``const:V`` (omega_j =
+    V_j); A and V one number (every component) or p comma-separated ones, W in rad/s. ModelError
+    (naming the spec) for anything else, for non-finite values and for the wrong number of components."""
+    usage = f"expected sin:A:W or const:V, A and V one number or {p} comma-separated ones"
+    kind, _, rest = str(spec).strip().partition(":")
+    args = rest.split(":") if rest else []
+
+    def vector(text: str) -> NDArray:
+        try:
+            v = np.array([float(a) for a in text.split(",")])
+        except ValueError:
+            raise ModelError(f"disturbance spec {spec!r}: non-numeric value ({usage})") from None
+        if v.size not in (1, p):
+            raise ModelError(f"disturbance spec {spec!r}: {v.size} components, but E has p = {p} columns")
+        if not np.all(np.isfinite(v)):
+            raise ModelError(f"disturbance spec {spec!r}: non-finite value")
+        return np.broadcast_to(v, (p,)).copy()
+
+    if kind == "sin" and len(args) == 2:
+        try:
+            w = float(args[1])
+        except ValueError:
+            raise ModelError(f"disturbance spec {spec!r}: non-numeric frequency ({usage})") from None
+        if not math.isfinite(w):
+            raise ModelError(f"disturbance spec {spec!r}: non-finite frequency")
+        return Disturbance(spec=spec, amplitude=vector(args[0]), frequency=w, offset=np.zeros(p))
+    if kind == "const" and len(args) == 1:
+        return Disturbance(spec=spec, amplitude=np.zeros(p), frequency=0.0, offset=vector(args[0]))
+    raise ModelError(f"disturbance spec {spec!r}: {usage}")
 
 
 def _signal(switching: SwitchingSignal | None, plant: _Plant) -> SwitchingSignal:

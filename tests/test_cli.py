@@ -249,3 +249,39 @@ def test_infeasible_rho_reports_the_largest_feasible_rho(tmp_path, capsys):
         rho = min(found, key=float)
         code, out, err = run(["design", system, "--mu", "-0.5", "--rho", rho, "--no-certify", *extra], capsys)
         assert code == 0, err
+
+
+def test_simulate_with_a_disturbance_runs_to_t_final_and_reports_the_residual(design_file, tmp_path, capsys):
+    csv = tmp_path / "run.csv"
+    code, out, err = run(["simulate", str(design_file), "--x0", "1,0,0", "--t-final", "3", "--switching",
+                          "periodic:0.5", "--disturbance", "sin:0.5:10", "--out", str(csv)], capsys)
+    assert code == 0, err
+    # no settle event under a disturbance: the run reaches t_final, and the output says what the state does
+    assert "stop reason: t_final" in out and "residual over the last 20% of the run" in out
+    data = np.loadtxt(csv, delimiter=",", skiprows=1)
+    assert data[-1, 0] == pytest.approx(3.0, abs=0) and np.all(np.isfinite(data))
+    # the disturbance acts: the undisturbed run from the same x0 settles, this one keeps moving (V > 0 at the end)
+    assert data[-1, -1] > 0
+
+
+@pytest.mark.parametrize("spec, match", [
+    ("sin:0.5", "expected sin:A:W or const:V"),
+    ("sin:1,2:3", "2 components, but E has p = 1"),
+    ("const:x", "non-numeric"),
+    ("sin:1:nan", "non-finite"),
+    ("const:inf", "non-finite"),
+    ("cos:1:2", "expected sin:A:W or const:V"),
+])
+def test_simulate_bad_disturbance_exit_2(design_file, capsys, spec, match):
+    code, out, err = run(["simulate", str(design_file), "--x0", "1,0,0", "--t-final", "1", "--disturbance", spec],
+                         capsys)
+    assert code == 2 and len(err.strip().splitlines()) == 1 and match in err, err
+
+
+def test_disturbance_spec_values():
+    from paper_repro.simulate import parse_disturbance_spec
+
+    w = parse_disturbance_spec("sin:0.5,0.4:2", p=2)
+    assert np.allclose(w(0.25, None), [0.5 * np.sin(0.5), 0.4 * np.sin(0.5)], rtol=1e-15, atol=0)
+    c = parse_disturbance_spec("const:0.3", p=3)
+    assert np.array_equal(c(7.0, None), [0.3, 0.3, 0.3])
