@@ -91,7 +91,8 @@ def _cmd_simulate(args: argparse.Namespace) -> int:
     switching = parse_switching_spec(args.switching, n_modes=len(d.modes))
     system = d.system()
     omega = None if args.disturbance is None else parse_disturbance_spec(args.disturbance, p=system.p)
-    # under a disturbance the state does not settle at 0: no settle event (a held state would hide it)
+    # sin:/const: disturbances do not vanish at x = 0, so the state does not settle there: no settle event
+    # (a held state would hide what omega does; the library keeps settling for vanishing ones)
     res = simulate(system=system, controller=d.controller(law=args.law), x0=x0, t_final=args.t_final,
                    switching=switching, omega=omega, rtol=args.rtol, atol=args.atol,
                    settle_threshold=None if omega is None else 0.0)
