@@ -1,13 +1,15 @@
 """figures/: the committed tables are current, the manifest is true, the runs are deterministic.
 
 The tables are regenerated here (``figures.make_tables``, with one audit run: ~20 s) and compared
-byte for byte with the committed files: a stale table (a number that changed in the code but not in
+with the committed files, text exactly and numbers to TABLE_RTOL (byte for byte on this machine; the
+slack is for another CPU's rounding): a stale table (a number that changed in the code but not in
 figures/) fails. The figures themselves take ~30 s more to render; their hashes are checked against
 the manifest, and their contents are what ``make figures`` wrote.
 """
 
 import hashlib
 import json
+import re
 from pathlib import Path
 
 import numpy as np
@@ -36,13 +38,47 @@ def manifest():
     return json.loads(MANIFEST.read_text())
 
 
+NUMBER = re.compile(r"([-+]?(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?)")
+
+
+# The tables write matrices to 6 significant digits and checks to 4 (figures.table_matrices): one unit
+# in the 4th digit is 1e-3 relative, the slack allowed for another CPU's rounding.
+TABLE_RTOL = 1e-3
+
+
+def table_differences(fresh: str, committed: str) -> list[str]:
+    """Where two renderings of a table differ: the text between numbers exactly, each number within
+    TABLE_RTOL relative. On this machine the files are byte-identical (the determinism test); the
+    slack is for another CPU, whose solver iterations may round differently and move an entry by one
+    unit in its last written digit."""
+    a, b = NUMBER.split(fresh), NUMBER.split(committed)
+    if len(a) != len(b):
+        return [f"different structure ({len(a)} vs {len(b)} tokens)"]
+    out = []
+    for i, (x, y) in enumerate(zip(a, b)):
+        if i % 2 == 0:  # text between numbers
+            if x != y:
+                out.append(f"text {x!r} != {y!r}")
+        elif x != y and abs(float(x) - float(y)) > TABLE_RTOL * max(abs(float(x)), abs(float(y))):
+            out.append(f"number {x} != {y}")
+    return out
+
+
+def test_table_comparison_can_fail():
+    assert not table_differences("a 1.23456, b", "a 1.23456, b")
+    assert not table_differences("a 1.23456, b", "a 1.23457, b")  # one unit in the last digit
+    assert table_differences("a 1.23456, b", "a 1.236, b")
+    assert table_differences("mu -0.1", "mu -0.2") and table_differences("mode 2", "mode 3")
+    assert table_differences("holds 1", "fails 1") and table_differences("a 1 2", "a 1")
+
+
 def test_committed_tables_are_current(tables):
     out, artifacts = tables
     assert {a.file for a in artifacts} == {f"{s}.{e}" for s in ("table_matrices", "table_audit_summary")
                                           for e in ("md", "csv", "tex")}
     for a in artifacts:
-        assert (out / a.file).read_bytes() == (FIGURES / a.file).read_bytes(), (
-            f"figures/{a.file} is stale: run `make figures`")
+        diff = table_differences((out / a.file).read_text(), (FIGURES / a.file).read_text())
+        assert not diff, f"figures/{a.file} is stale (run `make figures`): " + "; ".join(diff[:5])
 
 
 def test_tables_are_deterministic(tables, audit_rows, tmp_path):
