@@ -26,10 +26,12 @@ REQUIRED_PER_EXAMPLE = (
 )
 REQUIRED = tuple(f"ex{k}.{name}" for k in (1, 2) for name in REQUIRED_PER_EXAMPLE)
 
-# Freshness tolerance: each committed number is compared at the precision it was written with. A
-# number written with d significant digits (6 for most evidence, 3 for simulation-derived values,
-# SIM_DIGITS) may move by one unit in its last digit between machines, which is at most 10^(1-d)
-# relative. ATOL covers round-off-level values (residuals ~1e-17) whose digits are noise.
+# Freshness tolerance: audit._clean writes every float to 6 significant digits (a shorter repr only
+# drops trailing zeros: 0.5 = 0.500000), which may move by one unit in the last digit between
+# machines: WRITTEN_RTOL = 1e-5 relative. Simulation-derived values are written to 3 digits
+# (audit.SIM_DIGITS); they belong to the claims compared loosely below. ATOL covers round-off-level
+# values (residuals ~1e-17) whose digits are noise.
+WRITTEN_RTOL = 1e-5
 ATOL = 1e-12
 # Simulation-derived evidence (closed loops, settling times) is compared loosely: a run that ends in
 # chattering near x = 0 (Example 2's printed gains read as 1e3) or is capped at max_steps has
@@ -41,7 +43,8 @@ SIM_RTOL, SIM_ATOL = 0.1, 1e-6
 # Solver-derived evidence (LMI solutions, their eigenvalue margins near the solver's tolerance,
 # bisection brackets, local maximizations) moves with the interior point iterations' rounding:
 # 1 % relative, and 1e-5 absolute for margins that sit at the solver's tolerance.
-SOLVER_CLAIMS = ("rederived_design", "published_gains_satisfy_lmi", "disturbance_condition", "adt_gamma_at_mu_zero")
+SOLVER_CLAIMS = ("rederived_design", "published_gains_satisfy_lmi", "disturbance_condition", "adt_gamma_at_mu_zero",
+                 "eq_u_dilation_argument", "control_bound_sampled")  # the last two sample the re-derived designs
 SOLVER_RTOL, SOLVER_ATOL = 1e-2, 1e-5
 
 
@@ -71,15 +74,9 @@ def test_schema(fresh):
         json.dumps(c)  # plain JSON
 
 
-def _digits(x: float) -> int:
-    """Significant digits of x as written: the shortest repr that round-trips (what json writes)."""
-    mantissa = repr(abs(float(x))).split("e")[0].replace(".", "").lstrip("0").rstrip("0")
-    return max(len(mantissa), 1)
-
-
 def _mismatches(a, b, path="$", *, rtol_floor=0.0, atol=ATOL):
     """Where two JSON values differ: structure, strings, bools and ints exactly; floats within one
-    unit of the last written digit (relative, at least ``rtol_floor``) plus ``atol``."""
+    unit of the 6th significant digit (WRITTEN_RTOL relative, at least ``rtol_floor``) plus ``atol``."""
     more = dict(rtol_floor=rtol_floor, atol=atol)
     if isinstance(a, dict) and isinstance(b, dict):
         if a.keys() != b.keys():
@@ -91,7 +88,7 @@ def _mismatches(a, b, path="$", *, rtol_floor=0.0, atol=ATOL):
         return [m for i, (x, y) in enumerate(zip(a, b)) for m in _mismatches(x, y, f"{path}[{i}]", **more)]
     if isinstance(a, float) and isinstance(b, (int, float)) and not isinstance(b, bool) or \
             isinstance(b, float) and isinstance(a, (int, float)) and not isinstance(a, bool):
-        rtol = max(10.0 ** (1 - min(_digits(a), _digits(b))), rtol_floor)
+        rtol = max(WRITTEN_RTOL, rtol_floor)
         ok = abs(a - b) <= rtol * max(abs(a), abs(b)) + atol
         return [] if ok else [f"{path}: {a} != {b} (rtol {rtol:g})"]
     return [] if type(a) is type(b) and a == b else [f"{path}: {a!r} != {b!r}"]
@@ -99,12 +96,12 @@ def _mismatches(a, b, path="$", *, rtol_floor=0.0, atol=ATOL):
 
 def test_comparer_can_fail():
     assert not _mismatches({"a": [1.23, "x", True, None]}, {"a": [1.23, "x", True, None]})
-    assert _mismatches({"a": 1.23}, {"a": 1.25})  # 3 digits: beyond one unit in the last
-    assert not _mismatches({"a": 1.23}, {"a": 1.24})
-    assert _mismatches({"a": 1.23456}, {"a": 1.23476})  # 6 digits
+    assert _mismatches({"a": 0.5}, {"a": 0.6})  # 0.5 was written as 0.500000
+    assert not _mismatches({"a": 1.23456}, {"a": 1.23457})  # one unit in the 6th digit
+    assert _mismatches({"a": 1.23456}, {"a": 1.23476})
     assert _mismatches({"a": True}, {"a": 1}) and _mismatches({"a": 1}, {"b": 1})
     assert _mismatches([1.0, 2.0], [1.0]) and _mismatches("holds", "fails")
-    assert _mismatches({"a": 8.79}, {"a": 9.36}) and not _mismatches({"a": 8.79}, {"a": 8.8})
+    assert _mismatches({"a": 8.79}, {"a": 9.36}) and not _mismatches({"a": 8.79}, {"a": 8.8}, rtol_floor=SOLVER_RTOL)
     assert not _mismatches({"a": 8.79}, {"a": 9.36}, rtol_floor=SIM_RTOL)
     assert _mismatches({"a": 8.79}, {"a": 11.0}, rtol_floor=SIM_RTOL)
 
