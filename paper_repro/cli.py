@@ -47,10 +47,11 @@ def _cmd_design(args: argparse.Namespace) -> int:
     from .model import SwitchedLinearSystem
 
     system = SwitchedLinearSystem.from_toml(args.system)
+    gain = {"gain_slack": None} if args.best_conditioned else (
+        {} if args.gain_slack is None else {"gain_slack": args.gain_slack})  # {}: the library's default
     d = design(
         system, mu=args.mu, rho=args.rho, maximize_rho=args.max_rho, lyapunov=args.lyapunov,
-        dilation=args.dilation, cond_bound=args.cond_bound, certify=not args.no_certify,
-        gain_slack=None if args.best_conditioned else args.gain_slack,
+        dilation=args.dilation, cond_bound=args.cond_bound, certify=not args.no_certify, **gain,
     )
     print(f"design for {system.name or args.system}: n={d.n}, m={d.m}, {len(d.modes)} modes, mu={d.mu}, "
           f"lyapunov={d.lyapunov}, dilation={d.dilation}")
@@ -128,8 +129,7 @@ def _bound_report(d, res) -> list[str]:
     otherwise only between switches, where the active V_sigma restarts the envelope (eq:Vssp)."""
     from .analysis import check_decay, time_to_level
 
-    rhos = d.rho if isinstance(d.rho, tuple) else (d.rho,) * len(d.modes)
-    rho = min(rhos)
+    rho = float(np.min(d.rho))  # rho_min for mode-dependent rates
     single = d.lyapunov == "common" and d.dilation == "common"
     # simulate records a switching instant twice; with one V it is continuous there, keep one sample
     keep = np.concatenate([[True], np.diff(res.t) > 0]) if single else slice(None)
@@ -191,9 +191,9 @@ def build_parser() -> argparse.ArgumentParser:
                    help="common (Theorem 1, eq:u) or mode-dependent (Theorem 3, eq:u_M) Lyapunov functions")
     d.add_argument("--dilation", choices=("common", "per-mode"), default="common",
                    help="per-mode: a G0_i per mode, beyond the paper (its switching theorems do not cover it)")
-    d.add_argument("--gain-slack", type=float, default=1.1, metavar="S",
+    d.add_argument("--gain-slack", type=float, default=None, metavar="S",
                    help="after the best-conditioned X, minimize the gains with cond(X) <= S times its optimum "
-                        "(default 1.1)")
+                        "(default: paper_repro.synthesis.GAIN_SLACK)")
     d.add_argument("--best-conditioned", action="store_true", help="skip the gain stage: the best-conditioned X")
     d.add_argument("--no-certify", action="store_true", help="skip the exact rational certificate")
     d.add_argument("--json", metavar="OUT", help="write the design file (JSON)")

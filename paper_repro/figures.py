@@ -609,11 +609,11 @@ def table_matrices() -> Table:
                  header=("example", "design", "mode", "quantity", "value", "holds"), rows=tuple(rows), note=note)
 
 
-def _audit_rows() -> tuple[tuple[str, str, str], ...]:
-    """(id, verdict, where) of every audited claim."""
+def _audit_rows(report=None) -> tuple[tuple[str, str, str], ...]:
+    """(id, verdict, where) of every audited claim, from ``report`` (an audit.AuditReport) or a fresh run."""
     from . import audit
 
-    return tuple((c.id, c.verdict, c.where) for c in audit.run_audit().claims)
+    return tuple((c.id, c.verdict, c.where) for c in (report or audit.run_audit()).claims)
 
 
 def table_audit_summary(rows: Sequence[tuple[str, str, str]]) -> Table:
@@ -693,7 +693,7 @@ def make_all(*, outdir: str | Path = "figures", audit_markdown: str | Path | Non
     outdir.mkdir(parents=True, exist_ok=True)
     artifacts = make_figures(outdir=outdir)
     report = audit.run_audit()
-    artifacts += make_tables(outdir=outdir, audit_rows=tuple((c.id, c.verdict, c.where) for c in report.claims))
+    artifacts += make_tables(outdir=outdir, audit_rows=_audit_rows(report))
     audit.write_json(report, outdir / "audit.json")
     artifacts.append(Artifact(file="audit.json", paper_label=None, variant=None,
                               caption="Every audited claim with its verdict, evidence and reproducing command "

@@ -444,7 +444,8 @@ def _smaller_gains(ms: _ModeSet, out: _Outcome, notes: list[str], *, slack: floa
     reasons: list[str] = []
     refined = _solve_and_verify(ms, out.rho, "CLARABEL", reasons, t_cap=t_cap)
     if refined is None or refined.kind != "feasible":
-        notes.append(f"{_fmt_modes(ms.labels)}: the gain stage gave no verified answer ({'; '.join(reasons)}); "
+        why = "; ".join(reasons) if refined is None else refined.reason  # an infeasible outcome carries its own
+        notes.append(f"{_fmt_modes(ms.labels)}: the gain stage gave no verified answer ({why}); "
                      "the best-conditioned design is returned")
         return out
     return refined
