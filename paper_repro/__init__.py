@@ -2,7 +2,7 @@
 "Accelerated Stabilization of Switched Linear MIMO Systems using Generalized Homogeneity".
 
 Pipeline (one module per concept):
-model -> homogeneity (dilation) -> hnorm -> synthesis -> controller -> simulate -> analysis -> audit / figures.
+model -> homogeneity (dilation) -> hnorm -> synthesis -> controller -> simulate -> bounds, decay, disturbance, dwell -> audit / figures.
 """
 
 __version__ = "0.1.0"

@@ -29,8 +29,9 @@ import scipy.linalg
 import sympy
 
 from . import paper, scenarios
-from .analysis import (DisturbanceClass, check_decay, check_settling, envelope, fixed_time_to_level, kappa_everywhere,
-                       kappa_outside, printed_nfxts_time, settling_time, time_to_level, ultimate_bound)
+from .bounds import envelope, fixed_time_to_level, printed_nfxts_time, settling_time, time_to_level
+from .decay import check_decay, check_settling
+from .disturbance import DisturbanceClass, kappa_everywhere, kappa_outside, ultimate_bound
 from .homogeneity import admissible_mu, homogenize, solve_homogeneity, solve_per_mode
 from .model import SwitchedLinearSystem, controllability
 from .synthesis import largest_rho, verify

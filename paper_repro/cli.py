@@ -127,7 +127,8 @@ def _bound_report(d, res) -> list[str]:
     eq:finite_time_stability for mu < 0, eq:exp_stability for mu = 0, the level time for mu > 0).
     With one Lyapunov function (common P and dilation) they hold on the whole run (Theorem 1);
     otherwise only between switches, where the active V_sigma restarts the envelope (eq:Vssp)."""
-    from .analysis import check_decay, time_to_level
+    from .bounds import time_to_level
+    from .decay import check_decay
 
     rho = float(np.min(d.rho))  # rho_min for mode-dependent rates
     single = d.lyapunov == "common" and d.dilation == "common"

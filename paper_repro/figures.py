@@ -15,14 +15,14 @@ The simulation set-up (switching signal, horizon, disturbance, x0 from the paper
 
 - ``lyapunov_ex1``/``lyapunov_ex2``: V(t) = ||x(t)||_{d,sigma(t)} (the active mode's homogeneous norm)
   without disturbance against the bound of eq:lyapunov_decay, d/dt ||x||_d <= -rho ||x||_d^{1+mu},
-  integrated from v(0) = V(0) (``analysis.envelope``):
+  integrated from v(0) = V(0) (``bounds.envelope``):
   v(t) = (v0^{-mu} + mu rho t)^{-1/mu}. With mode-dependent norms V jumps at switches, and the bound
-  is checked both from t = 0 and restarted at every switch (``analysis.check_decay`` per segment);
+  is checked both from t = 0 and restarted at every switch (``decay.check_decay`` per segment);
 - ``montecarlo_settling``: for Example 1 re-derived, seeded random x0 on the Euclidean sphere
   |x0| = |x0_paper| and random switching signals with a minimum dwell (plus constant-mode runs as a
   control group), simulated as one sampled-data batch (``simulate.simulate_batch``, explicit ZOH),
   the measured time to V <= SETTLE_RTOL V(0) against the bound of eq:finite_time_stability,
-  T(x0) <= ||x0||_d^{-mu} / (-mu rho) (``analysis.settling_time``);
+  T(x0) <= ||x0||_d^{-mu} / (-mu rho) (``bounds.settling_time``);
 - tables (Markdown, CSV, LaTeX fragment): ``table_matrices`` (printed and re-derived G0, Gd, K0_i,
   K_i, P_i with the same checks for both: identity residuals of eq:homogeneous_identities, the LMI
   block of eq:homogeneous_identitiesf / eq:MLF_LMI at the stated rho, the largest rho it allows,
@@ -52,7 +52,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
-from . import analysis, paper, scenarios, synthesis  # noqa: E402
+from . import bounds, decay, paper, scenarios, synthesis  # noqa: E402
 from .homogeneity import RESIDUAL_TOL, identity_residuals  # noqa: E402
 from .simulate import SETTLE_RTOL, SimulationResult, SwitchingTable, random_switching_signals, simulate_batch  # noqa: E402
 
@@ -362,7 +362,7 @@ def figure_states_inputs(*, k: int, outdir: Path) -> list[Artifact]:
 class DecaySummary:
     """The bound of eq:lyapunov_decay checked on V(t): from t = 0 and restarted at every switch."""
 
-    from_start: analysis.DecayCheck
+    from_start: decay.DecayCheck
     per_segment_holds: bool
     per_segment_worst_excess: float
     settling_bound: float | None
@@ -385,16 +385,16 @@ def _segments(res: SimulationResult) -> list[slice]:
 
 
 def decay_summary(res: SimulationResult, *, mu: float, rho: float) -> DecaySummary:
-    """Check V against v' = -rho v^{1+mu} (``analysis.check_decay``): over [0, T] from V(0) (at a
+    """Check V against v' = -rho v^{1+mu} (``decay.check_decay``): over [0, T] from V(0) (at a
     switching instant the larger of the two values of V is used), and restarted in each segment."""
     t_unique, inverse = np.unique(res.t, return_inverse=True)
     V_max = np.zeros(t_unique.size)
     np.maximum.at(V_max, inverse, res.V)
-    start = analysis.check_decay(t_unique, V_max, mu=mu, rho=rho)
-    segs = [analysis.check_decay(res.t[s], res.V[s], mu=mu, rho=rho) for s in _segments(res)]
+    start = decay.check_decay(t_unique, V_max, mu=mu, rho=rho)
+    segs = [decay.check_decay(res.t[s], res.V[s], mu=mu, rho=rho) for s in _segments(res)]
     return DecaySummary(from_start=start, per_segment_holds=all(c.holds for c in segs),
                         per_segment_worst_excess=max(c.max_excess for c in segs),
-                        settling_bound=analysis.settling_time(res.V[0], mu=mu, rho=rho) if mu < 0 else None)
+                        settling_bound=bounds.settling_time(res.V[0], mu=mu, rho=rho) if mu < 0 else None)
 
 
 def figure_lyapunov(*, k: int, outdir: Path) -> list[Artifact]:
@@ -408,7 +408,7 @@ def figure_lyapunov(*, k: int, outdir: Path) -> list[Artifact]:
         t = np.linspace(0.0, scenarios.HORIZON[k], 2001)
         curves += [Curve(label=f"{name}: V(t)", t=res.t, y=res.V, style={"color": color}),
                    Curve(label=f"{name}: bound, mu = {v.mu:g}, rho = {rho:g}", t=t,
-                         y=analysis.envelope(t, v0=res.V[0], mu=v.mu, rho=rho), style={"color": color, "ls": "--"},
+                         y=bounds.envelope(t, v0=res.V[0], mu=v.mu, rho=rho), style={"color": color, "ls": "--"},
                          sets_ylim=False)]
         texts.append(f"{name} (mu = {v.mu:g}, rho = {rho:g}): {Outcome.of(res).describe()}; "
                      f"{decay_summary(res, mu=v.mu, rho=rho).describe()}; {_rho_text(v)}")
@@ -452,7 +452,7 @@ def monte_carlo(setup: MonteCarloSetup = MONTE_CARLO) -> MonteCarloResult:
     res = simulate_batch(v.system, v.controller, x0=X0, t_final=setup.t_final, h=setup.h, switching=signals)
     rho = float(np.min(v.rho))
     V0 = res.V[:, 0]
-    bound = np.array([analysis.settling_time(a, mu=v.mu, rho=rho) for a in V0])
+    bound = np.array([bounds.settling_time(a, mu=v.mu, rho=rho) for a in V0])
     return MonteCarloResult(group=np.array(group), V0=V0, bound=bound, measured=res.settled_at)
 
 

@@ -12,7 +12,7 @@ Tolerances (DESIGN.md: identities at 1e-9 relative, the homogeneous norm at 1e-1
   the synthesis' bound, gains up to ~1e3): ~1e-8, so 1e-6 leaves two digits;
 - trajectories integrated at rtol 1e-10 are compared at 1e-6 relative (a few hundred steps each
   contribute ~rtol to the global error), and checked against the comparison envelopes with
-  :func:`paper_repro.analysis.check_decay`'s defaults (rtol 1e-6, atol 1e-9).
+  :func:`paper_repro.decay.check_decay`'s defaults (rtol 1e-6, atol 1e-9).
 """
 
 from __future__ import annotations
@@ -26,7 +26,7 @@ import scipy.linalg
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from paper_repro import analysis
+from paper_repro import bounds, decay, dwell
 from paper_repro.controller import HomogeneousController
 from paper_repro.design import design
 from paper_repro.dilation import Dilation
@@ -369,7 +369,7 @@ def trajectory(case, sign=-1, switching_seed=0, level=1.0, t_final=None):
     ctrl = d.controller()
     x0 = unit_x0(ctrl, g.system.n, seed=case[0], level=level)
     if t_final is None:
-        t_final = 1.2 * analysis.settling_time(level, mu=d.mu, rho=d.rho)
+        t_final = 1.2 * bounds.settling_time(level, mu=d.mu, rho=d.rho)
     sw = RandomDwellSwitching(min_dwell=0.02, n_modes=g.system.N, seed=switching_seed)
     return g, d, ctrl, simulate(g.system, ctrl, x0=x0, t_final=t_final, switching=sw, rtol=SIM_RTOL)
 
@@ -383,10 +383,10 @@ def test_theorem1_decay_settling_and_control_bound_along_random_switching(case):
     g, d, ctrl, res = trajectory(case)
     assert res.switch_times.size >= (5 if g.system.N > 1 else 0)
     assert res.stop_reason == "settled", res.message
-    assert analysis.check_decay(*common_record(res), mu=d.mu, rho=d.rho).holds
+    assert decay.check_decay(*common_record(res), mu=d.mu, rho=d.rho).holds
     # the settle event puts the last sample on V = threshold to brentq's accuracy: 1e-9 relative slack
-    st_ = analysis.check_settling(*common_record(res), mu=d.mu, rho=d.rho, threshold=res.settle_threshold * (1 + 1e-9))
-    assert st_.holds and res.settled_at <= analysis.settling_time(res.V[0], mu=d.mu, rho=d.rho)
+    st_ = decay.check_settling(*common_record(res), mu=d.mu, rho=d.rho, threshold=res.settle_threshold * (1 + 1e-9))
+    assert st_.holds and res.settled_at <= bounds.settling_time(res.V[0], mu=d.mu, rho=d.rho)
     bound = ctrl.control_bound(res.x, res.sigma)
     assert np.all(np.linalg.norm(res.u, axis=1) <= bound * (1 + IDENTITY_RTOL))
 
@@ -398,7 +398,7 @@ def test_broken_theorem1_trajectory_checks_detect_violations():
     g, d, ctrl, res = trajectory(CASES[2])
     achieved = _measured_rate(res, d)
     assert achieved >= d.rho * (1 - DECAY_RTOL)  # the property itself
-    assert not analysis.check_decay(*common_record(res), mu=d.mu, rho=1.3 * achieved).holds
+    assert not decay.check_decay(*common_record(res), mu=d.mu, rho=1.3 * achieved).holds
     K0x = np.linalg.norm(np.einsum("kij,kj->ki", ctrl.K0[res.sigma], res.x), axis=1)
     wrong = K0x + ctrl.k_tilde[res.sigma] * res.V ** (1 - d.mu)
     assert np.any(np.linalg.norm(res.u, axis=1) > wrong * (1 + IDENTITY_RTOL))
@@ -419,13 +419,13 @@ def test_theorem1_nearly_fixed_time_bound_independent_of_x0(case):
     t >= r^{-mu} / (mu rho) (r = 1: the printed 1/(mu rho)), whatever x0; V decreases throughout."""
     g, d = designed(case, 1)
     r = 1.0
-    T = analysis.fixed_time_to_level(r, mu=d.mu, rho=d.rho)
-    assert T == pytest.approx(analysis.printed_nfxts_time(mu=d.mu, rho=d.rho))
+    T = bounds.fixed_time_to_level(r, mu=d.mu, rho=d.rho)
+    assert T == pytest.approx(bounds.printed_nfxts_time(mu=d.mu, rho=d.rho))
     for level in (10.0, 1000.0):
         _, _, _, res = trajectory(case, 1, switching_seed=1, level=level, t_final=T)
         assert res.stop_reason in ("t_final", "settled")
         assert res.V[-1] <= r
-        assert analysis.check_decay(*common_record(res), mu=d.mu, rho=d.rho).holds
+        assert decay.check_decay(*common_record(res), mu=d.mu, rho=d.rho).holds
 
 
 # ==================================================================================================
@@ -439,7 +439,7 @@ def _scaled_pair(case, sign, s, *, time_sign=1, coefficients="common"):
     ctrl = d.controller()
     N, mu = g.system.N, d.mu
     x0 = unit_x0(ctrl, g.system.n, seed=3)
-    horizon = 0.5 * (analysis.settling_time(1.0, mu=mu, rho=d.rho) if mu < 0 else 3.0)
+    horizon = 0.5 * (bounds.settling_time(1.0, mu=mu, rho=d.rho) if mu < 0 else 3.0)
     rng = np.random.default_rng(4)
     times = np.concatenate([[0.0], np.cumsum(rng.uniform(0.05, 0.3, size=40))])
     times = times[times < horizon]
@@ -498,8 +498,8 @@ def mlf(case, sign=-1, gain_slack=GAIN_SLACK):
     g, d = designed(case, sign, coefficients="any", lyapunov="multiple", gain_slack=gain_slack)
     ctrl = d.controller()
     Ps = list(ctrl.P)
-    jb = analysis.jump_bound(Ps, Gd=ctrl.Gd[0], mu=d.mu, n_samples=2048, n_starts=2)
-    ne = analysis.norm_equivalence(Ps, Gd=ctrl.Gd[0], P_ref=Ps[0], n_samples=2048, n_starts=2)
+    jb = dwell.jump_bound(Ps, Gd=ctrl.Gd[0], mu=d.mu, n_samples=2048, n_starts=2)
+    ne = dwell.norm_equivalence(Ps, Gd=ctrl.Gd[0], P_ref=Ps[0], n_samples=2048, n_starts=2)
     return g, d, ctrl, jb, ne
 
 
@@ -511,13 +511,13 @@ def test_theorem3_minimum_dwell_time_gives_convergence(case):
     g, d, ctrl, jb, ne = mlf(case)
     rho_min = min(d.rho)
     x0 = unit_x0(ctrl, g.system.n, seed=5)
-    dwell = analysis.minimum_dwell_time(gamma=jb.gamma, mu=d.mu, V0=ctrl.lyapunov(x0, 0), rho=d.rho)
-    assert dwell.tau > 0
-    horizon = 20 * analysis.settling_time(1.0, mu=d.mu, rho=rho_min) * jb.ratio_sup
-    res = simulate(g.system, ctrl, x0=x0, t_final=horizon, switching=PeriodicSwitching(dwell.tau, g.system.N),
+    mdt = dwell.minimum_dwell_time(gamma=jb.gamma, mu=d.mu, V0=ctrl.lyapunov(x0, 0), rho=d.rho)
+    assert mdt.tau > 0
+    horizon = 20 * bounds.settling_time(1.0, mu=d.mu, rho=rho_min) * jb.ratio_sup
+    res = simulate(g.system, ctrl, x0=x0, t_final=horizon, switching=PeriodicSwitching(mdt.tau, g.system.N),
                    rtol=SIM_RTOL)
     assert res.stop_reason == "settled", res.message
-    assert analysis.check_decay(res.t, res.V, mu=d.mu, rho=rho_min, sigma=res.sigma).holds
+    assert decay.check_decay(res.t, res.V, mu=d.mu, rho=rho_min, sigma=res.sigma).holds
 
 
 def test_broken_theorem3_fast_switching_diverges():
@@ -530,8 +530,8 @@ def test_broken_theorem3_fast_switching_diverges():
     1.2 to 2.2 over 8 to 24 s), a weaker demonstration; the dwell time is sufficient, not necessary."""
     g, d, ctrl, jb, ne = mlf(MLF_CASES[2], gain_slack=None)
     x0 = unit_x0(ctrl, g.system.n, seed=5)
-    dwell = analysis.minimum_dwell_time(gamma=jb.gamma, mu=d.mu, V0=ctrl.lyapunov(x0, 0), rho=d.rho)
-    assert dwell.tau > 100 * 0.005
+    mdt = dwell.minimum_dwell_time(gamma=jb.gamma, mu=d.mu, V0=ctrl.lyapunov(x0, 0), rho=d.rho)
+    assert mdt.tau > 100 * 0.005
     res = simulate(g.system, ctrl, x0=x0, t_final=8.0, switching=PeriodicSwitching(0.005, g.system.N), rtol=1e-8)
     assert res.stop_reason == "t_final"
     assert res.V_modes[-1].min() > 2 * res.V_modes[0].max()
@@ -547,11 +547,11 @@ def test_cor_sddt_state_dependent_dwell_time(case):
     ref = ctrl.norms[0]
 
     def tau(x, sigma):
-        return 1.01 * float(analysis.state_dependent_dwell_time(ref(x), mu=d.mu, gamma=jb.gamma, c1=ne.c1, c2=ne.c2,
+        return 1.01 * float(dwell.state_dependent_dwell_time(ref(x), mu=d.mu, gamma=jb.gamma, c1=ne.c1, c2=ne.c2,
                                                                 rho=d.rho).tau)
 
     x0 = unit_x0(ctrl, g.system.n, seed=6)
-    horizon = 50 * analysis.settling_time(1.0, mu=d.mu, rho=min(d.rho))
+    horizon = 50 * bounds.settling_time(1.0, mu=d.mu, rho=min(d.rho))
     res = simulate(g.system, ctrl, x0=x0, t_final=horizon,
                    switching=StateDependentDwellSwitching(tau=tau, n_modes=g.system.N), rtol=SIM_RTOL)
     assert res.stop_reason == "settled", res.message
@@ -616,12 +616,12 @@ def test_theorem_disturbances_decay_with_eta(case, profile):
         r = decay_ratios(ctrl, g.system, X, mode, omega=lambda X: np.array([omega(0.0, x) for x in X]))
         assert np.all(r <= -(d.rho - kappa) * (1 - DECAY_RTOL))
     x0 = unit_x0(ctrl, g.system.n, seed=9)
-    eta = analysis.decay_rate(rho=d.rho, kappa=kappa)
-    res = simulate(g.system, ctrl, x0=x0, t_final=1.2 * analysis.settling_time(1.0, mu=d.mu, rho=d.rho, kappa=kappa),
+    eta = bounds.decay_rate(rho=d.rho, kappa=kappa)
+    res = simulate(g.system, ctrl, x0=x0, t_final=1.2 * bounds.settling_time(1.0, mu=d.mu, rho=d.rho, kappa=kappa),
                    switching=RandomDwellSwitching(0.05, g.system.N, seed=2), omega=omega, rtol=SIM_RTOL)
     assert res.stop_reason == "settled", res.message
-    assert analysis.check_decay(*common_record(res), mu=d.mu, rho=d.rho, kappa=kappa).holds
-    assert res.settled_at <= analysis.settling_time(res.V[0], mu=d.mu, rho=eta)
+    assert decay.check_decay(*common_record(res), mu=d.mu, rho=d.rho, kappa=kappa).holds
+    assert res.settled_at <= bounds.settling_time(res.V[0], mu=d.mu, rho=eta)
 
 
 def test_broken_theorem_disturbances_kappa_beyond_every_decay_rate():
@@ -640,7 +640,7 @@ def test_broken_theorem_disturbances_kappa_beyond_every_decay_rate():
     res = simulate(g.system, ctrl, x0=x0, t_final=2.0, switching=RandomDwellSwitching(0.05, g.system.N, seed=2),
                    omega=omega, rtol=SIM_RTOL)
     assert res.V[-1] > res.V[0] and np.all(np.diff(res.V) >= -1e-12 * res.V[:-1])
-    assert not analysis.check_decay(*common_record(res), mu=d.mu, rho=d.rho, kappa=0.5 * d.rho).holds
+    assert not decay.check_decay(*common_record(res), mu=d.mu, rho=d.rho, kappa=0.5 * d.rho).holds
 
 
 def test_theorem_disturbances2_mode_dependent():
@@ -654,7 +654,7 @@ def test_theorem_disturbances2_mode_dependent():
     d = design(g.system, mu=degree(g, -1), rho=RHO, lyapunov="multiple", certify=False)
     ctrl = d.controller()
     Ps, Gd, mu = list(ctrl.P), ctrl.Gd[0], d.mu
-    jb = analysis.jump_bound(Ps, Gd=Gd, mu=mu, n_samples=2048, n_starts=2)
+    jb = dwell.jump_bound(Ps, Gd=Gd, mu=mu, n_samples=2048, n_starts=2)
     # (V_1 / V_sigma)^mu = (V_sigma / V_1)^{|mu|} <= ratios[0, sigma]^{|mu|} for mu < 0
     factor = np.array([1.01 * jb.ratios[0, j] ** abs(mu) for j in range(g.system.N)])
     c = 0.5 * min(np.array(d.rho) / factor)
@@ -667,12 +667,12 @@ def test_theorem_disturbances2_mode_dependent():
                 kappa[j] * ctrl.norms[j](x) ** mu * (1 + IDENTITY_RTOL)
     eta = np.array(d.rho) - kappa
     x0 = unit_x0(ctrl, g.system.n, seed=11)
-    dwell = analysis.minimum_dwell_time(gamma=jb.gamma, mu=mu, V0=ctrl.lyapunov(x0, 0), rho=d.rho, kappa=kappa)
-    assert dwell.label == "eq:MDT2"
-    res = simulate(g.system, ctrl, x0=x0, t_final=40 * analysis.settling_time(1.0, mu=mu, rho=min(eta)),
-                   switching=PeriodicSwitching(dwell.tau, g.system.N), omega=omega, rtol=SIM_RTOL)
+    mdt = dwell.minimum_dwell_time(gamma=jb.gamma, mu=mu, V0=ctrl.lyapunov(x0, 0), rho=d.rho, kappa=kappa)
+    assert mdt.label == "eq:MDT2"
+    res = simulate(g.system, ctrl, x0=x0, t_final=40 * bounds.settling_time(1.0, mu=mu, rho=min(eta)),
+                   switching=PeriodicSwitching(mdt.tau, g.system.N), omega=omega, rtol=SIM_RTOL)
     assert res.stop_reason == "settled", res.message
-    assert analysis.check_decay(res.t, res.V, mu=mu, rho=min(d.rho), kappa=max(kappa), sigma=res.sigma).holds
+    assert decay.check_decay(res.t, res.V, mu=mu, rho=min(d.rho), kappa=max(kappa), sigma=res.sigma).holds
 
 
 # ==================================================================================================
@@ -680,17 +680,17 @@ def test_theorem_disturbances2_mode_dependent():
 # ==================================================================================================
 
 def test_check_decay_accepts_the_switching_layout_of_simulate():
-    """analysis.check_decay(sigma=...) restarts the envelope where sigma changes, which needs the
+    """decay.check_decay(sigma=...) restarts the envelope where sigma changes, which needs the
     two samples simulate records at a switching instant (same t, old then new mode). It used to
     reject any repeated time; a repeat without a mode change is still an error."""
     t = [0.0, 1.0, 1.0, 2.0]
     V = [1.0, 0.5, 0.8, 0.4]  # V_sigma jumps up at the switch (eq:Vssp), decays on each segment
-    assert analysis.check_decay(t, V, mu=0.0, rho=0.5, sigma=[0, 0, 1, 1]).holds
-    assert not analysis.check_decay(t, [1.0, 0.5, 0.8, 0.7], mu=0.0, rho=0.5, sigma=[0, 0, 1, 1]).holds
+    assert decay.check_decay(t, V, mu=0.0, rho=0.5, sigma=[0, 0, 1, 1]).holds
+    assert not decay.check_decay(t, [1.0, 0.5, 0.8, 0.7], mu=0.0, rho=0.5, sigma=[0, 0, 1, 1]).holds
     with pytest.raises(Exception, match="increasing"):
-        analysis.check_decay(t, V, mu=0.0, rho=0.5, sigma=[0, 0, 0, 0])
+        decay.check_decay(t, V, mu=0.0, rho=0.5, sigma=[0, 0, 0, 0])
     with pytest.raises(Exception, match="increasing"):
-        analysis.check_decay(t, V, mu=0.0, rho=0.5)
+        decay.check_decay(t, V, mu=0.0, rho=0.5)
 
 
 @pytest.mark.parametrize("n,m,N", [(5, 1, 1), (6, 3, 4)])

@@ -1,0 +1,223 @@
+"""Mode-dependent Lyapunov functions and dwell times (Theorem theorem:free_disturbances_MLF).
+
+V_i = ||.||_{d,i} induced by P_i: gamma of eq:Vssp (``jump_bound``) and c1, c2 of eq:ILF_emode
+(``norm_equivalence``); the dwell times of eq:cdt_FTS and eq:MDT2 (``minimum_dwell_time``), eq:ADT and
+eq:ADT2 (``average_dwell_time``), Corollary cor:sddt (``state_dependent_dwell_time``). Suprema over
+the sphere: :mod:`paper_repro.sphere`.
+"""
+
+from __future__ import annotations
+
+import itertools
+import math
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+import numpy as np
+
+from paper_repro.bounds import decay_rate, real_parameter
+from paper_repro.errors import ModelError
+from paper_repro.hnorm import HomogeneousNorm
+from paper_repro.sphere import SearchReport, sphere_sup
+
+__all__ = ["DwellTime", "JumpBound", "NormEquivalence", "StateDependentDwellTime", "average_dwell_time",
+           "jump_bound", "minimum_dwell_time", "norm_equivalence", "state_dependent_dwell_time"]
+
+
+def _norms(Ps: Sequence, Gd, tol: float) -> list[HomogeneousNorm]:
+    if len(Ps) < 1:
+        raise ModelError("need at least one Lyapunov matrix P_i")
+    return [HomogeneousNorm(Gd=Gd, P=P, tol=tol) for P in Ps]
+
+
+@dataclass(frozen=True)
+class JumpBound:
+    """eq:Vssp: V_j(x)^{|mu|} <= gamma V_i(x)^{|mu|} for all modes i, j and x.
+
+    ``ratios[i, j]`` = sup_x V_j(x)/V_i(x) (V_i = ||.||_{d,i} induced by P_i; degree 0 homogeneous,
+    so a sup over the unit sphere of V_i), 1 on the diagonal; ``ratio_sup`` its maximum, attained for
+    ``pair`` = (i, j) (0-based) at ``x``; ``gamma`` = ratio_sup^{|mu|}. At mu = 0 the printed
+    eq:Vssp gives gamma = 1 whatever the P_i: the ratio itself (power 1) is what an average dwell-time
+    argument for mu = 0 needs (``ratio_sup``).
+    """
+
+    mu: float
+    ratios: np.ndarray
+    ratio_sup: float
+    gamma: float
+    pair: tuple[int, int]
+    x: np.ndarray | None
+    searches: tuple[SearchReport, ...]
+
+
+def jump_bound(Ps: Sequence, *, Gd, mu: float, n_samples: int = 4096, n_starts: int = 4, seed: int = 0,
+               tol: float = 1e-12) -> JumpBound:
+    """gamma of eq:Vssp for the canonical homogeneous norms induced by P_1, ..., P_N (each (n, n)).
+
+    For each ordered pair (i, j), i != j: sup of V_j over {z : z^T P_i z = 1} (= {V_i = 1}).
+    """
+    mu = real_parameter(mu, "mu")
+    norms = _norms(Ps, Gd, tol)
+    N = len(norms)
+    ratios = np.ones((N, N))
+    best, pair, x_best, searches = 1.0, (0, 0), None, []
+    for i, j in itertools.permutations(range(N), 2):
+        # A HomogeneousNorm called on one point (n,) takes its fast scalar path.
+        value, z, report = sphere_sup(norms[j], norms[i].P, n_samples=n_samples, n_starts=n_starts, seed=seed,
+                                       label=f"sup V_{j + 1} on the unit sphere of V_{i + 1}", f_point=norms[j])
+        ratios[i, j] = value
+        searches.append(report)
+        if value > best:
+            best, pair, x_best = value, (i, j), z
+    return JumpBound(mu=mu, ratios=ratios, ratio_sup=best, gamma=best ** abs(mu), pair=pair, x=x_best,
+                     searches=tuple(searches))
+
+
+@dataclass(frozen=True)
+class NormEquivalence:
+    """eq:ILF_emode: c1 ||x||_d <= V_i(x) <= c2 ||x||_d for all modes i and x.
+
+    ``lower[i]``, ``upper[i]``: inf and sup of V_i over the unit sphere of the reference norm;
+    c1 = min lower, c2 = max upper. ``reference`` says which ||.||_d (induced by ``P_ref``).
+    """
+
+    c1: float
+    c2: float
+    lower: np.ndarray
+    upper: np.ndarray
+    P_ref: np.ndarray
+    reference: str
+    searches: tuple[SearchReport, ...]
+
+
+def norm_equivalence(Ps: Sequence, *, Gd, P_ref=None, n_samples: int = 4096, n_starts: int = 4, seed: int = 0,
+                     tol: float = 1e-12) -> NormEquivalence:
+    """c1, c2 of eq:ILF_emode relative to the canonical homogeneous norm induced by sqrt(x^T P_ref x).
+
+    Which ||.||_d the paper means there is not said. Default P_ref = I: the Notation's "canonical
+    homogeneous norm induced by ||.||" with ||x|| = sqrt(x^T x) (the Euclidean norm); it needs
+    Gd + Gd^T > 0 (ModelError otherwise). The alternative is P_ref = P_k, the Lyapunov function of one
+    mode (then lower[k] = upper[k] = 1). Both are degree-1 homogeneous, so the bounds are extrema
+    over the unit sphere {z^T P_ref z = 1}.
+    """
+    norms = _norms(Ps, Gd, tol)
+    n = norms[0].n
+    P_ref = np.eye(n) if P_ref is None else np.asarray(P_ref, dtype=float)
+    ref = HomogeneousNorm(Gd=Gd, P=P_ref, tol=tol)  # validates P_ref Gd + Gd^T P_ref > 0
+    lower, upper, searches = [], [], []
+    for i, V in enumerate(norms):
+        hi, _, rep_hi = sphere_sup(V, ref.P, n_samples=n_samples, n_starts=n_starts, seed=seed,
+                                    label=f"sup V_{i + 1} on the reference unit sphere", f_point=V)
+        neg_lo, _, rep_lo = sphere_sup(lambda Z, V=V: -V(Z), ref.P, n_samples=n_samples, n_starts=n_starts,
+                                        seed=seed, label=f"inf V_{i + 1} on the reference unit sphere (negated)",
+                                        f_point=lambda z, V=V: -V(z))
+        lower.append(-neg_lo)
+        upper.append(hi)
+        searches += [rep_lo, rep_hi]
+    reference = ("the canonical homogeneous norm induced by the Euclidean norm (P_ref = I)"
+                 if np.array_equal(P_ref, np.eye(n)) else "the canonical homogeneous norm induced by P_ref")
+    return NormEquivalence(c1=min(lower), c2=max(upper), lower=np.array(lower), upper=np.array(upper),
+                           P_ref=ref.P, reference=reference, searches=tuple(searches))
+
+
+# ==================================================================================================
+# Dwell times
+# ==================================================================================================
+
+def _eta_min(rho, kappa) -> tuple[float, bool]:
+    """min_sigma (rho_sigma - kappa_sigma) for scalars or per-mode sequences; and whether kappa > 0."""
+    rho_v = np.atleast_1d(np.asarray(rho, dtype=float))
+    kappa_v = np.broadcast_to(np.atleast_1d(np.asarray(kappa, dtype=float)), rho_v.shape)
+    etas = [decay_rate(rho=r, kappa=k) for r, k in zip(rho_v, kappa_v)]
+    return min(etas), bool(np.any(kappa_v > 0))
+
+
+def _gamma(gamma) -> float:
+    g = real_parameter(gamma, "gamma")
+    if g < 1:
+        raise ModelError(f"gamma of eq:Vssp is >= 1 (take i = j), got {g}")
+    return g
+
+
+@dataclass(frozen=True)
+class DwellTime:
+    """A dwell-time condition on the switching signal: inter-switch times (or tau_d) ``relation`` ``tau``.
+
+    ``rate`` is rho_min (or eta_min when disturbed); ``label`` the paper's equation.
+    """
+
+    tau: float
+    relation: str
+    rate: float
+    label: str
+    formula: str
+
+
+def minimum_dwell_time(*, gamma: float, mu: float, V0: float, rho, kappa=0.0) -> DwellTime:
+    """eq:cdt_FTS: tau >= -(gamma - 1) / (mu gamma rho_min) V0^{-mu}, mu in [-1, 0).
+
+    rho, kappa: scalars or per-mode sequences; with kappa > 0 the rate is eta_min = min(rho - kappa)
+    (eq:MDT2, whose proof repeats that of eq:cdt_FTS with eta). V0 = V_{sigma_0}(x0).
+    """
+    mu, g, V0 = real_parameter(mu, "mu"), _gamma(gamma), real_parameter(V0, "V0")
+    if not mu < 0:
+        raise ModelError(f"eq:cdt_FTS is stated for mu < 0, got mu = {mu}")
+    rate, disturbed = _eta_min(rho, kappa)
+    tau = -(g - 1.0) / (mu * g * rate) * V0 ** (-mu)
+    return DwellTime(tau=tau, relation=">=", rate=rate, label="eq:MDT2" if disturbed else "eq:cdt_FTS",
+                     formula="-(gamma - 1) / (mu gamma rate) V0^(-mu)")
+
+
+def average_dwell_time(*, gamma: float, rho, kappa=0.0) -> DwellTime:
+    """eq:ADT: tau_d > ln(gamma) / rho_min (eq:ADT2 with eta_min when kappa > 0); mu = 0.
+
+    With gamma from eq:Vssp at mu = 0 this is tau_d > 0 (see ``JumpBound``); pass
+    ``JumpBound.ratio_sup`` for the usual average dwell-time argument.
+    """
+    g = _gamma(gamma)
+    rate, disturbed = _eta_min(rho, kappa)
+    return DwellTime(tau=math.log(g) / rate, relation=">", rate=rate, label="eq:ADT2" if disturbed else "eq:ADT",
+                     formula="ln(gamma) / rate")
+
+
+@dataclass(frozen=True)
+class StateDependentDwellTime:
+    """Corollary cor:sddt: t_{k+1} - t_k > tau(x(t_k)), for values ``norm_x`` = ||x(t_k)||_d.
+
+    ``tau`` follows from the corollary's proof: for mu < 0 the decay condition
+    gamma [c2^{-mu} v^{-mu} + mu rho_min tau] < c1^{-mu} v^{-mu} gives
+    tau > (c2^{-mu} - c1^{-mu}/gamma) v^{-mu} / (-mu rho_min); for mu > 0,
+    tau > (gamma c1^{-mu} - c2^{-mu}) v^{-mu} / (mu rho_min). ``tau_printed`` is the corollary's
+    printed expression, which for mu < 0 has no rho_min: (c2^{-mu} - c1^{-mu}/gamma) v^{-mu} / (-mu).
+    """
+
+    tau: np.ndarray
+    tau_printed: np.ndarray
+    mu: float
+    gamma: float
+    c1: float
+    c2: float
+    rate: float
+
+
+def state_dependent_dwell_time(norm_x, *, mu: float, gamma: float, c1: float, c2: float, rho,
+                               kappa=0.0) -> StateDependentDwellTime:
+    """The state-dependent dwell time of Corollary cor:sddt at ||x(t_k)||_d = ``norm_x`` (array >= 0)."""
+    mu, g, c1, c2 = real_parameter(mu, "mu"), _gamma(gamma), real_parameter(c1, "c1"), real_parameter(c2, "c2")
+    if mu == 0:
+        raise ModelError("Corollary cor:sddt is stated for mu < 0 and mu > 0, got mu = 0")
+    if not 0 < c1 <= c2:
+        raise ModelError(f"eq:ILF_emode needs 0 < c1 <= c2, got c1 = {c1}, c2 = {c2}")
+    rate, _ = _eta_min(rho, kappa)
+    v = np.asarray(norm_x, dtype=float)
+    if np.any(v < 0):
+        raise ModelError("norm_x must be >= 0")
+    with np.errstate(divide="ignore"):
+        vm = v ** (-mu)
+    if mu < 0:
+        printed = (c2 ** (-mu) - c1 ** (-mu) / g) * vm / (-mu)
+        tau = printed / rate
+    else:
+        tau = (g * c1 ** (-mu) - c2 ** (-mu)) * vm / (mu * rate)
+        printed = tau
+    return StateDependentDwellTime(tau=tau, tau_printed=printed, mu=mu, gamma=g, c1=c1, c2=c2, rate=rate)
