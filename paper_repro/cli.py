@@ -168,6 +168,9 @@ def _cmd_audit(args: argparse.Namespace) -> int:
 
 
 def _cmd_figures(args: argparse.Namespace) -> int:
+    import matplotlib
+
+    matplotlib.use("Agg")  # files only; the library never selects a backend
     from . import figures
 
     manifest = figures.make_all(outdir=args.outdir, audit_markdown=args.audit_markdown)

@@ -16,6 +16,7 @@ import numpy as np
 import pytest
 
 from paper_repro import figures, paper
+from paper_repro.figures import montecarlo, style, tables as fig_tables
 
 ROOT = Path(__file__).resolve().parent.parent
 FIGURES = ROOT / "figures"
@@ -24,7 +25,7 @@ MANIFEST = FIGURES / "MANIFEST.json"
 
 @pytest.fixture(scope="module")
 def audit_rows():
-    return figures._audit_rows()
+    return fig_tables.audit_summary_rows()
 
 
 @pytest.fixture(scope="module")
@@ -41,7 +42,7 @@ def manifest():
 NUMBER = re.compile(r"([-+]?(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?)")
 
 
-# The tables write matrices to 6 significant digits and checks to 4 (figures.table_matrices): one unit
+# The tables write matrices to 6 significant digits and checks to 4 (figures.tables.table_matrices): one unit
 # in the 4th digit is 1e-3 relative, the slack allowed for another CPU's rounding.
 TABLE_RTOL = 1e-3
 
@@ -151,8 +152,8 @@ def test_pdfs_are_small(manifest):
 def test_single_mode_runs_respect_the_finite_time_bound():
     """Without switching each mode's closed loop is homogeneous for its own Gd_i, so eq:finite_time_stability
     must hold (within the sample spacing h); with switching the per-mode design is not covered."""
-    setup = figures.MonteCarloSetup(n_switched=2, n_constant_per_mode=4, t_final=7.0, seed=3)
-    mc = figures.monte_carlo(setup)
+    setup = montecarlo.MonteCarloSetup(n_switched=2, n_constant_per_mode=4, t_final=7.0, seed=3)
+    mc = montecarlo.monte_carlo(setup)
     single = mc.group != "switched"
     assert single.sum() == 8
     assert np.all(np.isfinite(mc.measured[single]))
@@ -160,7 +161,7 @@ def test_single_mode_runs_respect_the_finite_time_bound():
 
 
 def test_formatting_helpers():
-    assert figures._tex_power(1e-6) == "10^{-6}"
-    assert figures._tex_escape("a_b^{c} & 5%") == r"a\_b\textasciicircum{}\{c\} \& 5\%"
-    assert figures._cell(np.array([[1.0, -0.0], [2.5, 1e-7]]), fmt="md") == "[1, 0; 2.5, 1e-07]"
-    assert figures._cell(True, fmt="csv") == "yes" and figures._cell(None, fmt="tex") == ""
+    assert style.tex_power(1e-6) == "10^{-6}"
+    assert fig_tables._tex_escape("a_b^{c} & 5%") == r"a\_b\textasciicircum{}\{c\} \& 5\%"
+    assert fig_tables._cell(np.array([[1.0, -0.0], [2.5, 1e-7]]), fmt="md") == "[1, 0; 2.5, 1e-07]"
+    assert fig_tables._cell(True, fmt="csv") == "yes" and fig_tables._cell(None, fmt="tex") == ""

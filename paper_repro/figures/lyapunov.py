@@ -1,0 +1,92 @@
+"""V(t) = ||x(t)||_{d,sigma(t)} without disturbance against the bound of eq:lyapunov_decay (``lyapunov_ex1``, ``lyapunov_ex2``).
+
+The bound v(t) = (v0^{-mu} + mu rho t)^{-1/mu} (:func:`paper_repro.bounds.envelope`) is checked from
+t = 0 and restarted at every switch (:func:`paper_repro.decay.check_decay`): with mode-dependent
+norms V jumps at switches.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from .. import bounds, decay, scenarios
+from ..simulate import SimulationResult
+from .plots import Curve, log_curves_figure
+from .style import Artifact, save
+from .variants import Outcome, published, reading_tags, rho_text, setup_text
+
+__all__ = ["DecaySummary", "decay_summary", "figure_lyapunov", "render"]
+
+
+@dataclass(frozen=True)
+class DecaySummary:
+    """The bound of eq:lyapunov_decay checked on V(t): from t = 0 and restarted at every switch."""
+
+    from_start: decay.DecayCheck
+    per_segment_holds: bool
+    per_segment_worst_excess: float
+    settling_bound: float | None
+
+    def describe(self) -> str:
+        start = ("holds" if self.from_start.holds else
+                 f"is exceeded (largest excess {self.from_start.max_excess:.3g} at t = "
+                 f"{self.from_start.max_excess_time:.3g} s)")
+        seg = ("holds within every segment" if self.per_segment_holds else
+               f"fails within a segment (largest excess {self.per_segment_worst_excess:.3g})")
+        settle = "" if self.settling_bound is None else f"; the bound reaches 0 at t = {self.settling_bound:.3g} s"
+        return f"the bound from V(0) {start}; restarted at each switch it {seg}{settle}"
+
+
+def _segments(res: SimulationResult) -> list[slice]:
+    """Index ranges of constant sigma (a switching instant appears twice: old mode, then new)."""
+    cuts = np.flatnonzero(res.sigma[1:] != res.sigma[:-1]) + 1
+    edges = np.concatenate(([0], cuts, [res.t.size]))
+    return [slice(a, b) for a, b in zip(edges[:-1], edges[1:]) if b - a >= 2]
+
+
+def decay_summary(res: SimulationResult, *, mu: float, rho: float) -> DecaySummary:
+    """Check V against v' = -rho v^{1+mu} (``decay.check_decay``): over [0, T] from V(0) (at a
+    switching instant the larger of the two values of V is used), and restarted in each segment."""
+    t_unique, inverse = np.unique(res.t, return_inverse=True)
+    V_max = np.zeros(t_unique.size)
+    np.maximum.at(V_max, inverse, res.V)
+    start = decay.check_decay(t_unique, V_max, mu=mu, rho=rho)
+    segs = [decay.check_decay(res.t[s], res.V[s], mu=mu, rho=rho) for s in _segments(res)]
+    return DecaySummary(from_start=start, per_segment_holds=all(c.holds for c in segs),
+                        per_segment_worst_excess=max(c.max_excess for c in segs),
+                        settling_bound=bounds.settling_time(res.V[0], mu=mu, rho=rho) if mu < 0 else None)
+
+
+def figure_lyapunov(*, k: int, outdir: Path) -> list[Artifact]:
+    """V(t) = ||x||_{d,sigma(t)} without disturbance, re-derived and published (primary), with the bound."""
+    rv, pv = scenarios.rederived_variant(k), published(k)[0]
+    curves, texts = [], []
+    for v, color in ((rv, "C0"), (pv, "C3")):
+        name = "re-derived" if v.kind == "rederived" else f"published ({reading_tags(v)})"
+        res = scenarios.run(v, disturbed=False)
+        rho = float(np.min(v.rho))
+        t = np.linspace(0.0, scenarios.HORIZON[k], 2001)
+        curves += [Curve(label=f"{name}: V(t)", t=res.t, y=res.V, style={"color": color}),
+                   Curve(label=f"{name}: bound, mu = {v.mu:g}, rho = {rho:g}", t=t,
+                         y=bounds.envelope(t, v0=res.V[0], mu=v.mu, rho=rho), style={"color": color, "ls": "--"},
+                         sets_ylim=False)]
+        texts.append(f"{name} (mu = {v.mu:g}, rho = {rho:g}): {Outcome.of(res).describe()}; "
+                     f"{decay_summary(res, mu=v.mu, rho=rho).describe()}; {rho_text(v)}")
+    fig = log_curves_figure(k=k, curves=curves, ylabel=r"$V(t) = \|x(t)\|_{d,\sigma(t)}$",
+                            title=f"Example {k}: homogeneous norm of the active mode vs eq:lyapunov_decay")
+    caption = (f"Example {k}, both variants: V(t) = ||x(t)||_d,sigma(t), the homogeneous norm of the active mode "
+               f"(log axis), without "
+               f"disturbance, against the bound of eq:lyapunov_decay integrated from V(0), v(t) = (V(0)^(-mu) + mu rho t)"
+               "^(-1/mu) (dashed). Each mode has its own Lyapunov function (its own P_i, and for the re-derived "
+               "design its own Gd_i), so V jumps at switches and the theorem's bound is not implied between modes. "
+               f"{setup_text(k, disturbed=False)}. " + ". ".join(texts) + ".")
+    return save(fig, outdir=outdir, stem=f"lyapunov_ex{k}", caption=caption, paper_label=None, variant=None,
+                readings=rv.assumptions + pv.assumptions)
+
+
+def render(*, outdir: Path) -> list[Artifact]:
+    """The family's artifacts: lyapunov_ex1, lyapunov_ex2 (PNG, PDF)."""
+    return [a for k in (1, 2) for a in figure_lyapunov(k=k, outdir=outdir)]

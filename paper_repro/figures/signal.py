@@ -1,0 +1,41 @@
+"""fig:signal1: the switching signal, our documented periodic choice (the paper's image is not in the source)."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import matplotlib.pyplot as plt
+import numpy as np
+
+from .. import paper, scenarios
+from .style import Artifact, save
+
+__all__ = ["figure_signal", "render"]
+
+
+def figure_signal(*, outdir: Path) -> list[Artifact]:
+    """fig:signal1: sigma(t) of scenarios.switching_signal(k) on each example's horizon."""
+    fig, axes = plt.subplots(2, 1, figsize=(6.4, 3.6))
+    for ax, k in zip(axes, (1, 2)):
+        sched = scenarios.switching_signal(k).schedule(scenarios.HORIZON[k])
+        t = np.append(sched.times, sched.t_final)
+        ax.step(t, np.append(sched.modes, sched.modes[-1]), where="post", color="k")
+        ax.set_yticks(range(paper.example(k).N), [f"{j} (subsystem {j + 1})" for j in range(paper.example(k).N)])
+        ax.set_xlim(0, sched.t_final)
+        ax.set_ylim(-0.2, paper.example(k).N - 0.8)
+        ax.set_ylabel(r"$\sigma(t)$")
+        ax.set_title(f"Example {k} (horizon {sched.t_final:g} s, {sched.switch_times.size} switches)")
+    axes[-1].set_xlabel("t [s]")
+    fig.tight_layout()
+    caption = (f"Switching signal used for both examples (fig:signal1). The paper's image is not in the source "
+               f"({paper.SWITCHING_SIGNAL.note}) The signal is our documented choice "
+               f"(paper_repro.scenarios): periodic, each subsystem for T = {scenarios.SWITCHING_PERIOD:g} s in turn, "
+               "starting with subsystem 1; value 0 = subsystem 1, 1 = subsystem 2 as in the paper's caption.")
+    return save(fig, outdir=outdir, stem="fig_signal1", caption=caption, paper_label=paper.SWITCHING_SIGNAL.label,
+                variant=None, readings=("switching signal: periodic, T = "
+                                        f"{scenarios.SWITCHING_PERIOD:g} s (our choice)",))
+
+
+def render(*, outdir: Path) -> list[Artifact]:
+    """The family's artifacts: fig_signal1 (PNG, PDF)."""
+    return figure_signal(outdir=outdir)

@@ -1,0 +1,80 @@
+"""The shared style and writer of the figures package: rc parameters, metadata-free saving, mode shading, number formats."""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass
+from pathlib import Path
+
+import matplotlib.pyplot as plt
+import numpy as np
+
+from .. import scenarios
+
+__all__ = ["Artifact", "COMMAND", "SAVEFIG_METADATA", "SHADE", "STYLE", "num", "plain", "save", "shade_modes", "tex_power"]
+
+
+COMMAND = "make figures"
+
+
+#: PNG / PDF metadata: no Software/Producer/Creator version strings, no CreationDate.
+SAVEFIG_METADATA = {"png": {"Software": None},
+                    "pdf": {"Creator": None, "Producer": None, "CreationDate": None}}
+
+
+STYLE = {"font.size": 9, "axes.titlesize": 9, "axes.labelsize": 9, "legend.fontsize": 7, "xtick.labelsize": 8,
+         "ytick.labelsize": 8, "axes.grid": True, "grid.alpha": 0.3, "lines.linewidth": 1.1,
+         "savefig.dpi": 150, "pdf.compression": 9, "path.simplify": True}
+
+
+SHADE = {"color": "0.5", "alpha": 0.15, "lw": 0}
+
+
+@dataclass(frozen=True)
+class Artifact:
+    """One file of the manifest: what it shows (``caption``), its paper label, variant and readings."""
+
+    file: str
+    paper_label: str | None
+    variant: str | None
+    caption: str
+    readings: tuple[str, ...] = ()
+
+
+def tex_power(x: float) -> str:
+    """1e-06 as 10^{-6} (math text)."""
+    mantissa, exponent = f"{x:.0e}".split("e")
+    return (f"{mantissa}\\cdot " if mantissa != "1" else "") + f"10^{{{int(exponent)}}}"
+
+
+def num(x: float, digits: int) -> str:
+    s = f"{float(x):.{digits}g}"
+    return "0" if s in ("-0", "0") else s
+
+
+def plain(latex: str) -> str:
+    """Printed LaTeX as plain text: ^T for transposes, no \\left, \\right or backslashes, spaces collapsed."""
+    return " ".join(latex.replace("^\\top", "^T").replace("\\left", "").replace("\\right", "").replace("\\", "").split())
+
+
+def shade_modes(ax, k: int) -> None:
+    """Shade the intervals where subsystem 2 (mode index 1, or any mode > 0) is active."""
+    sched = scenarios.switching_signal(k).schedule(scenarios.HORIZON[k])
+    ends = np.append(sched.times[1:], sched.t_final)
+    first = True
+    for t0, t1, mode in zip(sched.times, ends, sched.modes):
+        if mode > 0:
+            ax.axvspan(t0, t1, label="subsystem 2 active" if first else None, **SHADE)
+            first = False
+
+
+def save(fig, *, outdir: Path, stem: str, caption: str, paper_label: str | None, variant: str | None,
+         readings: Sequence[str] = ()) -> list[Artifact]:
+    """Write ``stem``.png and ``stem``.pdf without metadata, close the figure."""
+    out = []
+    for ext in ("png", "pdf"):
+        fig.savefig(outdir / f"{stem}.{ext}", metadata=SAVEFIG_METADATA[ext], bbox_inches="tight")
+        out.append(Artifact(file=f"{stem}.{ext}", paper_label=paper_label, variant=variant, caption=caption,
+                            readings=tuple(readings)))
+    plt.close(fig)
+    return out
