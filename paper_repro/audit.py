@@ -35,13 +35,14 @@ from .disturbance import DisturbanceClass, kappa_everywhere, kappa_outside, ulti
 from .homogeneity import admissible_mu, homogenize, solve_homogeneity, solve_per_mode
 from .model import SwitchedLinearSystem, controllability
 from .synthesis import largest_rho, verify
+from .tolerances import DECAY_RTOL, IDENTITY_RTOL
 
 __all__ = ["Claim", "AuditReport", "run_audit", "render_table", "render_markdown", "write_json",
            "write_markdown", "claim_ids", "SCHEMA"]
 
 SCHEMA = "paper-repro/audit/1"
 VERDICTS = ("holds", "fails", "ambiguous", "not-checkable")
-TOL = 1e-9
+TOL = IDENTITY_RTOL
 PROOFS_DIR = Path(__file__).resolve().parent.parent / "proofs"
 
 
@@ -418,10 +419,8 @@ ETA_FRACTION = 0.5
 #: Sampled checks of the control law: states x = d(s) z, ||z||_P = 1, s uniform on [-S_SPAN, S_SPAN]
 #: (so ||x||_d = e^s spans e^{+-4}), seeded.
 N_STATES, S_SPAN, SAMPLE_SEED = 2000, 4.0, 0
-#: eq:lyapunov_decay on samples: d/dt ||x||_d + rho ||x||_d^{1+mu} <= DECAY_RTOL rho ||x||_d^{1+mu}.
-#: Float64 error of d/dt ||x||_d (norm and gradient at ~1e-12 relative, A x + B u summed with gains
-#: ~1e3) is below 1e-8; the LMI slack of the designs is ~1e-4 relative, so 1e-6 separates the two.
-DECAY_RTOL = 1e-6
+#: eq:lyapunov_decay on samples: d/dt ||x||_d + rho ||x||_d^{1+mu} <= DECAY_RTOL rho ||x||_d^{1+mu}
+#: (tolerances.DECAY_RTOL; float64 error of d/dt ||x||_d is below 1e-8 with gains ~1e3).
 
 
 def _sim(x: float | None) -> float | None:

@@ -39,6 +39,7 @@ from typing import Sequence
 import numpy as np
 
 from .errors import ModelError
+from .tolerances import CERTIFICATE_DATA_RTOL
 
 __all__ = [
     "DEFAULT_MAX_DENOMINATOR",
@@ -56,8 +57,7 @@ __all__ = [
 # coordinates; with data_rtol = 1e-13 the chance that a generic (irrational) double falls that close
 # to such a rational is about (number of rationals ~ 0.3e8 per unit) x (window 2e-13) ~ 1e-5.
 DEFAULT_MAX_DENOMINATOR = 10**4
-# A few hundred ulps of the matrix scale: the round-off of forming T A0 T^{-1} etc. in float64.
-DEFAULT_DATA_RTOL = 1e-13
+DEFAULT_DATA_RTOL = CERTIFICATE_DATA_RTOL
 
 METHOD = (
     "exact rational arithmetic (fractions.Fraction); K_i, P_i taken as the exact values of their doubles; "

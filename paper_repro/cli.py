@@ -18,6 +18,7 @@ from typing import Sequence
 import numpy as np
 
 from .errors import ModelError, PaperReproError
+from .tolerances import DECAY_RTOL
 
 
 class _Parser(argparse.ArgumentParser):
@@ -148,7 +149,7 @@ def _bound_report(d, res) -> list[str]:
         measured, verdict = "not reached", ("run ended before the bound" if res.t[-1] < bound else "EXCEEDS the bound")
     else:
         measured = f"{res.settled_at:.6g} s"
-        verdict = "within the bound" if res.settled_at <= bound * (1 + 1e-6) else "EXCEEDS the bound"
+        verdict = "within the bound" if res.settled_at <= bound * (1 + DECAY_RTOL) else "EXCEEDS the bound"
     lines.append(f"time to V <= {res.settle_threshold:.3g}: measured {measured}, bound {bound:.6g} s from V(0) "
                  f"({which}): {verdict}" + ("" if single else " (the bound from V(0) assumes no switch)"))
     return lines

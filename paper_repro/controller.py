@@ -38,6 +38,7 @@ import numpy as np
 
 from paper_repro.errors import ModelError
 from paper_repro.hnorm import HomogeneousNorm, as_states
+from paper_repro.tolerances import HNORM_RTOL
 
 __all__ = ["LAWS", "HomogeneousController", "gain_from_python_control"]
 
@@ -88,7 +89,7 @@ class HomogeneousController:
     ``HomogeneousNorm``) when P_sigma or P_sigma Gd + Gd^T P_sigma is not positive definite.
     """
 
-    def __init__(self, *, K0, K, P, Gd, mu: float, law: str = "proof", tol: float = 1e-12):
+    def __init__(self, *, K0, K, P, Gd, mu: float, law: str = "proof", tol: float = HNORM_RTOL):
         if law not in LAWS:
             raise ModelError(f"law must be one of {LAWS}, got {law!r}")
         real = isinstance(mu, (int, float, np.integer, np.floating)) and not isinstance(mu, bool)

@@ -13,6 +13,7 @@ import numpy as np
 
 from paper_repro.bounds import envelope, real_parameter, time_to_level
 from paper_repro.errors import ModelError
+from paper_repro.tolerances import DECAY_ATOL, DECAY_RTOL
 
 __all__ = ["DecayCheck", "SettlingCheck", "check_decay", "check_settling"]
 
@@ -54,7 +55,7 @@ class DecayCheck:
 
 
 def check_decay(t, V, *, mu: float, rho: float, kappa: float = 0.0, sigma=None,
-                rtol: float = 1e-6, atol: float = 1e-9) -> DecayCheck:
+                rtol: float = DECAY_RTOL, atol: float = DECAY_ATOL) -> DecayCheck:
     """Check V(t_k) <= envelope(t_k - t_start; V(t_start)) for samples t (K,), V (K,).
 
     ``sigma`` (K,) mode indices: the envelope restarts at every sample where sigma changes (the

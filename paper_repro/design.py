@@ -31,6 +31,7 @@ from .errors import ModelError
 from .homogeneity import Homogenization, homogenize
 from .model import SwitchedLinearSystem, require_controllable
 from .synthesis import GAIN_SLACK
+from .tolerances import IDENTITY_RTOL
 
 __all__ = ["ModeDesign", "Design", "design", "SCHEMA"]
 
@@ -209,7 +210,7 @@ def _jsonable(check: Any) -> dict[str, Any]:
 
 def _identity_checks(h: Homogenization, j: int, mode: int) -> dict[str, dict[str, Any]]:
     """Checks of eq:homogeneous_identities and Lemma lem:Matrix for entry j of h, labelled as ``mode``."""
-    r, tol = h.residuals[j], 1e-9  # DESIGN.md: identities at 1e-9 relative
+    r, tol = h.residuals[j], IDENTITY_RTOL
     rows = [
         ("identity_commutator", r.commutator, "||A0 Gd - (Gd + mu I) A0||_F / (||A0||_F ||Gd||_F) (eq:homogeneous_identities)"),
         ("identity_Gd_B", r.Gd_B, "||Gd B - B||_F / ||B||_F (eq:homogeneous_identities)"),

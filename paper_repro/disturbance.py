@@ -25,12 +25,13 @@ from paper_repro.dilation import Dilation
 from paper_repro.errors import ModelError, SolverError
 from paper_repro.hnorm import HomogeneousNorm
 from paper_repro.sphere import SearchReport, on_sphere, refine, sphere_samples, sphere_sup, top_indices
+from paper_repro.tolerances import IDENTITY_RTOL
 
 __all__ = ["DisturbanceClass", "KappaEverywhere", "KappaResult", "UltimateBound", "disturbance_ratio",
            "kappa_everywhere", "kappa_outside", "ultimate_bound"]
 
-# G_d E = lambda E is accepted at the package's identity tolerance (DESIGN.md, "Tolerances").
-SCALING_RTOL = 1e-9
+# G_d E = lambda E is accepted at the package's identity tolerance.
+SCALING_RTOL = IDENTITY_RTOL
 
 
 @dataclass(frozen=True)

@@ -19,6 +19,7 @@ from paper_repro.bounds import decay_rate, real_parameter
 from paper_repro.errors import ModelError
 from paper_repro.hnorm import HomogeneousNorm
 from paper_repro.sphere import SearchReport, sphere_sup
+from paper_repro.tolerances import HNORM_RTOL
 
 __all__ = ["DwellTime", "JumpBound", "NormEquivalence", "StateDependentDwellTime", "average_dwell_time",
            "jump_bound", "minimum_dwell_time", "norm_equivalence", "state_dependent_dwell_time"]
@@ -51,7 +52,7 @@ class JumpBound:
 
 
 def jump_bound(Ps: Sequence, *, Gd, mu: float, n_samples: int = 4096, n_starts: int = 4, seed: int = 0,
-               tol: float = 1e-12) -> JumpBound:
+               tol: float = HNORM_RTOL) -> JumpBound:
     """gamma of eq:Vssp for the canonical homogeneous norms induced by P_1, ..., P_N (each (n, n)).
 
     For each ordered pair (i, j), i != j: sup of V_j over {z : z^T P_i z = 1} (= {V_i = 1}).
@@ -91,7 +92,7 @@ class NormEquivalence:
 
 
 def norm_equivalence(Ps: Sequence, *, Gd, P_ref=None, n_samples: int = 4096, n_starts: int = 4, seed: int = 0,
-                     tol: float = 1e-12) -> NormEquivalence:
+                     tol: float = HNORM_RTOL) -> NormEquivalence:
     """c1, c2 of eq:ILF_emode relative to the canonical homogeneous norm induced by sqrt(x^T P_ref x).
 
     Which ||.||_d the paper means there is not said. Default P_ref = I: the Notation's "canonical

@@ -45,6 +45,7 @@ import scipy.linalg
 
 from paper_repro.dilation import Dilation, ScaledVectors, real_square_matrix
 from paper_repro.errors import ModelError, SolverError
+from paper_repro.tolerances import HNORM_RTOL, IDENTITY_RTOL
 
 __all__ = [
     "HomogeneousNorm",
@@ -61,9 +62,8 @@ __all__ = [
 # (|s| <= 1e6, width >= tol) needs < 70 halvings. Past this, something is wrong: SolverError.
 MAX_ITERATIONS = 200
 
-# Symmetry of P is checked at the package's identity tolerance (DESIGN.md, "Tolerances"); P is
-# then replaced by (P + P^T)/2.
-SYMMETRY_RTOL = 1e-9
+# Symmetry of P is checked at the package's identity tolerance; P is then replaced by (P + P^T)/2.
+SYMMETRY_RTOL = IDENTITY_RTOL
 
 _EPS = float(np.finfo(float).eps)
 _LOG_MAX = math.log(float(np.finfo(float).max))
@@ -107,7 +107,7 @@ class HomogeneousNorm:
     gives the smallest eigenvalue.
     """
 
-    def __init__(self, *, Gd, P, tol: float = 1e-12, method: str | None = None):
+    def __init__(self, *, Gd, P, tol: float = HNORM_RTOL, method: str | None = None):
         G = real_square_matrix(Gd, name="Gd")
         Pm = real_square_matrix(P, name="P")
         if Pm.shape != G.shape:
@@ -603,7 +603,7 @@ def _norm_for(Gd, P, tol) -> HomogeneousNorm:
     return _cached(key_G, key_P, G.shape[0], _positive_tolerance(tol))
 
 
-def hnorm(x, Gd, P, *, tol: float = 1e-12) -> float | np.ndarray:
+def hnorm(x, Gd, P, *, tol: float = HNORM_RTOL) -> float | np.ndarray:
     """||x||_d for d(s) = exp(s Gd) and ||y||_P = sqrt(y^T P y): float for x (n,), (N,) for (N, n).
 
     hnorm(0) == 0. Raises ModelError (a ValueError) when P is not symmetric positive definite or
@@ -613,22 +613,22 @@ def hnorm(x, Gd, P, *, tol: float = 1e-12) -> float | np.ndarray:
     return _norm_for(Gd, P, tol)(x)
 
 
-def log_hnorm(x, Gd, P, *, tol: float = 1e-12) -> float | np.ndarray:
+def log_hnorm(x, Gd, P, *, tol: float = HNORM_RTOL) -> float | np.ndarray:
     """ln ||x||_d (finite for every finite x != 0, -inf at 0); shapes as ``hnorm``."""
     return _norm_for(Gd, P, tol).log(x)
 
 
-def projection(x, Gd, P, *, tol: float = 1e-12) -> np.ndarray:
+def projection(x, Gd, P, *, tol: float = HNORM_RTOL) -> np.ndarray:
     """pi_d(x) = d(-ln ||x||_d) x, with ||pi_d(x)||_P = 1 for x != 0 and pi_d(0) = 0."""
     return _norm_for(Gd, P, tol).projection(x)
 
 
-def gradient(x, Gd, P, *, tol: float = 1e-12) -> np.ndarray:
+def gradient(x, Gd, P, *, tol: float = HNORM_RTOL) -> np.ndarray:
     """d||x||_d/dx (proof of theorem:free_disturbances); same shape as x; ModelError at x = 0."""
     return _norm_for(Gd, P, tol).gradient(x)
 
 
-def hnorm_bisection(x, Gd, P, *, tol: float = 1e-12) -> float | np.ndarray:
+def hnorm_bisection(x, Gd, P, *, tol: float = HNORM_RTOL) -> float | np.ndarray:
     """Reference ||x||_d by plain bisection on s with scipy.linalg.expm at every step.
 
     Independent of the Newton solver and of ``Dilation``: the bracket is found by doubling from

@@ -35,6 +35,7 @@ from sympy.polys.matrices import DomainMatrix
 
 from .errors import ModelError, MuNotAdmissibleError, NoCommonDilationError
 from .model import SwitchedLinearSystem
+from .tolerances import EIGENVALUE_ZERO_RTOL, IDENTITY_RTOL
 
 __all__ = [
     "Equation",
@@ -53,9 +54,7 @@ __all__ = [
 ]
 
 #: Relative residual below which the numeric least-squares solution counts as a solution.
-#: The equations have O(1) integer-like coefficients for the systems at hand; 1e-9 relative
-#: (DESIGN.md's tolerance for equation residuals) leaves ~6 digits of room above rounding.
-RESIDUAL_TOL = 1e-9
+RESIDUAL_TOL = IDENTITY_RTOL
 
 
 @dataclass(frozen=True)
@@ -332,7 +331,7 @@ def admissible_mu(G0: np.ndarray | sympy.Matrix) -> MuInterval:
     a = lam.real
     # tiny real parts are rounding of exact zeros: they impose no bound
     scale = max(1.0, float(np.max(np.abs(lam))))
-    pos, neg = a[a > 1e-12 * scale], a[a < -1e-12 * scale]
+    pos, neg = a[a > EIGENVALUE_ZERO_RTOL * scale], a[a < -EIGENVALUE_ZERO_RTOL * scale]
     return MuInterval(
         lower=float(np.max(-1 / pos)) if pos.size else -np.inf,
         upper=float(np.min(-1 / neg)) if neg.size else np.inf,

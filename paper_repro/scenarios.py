@@ -36,6 +36,7 @@ from .errors import HypothesisError
 from .homogeneity import solve_per_mode
 from .model import SwitchedLinearSystem
 from .simulate import PeriodicSwitching, SimulationResult, simulate
+from .tolerances import EIGENVALUE_ZERO_RTOL
 
 __all__ = ["SWITCHING_PERIOD", "HORIZON", "MIN_GD_EIG", "switching_signal", "Variant", "published_variants",
            "Rederived", "rederived", "rederived_variant", "run", "disturbance"]
@@ -136,9 +137,9 @@ def _nearest_mu(system: SwitchedLinearSystem, mu: float) -> float:
     lo, hi = -np.inf, np.inf
     for sol in solve_per_mode(system):
         for a in np.linalg.eigvals(np.array(sol.exact.G0.tolist(), dtype=float)).real:
-            if a < -1e-12:
+            if a < -EIGENVALUE_ZERO_RTOL:
                 hi = min(hi, (1 - MIN_GD_EIG) / -a)
-            elif a > 1e-12:
+            elif a > EIGENVALUE_ZERO_RTOL:
                 lo = max(lo, -(1 - MIN_GD_EIG) / a)
     return float(min(max(mu, lo), hi))
 

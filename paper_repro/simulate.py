@@ -38,6 +38,7 @@ from scipy import integrate, optimize
 
 from .errors import ModelError
 from .model import SwitchedLinearSystem
+from . import tolerances
 
 __all__ = [
     "Controller",
@@ -62,7 +63,7 @@ __all__ = [
 
 #: Default settle threshold, relative to V_{sigma(0)}(x0): the loop counts as settled once
 #: ||x||_{d,sigma} <= SETTLE_RTOL * ||x0||_{d,sigma(0)} (a millionth of the initial size).
-SETTLE_RTOL = 1e-6
+SETTLE_RTOL = tolerances.SETTLE_RTOL
 
 
 _METHODS = {

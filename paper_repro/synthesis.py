@@ -67,6 +67,7 @@ import scipy.linalg
 
 from . import certificate as _certificate
 from .errors import HypothesisError, LMIInfeasibleError, ModelError, SolverError
+from .tolerances import IDENTITY_RTOL
 
 __all__ = [
     "DEFAULT_MARGIN",
@@ -87,7 +88,7 @@ DEFAULT_MARGIN = 1e-3
 DEFAULT_COND_BOUND = 1e4
 DEFAULT_RHO_RTOL = 1e-3
 GAIN_SLACK = 1.1  # the conditioning the gain stage may give up (module docstring, "Gains")
-IDENTITY_TOL = 1e-9  # DESIGN.md: identities at 1e-9 relative
+IDENTITY_TOL = IDENTITY_RTOL
 # The bisection's search range for rho: below RHO_FLOOR the design is useless, and above RHO_CEIL
 # the margin-scaled problem is numerically meaningless.
 RHO_FLOOR, RHO_CEIL = 1e-6, 1e6

@@ -16,6 +16,7 @@ import numpy as np
 
 from .. import audit, paper, scenarios, synthesis
 from ..homogeneity import RESIDUAL_TOL, identity_residuals
+from ..tolerances import ROUNDOFF_DISPLAY
 from .style import COMMAND, Artifact, num
 from .variants import published, variant_A0, variant_largest_rho
 
@@ -28,8 +29,7 @@ _DIGITS_MATRIX = 6
 _DIGITS_CHECK = 4
 
 
-#: Relative residuals below this are round-off and printed as such (their digits vary with the BLAS).
-_ROUNDOFF = 1e-12
+_ROUNDOFF = ROUNDOFF_DISPLAY
 
 
 #: Row labels of the checks of synthesis.verify (keyed by the suffix of its check names).
