@@ -1,0 +1,23 @@
+"""``paper-repro figures``: regenerate every figure and table (:mod:`paper_repro.figures`)."""
+
+from __future__ import annotations
+
+import argparse
+
+HELP = "regenerate every figure and table"
+
+
+def add_parser(subparsers) -> argparse.ArgumentParser:
+    f = subparsers.add_parser("figures", help=HELP)
+    f.add_argument("--outdir", default="figures")
+    f.add_argument("--audit-markdown", metavar="OUT", help="also write the audit report (Markdown), e.g. AUDIT.md")
+    f.set_defaults(func=run)
+    return f
+
+
+def run(args: argparse.Namespace) -> int:
+    from .. import figures
+
+    manifest = figures.make_all(outdir=args.outdir, audit_markdown=args.audit_markdown)
+    print(f"wrote {len(manifest)} artifacts to {args.outdir} (see {args.outdir}/MANIFEST.json)")
+    return 0
