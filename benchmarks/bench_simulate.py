@@ -26,7 +26,9 @@ import numpy as np
 
 from paper_repro import paper, scenarios
 from paper_repro.design import design
-from paper_repro.simulate import PeriodicSwitching, random_switching_signals, simulate, simulate_batch
+from paper_repro.sampled import simulate_batch
+from paper_repro.signals import PeriodicSwitching, random_switching_signals
+from paper_repro.simulate import simulate
 
 H = 1e-3
 BATCHES = (250, 500, 1000)

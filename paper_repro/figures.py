@@ -20,7 +20,7 @@ The simulation set-up (switching signal, horizon, disturbance, x0 from the paper
   is checked both from t = 0 and restarted at every switch (``analysis.check_decay`` per segment);
 - ``montecarlo_settling``: for Example 1 re-derived, seeded random x0 on the Euclidean sphere
   |x0| = |x0_paper| and random switching signals with a minimum dwell (plus constant-mode runs as a
-  control group), simulated as one sampled-data batch (``simulate.simulate_batch``, explicit ZOH),
+  control group), simulated as one sampled-data batch (``sampled.simulate_batch``, explicit ZOH),
   the measured time to V <= SETTLE_RTOL V(0) against the bound of eq:finite_time_stability,
   T(x0) <= ||x0||_d^{-mu} / (-mu rho) (``analysis.settling_time``);
 - tables (Markdown, CSV, LaTeX fragment): ``table_matrices`` (printed and re-derived G0, Gd, K0_i,
@@ -54,7 +54,10 @@ import numpy as np  # noqa: E402
 
 from . import analysis, paper, scenarios, synthesis  # noqa: E402
 from .homogeneity import RESIDUAL_TOL, identity_residuals  # noqa: E402
-from .simulate import SETTLE_RTOL, SimulationResult, SwitchingTable, random_switching_signals, simulate_batch  # noqa: E402
+from .closed_loop import SETTLE_RTOL  # noqa: E402
+from .results import SimulationResult  # noqa: E402
+from .sampled import simulate_batch  # noqa: E402
+from .signals import SwitchingTable, random_switching_signals  # noqa: E402
 
 __all__ = ["COMMAND", "MONTE_CARLO", "Artifact", "make_all", "make_tables", "make_figures", "manifest_entries"]
 

@@ -35,7 +35,9 @@ from .design import Design, design
 from .errors import HypothesisError
 from .homogeneity import solve_per_mode
 from .model import SwitchedLinearSystem
-from .simulate import PeriodicSwitching, SimulationResult, simulate
+from .results import SimulationResult
+from .signals import PeriodicSwitching
+from .simulate import simulate
 
 __all__ = ["SWITCHING_PERIOD", "HORIZON", "MIN_GD_EIG", "switching_signal", "Variant", "published_variants",
            "Rederived", "rederived", "rederived_variant", "run", "disturbance"]

@@ -279,7 +279,7 @@ def test_simulate_bad_disturbance_exit_2(design_file, capsys, spec, match):
 
 
 def test_disturbance_spec_values():
-    from paper_repro.simulate import parse_disturbance_spec
+    from paper_repro.signals import parse_disturbance_spec
 
     w = parse_disturbance_spec("sin:0.5,0.4:2", p=2)
     assert np.allclose(w(0.25, None), [0.5 * np.sin(0.5), 0.4 * np.sin(0.5)], rtol=1e-15, atol=0)

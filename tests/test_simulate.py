@@ -18,19 +18,17 @@ from scipy import optimize
 
 from paper_repro.errors import ModelError
 from paper_repro.model import SwitchedLinearSystem
-from paper_repro.simulate import (
-    SETTLE_RTOL,
+from paper_repro.closed_loop import SETTLE_RTOL
+from paper_repro.sampled import simulate_batch, simulate_sampled, zoh_matrices
+from paper_repro.signals import (
     PeriodicSwitching,
     RandomDwellSwitching,
     StateDependentDwellSwitching,
     SwitchingTable,
     parse_switching_spec,
     random_switching_signals,
-    simulate,
-    simulate_batch,
-    simulate_sampled,
-    zoh_matrices,
 )
+from paper_repro.simulate import simulate
 
 
 class LinearLaw:
@@ -278,10 +276,11 @@ def test_step_and_time_caps(one_mode):
     assert res.stop_reason == "max_wall_time" and res.n_steps == 0
 
 
-def test_auto_is_lsoda_and_records_stiffness(one_mode):
-    """auto = LSODA; its stiff (BDF) steps are counted: none for poles -1..-4 over 2 s, some for
-    poles -1e3..-4e3 over 1 s (after the fast transient a nonstiff method is held to h ~ 1/4000 by
-    stability alone, which is LSODA's criterion for switching to BDF); both accurate."""
+def test_auto_is_lsoda_and_goes_stiff_when_needed(one_mode):
+    """auto = LSODA; it goes stiff (BDF, the only mode in which it evaluates a Jacobian, so
+    n_jac_evals > 0) for poles -1e3..-4e3 over 1 s (after the fast transient a nonstiff method is
+    held to h ~ 1/4000 by stability alone, which is LSODA's criterion for switching to BDF), not for
+    poles -1..-4 over 2 s; both accurate."""
     A, B, x0 = one_mode["A"], one_mode["B"], one_mode["x0"]
     stiff_steps = []
     for poles, t_final in (([-1, -2, -3, -4.0], 2.0), ([-1e3, -2e3, -3e3, -4e3], 1.0)):
@@ -290,7 +289,7 @@ def test_auto_is_lsoda_and_records_stiffness(one_mode):
         assert res.method == "LSODA" and res.jacobian == "solver" and res.method_reason.startswith("auto")
         ref = exact(A + B @ K, x0, res.t)
         assert np.max(np.abs(res.x - ref)) <= 1e3 * 1e-9 * np.max(np.abs(ref))
-        stiff_steps.append(res.n_stiff_steps)
+        stiff_steps.append(res.n_jac_evals)
     assert stiff_steps[0] == 0 and stiff_steps[1] > 0, stiff_steps
 
 

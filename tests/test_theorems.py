@@ -33,13 +33,8 @@ from paper_repro.dilation import Dilation
 from paper_repro.errors import LMIInfeasibleError, MuNotAdmissibleError, NoCommonDilationError, UncontrollableModeError
 from paper_repro.homogeneity import admissible_mu, homogenize, solve_homogeneity, solve_per_mode
 from paper_repro.model import SwitchedLinearSystem, controllability
-from paper_repro.simulate import (
-    PeriodicSwitching,
-    RandomDwellSwitching,
-    StateDependentDwellSwitching,
-    SwitchingTable,
-    simulate,
-)
+from paper_repro.signals import PeriodicSwitching, RandomDwellSwitching, StateDependentDwellSwitching, SwitchingTable
+from paper_repro.simulate import simulate
 from paper_repro.synthesis import GAIN_SLACK
 
 from strategies import (

@@ -34,7 +34,8 @@ def add_parser(subparsers) -> argparse.ArgumentParser:
 
 def run(args: argparse.Namespace) -> int:
     from ..design import Design
-    from ..simulate import parse_disturbance_spec, parse_switching_spec, simulate
+    from ..signals import parse_disturbance_spec, parse_switching_spec
+    from ..simulate import simulate
 
     d = Design.load(args.design)
     x0 = floats(args.x0, what="--x0")

@@ -1,0 +1,173 @@
+"""The closed loop eq:switched_linear as the integrators see it: the modes (A_i, B_i, E_i) stacked,
+the controller protocol (eq:u / eq:u_M), the checked initial state, horizon and disturbance, and
+the settle threshold.
+
+    x'(t) = A_sigma x + B_sigma u(x, sigma) + E_sigma omega(t, x),   sigma(t) in {0, ..., N-1}.
+
+Modes are 0-based here; files and the CLI number them from 1 (as the paper does).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Any, Callable, Protocol, Sequence, runtime_checkable
+
+import numpy as np
+from numpy.typing import NDArray
+
+from .errors import ModelError
+from .model import SwitchedLinearSystem
+
+__all__ = ["Controller", "SETTLE_RTOL"]
+
+#: Default settle threshold, relative to V_{sigma(0)}(x0): the loop counts as settled once
+#: ||x||_{d,sigma} <= SETTLE_RTOL * ||x0||_{d,sigma(0)} (a millionth of the initial size).
+SETTLE_RTOL = 1e-6
+
+
+# --- the controller protocol ----------------------------------------------------------------------
+@runtime_checkable
+class Controller(Protocol):
+    """What the simulator needs from a control law (eq:u / eq:u_M).
+
+    - ``controller(x, sigma)``: x (n,) and an int sigma (0-based) -> u (m,); x (N, n) with sigma an
+      int or (N,) ints -> (N, m).
+    - ``controller.lyapunov(x, sigma)``: V_sigma(x) = ||x||_{d,sigma}, a float for x (n,), (N,) for
+      x (N, n).
+
+    Optional, used when present:
+
+    - ``controller.jacobian(x, sigma)`` -> du/dx (m, n): the exact Jacobian of the law (e.g. from
+      the gradient of ||x||_d) for the implicit integrators (otherwise they difference f themselves);
+    - ``controller.gain(x, sigma)`` -> (N, m, n) for x (N, n): the frozen state-dependent gain
+      K_h(x) with u(x) = K_h(x) x, i.e. K_h = K0_sigma + ||x||^{1+mu} K_sigma d(-ln ||x||) for eq:u,
+      needed by the semi-implicit sampled scheme.
+    """
+
+    def __call__(self, x: NDArray, sigma: Any) -> NDArray: ...
+
+    def lyapunov(self, x: NDArray, sigma: Any) -> Any: ...
+
+
+# --- the plant ------------------------------------------------------------------------------------
+@dataclass(frozen=True, eq=False)
+class Plant:
+    """The modes of eq:switched_linear stacked: A (N, n, n), B (N, n, m), E (N, n, p)."""
+
+    A: NDArray
+    B: NDArray
+    E: NDArray
+
+    @property
+    def N(self) -> int:
+        return self.A.shape[0]
+
+    @property
+    def n(self) -> int:
+        return self.A.shape[1]
+
+    @property
+    def m(self) -> int:
+        return self.B.shape[2]
+
+    @property
+    def p(self) -> int:
+        return self.E.shape[2]
+
+
+def stacked_plant(system: SwitchedLinearSystem | Sequence[Any]) -> Plant:
+    """Stack a :class:`SwitchedLinearSystem`, or per-mode (A, B[, E]) arrays / mappings (validated by
+    :meth:`SwitchedLinearSystem.from_arrays`; E defaults to B)."""
+    if not isinstance(system, SwitchedLinearSystem):
+        system = SwitchedLinearSystem.from_arrays(modes=system)
+    return Plant(A=np.stack(system.A), B=np.stack(system.B), E=np.stack(system.E))
+
+
+def validated_setup(plant: Plant, controller: Any, x0: Any, t_final: Any) -> tuple[NDArray, float]:
+    """x0 as a finite (n,) float array and t_final as a finite positive float; the controller
+    checked against the plant's sizes by calling it at x0 in every mode (ModelError otherwise)."""
+    n, m = plant.n, plant.m
+    try:
+        x0 = np.asarray(x0, dtype=float)
+    except (TypeError, ValueError) as exc:
+        raise ModelError(f"x0 is not a real vector: {exc}") from None
+    if x0.shape != (n,):
+        raise ModelError(f"x0 has shape {x0.shape}; the system has n = {n} states")
+    if not np.all(np.isfinite(x0)):
+        raise ModelError(f"x0 = {x0.tolist()} has non-finite entries")
+    try:
+        t_final = float(t_final)
+    except (TypeError, ValueError):
+        raise ModelError(f"t_final = {t_final!r} is not a number") from None
+    if not (math.isfinite(t_final) and t_final > 0):
+        raise ModelError(f"t_final must be finite and > 0, got {t_final}")
+    if not (callable(controller) and callable(getattr(controller, "lyapunov", None))):
+        raise ModelError("the controller must be callable as controller(x, sigma) and have lyapunov(x, sigma)")
+    for sigma in range(plant.N):
+        try:
+            u = np.asarray(controller(x0, sigma), dtype=float)
+            V = float(controller.lyapunov(x0, sigma))
+        except (ValueError, IndexError, TypeError) as exc:
+            raise ModelError(
+                f"controller/system size mismatch: the controller rejected a state of size n = {n} in "
+                f"mode {sigma + 1} of {plant.N}: {exc}"
+            ) from None
+        if u.shape != (m,):
+            raise ModelError(
+                f"controller/system size mismatch: u(x0) in mode {sigma + 1} has shape {u.shape}; "
+                f"B has m = {m} columns"
+            )
+        if not (np.all(np.isfinite(u)) and math.isfinite(V) and V >= 0):
+            raise ModelError(f"the controller returned u = {u.tolist()}, V = {V} at x0 in mode {sigma + 1}")
+    return x0, t_final
+
+
+def validated_omega(omega: Callable | None, plant: Plant, x0: NDArray) -> Callable | None:
+    """Check omega(0, x0) has shape (p,) (p = columns of E) and is finite."""
+    if omega is None:
+        return None
+    if not callable(omega):
+        raise ModelError("omega must be a callable omega(t, x) -> (p,) or None")
+    w = np.atleast_1d(np.asarray(omega(0.0, x0), dtype=float))
+    if w.shape != (plant.p,):
+        raise ModelError(f"omega(0, x0) has shape {w.shape}; E has p = {plant.p} columns")
+    if not np.all(np.isfinite(w)):
+        raise ModelError(f"omega(0, x0) = {w.tolist()} is not finite")
+    return omega
+
+
+def settle_thresholds(value: float | None, controller: Any, X0: NDArray, sigma0: NDArray, N: int) -> NDArray:
+    """(B,) thresholds: ``value`` for every trajectory, or SETTLE_RTOL * V_{sigma_0}(x0) by default."""
+    if value is None:
+        return SETTLE_RTOL * lyapunov_grouped(controller, X0, sigma0, N)
+    value = float(value)
+    if not (math.isfinite(value) and value >= 0):
+        raise ModelError(f"settle_threshold must be finite and >= 0, got {value}")
+    return np.full(X0.shape[0], value)
+
+
+def lyapunov_grouped(controller: Any, X: NDArray, sigma: NDArray, N: int) -> NDArray:
+    """V_{sigma_b}(x_b) for (B, n) states with per-row modes: one batch call per mode."""
+    V = np.empty(X.shape[0])
+    for j in range(N):
+        mask = sigma == j
+        if np.any(mask):
+            V[mask] = controller.lyapunov(X[mask], j)
+    return V
+
+
+
+def evaluate_along(controller: Any, x: NDArray, sigma: NDArray, N: int) -> tuple[NDArray, NDArray]:
+    """u (S, m) of the active mode and V_modes (S, N) for S states x (S, n), through the controller's batch path."""
+    u = None
+    V_modes = np.empty((x.shape[0], N))
+    for j in range(N):
+        V_modes[:, j] = controller.lyapunov(x, j)
+        mask = sigma == j
+        if np.any(mask):
+            uj = np.asarray(controller(x[mask], j), dtype=float)
+            if u is None:
+                u = np.empty((x.shape[0], uj.shape[1]))
+            u[mask] = uj
+    return u, V_modes

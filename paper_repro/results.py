@@ -1,0 +1,96 @@
+"""What a simulation returns: one trajectory (:class:`SimulationResult`, with its CSV of the
+design contract) or a Monte Carlo batch (:class:`BatchResult`)."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Literal
+
+import numpy as np
+from numpy.typing import NDArray
+
+__all__ = ["StopReason", "SimulationResult", "BatchResult"]
+
+StopReason = Literal[
+    "t_final", "settled", "settled_hold", "max_steps", "max_wall_time", "max_switches", "zeno", "solver_failure"
+]
+
+
+
+@dataclass(frozen=True, eq=False)
+class SimulationResult:
+    """One closed-loop trajectory.
+
+    Samples (S of them): ``t`` (S,), ``x`` (S, n), ``u`` (S, m), ``sigma`` (S,) 0-based, ``V`` (S,)
+    the Lyapunov function of the active mode V_sigma(x) = ||x||_{d,sigma}, ``V_modes`` (S, N) every
+    mode's V_j(x). At a switching instant the time appears twice: the end of the old segment (old
+    sigma, old u) then the start of the new one. For the adaptive integrator the samples are every
+    accepted step end (or ``t_eval`` points) plus the segment boundaries; for the sampled-data
+    schemes, the sampling instants, with ``u[k]`` the input held on [t_k, t_k + h).
+
+    ``method``: the integrator that ran ("Radau", "DOP853", ..., or "zoh-explicit" /
+    "zoh-semi-implicit") and ``method_reason`` why; ``rtol``/``atol`` (None for fixed-step),
+    ``step`` (h, fixed-step only), ``jacobian`` ("exact" (the controller's), "solver" (the solver's
+    own differences) or None for explicit methods); ``settle_threshold`` (in units of V), ``settled_at`` (the
+    first time V_sigma <= threshold, None if never), ``stop_reason`` and a human ``message``;
+    ``switch_times`` (the mode changes that took place); solver statistics ``n_steps`` (accepted
+    steps), ``n_rhs_evals`` (for the
+    sampled schemes: evaluations of the law), ``n_jac_evals``, ``n_lu``; ``wall_time`` in seconds.
+    """
+
+    t: NDArray
+    x: NDArray
+    u: NDArray
+    sigma: NDArray
+    V: NDArray
+    V_modes: NDArray
+    switch_times: NDArray
+    method: str
+    method_reason: str
+    rtol: float | None
+    atol: float | NDArray | None
+    step: float | None
+    jacobian: str | None
+    settle_threshold: float
+    settled_at: float | None
+    stop_reason: StopReason
+    message: str
+    n_steps: int
+    n_rhs_evals: int
+    n_jac_evals: int
+    n_lu: int
+    wall_time: float
+
+    def to_csv(self, path: str | Path) -> None:
+        """Write the CSV of DESIGN.md: header ``t,sigma,x1,...,xn,u1,...,um,V``, sigma numbered
+        from 1, floats with 17 significant digits (round-trip exact)."""
+        n, m = self.x.shape[1], self.u.shape[1]
+        header = ",".join(["t", "sigma"] + [f"x{i + 1}" for i in range(n)] + [f"u{j + 1}" for j in range(m)] + ["V"])
+        data = np.column_stack([self.t, self.sigma + 1, self.x, self.u, self.V])
+        fmt = ["%.17g", "%d"] + ["%.17g"] * (n + m + 1)
+        np.savetxt(path, data, fmt=fmt, delimiter=",", header=header, comments="")
+
+
+@dataclass(frozen=True, eq=False)
+class BatchResult:
+    """Many sampled-data trajectories (:func:`simulate_batch`), B of them, recorded every
+    ``record_every`` steps: ``t`` (R,), ``x`` (B, R, n), ``u`` (B, R, m) (the input held from each
+    recorded instant), ``sigma`` (B, R), ``V`` (B, R) (active mode); ``x_final`` (B, n) and
+    ``V_final`` (B,) at t = n_steps h; ``settled_at`` (B,) the first sampling instant with
+    V <= ``settle_threshold`` (B,), NaN if never; ``scheme``, ``step`` (h), ``n_steps``, ``wall_time``."""
+
+    t: NDArray
+    x: NDArray
+    u: NDArray
+    sigma: NDArray
+    V: NDArray
+    x_final: NDArray
+    V_final: NDArray
+    settled_at: NDArray
+    settle_threshold: NDArray
+    scheme: str
+    step: float
+    n_steps: int
+    record_every: int
+    wall_time: float

@@ -1,0 +1,271 @@
+"""Sampled-data integrators of the closed loop eq:switched_linear: a fixed step h, zero-order hold
+and the exact plant discretization (:func:`simulate_sampled`), and the same scheme vectorized over
+many initial conditions, each with its own switching signal (:func:`simulate_batch`, Monte Carlo).
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass
+from typing import Any, Callable, Literal, Sequence
+
+import numpy as np
+import scipy.linalg
+from numpy.typing import NDArray
+
+from .closed_loop import (
+    Controller, Plant, evaluate_along, lyapunov_grouped, settle_thresholds, stacked_plant, validated_omega,
+    validated_setup,
+)
+from .errors import ModelError
+from .model import SwitchedLinearSystem
+from .results import BatchResult, SimulationResult, StopReason
+from .signals import TimeSwitching, checked_signal, positive_time
+
+__all__ = ["ZeroOrderHold", "zoh_matrices", "simulate_sampled", "simulate_batch"]
+
+
+@dataclass(frozen=True, eq=False)
+class ZeroOrderHold:
+    """Exact discretization at step h with u and omega held: x_{k+1} = Phi x_k + Gamma_u u_k + Gamma_w w_k,
+    from expm(h [[A, B, E], [0, 0, 0]]) = [[Phi, Gamma_u, Gamma_w], [0, I, 0], [0, 0, I]], i.e.
+    Phi = e^{A h}, [Gamma_u, Gamma_w] = int_0^h e^{A s} ds [B, E]. Stacked per mode: Phi (N, n, n),
+    Gamma_u (N, n, m), Gamma_w (N, n, p)."""
+
+    h: float
+    Phi: NDArray
+    Gamma_u: NDArray
+    Gamma_w: NDArray
+
+
+def zoh_matrices(system: SwitchedLinearSystem | Sequence[Any], *, h: float) -> ZeroOrderHold:
+    """The :class:`ZeroOrderHold` of every mode at step h: one stacked matrix exponential."""
+    plant = system if isinstance(system, Plant) else stacked_plant(system)
+    h = positive_time(h, name="the step h")
+    N, n, m, p = plant.N, plant.n, plant.m, plant.p
+    M = np.zeros((N, n + m + p, n + m + p))
+    M[:, :n, :n], M[:, :n, n:n + m], M[:, :n, n + m:] = plant.A, plant.B, plant.E
+    F = scipy.linalg.expm(h * M)
+    return ZeroOrderHold(h=h, Phi=F[:, :n, :n], Gamma_u=F[:, :n, n:n + m], Gamma_w=F[:, :n, n + m:])
+
+
+def _frozen_gain(controller: Any, X: NDArray, sigma: NDArray) -> NDArray:
+    """K_h(x) (B, m, n) with u(x) = K_h(x) x, from the controller's optional ``gain`` method."""
+    gain = getattr(controller, "gain", None)
+    if not callable(gain):
+        raise ModelError(
+            "scheme='semi-implicit' needs the controller's frozen gain: a method gain(x, sigma) -> (N, m, n) "
+            "with u(x) = gain(x, sigma) x"
+        )
+    return np.asarray(gain(X, sigma), dtype=float)
+
+
+@dataclass(frozen=True, eq=False)
+class _March:
+    t: NDArray
+    x: NDArray
+    u: NDArray
+    sigma: NDArray
+    V: NDArray
+    settled_at: NDArray
+    n_steps: int
+    record_every: int
+
+
+def _march(
+    plant: Plant, controller: Any, X0: NDArray, modes: NDArray, *, zoh: ZeroOrderHold, scheme: str,
+    omega: Callable | None, threshold: NDArray, on_settle: str, record_every: int,
+) -> _March:
+    """The sampled-data loop over k, vectorized over the B trajectories: ``modes`` (B, n_steps+1) is
+    sigma_b(t_k) for k = 0..n_steps; samples every ``record_every`` steps and at k = n_steps."""
+    B, n_steps = X0.shape[0], modes.shape[1] - 1
+    h = zoh.h
+    rec = np.unique(np.concatenate((np.arange(0, n_steps + 1, record_every), [n_steps])))
+    R = rec.size
+    xs, us = np.empty((B, R, plant.n)), np.empty((B, R, plant.m))
+    Vs, ss = np.empty((B, R)), np.empty((B, R), dtype=np.int64)
+    settled_at = np.full(B, np.nan)
+    held = np.zeros(B, dtype=bool)
+    eye = np.eye(plant.n)
+    x = np.array(X0, dtype=float)
+    r = 0
+    last = n_steps
+    for k in range(n_steps + 1):
+        sig = modes[:, k]
+        V = lyapunov_grouped(controller, x, sig, plant.N)
+        new = np.isnan(settled_at) & (V <= threshold)
+        settled_at[new] = k * h
+        if on_settle == "hold":
+            held |= new
+        if scheme == "explicit":
+            u = np.asarray(controller(x, sig), dtype=float).reshape(B, plant.m)
+        else:
+            G = _frozen_gain(controller, x, sig)
+            M = eye - h * (plant.A[sig] + plant.B[sig] @ G)
+            u = np.einsum("bij,bj->bi", G, np.linalg.solve(M, x[..., None])[..., 0])
+        stop = on_settle == "stop" and not np.any(np.isnan(settled_at))
+        if r < R and (rec[r] == k or stop):
+            xs[:, r], us[:, r], Vs[:, r], ss[:, r] = x, u, V, sig
+            r += 1
+        if k == n_steps or stop:
+            last = k
+            break
+        x_next = np.einsum("bij,bj->bi", zoh.Phi[sig], x) + np.einsum("bij,bj->bi", zoh.Gamma_u[sig], u)
+        if omega is not None:
+            w = np.broadcast_to(np.asarray(omega(k * h, x), dtype=float), (B, plant.p))
+            x_next += np.einsum("bij,bj->bi", zoh.Gamma_w[sig], w)
+        x = np.where(held[:, None], x, x_next)
+    t = np.append(rec[: r - 1], last)[:r] * h if r else np.empty(0)
+    return _March(t=t, x=xs[:, :r], u=us[:, :r], sigma=ss[:, :r], V=Vs[:, :r], settled_at=settled_at,
+                  n_steps=last, record_every=record_every)
+
+
+def _grid_modes(signal: TimeSwitching, *, n_steps: int, h: float) -> NDArray:
+    """sigma(t_k), k = 0..n_steps, t_k = k h; a switch within 1e-9 h after a grid point counts as at it
+    (so switch times that are multiples of h are not delayed by the rounding of k h)."""
+    schedule = signal.schedule((n_steps + 1) * h)
+    return schedule.mode_at(np.arange(n_steps + 1) * h + 1e-9 * h)
+
+
+def _step_count(t_final: float, h: float) -> int:
+    """n_steps = ceil(t_final / h), with t_final / h within 1e-9 of an integer counted as that integer."""
+    return max(1, math.ceil(t_final / h - 1e-9))
+
+
+def _check_scheme(scheme: str) -> None:
+    if scheme not in ("explicit", "semi-implicit"):
+        raise ModelError(f"scheme must be 'explicit' or 'semi-implicit', got {scheme!r}")
+
+
+def simulate_sampled(
+    system: SwitchedLinearSystem | Sequence[Any],
+    controller: Controller,
+    *,
+    x0: Any,
+    t_final: float,
+    h: float,
+    switching: TimeSwitching | None = None,
+    scheme: Literal["explicit", "semi-implicit"] = "explicit",
+    omega: Callable[[float, NDArray], NDArray] | None = None,
+    settle_threshold: float | None = None,
+    on_settle: Literal["continue", "stop", "hold"] = "continue",
+) -> SimulationResult:
+    """The closed loop as a sampled-data implementation at step h: t_k = k h, k = 0..n_steps with
+    n_steps = ceil(t_final / h) (the horizon is rounded up to whole steps), the input held (zero-order
+    hold) on [t_k, t_{k+1}) and the plant integrated exactly over each step:
+
+        x_{k+1} = Phi_s x_k + Gamma_u,s u_k + Gamma_w,s omega(t_k, x_k),   s = sigma(t_k)
+
+    (:class:`ZeroOrderHold`, one stacked matrix exponential per mode for this h; omega is held too,
+    first order in h). The mode of a step is sigma at its start: a switch between grid points takes
+    effect at the next sample.
+
+    Schemes (as in the HCS toolbox's ``e_hpc`` / ``si_hpc``):
+
+    - ``"explicit"``: u_k = u(x_k, s) (eq:u / eq:u_M evaluated at the sample);
+    - ``"semi-implicit"``: with the gain frozen at the sample, K_h = K_h(x_k) (u(x) = K_h(x) x,
+      ``controller.gain``), u_k = K_h (I - h (A_s + B_s K_h))^{-1} x_k, i.e. the frozen-gain law
+      applied to the implicit-Euler prediction x^_{k+1} = x_k + h (A_s + B_s K_h) x^_{k+1} of the
+      next state. It stays bounded where the explicit law chatters: near 0 the homogeneous gain of
+      a mu < 0 law grows without bound and h ||B K_h|| exceeds the explicit stability limit.
+
+    Both are first-order approximations of the continuous loop (error O(h)). ``on_settle``:
+    "continue" (default: the map goes on, showing the chattering or not at this h), "hold" (freeze
+    the state from the first sample with V <= threshold) or "stop" (end there).
+    """
+    start = time.perf_counter()
+    plant = stacked_plant(system)
+    x0, t_final = validated_setup(plant, controller, x0, t_final)
+    omega = validated_omega(omega, plant, x0)
+    signal = checked_signal(switching, plant.N)
+    _check_scheme(scheme)
+    if on_settle not in ("continue", "stop", "hold"):
+        raise ModelError(f"on_settle must be 'continue', 'stop' or 'hold', got {on_settle!r}")
+    if not isinstance(signal, TimeSwitching):
+        raise ModelError("state-dependent switching is supported by simulate() only, not by the sampled schemes")
+    zoh = zoh_matrices(plant, h=h)
+    n_steps = _step_count(t_final, zoh.h)
+    modes = _grid_modes(signal, n_steps=n_steps, h=zoh.h)[None]
+    threshold = settle_thresholds(settle_threshold, controller, x0[None], modes[:, 0], plant.N)
+    omega_b = None if omega is None else (lambda t, X: np.atleast_1d(omega(t, X[0]))[None])
+    run = _march(plant, controller, x0[None], modes, zoh=zoh, scheme=scheme, omega=omega_b,
+                 threshold=threshold, on_settle=on_settle, record_every=1)
+    x, sigma = run.x[0], run.sigma[0]
+    _, V_modes = evaluate_along(controller, x, sigma, plant.N)
+    settled = bool(np.isfinite(run.settled_at[0]))
+    stop_reason: StopReason = ("settled" if on_settle == "stop" else "settled_hold" if on_settle == "hold" else
+                               "t_final") if settled else "t_final"
+    message = f"{run.n_steps} steps of h = {zoh.h:g} to t = {run.n_steps * zoh.h:g}"
+    if settled:
+        message += f"; V <= {threshold[0]:.3g} first at t = {run.settled_at[0]:g} (on_settle = {on_settle})"
+    change = np.nonzero(sigma[1:] != sigma[:-1])[0] + 1
+    return SimulationResult(
+        t=run.t, x=x, u=run.u[0], sigma=sigma, V=run.V[0], V_modes=V_modes, switch_times=run.t[change],
+        method=f"zoh-{scheme}", method_reason="fixed step, zero-order hold", rtol=None, atol=None, step=zoh.h,
+        jacobian=None, settle_threshold=float(threshold[0]), settled_at=float(run.settled_at[0]) if settled else None,
+        stop_reason=stop_reason, message=message, n_steps=run.n_steps,
+        n_rhs_evals=run.n_steps + 1, n_jac_evals=0,
+        n_lu=run.n_steps + 1 if scheme == "semi-implicit" else 0, wall_time=time.perf_counter() - start,
+    )
+
+
+def simulate_batch(
+    system: SwitchedLinearSystem | Sequence[Any],
+    controller: Controller,
+    *,
+    x0: Any,
+    t_final: float,
+    h: float,
+    switching: TimeSwitching | Sequence[TimeSwitching],
+    scheme: Literal["explicit", "semi-implicit"] = "explicit",
+    omega: Callable[[float, NDArray], NDArray] | None = None,
+    settle_threshold: float | None = None,
+    on_settle: Literal["continue", "hold"] = "continue",
+    record_every: int | None = None,
+) -> BatchResult:
+    """Monte Carlo: the sampled-data scheme of :func:`simulate_sampled` for B initial conditions
+    ``x0`` (B, n) at once, vectorized over the batch (the controller's batch path, stacked
+    per-mode ZOH matrices indexed by each trajectory's mode), each trajectory b with its own
+    switching signal ``switching[b]`` (or one signal shared by all; see
+    :func:`random_switching_signals`). Cost: O(B n_steps) with n_steps = ceil(t_final / h) steps.
+
+    ``omega`` here is vectorized: omega(t, X) with X (B, n) -> (B, p) (or (p,), broadcast).
+    ``settle_threshold``: one value, or SETTLE_RTOL * V_{sigma_b(0)}(x0_b) per trajectory by
+    default. Samples every ``record_every`` steps (default: about 1000 samples in all).
+    """
+    start = time.perf_counter()
+    plant = stacked_plant(system)
+    try:
+        X0 = np.asarray(x0, dtype=float)
+    except (TypeError, ValueError) as exc:
+        raise ModelError(f"x0 is not a real array: {exc}") from None
+    if X0.ndim != 2 or X0.shape[1] != plant.n or X0.shape[0] == 0:
+        raise ModelError(f"x0 has shape {X0.shape}; expected (B, {plant.n}) initial conditions")
+    if not np.all(np.isfinite(X0)):
+        raise ModelError("x0 has non-finite entries")
+    _, t_final = validated_setup(plant, controller, X0[0], t_final)
+    _check_scheme(scheme)
+    if on_settle not in ("continue", "hold"):
+        raise ModelError(f"on_settle must be 'continue' or 'hold' for a batch, got {on_settle!r}")
+    signals = [switching] * X0.shape[0] if isinstance(switching, TimeSwitching) else list(switching)
+    if len(signals) != X0.shape[0]:
+        raise ModelError(f"{len(signals)} switching signals for {X0.shape[0]} initial conditions")
+    for s in signals:
+        if not isinstance(s, TimeSwitching):
+            raise ModelError("simulate_batch takes time-based switching signals only")
+        checked_signal(s, plant.N)
+    zoh = zoh_matrices(plant, h=h)
+    n_steps = _step_count(t_final, zoh.h)
+    modes = np.stack([_grid_modes(s, n_steps=n_steps, h=zoh.h) for s in signals])
+    threshold = settle_thresholds(settle_threshold, controller, X0, modes[:, 0], plant.N)
+    every = max(1, math.ceil(n_steps / 1000)) if record_every is None else int(record_every)
+    if every < 1:
+        raise ModelError(f"record_every must be >= 1, got {record_every}")
+    run = _march(plant, controller, X0, modes, zoh=zoh, scheme=scheme, omega=omega, threshold=threshold,
+                 on_settle=on_settle, record_every=every)
+    return BatchResult(
+        t=run.t, x=run.x, u=run.u, sigma=run.sigma, V=run.V, x_final=run.x[:, -1], V_final=run.V[:, -1],
+        settled_at=run.settled_at, settle_threshold=threshold, scheme=scheme, step=zoh.h, n_steps=run.n_steps,
+        record_every=every, wall_time=time.perf_counter() - start,
+    )
