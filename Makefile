@@ -26,7 +26,8 @@ audit: $(STAMP)
 	$(PY) -m paper_repro.cli audit --json figures/audit.json --markdown AUDIT.md
 
 proofs: $(STAMP)
-	@set -e; for f in proofs/*.py; do echo "== $$f"; $(PY) $$f; done
+	@set -e; for f in paper_repro/proofs/[!_]*.py; do m=$$(basename $$f .py); echo "== $$m"; \
+		$(PY) -m paper_repro.proofs.$$m; done
 
 bench: $(STAMP)
 	$(PY) benchmarks/run.py

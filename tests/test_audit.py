@@ -12,6 +12,7 @@ from pathlib import Path
 import pytest
 
 from paper_repro import audit, paper
+from paper_repro.audit import closed_loop
 
 ROOT = Path(__file__).resolve().parent.parent
 COMMITTED = ROOT / "figures" / "audit.json"
@@ -26,7 +27,7 @@ REQUIRED_PER_EXAMPLE = (
 )
 REQUIRED = tuple(f"ex{k}.{name}" for k in (1, 2) for name in REQUIRED_PER_EXAMPLE)
 
-# Freshness tolerance: audit._clean writes every float to 6 significant digits (a shorter repr only
+# Freshness tolerance: audit.clean writes every float to 6 significant digits (a shorter repr only
 # drops trailing zeros: 0.5 = 0.500000), which may move by one unit in the last digit between
 # machines: WRITTEN_RTOL = 1e-5 relative. Simulation-derived values are written to 3 digits
 # (audit.SIM_DIGITS); they belong to the claims compared loosely below. ATOL covers round-off-level
@@ -70,7 +71,7 @@ def test_schema(fresh):
         assert c["verdict"] in audit.VERDICTS, c["id"]
         assert all(isinstance(c[k], str) and c[k] for k in ("where", "statement", "method")), c["id"]
         assert isinstance(c["evidence"], dict) and c["evidence"], c["id"]
-        assert c["reproduce"].startswith(("paper-repro audit --only ", "python proofs/")), c["id"]
+        assert c["reproduce"].startswith(("paper-repro audit --only ", "python -m paper_repro.proofs.")), c["id"]
         json.dumps(c)  # plain JSON
 
 
@@ -186,7 +187,7 @@ def test_published_gains_hold_below_their_largest_rho():
 def test_closed_loop_rule_uses_its_threshold(monkeypatch):
     """Example 1's printed gains end at |x| ~ 0.09 |x0|: a 1e-1 convergence level would pass them."""
     assert _verdict("ex1.closed_loop_published") == "fails"
-    monkeypatch.setattr(audit, "CONVERGED_FRACTION", 0.1)
+    monkeypatch.setattr(closed_loop, "CONVERGED_FRACTION", 0.1)
     assert _verdict("ex1.closed_loop_published") == "holds"
 
 
@@ -195,7 +196,7 @@ def test_closed_loop_rule_uses_its_threshold(monkeypatch):
     ({"a": True, "b": False}, "ambiguous"), ({"a": None}, "not-checkable"), ({"a": None, "b": False}, "ambiguous"),
 ])
 def test_over_readings(results, verdict):
-    assert audit._over_readings(results) == verdict
+    assert audit.over_readings(results) == verdict
 
 
 # --- CLI ------------------------------------------------------------------------------------------
@@ -220,4 +221,4 @@ def test_cli_unknown_id_exits_2_with_one_line():
 
 
 def test_sim_rounding():
-    assert audit._sim(1.23456) == 1.23 and audit._sim(None) is None and math.isinf(audit._sim(math.inf))
+    assert audit.sim(1.23456) == 1.23 and audit.sim(None) is None and math.isinf(audit.sim(math.inf))

@@ -1,4 +1,5 @@
-"""Runs every sympy proof script in proofs/ (except _common.py) as a subprocess.
+"""Runs every sympy proof script of paper_repro/proofs/ (except _common.py) as a subprocess,
+``python -m paper_repro.proofs.<name>``, as the audit and `make proofs` run them.
 
 Each script must exit 0 with --json and print one JSON object with the agreed fields, and must exit
 non-zero (its checks fail) under the hidden --break flag, which perturbs the identity it proves:
@@ -18,16 +19,16 @@ from pathlib import Path
 
 import pytest
 
-PROOFS = Path(__file__).resolve().parent.parent / "proofs"
-SCRIPTS = sorted(p for p in PROOFS.glob("*.py") if p.name != "_common.py")
+PROOFS = Path(__file__).resolve().parent.parent / "paper_repro" / "proofs"
+SCRIPTS = sorted(p for p in PROOFS.glob("*.py") if not p.name.startswith("_"))
 MODES = {"json": ["--json"], "break": ["--json", "--break"]}
 TIMEOUT_S = 120  # per script; each is designed to take a few seconds
 LABEL = re.compile(r"\b(eq|lem|cor|thm|theorem|lemma|fig):[A-Za-z0-9_]+")
 
 
 def _run(script: Path, args: list[str]) -> subprocess.CompletedProcess:
-    return subprocess.run([sys.executable, str(script), *args], capture_output=True, text=True,
-                          timeout=TIMEOUT_S, cwd=PROOFS.parent)
+    return subprocess.run([sys.executable, "-m", f"paper_repro.proofs.{script.stem}", *args], capture_output=True,
+                          text=True, timeout=TIMEOUT_S)
 
 
 @pytest.fixture(scope="module")
@@ -81,6 +82,9 @@ def test_script_fails_on_broken_identity(runs, script):
 
 @pytest.mark.parametrize("script", SCRIPTS, ids=lambda p: p.stem)
 def test_script_proves_from_first_principles(script):
-    """The proofs must not rely on the package they are meant to check."""
+    """The proofs must not rely on the package they are meant to check: their only import from it is
+    the shared scaffolding ``paper_repro.proofs._common``."""
     source = script.read_text()
-    assert not re.search(r"^\s*(import|from)\s+paper_repro\b", source, flags=re.MULTILINE)
+    imports = re.findall(r"^\s*(?:import|from)\s+(\S+)", source, flags=re.MULTILINE)
+    assert imports and all(not m.startswith(("paper_repro", ".")) or m in ("._common", "paper_repro.proofs._common")
+                           for m in imports), imports

@@ -24,7 +24,7 @@ import random
 
 import sympy as sp
 
-from _common import (EXAMPLE1_MODES, Check, PaperComparison, Report, homogeneity_solutions, nc_reduce,
+from ._common import (EXAMPLE1_MODES, Check, PaperComparison, Report, homogeneity_solutions, nc_reduce,
                      nc_symbols, random_controllable, run)
 
 SEED = 20240615

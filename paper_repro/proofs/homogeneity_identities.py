@@ -29,7 +29,7 @@ import random
 
 import sympy as sp
 
-from _common import (EXAMPLE1_MODES, Check, PaperComparison, Report, homogeneity_solutions, is_zero_matrix,
+from ._common import (EXAMPLE1_MODES, Check, PaperComparison, Report, homogeneity_solutions, is_zero_matrix,
                      nc_reduce, nc_symbols, random_controllable, run)
 
 SEED = 20240614

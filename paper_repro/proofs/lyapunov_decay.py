@@ -31,7 +31,7 @@ import random
 import mpmath as mp
 import sympy as sp
 
-from _common import (Check, PaperComparison, Report, homogeneity_solutions, is_positive_definite, mp_dilation,
+from ._common import (Check, PaperComparison, Report, homogeneity_solutions, is_positive_definite, mp_dilation,
                      mp_hnorm, nc_reduce, nc_symbols, nc_transpose, run, solve_linear)
 
 SEED = 20240616

@@ -25,7 +25,7 @@ import random
 
 import sympy as sp
 
-from _common import Check, Report, nc_reduce, nc_symbols, random_invertible, run, solve_linear
+from ._common import Check, Report, nc_reduce, nc_symbols, random_invertible, run, solve_linear
 
 SEED = 20240611
 

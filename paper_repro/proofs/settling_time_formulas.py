@@ -24,7 +24,7 @@ from __future__ import annotations
 
 import sympy as sp
 
-from _common import Check, PaperComparison, Report, run
+from ._common import Check, PaperComparison, Report, run
 
 t = sp.Symbol("t", nonnegative=True)
 v0, rho, r, delta, vpos = sp.symbols("v0 rho r delta v", positive=True)

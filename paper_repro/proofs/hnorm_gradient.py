@@ -29,7 +29,7 @@ from __future__ import annotations
 import mpmath as mp
 import sympy as sp
 
-from _common import (Check, PaperComparison, Report, is_positive_definite, mp_dilation, mp_hnorm, nc_reduce,
+from ._common import (Check, PaperComparison, Report, is_positive_definite, mp_dilation, mp_hnorm, nc_reduce,
                      nc_symbols, nc_transpose, run)
 
 ORDER = 8

@@ -1,7 +1,7 @@
-"""Shared scaffolding of the proof scripts in ``proofs/``.
+"""Shared scaffolding of the proof scripts in ``paper_repro/proofs/``.
 
-Every script proves one identity of the paper from first principles (it never imports
-``paper_repro``) and ends with ``run(prove)``: ``prove(broken=...)`` returns a :class:`Report`,
+Every script proves one identity of the paper from first principles (it imports nothing of
+``paper_repro`` but this module) and ends with ``run(prove)``: ``prove(broken=...)`` returns a :class:`Report`,
 ``run`` prints it (``--json`` prints one JSON object instead) and exits 0 when every check of the
 proof machinery holds, 1 otherwise. The hidden flag ``--break`` asks the script to perturb the
 identity it proves; the checks must then fail (``tests/test_proofs.py`` asserts it), which shows
@@ -336,7 +336,3 @@ def mp_hnorm(x, dilation: Callable, P):
     while f(hi) > 0:
         hi *= 2
     return mp.exp(mp.findroot(f, (lo, hi), solver="illinois"))
-
-
-if __name__ == "__main__":  # `make proofs` runs every proofs/*.py, this module included
-    print("proofs/_common.py: shared scaffolding of the proof scripts (no identity of its own)")

@@ -24,7 +24,7 @@ import random
 
 import sympy as sp
 
-from _common import Check, Report, is_zero_matrix, nc_reduce, nc_symbols, run, solve_linear
+from ._common import Check, Report, is_zero_matrix, nc_reduce, nc_symbols, run, solve_linear
 
 SEED = 20240613
 ORDER = 8  # truncation order of the exponential series in step 2

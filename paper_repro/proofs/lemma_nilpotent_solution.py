@@ -26,7 +26,7 @@ import random
 import sympy as sp
 from sympy.utilities.iterables import partitions
 
-from _common import Check, Report, nc_reduce, nc_symbols, random_invertible, run
+from ._common import Check, Report, nc_reduce, nc_symbols, random_invertible, run
 
 SEED = 20240612
 

@@ -27,7 +27,7 @@ import random
 import mpmath as mp
 import sympy as sp
 
-from _common import (Check, PaperComparison, Report, is_positive_definite, nc_reduce, nc_symbols,
+from ._common import (Check, PaperComparison, Report, is_positive_definite, nc_reduce, nc_symbols,
                      nc_transpose, run)
 
 SEED = 20240617

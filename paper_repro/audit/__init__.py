@@ -1,0 +1,45 @@
+"""The claim registry: every checkable claim and published number of the paper, with a verdict
+computed at run time.
+
+Each claim has an id (``ex1.*``, ``ex2.*`` for the two examples of Sec. V, ``paper.*`` for
+statements of the theory), ``where`` (the paper's label), the statement in words, how it is
+checked, a verdict (``holds`` / ``fails`` / ``ambiguous`` / ``not-checkable``), the evidence
+(numbers with their tolerances) and a ``reproduce`` command. No verdict is written by hand: each is
+what its check function returns. The published numbers come from :mod:`paper_repro.paper` only.
+
+One module per part of the paper, each claim a named module-level function:
+
+- :mod:`.examples`: Sec. V, the printed numbers against the hypotheses;
+- :mod:`.closed_loop`: Sec. V, the printed and re-derived designs, the closed loops, the figures;
+- :mod:`.sec3`: Sec. III (the stability theorem of Sec. III-A, lem:Matrix, lem:nilpotent_solution);
+- :mod:`.sec4`: Sec. IV-A (Theorem 1 and what leads to it);
+- :mod:`.sec4_mlf`: Sec. IV-B (Theorem 3, cor:sddt, thm:disturbances2).
+
+The machinery: :mod:`.registry` (claims, registration, ``run_audit``), :mod:`.common` (shared
+computations), :mod:`.proofs` (the sympy scripts of :mod:`paper_repro.proofs`), :mod:`.render`.
+
+A new claim module registers its claims when imported: add it to ``CLAIM_MODULES`` below.
+
+Tolerances: equation residuals and identities at ``TOL = 1e-9`` relative. Printed numbers carry 4
+decimals, so a claim about printed matrices that should hold exactly is judged against the printing
+precision where that is the fair test (stated per claim).
+"""
+
+from __future__ import annotations
+
+import importlib
+
+from .common import SIM_DIGITS, over_readings, sim
+from .registry import (SCHEMA, TOL, VERDICTS, AuditError, AuditReport, Claim, Result, claim_ids, clean, entry,
+                       run_audit)
+from .render import render_markdown, render_table, write_json, write_markdown
+
+__all__ = ["Claim", "AuditReport", "AuditError", "Result", "run_audit", "render_table", "render_markdown",
+           "write_json", "write_markdown", "claim_ids", "entry", "clean", "sim", "over_readings", "SCHEMA", "VERDICTS",
+           "TOL", "SIM_DIGITS", "CLAIM_MODULES"]
+
+#: The claim modules, imported (and so registered) in this order.
+CLAIM_MODULES = ("examples", "closed_loop", "sec3", "sec4", "sec4_mlf")
+
+for _name in CLAIM_MODULES:
+    importlib.import_module(f"{__name__}.{_name}")

@@ -1,0 +1,202 @@
+"""The claim registry: what a claim is, how claims are registered and run, and the report.
+
+A claim is a named module-level function of the claim modules (``examples``, ``closed_loop``,
+``sec3``, ``sec4``, ...) registered with its id, the paper's label (``where``), the statement in words
+and how it is checked (``method``). The function returns a :class:`Result` (verdict and evidence);
+no verdict is written by hand. :func:`claim` registers a function that takes no argument (claims
+``paper.*``), :func:`example_claim` one that takes the example number ``k`` (claims ``ex1.*`` and
+``ex2.*`` from one function).
+
+Claims are listed in the order ``ex1.*``, ``ex2.*``, ``paper.*``, each group in registration order
+(the order the claim modules are imported in ``paper_repro/audit/__init__.py``).
+"""
+
+from __future__ import annotations
+
+import functools
+from collections.abc import Callable
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+import sympy
+
+from ..errors import ModelError, PaperReproError
+
+__all__ = ["SCHEMA", "VERDICTS", "TOL", "Result", "Claim", "AuditReport", "AuditError", "claim", "example_claim",
+           "claim_ids", "entry", "run_audit", "clean"]
+
+SCHEMA = "paper-repro/audit/1"
+VERDICTS = ("holds", "fails", "ambiguous", "not-checkable")
+#: Equation residuals and identities: relative tolerance (docs/contracts.md, "Conventions").
+TOL = 1e-9
+EXAMPLES = (1, 2)
+
+
+class AuditError(PaperReproError):
+    """The audit machinery itself failed (a claim returned no valid verdict, a proof script is missing)."""
+
+    exit_code = 1
+
+
+@dataclass(frozen=True)
+class Result:
+    """What a claim's check returns: a verdict of :data:`VERDICTS` and the evidence behind it."""
+
+    verdict: str
+    evidence: dict[str, Any]
+
+
+@dataclass(frozen=True)
+class Claim:
+    """One audited claim and its computed verdict."""
+
+    id: str
+    where: str
+    statement: str
+    method: str
+    verdict: str
+    evidence: dict[str, Any]
+    reproduce: str
+
+    def to_json(self) -> dict[str, Any]:
+        return {"id": self.id, "where": self.where, "statement": self.statement, "method": self.method,
+                "verdict": self.verdict, "evidence": clean(self.evidence), "reproduce": self.reproduce}
+
+
+@dataclass(frozen=True)
+class AuditReport:
+    claims: tuple[Claim, ...]
+
+    def to_json(self) -> dict[str, Any]:
+        return {"schema": SCHEMA, "claims": [c.to_json() for c in self.claims]}
+
+    def counts(self) -> dict[str, int]:
+        return {v: sum(c.verdict == v for c in self.claims) for v in VERDICTS}
+
+
+def clean(obj: Any) -> Any:
+    """Evidence as plain JSON, floats to 6 significant digits (stable across runs and machines)."""
+    if isinstance(obj, dict):
+        return {str(k): clean(v) for k, v in obj.items()}
+    if isinstance(obj, (list, tuple)):
+        return [clean(v) for v in obj]
+    if isinstance(obj, np.ndarray):
+        return clean(obj.tolist())
+    if isinstance(obj, (bool, np.bool_)):
+        return bool(obj)
+    if isinstance(obj, (int, np.integer)):
+        return int(obj)
+    if isinstance(obj, (float, np.floating)):
+        x = float(obj)
+        if not np.isfinite(x):
+            return "inf" if x > 0 else ("-inf" if x < 0 else "nan")
+        return float(f"{x:.6g}")
+    if isinstance(obj, complex):
+        return clean([obj.real, obj.imag]) if obj.imag else clean(obj.real)
+    if isinstance(obj, sympy.Basic):
+        return str(obj)
+    return obj if obj is None or isinstance(obj, str) else str(obj)
+
+
+# --- registration ---------------------------------------------------------------------------------
+@dataclass(frozen=True)
+class Entry:
+    """A registered claim: its text and the function computing its verdict.
+
+    ``prepare`` (optional) is called for every selected claim before any check runs (the proof
+    claims start their scripts in the background with it)."""
+
+    id: str
+    where: str
+    statement: str
+    method: str
+    check: Callable[[], Result | tuple[str, dict[str, Any]]]
+    prepare: Callable[[], object] | None = None
+
+
+_REGISTRY: list[Entry] = []
+
+
+def _register(e: Entry) -> None:
+    if any(x.id == e.id for x in _REGISTRY):
+        raise AuditError(f"claim id {e.id} registered twice")
+    _REGISTRY.append(e)
+
+
+def claim(id: str, *, where: str, statement: str, method: str, prepare: Callable[[], object] | None = None):
+    """Decorator: register ``fn()`` (returning a :class:`Result`) as the claim ``id``."""
+
+    def register(fn):
+        _register(Entry(id=id, where=where, statement=statement, method=method, check=fn, prepare=prepare))
+        return fn
+
+    return register
+
+
+Text = str | Callable[[int], str]
+
+
+def example_claim(name: str, *, where: Text, statement: Text, method: Text):
+    """Decorator: register ``fn(k)`` as the claims ``ex1.<name>`` and ``ex2.<name>``.
+
+    ``where``, ``statement`` and ``method`` are strings or functions of the example number."""
+
+    def text(t: Text, k: int) -> str:
+        return t(k) if callable(t) else t
+
+    def register(fn):
+        for k in EXAMPLES:
+            _register(Entry(id=f"ex{k}.{name}", where=text(where, k), statement=text(statement, k),
+                            method=text(method, k), check=functools.partial(fn, k)))
+        return fn
+
+    return register
+
+
+def _ordered() -> list[Entry]:
+    group = {f"ex{k}": i for i, k in enumerate(EXAMPLES)}
+    return sorted(_REGISTRY, key=lambda e: group.get(e.id.split(".", 1)[0], len(group)))  # stable
+
+
+def claim_ids() -> tuple[str, ...]:
+    return tuple(e.id for e in _ordered())
+
+
+def entry(claim_id: str) -> Entry:
+    """The registered claim ``claim_id`` (its text and its check function)."""
+    for e in _REGISTRY:
+        if e.id == claim_id:
+            return e
+    raise ModelError(f"unknown claim id {claim_id!r}; see `paper-repro audit` for the list")
+
+
+def _evaluate(e: Entry) -> Claim:
+    out = e.check()
+    result = out if isinstance(out, Result) else Result(*out)
+    if result.verdict not in VERDICTS:
+        raise AuditError(f"claim {e.id} returned the verdict {result.verdict!r}, not one of {VERDICTS}")
+    proof = result.evidence.get("proof") if isinstance(result.evidence.get("proof"), dict) else None
+    reproduce = proof["command"] if proof else f"paper-repro audit --only {e.id}"
+    return Claim(id=e.id, where=e.where, statement=e.statement, method=e.method, verdict=result.verdict,
+                 evidence=result.evidence, reproduce=reproduce)
+
+
+def run_audit(*, only: tuple[str, ...] | None = None) -> AuditReport:
+    """Run the registered checks (all, or the ids in ``only``) and return their verdicts.
+
+    Raises
+    ------
+    ModelError
+        When ``only`` names an id that is not registered.
+    AuditError
+        When a check returns no valid verdict, or a proof script it needs is missing.
+    """
+    unknown = set(only or ()) - set(claim_ids())
+    if unknown:
+        raise ModelError(f"unknown claim id(s) {sorted(unknown)}; see `paper-repro audit` for the list")
+    selected = [e for e in _ordered() if not only or e.id in only]
+    for e in selected:
+        if e.prepare is not None:
+            e.prepare()
+    return AuditReport(claims=tuple(_evaluate(e) for e in selected))
