@@ -13,7 +13,7 @@ from pathlib import Path
 import numpy as np
 
 from .. import bounds, decay, scenarios
-from ..simulate import SimulationResult
+from ..results import SimulationResult
 from .plots import Curve, log_curves_figure
 from .style import Artifact, save
 from .variants import Outcome, published, reading_tags, rho_text, setup_text

@@ -1,6 +1,6 @@
 """``montecarlo_settling``: for Example 1 re-derived, seeded random x0 on the Euclidean sphere
 |x0| = |x0_paper| and random switching signals with a minimum dwell (plus constant-mode runs as a
-control group), simulated as one sampled-data batch (``simulate.simulate_batch``, explicit ZOH);
+control group), simulated as one sampled-data batch (``sampled.simulate_batch``, explicit ZOH);
 the measured time to V <= SETTLE_RTOL V(0) against the bound of eq:finite_time_stability,
 T(x0) <= ||x0||_d^{-mu} / (-mu rho) (:func:`paper_repro.bounds.settling_time`).
 """
@@ -14,7 +14,9 @@ import matplotlib.pyplot as plt
 import numpy as np
 
 from .. import bounds, paper, scenarios
-from ..simulate import SETTLE_RTOL, SwitchingTable, random_switching_signals, simulate_batch
+from ..closed_loop import SETTLE_RTOL
+from ..sampled import simulate_batch
+from ..signals import SwitchingTable, random_switching_signals
 from .style import Artifact, save, tex_power
 
 __all__ = ["MONTE_CARLO", "MonteCarloResult", "MonteCarloSetup", "figure_montecarlo", "monte_carlo", "render"]

@@ -9,7 +9,7 @@ import matplotlib.pyplot as plt
 import numpy as np
 
 from .. import scenarios
-from ..simulate import SimulationResult
+from ..results import SimulationResult
 from .style import shade_modes
 
 __all__ = ["Column", "Curve", "log_curves_figure", "states_inputs_figure"]

@@ -8,7 +8,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from .. import paper, scenarios, synthesis
-from ..simulate import SETTLE_RTOL, SimulationResult
+from ..closed_loop import SETTLE_RTOL
+from ..results import SimulationResult
 from .style import num, plain
 
 __all__ = ["Outcome", "published", "reading_tags", "rho_text", "setup_text", "variant_A0", "variant_largest_rho"]
