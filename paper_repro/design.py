@@ -208,16 +208,17 @@ def _jsonable(check: Any) -> dict[str, Any]:
     return out
 
 
-def _identity_checks(h: Homogenization, j: int, mode: int) -> dict[str, dict[str, Any]]:
-    """Checks of eq:homogeneous_identities and Lemma lem:Matrix for entry j of h, labelled as ``mode``."""
-    r, tol = h.residuals[j], IDENTITY_RTOL
-    rows = [
-        ("identity_commutator", r.commutator, "||A0 Gd - (Gd + mu I) A0||_F / (||A0||_F ||Gd||_F) (eq:homogeneous_identities)"),
-        ("identity_Gd_B", r.Gd_B, "||Gd B - B||_F / ||B||_F (eq:homogeneous_identities)"),
-        ("nilpotent_A0", r.nilpotency, "||A0^n||_F / ||A0||_F^n (Lemma lem:Matrix)"),
-    ]
-    return {f"{name}_mode{mode + 1}": {"value": v, "holds": v <= tol, "tolerance": tol, "description": d}
-            for name, v, d in rows}
+#: Design-file check names of the fields of homogeneity.IdentityResiduals.
+_RESIDUAL_CHECK_NAMES = {"commutator": "identity_commutator", "Gd_B": "identity_Gd_B", "nilpotency": "nilpotent_A0"}
+
+
+def _residual_checks(h: Homogenization, j: int, mode: int) -> dict[str, dict[str, Any]]:
+    """The residuals of eq:homogeneous_identities and Lemma lem:Matrix for entry j of h as design-file
+    checks, labelled as ``mode``."""
+    tol = IDENTITY_RTOL
+    return {f"{_RESIDUAL_CHECK_NAMES[name]}_mode{mode + 1}": {"value": v, "holds": v <= tol, "tolerance": tol,
+                                                             "description": d}
+            for name, v, d in h.residuals[j].rows()}
 
 
 def design(
@@ -276,7 +277,7 @@ def design(
         [(homs[i], lmis[i], 0) for i in range(system.N)]
     checks: dict[str, Any] = {}
     for i, (h, lmi, j) in enumerate(parts):
-        checks.update(_identity_checks(h, j, i))
+        checks.update(_residual_checks(h, j, i))
     for i, lmi in enumerate(lmis):
         tag = "" if len(lmis) == 1 else f"mode{i + 1}."
         checks.update({tag + k: _jsonable(v) for k, v in lmi.checks.items()})

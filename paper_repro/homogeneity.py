@@ -50,6 +50,7 @@ __all__ = [
     "generator",
     "admissible_mu",
     "identity_residuals",
+    "RESIDUAL_FORMULAS",
     "homogenize",
 ]
 
@@ -356,7 +357,20 @@ class IdentityResiduals:
     exact_nilpotent: bool | None = None
 
     def holds(self, tol: float = RESIDUAL_TOL) -> bool:
+        """Whether every residual is <= ``tol`` (default RESIDUAL_TOL, tolerances.IDENTITY_RTOL)."""
         return max(self.commutator, self.Gd_B, self.nilpotency) <= tol
+
+    def rows(self) -> tuple[tuple[str, float, str], ...]:
+        """(field, value, formula with its label) for each residual, in the order of the fields."""
+        return tuple((name, getattr(self, name), RESIDUAL_FORMULAS[name]) for name in RESIDUAL_FORMULAS)
+
+
+#: What each field of IdentityResiduals measures (the design file's check descriptions).
+RESIDUAL_FORMULAS = {
+    "commutator": "||A0 Gd - (Gd + mu I) A0||_F / (||A0||_F ||Gd||_F) (eq:homogeneous_identities)",
+    "Gd_B": "||Gd B - B||_F / ||B||_F (eq:homogeneous_identities)",
+    "nilpotency": "||A0^n||_F / ||A0||_F^n (Lemma lem:Matrix)",
+}
 
 
 def identity_residuals(*, A0: np.ndarray, B: np.ndarray, Gd: np.ndarray, mu: float) -> IdentityResiduals:

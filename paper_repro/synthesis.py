@@ -67,6 +67,7 @@ import scipy.linalg
 
 from . import certificate as _certificate
 from .errors import HypothesisError, LMIInfeasibleError, ModelError, SolverError
+from .homogeneity import identity_residuals
 from .tolerances import IDENTITY_RTOL
 
 __all__ = [
@@ -242,14 +243,13 @@ def _fit_degree(A0s: Sequence[np.ndarray], Gd: np.ndarray) -> float | None:
     return sum(float(np.sum(A * (A @ Gd - Gd @ A))) for A in A0s) / den
 
 
-def _identity_checks(A0s, Bs, Gd, mu: float | None, labels: Sequence[int]) -> dict[str, Check]:
+def _homogeneity_checks(A0s, Bs, Gd, mu: float | None, labels: Sequence[int]) -> dict[str, Check]:
+    """Per mode, the larger residual of eq:homogeneous_identities (homogeneity.identity_residuals);
+    mu None (every A0_i = 0) leaves only Gd B = B to check."""
     out = {}
-    nG = np.linalg.norm(Gd)
     for A, B, i in zip(A0s, Bs, labels):
-        comm = 0.0 if mu is None else np.linalg.norm(A @ Gd - (Gd + mu * np.eye(len(Gd))) @ A) / max(
-            np.linalg.norm(A) * nG, np.finfo(float).tiny)
-        gb = np.linalg.norm(Gd @ B - B) / max(np.linalg.norm(B), np.finfo(float).tiny)
-        value = float(max(comm, gb))
+        r = identity_residuals(A0=A, B=B, Gd=Gd, mu=0.0 if mu is None else mu)
+        value = float(max(r.commutator, r.Gd_B))
         out[f"mode{i}.homogeneity"] = Check(
             value, value <= IDENTITY_TOL, IDENTITY_TOL,
             "max(||A0 Gd - (Gd + mu I) A0||_F / (||A0||_F ||Gd||_F), ||Gd B - B||_F / ||B||_F) <= tolerance, "
@@ -581,7 +581,7 @@ def synthesize(*, A0, B, Gd, rho=None, lyapunov: str = "common", margin: float =
     if rhos is not None and lyapunov == "common" and len(set(rhos)) > 1:
         raise ModelError("lyapunov='common' takes one rho for all modes")
     mu = _fit_degree(A0s, Gd)
-    identities = _identity_checks(A0s, Bs, Gd, mu, range(1, N + 1))
+    identities = _homogeneity_checks(A0s, Bs, Gd, mu, range(1, N + 1))
     broken = [k for k, c in identities.items() if not c.holds]
     if broken:
         raise HypothesisError(
