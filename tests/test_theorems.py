@@ -89,11 +89,11 @@ def unit_x0(ctrl, n: int, seed: int, level: float = 1.0) -> np.ndarray:
     return d.apply(math.log(level / ctrl.lyapunov(x, 0)), x)
 
 
-def common_record(res) -> tuple[np.ndarray, np.ndarray]:
-    """(t, V) of a run with a common Lyapunov function, each switching instant once: simulate
-    records it twice (old and new segment) with the same x, hence the same common V."""
-    t, idx = np.unique(res.t, return_index=True)
-    return t, res.V[idx]
+def common_record(res) -> dict:
+    """The record of a run with a common Lyapunov function for decay.check_decay / check_settling:
+    one envelope over the whole run; simulate records each switching instant twice (old and new
+    segment, the same x, hence the same common V), counted once by the decay module's rule."""
+    return {"t": res.t, "V": res.V, "sigma": res.sigma}
 
 
 def kron_operator(A: np.ndarray) -> np.ndarray:
@@ -378,9 +378,9 @@ def test_theorem1_decay_settling_and_control_bound_along_random_switching(case):
     g, d, ctrl, res = trajectory(case)
     assert res.switch_times.size >= (5 if g.system.N > 1 else 0)
     assert res.stop_reason == "settled", res.message
-    assert decay.check_decay(*common_record(res), mu=d.mu, rho=d.rho).holds
+    assert decay.check_decay(**common_record(res), restart_at_switches=False, mu=d.mu, rho=d.rho).holds
     # the settle event puts the last sample on V = threshold to brentq's accuracy: 1e-9 relative slack
-    st_ = decay.check_settling(*common_record(res), mu=d.mu, rho=d.rho, threshold=res.settle_threshold * (1 + 1e-9))
+    st_ = decay.check_settling(**common_record(res), mu=d.mu, rho=d.rho, threshold=res.settle_threshold * (1 + 1e-9))
     assert st_.holds and res.settled_at <= bounds.settling_time(res.V[0], mu=d.mu, rho=d.rho)
     bound = ctrl.control_bound(res.x, res.sigma)
     assert np.all(np.linalg.norm(res.u, axis=1) <= bound * (1 + IDENTITY_RTOL))
@@ -393,7 +393,7 @@ def test_broken_theorem1_trajectory_checks_detect_violations():
     g, d, ctrl, res = trajectory(CASES[2])
     achieved = _measured_rate(res, d)
     assert achieved >= d.rho * (1 - DECAY_RTOL)  # the property itself
-    assert not decay.check_decay(*common_record(res), mu=d.mu, rho=1.3 * achieved).holds
+    assert not decay.check_decay(**common_record(res), restart_at_switches=False, mu=d.mu, rho=1.3 * achieved).holds
     K0x = np.linalg.norm(np.einsum("kij,kj->ki", ctrl.K0[res.sigma], res.x), axis=1)
     wrong = K0x + ctrl.k_tilde[res.sigma] * res.V ** (1 - d.mu)
     assert np.any(np.linalg.norm(res.u, axis=1) > wrong * (1 + IDENTITY_RTOL))
@@ -420,7 +420,7 @@ def test_theorem1_nearly_fixed_time_bound_independent_of_x0(case):
         _, _, _, res = trajectory(case, 1, switching_seed=1, level=level, t_final=T)
         assert res.stop_reason in ("t_final", "settled")
         assert res.V[-1] <= r
-        assert decay.check_decay(*common_record(res), mu=d.mu, rho=d.rho).holds
+        assert decay.check_decay(**common_record(res), restart_at_switches=False, mu=d.mu, rho=d.rho).holds
 
 
 # ==================================================================================================
@@ -615,7 +615,7 @@ def test_theorem_disturbances_decay_with_eta(case, profile):
     res = simulate(g.system, ctrl, x0=x0, t_final=1.2 * bounds.settling_time(1.0, mu=d.mu, rho=d.rho, kappa=kappa),
                    switching=RandomDwellSwitching(0.05, g.system.N, seed=2), omega=omega, rtol=SIM_RTOL)
     assert res.stop_reason == "settled", res.message
-    assert decay.check_decay(*common_record(res), mu=d.mu, rho=d.rho, kappa=kappa).holds
+    assert decay.check_decay(**common_record(res), restart_at_switches=False, mu=d.mu, rho=d.rho, kappa=kappa).holds
     assert res.settled_at <= bounds.settling_time(res.V[0], mu=d.mu, rho=eta)
 
 
@@ -635,7 +635,7 @@ def test_broken_theorem_disturbances_kappa_beyond_every_decay_rate():
     res = simulate(g.system, ctrl, x0=x0, t_final=2.0, switching=RandomDwellSwitching(0.05, g.system.N, seed=2),
                    omega=omega, rtol=SIM_RTOL)
     assert res.V[-1] > res.V[0] and np.all(np.diff(res.V) >= -1e-12 * res.V[:-1])
-    assert not decay.check_decay(*common_record(res), mu=d.mu, rho=d.rho, kappa=0.5 * d.rho).holds
+    assert not decay.check_decay(**common_record(res), restart_at_switches=False, mu=d.mu, rho=d.rho, kappa=0.5 * d.rho).holds
 
 
 def test_theorem_disturbances2_mode_dependent():
@@ -686,6 +686,19 @@ def test_check_decay_accepts_the_switching_layout_of_simulate():
         decay.check_decay(t, V, mu=0.0, rho=0.5, sigma=[0, 0, 0, 0])
     with pytest.raises(Exception, match="increasing"):
         decay.check_decay(t, V, mu=0.0, rho=0.5)
+
+
+def test_check_decay_without_restart_counts_a_switching_instant_once_with_its_larger_value():
+    """The one rule for an instant recorded twice when the envelope does not restart: the larger of
+    its two values is checked (the envelope exp(-0.5 t) is 0.607 at t = 1). A rule keeping the
+    first value, or the second, passes one of the two records below."""
+    t, sigma = [0.0, 1.0, 1.0, 2.0], [0, 0, 1, 1]
+    kw = {"mu": 0.0, "rho": 0.5, "sigma": sigma, "restart_at_switches": False}
+    assert decay.check_decay(t, [1.0, 0.5, 0.55, 0.3], **kw).holds
+    assert not decay.check_decay(t, [1.0, 0.7, 0.5, 0.3], **kw).holds  # the first value exceeds
+    assert not decay.check_decay(t, [1.0, 0.5, 0.7, 0.3], **kw).holds  # the second value exceeds
+    c = decay.check_decay(t, [1.0, 0.5, 0.7, 0.3], **kw)
+    assert c.n_samples == 3 and c.n_segments == 1 and c.max_excess_time == 1.0
 
 
 @pytest.mark.parametrize("n,m,N", [(5, 1, 1), (6, 3, 4)])

@@ -8,6 +8,8 @@ import argparse
 
 import numpy as np
 
+from ..bounds import time_to_level
+from ..decay import check_decay
 from ..errors import ModelError
 from ..tolerances import DECAY_RTOL
 from ._common import floats
@@ -82,22 +84,16 @@ def _bound_report(d, res) -> list[str]:
     eq:finite_time_stability for mu < 0, eq:exp_stability for mu = 0, the level time for mu > 0).
     With one Lyapunov function (common P and dilation) they hold on the whole run (Theorem 1);
     otherwise only between switches, where the active V_sigma restarts the envelope (eq:Vssp)."""
-    from ..bounds import time_to_level
-    from ..decay import check_decay
-
     rho = float(np.min(d.rho))  # rho_min for mode-dependent rates
     single = d.lyapunov == "common" and d.dilation == "common"
-    # simulate records a switching instant twice; with one V it is continuous there, keep one sample
-    keep = np.concatenate([[True], np.diff(res.t) > 0]) if single else slice(None)
-    t, V = res.t[keep], res.V[keep]
-    decay = check_decay(t, V, mu=d.mu, rho=rho, sigma=None if single else res.sigma)
+    decay = check_decay(res.t, res.V, mu=d.mu, rho=rho, sigma=res.sigma, restart_at_switches=not single)
     scope = "the whole run (one Lyapunov function, Theorem 1)" if single else (
         f"each of {decay.n_segments} segments between switches (mode-dependent V)")
     lines = [f"decay V(t) <= envelope of V' = -rho V^(1+mu) (eq:lyapunov_decay, rho = {rho:g}) on {scope}: "
              + ("holds" if decay.holds else f"VIOLATED (max excess {decay.max_excess:.3g} at t = "
                                               f"{decay.max_excess_time:.6g})")]
     # measured: the simulator's settling event V_sigma = threshold (located by the ODE solver)
-    bound = time_to_level(float(V[0]), res.settle_threshold, mu=d.mu, rho=rho)
+    bound = time_to_level(float(res.V[0]), res.settle_threshold, mu=d.mu, rho=rho)
     which = "eq:finite_time_stability" if d.mu < 0 else "eq:exp_stability" if d.mu == 0 else "V' = -rho V^(1+mu)"
     if res.settled_at is None:
         measured, verdict = "not reached", ("run ended before the bound" if res.t[-1] < bound else "EXCEEDS the bound")

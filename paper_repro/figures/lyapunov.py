@@ -26,37 +26,25 @@ class DecaySummary:
     """The bound of eq:lyapunov_decay checked on V(t): from t = 0 and restarted at every switch."""
 
     from_start: decay.DecayCheck
-    per_segment_holds: bool
-    per_segment_worst_excess: float
+    per_segment: decay.DecayCheck
     settling_bound: float | None
 
     def describe(self) -> str:
         start = ("holds" if self.from_start.holds else
                  f"is exceeded (largest excess {self.from_start.max_excess:.3g} at t = "
                  f"{self.from_start.max_excess_time:.3g} s)")
-        seg = ("holds within every segment" if self.per_segment_holds else
-               f"fails within a segment (largest excess {self.per_segment_worst_excess:.3g})")
+        seg = ("holds within every segment" if self.per_segment.holds else
+               f"fails within a segment (largest excess {self.per_segment.max_excess:.3g})")
         settle = "" if self.settling_bound is None else f"; the bound reaches 0 at t = {self.settling_bound:.3g} s"
         return f"the bound from V(0) {start}; restarted at each switch it {seg}{settle}"
 
 
-def _segments(res: SimulationResult) -> list[slice]:
-    """Index ranges of constant sigma (a switching instant appears twice: old mode, then new)."""
-    cuts = np.flatnonzero(res.sigma[1:] != res.sigma[:-1]) + 1
-    edges = np.concatenate(([0], cuts, [res.t.size]))
-    return [slice(a, b) for a, b in zip(edges[:-1], edges[1:]) if b - a >= 2]
-
-
 def decay_summary(res: SimulationResult, *, mu: float, rho: float) -> DecaySummary:
-    """Check V against v' = -rho v^{1+mu} (``decay.check_decay``): over [0, T] from V(0) (at a
-    switching instant the larger of the two values of V is used), and restarted in each segment."""
-    t_unique, inverse = np.unique(res.t, return_inverse=True)
-    V_max = np.zeros(t_unique.size)
-    np.maximum.at(V_max, inverse, res.V)
-    start = decay.check_decay(t_unique, V_max, mu=mu, rho=rho)
-    segs = [decay.check_decay(res.t[s], res.V[s], mu=mu, rho=rho) for s in _segments(res)]
-    return DecaySummary(from_start=start, per_segment_holds=all(c.holds for c in segs),
-                        per_segment_worst_excess=max(c.max_excess for c in segs),
+    """Check V against v' = -rho v^{1+mu} (:func:`paper_repro.decay.check_decay`): over [0, T] from
+    V(0), and restarted in each segment (a switching instant recorded twice: the decay module's rule)."""
+    kw = {"mu": mu, "rho": rho, "sigma": res.sigma}
+    return DecaySummary(from_start=decay.check_decay(res.t, res.V, restart_at_switches=False, **kw),
+                        per_segment=decay.check_decay(res.t, res.V, **kw),
                         settling_bound=bounds.settling_time(res.V[0], mu=mu, rho=rho) if mu < 0 else None)
 
 
