@@ -31,9 +31,9 @@ import numpy as np
 import sympy
 
 from paper_repro.errors import ModelError
+from paper_repro.source import SOURCE_NAME
 
-SOURCE_NAME = "000_6dec2cb9ccd27045.txt"
-"""File name of the paper's LaTeX source; ``SourceLocation.line`` numbers refer to it."""
+# ``SourceLocation.line`` numbers refer to the packaged source (paper_repro/data/SOURCE_NAME).
 
 SECTION = "Sec. V (Simulations)"
 

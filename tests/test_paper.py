@@ -3,36 +3,35 @@
 Each printed matrix is parsed out of the source (the bmatrix environment after the matrix name, within
 the example's paragraph range) and its entry strings are compared exactly with paper.py's strings;
 the recorded source lines, prefactors, parameters, x0, disturbances and figure facts are compared too.
-The source is the copy committed at <repo>/paper/ (identical to the team's <repo>/../shared/seed/ copy
-when that exists, which a test checks).
+The source is the copy shipped in the package (paper_repro/data/, read by paper_repro.source); its
+sha256 is that of the source as given to the project, which a test checks.
 """
 
 from __future__ import annotations
 
+import hashlib
 import re
-from pathlib import Path
 
 import numpy as np
 import pytest
 import sympy
 
 from paper_repro import paper
+from paper_repro import source as paper_source
 from paper_repro.errors import ModelError
 
-ROOT = Path(__file__).resolve().parents[1]
-SEED = ROOT / "paper" / paper.SOURCE_NAME
-SHARED_SEED = ROOT.parent / "shared" / "seed" / paper.SOURCE_NAME
+#: sha256 of the LaTeX source exactly as given to the project: an edit of the shipped copy fails.
+SOURCE_SHA256 = "c767336258c22ceda708fd66c545bf68d0069a2f24a272099f8be92434ef5f54"
 
 
 @pytest.fixture(scope="module")
 def source() -> str:
-    return SEED.read_text(encoding="utf-8")
+    return paper_source.read_source()
 
 
-def test_committed_source_is_the_seed():
-    if not SHARED_SEED.is_file():
-        pytest.skip(f"no team copy at {SHARED_SEED} to compare with")
-    assert SEED.read_bytes() == SHARED_SEED.read_bytes()
+def test_shipped_source_is_the_one_given():
+    assert hashlib.sha256(paper_source.source_path().read_bytes()).hexdigest() == SOURCE_SHA256
+    assert paper.SOURCE_NAME == paper_source.SOURCE_NAME
 
 
 def _line_of(text: str, pos: int) -> int:

@@ -24,7 +24,7 @@ from ..errors import PaperReproError
 from ._common import Parser
 
 #: The commands, in the order ``--help`` lists them: each is the module ``paper_repro.cli.<name>``.
-COMMANDS = ("design", "simulate", "audit", "figures")
+COMMANDS = ("design", "simulate", "audit", "figures", "where")
 
 
 def build_parser() -> argparse.ArgumentParser:
