@@ -47,7 +47,7 @@ LAWS = ("proof", "literal")
 
 def gain_from_python_control(K) -> np.ndarray:
     """Convert a gain of python-control (``control.lqr`` / ``control.place``: u = -K x) to this
-    package's sign convention u = +K x (eq:u, DESIGN.md "Conventions"): returns -K as float."""
+    package's sign convention u = +K x (eq:u, docs/contracts.md "Conventions"): returns -K as float."""
     arr = np.asarray(K)
     if arr.dtype.kind not in "iuf" or arr.ndim != 2 or not np.all(np.isfinite(arr)):
         raise ModelError(f"K must be a finite real (m, n) matrix, got shape {arr.shape}, dtype {arr.dtype}")

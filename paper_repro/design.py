@@ -103,7 +103,7 @@ class Design:
 
     # --- JSON -------------------------------------------------------------------------------------
     def to_json(self) -> dict[str, Any]:
-        """The design file of DESIGN.md (schema paper-repro/design/1), extended with the plant
+        """The design file of docs/contracts.md (schema paper-repro/design/1), extended with the plant
         matrices per mode (so that ``paper-repro simulate`` needs nothing else) and the provenance
         fields ``dilation``, ``scaling``, ``rho_bracket``, ``cond_bound``, ``solver``, ``certified``,
         ``notes``."""
@@ -237,7 +237,8 @@ def design(
     (``lyapunov="multiple"``, Theorem 3) for ``system`` at degree ``mu``.
 
     Exactly one of ``rho`` (> 0) and ``maximize_rho=True`` is given; ``cond_bound`` bounds
-    cond(X) when rho is maximized (default: :mod:`paper_repro.synthesis`'s). ``gain_slack``: the
+    cond(X) in every solve (at a given rho, while maximizing rho, and in the gain stage; default:
+    :mod:`paper_repro.synthesis`'s DEFAULT_COND_BOUND). ``gain_slack``: the
     factor on cond(X) the gain stage may spend on smaller gains (None: best-conditioned X only;
     :mod:`paper_repro.synthesis`, "Gains"). Raises
     UncontrollableModeError (exit 2), NoCommonDilationError / MuNotAdmissibleError /

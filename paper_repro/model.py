@@ -245,7 +245,7 @@ class SwitchedLinearSystem:
 
     @classmethod
     def from_mapping(cls, data: Mapping[str, Any], *, source: str = "input") -> "SwitchedLinearSystem":
-        """Build from the parsed system file format of DESIGN.md (keys ``name``, ``modes``)."""
+        """Build from the parsed system file format of docs/contracts.md (keys ``name``, ``modes``)."""
         if not isinstance(data, Mapping):
             raise ModelError(f"{source}: expected a table with keys 'name' and 'modes'")
         unknown = sorted(set(data) - {"name", "modes"})
@@ -266,7 +266,7 @@ class SwitchedLinearSystem:
 
     @classmethod
     def from_toml(cls, path: str | Path) -> "SwitchedLinearSystem":
-        """Read a system file (TOML, format in DESIGN.md). Decimals are read exactly as written."""
+        """Read a system file (TOML, format in docs/contracts.md). Decimals are read exactly as written."""
         path = Path(path)
         try:
             text = path.read_bytes().decode("utf-8")

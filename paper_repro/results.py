@@ -63,7 +63,7 @@ class SimulationResult:
     wall_time: float
 
     def to_csv(self, path: str | Path) -> None:
-        """Write the CSV of DESIGN.md: header ``t,sigma,x1,...,xn,u1,...,um,V``, sigma numbered
+        """Write the CSV of docs/contracts.md: header ``t,sigma,x1,...,xn,u1,...,um,V``, sigma numbered
         from 1, floats with 17 significant digits (round-trip exact)."""
         n, m = self.x.shape[1], self.u.shape[1]
         header = ",".join(["t", "sigma"] + [f"x{i + 1}" for i in range(n)] + [f"u{j + 1}" for j in range(m)] + ["V"])

@@ -64,7 +64,7 @@ ANY_COEFFICIENTS = POSITIVE_COEFFICIENTS + (sympy.Rational(-1), sympy.Rational(-
 PERTURBATION_FACTORS = (sympy.Rational(1), sympy.Rational(5, 4), sympy.Rational(4, 5))
 COEFFICIENT_KINDS = ("common", "perturbed", "any")
 #: Bound on cond_2(T): keeps the transformed data O(1)-conditioned so the 1e-9 tolerances of
-#: DESIGN.md stay meaningful (rounding of T A T^{-1} is ~cond(T) eps).
+#: docs/contracts.md stay meaningful (rounding of T A T^{-1} is ~cond(T) eps).
 MAX_COND_T = 15.0
 
 

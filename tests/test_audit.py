@@ -17,7 +17,7 @@ from paper_repro.audit import closed_loop
 ROOT = Path(__file__).resolve().parent.parent
 COMMITTED = ROOT / "figures" / "audit.json"
 
-# The ids the audit issue (DESIGN.md, "Audit JSON") requires for both examples.
+# The ids the audit issue (docs/contracts.md, "Audit JSON") requires for both examples.
 REQUIRED_PER_EXAMPLE = (
     "modes_controllable", "common_G0_exists", "published_G0_solves_equations", "published_G0_B_zero",
     "published_Gd_equals_I_plus_mu_G0", "published_Gd_B_equals_B", "published_Gd_degree", "published_Gd_anti_hurwitz",

@@ -1,4 +1,4 @@
-"""Tests of the command line: `paper-repro design` and `simulate` exit codes, messages, JSON and CSV (DESIGN.md)."""
+"""Tests of the command line: `paper-repro design` and `simulate` exit codes, messages, JSON and CSV (docs/contracts.md)."""
 
 from __future__ import annotations
 
@@ -176,7 +176,7 @@ def test_simulate_writes_the_csv_of_design_md(design_file, tmp_path, capsys):
     data = np.loadtxt(csv, delimiter=",", skiprows=1)
     t, sigma, V = data[:, 0], data[:, 1], data[:, -1]
     assert np.all(np.diff(t) >= 0) and t[0] == 0
-    # modes numbered from 1 (DESIGN.md); periodic:0.5 puts mode 2 on [0.5, 1)
+    # modes numbered from 1 (docs/contracts.md); periodic:0.5 puts mode 2 on [0.5, 1)
     assert set(np.unique(sigma)) <= {1.0, 2.0} and sigma[0] == 1
     assert np.all(sigma[(t > 0.55) & (t < 0.95)] == 2)
     # finite time (mu = -1/2): V reaches the settling threshold well inside 4 s, and the output says so

@@ -92,7 +92,7 @@ def test_continuous_at_zero_for_mu_above_minus_one(mu):
 
 def test_mu_minus_one_law_is_bounded_but_discontinuous_at_zero():
     """mu = -1: u_h(d(s)x) = u_h(x) for every s, so u does not tend to 0 along d(s)x, s -> -inf
-    (DESIGN.md says "continuous there for mu >= -1": true for mu > -1 only)."""
+    (continuous there for mu > -1 only, as docs/contracts.md, "Conventions", says)."""
     c = law(-1.0)
     d = Dilation(generator(-1.0))
     x = states(5, seed=2, decades=(0, 0))

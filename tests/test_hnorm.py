@@ -27,7 +27,7 @@ from paper_repro.hnorm import (
     projection,
 )
 
-# The package's accuracy target on ln ||x||_d (DESIGN.md: the homogeneous norm at 1e-12 relative).
+# The package's accuracy target on ln ||x||_d (docs/contracts.md: the homogeneous norm at 1e-12 relative).
 TARGET = 1e-12
 
 
@@ -345,7 +345,7 @@ def test_error_not_positive_definite_P():
     P = np.array([[1.0, 2.0], [2.0, 1.0]])  # eigenvalues 3, -1
     with pytest.raises(ModelError, match=r"P is not positive definite: smallest eigenvalue -1"):
         hnorm(np.ones(2), GD_HCS, P)
-    with pytest.raises(ValueError):  # ModelError is a ValueError (DESIGN.md API contract)
+    with pytest.raises(ValueError):  # ModelError is a ValueError (docs/contracts.md API contract)
         hnorm(np.ones(2), GD_HCS, P)
 
 

@@ -137,7 +137,7 @@ def test_homogenize_identities_hold_exactly(mu):
     h = homogenize(s, mu=float(sympy.Rational(mu)) if isinstance(mu, str) else mu)
     for r in h.residuals:
         assert r.exact_commutator and r.exact_Gd_B and r.exact_nilpotent
-        assert r.holds(1e-9)  # the float residuals too, at DESIGN.md's 1e-9 relative
+        assert r.holds(1e-9)  # the float residuals too, at docs/contracts.md's 1e-9 relative
     for md, K0, A0 in zip(s.modes, h.K0, h.A0):
         np.testing.assert_allclose(A0, md.A + md.B @ K0, atol=1e-12)
         np.testing.assert_allclose(K0, h.Y0[s.modes.index(md)] @ np.linalg.inv(h.G0 - np.eye(4)), atol=1e-10)

@@ -4,7 +4,7 @@ Systems come from tests/strategies.py (block-chain modes under a common change o
 that a common G0 exists and is full). Each property is paired with a deliberately broken input
 for which the same check must report a violation (``test_broken_*``): the checks can fail.
 
-Tolerances (DESIGN.md: identities at 1e-9 relative, the homogeneous norm at 1e-12):
+Tolerances (docs/contracts.md: identities at 1e-9 relative, the homogeneous norm at 1e-12):
 
 - identities of exact data evaluated in float64: 1e-9 relative;
 - the decay ratio (d/dt ||x||_d) / ||x||_d^{1+mu} at sampled states: 1e-6 relative to rho. Its
@@ -36,6 +36,7 @@ from paper_repro.model import SwitchedLinearSystem, controllability
 from paper_repro.signals import PeriodicSwitching, RandomDwellSwitching, StateDependentDwellSwitching, SwitchingTable
 from paper_repro.simulate import simulate
 from paper_repro.synthesis import GAIN_SLACK
+from paper_repro.tolerances import DECAY_RTOL, IDENTITY_RTOL  # the module docstring says why they fit here
 
 from strategies import (
     Generated,
@@ -47,8 +48,6 @@ from strategies import (
     uncontrollable_system,
 )
 
-IDENTITY_RTOL = 1e-9  # DESIGN.md: identities at 1e-9 relative
-DECAY_RTOL = 1e-6  # see the module docstring
 TRAJECTORY_RTOL = 1e-6
 SIM_RTOL = 1e-10
 RHO = 0.2  # feasible for every seeded case below at the synthesis' cond(X) <= 1e4 (measured: 36/36)

@@ -1,12 +1,12 @@
-"""The command line: ``paper-repro design | simulate | audit | figures``.
+"""The command line: ``paper-repro design | simulate | audit | figures | where``.
 
-Exit codes (DESIGN.md): 0 success; 2 bad input (unreadable or malformed file, wrong shapes,
+Exit codes (docs/contracts.md): 0 success; 2 bad input (unreadable or malformed file, wrong shapes,
 non-finite numbers, uncontrollable mode, invalid option); 3 a hypothesis of the paper's theorems
 fails for this input (no common G0, Gd not anti-Hurwitz at this mu, LMI infeasible at this rho);
 1 anything else. Errors are one line on stderr, never a traceback for 2 or 3
 (set PAPER_REPRO_DEBUG=1 to see the traceback of an unexpected error).
 
-One module per command (``design``, ``simulate``, ``audit``, ``figures``), each with
+One module per command (``design``, ``simulate``, ``audit``, ``figures``, ``where``), each with
 ``add_parser(subparsers)`` and ``run(args)``; a new command is a new module and one entry of
 :data:`COMMANDS`. Heavy imports (cvxpy, sympy, matplotlib, scipy) happen inside ``run``.
 """

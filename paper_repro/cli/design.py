@@ -12,14 +12,14 @@ HELP = "design a homogeneous controller for a switched system file (TOML)"
 
 def add_parser(subparsers) -> argparse.ArgumentParser:
     d = subparsers.add_parser("design", help=HELP)
-    d.add_argument("system", help="system file (TOML, see DESIGN.md)")
+    d.add_argument("system", help="system file (TOML, see docs/contracts.md)")
     d.add_argument("--mu", type=float, required=True, help="homogeneity degree (mu<0 finite-time, 0 exponential, "
                    ">0 nearly fixed-time)")
     g = d.add_mutually_exclusive_group(required=True)
     g.add_argument("--rho", type=float, help="decay rate rho > 0 of eq:lyapunov_decay")
-    g.add_argument("--max-rho", action="store_true", help="maximize rho subject to cond(X) <= --cond-bound")
-    d.add_argument("--cond-bound", type=float, default=None, help="bound on cond(X) for --max-rho "
-                   "(default: paper_repro.synthesis's)")
+    g.add_argument("--max-rho", action="store_true", help="maximize rho (subject to cond(X) <= --cond-bound)")
+    d.add_argument("--cond-bound", type=float, default=None, help="bound on cond(X) in every solve: at --rho, "
+                   "with --max-rho, and in the gain stage (default: paper_repro.synthesis.DEFAULT_COND_BOUND)")
     d.add_argument("--lyapunov", choices=("common", "multiple"), default="common",
                    help="common (Theorem 1, eq:u) or mode-dependent (Theorem 3, eq:u_M) Lyapunov functions")
     d.add_argument("--dilation", choices=("common", "per-mode"), default="common",

@@ -16,7 +16,7 @@ def _sha256(path: Path) -> str:
 
 
 def manifest_entries(artifacts: Sequence[Artifact], *, outdir: Path) -> list[dict]:
-    """MANIFEST.json entries (DESIGN.md fields file, paper_label, variant, command, sha256; plus caption,
+    """MANIFEST.json entries (docs/contracts.md fields file, paper_label, variant, command, sha256; plus caption,
     readings), sorted by file."""
     return [{"file": a.file, "paper_label": a.paper_label, "variant": a.variant, "command": COMMAND,
              "sha256": _sha256(outdir / a.file), "caption": a.caption, "readings": list(a.readings)}
