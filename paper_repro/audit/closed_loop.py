@@ -13,8 +13,9 @@ from typing import Any
 import numpy as np
 
 from .. import paper, scenarios
-from ..analysis import (DisturbanceClass, check_decay, check_settling, envelope, fixed_time_to_level, kappa_everywhere,
-                        kappa_outside, printed_nfxts_time, settling_time, time_to_level, ultimate_bound)
+from ..bounds import envelope, fixed_time_to_level, printed_nfxts_time, settling_time, time_to_level
+from ..decay import check_decay, check_settling
+from ..disturbance import DisturbanceClass, kappa_everywhere, kappa_outside, ultimate_bound
 from ..synthesis import largest_rho, verify
 from .common import (SIM_DIGITS, A0_of, common_solution, lmi_variants, over_readings, reading, readings, sim)
 from .registry import Result, claim, example_claim
@@ -77,7 +78,7 @@ def _closed_loop(v: scenarios.Variant) -> tuple[bool | None, dict[str, Any]]:
 
 
 def _segment_decay(res, *, mu: float, rho: float) -> dict[str, Any]:
-    """eq:lyapunov_decay on each constant-mode segment of ``res`` (analysis.check_decay per segment):
+    """eq:lyapunov_decay on each constant-mode segment of ``res`` (decay.check_decay per segment):
     the per-mode statement of Theorem 3, which is all a mode-dependent V_sigma can give."""
     cut = np.concatenate([[0], np.flatnonzero(res.sigma[1:] != res.sigma[:-1]) + 1, [res.t.size]])
     checks = []
@@ -179,14 +180,14 @@ def _bound_statement(k: int) -> str:
 
 def _bound_method(k: int) -> str:
     if _finite_time(k):
-        text = ("analysis.check_settling on V(t) = ||x(t)||_{d,sigma(t)} (the active mode's norm) of the "
+        text = ("decay.check_settling on V(t) = ||x(t)||_{d,sigma(t)} (the active mode's norm) of the "
                 "undisturbed run: the first sample with V <= the simulator's settle threshold (1e-6 V0) "
                 "against the comparison bound to that threshold, (thr^{-mu} - V0^{-mu})/(mu rho); the bound "
                 "to 0, V0^{-mu}/(-mu rho), is reported too.")
     else:
         text = (f"For r in {list(NFXTS_LEVELS)}: the time after which V(t) = ||x(t)||_{{d,sigma(t)}} stays "
                 "<= r on the record of the undisturbed run, against the printed 1/(mu rho) "
-                "(analysis.printed_nfxts_time), with the derived uniform time r^{-mu}/(mu rho) and the time "
+                "(bounds.printed_nfxts_time), with the derived uniform time r^{-mu}/(mu rho) and the time "
                 "from V0 (integration of v' = -rho v^{1+mu}) for comparison. Not decided when the record ends "
                 "before 1/(mu rho).")
     return text + (" Every published reading is checked (verdict: holds if every reading meets the "
@@ -195,7 +196,7 @@ def _bound_method(k: int) -> str:
                    + ("differ" if paper.example(k).control_law == "eq:u" else "are mode-dependent in eq:u_M")
                    + " and the re-derived design has per-mode dilations, so V jumps at switches and "
                    "the theorem's hypotheses fail for both; the per-mode part (decay of V_sigma on "
-                   "each constant-mode segment, analysis.check_decay) is reported for each. The "
+                   "each constant-mode segment, decay.check_decay) is reported for each. The "
                    "re-derived design's numbers are evidence only, not part of the verdict.")
 
 
@@ -310,7 +311,7 @@ def settling_time_bound(k: int) -> Result:
                                    "x != 0, as the robustness theorem needs.",
                method=lambda k: "For every reading (disturbance channel, prefactor), per mode with the printed P_i and "
                                 "Gd: the disturbance class is the box |omega_j| <= printed amplitude "
-                                "(analysis.DisturbanceClass.box); analysis.kappa_everywhere decides whether sup over "
+                                "(disturbance.DisturbanceClass.box); disturbance.kappa_everywhere decides whether sup over "
                                 f"x != 0 of the ratio in {_dis_label(k)} is finite (proven unbounded as x -> 0 when "
                                 "mu + a > 0, a the monotonicity rate of ||d(s).||_P; exact rate when Gd E = lam E). "
                                 "Practical version, as evidence: kappa_outside(r) at r = ||x0||_{d,i} and the "
