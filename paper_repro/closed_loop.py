@@ -16,6 +16,7 @@ from typing import Any, Callable, Protocol, Sequence, runtime_checkable
 import numpy as np
 from numpy.typing import NDArray
 
+from . import tolerances
 from .errors import ModelError
 from .model import SwitchedLinearSystem
 
@@ -23,7 +24,7 @@ __all__ = ["Controller", "SETTLE_RTOL"]
 
 #: Default settle threshold, relative to V_{sigma(0)}(x0): the loop counts as settled once
 #: ||x||_{d,sigma} <= SETTLE_RTOL * ||x0||_{d,sigma(0)} (a millionth of the initial size).
-SETTLE_RTOL = 1e-6
+SETTLE_RTOL = tolerances.SETTLE_RTOL
 
 
 # --- the controller protocol ----------------------------------------------------------------------

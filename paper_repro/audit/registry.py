@@ -22,6 +22,7 @@ import numpy as np
 import sympy
 
 from ..errors import ModelError, PaperReproError
+from ..tolerances import IDENTITY_RTOL
 
 __all__ = ["SCHEMA", "VERDICTS", "TOL", "Result", "Claim", "AuditReport", "AuditError", "claim", "example_claim",
            "claim_ids", "entry", "run_audit", "clean"]
@@ -29,7 +30,7 @@ __all__ = ["SCHEMA", "VERDICTS", "TOL", "Result", "Claim", "AuditReport", "Audit
 SCHEMA = "paper-repro/audit/1"
 VERDICTS = ("holds", "fails", "ambiguous", "not-checkable")
 #: Equation residuals and identities: relative tolerance (docs/contracts.md, "Conventions").
-TOL = 1e-9
+TOL = IDENTITY_RTOL
 EXAMPLES = (1, 2)
 
 

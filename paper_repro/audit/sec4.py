@@ -19,6 +19,7 @@ from ..errors import LMIInfeasibleError
 from ..homogeneity import homogenize, solve_homogeneity
 from ..model import SwitchedLinearSystem, controllability
 from ..synthesis import synthesize
+from ..tolerances import DECAY_RTOL
 from .common import N_STATES, S_SPAN, over_readings, sample_states, sampled_modes
 from .proofs import proof_claim
 from .registry import TOL, Result, claim
@@ -28,10 +29,8 @@ __all__ = ["corollary_commutator", "thm1_identities", "thm1_identities_notation"
            "fts_settling_formula", "exp_formula", "nfxts_time_formula", "proof_thm1_inequality_direction",
            "eq_u_dilation_argument", "control_bound_sampled", "thm1_lmi_feasible_by_controllability"]
 
-#: eq:lyapunov_decay on samples: d/dt ||x||_d + rho ||x||_d^{1+mu} <= DECAY_RTOL rho ||x||_d^{1+mu}.
-#: Float64 error of d/dt ||x||_d (norm and gradient at ~1e-12 relative, A x + B u summed with gains
-#: ~1e3) is below 1e-8; the LMI slack of the designs is ~1e-4 relative, so 1e-6 separates the two.
-DECAY_RTOL = 1e-6
+#: eq:lyapunov_decay on samples: d/dt ||x||_d + rho ||x||_d^{1+mu} <= DECAY_RTOL rho ||x||_d^{1+mu}
+#: (tolerances.DECAY_RTOL; float64 error of d/dt ||x||_d is below 1e-8 with gains ~1e3).
 
 
 # --- identities proved by sympy ---------------------------------------------------------------------

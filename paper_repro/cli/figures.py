@@ -16,6 +16,9 @@ def add_parser(subparsers) -> argparse.ArgumentParser:
 
 
 def run(args: argparse.Namespace) -> int:
+    import matplotlib
+
+    matplotlib.use("Agg")  # files only; the library never selects a backend
     from .. import figures
 
     manifest = figures.make_all(outdir=args.outdir, audit_markdown=args.audit_markdown)
