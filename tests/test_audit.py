@@ -12,7 +12,7 @@ from pathlib import Path
 import pytest
 
 from paper_repro import audit, paper
-from paper_repro.audit import closed_loop
+from paper_repro.audit import examples_closed_loop
 
 ROOT = Path(__file__).resolve().parent.parent
 COMMITTED = ROOT / "figures" / "audit.json"
@@ -187,7 +187,7 @@ def test_published_gains_hold_below_their_largest_rho():
 def test_closed_loop_rule_uses_its_threshold(monkeypatch):
     """Example 1's printed gains end at |x| ~ 0.09 |x0|: a 1e-1 convergence level would pass them."""
     assert _verdict("ex1.closed_loop_published") == "fails"
-    monkeypatch.setattr(closed_loop, "CONVERGED_FRACTION", 0.1)
+    monkeypatch.setattr(examples_closed_loop, "CONVERGED_FRACTION", 0.1)
     assert _verdict("ex1.closed_loop_published") == "holds"
 
 

@@ -10,7 +10,7 @@ what its check function returns. The published numbers come from :mod:`paper_rep
 One module per part of the paper, each claim a named module-level function:
 
 - :mod:`.examples`: Sec. V, the printed numbers against the hypotheses;
-- :mod:`.closed_loop`: Sec. V, the printed and re-derived designs, the closed loops, the figures;
+- :mod:`.examples_closed_loop`: Sec. V, the printed and re-derived designs, the closed loops, the figures;
 - :mod:`.sec3`: Sec. III (the stability theorem of Sec. III-A, lem:Matrix, lem:nilpotent_solution);
 - :mod:`.sec4`: Sec. IV-A (Theorem 1 and what leads to it);
 - :mod:`.sec4_mlf`: Sec. IV-B (Theorem 3, cor:sddt, thm:disturbances2).
@@ -39,7 +39,7 @@ __all__ = ["Claim", "AuditReport", "AuditError", "Result", "run_audit", "render_
            "TOL", "SIM_DIGITS", "CLAIM_MODULES"]
 
 #: The claim modules, imported (and so registered) in this order.
-CLAIM_MODULES = ("examples", "closed_loop", "sec3", "sec4", "sec4_mlf")
+CLAIM_MODULES = ("examples", "examples_closed_loop", "sec3", "sec4", "sec4_mlf")
 
 for _name in CLAIM_MODULES:
     importlib.import_module(f"{__name__}.{_name}")

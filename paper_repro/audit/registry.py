@@ -1,6 +1,6 @@
 """The claim registry: what a claim is, how claims are registered and run, and the report.
 
-A claim is a named module-level function of the claim modules (``examples``, ``closed_loop``,
+A claim is a named module-level function of the claim modules (``examples``, ``examples_closed_loop``,
 ``sec3``, ``sec4``, ...) registered with its id, the paper's label (``where``), the statement in words
 and how it is checked (``method``). The function returns a :class:`Result` (verdict and evidence);
 no verdict is written by hand. :func:`claim` registers a function that takes no argument (claims
