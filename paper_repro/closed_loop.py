@@ -10,12 +10,12 @@ Modes are 0-based here; files and the CLI number them from 1 (as the paper does)
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
 from typing import Any, Callable, Protocol, Sequence, runtime_checkable
 
 import numpy as np
 from numpy.typing import NDArray
 
+from . import validation
 from .errors import ModelError
 from .model import SwitchedLinearSystem
 
@@ -51,57 +51,20 @@ class Controller(Protocol):
 
 
 # --- the plant ------------------------------------------------------------------------------------
-@dataclass(frozen=True, eq=False)
-class Plant:
-    """The modes of eq:switched_linear stacked: A (N, n, n), B (N, n, m), E (N, n, p)."""
-
-    A: NDArray
-    B: NDArray
-    E: NDArray
-
-    @property
-    def N(self) -> int:
-        return self.A.shape[0]
-
-    @property
-    def n(self) -> int:
-        return self.A.shape[1]
-
-    @property
-    def m(self) -> int:
-        return self.B.shape[2]
-
-    @property
-    def p(self) -> int:
-        return self.E.shape[2]
+def as_system(system: SwitchedLinearSystem | Sequence[Any]) -> SwitchedLinearSystem:
+    """A :class:`SwitchedLinearSystem`, or one built from per-mode (A, B[, E]) arrays / mappings
+    (:meth:`SwitchedLinearSystem.from_arrays`; E defaults to B). The integrators index its
+    ``stacked_A``, ``stacked_B``, ``stacked_E`` by mode."""
+    return system if isinstance(system, SwitchedLinearSystem) else SwitchedLinearSystem.from_arrays(modes=system)
 
 
-def stacked_plant(system: SwitchedLinearSystem | Sequence[Any]) -> Plant:
-    """Stack a :class:`SwitchedLinearSystem`, or per-mode (A, B[, E]) arrays / mappings (validated by
-    :meth:`SwitchedLinearSystem.from_arrays`; E defaults to B)."""
-    if not isinstance(system, SwitchedLinearSystem):
-        system = SwitchedLinearSystem.from_arrays(modes=system)
-    return Plant(A=np.stack(system.A), B=np.stack(system.B), E=np.stack(system.E))
-
-
-def validated_setup(plant: Plant, controller: Any, x0: Any, t_final: Any) -> tuple[NDArray, float]:
-    """x0 as a finite (n,) float array and t_final as a finite positive float; the controller
-    checked against the plant's sizes by calling it at x0 in every mode (ModelError otherwise)."""
+def validated_setup(plant: SwitchedLinearSystem, controller: Any, x0: Any, t_final: Any) -> tuple[NDArray, float]:
+    """x0 as an (n,) float array and t_final as a float > 0, both under the rules of
+    :mod:`paper_repro.validation`; the controller checked against the plant's sizes by calling it at
+    x0 in every mode (ModelError otherwise)."""
     n, m = plant.n, plant.m
-    try:
-        x0 = np.asarray(x0, dtype=float)
-    except (TypeError, ValueError) as exc:
-        raise ModelError(f"x0 is not a real vector: {exc}") from None
-    if x0.shape != (n,):
-        raise ModelError(f"x0 has shape {x0.shape}; the system has n = {n} states")
-    if not np.all(np.isfinite(x0)):
-        raise ModelError(f"x0 = {x0.tolist()} has non-finite entries")
-    try:
-        t_final = float(t_final)
-    except (TypeError, ValueError):
-        raise ModelError(f"t_final = {t_final!r} is not a number") from None
-    if not (math.isfinite(t_final) and t_final > 0):
-        raise ModelError(f"t_final must be finite and > 0, got {t_final}")
+    x0 = validation.real_vector(x0, name="x0", size=n)
+    t_final = validation.real_option(t_final, name="t_final", low=0.0, low_open=True)
     if not (callable(controller) and callable(getattr(controller, "lyapunov", None))):
         raise ModelError("the controller must be callable as controller(x, sigma) and have lyapunov(x, sigma)")
     for sigma in range(plant.N):
@@ -119,11 +82,12 @@ def validated_setup(plant: Plant, controller: Any, x0: Any, t_final: Any) -> tup
                 f"B has m = {m} columns"
             )
         if not (np.all(np.isfinite(u)) and math.isfinite(V) and V >= 0):
-            raise ModelError(f"the controller returned u = {u.tolist()}, V = {V} at x0 in mode {sigma + 1}")
+            raise ModelError(f"the controller returned a non-finite u or a V that is not a finite number >= 0 "
+                             f"at x0 in mode {sigma + 1}")
     return x0, t_final
 
 
-def validated_omega(omega: Callable | None, plant: Plant, x0: NDArray) -> Callable | None:
+def validated_omega(omega: Callable | None, plant: SwitchedLinearSystem, x0: NDArray) -> Callable | None:
     """Check omega(0, x0) has shape (p,) (p = columns of E) and is finite."""
     if omega is None:
         return None

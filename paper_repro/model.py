@@ -16,11 +16,8 @@ Modes are numbered from 0 in the library and from 1 in messages, files and the C
 
 from __future__ import annotations
 
-import math
-import numbers
-import tomllib
+import functools
 from dataclasses import dataclass
-from decimal import Decimal
 from fractions import Fraction
 from pathlib import Path
 from typing import Any, Iterable, Mapping, Sequence
@@ -28,7 +25,9 @@ from typing import Any, Iterable, Mapping, Sequence
 import control
 import numpy as np
 import sympy
+import tomli_w
 
+from . import validation
 from .errors import ModelError, UncontrollableModeError
 
 __all__ = [
@@ -39,75 +38,8 @@ __all__ = [
     "require_controllable",
 ]
 
-_MODE_KEYS = ("A", "B", "E")
-
-
-def _exact_scalar(value: Any, *, where: str) -> sympy.Rational:
-    """One matrix entry as an exact rational; ModelError for anything that is not a finite real."""
-    if isinstance(value, bool):
-        raise ModelError(f"{where}: boolean entry {value!r}; expected a real number")
-    if isinstance(value, sympy.Basic):
-        if not (value.is_real and value.is_finite):
-            raise ModelError(f"{where}: entry {value} is not a finite real number")
-        if not value.is_Rational:
-            raise ModelError(f"{where}: entry {value} is not rational; give a decimal or a fraction")
-        return sympy.Rational(value)
-    if isinstance(value, (complex, np.complexfloating)):
-        raise ModelError(f"{where}: complex entry {value!r}; the plant must be real")
-    if isinstance(value, numbers.Integral):
-        return sympy.Integer(int(value))
-    if isinstance(value, Fraction):
-        return sympy.Rational(value.numerator, value.denominator)
-    if isinstance(value, Decimal):
-        if not value.is_finite():
-            raise ModelError(f"{where}: non-finite entry {value}")
-        return sympy.Rational(str(value))
-    if isinstance(value, numbers.Real):
-        if not math.isfinite(float(value)):
-            raise ModelError(f"{where}: non-finite entry {value!r}")
-        return sympy.Rational(repr(float(value)))
-    if isinstance(value, str):
-        text = value.strip()
-        try:
-            if "/" in text:
-                num, den = text.split("/")
-                result = sympy.Rational(int(num), int(den))
-            else:
-                d = Decimal(text)
-                if not d.is_finite():
-                    raise ModelError(f"{where}: non-finite entry {value!r}")
-                result = sympy.Rational(str(d))
-        except (ValueError, ZeroDivisionError, ArithmeticError) as exc:
-            raise ModelError(
-                f"{where}: cannot read {value!r} as a real number (use e.g. 2, 0.5 or \"1/10\")"
-            ) from exc
-        return result
-    raise ModelError(f"{where}: entry {value!r} of type {type(value).__name__} is not a real number")
-
-
-def _exact_matrix(value: Any, *, where: str) -> sympy.Matrix:
-    """A 2-D matrix given as nested lists or an array, read exactly; ModelError on bad shape."""
-    if isinstance(value, sympy.MatrixBase):
-        rows = value.tolist()
-    elif isinstance(value, np.ndarray):
-        if value.ndim != 2:
-            raise ModelError(f"{where}: expected a 2-D matrix, got an array of shape {value.shape}")
-        if np.iscomplexobj(value) and np.any(np.imag(value) != 0):
-            raise ModelError(f"{where}: complex entries; the plant must be real")
-        rows = np.real(value).tolist() if np.iscomplexobj(value) else value.tolist()
-    elif isinstance(value, (list, tuple)):
-        rows = list(value)
-        if not rows or not all(isinstance(r, (list, tuple, np.ndarray)) for r in rows):
-            raise ModelError(f"{where}: expected a non-empty list of rows (a 2-D matrix)")
-        rows = [list(r) for r in rows]
-    else:
-        raise ModelError(f"{where}: expected a matrix (list of rows), got {type(value).__name__}")
-    widths = {len(r) for r in rows}
-    if len(widths) != 1 or 0 in widths:
-        raise ModelError(f"{where}: rows of unequal or zero length {sorted(widths)}")
-    return sympy.Matrix(
-        [[_exact_scalar(v, where=f"{where}[{i + 1},{j + 1}]") for j, v in enumerate(r)] for i, r in enumerate(rows)]
-    )
+def _sympy_matrix(rows: list[list[Fraction]]) -> sympy.Matrix:
+    return sympy.Matrix([[sympy.Rational(v.numerator, v.denominator) for v in r] for r in rows])
 
 
 def _to_float(M: sympy.Matrix) -> np.ndarray:
@@ -132,16 +64,15 @@ class Mode:
 
     @classmethod
     def from_matrices(cls, *, A: Any, B: Any, E: Any = None, index: int = 0) -> "Mode":
-        """Validate and build mode ``index`` (0-based; messages say ``mode index+1``)."""
-        label = f"mode {index + 1}"
-        Ax = _exact_matrix(A, where=f"{label}, A")
-        Bx = _exact_matrix(B, where=f"{label}, B")
-        Ex = Bx if E is None else _exact_matrix(E, where=f"{label}, E")
-        if Ax.rows != Ax.cols:
-            raise ModelError(f"{label}: A must be square, got {Ax.rows}x{Ax.cols}")
-        for name, M in (("B", Bx), ("E", Ex)):
-            if M.rows != Ax.rows:
-                raise ModelError(f"{label}: {name} has {M.rows} rows but A is {Ax.rows}x{Ax.rows}")
+        """Validate (:func:`paper_repro.validation.system_modes`) and build mode ``index`` (0-based;
+        messages say ``mode index+1``)."""
+        return cls._from_exact(*validation.system_mode((A, B, E), index=index))
+
+    @classmethod
+    def _from_exact(cls, A: list, B: list, E: list | None) -> "Mode":
+        """From checked rows of Fractions (:func:`paper_repro.validation.system_mode`)."""
+        Ax, Bx = _sympy_matrix(A), _sympy_matrix(B)
+        Ex = Bx if E is None else _sympy_matrix(E)
         return cls(A=_to_float(Ax), B=_to_float(Bx), E=_to_float(Ex), A_exact=Ax, B_exact=Bx, E_exact=Ex)
 
 
@@ -203,27 +134,11 @@ class SwitchedLinearSystem:
     @classmethod
     def from_arrays(cls, *, modes: Sequence[Any], name: str | None = None) -> "SwitchedLinearSystem":
         """Build from ``modes``: a sequence of mappings ``{"A": ..., "B": ..., "E": ...}`` (E optional,
-        default E = B) or of tuples ``(A, B)`` / ``(A, B, E)``."""
-        if isinstance(modes, (str, bytes)) or not isinstance(modes, Sequence):
-            raise ModelError("modes must be a sequence of (A, B[, E]) tuples or {A, B[, E]} mappings")
-        if len(modes) == 0:
-            raise ModelError("the system has no modes")
-        built = []
-        for i, entry in enumerate(modes):
-            if isinstance(entry, Mapping):
-                unknown = sorted(set(entry) - set(_MODE_KEYS))
-                if unknown:
-                    raise ModelError(f"mode {i + 1}: unknown key(s) {unknown}; expected A, B and optionally E")
-                missing = [k for k in ("A", "B") if k not in entry]
-                if missing:
-                    raise ModelError(f"mode {i + 1}: missing key(s) {missing}")
-                built.append(Mode.from_matrices(A=entry["A"], B=entry["B"], E=entry.get("E"), index=i))
-            elif isinstance(entry, (tuple, list)) and len(entry) in (2, 3):
-                built.append(Mode.from_matrices(A=entry[0], B=entry[1], E=entry[2] if len(entry) == 3 else None,
-                                                index=i))
-            else:
-                raise ModelError(f"mode {i + 1}: expected (A, B[, E]) or a mapping with keys A, B[, E]")
-        return cls(modes=tuple(built), name=name)
+        default E = B) or of tuples ``(A, B)`` / ``(A, B, E)``, entries as
+        :mod:`paper_repro.validation` reads them (ModelError naming the mode, matrix and entry)."""
+        if name is not None and not isinstance(name, str):
+            raise ModelError(f"name must be a string or None, got {type(name).__name__}")
+        return cls(modes=tuple(Mode._from_exact(*m) for m in validation.system_modes(modes)), name=name)
 
     @classmethod
     def from_statespace(
@@ -245,54 +160,64 @@ class SwitchedLinearSystem:
 
     @classmethod
     def from_mapping(cls, data: Mapping[str, Any], *, source: str = "input") -> "SwitchedLinearSystem":
-        """Build from the parsed system file format of DESIGN.md (keys ``name``, ``modes``)."""
-        if not isinstance(data, Mapping):
-            raise ModelError(f"{source}: expected a table with keys 'name' and 'modes'")
-        unknown = sorted(set(data) - {"name", "modes"})
-        if unknown:
-            raise ModelError(f"{source}: unknown key(s) {unknown}; expected 'name' and [[modes]]")
-        if "modes" not in data:
-            raise ModelError(f"{source}: missing [[modes]] (each with A, B and optionally E)")
-        name = data.get("name")
-        if name is not None and not isinstance(name, str):
-            raise ModelError(f"{source}: 'name' must be a string")
-        modes = data["modes"]
-        if not isinstance(modes, list) or not all(isinstance(m, Mapping) for m in modes):
-            raise ModelError(f"{source}: 'modes' must be an array of tables ([[modes]])")
-        try:
-            return cls.from_arrays(modes=modes, name=name)
-        except ModelError as exc:
-            raise ModelError(f"{source}: {exc}") from None
+        """Build from the parsed system file format (keys ``name``, ``modes``), as :meth:`from_toml`."""
+        return cls._from_checked(validation.system_mapping(data, source=source))
 
     @classmethod
     def from_toml(cls, path: str | Path) -> "SwitchedLinearSystem":
-        """Read a system file (TOML, format in DESIGN.md). Decimals are read exactly as written."""
-        path = Path(path)
-        try:
-            text = path.read_bytes().decode("utf-8")
-        except (OSError, UnicodeDecodeError) as exc:
-            raise ModelError(f"cannot read system file {path}: {exc}") from None
-        try:
-            data = tomllib.loads(text, parse_float=Decimal)
-        except tomllib.TOMLDecodeError as exc:
-            raise ModelError(f"{path}: not valid TOML: {exc}") from None
-        return cls.from_mapping(data, source=str(path))
+        """Read a system file (TOML: optional ``name``; ``[[modes]]`` tables with ``A``, ``B`` and
+        optionally ``E``, default E = B). Decimals are read exactly as written; strings may hold
+        rationals (``"1/10"``). ModelError names the file, the mode and the entry at fault."""
+        return cls._from_checked(validation.read_system_file(path))
+
+    @classmethod
+    def _from_checked(cls, data: Mapping[str, Any]) -> "SwitchedLinearSystem":
+        return cls(modes=tuple(Mode._from_exact(*m) for m in data["modes"]), name=data["name"])
 
     def to_toml(self) -> str:
-        """The system as a TOML system file (exact values, rationals as strings), the inverse of from_toml."""
+        """The system as a TOML system file (exact values: integers as TOML integers, other
+        rationals as strings such as ``"1/10"``), written by tomli-w: the inverse of :meth:`from_toml`."""
 
-        def fmt(M: sympy.Matrix) -> str:
-            def entry(v: sympy.Rational) -> str:
-                return str(v) if v.is_Integer else f'"{v}"'
+        def rows(M: sympy.Matrix) -> list[list[int | str]]:
+            return [[int(v) if v.is_Integer else str(v) for v in M.row(i)] for i in range(M.rows)]
 
-            return "[" + ", ".join("[" + ", ".join(entry(v) for v in M.row(i)) + "]" for i in range(M.rows)) + "]"
-
-        lines = [f'name = "{self.name}"'] if self.name else []
+        modes = []
         for mode in self.modes:
-            lines += ["", "[[modes]]", f"A = {fmt(mode.A_exact)}", f"B = {fmt(mode.B_exact)}"]
+            entry = {"A": rows(mode.A_exact), "B": rows(mode.B_exact)}
             if mode.E_exact is not mode.B_exact:
-                lines.append(f"E = {fmt(mode.E_exact)}")
-        return "\n".join(lines) + "\n"
+                entry["E"] = rows(mode.E_exact)
+            modes.append(entry)
+        return tomli_w.dumps(({"name": self.name} if self.name else {}) | {"modes": modes})
+
+    def to_statespace(self) -> tuple[control.StateSpace, ...]:
+        """One python-control continuous-time ``StateSpace(A_i, B_i, I_n, 0)`` per mode (the input
+        is u; E_i is not included), the inverse of :meth:`from_statespace` for E = B.
+
+        A gain K from python-control (``control.lqr``/``control.place``, u = -K x) is -K in this
+        package's convention u = +K x (:func:`paper_repro.controller.gain_from_python_control`)."""
+        n = self.n
+        return tuple(control.ss(mode.A, mode.B, np.eye(n), np.zeros((n, self.m))) for mode in self.modes)
+
+    @functools.cached_property
+    def stacked_A(self) -> np.ndarray:
+        """(N, n, n): A_i of every mode, stacked (read-only), as the integrators index them."""
+        return _stack(self.A)
+
+    @functools.cached_property
+    def stacked_B(self) -> np.ndarray:
+        """(N, n, m): B_i of every mode, stacked (read-only)."""
+        return _stack(self.B)
+
+    @functools.cached_property
+    def stacked_E(self) -> np.ndarray:
+        """(N, n, p): E_i of every mode, stacked (read-only)."""
+        return _stack(self.E)
+
+
+def _stack(arrays: Sequence[np.ndarray]) -> np.ndarray:
+    out = np.stack(arrays)
+    out.setflags(write=False)
+    return out
 
 
 # --- controllability ------------------------------------------------------------------------------

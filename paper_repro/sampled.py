@@ -15,7 +15,7 @@ import scipy.linalg
 from numpy.typing import NDArray
 
 from .closed_loop import (
-    Controller, Plant, evaluate_along, lyapunov_grouped, settle_thresholds, stacked_plant, validated_omega,
+    Controller, as_system, evaluate_along, lyapunov_grouped, settle_thresholds, validated_omega,
     validated_setup,
 )
 from .errors import ModelError
@@ -41,11 +41,11 @@ class ZeroOrderHold:
 
 def zoh_matrices(system: SwitchedLinearSystem | Sequence[Any], *, h: float) -> ZeroOrderHold:
     """The :class:`ZeroOrderHold` of every mode at step h: one stacked matrix exponential."""
-    plant = system if isinstance(system, Plant) else stacked_plant(system)
+    plant = as_system(system)
     h = positive_time(h, name="the step h")
     N, n, m, p = plant.N, plant.n, plant.m, plant.p
     M = np.zeros((N, n + m + p, n + m + p))
-    M[:, :n, :n], M[:, :n, n:n + m], M[:, :n, n + m:] = plant.A, plant.B, plant.E
+    M[:, :n, :n], M[:, :n, n:n + m], M[:, :n, n + m:] = plant.stacked_A, plant.stacked_B, plant.stacked_E
     F = scipy.linalg.expm(h * M)
     return ZeroOrderHold(h=h, Phi=F[:, :n, :n], Gamma_u=F[:, :n, n:n + m], Gamma_w=F[:, :n, n + m:])
 
@@ -74,7 +74,7 @@ class _March:
 
 
 def _march(
-    plant: Plant, controller: Any, X0: NDArray, modes: NDArray, *, zoh: ZeroOrderHold, scheme: str,
+    plant: SwitchedLinearSystem, controller: Any, X0: NDArray, modes: NDArray, *, zoh: ZeroOrderHold, scheme: str,
     omega: Callable | None, threshold: NDArray, on_settle: str, record_every: int,
 ) -> _March:
     """The sampled-data loop over k, vectorized over the B trajectories: ``modes`` (B, n_steps+1) is
@@ -102,7 +102,7 @@ def _march(
             u = np.asarray(controller(x, sig), dtype=float).reshape(B, plant.m)
         else:
             G = _frozen_gain(controller, x, sig)
-            M = eye - h * (plant.A[sig] + plant.B[sig] @ G)
+            M = eye - h * (plant.stacked_A[sig] + plant.stacked_B[sig] @ G)
             u = np.einsum("bij,bj->bi", G, np.linalg.solve(M, x[..., None])[..., 0])
         stop = on_settle == "stop" and not np.any(np.isnan(settled_at))
         if r < R and (rec[r] == k or stop):
@@ -175,7 +175,7 @@ def simulate_sampled(
     the state from the first sample with V <= threshold) or "stop" (end there).
     """
     start = time.perf_counter()
-    plant = stacked_plant(system)
+    plant = as_system(system)
     x0, t_final = validated_setup(plant, controller, x0, t_final)
     omega = validated_omega(omega, plant, x0)
     signal = checked_signal(switching, plant.N)
@@ -235,7 +235,7 @@ def simulate_batch(
     default. Samples every ``record_every`` steps (default: about 1000 samples in all).
     """
     start = time.perf_counter()
-    plant = stacked_plant(system)
+    plant = as_system(system)
     try:
         X0 = np.asarray(x0, dtype=float)
     except (TypeError, ValueError) as exc:

@@ -18,6 +18,7 @@ from typing import Any, Callable
 import numpy as np
 from numpy.typing import NDArray
 
+from . import validation
 from .errors import ModelError
 
 __all__ = [
@@ -81,19 +82,13 @@ class TimeSwitching(ABC):
 
 
 def check_n_modes(n_modes: Any) -> int:
-    if isinstance(n_modes, bool) or not isinstance(n_modes, (int, np.integer)) or n_modes < 1:
-        raise ModelError(f"n_modes must be a positive integer, got {n_modes!r}")
-    return int(n_modes)
+    """The number of modes: an integer >= 1 (:func:`paper_repro.validation.integer_option`)."""
+    return validation.integer_option(n_modes, name="n_modes", low=1)
 
 
 def positive_time(value: Any, *, name: str) -> float:
-    try:
-        value = float(value)
-    except (TypeError, ValueError):
-        raise ModelError(f"{name} = {value!r} is not a number") from None
-    if not (math.isfinite(value) and value > 0):
-        raise ModelError(f"{name} must be finite and > 0, got {value}")
-    return value
+    """A time > 0 under the rules of :mod:`paper_repro.validation` (finite, at most 1e12 s)."""
+    return validation.real_option(value, name=name, low=0.0, low_open=True)
 
 
 def _check_table(times: NDArray, modes: NDArray, *, n_modes: int, where: Callable[[int], str], base: int) -> None:

@@ -29,7 +29,7 @@ from numpy.typing import NDArray
 from scipy import integrate, optimize
 
 from .closed_loop import (
-    Controller, Plant, evaluate_along, settle_thresholds, stacked_plant, validated_omega, validated_setup,
+    Controller, as_system, evaluate_along, settle_thresholds, validated_omega, validated_setup,
 )
 from .errors import ModelError
 from .model import SwitchedLinearSystem
@@ -70,10 +70,10 @@ def _auto_atol(controller: Any, *, n: int, N: int, threshold: float, x0: NDArray
     return np.array([min(cap, _ray_scale(controller, np.eye(n)[j], 1e-2 * threshold, N)) for j in range(n)])
 
 
-def _segment_functions(plant: Plant, controller: Any, sigma: int, omega: Callable | None, law_jac):
+def _segment_functions(plant: SwitchedLinearSystem, controller: Any, sigma: int, omega: Callable | None, law_jac):
     """The right-hand side f(t, x) of eq:switched_linear in mode sigma and, given du/dx, its
     Jacobian A + B du/dx (omega's dependence on x is left out: it only affects Newton's rate)."""
-    A, B, E = plant.A[sigma], plant.B[sigma], plant.E[sigma]
+    A, B, E = plant.stacked_A[sigma], plant.stacked_B[sigma], plant.stacked_E[sigma]
     if omega is None:
         def rhs(t: float, x: NDArray) -> NDArray:
             return A @ x + B @ controller(x, sigma)
@@ -193,7 +193,7 @@ def _integrate_segment(
 class _Setup:
     """The checked inputs of one adaptive run (what :func:`simulate` was asked for)."""
 
-    plant: Plant
+    plant: SwitchedLinearSystem
     controller: Any
     x0: NDArray
     t_final: float
@@ -251,7 +251,7 @@ def _choose_method(method: str, jacobian: str, controller: Any) -> tuple[str, st
 def _prepare(system, controller, *, x0, t_final, switching, omega, method, rtol, atol, jacobian, settle_threshold,
              on_settle, t_eval, max_step, max_switches) -> _Setup:
     """Check every input of :func:`simulate` and derive the threshold, atol and method."""
-    plant = stacked_plant(system)
+    plant = as_system(system)
     x0, t_final = validated_setup(plant, controller, x0, t_final)
     omega = validated_omega(omega, plant, x0)
     signal = checked_signal(switching, plant.N)

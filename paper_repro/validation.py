@@ -1,0 +1,395 @@
+"""The rules every input of the package meets at the boundary: numbers, matrices, states, options,
+files. One set of rules, the same in the library and the CLI; every failure is a
+:class:`~paper_repro.errors.ModelError` (CLI exit 2) naming the argument (``name``) and why.
+
+A *real number* is an ``int`` (not ``bool``), a ``float``, a numpy integer or floating scalar, a
+``fractions.Fraction``, a ``decimal.Decimal``, an exact sympy number, or a string spelling a
+rational (``"2"``, ``"0.5"``, ``"1e-3"``, ``"1/10"``); it must be finite. Anything else (``None``,
+``bool``, complex, other strings, other objects) is refused. A *real matrix* is a 2-D array or
+nested list of real numbers: numeric numpy dtypes, object arrays of real numbers, or complex arrays
+whose imaginary parts are all zero; bool arrays are refused.
+
+Magnitudes. Data (plant matrices, initial states, rates, horizons) must lie within
+[MAGNITUDE_MIN, MAGNITUDE_MAX] = [1e-12, 1e12] in absolute value (or be 0): the LMIs multiply up
+to four such numbers (P A X, the pencil of :mod:`paper_repro.verification`) and the integrators
+square them, so 12 decades either side of 1 keep every intermediate within float64 (1e+-308) with
+room for the conditioning the solvers need; beyond that a computation would overflow, underflow or
+return noise instead of an answer.
+
+This module is light (numpy, the standard library): the CLI uses it to refuse bad input before
+it imports the heavy modules, so that an error answers at once.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import numbers
+import os
+import tomllib
+from decimal import Decimal, InvalidOperation
+from fractions import Fraction
+from pathlib import Path
+from typing import Any, Mapping, Sequence
+
+import numpy as np
+
+from .errors import ModelError
+
+__all__ = [
+    "MAGNITUDE_MAX",
+    "MAGNITUDE_MIN",
+    "MAX_FILE_BYTES",
+    "MAX_STATES",
+    "MAX_MODES",
+    "exact_number",
+    "real_number",
+    "real_option",
+    "integer_option",
+    "choice",
+    "exact_matrix",
+    "real_matrix",
+    "real_vector",
+    "system_mode",
+    "system_modes",
+    "system_mapping",
+    "read_text_file",
+    "read_system_file",
+    "read_json_file",
+    "output_path",
+]
+
+MAGNITUDE_MAX = 1e12
+MAGNITUDE_MIN = 1e-12
+#: Input files larger than this are refused before they are read (a system or design file of the
+#: sizes below is a few kB; a switching table of MAX_TABLE_ROWS rows is about 2 MB).
+MAX_FILE_BYTES = 16 * 2**20
+#: Largest state dimension and number of modes a design accepts: the exact (sympy) path solves
+#: eq:homogeneous_eq0 with n^2 + N m n unknowns and the exact certificate runs a rational LDL^T of
+#: size n; at n = 12 these already take tens of seconds, and the LMIs of size N n^2.
+MAX_STATES = 12
+MAX_MODES = 16
+
+
+# --- numbers --------------------------------------------------------------------------------------
+def _is_real_type(value: Any) -> bool:
+    return isinstance(value, numbers.Real) and not isinstance(value, (bool, np.bool_))
+
+
+def exact_number(value: Any, *, name: str, bounded: bool = True) -> Fraction:
+    """``value`` as an exact Fraction under the rules of the module docstring. A float is read as
+    the shortest decimal that prints as it (``0.1`` -> 1/10), a Decimal or a string as written."""
+    if isinstance(value, (bool, np.bool_)):
+        raise ModelError(f"{name}: boolean {value!r}; expected a real number")
+    if isinstance(value, (complex, np.complexfloating)):
+        raise ModelError(f"{name}: complex value {value!r}; expected a real number")
+    try:
+        if isinstance(value, (numbers.Integral, Fraction)):
+            result = Fraction(int(value)) if isinstance(value, numbers.Integral) else value
+        elif isinstance(value, Decimal):
+            result = _decimal_fraction(value, name=name)
+        elif getattr(value, "is_Rational", False):  # sympy Rational / Integer, without importing sympy
+            result = Fraction(int(value.p), int(value.q))
+        elif getattr(value, "is_Number", False):  # other sympy numbers (Float, ...): not exact
+            raise ModelError(f"{name}: {value} is not rational; give a decimal or a fraction such as \"1/10\"")
+        elif _is_real_type(value):
+            if not math.isfinite(float(value)):
+                raise ModelError(f"{name}: non-finite value; expected a finite number")
+            result = Fraction(repr(float(value)))
+        elif isinstance(value, str):
+            num, slash, den = value.strip().partition("/")
+            result = _decimal_fraction(Decimal(num), name=name)
+            if slash:
+                result /= _decimal_fraction(Decimal(den), name=name)
+        else:
+            raise ModelError(f"{name}: {type(value).__name__} value {value!r} is not a real number")
+    except ModelError:
+        raise
+    except (ValueError, ZeroDivisionError, InvalidOperation, OverflowError):
+        raise ModelError(f"{name}: cannot read {value!r} as a finite real number (use e.g. 2, 0.5 or \"1/10\")") from None
+    if bounded:
+        _check_magnitude(abs(result), name=name)
+    return result
+
+
+def _decimal_fraction(d: Decimal, *, name: str) -> Fraction:
+    """A finite Decimal as a Fraction, refusing exponents beyond float64's range before expanding
+    them (``Fraction(Decimal("1e999999999"))`` would build a billion-digit integer)."""
+    if not d.is_finite():
+        raise ModelError(f"{name}: non-finite value; expected a finite number")
+    if d and not -400 <= d.adjusted() <= 400:
+        raise ModelError(f"{name}: magnitude 1e{d.adjusted()} is beyond float64's range")
+    return Fraction(d)
+
+
+def _check_magnitude(size: float | Fraction, *, name: str) -> None:
+    if size > MAGNITUDE_MAX or (0 < size < MAGNITUDE_MIN):
+        raise ModelError(f"{name}: magnitude {float(size):.3g} outside [{MAGNITUDE_MIN:g}, {MAGNITUDE_MAX:g}] "
+                         "(or 0): rescale the states or time unit")
+
+
+def real_number(value: Any, *, name: str, bounded: bool = True) -> float:
+    """``value`` as a finite float under the rules of the module docstring."""
+    if _is_real_type(value) and not isinstance(value, Fraction):
+        v = float(value)
+        if not math.isfinite(v):
+            raise ModelError(f"{name}: non-finite value; expected a finite number")
+        if bounded:
+            _check_magnitude(abs(v), name=name)
+        return v
+    return float(exact_number(value, name=name, bounded=bounded))
+
+
+def real_option(value: Any, *, name: str, low: float | None = None, high: float | None = None,
+                low_open: bool = False, high_open: bool = False, bounded: bool = True) -> float:
+    """A real number in the interval given by ``low``/``high`` (closed unless ``*_open``); the message
+    names the option and the admissible range."""
+    v = real_number(value, name=name, bounded=bounded)
+    too_low = low is not None and (v <= low if low_open else v < low)
+    too_high = high is not None and (v >= high if high_open else v > high)
+    if too_low or too_high:
+        raise ModelError(f"{name} must be {_range_text(low, high, low_open, high_open)}, got {v:g}")
+    return v
+
+
+def _range_text(low, high, low_open: bool, high_open: bool) -> str:
+    if high is None:
+        return f"{'>' if low_open else '>='} {low:g}"
+    if low is None:
+        return f"{'<' if high_open else '<='} {high:g}"
+    return f"in {'(' if low_open else '['}{low:g}, {high:g}{')' if high_open else ']'}"
+
+
+def integer_option(value: Any, *, name: str, low: int = 0, high: int | None = None) -> int:
+    """An integer (int or numpy integer, not bool) in [low, high]."""
+    if isinstance(value, (bool, np.bool_)) or not isinstance(value, numbers.Integral):
+        raise ModelError(f"{name} must be an integer, got {value!r}")
+    v = int(value)
+    if v < low or (high is not None and v > high):
+        raise ModelError(f"{name} must be an integer in [{low}, {'inf' if high is None else high}], got {v}")
+    return v
+
+
+def choice(value: Any, *, name: str, choices: Sequence[str]) -> str:
+    """One of ``choices`` (strings)."""
+    if not isinstance(value, str) or value not in choices:
+        raise ModelError(f"{name} must be one of {', '.join(map(repr, choices))}, got {value!r}")
+    return value
+
+
+# --- matrices and vectors -------------------------------------------------------------------------
+def _rows(value: Any, *, name: str) -> list[list[Any]]:
+    """A 2-D matrix as a list of rows of scalars (no conversion yet)."""
+    if hasattr(value, "tolist") and not isinstance(value, np.ndarray) and hasattr(value, "shape"):
+        value = value.tolist()  # sympy matrices and the like
+    if isinstance(value, np.ndarray):
+        if value.dtype.kind == "b":
+            raise ModelError(f"{name}: boolean array; expected real numbers")
+        if value.dtype.kind == "c":
+            if np.any(np.imag(value) != 0):
+                raise ModelError(f"{name}: complex entries; expected real numbers")
+            value = np.real(value)
+        if value.ndim != 2:
+            raise ModelError(f"{name}: expected a 2-D matrix, got an array of shape {value.shape}")
+        return value.tolist()
+    if not isinstance(value, (list, tuple)) or not value:
+        raise ModelError(f"{name}: expected a matrix (a non-empty list of rows), got {type(value).__name__}")
+    if not all(isinstance(r, (list, tuple, np.ndarray)) for r in value):
+        raise ModelError(f"{name}: expected a matrix (a non-empty list of rows)")
+    rows = [list(r) for r in value]
+    widths = {len(r) for r in rows}
+    if len(widths) != 1 or 0 in widths:
+        raise ModelError(f"{name}: rows of unequal or zero length {sorted(widths)}")
+    return rows
+
+
+def exact_matrix(value: Any, *, name: str, bounded: bool = True) -> list[list[Fraction]]:
+    """A real matrix read exactly (entries as :func:`exact_number`); entry (i, j) is named 1-based."""
+    return [[exact_number(v, name=f"{name}[{i + 1},{j + 1}]", bounded=bounded) for j, v in enumerate(r)]
+            for i, r in enumerate(_rows(value, name=name))]
+
+
+def real_matrix(value: Any, *, name: str, shape: tuple[int | None, int | None] | None = None,
+                bounded: bool = True) -> np.ndarray:
+    """A real matrix as a float64 array; ``shape`` (entries None: any) is checked when given."""
+    arr = np.asarray(value) if isinstance(value, np.ndarray) else None
+    if arr is not None and arr.dtype.kind in "iuf" and arr.ndim == 2 and arr.size:
+        M = arr.astype(float)
+        if not np.all(np.isfinite(M)):
+            raise ModelError(f"{name}: non-finite entries")
+        if bounded and M.size:
+            size = np.abs(M)
+            nonzero = size[size > 0]
+            if nonzero.size:
+                _check_magnitude(float(nonzero.max()), name=name)
+                _check_magnitude(float(nonzero.min()), name=name)
+    else:
+        rows = _rows(value, name=name)
+        M = np.array([[real_number(v, name=f"{name}[{i + 1},{j + 1}]", bounded=bounded) for j, v in enumerate(r)]
+                      for i, r in enumerate(rows)], dtype=float)
+    if shape is not None and any(want is not None and got != want for got, want in zip(M.shape, shape)):
+        want = "x".join("?" if s is None else str(s) for s in shape)
+        raise ModelError(f"{name}: expected a {want} matrix, got {M.shape[0]}x{M.shape[1]}")
+    return M
+
+
+def real_vector(value: Any, *, name: str, size: int | None = None, bounded: bool = True) -> np.ndarray:
+    """A real vector (1-D) as a float64 array of ``size`` entries when given."""
+    if isinstance(value, np.ndarray) and value.dtype.kind in "iuf":
+        v = value.astype(float)
+        if v.ndim != 1:
+            raise ModelError(f"{name}: expected a vector, got an array of shape {v.shape}")
+        if not np.all(np.isfinite(v)):
+            raise ModelError(f"{name}: non-finite entries")
+        if bounded:
+            for k, x in enumerate(v.tolist()):
+                if x:
+                    _check_magnitude(abs(x), name=f"{name}[{k + 1}]")
+    else:
+        if isinstance(value, np.ndarray) and value.dtype.kind in "bc":
+            _rows(value.reshape(1, -1), name=name)  # the same messages as for matrices
+            value = np.real(value)
+        if isinstance(value, (str, bytes)) or not isinstance(value, (Sequence, np.ndarray)):
+            raise ModelError(f"{name}: expected a vector of real numbers, got {type(value).__name__}")
+        v = np.array([real_number(x, name=f"{name}[{k + 1}]", bounded=bounded) for k, x in enumerate(value)],
+                     dtype=float)
+    if size is not None and v.shape != (size,):
+        raise ModelError(f"{name} has shape {v.shape}; expected ({size},) (n = {size} states)")
+    return v
+
+
+# --- system files ---------------------------------------------------------------------------------
+_MODE_KEYS = ("A", "B", "E")
+
+
+def system_mode(entry: Any, *, index: int) -> tuple[list, list, list | None]:
+    """(A, B, E or None) of mode ``index`` (0-based; messages say ``mode index+1``) read exactly
+    (:func:`exact_matrix`), shapes checked: A square, B and E with n rows."""
+    label = f"mode {index + 1}"
+    if isinstance(entry, Mapping):
+        unknown = sorted(set(entry) - set(_MODE_KEYS))
+        if unknown:
+            raise ModelError(f"{label}: unknown key(s) {unknown}; expected A, B and optionally E")
+        missing = [k for k in ("A", "B") if k not in entry]
+        if missing:
+            raise ModelError(f"{label}: missing key(s) {missing}")
+        raw = (entry["A"], entry["B"], entry.get("E"))
+    elif isinstance(entry, (tuple, list)) and len(entry) in (2, 3):
+        raw = (entry[0], entry[1], entry[2] if len(entry) == 3 else None)
+    else:
+        raise ModelError(f"{label}: expected (A, B[, E]) or a mapping with keys A, B[, E]")
+    A, B = exact_matrix(raw[0], name=f"{label}, A"), exact_matrix(raw[1], name=f"{label}, B")
+    E = None if raw[2] is None else exact_matrix(raw[2], name=f"{label}, E")
+    n = len(A)
+    if len(A[0]) != n:
+        raise ModelError(f"{label}: A must be square, got {n}x{len(A[0])}")
+    for key, M in (("B", B), ("E", E)):
+        if M is not None and len(M) != n:
+            raise ModelError(f"{label}: {key} has {len(M)} rows but A is {n}x{n}")
+    return A, B, E
+
+
+def system_modes(modes: Any) -> list[tuple[list, list, list | None]]:
+    """The modes of eq:switched_linear, read exactly and checked: a non-empty sequence of mappings
+    {A, B[, E]} or tuples (A, B[, E]) of equal sizes, at most MAX_STATES states and MAX_MODES modes.
+    Returns per mode (A, B, E) as lists of rows of Fractions (E None when not given: E = B)."""
+    if isinstance(modes, (str, bytes)) or not isinstance(modes, Sequence):
+        raise ModelError("modes must be a sequence of (A, B[, E]) tuples or {A, B[, E]} mappings")
+    if len(modes) == 0:
+        raise ModelError("the system has no modes")
+    if len(modes) > MAX_MODES:
+        raise ModelError(f"the system has {len(modes)} modes; at most {MAX_MODES} are supported")
+    out = [system_mode(entry, index=i) for i, entry in enumerate(modes)]
+    n = len(out[0][0])
+    if n > MAX_STATES:
+        raise ModelError(f"the system has n = {n} states; at most {MAX_STATES} are supported (the exact "
+                         "homogeneity solve and certificate grow as n^4 and beyond)")
+    first = out[0]
+    for i, mode in enumerate(out[1:], start=2):
+        for key, a, b in zip(_MODE_KEYS, first, mode):
+            a, b = (first[1] if a is None else a), (mode[1] if b is None else b)
+            if (len(a), len(a[0])) != (len(b), len(b[0])):
+                raise ModelError(f"mode {i}: {key} is {len(b)}x{len(b[0])} but mode 1 has {len(a)}x{len(a[0])}")
+    return out
+
+
+def _read_bytes(path: str | Path, *, what: str) -> bytes:
+    path = Path(path)
+    try:
+        size = path.stat().st_size
+        if path.is_dir():
+            raise ModelError(f"cannot read {what} {path}: it is a directory")
+        if size > MAX_FILE_BYTES:
+            raise ModelError(f"{what} {path} has {size} bytes; at most {MAX_FILE_BYTES} are read")
+        return path.read_bytes()
+    except OSError as exc:
+        raise ModelError(f"cannot read {what} {path}: {exc.strerror or exc}") from None
+
+
+def read_text_file(path: str | Path, *, what: str) -> str:
+    """The UTF-8 text of an input file (size-capped); ModelError naming ``what`` and the path."""
+    try:
+        return _read_bytes(path, what=what).decode("utf-8")
+    except UnicodeDecodeError as exc:
+        raise ModelError(f"cannot read {what} {path}: not UTF-8 text ({exc.reason})") from None
+
+
+def read_system_file(path: str | Path) -> dict[str, Any]:
+    """Read and check a system file (TOML: optional ``name``, ``[[modes]]`` with A, B, optional E).
+    Returns {"name": str | None, "modes": [(A, B, E), ...]} with exact entries (:func:`system_modes`);
+    every error names the file and the entry."""
+    text = read_text_file(path, what="system file")
+    try:
+        data = tomllib.loads(text, parse_float=Decimal)
+    except tomllib.TOMLDecodeError as exc:
+        raise ModelError(f"{path}: not valid TOML: {exc}") from None
+    return system_mapping(data, source=str(path))
+
+
+def system_mapping(data: Any, *, source: str) -> dict[str, Any]:
+    """The parsed system file format (keys ``name``, ``modes``) checked as :func:`read_system_file`."""
+    if not isinstance(data, Mapping):
+        raise ModelError(f"{source}: expected a table with keys 'name' and 'modes'")
+    unknown = sorted(set(data) - {"name", "modes"})
+    if unknown:
+        raise ModelError(f"{source}: unknown key(s) {unknown}; expected 'name' and [[modes]]")
+    if "modes" not in data:
+        raise ModelError(f"{source}: missing [[modes]] (each with A, B and optionally E)")
+    name = data.get("name")
+    if name is not None and not isinstance(name, str):
+        raise ModelError(f"{source}: 'name' must be a string")
+    modes = data["modes"]
+    if not isinstance(modes, list) or not all(isinstance(m, Mapping) for m in modes):
+        raise ModelError(f"{source}: 'modes' must be an array of tables ([[modes]])")
+    try:
+        return {"name": name, "modes": system_modes(modes)}
+    except ModelError as exc:
+        raise ModelError(f"{source}: {exc}") from None
+
+
+def _no_constants(token: str) -> float:
+    raise ValueError(f"{token} is not a finite number")
+
+
+def read_json_file(path: str | Path, *, what: str) -> Any:
+    """Parse a JSON input file (size-capped; NaN and Infinity refused)."""
+    text = read_text_file(path, what=what)
+    try:
+        return json.loads(text, parse_constant=_no_constants)
+    except ValueError as exc:
+        raise ModelError(f"{path}: not valid JSON: {exc}") from None
+
+
+# --- output paths ---------------------------------------------------------------------------------
+def output_path(path: str | Path, *, name: str) -> Path:
+    """Check, before any computation, that ``path`` can be written: its folder exists and is
+    writable, and it is not a directory. ModelError naming the option and the path otherwise."""
+    p = Path(path)
+    if str(path) == "" or p.is_dir():
+        raise ModelError(f"{name} {str(path)!r}: is a directory, not a file path")
+    parent = p.parent if str(p.parent) else Path(".")
+    if not parent.is_dir():
+        raise ModelError(f"{name} {p}: the folder {parent} does not exist")
+    if not os.access(parent, os.W_OK) or (p.exists() and not os.access(p, os.W_OK)):
+        raise ModelError(f"{name} {p}: not writable")
+    return p
