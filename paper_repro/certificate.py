@@ -33,11 +33,11 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 from fractions import Fraction
-from numbers import Rational
 from typing import Sequence
 
 import numpy as np
 
+from . import validation
 from .errors import ModelError
 
 __all__ = [
@@ -124,25 +124,12 @@ class Certificate:
 
 
 def _fraction(x, *, where: str) -> Fraction:
-    """An exact Fraction from an int, Fraction, sympy Rational, rational string or double (exact binary value)."""
-    if isinstance(x, (bool, np.bool_)):
-        raise ModelError(f"{where}: boolean entry {x!r}")
-    if isinstance(x, Rational):
-        return Fraction(x)
-    if getattr(x, "is_Rational", False):  # sympy.Rational without importing sympy
-        return Fraction(int(x.p), int(x.q))
-    if isinstance(x, str):
-        try:
-            return Fraction(x)
-        except ValueError as exc:
-            raise ModelError(f"{where}: {x!r} is not a rational number") from exc
-    try:
-        v = float(x)
-    except (TypeError, ValueError) as exc:
-        raise ModelError(f"{where}: entry {x!r} is not a real number") from exc
-    if not np.isfinite(v):
-        raise ModelError(f"{where}: non-finite entry {x!r}")
-    return Fraction(v)
+    """An exact Fraction: a double (Python or numpy float) as its exact binary value, anything else
+    under the rules of :func:`paper_repro.validation.exact_number` (ints, Fractions, sympy
+    Rationals, rational strings; bool, complex and non-finite values refused)."""
+    if isinstance(x, (float, np.floating)):
+        return Fraction(validation.real_number(x, name=where, bounded=False))
+    return validation.exact_number(x, name=where, bounded=False)
 
 
 def _is_float(x) -> bool:

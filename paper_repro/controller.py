@@ -36,6 +36,7 @@ from collections.abc import Sequence
 
 import numpy as np
 
+from paper_repro import validation
 from paper_repro.errors import ModelError
 from paper_repro.hnorm import HomogeneousNorm, as_states
 
@@ -47,10 +48,7 @@ LAWS = ("proof", "literal")
 def gain_from_python_control(K) -> np.ndarray:
     """Convert a gain of python-control (``control.lqr`` / ``control.place``: u = -K x) to this
     package's sign convention u = +K x (eq:u, DESIGN.md "Conventions"): returns -K as float."""
-    arr = np.asarray(K)
-    if arr.dtype.kind not in "iuf" or arr.ndim != 2 or not np.all(np.isfinite(arr)):
-        raise ModelError(f"K must be a finite real (m, n) matrix, got shape {arr.shape}, dtype {arr.dtype}")
-    return -arr.astype(float)
+    return -validation.real_matrix(K, name="K", bounded=False)
 
 
 def _stack(arrays, *, name: str, ndim_each: int = 2) -> np.ndarray:
@@ -59,10 +57,11 @@ def _stack(arrays, *, name: str, ndim_each: int = 2) -> np.ndarray:
         arr = np.asarray(arrays)
     except ValueError as exc:  # ragged sequence
         raise ModelError(f"{name}: the per-mode matrices have different shapes") from exc
-    if arr.dtype.kind not in "iuf":
-        raise ModelError(f"{name} must hold real numbers, got dtype {arr.dtype}")
     if arr.ndim != ndim_each + 1 or arr.shape[0] == 0:
         raise ModelError(f"{name} must be a non-empty sequence of per-mode matrices, got shape {arr.shape}")
+    if arr.dtype.kind not in "iuf":  # the package's rules for other input (paper_repro.validation)
+        arr = np.stack([validation.real_matrix(a, name=f"{name}[{i + 1}]", bounded=False) if ndim_each == 2 else
+                        validation.real_vector(a, name=f"{name}[{i + 1}]", bounded=False) for i, a in enumerate(arr)])
     arr = arr.astype(float)
     if not np.all(np.isfinite(arr)):
         raise ModelError(f"{name} has non-finite entries")

@@ -35,6 +35,7 @@ import mpmath
 import numpy as np
 import scipy.linalg
 
+from paper_repro import validation
 from paper_repro.errors import ModelError
 
 __all__ = [
@@ -65,18 +66,12 @@ EXPM_RENORMALIZE = 64
 
 
 def real_square_matrix(M, *, name: str) -> np.ndarray:
-    """Validate a real, finite, square, non-empty matrix and return it as float64 (ModelError)."""
-    arr = np.asarray(M)
-    if arr.dtype.kind == "c":
-        raise ModelError(f"{name} must be real, got a complex array")
-    if arr.dtype.kind not in "iuf":
-        raise ModelError(f"{name} must be a real numeric matrix, got dtype {arr.dtype}")
-    if arr.ndim != 2 or arr.shape[0] != arr.shape[1] or arr.shape[0] == 0:
-        raise ModelError(f"{name} must be a non-empty square matrix, got shape {arr.shape}")
-    arr = arr.astype(float)
-    if not np.all(np.isfinite(arr)):
-        raise ModelError(f"{name} has non-finite entries (NaN or inf)")
-    return arr
+    """Validate a real, finite, square, non-empty matrix (:func:`paper_repro.validation.real_matrix`)
+    and return it as float64 (ModelError)."""
+    shape = np.shape(M)
+    if len(shape) != 2 or shape[0] != shape[1] or shape[0] == 0:
+        raise ModelError(f"{name} must be a non-empty square matrix, got shape {shape}")
+    return validation.real_matrix(M, name=name, bounded=False)
 
 
 def is_anti_hurwitz(M) -> bool:

@@ -44,6 +44,7 @@ import numpy as np
 import scipy.linalg
 
 from paper_repro.dilation import Dilation, ScaledVectors, real_square_matrix
+from paper_repro import validation
 from paper_repro.errors import ModelError, SolverError
 
 __all__ = [
@@ -668,8 +669,9 @@ def as_states(x, *, n: int) -> tuple[np.ndarray, bool]:
     """A state (n,) or a batch (N, n) of real finite numbers as a float (N, n) array, and whether
     a single state was given. Raises ModelError naming what is wrong (dtype, shape, NaN/inf)."""
     X = np.asarray(x)
-    if X.dtype.kind not in "iuf":
-        raise ModelError(f"x must be a real numeric array, got dtype {X.dtype}")
+    if X.dtype.kind not in "iuf":  # the package's rules for other input (paper_repro.validation)
+        X = (validation.real_vector(x, name="x", bounded=False) if X.ndim == 1 else
+             validation.real_matrix(x, name="x", bounded=False))
     if X.ndim not in (1, 2) or X.shape[-1] != n:
         raise ModelError(f"x must have shape ({n},) or (N, {n}), got {X.shape}")
     X = X.astype(float, copy=False)

@@ -66,7 +66,13 @@ import numpy as np
 import scipy.linalg
 
 from . import certificate as _certificate
+from . import validation
 from .errors import HypothesisError, LMIInfeasibleError, ModelError, SolverError
+# verify and largest_rho live in paper_repro.verification (no solver); re-exported for callers of synthesis
+from .verification import (
+    IDENTITY_TOL, Check, RhoBound, check_shapes, checked_matrix, mode_checks, per_mode_matrices, per_mode_rates, symmetric_part,
+    fit_degree, identity_checks, largest_rho, verify,
+)
 
 __all__ = [
     "DEFAULT_MARGIN",
@@ -81,18 +87,16 @@ __all__ = [
     "verify",
     "largest_rho",
     "dilate",
+    "certificate_reason",
 ]
 
 DEFAULT_MARGIN = 1e-3
 DEFAULT_COND_BOUND = 1e4
 DEFAULT_RHO_RTOL = 1e-3
 GAIN_SLACK = 1.1  # the conditioning the gain stage may give up (module docstring, "Gains")
-IDENTITY_TOL = 1e-9  # DESIGN.md: identities at 1e-9 relative
 # The bisection's search range for rho: below RHO_FLOOR the design is useless, and above RHO_CEIL
 # the margin-scaled problem is numerically meaningless.
 RHO_FLOOR, RHO_CEIL = 1e-6, 1e6
-# Safety factor on the float64 error bound n * eps * ||M|| of a symmetric eigenvalue computation.
-_ROUNDOFF_FACTOR = 32.0
 # SCS (first order) as the fallback: residuals 1e-6, well inside the 1e-3 margin at moderate
 # cond(X); 20000 iterations bound a fallback to about a second at n <= 8.
 _SCS_SETTINGS = dict(eps_abs=1e-6, eps_rel=1e-6, max_iters=20_000)
@@ -100,17 +104,6 @@ _SCS_SETTINGS = dict(eps_abs=1e-6, eps_rel=1e-6, max_iters=20_000)
 # at the default tolerance were seen to break the block by 4e-4 (a sign change); the verification
 # gates acceptance either way.
 _CLARABEL_SETTINGS = dict(tol_feas=1e-10, tol_gap_abs=1e-10, tol_gap_rel=1e-10)
-
-
-@dataclass(frozen=True)
-class Check:
-    """One verification: the measured ``value``, whether it ``holds`` against ``tolerance``, and a
-    ``description`` saying exactly what was computed and how it is compared."""
-
-    value: float
-    holds: bool
-    tolerance: float
-    description: str
 
 
 @dataclass(frozen=True, eq=False)
@@ -147,16 +140,6 @@ class LMIDesign:
 
 
 @dataclass(frozen=True)
-class RhoBound:
-    """Per mode, the largest rho with P A_cl + A_cl^T P + rho (P Gd + Gd^T P) <= 0 (``rho``, nan
-    when there is none), lambda_min(P Gd + Gd^T P) (``G_min_eig``), and ``notes``."""
-
-    rho: tuple[float, ...]
-    G_min_eig: tuple[float, ...]
-    notes: tuple[str, ...]
-
-
-@dataclass(frozen=True)
 class DilatedSolution:
     """The image of (K, P, rho) under the dilation d(s) (see :func:`dilate`)."""
 
@@ -166,168 +149,10 @@ class DilatedSolution:
     s: float
 
 
-def _matrix(a, where: str) -> np.ndarray:
-    try:
-        arr = np.asarray(a)
-    except (TypeError, ValueError) as exc:
-        raise ModelError(f"{where}: not a numeric array ({exc})") from exc
-    if arr.dtype.kind not in "biufO":
-        raise ModelError(f"{where}: expected real numbers, got dtype {arr.dtype}")
-    try:
-        arr = arr.astype(float)  # object arrays of exact rationals (Fraction, sympy) are read as floats
-    except (TypeError, ValueError) as exc:
-        raise ModelError(f"{where}: expected real numbers ({exc})") from exc
-    if arr.ndim != 2:
-        raise ModelError(f"{where}: expected a matrix, got shape {arr.shape}")
-    if not np.all(np.isfinite(arr)):
-        raise ModelError(f"{where}: non-finite entries")
-    return arr
-
-
-def _per_mode(a, where: str, N: int | None = None) -> list[np.ndarray]:
-    """A sequence of matrices (or a 3-D array); a single matrix is one mode (or shared by N modes)."""
-    items = [a] * (N or 1) if np.ndim(a) == 2 else list(a)
-    if N is not None and len(items) != N:
-        raise ModelError(f"{where}: expected {N} per-mode matrices, got {len(items)}")
-    return [_matrix(x, f"{where}[{i + 1}]") for i, x in enumerate(items)]
-
-
-def _per_mode_rho(rho, N: int) -> list[float]:
-    items = [rho] * N if np.ndim(rho) == 0 else list(rho)
-    if len(items) != N:
-        raise ModelError(f"rho: expected a number or {N} per-mode numbers, got {len(items)}")
-    out = []
-    for r in items:
-        if isinstance(r, (bool, np.bool_)) or not isinstance(r, (int, float, np.integer, np.floating)):
-            raise ModelError(f"rho must be a real number, got {r!r}")
-        if not (math.isfinite(r) and r > 0):
-            raise ModelError(f"rho must be a positive finite number (Theorems 1 and 3), got {r}")
-        out.append(float(r))
-    return out
-
-
-def _check_shapes(A0s, Bs, Gd) -> int:
-    n = Gd.shape[0]
-    if Gd.shape != (n, n):
-        raise ModelError(f"Gd must be square, got shape {Gd.shape}")
-    if len(A0s) == 0:
-        raise ModelError("at least one mode is needed")
-    for i, (A, B) in enumerate(zip(A0s, Bs)):
-        if A.shape != (n, n) or B.shape[0] != n or B.shape[1] == 0:
-            raise ModelError(f"mode {i + 1}: A0 {A.shape} and B {B.shape} do not fit Gd {Gd.shape}")
-    return n
-
-
 def _frozen(a: np.ndarray) -> np.ndarray:
     a = np.array(a, dtype=float)
     a.setflags(write=False)
     return a
-
-
-def _sym(M: np.ndarray) -> np.ndarray:
-    return (M + M.T) / 2
-
-
-def _roundoff(n: int, *norms: float) -> float:
-    """Float64 error bound of eigenvalues of a symmetric matrix formed from terms of these 2-norms."""
-    return _ROUNDOFF_FACTOR * n * np.finfo(float).eps * sum(norms)
-
-
-def _fit_degree(A0s: Sequence[np.ndarray], Gd: np.ndarray) -> float | None:
-    """Least-squares mu in A0_i Gd - Gd A0_i = mu A0_i over all modes (exact when the identities hold)."""
-    den = sum(float(np.sum(A * A)) for A in A0s)
-    if den == 0:
-        return None
-    return sum(float(np.sum(A * (A @ Gd - Gd @ A))) for A in A0s) / den
-
-
-def _identity_checks(A0s, Bs, Gd, mu: float | None, labels: Sequence[int]) -> dict[str, Check]:
-    out = {}
-    nG = np.linalg.norm(Gd)
-    for A, B, i in zip(A0s, Bs, labels):
-        comm = 0.0 if mu is None else np.linalg.norm(A @ Gd - (Gd + mu * np.eye(len(Gd))) @ A) / max(
-            np.linalg.norm(A) * nG, np.finfo(float).tiny)
-        gb = np.linalg.norm(Gd @ B - B) / max(np.linalg.norm(B), np.finfo(float).tiny)
-        value = float(max(comm, gb))
-        out[f"mode{i}.homogeneity"] = Check(
-            value, value <= IDENTITY_TOL, IDENTITY_TOL,
-            "max(||A0 Gd - (Gd + mu I) A0||_F / (||A0||_F ||Gd||_F), ||Gd B - B||_F / ||B||_F) <= tolerance, "
-            "mu fitted by least squares over all modes (eq:homogeneous_identities)")
-    return out
-
-
-def _pencil_extreme(M: np.ndarray, P: np.ndarray, *, largest: bool) -> tuple[float, float]:
-    """The largest (or smallest) eigenvalue of the symmetric-definite pencil (M, P), i.e. of
-    P^{-1/2} M P^{-1/2}, and a float64 error bound for it: 32 n eps (||M|| ||P^{-1}|| + |lambda| cond(P))
-    (the Cholesky-based reduction's bound, Golub & Van Loan Sec. 8.7), nan when P is not > 0."""
-    n = len(P)
-    try:
-        w = scipy.linalg.eigh(M, P, eigvals_only=True)
-    except np.linalg.LinAlgError:
-        return float("nan"), float("nan")
-    lam = float(w[-1] if largest else w[0])
-    p = np.linalg.eigvalsh(P)
-    tol = _roundoff(n, np.linalg.norm(M, 2) / p[0] + abs(lam) * p[-1] / p[0])
-    return lam, tol
-
-
-def _mode_checks(A0, B, Gd, K, P, rho: float, label: int) -> dict[str, Check]:
-    """The verification of one mode on the returned K, P (see :func:`verify`)."""
-    n = len(Gd)
-    tag = f"mode{label}"
-    P = _sym(P)
-    PA, PG = P @ (A0 + B @ K), P @ Gd
-    lmi, tol_lmi = _pencil_extreme(PA + PA.T + rho * (PG + PG.T), P, largest=True)
-    g, tol_g = _pencil_extreme(PG + PG.T, P, largest=False)
-    p_min = float(np.linalg.eigvalsh(P).min())
-    tol_P = _roundoff(n, np.linalg.norm(P, 2))
-    return {
-        f"{tag}.lmi": Check(lmi, lmi <= -tol_lmi, tol_lmi,
-                            "lambda_max of X^{-1/2} (X A0^T + A0 X + B Y + Y^T B^T + rho (Gd X + X Gd^T)) X^{-1/2}, "
-                            "X = P^{-1}, Y = K X (eq:homogeneous_identitiesf / eq:MLF_LMI), computed as the pencil "
-                            "(P A_cl + A_cl^T P + rho (P Gd + Gd^T P), P), must be <= -tolerance (float64 error bound)"),
-        f"{tag}.PGd": Check(g, g >= tol_g, tol_g,
-                            "lambda_min of the pencil (P Gd + Gd^T P, P) = of X^{-1/2} (Gd X + X Gd^T) X^{-1/2}, "
-                            "must be >= tolerance (float64 error bound)"),
-        f"{tag}.P": Check(p_min, p_min >= tol_P, tol_P,
-                          "lambda_min(P) >= tolerance (float64 round-off bound 32 n eps ||P||): P > 0, i.e. X > 0"),
-    }
-
-
-def verify(*, A0, B, Gd, K, P, rho) -> dict[str, Check]:
-    """Verify (K_i, P_i) against eq:homogeneous_identitiesf / eq:MLF_LMI in float64, on the given
-    K and P (not on solver variables). ``A0``, ``B``, ``K``: per mode; ``P``: one (n, n) or one
-    per mode; ``rho``: a number or one per mode. Per mode i (1-based), with X = P^{-1}, Y = K X,
-    L = X A0^T + A0 X + B Y + Y^T B^T and G = Gd X + X Gd^T:
-
-    - ``mode{i}.lmi``  lambda_max(X^{-1/2} (L + rho G) X^{-1/2}) < 0;
-    - ``mode{i}.PGd``  lambda_min(X^{-1/2} G X^{-1/2}) > 0 (the same as P Gd + Gd^T P > 0);
-    - ``mode{i}.P``    lambda_min(P) > 0;
-
-    each beyond a float64 error bound (the check's ``tolerance``). The blocks are measured relative
-    to X, which makes the values scale-free (the same for (cX, cY)) and lets them be computed
-    without inverting P: X^{-1/2} (L + rho G) X^{-1/2} is similar to P^{-1/2} M P^{-1/2} with
-    M = P (L + rho G) P = P A_cl + A_cl^T P + rho (P Gd + Gd^T P), A_cl = A0 + B K, so its
-    eigenvalues are those of the pencil (M, P). Recomputing X = P^{-1} in float64 instead would
-    cost cond(P) digits (about 1e-4 absolute in the block at cond(X) = 1e4 with gains ~1e3).
-
-    The design margin is not demanded back: the solver may spend part of it within its tolerance,
-    which is harmless as long as the block stays negative beyond round-off (``value`` shows what
-    is left). The exact certificate (:mod:`paper_repro.certificate`) removes the float caveat.
-    """
-    A0s = _per_mode(A0, "A0")
-    N = len(A0s)
-    Bs, Ks, Ps = _per_mode(B, "B", N), _per_mode(K, "K", N), _per_mode(P, "P", N)
-    Gd = _matrix(Gd, "Gd")
-    n = _check_shapes(A0s, Bs, Gd)
-    for i, (Kk, Pk, Bk) in enumerate(zip(Ks, Ps, Bs)):
-        if Kk.shape != (Bk.shape[1], n) or Pk.shape != (n, n):
-            raise ModelError(f"mode {i + 1}: K {Kk.shape} or P {Pk.shape} does not fit n = {n}, m = {Bk.shape[1]}")
-    rhos = _per_mode_rho(rho, N)
-    out: dict[str, Check] = {}
-    for i in range(N):
-        out.update(_mode_checks(A0s[i], Bs[i], Gd, Ks[i], Ps[i], rhos[i], i + 1))
-    return out
 
 
 class _ModeSet:
@@ -374,8 +199,8 @@ class _ModeSet:
 
     def design(self):
         """(K list, P, X, Y list) from the solver's X, Y: P = X^{-1}, K_i = Y_i X^{-1}."""
-        X = _sym(np.asarray(self.X.value))
-        P = _sym(np.linalg.solve(X, np.eye(len(X))))
+        X = symmetric_part(np.asarray(self.X.value))
+        P = symmetric_part(np.linalg.solve(X, np.eye(len(X))))
         Ys = [np.asarray(Y.value) for Y in self.Y]
         Ks = [np.linalg.solve(X, Y.T).T for Y in Ys]
         return Ks, P, X, Ys
@@ -411,7 +236,7 @@ def _solve_and_verify(ms: _ModeSet, rho: float, solver: str, reasons: list[str],
     Ks, P, X, Ys = ms.design()
     checks = {}
     for A, B, K, label in zip(ms.A0s, ms.Bs, Ks, ms.labels):
-        checks.update(_mode_checks(A, B, ms.Gd, K, P, rho, label))
+        checks.update(mode_checks(A, B, ms.Gd, K, P, rho, label))
     failed = [k for k, c in checks.items() if not c.holds]
     if failed:
         reasons.append(f"{solver}: status {status} but verification failed ({', '.join(failed)})")
@@ -560,74 +385,116 @@ def synthesize(*, A0, B, Gd, rho=None, lyapunov: str = "common", margin: float =
     a pointer to ``lyapunov="multiple"``), SolverError (CLARABEL and the SCS fallback gave no
     answer that verifies). A returned design has passed every check.
     """
-    if lyapunov not in ("common", "multiple"):
-        raise ModelError(f"lyapunov must be 'common' or 'multiple', got {lyapunov!r}")
+    validation.choice(lyapunov, name="lyapunov", choices=("common", "multiple"))
     if (rho is None) == (not maximize_rho):
         raise ModelError("give exactly one of rho and maximize_rho=True")
-    for name, v, low in (("margin", margin, 0.0), ("cond_bound", cond_bound, 1.0)):
-        if not (isinstance(v, (int, float)) and math.isfinite(v) and (v > low if name == "margin" else v >= low)):
-            raise ModelError(f"{name} must be a finite number {'> 0' if name == 'margin' else '>= 1'}, got {v!r}")
-    if not (0 < rho_rtol < 1):
-        raise ModelError(f"rho_rtol must be in (0, 1), got {rho_rtol}")
-    if gain_slack is not None and not (isinstance(gain_slack, (int, float)) and 1 <= gain_slack < math.inf):
-        raise ModelError(f"gain_slack must be a finite number >= 1 or None, got {gain_slack!r}")
-    A0s = _per_mode(A0, "A0")
+    margin = validation.real_option(margin, name="margin", low=0.0, low_open=True, bounded=False)
+    cond_bound = validation.real_option(cond_bound, name="cond_bound", low=1.0, bounded=False)
+    rho_rtol = validation.real_option(rho_rtol, name="rho_rtol", low=0.0, high=1.0, low_open=True, high_open=True)
+    if gain_slack is not None:
+        gain_slack = validation.real_option(gain_slack, name="gain_slack", low=1.0, bounded=False)
+    A0s = per_mode_matrices(A0, "A0")
     N = len(A0s)
-    Bs = _per_mode(B, "B", N)
-    Gd = _matrix(Gd, "Gd")
-    _check_shapes(A0s, Bs, Gd)
-    rhos = None if rho is None else _per_mode_rho(rho, N)
+    Bs = per_mode_matrices(B, "B", N)
+    Gd = checked_matrix(Gd, "Gd")
+    check_shapes(A0s, Bs, Gd)
+    rhos = None if rho is None else per_mode_rates(rho, N)
     if rhos is not None and lyapunov == "common" and len(set(rhos)) > 1:
         raise ModelError("lyapunov='common' takes one rho for all modes")
-    mu = _fit_degree(A0s, Gd)
-    identities = _identity_checks(A0s, Bs, Gd, mu, range(1, N + 1))
+    mu = fit_degree(A0s, Gd)
+    identities = identity_checks(A0s, Bs, Gd, mu, range(1, N + 1))
     broken = [k for k, c in identities.items() if not c.holds]
     if broken:
         raise HypothesisError(
             "eq:homogeneous_identities fail (" + ", ".join(f"{k} = {identities[k].value:.3g}" for k in broken)
             + f" > {IDENTITY_TOL:g}, mu fitted = {mu}): the LMIs would not give eq:lyapunov_decay")
-    settings = dict(margin=margin, cond_bound=cond_bound)
+    problem = _Problem(A0s=A0s, Bs=Bs, Gd=Gd, lyapunov=lyapunov, margin=margin, cond_bound=cond_bound)
     notes: list[str] = []
+    outcomes, brackets = _solve_groups(problem, rhos=rhos, maximize_rho=maximize_rho, rho_rtol=rho_rtol,
+                                       gain_slack=gain_slack, notes=notes)
+    return _assemble(problem, outcomes, brackets, identities=identities, mu=mu, certify=certify,
+                     gain_slack=gain_slack, notes=notes)
 
-    groups = [list(range(N))] if lyapunov == "common" else [[i] for i in range(N)]
+
+@dataclass(frozen=True, eq=False)
+class _Problem:
+    """The data of one synthesis: per-mode A0_i, B_i, the generator, and the LMI settings."""
+
+    A0s: list
+    Bs: list
+    Gd: np.ndarray
+    lyapunov: str
+    margin: float
+    cond_bound: float
+
+    def groups(self) -> list[list[int]]:
+        """Modes sharing one X: all of them (common) or each alone (multiple)."""
+        N = len(self.A0s)
+        return [list(range(N))] if self.lyapunov == "common" else [[i] for i in range(N)]
+
+    def mode_set(self, g: list[int]) -> "_ModeSet":
+        return _ModeSet([self.A0s[i] for i in g], [self.Bs[i] for i in g], self.Gd, labels=[i + 1 for i in g],
+                        margin=self.margin, cond_bound=self.cond_bound)
+
+    def common_infeasible(self, rho: float, what: str) -> LMIInfeasibleError:
+        return _common_infeasible(self.A0s, self.Bs, self.Gd, rho, what=what, margin=self.margin,
+                                  cond_bound=self.cond_bound)
+
+
+def _solve_groups(problem: _Problem, *, rhos, maximize_rho: bool, rho_rtol: float, gain_slack, notes: list[str]):
+    """Solve each group of modes (at its rho, or maximizing rho), then the gain stage; raise
+    LMIInfeasibleError / SolverError with the evidence. Returns (outcomes, brackets)."""
+    common = problem.lyapunov == "common"
     outcomes, brackets, hints = [], [], []
-    for g in groups:
-        ms = _ModeSet([A0s[i] for i in g], [Bs[i] for i in g], Gd, labels=[i + 1 for i in g], **settings)
+    for g in problem.groups():
+        ms = problem.mode_set(g)
         if maximize_rho:
             out, bracket, more = _maximize(ms, rtol=rho_rtol)
-            notes.extend(f"{_fmt_modes([i + 1 for i in g])}: {t}" for t in more)
+            notes.extend(f"{_fmt_modes(ms.labels)}: {t}" for t in more)
             if out is None:
-                if lyapunov == "common":
-                    raise _common_infeasible(A0s, Bs, Gd, RHO_FLOOR, what=f"for any rho >= {RHO_FLOOR:g}", **settings)
+                if common:
+                    raise problem.common_infeasible(RHO_FLOOR, f"for any rho >= {RHO_FLOOR:g}")
                 raise LMIInfeasibleError(f"eq:MLF_LMI infeasible for mode {g[0] + 1} at every rho >= {RHO_FLOOR:g} "
-                                         f"(margin {margin:g}, cond(X) <= {cond_bound:g})")
+                                         f"(margin {problem.margin:g}, cond(X) <= {problem.cond_bound:g})")
             brackets.append(bracket)
         else:
             out = _attempt(ms, rhos[g[0]])
             if out.kind == "infeasible":
-                if lyapunov == "common":
-                    err = _common_infeasible(A0s, Bs, Gd, rhos[0], what=f"at rho = {rhos[0]:g}", **settings)
+                if common:
+                    err = problem.common_infeasible(rhos[0], f"at rho = {rhos[0]:g}")
                     raise LMIInfeasibleError(f"{err}; {_largest_rho_hint(ms)}")
                 hints.append(f"{_fmt_modes(ms.labels)}: {_largest_rho_hint(ms)}")
                 outcomes.append(out)
                 continue
             if out.kind == "failed":
-                raise SolverError(f"CLARABEL failed on {'eq:homogeneous_identitiesf' if lyapunov == 'common' else 'eq:MLF_LMI'} "
-                                  f"({_fmt_modes([i + 1 for i in g])}, rho = {rhos[g[0]]:g}) and the SCS fallback "
+                raise SolverError(f"CLARABEL failed on {'eq:homogeneous_identitiesf' if common else 'eq:MLF_LMI'} "
+                                  f"({_fmt_modes(ms.labels)}, rho = {rhos[g[0]]:g}) and the SCS fallback "
                                   f"did not verify: {out.reason}")
         if gain_slack is not None:
             out = _smaller_gains(ms, out, notes, slack=gain_slack)
         outcomes.append(out)
     bad = [i + 1 for i, o in enumerate(outcomes) if o.kind != "feasible"]
     if bad:
-        raise LMIInfeasibleError(f"eq:MLF_LMI infeasible for {_fmt_modes(bad)} (margin {margin:g}, "
-                                 f"cond(X) <= {cond_bound:g}, rho = {[rhos[i - 1] for i in bad]}); "
+        raise LMIInfeasibleError(f"eq:MLF_LMI infeasible for {_fmt_modes(bad)} (margin {problem.margin:g}, "
+                                 f"cond(X) <= {problem.cond_bound:g}, rho = {[rhos[i - 1] for i in bad]}); "
                                  + "; ".join(hints))
+    return outcomes, brackets
 
-    if lyapunov == "common":
+
+def certificate_reason(cert: _certificate.Certificate) -> str:
+    """Why an exact certificate did not go through: each failing statement (which LMI or identity,
+    which mode) with its detail (the LDL^T pivot where definiteness failed, the exact residual),
+    then the certificate's notes."""
+    return "; ".join([f"{b.name} ({b.statement}): {b.detail}" for b in cert.blocks if not b.holds] + list(cert.notes))
+
+
+def _assemble(problem: _Problem, outcomes, brackets, *, identities, mu, certify: bool, gain_slack,
+              notes: list[str]) -> LMIDesign:
+    """The :class:`LMIDesign` of verified outcomes: K_i, P_i, the checks and the exact certificate."""
+    N = len(problem.A0s)
+    if problem.lyapunov == "common":
         (out,) = outcomes
-        P = _frozen(out.P)
-        X = _frozen(out.X)
+        P, X = _frozen(out.P), _frozen(out.X)
         Ps, Xs = (P,) * N, (X,) * N
         Ks, Ys = tuple(map(_frozen, out.K)), tuple(map(_frozen, out.Y))
         rho_out: float | tuple[float, ...] = float(out.rho)
@@ -642,57 +509,15 @@ def synthesize(*, A0, B, Gd, rho=None, lyapunov: str = "common", margin: float =
     checks = dict(identities)
     for o in outcomes:
         checks.update(o.checks)
-    cert = _certificate.certify(A0=A0s, B=Bs, Gd=Gd, K=Ks, P=Ps, rho=rho_out) if certify else None
+    cert = _certificate.certify(A0=problem.A0s, B=problem.Bs, Gd=problem.Gd, K=Ks, P=Ps, rho=rho_out) if certify else None
     if cert is not None and not cert.certified:
-        notes.append("exact certificate not obtained: " + "; ".join(
-            [f"{b.name}: {b.detail}" for b in cert.blocks if not b.holds] + list(cert.notes)))
+        notes.append("exact certificate not obtained: " + certificate_reason(cert))
     return LMIDesign(
-        K=Ks, P=Ps, X=Xs, Y=Ys, rho=rho_out, rho_bracket=bracket_out, lyapunov=lyapunov, scaling=_scaling(gain_slack),
-        margin=float(margin), cond_bound=float(cond_bound),
+        K=Ks, P=Ps, X=Xs, Y=Ys, rho=rho_out, rho_bracket=bracket_out, lyapunov=problem.lyapunov,
+        scaling=_scaling(gain_slack), margin=problem.margin, cond_bound=problem.cond_bound,
         solver=", ".join(sorted({o.solver for o in outcomes})), checks=checks, certificate=cert, mu=mu,
         notes=tuple(notes),
     )
-
-
-def largest_rho(*, A0, B, Gd, K, P) -> RhoBound:
-    """For GIVEN gains K_i and P (e.g. the paper's printed ones), per mode the largest rho for
-    which the block of eq:homogeneous_identitiesf / eq:MLF_LMI holds.
-
-    With L = X A0^T + A0 X + B Y + Y^T B^T and G = Gd X + X Gd^T (X = P^{-1}, Y = K X), the block
-    L + rho G <= 0 holds iff rho <= rho_max = lambda_min(G^{-1/2} (-L) G^{-1/2}) when G > 0. The
-    pencil (-L, G) is congruent (by P) to (-(P A_cl + A_cl^T P), P Gd + Gd^T P), A_cl = A0 + B K,
-    so rho_max is computed from that one, without inverting P (scipy.linalg.eigh, generalized).
-    rho_max may be negative (the block fails at every rho > 0). When G is not positive definite
-    (Theorem 1's hypothesis fails), the value is the largest real generalized eigenvalue c with
-    lambda_max(L_P + c G_P) <= 1e-9 ||.|| (nan if none), with a note. ``P``: one or one per mode.
-    """
-    A0s = _per_mode(A0, "A0")
-    N = len(A0s)
-    Bs, Ks, Ps = _per_mode(B, "B", N), _per_mode(K, "K", N), _per_mode(P, "P", N)
-    Gd = _matrix(Gd, "Gd")
-    n = _check_shapes(A0s, Bs, Gd)
-    rhos, gmins, notes = [], [], []
-    for i, (A, Bi, Ki, Pi) in enumerate(zip(A0s, Bs, Ks, Ps), start=1):
-        if Ki.shape != (Bi.shape[1], n) or Pi.shape != (n, n):
-            raise ModelError(f"mode {i}: K {Ki.shape} or P {Pi.shape} does not fit n = {n}, m = {Bi.shape[1]}")
-        Pi = _sym(Pi)
-        PA, PG = Pi @ (A + Bi @ Ki), Pi @ Gd
-        L, G = PA + PA.T, PG + PG.T
-        gmin = float(np.linalg.eigvalsh(G).min())
-        if np.linalg.eigvalsh(Pi).min() <= 0:
-            notes.append(f"mode {i}: P is not positive definite")
-        try:
-            r = float(scipy.linalg.eigh(-L, G, eigvals_only=True)[0])
-        except np.linalg.LinAlgError:
-            tol = 1e-9 * (np.linalg.norm(L, 2) + np.linalg.norm(G, 2))
-            cands = [c.real for c in scipy.linalg.eigvals(-L, G) if np.isfinite(c) and abs(c.imag) <= 1e-9 * max(1, abs(c))]
-            ok = [c for c in cands if np.linalg.eigvalsh(L + c * G).max() <= tol * max(1.0, abs(c))]
-            r = max(ok) if ok else float("nan")
-            notes.append(f"mode {i}: P Gd + Gd^T P is not positive definite (lambda_min = {gmin:.3g}); "
-                         "Theorem 1's hypothesis fails and rho is the largest rho with the block <= 0 (nan if none)")
-        rhos.append(r)
-        gmins.append(gmin)
-    return RhoBound(rho=tuple(rhos), G_min_eig=tuple(gmins), notes=tuple(notes))
 
 
 def dilate(*, K, P, rho: float, Gd, mu: float, s: float) -> DilatedSolution:
@@ -711,10 +536,8 @@ def dilate(*, K, P, rho: float, Gd, mu: float, s: float) -> DilatedSolution:
     (||x0||'^{-mu} / (-mu rho') = ||x0||^{-mu} / (-mu rho)): rho alone does not measure speed.
     ``K`` (m, n), ``P`` (n, n) for one mode (apply per mode with the same s for a common P).
     """
-    K, P, Gd = _matrix(K, "K"), _matrix(P, "P"), _matrix(Gd, "Gd")
-    for name, v in (("rho", rho), ("mu", mu), ("s", s)):
-        if not (isinstance(v, (int, float)) and math.isfinite(v)):
-            raise ModelError(f"{name} must be a finite number, got {v!r}")
+    K, P, Gd = checked_matrix(K, "K"), checked_matrix(P, "P"), checked_matrix(Gd, "Gd")
+    rho, mu, s = (validation.real_number(v, name=name, bounded=False) for name, v in (("rho", rho), ("mu", mu), ("s", s)))
     d_minus = scipy.linalg.expm(-s * Gd)
-    return DilatedSolution(K=math.exp((1 + mu) * s) * K @ d_minus, P=_sym(d_minus.T @ P @ d_minus),
+    return DilatedSolution(K=math.exp((1 + mu) * s) * K @ d_minus, P=symmetric_part(d_minus.T @ P @ d_minus),
                            rho=math.exp(mu * s) * rho, s=float(s))

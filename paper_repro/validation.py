@@ -6,8 +6,8 @@ A *real number* is an ``int`` (not ``bool``), a ``float``, a numpy integer or fl
 ``fractions.Fraction``, a ``decimal.Decimal``, an exact sympy number, or a string spelling a
 rational (``"2"``, ``"0.5"``, ``"1e-3"``, ``"1/10"``); it must be finite. Anything else (``None``,
 ``bool``, complex, other strings, other objects) is refused. A *real matrix* is a 2-D array or
-nested list of real numbers: numeric numpy dtypes, object arrays of real numbers, or complex arrays
-whose imaginary parts are all zero; bool arrays are refused.
+nested list of real numbers: numeric numpy dtypes or object arrays of real numbers; complex arrays are
+refused, even with zero imaginary parts, and so are bool arrays.
 
 Magnitudes. Data (plant matrices, initial states, rates, horizons) must lie within
 [MAGNITUDE_MIN, MAGNITUDE_MAX] = [1e-12, 1e12] in absolute value (or be 0): the LMIs multiply up
@@ -106,7 +106,7 @@ def exact_number(value: Any, *, name: str, bounded: bool = True) -> Fraction:
     except ModelError:
         raise
     except (ValueError, ZeroDivisionError, InvalidOperation, OverflowError):
-        raise ModelError(f"{name}: cannot read {value!r} as a finite real number (use e.g. 2, 0.5 or \"1/10\")") from None
+        raise ModelError(f"{name}: cannot read {value!r} as a finite real number (a numeric value such as 2, 0.5 or \"1/10\")") from None
     if bounded:
         _check_magnitude(abs(result), name=name)
     return result
@@ -186,9 +186,8 @@ def _rows(value: Any, *, name: str) -> list[list[Any]]:
         if value.dtype.kind == "b":
             raise ModelError(f"{name}: boolean array; expected real numbers")
         if value.dtype.kind == "c":
-            if np.any(np.imag(value) != 0):
-                raise ModelError(f"{name}: complex entries; expected real numbers")
-            value = np.real(value)
+            raise ModelError(f"{name}: complex array; expected real numbers (pass .real when the imaginary "
+                             "parts are 0)")
         if value.ndim != 2:
             raise ModelError(f"{name}: expected a 2-D matrix, got an array of shape {value.shape}")
         return value.tolist()
@@ -216,7 +215,7 @@ def real_matrix(value: Any, *, name: str, shape: tuple[int | None, int | None] |
     if arr is not None and arr.dtype.kind in "iuf" and arr.ndim == 2 and arr.size:
         M = arr.astype(float)
         if not np.all(np.isfinite(M)):
-            raise ModelError(f"{name}: non-finite entries")
+            raise ModelError(f"{name} has non-finite entries")
         if bounded and M.size:
             size = np.abs(M)
             nonzero = size[size > 0]
@@ -240,7 +239,7 @@ def real_vector(value: Any, *, name: str, size: int | None = None, bounded: bool
         if v.ndim != 1:
             raise ModelError(f"{name}: expected a vector, got an array of shape {v.shape}")
         if not np.all(np.isfinite(v)):
-            raise ModelError(f"{name}: non-finite entries")
+            raise ModelError(f"{name} has non-finite entries")
         if bounded:
             for k, x in enumerate(v.tolist()):
                 if x:

@@ -285,7 +285,7 @@ def test_input_validation():
         synthesize(A0=[A0], B=[B], Gd=Gd)
     with pytest.raises(ModelError, match="exactly one"):
         synthesize(A0=[A0], B=[B], Gd=Gd, rho=1.0, maximize_rho=True)
-    with pytest.raises(ModelError, match="positive"):
+    with pytest.raises(ModelError, match="rho must be > 0"):
         synthesize(A0=[A0], B=[B], Gd=Gd, rho=-1.0)
     with pytest.raises(ModelError, match="non-finite"):
         synthesize(A0=[A0 * np.nan], B=[B], Gd=Gd, rho=1.0)
