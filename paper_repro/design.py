@@ -7,7 +7,8 @@
    (:func:`paper_repro.homogeneity.homogenize`; eq:homogeneous_eq0, eq:Gh_def, eq:A0_def);
 3. the LMIs of Theorem 1 (eq:homogeneous_identitiesf, ``lyapunov="common"``) or Theorem 3
    (eq:MLF_LMI, ``lyapunov="multiple"``) for K_i and P_i (:func:`paper_repro.synthesis.synthesize`),
-   verified after the solve and, where possible, certified in exact arithmetic.
+   verified after the solve and, where possible, certified in exact arithmetic;
+4. for ``lyapunov="multiple"``, the dwell times Theorem 3 requires (:mod:`paper_repro.coverage`).
 
 ``dilation="per-mode"`` goes beyond the paper, for systems with no common G0: each mode gets its
 own G0_i, Gd_i, P_i, K_i. Each mode's closed loop is then homogeneous for its own dilation, but
@@ -16,35 +17,46 @@ between them; the design says so in ``notes``.
 
 The resulting control law (eq:u / eq:u_M) is
 ``u = K0_i x + ||x||_{d,i}^{1+mu} K_i d_i(-ln ||x||_{d,i}) x``, with the norm induced by P_i.
+
+A design file is re-verified when it is loaded (:meth:`Design.load`): the identities, the
+relations between its matrices and the LMIs are recomputed from its matrices, never read from its
+``checks``; a file that fails is refused (:class:`~paper_repro.errors.DesignVerificationError`).
 """
 
 from __future__ import annotations
 
 import json
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any
 
+import control
 import numpy as np
 
-from .errors import ModelError
-from .homogeneity import Homogenization, homogenize
-from .model import SwitchedLinearSystem, require_controllable
-from .synthesis import GAIN_SLACK
+from . import coverage, validation, verification
+from .errors import DesignVerificationError, ModelError, MuNotAdmissibleError
+from .homogeneity import Homogenization, homogenize, identity_residuals
+from .model import Mode, SwitchedLinearSystem, require_controllable
+from .synthesis import GAIN_SLACK, certificate_reason
 
-__all__ = ["ModeDesign", "Design", "design", "SCHEMA"]
+__all__ = ["ModeDesign", "Design", "design", "SCHEMA", "MU_MIN"]
 
-SCHEMA = "paper-repro/design/1"
+SCHEMA = validation.DESIGN_SCHEMA
+#: The theorems cover mu >= -1 (Theorem 1: finite time for mu in [-1, 0)); for mu < -1 the law
+#: eq:u grows like ||x||_d^{1+mu} -> inf as x -> 0.
+MU_MIN = -1.0
+#: Relations between a design file's matrices (Gd = I + mu G0, K0 (G0 - I) = Y0, A0 = A + B K0,
+#: eq:homogeneous_eq0) are re-checked at this relative residual, as the identities are.
+RELATION_RTOL = verification.IDENTITY_TOL
 
 
 @dataclass(frozen=True, eq=False)
 class ModeDesign:
-    """Everything about one mode: the plant (A, B, E), its dilation (G0, Gd: the common ones unless
-    the dilation is per-mode), Y0, K0, A0 = A + B K0 (eq:A0_def), and the LMI result K, P."""
+    """Everything about one mode: the plant ``plant`` (a :class:`~paper_repro.model.Mode`: A, B, E),
+    its dilation (G0, Gd: the common ones unless the dilation is per-mode), Y0, K0,
+    A0 = A + B K0 (eq:A0_def), and the LMI result K, P."""
 
-    A: np.ndarray
-    B: np.ndarray
-    E: np.ndarray
+    plant: Mode
     G0: np.ndarray
     Gd: np.ndarray
     Y0: np.ndarray
@@ -53,13 +65,29 @@ class ModeDesign:
     K: np.ndarray
     P: np.ndarray
 
+    @property
+    def A(self) -> np.ndarray:
+        return self.plant.A
+
+    @property
+    def B(self) -> np.ndarray:
+        return self.plant.B
+
+    @property
+    def E(self) -> np.ndarray:
+        return self.plant.E
+
 
 @dataclass(frozen=True, eq=False)
 class Design:
     """A verified design. ``rho`` is a float (common) or one per mode (multiple / per-mode);
     ``checks`` maps a name to ``{"value": float, "holds": bool, ...}``; ``certified`` says whether
-    the exact certificate went through (None when not attempted); ``notes`` are statements a user
-    must read (e.g. that the paper's switching theorems do not cover a per-mode dilation)."""
+    the exact certificate went through (None when not attempted) and ``certificate_note`` why not;
+    ``notes`` are statements a user must read (e.g. that the paper's switching theorems do not cover
+    a per-mode dilation); ``dwell_time`` the dwell-time requirements of a multiple-Lyapunov design
+    (:class:`~paper_repro.coverage.DwellRequirements`); ``reverified`` is None for a design made in
+    this process, True for a file re-verified on load, False for one loaded with ``verify=False``
+    (an *unverified design*)."""
 
     name: str | None
     mu: float
@@ -74,6 +102,9 @@ class Design:
     solver: str = ""
     certified: bool | None = None
     notes: tuple[str, ...] = field(default_factory=tuple)
+    certificate_note: str | None = None
+    dwell_time: coverage.DwellRequirements | None = None
+    reverified: bool | None = None
 
     @property
     def n(self) -> int:
@@ -88,7 +119,9 @@ class Design:
         return all(c["holds"] for c in self.checks.values())
 
     def system(self) -> SwitchedLinearSystem:
-        return SwitchedLinearSystem.from_arrays(modes=[(md.A, md.B, md.E) for md in self.modes], name=self.name)
+        """The plant eq:switched_linear this design is for: a :class:`SwitchedLinearSystem` with the
+        design's (A_i, B_i, E_i) and name."""
+        return SwitchedLinearSystem(modes=tuple(md.plant for md in self.modes), name=self.name)
 
     def controller(self, *, law: str = "proof"):
         """The control law eq:u / eq:u_M of this design (:class:`paper_repro.controller.HomogeneousController`)."""
@@ -100,12 +133,20 @@ class Design:
             Gd=self.modes[0].Gd if common else [md.Gd for md in self.modes], mu=self.mu, law=law,
         )
 
+    def to_statespace(self) -> tuple[control.StateSpace, ...]:
+        """Per mode the closed loop of the linear part of the law, ``StateSpace(A0_i, B_i, I, 0)``
+        with A0_i = A_i + B_i K0_i (eq:A0_def): python-control objects (e.g. ``control.poles``; A0_i
+        is nilpotent, Lemma lem:Matrix, so its poles are 0). In python-control's convention u = -K x
+        the gain of this linear part is -K0_i: ``A_i - B_i (-K0_i) = A0_i``."""
+        n = self.n
+        return tuple(control.ss(md.A0, md.B, np.eye(n), np.zeros((n, self.m))) for md in self.modes)
+
     # --- JSON -------------------------------------------------------------------------------------
     def to_json(self) -> dict[str, Any]:
-        """The design file of DESIGN.md (schema paper-repro/design/1), extended with the plant
-        matrices per mode (so that ``paper-repro simulate`` needs nothing else) and the provenance
-        fields ``dilation``, ``scaling``, ``rho_bracket``, ``cond_bound``, ``solver``, ``certified``,
-        ``notes``."""
+        """The design file (schema paper-repro/design/1), extended with the plant matrices per mode
+        (so that ``paper-repro simulate`` needs nothing else), the provenance fields ``dilation``,
+        ``scaling``, ``rho_bracket``, ``cond_bound``, ``solver``, ``certified``, ``certificate_note``,
+        ``notes``, and for a multiple-Lyapunov design ``dwell_time``."""
         lst = lambda M: np.asarray(M, dtype=float).tolist()  # noqa: E731
         common = self.dilation == "common"
         modes = []
@@ -115,7 +156,7 @@ class Design:
                 entry.update(G0=lst(md.G0), Gd=lst(md.Gd))
             entry.update(Y0=lst(md.Y0), K0=lst(md.K0), A0=lst(md.A0), K=lst(md.K), P=lst(md.P))
             modes.append(entry)
-        return {
+        out = {
             "schema": SCHEMA,
             "system": {"name": self.name, "n": self.n, "m": self.m, "modes": len(self.modes)},
             "mu": self.mu,
@@ -131,69 +172,118 @@ class Design:
             "cond_bound": self.cond_bound,
             "solver": self.solver,
             "certified": self.certified,
+            "certificate_note": self.certificate_note,
             "notes": list(self.notes),
         }
+        if self.dwell_time is not None:
+            out["dwell_time"] = self.dwell_time.to_json()
+        return out
 
     def save(self, path: str | Path) -> None:
+        """Write the design file (JSON, :meth:`to_json`) to ``path``; ModelError naming the path
+        when it cannot be written (missing folder, a directory, no permission)."""
+        validation.output_path(path, name="design file")
         Path(path).write_text(json.dumps(self.to_json(), indent=1) + "\n")
 
     @classmethod
-    def from_json(cls, data: Any, *, source: str = "design") -> "Design":
-        """Read a design file; ModelError naming the field when it is malformed."""
-        if not isinstance(data, dict) or data.get("schema") != SCHEMA:
-            raise ModelError(f"{source}: not a design file (expected \"schema\": \"{SCHEMA}\")")
-        try:
-            mu = float(data["mu"])
-            common = data.get("dilation", "common") == "common"
-            n, m = int(data["system"]["n"]), int(data["system"]["m"])
-            modes = []
-            for i, entry in enumerate(data["modes"]):
-                get = lambda key, shape, e=entry, i=i: _matrix(e[key], shape, f"{source}: modes[{i + 1}].{key}")  # noqa: E731
-                G0 = _matrix(data["G0"], (n, n), f"{source}: G0") if common else get("G0", (n, n))
-                Gd = _matrix(data["Gd"], (n, n), f"{source}: Gd") if common else get("Gd", (n, n))
-                A, B = get("A", (n, n)), get("B", (n, m))
-                E = _matrix(entry["E"], (n, None), f"{source}: modes[{i + 1}].E")
-                modes.append(ModeDesign(A=A, B=B, E=E, G0=G0, Gd=Gd, Y0=get("Y0", (m, n)), K0=get("K0", (m, n)),
-                                        A0=get("A0", (n, n)), K=get("K", (m, n)), P=get("P", (n, n))))
-            if not modes:
-                raise ModelError(f"{source}: no modes")
-            rho = data["rho"]
-            rho = tuple(float(r) for r in rho) if isinstance(rho, list) else float(rho)
-        except (KeyError, TypeError, ValueError) as exc:
-            if isinstance(exc, ModelError):
-                raise
-            raise ModelError(f"{source}: malformed design file ({type(exc).__name__}: {exc})") from None
-        return cls(
-            name=data["system"].get("name"), mu=mu, lyapunov=str(data.get("lyapunov", "common")),
-            dilation="common" if common else "per-mode", modes=tuple(modes), rho=rho,
-            checks=dict(data.get("checks", {})), scaling=str(data.get("scaling", "")),
-            rho_bracket=tuple(data["rho_bracket"]) if data.get("rho_bracket") else None,
-            cond_bound=data.get("cond_bound"), solver=str(data.get("solver", "")), certified=data.get("certified"),
-            notes=tuple(data.get("notes", ())),
-        )
+    def from_json(cls, data: Any, *, source: str = "design", verify: bool = True) -> "Design":
+        """A design from its JSON form. The fields are checked (:func:`paper_repro.validation.design_fields`:
+        ModelError, exit 2, naming the field) and, with ``verify`` (default), the design is
+        re-verified from its matrices (:func:`reverify`: DesignVerificationError, exit 3, naming the
+        first failing check); ``verify=False`` gives an *unverified design* (``reverified`` False)."""
+        f = validation.design_fields(data, source=source)
+        return cls._from_fields(f, data, source=source, verify=verify)
 
     @classmethod
-    def load(cls, path: str | Path) -> "Design":
-        path = Path(path)
-        try:
-            data = json.loads(path.read_text())
-        except (OSError, UnicodeDecodeError) as exc:
-            raise ModelError(f"cannot read design file {path}: {exc}") from None
-        except json.JSONDecodeError as exc:
-            raise ModelError(f"{path}: not valid JSON: {exc}") from None
-        return cls.from_json(data, source=str(path))
+    def load(cls, path: str | Path, *, verify: bool = True) -> "Design":
+        """Read a design file written by :meth:`save` (or ``paper-repro design --json``) and, with
+        ``verify`` (default), re-verify it (:meth:`from_json`). Raises ModelError (unreadable or
+        malformed file, a schema version other than paper-repro/design/1) or
+        DesignVerificationError (the file's matrices do not form a valid design)."""
+        f = validation.read_design_file(path)
+        return cls._from_fields(f, f["json"], source=str(path), verify=verify)
+
+    @classmethod
+    def _from_fields(cls, f: dict[str, Any], data: dict[str, Any], *, source: str, verify: bool) -> "Design":
+        modes = []
+        for i, md in enumerate(f["modes"]):
+            plant = Mode.from_matrices(A=md["A"], B=md["B"], E=md["E"], index=i)
+            modes.append(ModeDesign(plant=plant, **{k: md[k] for k in ("G0", "Gd", "Y0", "K0", "A0", "K", "P")}))
+        dwell = data.get("dwell_time")
+        d = cls(
+            name=f["name"], mu=f["mu"], lyapunov=f["lyapunov"], dilation=f["dilation"], modes=tuple(modes),
+            rho=tuple(f["rhos"]) if isinstance(f["rho"], list) else float(f["rhos"][0]),
+            checks=dict(data.get("checks") or {}), scaling=str(data.get("scaling", "")),
+            rho_bracket=tuple(data["rho_bracket"]) if data.get("rho_bracket") else None,
+            cond_bound=data.get("cond_bound"), solver=str(data.get("solver", "")), certified=data.get("certified"),
+            notes=tuple(data.get("notes", ())), certificate_note=data.get("certificate_note"),
+            dwell_time=None if dwell is None else coverage.DwellRequirements.from_json(dwell, source=source),
+            reverified=False,
+        )
+        return reverify(d, source=source) if verify else d
 
 
-def _matrix(value: Any, shape: tuple[int, int | None], where: str) -> np.ndarray:
-    try:
-        M = np.array(value, dtype=float)
-    except (TypeError, ValueError):
-        raise ModelError(f"{where}: not a numeric matrix") from None
-    if M.ndim != 2 or M.shape[0] != shape[0] or (shape[1] is not None and M.shape[1] != shape[1]):
-        raise ModelError(f"{where}: expected shape {shape}, got {M.shape}")
-    if not np.all(np.isfinite(M)):
-        raise ModelError(f"{where}: non-finite entries")
-    return M
+def reverify(d: Design, *, source: str = "design") -> Design:
+    """Recompute every check of ``d`` from its matrices (the file's ``checks`` are not trusted) and
+    return it with the fresh checks and ``reverified=True``; raise DesignVerificationError naming
+    the first check that fails. Checked: Gd = I + mu G0 (eq:Gh_def), eq:homogeneous_eq0,
+    K0 (G0 - I) = Y0 and A0 = A + B K0 (eq:A0_def), eq:homogeneous_identities and Lemma lem:Matrix,
+    one P for a common Lyapunov function, the LMIs (:func:`paper_repro.verification.verify`), and
+    the dwell-time requirements of a multiple-Lyapunov design (recomputed)."""
+    checks: dict[str, dict[str, Any]] = {}
+    for i, md in enumerate(d.modes):
+        checks.update(_relation_checks(md, d.mu, i))
+        r = identity_residuals(A0=md.A0, B=md.B, Gd=md.Gd, mu=d.mu)
+        checks.update(_identity_checks(r, i))
+    if d.lyapunov == "common":
+        spread = max(float(np.linalg.norm(md.P - d.modes[0].P)) for md in d.modes)
+        checks["common_P"] = {"value": spread, "holds": spread == 0.0, "tolerance": 0.0,
+                              "description": "max ||P_i - P_1||_F: one Lyapunov function for all modes (Theorem 1)"}
+    rhos = np.broadcast_to(np.asarray(d.rho, dtype=float), (len(d.modes),))
+    groups = [list(range(len(d.modes)))] if d.dilation == "common" else [[i] for i in range(len(d.modes))]
+    for g in groups:
+        lmi = verification.verify(A0=[d.modes[i].A0 for i in g], B=[d.modes[i].B for i in g], Gd=d.modes[g[0]].Gd,
+                                  K=[d.modes[i].K for i in g], P=[d.modes[i].P for i in g], rho=[rhos[i] for i in g])
+        checks.update({(f"mode{g[0] + 1}." if len(groups) > 1 else "") + k: _jsonable(v) for k, v in lmi.items()})
+    failed = next((k for k, c in checks.items() if not c["holds"]), None)
+    if failed is not None:
+        c = checks[failed]
+        raise DesignVerificationError(
+            f"{source}: the design fails re-verification: {failed} = {c['value']:.3g} (tolerance {c['tolerance']:.3g}; "
+            f"{c['description']}); give --no-verify (verify=False) to use it anyway as an unverified design")
+    dwell = d.dwell_time
+    if d.lyapunov == "multiple" and d.dilation == "common":
+        fresh = _dwell(d)
+        differs = None if dwell is None else coverage.recomputed_differs(dwell, fresh)
+        if differs:
+            raise DesignVerificationError(f"{source}: the design fails re-verification: {differs}; give --no-verify "
+                                          "(verify=False) to use it anyway as an unverified design")
+        dwell = fresh
+    return replace(d, checks=checks, dwell_time=dwell, reverified=True)
+
+
+def _rel(residual: np.ndarray, scale: float) -> float:
+    return float(np.linalg.norm(residual)) / max(scale, np.finfo(float).tiny)
+
+
+def _relation_checks(md: ModeDesign, mu: float, i: int) -> dict[str, dict[str, Any]]:
+    """The relations that tie a mode's matrices together (see :func:`reverify`)."""
+    n = md.A.shape[0]
+    I = np.eye(n)
+    rows = [
+        ("Gd_def", _rel(md.Gd - (I + mu * md.G0), 1 + np.linalg.norm(md.Gd)), "||Gd - (I + mu G0)||_F / (1 + ||Gd||_F) "
+         "(eq:Gh_def)"),
+        ("homogeneous_eq0", _rel(md.A @ md.G0 - md.G0 @ md.A + md.B @ md.Y0 - md.A, (1 + np.linalg.norm(md.A)) *
+                                 (1 + np.linalg.norm(md.G0))), "||A G0 - G0 A + B Y0 - A||_F relative (eq:homogeneous_eq0)"),
+        ("G0_B", _rel(md.G0 @ md.B, np.linalg.norm(md.G0) * np.linalg.norm(md.B)), "||G0 B||_F / (||G0|| ||B||) "
+         "(eq:homogeneous_eq)"),
+        ("K0_def", _rel(md.K0 @ (md.G0 - I) - md.Y0, (1 + np.linalg.norm(md.K0)) * (1 + np.linalg.norm(md.G0))),
+         "||K0 (G0 - I) - Y0||_F relative (K0 = Y0 (G0 - I)^{-1}, eq:A0_def)"),
+        ("A0_def", _rel(md.A0 - md.A - md.B @ md.K0, 1 + np.linalg.norm(md.A0)), "||A0 - (A + B K0)||_F relative "
+         "(eq:A0_def)"),
+    ]
+    return {f"{name}_mode{i + 1}": {"value": v, "holds": v <= RELATION_RTOL, "tolerance": RELATION_RTOL, "description": d}
+            for name, v, d in rows}
 
 
 def _jsonable(check: Any) -> dict[str, Any]:
@@ -207,9 +297,9 @@ def _jsonable(check: Any) -> dict[str, Any]:
     return out
 
 
-def _identity_checks(h: Homogenization, j: int, mode: int) -> dict[str, dict[str, Any]]:
-    """Checks of eq:homogeneous_identities and Lemma lem:Matrix for entry j of h, labelled as ``mode``."""
-    r, tol = h.residuals[j], 1e-9  # DESIGN.md: identities at 1e-9 relative
+def _identity_checks(r, mode: int) -> dict[str, dict[str, Any]]:
+    """Checks of eq:homogeneous_identities and Lemma lem:Matrix from residuals ``r``, labelled as ``mode``."""
+    tol = verification.IDENTITY_TOL  # DESIGN.md: identities at 1e-9 relative
     rows = [
         ("identity_commutator", r.commutator, "||A0 Gd - (Gd + mu I) A0||_F / (||A0||_F ||Gd||_F) (eq:homogeneous_identities)"),
         ("identity_Gd_B", r.Gd_B, "||Gd B - B||_F / ||B||_F (eq:homogeneous_identities)"),
@@ -217,6 +307,31 @@ def _identity_checks(h: Homogenization, j: int, mode: int) -> dict[str, dict[str
     ]
     return {f"{name}_mode{mode + 1}": {"value": v, "holds": v <= tol, "tolerance": tol, "description": d}
             for name, v, d in rows}
+
+
+def _dwell(d: Design) -> coverage.DwellRequirements:
+    return coverage.dwell_requirements(Ps=[md.P for md in d.modes], Gd=d.modes[0].Gd, mu=d.mu,
+                                       rho=np.atleast_1d(np.asarray(d.rho, dtype=float)))
+
+
+def _checked_design_options(mu, rho, maximize_rho, lyapunov, dilation, cond_bound, gain_slack) -> tuple:
+    validation.choice(lyapunov, name="lyapunov", choices=("common", "multiple"))
+    validation.choice(dilation, name="dilation", choices=("common", "per-mode"))
+    mu = validation.real_number(mu, name="mu")
+    if mu < MU_MIN:
+        raise MuNotAdmissibleError(f"mu = {mu:g} < {MU_MIN:g}: the theorems cover mu >= -1 only (for mu < -1 the law "
+                                   "eq:u is unbounded near x = 0); admissible: mu >= -1 with Gd = I + mu G0 anti-Hurwitz")
+    if not isinstance(maximize_rho, (bool, np.bool_)):
+        raise ModelError(f"maximize_rho must be True or False, got {maximize_rho!r}")
+    if (rho is None) == (not maximize_rho):
+        raise ModelError("give exactly one of rho and maximize_rho")
+    if rho is not None:
+        rho = validation.real_option(rho, name="rho", low=0.0, low_open=True)
+    if cond_bound is not None:
+        cond_bound = validation.real_option(cond_bound, name="cond_bound", low=1.0)
+    if gain_slack is not None:
+        gain_slack = validation.real_option(gain_slack, name="gain_slack", low=1.0)
+    return mu, rho, cond_bound, gain_slack
 
 
 def design(
@@ -234,25 +349,26 @@ def design(
     """Design the homogeneous controller eq:u (``lyapunov="common"``, Theorem 1) or eq:u_M
     (``lyapunov="multiple"``, Theorem 3) for ``system`` at degree ``mu``.
 
-    Exactly one of ``rho`` (> 0) and ``maximize_rho=True`` is given; ``cond_bound`` bounds
-    cond(X) when rho is maximized (default: :mod:`paper_repro.synthesis`'s). ``gain_slack``: the
-    factor on cond(X) the gain stage may spend on smaller gains (None: best-conditioned X only;
-    :mod:`paper_repro.synthesis`, "Gains"). Raises
-    UncontrollableModeError (exit 2), NoCommonDilationError / MuNotAdmissibleError /
-    LMIInfeasibleError (exit 3) or SolverError; a returned design has passed verification.
+    ``mu``, ``rho``, ``cond_bound``, ``gain_slack``: any real number type (int, float, numpy
+    scalars, Fraction, Decimal, exact strings such as ``"-1/10"``; :mod:`paper_repro.validation`).
+    ``mu >= -1`` (the theorems' range). Exactly one of ``rho`` (> 0) and ``maximize_rho=True`` is
+    given; ``cond_bound`` bounds cond(X) when rho is maximized (default: :mod:`paper_repro.synthesis`'s).
+    ``gain_slack``: the factor on cond(X) the gain stage may spend on smaller gains (None:
+    best-conditioned X only; :mod:`paper_repro.synthesis`, "Gains"). A multiple-Lyapunov design with a
+    common dilation carries its dwell-time requirements (``dwell_time``, :mod:`paper_repro.coverage`).
+
+    Raises ModelError (bad input: names the argument) and UncontrollableModeError (exit 2),
+    NoCommonDilationError / MuNotAdmissibleError (also for mu < -1) / LMIInfeasibleError (exit 3)
+    or SolverError; a returned design has passed verification.
     """
     from . import synthesis
 
-    if lyapunov not in ("common", "multiple"):
-        raise ModelError(f"lyapunov must be 'common' or 'multiple', got {lyapunov!r}")
-    if dilation not in ("common", "per-mode"):
-        raise ModelError(f"dilation must be 'common' or 'per-mode', got {dilation!r}")
-    if (rho is None) == (not maximize_rho):
-        raise ModelError("give exactly one of rho and maximize_rho")
-    if rho is not None and not (np.isfinite(rho) and rho > 0):
-        raise ModelError(f"rho must be a positive finite number, got {rho}")
+    if not isinstance(system, SwitchedLinearSystem):
+        raise ModelError(f"system must be a SwitchedLinearSystem, got {type(system).__name__}")
+    mu, rho, cond_bound, gain_slack = _checked_design_options(mu, rho, maximize_rho, lyapunov, dilation, cond_bound,
+                                                              gain_slack)
     require_controllable(system)
-    kwargs = dict(rho=rho, maximize_rho=maximize_rho, certify=certify, gain_slack=gain_slack)
+    kwargs = dict(rho=rho, maximize_rho=bool(maximize_rho), certify=certify, gain_slack=gain_slack)
     if cond_bound is not None:
         kwargs["cond_bound"] = cond_bound
     notes: list[str] = []
@@ -270,27 +386,39 @@ def design(
             "but Theorems 1 and 3 assume one dilation for all modes, so they do not cover switching between "
             "these modes; stability under switching is not guaranteed by the paper."
         )
+    return _assemble(system, homs, lmis, mu=mu, lyapunov=lyapunov, dilation=dilation, certify=certify, notes=notes)
+
+
+def _assemble(system: SwitchedLinearSystem, homs: list[Homogenization], lmis: list, *, mu: float, lyapunov: str,
+              dilation: str, certify: bool, notes: list[str]) -> Design:
+    """The :class:`Design` from the homogenization(s) and LMI result(s): checks, certificate, dwell times."""
     # parts[i] = (homogenization, LMI result, index of mode i inside both)
     parts = [(homs[0], lmis[0], i) for i in range(system.N)] if dilation == "common" else \
         [(homs[i], lmis[i], 0) for i in range(system.N)]
     checks: dict[str, Any] = {}
     for i, (h, lmi, j) in enumerate(parts):
-        checks.update(_identity_checks(h, j, i))
+        checks.update(_identity_checks(h.residuals[j], i))
     for i, lmi in enumerate(lmis):
         tag = "" if len(lmis) == 1 else f"mode{i + 1}."
         checks.update({tag + k: _jsonable(v) for k, v in lmi.checks.items()})
-    modes = tuple(ModeDesign(A=md.A, B=md.B, E=md.E, G0=h.G0, Gd=h.Gd, Y0=h.Y0[j], K0=h.K0[j], A0=h.A0[j],
-                             K=lmi.K[j], P=lmi.P[j]) for md, (h, lmi, j) in zip(system.modes, parts))
+    modes = tuple(ModeDesign(plant=md, G0=h.G0, Gd=h.Gd, Y0=h.Y0[j], K0=h.K0[j], A0=h.A0[j], K=lmi.K[j], P=lmi.P[j])
+                  for md, (h, lmi, j) in zip(system.modes, parts))
     certs = [getattr(lmi, "certificate", None) for lmi in lmis]
     certified = None if not certify or any(c is None for c in certs) else all(bool(c.certified) for c in certs)
+    cert_note = None if certified is not False else "; ".join(
+        (f"mode {i + 1}: " if len(certs) > 1 else "") + certificate_reason(c) for i, c in enumerate(certs)
+        if not c.certified)
     if len(lmis) == 1:
         rho_out = lmis[0].rho if np.isscalar(lmis[0].rho) else tuple(float(r) for r in lmis[0].rho)
     else:
         rho_out = tuple(float(np.atleast_1d(lmi.rho)[0]) for lmi in lmis)
-    return Design(
+    d = Design(
         name=system.name, mu=float(mu), lyapunov=lyapunov, dilation=dilation,
         modes=modes, rho=rho_out, checks=checks, scaling=lmis[0].scaling,
         rho_bracket=tuple(lmis[0].rho_bracket) if len(lmis) == 1 and lmis[0].rho_bracket else None,
         cond_bound=lmis[0].cond_bound, solver=", ".join(sorted({l.solver for l in lmis})), certified=certified,
-        notes=tuple(notes),
+        notes=tuple(notes), certificate_note=cert_note,
     )
+    if lyapunov == "multiple" and dilation == "common":
+        d = replace(d, dwell_time=_dwell(d))
+    return d

@@ -4,6 +4,10 @@
 - ``HypothesisError``: the input is well formed but a hypothesis of the paper's theorems
   fails for it (no common G0, Gd not anti-Hurwitz at this mu, an LMI infeasible at this rho)
   (exit 3). The message names the hypothesis and carries its evidence.
+- ``DesignVerificationError`` (a ``HypothesisError``): a design file whose matrices fail
+  re-verification on load (exit 3), naming the first failing check.
+- ``IncompleteRunError``: a run that did not complete (non-finite state, a cap reached before
+  t_final without settling) (exit 4); what was computed is still written.
 - ``SolverError``: a numerical solver failed or returned a result that did not verify (exit 1).
 """
 
@@ -42,6 +46,17 @@ class MuNotAdmissibleError(HypothesisError):
 
 class LMIInfeasibleError(HypothesisError):
     """The LMIs eq:homogeneous_identitiesf / eq:MLF_LMI are infeasible at the requested rho."""
+
+
+class DesignVerificationError(HypothesisError):
+    """A design file fails re-verification (an identity, a relation between its matrices or an LMI)."""
+
+
+class IncompleteRunError(PaperReproError):
+    """A simulation did not complete: it stopped before t_final without settling (a cap, a
+    non-finite state, the solver); the message says why and where."""
+
+    exit_code = 4
 
 
 class SolverError(PaperReproError):

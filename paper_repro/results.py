@@ -10,12 +10,14 @@ from typing import Literal
 import numpy as np
 from numpy.typing import NDArray
 
-__all__ = ["StopReason", "SimulationResult", "BatchResult"]
+__all__ = ["StopReason", "COMPLETED", "SimulationResult", "BatchResult"]
 
 StopReason = Literal[
-    "t_final", "settled", "settled_hold", "max_steps", "max_wall_time", "max_switches", "zeno", "solver_failure"
+    "t_final", "settled", "settled_hold", "max_steps", "max_wall_time", "max_switches", "zeno", "solver_failure",
+    "non_finite", "diverged",
 ]
-
+#: The stop reasons of a run that completed: it reached t_final or settled.
+COMPLETED = ("t_final", "settled", "settled_hold")
 
 
 @dataclass(frozen=True, eq=False)
@@ -61,6 +63,12 @@ class SimulationResult:
     n_jac_evals: int
     n_lu: int
     wall_time: float
+
+    @property
+    def completed(self) -> bool:
+        """Whether the run reached t_final or settled (stop_reason in COMPLETED); False when a cap,
+        the solver, divergence or a non-finite state stopped it (the CLI's exit 4)."""
+        return self.stop_reason in COMPLETED
 
     def to_csv(self, path: str | Path) -> None:
         """Write the CSV of DESIGN.md: header ``t,sigma,x1,...,xn,u1,...,um,V``, sigma numbered

@@ -80,6 +80,25 @@ class TimeSwitching(ABC):
     def schedule(self, t_final: float) -> Schedule:
         """The signal on [0, t_final)."""
 
+    @abstractmethod
+    def max_segments(self, t_final: float) -> float:
+        """An upper bound on the number of segments on [0, t_final), computed without laying them out."""
+
+
+#: The most segments a time-based signal lays out on [0, t_final) (about 16 MB of times and modes):
+#: more is refused up front with the number needed, instead of exhausting memory.
+MAX_SEGMENTS = 10**6
+#: The adaptive integrator's default cap on switching segments (``simulate(max_switches=...)``).
+DEFAULT_MAX_SWITCHES = 100_000
+
+
+def _segment_count(count: float, *, what: str) -> int:
+    """ceil(count) segments (at least 1), refused beyond MAX_SEGMENTS."""
+    if not count <= MAX_SEGMENTS:
+        raise ModelError(f"{what} needs {count:.3g} segments on this horizon; at most {MAX_SEGMENTS} are supported "
+                         "(a longer dwell or a shorter horizon)")
+    return max(1, math.ceil(count))
+
 
 def check_n_modes(n_modes: Any) -> int:
     """The number of modes: an integer >= 1 (:func:`paper_repro.validation.integer_option`)."""
@@ -153,10 +172,7 @@ class SwitchingTable(TimeSwitching):
         """Read rows ``time,mode`` (modes numbered from 1, as in the paper; an optional header line
         ``time,mode``; blank lines ignored). ModelError names the file and line of any bad row."""
         path = Path(path)
-        try:
-            text = path.read_text(encoding="utf-8")
-        except (OSError, UnicodeDecodeError) as exc:
-            raise ModelError(f"cannot read switching table {path}: {exc}") from None
+        text = validation.read_text_file(path, what="switching table")
         times, modes, rows = [], [], []
         for lineno, line in enumerate(text.splitlines(), start=1):
             fields = [f.strip() for f in line.split(",")]
@@ -187,6 +203,9 @@ class SwitchingTable(TimeSwitching):
     def schedule(self, t_final: float) -> Schedule:
         return Schedule.from_segments(self.times, self.modes, t_final=t_final)
 
+    def max_segments(self, t_final: float) -> float:
+        return float(np.count_nonzero(self.times < t_final))
+
 
 @dataclass(frozen=True)
 class PeriodicSwitching(TimeSwitching):
@@ -204,8 +223,11 @@ class PeriodicSwitching(TimeSwitching):
         if not 0 <= self.first_mode < n_modes:
             raise ModelError(f"first_mode {self.first_mode} is not a mode index 0..{n_modes - 1}")
 
+    def max_segments(self, t_final: float) -> float:
+        return math.ceil(t_final / self.period)
+
     def schedule(self, t_final: float) -> Schedule:
-        k = np.arange(max(1, math.ceil(t_final / self.period)))
+        k = np.arange(_segment_count(t_final / self.period, what=f"periodic switching with T = {self.period:g} s"))
         return Schedule.from_segments(k * self.period, (self.first_mode + k) % self.n_modes, t_final=t_final)
 
 
@@ -235,7 +257,11 @@ class RandomDwellSwitching(TimeSwitching):
         extra = self.min_dwell if self.mean_extra is None else positive_time(self.mean_extra, name="mean_extra")
         object.__setattr__(self, "mean_extra", extra)
 
+    def max_segments(self, t_final: float) -> float:
+        return math.ceil(t_final / self.min_dwell)
+
     def schedule(self, t_final: float) -> Schedule:
+        _segment_count(t_final / self.min_dwell, what=f"random switching with minimum dwell {self.min_dwell:g} s")
         rng = np.random.default_rng(self.seed)
         first = int(rng.integers(self.n_modes))
         dwells, offsets = [], []

@@ -33,10 +33,11 @@ from .closed_loop import (
 )
 from .errors import ModelError
 from .model import SwitchedLinearSystem
+from .progress import progress
 from .results import SimulationResult, StopReason
-from .signals import SwitchingSignal, TimeSwitching, checked_signal
+from .signals import DEFAULT_MAX_SWITCHES, SwitchingSignal, TimeSwitching, checked_signal
 
-__all__ = ["simulate"]
+__all__ = ["simulate", "DEFAULT_RTOL", "DIVERGENCE_FACTOR"]
 
 
 _METHODS = {
@@ -47,6 +48,11 @@ _METHODS = {
     "LSODA": integrate.LSODA,
 }
 _IMPLICIT = ("Radau", "BDF", "LSODA")
+#: A run stops as diverged when |x|_inf exceeds this factor times max(1, |x0|_inf): beyond it the
+#: state leaves the magnitudes paper_repro.validation accepts, and overflow is near.
+DIVERGENCE_FACTOR = 1e12
+#: The default relative tolerance of :func:`simulate` (the CLI's default too).
+DEFAULT_RTOL = 1e-9
 
 
 def _ray_scale(controller: Any, direction: NDArray, level: float, N: int) -> float:
@@ -117,10 +123,12 @@ class _Budget:
     max_steps: int
     max_wall_time: float
     start: float
+    max_state: float = math.inf
     n_steps: int = 0
     nfev: int = 0
     njev: int = 0
     nlu: int = 0
+    bar: Any = None  # a paper_repro.progress bar, advanced by the time integrated
 
     def account(self, solver: integrate.OdeSolver) -> None:
         self.nfev += solver.nfev
@@ -167,6 +175,14 @@ def _integrate_segment(
             break
         budget.n_steps += 1
         t_new, y_new = solver.t, solver.y
+        budget.bar.update(t_new - t_old)
+        if not np.all(np.isfinite(y_new)):
+            stop, message = "non_finite", f"the state became non-finite at t = {t_new:.6g} (overflow)"
+            break
+        if np.max(np.abs(y_new)) > budget.max_state:
+            stop, message = "diverged", (f"|x| exceeded {budget.max_state:.3g} (1e12 max(1, |x0|)) at t = {t_new:.6g}: "
+                                         "the closed loop diverges")
+            break
         pts = _t_eval_between(t_eval, t_old, t_new, t_end)
         crossed = V_of(y_new) <= threshold
         dense = solver.dense_output() if crossed or (pts is not None and pts.size) else None
@@ -382,7 +398,7 @@ def simulate(
     switching: SwitchingSignal | None = None,
     omega: Callable[[float, NDArray], NDArray] | None = None,
     method: str = "auto",
-    rtol: float = 1e-9,
+    rtol: float = DEFAULT_RTOL,
     atol: float | Sequence[float] | None = None,
     jacobian: Literal["auto", "exact", "solver"] = "auto",
     settle_threshold: float | None = None,
@@ -390,7 +406,7 @@ def simulate(
     t_eval: Sequence[float] | None = None,
     max_step: float = math.inf,
     max_steps: int = 200_000,
-    max_switches: int = 100_000,
+    max_switches: int = DEFAULT_MAX_SWITCHES,
     max_wall_time: float = 120.0,
 ) -> SimulationResult:
     """Integrate the closed loop eq:switched_linear with the law ``controller`` (eq:u / eq:u_M) on
@@ -427,8 +443,10 @@ def simulate(
     d-homogeneous law of degree mu < 0 is only Holder there) and its swarm of tiny steps.
 
     Caps: ``max_steps`` accepted steps in total, ``max_switches`` segments, ``max_wall_time``
-    seconds: the run then stops early, the stop_reason says which, the samples so far are returned
-    (never silently). ``t_eval``: record these times (within segments, from the dense output) instead
+    seconds, |x|_inf <= DIVERGENCE_FACTOR max(1, |x0|_inf) ("diverged"), a finite state
+    ("non_finite"): the run then stops early, the stop_reason says which, the samples so far are
+    returned (never silently) and ``SimulationResult.completed`` is False. A run longer than
+    :data:`paper_repro.progress.DELAY` shows a progress bar on a terminal's stderr. ``t_eval``: record these times (within segments, from the dense output) instead
     of every step end; segment boundaries are always recorded. ``omega``: the disturbance
     omega(t, x) -> (p,), or None.
     """
@@ -436,7 +454,10 @@ def simulate(
     setup = _prepare(system, controller, x0=x0, t_final=t_final, switching=switching, omega=omega, method=method,
                      rtol=rtol, atol=atol, jacobian=jacobian, settle_threshold=settle_threshold, on_settle=on_settle,
                      t_eval=t_eval, max_step=max_step, max_switches=max_switches)
+    budget.max_state = DIVERGENCE_FACTOR * max(1.0, float(np.max(np.abs(setup.x0))))
     run, rec = _Run(t=0.0, x=setup.x0), _Recorder()
-    while run.stop_reason is None:
-        _advance(setup, run, rec, budget)
+    # overflow near divergence is detected and reported (stop_reason "non_finite"), not warned about
+    with progress(total=setup.t_final, desc="simulate", unit="s") as budget.bar, np.errstate(all="ignore"):
+        while run.stop_reason is None:
+            _advance(setup, run, rec, budget)
     return _result(setup, run, rec, budget)

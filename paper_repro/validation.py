@@ -57,6 +57,9 @@ __all__ = [
     "read_system_file",
     "read_json_file",
     "output_path",
+    "DESIGN_SCHEMA",
+    "design_fields",
+    "read_design_file",
 ]
 
 MAGNITUDE_MAX = 1e12
@@ -392,3 +395,75 @@ def output_path(path: str | Path, *, name: str) -> Path:
     if not os.access(parent, os.W_OK) or (p.exists() and not os.access(p, os.W_OK)):
         raise ModelError(f"{name} {p}: not writable")
     return p
+
+
+# --- design files ---------------------------------------------------------------------------------
+DESIGN_SCHEMA = "paper-repro/design/1"
+_LYAPUNOV = ("common", "multiple")
+_DILATION = ("common", "per-mode")
+
+
+def design_fields(data: Any, *, source: str) -> dict[str, Any]:
+    """The fields of a design file (schema paper-repro/design/1) checked for type, shape and
+    finiteness: ``mu``, ``rho``, ``lyapunov``, ``dilation``, ``name``, ``n``, ``m`` and per mode the
+    matrices A, B, E, G0, Gd, Y0, K0, A0, K, P as float arrays. Whether they form a valid design is
+    :meth:`paper_repro.design.Design.load`'s re-verification; this is the part that needs no
+    computation (and answers at once in the CLI)."""
+    if not isinstance(data, dict):
+        raise ModelError(f"{source}: not a design file (a JSON object with \"schema\": \"{DESIGN_SCHEMA}\")")
+    schema = data.get("schema")
+    if schema != DESIGN_SCHEMA:
+        if isinstance(schema, str) and schema.startswith("paper-repro/design/"):
+            raise ModelError(f"{source}: design file schema {schema!r} found; this version of paper-repro reads "
+                             f"{DESIGN_SCHEMA!r} only")
+        raise ModelError(f"{source}: not a design file (expected \"schema\": \"{DESIGN_SCHEMA}\", found {schema!r})")
+
+    def field(key: str, parent: Mapping = data, where: str = "") -> Any:
+        if not isinstance(parent, Mapping) or key not in parent:
+            raise ModelError(f"{source}: missing field {where}{key!r}")
+        return parent[key]
+
+    system = field("system")
+    n = integer_option(field("n", system, "system."), name=f"{source}: system.n", low=1, high=MAX_STATES)
+    m = integer_option(field("m", system, "system."), name=f"{source}: system.m", low=1, high=n)
+    name = system.get("name") if isinstance(system, Mapping) else None
+    if name is not None and not isinstance(name, str):
+        raise ModelError(f"{source}: system.name must be a string or null")
+    lyapunov = choice(data.get("lyapunov", "common"), name=f"{source}: lyapunov", choices=_LYAPUNOV)
+    dilation = choice(data.get("dilation", "common"), name=f"{source}: dilation", choices=_DILATION)
+    mu = real_number(field("mu"), name=f"{source}: mu", bounded=False)
+    modes = field("modes")
+    if not isinstance(modes, list) or not 1 <= len(modes) <= MAX_MODES:
+        raise ModelError(f"{source}: modes must be a list of 1 to {MAX_MODES} mode entries")
+    shapes = {"A": (n, n), "B": (n, m), "E": (n, None), "G0": (n, n), "Gd": (n, n), "Y0": (m, n), "K0": (m, n),
+              "A0": (n, n), "K": (m, n), "P": (n, n)}
+    out_modes = []
+    for i, entry in enumerate(modes):
+        mode = {}
+        for key, shape in shapes.items():
+            where = f"{source}: modes[{i + 1}].{key}"
+            value = field(key, data, "") if key in ("G0", "Gd") and dilation == "common" else field(
+                key, entry, f"modes[{i + 1}].")
+            mode[key] = real_matrix(value, name=where if key not in ("G0", "Gd") or dilation != "common" else
+                                    f"{source}: {key}", shape=shape, bounded=False)
+        out_modes.append(mode)
+    rho = field("rho")
+    N = len(out_modes)
+    if lyapunov == "common" and not isinstance(rho, list):
+        rhos = [real_option(rho, name=f"{source}: rho", low=0.0, low_open=True, bounded=False)] * N
+    elif isinstance(rho, list) and len(rho) == N:
+        rhos = [real_option(r, name=f"{source}: rho[{k + 1}]", low=0.0, low_open=True, bounded=False)
+                for k, r in enumerate(rho)]
+    else:
+        raise ModelError(f"{source}: rho must be a number (lyapunov common) or a list of {N} numbers")
+    return {"name": name, "n": n, "m": m, "mu": mu, "rho": rho if not isinstance(rho, list) else rhos,
+            "rhos": rhos, "lyapunov": lyapunov, "dilation": dilation, "modes": out_modes}
+
+
+def read_design_file(path: str | Path) -> dict[str, Any]:
+    """Read a design file and check its fields (:func:`design_fields`); the parsed JSON is kept
+    under ``"json"`` for the optional entries."""
+    data = read_json_file(path, what="design file")
+    fields = design_fields(data, source=str(path))
+    fields["json"] = data
+    return fields

@@ -1,14 +1,19 @@
 """The command line: ``paper-repro design | simulate | audit | figures``.
 
-Exit codes (DESIGN.md): 0 success; 2 bad input (unreadable or malformed file, wrong shapes,
-non-finite numbers, uncontrollable mode, invalid option); 3 a hypothesis of the paper's theorems
-fails for this input (no common G0, Gd not anti-Hurwitz at this mu, LMI infeasible at this rho);
-1 anything else. Errors are one line on stderr, never a traceback for 2 or 3
-(set PAPER_REPRO_DEBUG=1 to see the traceback of an unexpected error).
+Exit codes: 0 success; 2 bad input (unreadable or malformed file, wrong shapes, non-finite or
+out-of-range numbers, uncontrollable mode, invalid option, unwritable output path); 3 a hypothesis
+of the paper's theorems fails for this input (no common G0, Gd not anti-Hurwitz at this mu,
+mu < -1, LMI infeasible at this rho, a design file that fails re-verification); 4 a run that did
+not complete (non-finite state, divergence, a step or time cap reached before t_final without
+settling), whose results are still written; 1 anything unexpected. Errors are one line on
+stderr, never a traceback for 2-4 (set PAPER_REPRO_DEBUG=1 to see the traceback of an unexpected
+error).
 
 One module per command (``design``, ``simulate``, ``audit``, ``figures``), each with
 ``add_parser(subparsers)`` and ``run(args)``; a new command is a new module and one entry of
-:data:`COMMANDS`. Heavy imports (cvxpy, sympy, matplotlib, scipy) happen inside ``run``.
+:data:`COMMANDS`. A command checks its options and input files first, with the light
+:mod:`paper_repro.validation`, and imports the heavy modules (cvxpy, sympy, scipy, matplotlib)
+only then, so that ``--help``, ``--version`` and a bad-input error answer at once.
 """
 
 from __future__ import annotations
@@ -20,18 +25,28 @@ import sys
 import traceback
 from typing import Sequence
 
+from .. import __version__
 from ..errors import PaperReproError
+from ..progress import set_quiet
 from ._common import Parser
 
 #: The commands, in the order ``--help`` lists them: each is the module ``paper_repro.cli.<name>``.
 COMMANDS = ("design", "simulate", "audit", "figures")
 
+EPILOG = ("exit codes: 0 success; 2 bad input; 3 a hypothesis of the paper's theorems fails for this input; "
+          "4 a run did not complete (what was computed is still written); 1 unexpected error")
+
 
 def build_parser() -> argparse.ArgumentParser:
-    p = Parser(prog="paper-repro", description=__doc__.split("\n")[0])
-    sub = p.add_subparsers(dest="command", required=True, parser_class=Parser)
+    p = Parser(prog="paper-repro", description=__doc__.split("\n")[0], epilog=EPILOG)
+    p.add_argument("--version", action="version", version=f"paper-repro {__version__}",
+                   help="print the version and exit")
+    sub = p.add_subparsers(dest="command", required=True, parser_class=Parser, metavar="COMMAND")
     for name in COMMANDS:
-        importlib.import_module(f"{__name__}.{name}").add_parser(sub)
+        cmd = importlib.import_module(f"{__name__}.{name}").add_parser(sub)
+        cmd.epilog = cmd.epilog or EPILOG
+        cmd.add_argument("--quiet", action="store_true", help="no progress bars (they show on a terminal's stderr "
+                                                              "only, for work longer than 2 s)")
     return p
 
 
@@ -40,6 +55,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     args = parser.parse_args(argv)
     prog = f"paper-repro {args.command}"
     try:
+        set_quiet(args.quiet)
         return args.func(args)
     except PaperReproError as exc:
         print(f"{prog}: {type(exc).__name__}: {exc}".replace("\n", " "), file=sys.stderr)

@@ -1,5 +1,6 @@
-"""What the command modules share: the argparse class with exit code 2, matrix formatting and the
-parsing of comma-separated numbers. Light: numpy and the package's errors only."""
+"""What the command modules share: the argparse class with exit code 2, matrix formatting, and
+the reading of option values under the rules of :mod:`paper_repro.validation` (messages name the
+option as typed, e.g. ``--cond-bound``). Light: numpy, the package's errors and validation only."""
 
 from __future__ import annotations
 
@@ -7,6 +8,7 @@ import argparse
 
 import numpy as np
 
+from .. import validation
 from ..errors import ModelError
 
 
@@ -23,11 +25,20 @@ def fmt_matrix(M: np.ndarray, indent: str = "    ") -> str:
 
 
 def floats(text: str, *, what: str) -> np.ndarray:
-    """Comma-separated finite numbers; ModelError naming the option ``what`` otherwise."""
-    try:
-        values = np.array([float(v) for v in text.split(",")], dtype=float)
-    except ValueError:
-        raise ModelError(f"{what}: expected comma-separated numbers, got {text!r}") from None
-    if not np.all(np.isfinite(values)):
-        raise ModelError(f"{what}: non-finite value in {text!r}")
-    return values
+    """Comma-separated real numbers (:func:`paper_repro.validation.real_number`); ModelError naming
+    the option ``what`` and the entry otherwise."""
+    parts = text.split(",")
+    if len(parts) > validation.MAX_STATES:
+        raise ModelError(f"{what}: {len(parts)} entries; at most {validation.MAX_STATES} states are supported")
+    return np.array([validation.real_number(v, name=f"{what} entry {k + 1}") for k, v in enumerate(parts)])
+
+
+def number(text: str | None, *, option: str, **bounds) -> float | None:
+    """An option's value (None stays None), checked by :func:`paper_repro.validation.real_option`."""
+    return None if text is None else validation.real_option(text, name=option, **bounds)
+
+
+def output(path: str | None, *, option: str) -> None:
+    """Refuse an output path that cannot be written, before any computation."""
+    if path is not None:
+        validation.output_path(path, name=option)

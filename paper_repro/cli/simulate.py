@@ -1,6 +1,8 @@
 """``paper-repro simulate DESIGN.json --x0 ... --t-final T``: the closed loop of a design file,
 integrated by :func:`paper_repro.simulate.simulate`, with its measured decay and settling printed
-next to the theorem's bounds, and optionally written as CSV."""
+next to the theorem's bounds, whether the theorem covers the run's switching
+(:mod:`paper_repro.coverage`), and optionally written as CSV. A run that did not complete exits 4
+after writing what was computed."""
 
 from __future__ import annotations
 
@@ -8,62 +10,123 @@ import argparse
 
 import numpy as np
 
-from ..errors import ModelError
-from ._common import floats
+from .. import validation
+from ..errors import IncompleteRunError, ModelError
+from ..signals import DEFAULT_MAX_SWITCHES, parse_disturbance_spec, parse_switching_spec
+from ._common import floats, number, output
 
 HELP = "simulate the closed loop of a design file"
+#: The comparison of a measured settling time with its bound allows this many times the
+#: integration tolerance, relative (an adaptive solver's global error is a modest multiple of its
+#: local tolerance; the comparison says so).
+TOLERANCE_FACTOR = 1e3
 
 
 def add_parser(subparsers) -> argparse.ArgumentParser:
-    s = subparsers.add_parser("simulate", help=HELP)
+    s = subparsers.add_parser("simulate", help=HELP, description=HELP)
     s.add_argument("design", help="design file written by `paper-repro design --json`")
-    s.add_argument("--x0", required=True, help="initial state, comma-separated: X1,X2,...")
-    s.add_argument("--t-final", type=float, required=True, help="final time (s)")
-    s.add_argument("--switching", default="periodic:1", help="periodic:T | random:MIN_DWELL:SEED | table:FILE.csv "
-                   "(default periodic:1)")
+    s.add_argument("--x0", required=True, help="initial state, comma-separated: X1,X2,... (n entries)")
+    s.add_argument("--t-final", required=True, help="final time T > 0 (s)")
+    s.add_argument("--switching", default="periodic:1", help="periodic:T (modes 1..N in turn, T s each) | "
+                   "random:MIN_DWELL:SEED | table:FILE.csv (rows time,mode; modes from 1) (default periodic:1)")
     s.add_argument("--disturbance", metavar="SPEC", help="omega(t) entering through E: sin:A:W (A sin(W t)) or "
                    "const:V; A, V one number or p comma-separated ones (default: none)")
     s.add_argument("--law", choices=("proof", "literal"), default="proof",
                    help="proof: d(-ln||x||_d) as the proof of Theorem 1 uses; literal: d(-ln||x||) as eq:u prints")
-    s.add_argument("--rtol", type=float, default=1e-8)
-    s.add_argument("--atol", type=float, default=1e-10)
-    s.add_argument("--out", metavar="FILE.csv", help="write t,sigma,x1..xn,u1..um,V")
+    s.add_argument("--rtol", default=None, help="relative tolerance of the integrator (default: the library's, "
+                   "paper_repro.simulate.DEFAULT_RTOL)")
+    s.add_argument("--atol", default=None, help="absolute tolerance (default: the library's automatic per-component "
+                   "rule, which resolves the settle threshold; see paper_repro.simulate.simulate)")
+    s.add_argument("--no-verify", action="store_true", help="use the design file without re-verifying it (every "
+                   "report then says 'unverified design')")
+    s.add_argument("--out", metavar="FILE.csv", help="write t,sigma,x1..xn,u1..um,V (also for a run that did not "
+                   "complete)")
     s.set_defaults(func=run)
     return s
 
 
+def _checked(args: argparse.Namespace) -> dict:
+    """Every option and the design file's fields checked before the heavy imports."""
+    output(args.out, option="--out")
+    fields = validation.read_design_file(args.design)
+    x0 = floats(args.x0, what="--x0")
+    if x0.size != fields["n"]:
+        raise ModelError(f"--x0 has {x0.size} entries but the design has n = {fields['n']} states")
+    t_final = number(args.t_final, option="--t-final", low=0.0, low_open=True)
+    N = len(fields["modes"])
+    switching = parse_switching_spec(args.switching, n_modes=N)
+    needed = switching.max_segments(t_final)
+    if needed > DEFAULT_MAX_SWITCHES:
+        raise ModelError(f"--switching {args.switching} over --t-final {t_final:g} needs up to {needed:.3g} segments; "
+                         f"the simulation allows {DEFAULT_MAX_SWITCHES}")
+    p = fields["modes"][0]["E"].shape[1]
+    omega = None if args.disturbance is None else parse_disturbance_spec(args.disturbance, p=p)
+    eps = float(np.finfo(float).eps)
+    tol = {}
+    if args.rtol is not None:  # scipy raises rtol below 100 eps with a warning: refused here instead
+        tol["rtol"] = number(args.rtol, option="--rtol", low=100 * eps, high=0.1, bounded=False)
+    if args.atol is not None:
+        tol["atol"] = number(args.atol, option="--atol", low=0.0, low_open=True, high=1.0, bounded=False)
+    return dict(x0=x0, t_final=t_final, switching=switching, omega=omega, **tol)
+
+
 def run(args: argparse.Namespace) -> int:
+    kwargs = _checked(args)
     from ..design import Design
-    from ..signals import parse_disturbance_spec, parse_switching_spec
     from ..simulate import simulate
 
-    d = Design.load(args.design)
-    x0 = floats(args.x0, what="--x0")
-    if x0.size != d.n:
-        raise ModelError(f"--x0 has {x0.size} entries but the design has n = {d.n} states")
-    if not (np.isfinite(args.t_final) and args.t_final > 0):
-        raise ModelError(f"--t-final must be a positive number, got {args.t_final}")
-    switching = parse_switching_spec(args.switching, n_modes=len(d.modes))
-    system = d.system()
-    omega = None if args.disturbance is None else parse_disturbance_spec(args.disturbance, p=system.p)
+    d = Design.load(args.design, verify=not args.no_verify)
+    system, omega = d.system(), kwargs["omega"]
     # sin:/const: disturbances do not vanish at x = 0, so the state does not settle there: no settle event
     # (a held state would hide what omega does; the library keeps settling for vanishing ones)
-    res = simulate(system=system, controller=d.controller(law=args.law), x0=x0, t_final=args.t_final,
-                   switching=switching, omega=omega, rtol=args.rtol, atol=args.atol,
-                   settle_threshold=None if omega is None else 0.0)
-    print(f"simulated {args.design} from x0 = {x0.tolist()} over [0, {args.t_final}] with {res.method} "
-          f"(rtol {res.rtol:g}, atol {res.atol:g}): {res.t.size} samples, {len(res.switch_times)} switches")
+    res = simulate(system=system, controller=d.controller(law=args.law),
+                   settle_threshold=None if omega is None else 0.0, **kwargs)
+    atol = res.atol if np.ndim(res.atol) == 0 else float(np.max(res.atol))
+    tag = "" if d.reverified is not False else "UNVERIFIED DESIGN (--no-verify): "
+    print(f"{tag}simulated {args.design} from x0 = {kwargs['x0'].tolist()} over [0, {kwargs['t_final']:g}] with "
+          f"{res.method} (rtol {res.rtol:g}, atol {atol:g}{'' if np.ndim(res.atol) == 0 else ' (automatic, largest)'}): "
+          f"{res.t.size} samples, {len(res.switch_times)} switches")
     if omega is not None:
         print(f"  disturbance omega(t) = {omega.spec} through E_sigma (p = {system.p})")
-    print(f"  stop reason: {res.stop_reason}; settled at: {res.settled_at}")
+    print(f"  stop reason: {res.stop_reason} ({res.message}); settled at: {res.settled_at}")
     print(f"  final |x| = {np.linalg.norm(res.x[-1]):.3e}, final V = {res.V[-1]:.3e}, peak |u| = "
           f"{np.max(np.linalg.norm(res.u, axis=1)):.3e}")
-    for line in (_bound_report(d, res) if omega is None else _residual_report(res)):
-        print(f"  {line}")
+    if not res.completed:
+        bounds = ["bounds not checked: the run did not complete (a partial run is no evidence for or against them)"]
+    elif omega is not None:
+        bounds = _residual_report(res)
+    else:
+        bounds = _bound_report(d, res)
+    cover = _coverage(d, res, disturbed=omega is not None)
+    for line in bounds + [cover.summary] + list(cover.details):
+        print(f"  {tag}{line}")
     if args.out:
         res.to_csv(args.out)
         print(f"  wrote {args.out}")
+    print(f"summary: {tag}{'run completed' if res.completed else 'run DID NOT COMPLETE'} ({res.stop_reason}); "
+          f"theorem: {cover.summary}")
+    if not res.completed:
+        raise IncompleteRunError(f"the run did not complete: {res.message}"
+                                 + (f"; the samples so far are in {args.out}" if args.out else ""))
     return 0
+
+
+def _coverage(d, res, *, disturbed: bool):
+    """Whether the theorem covers this run's switching (:mod:`paper_repro.coverage`)."""
+    from ..coverage import Coverage, common_coverage, signal_coverage
+    from ..hnorm import HomogeneousNorm
+
+    if disturbed:
+        return Coverage(False, True, "NOT covered: the disturbance does not vanish at x = 0, so eq:dis_con fails "
+                                     "near 0 (thm:disturbances needs it)", ())
+    if d.lyapunov == "common" or d.dilation != "common" or d.dwell_time is None:
+        return common_coverage(lyapunov=d.lyapunov, dilation=d.dilation)
+    req = d.dwell_time
+    P_ref = np.eye(d.n) if "Euclidean" in req.reference else d.modes[0].P
+    norm = HomogeneousNorm(Gd=d.modes[0].Gd, P=P_ref)
+    idx = np.searchsorted(res.t, np.concatenate(([0.0], res.switch_times)))
+    return signal_coverage(req, switch_times=res.switch_times, t_end=float(res.t[-1]), V0=float(res.V[0]),
+                           norm_at_switches=norm(res.x[np.minimum(idx, res.t.size - 1)]))
 
 
 def _residual_report(res, window: float = 0.2) -> list[str]:
@@ -76,23 +139,36 @@ def _residual_report(res, window: float = 0.2) -> list[str]:
             "vanish at 0; thm:disturbances needs eq:dis_con)"]
 
 
+def _slack(res) -> float:
+    """The relative allowance for the integration error (TOLERANCE_FACTOR x max(rtol, atol / |x0|))."""
+    x0 = float(np.max(np.abs(res.x[0])))
+    atol = float(np.max(res.atol))
+    return TOLERANCE_FACTOR * max(res.rtol, atol / x0 if x0 > 0 else 0.0)
+
+
 def _bound_report(d, res) -> list[str]:
     """The measured decay and settling next to the theorem's bounds (eq:lyapunov_decay integrated:
     eq:finite_time_stability for mu < 0, eq:exp_stability for mu = 0, the level time for mu > 0).
     With one Lyapunov function (common P and dilation) they hold on the whole run (Theorem 1);
-    otherwise only between switches, where the active V_sigma restarts the envelope (eq:Vssp)."""
+    otherwise only between switches, where the active V_sigma restarts the envelope (eq:Vssp).
+    Both comparisons allow for the integration tolerance (:func:`_slack`) and say so."""
     from ..bounds import time_to_level
     from ..decay import check_decay
 
+    if res.t.size < 2:
+        return [f"x0 is already at the settle threshold (V(0) = {res.V[0]:.3g} <= {res.settle_threshold:.3g}): "
+                "settled at t = 0, nothing to compare"]
+    slack = _slack(res)
     rho = float(np.min(d.rho))  # rho_min for mode-dependent rates
     single = d.lyapunov == "common" and d.dilation == "common"
     # simulate records a switching instant twice; with one V it is continuous there, keep one sample
     keep = np.concatenate([[True], np.diff(res.t) > 0]) if single else slice(None)
     t, V = res.t[keep], res.V[keep]
-    decay = check_decay(t, V, mu=d.mu, rho=rho, sigma=None if single else res.sigma)
+    decay = check_decay(t, V, mu=d.mu, rho=rho, sigma=None if single else res.sigma, rtol=max(1e-6, slack))
     scope = "the whole run (one Lyapunov function, Theorem 1)" if single else (
         f"each of {decay.n_segments} segments between switches (mode-dependent V)")
-    lines = [f"decay V(t) <= envelope of V' = -rho V^(1+mu) (eq:lyapunov_decay, rho = {rho:g}) on {scope}: "
+    allowance = f"allowing {max(1e-6, slack):.2g} relative for the integration tolerance"
+    lines = [f"decay V(t) <= envelope of V' = -rho V^(1+mu) (eq:lyapunov_decay, rho = {rho:g}) on {scope}, {allowance}: "
              + ("holds" if decay.holds else f"VIOLATED (max excess {decay.max_excess:.3g} at t = "
                                               f"{decay.max_excess_time:.6g})")]
     # measured: the simulator's settling event V_sigma = threshold (located by the ODE solver)
@@ -102,7 +178,8 @@ def _bound_report(d, res) -> list[str]:
         measured, verdict = "not reached", ("run ended before the bound" if res.t[-1] < bound else "EXCEEDS the bound")
     else:
         measured = f"{res.settled_at:.6g} s"
-        verdict = "within the bound" if res.settled_at <= bound * (1 + 1e-6) else "EXCEEDS the bound"
+        verdict = "within the bound" if res.settled_at <= bound * (1 + slack) else "EXCEEDS the bound"
     lines.append(f"time to V <= {res.settle_threshold:.3g}: measured {measured}, bound {bound:.6g} s from V(0) "
-                 f"({which}): {verdict}" + ("" if single else " (the bound from V(0) assumes no switch)"))
+                 f"({which}), allowing {slack:.2g} relative for the integration tolerance: {verdict}"
+                 + ("" if single else " (the bound from V(0) assumes no switch)"))
     return lines
