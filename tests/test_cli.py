@@ -124,8 +124,8 @@ def test_sign_flip_is_feasible_with_multiple_lyapunov_functions(tmp_path, capsys
         (UNCONTROLLABLE, ["--mu", "-0.2", "--rho", "1"], "mode 2: .*not controllable.*-3"),
         ("[[modes]]\nA = [[0, 1]]\nB = [[0]]\n", ["--mu", "-0.2", "--rho", "1"], "square"),
         ("modes = [", ["--mu", "-0.2", "--rho", "1"], "not valid TOML"),
-        (TWO_CHAINS, ["--mu", "-0.2", "--rho", "-1"], "rho must be a positive"),
-        (TWO_CHAINS, ["--mu", "nan", "--rho", "1"], "mu must be a finite"),
+        (TWO_CHAINS, ["--mu", "-0.2", "--rho", "-1"], "--rho must be > 0"),
+        (TWO_CHAINS, ["--mu", "nan", "--rho", "1"], "--mu: non-finite value"),
     ],
 )
 def test_design_bad_input_exit_2(tmp_path, capsys, text, args, match):
@@ -182,8 +182,10 @@ def test_simulate_writes_the_csv_of_design_md(design_file, tmp_path, capsys):
     # finite time (mu = -1/2): V reaches the settling threshold well inside 4 s, and the output says so
     assert "stop reason: settled" in out and V[-1] < 1e-5 * V[0]
     # the measured decay and settling time beside the theorem's bounds (common design: Theorem 1)
-    assert "on the whole run (one Lyapunov function, Theorem 1): holds" in out
-    assert re.search(r"measured [0-9.]+ s, bound [0-9.]+ s from V\(0\) \(eq:finite_time_stability\): within the bound", out), out
+    assert re.search(r"on the whole run \(one Lyapunov function, Theorem 1\), allowing .* relative for the "
+                     r"integration tolerance: holds", out)
+    assert re.search(r"measured [0-9.]+ s, bound [0-9.]+ s from V\(0\) \(eq:finite_time_stability\), allowing .* relative "
+                     r"for the integration tolerance: within the bound", out), out
 
 
 @pytest.mark.parametrize("args, match", [
