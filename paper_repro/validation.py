@@ -127,7 +127,8 @@ def _decimal_fraction(d: Decimal, *, name: str) -> Fraction:
 
 def _check_magnitude(size: float | Fraction, *, name: str) -> None:
     if size > MAGNITUDE_MAX or (0 < size < MAGNITUDE_MIN):
-        raise ModelError(f"{name}: magnitude {float(size):.3g} outside [{MAGNITUDE_MIN:g}, {MAGNITUDE_MAX:g}] "
+        shown = f"{float(size):.3g}" if 1e-300 < size < 1e300 else ("> 1e300" if size > 1 else "< 1e-300")
+        raise ModelError(f"{name}: magnitude {shown} outside [{MAGNITUDE_MIN:g}, {MAGNITUDE_MAX:g}] "
                          "(or 0): rescale the states or time unit")
 
 
@@ -370,7 +371,7 @@ def system_mapping(data: Any, *, source: str) -> dict[str, Any]:
 
 
 def _no_constants(token: str) -> float:
-    raise ValueError(f"{token} is not a finite number")
+    raise ValueError("a non-finite constant is not a number a design file can hold")
 
 
 def read_json_file(path: str | Path, *, what: str) -> Any:

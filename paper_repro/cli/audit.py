@@ -10,8 +10,8 @@ HELP = "check the paper's claims and published numbers"
 def add_parser(subparsers) -> argparse.ArgumentParser:
     a = subparsers.add_parser("audit", help=HELP)
     a.add_argument("--only", nargs="+", metavar="ID", help="check only these claim ids")
-    a.add_argument("--json", metavar="OUT")
-    a.add_argument("--markdown", metavar="OUT")
+    a.add_argument("--json", metavar="OUT", help="write the audit report (JSON, schema paper-repro/audit/1) to OUT")
+    a.add_argument("--markdown", metavar="OUT", help="write the audit report (Markdown) to OUT")
     a.set_defaults(func=run)
     return a
 

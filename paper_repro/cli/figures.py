@@ -9,7 +9,8 @@ HELP = "regenerate every figure and table"
 
 def add_parser(subparsers) -> argparse.ArgumentParser:
     f = subparsers.add_parser("figures", help=HELP)
-    f.add_argument("--outdir", default="figures")
+    f.add_argument("--outdir", default="figures", help="folder for the figures, tables and MANIFEST.json "
+                   "(default: figures)")
     f.add_argument("--audit-markdown", metavar="OUT", help="also write the audit report (Markdown), e.g. AUDIT.md")
     f.set_defaults(func=run)
     return f

@@ -116,6 +116,9 @@ def _coverage(d, res, *, disturbed: bool):
     from ..coverage import Coverage, common_coverage, signal_coverage
     from ..hnorm import HomogeneousNorm
 
+    if d.reverified is False:
+        return Coverage(False, True, "NOT established: unverified design (--no-verify); the theorem's hypotheses "
+                                     "were not re-checked", ())
     if disturbed:
         return Coverage(False, True, "NOT covered: the disturbance does not vanish at x = 0, so eq:dis_con fails "
                                      "near 0 (thm:disturbances needs it)", ())
