@@ -31,7 +31,7 @@ from ..progress import set_quiet
 from ._common import Parser
 
 #: The commands, in the order ``--help`` lists them: each is the module ``paper_repro.cli.<name>``.
-COMMANDS = ("design", "simulate", "audit", "figures")
+COMMANDS = ("design", "simulate", "audit", "figures", "where")
 
 EPILOG = ("exit codes: 0 success; 2 bad input; 3 a hypothesis of the paper's theorems fails for this input; "
           "4 a run did not complete (what was computed is still written); 1 unexpected error")
