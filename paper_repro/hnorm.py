@@ -12,37 +12,42 @@ theorem:free_disturbances, and its use in eq:u / eq:u_M):
     pi_d(x) = d(-ln ||x||_d) x                        (so ||pi_d(x)||_P = 1),
     d||x||_d/dx = ||x||_d pi^T P d(-ln ||x||_d) / (pi^T P Gd pi),   pi = pi_d(x).
 
-Algorithm. With Q = P Gd + Gd^T P, F'(s) = -(1/2) y^T Q y / y^T P y, y = d(-s)x, so F' lies in
-[-b, -a] where a = lambda_min / 2 and b = lambda_max / 2 of the pencil (Q, P), i.e. of
-P^{1/2} Gd P^{-1/2} + P^{-1/2} Gd^T P^{1/2}. Hence F(s) = rho - c s with c in [a, b] and
-rho = ln ||x||_P: s* lies in the bracket [min(rho/a, rho/b), max(rho/a, rho/b)]. Newton's method on
-F starts from s0 = rho / sigma0, sigma0 = -F'(0) (the first Newton step from s = 0); a step that
-leaves the current bracket is replaced by bisection, so the iteration always converges. Everything
-is done in log space (x is rescaled by max_i |x_i|, d(-s)x is kept as exp(log_scale) * direction by
-``Dilation.propagate``), so |x| from 1e-300 to 1e300 neither overflows nor underflows; ``log`` gives
-ln ||x||_d even where ||x||_d itself is not a finite double.
+Algorithm. With Q = P Gd + Gd^T P, F'(s) = -(1/2) y^T Q y / y^T P y, y = d(-s)x, so -F' lies in
+[a, b], a = lambda_min / 2 and b = lambda_max / 2 of the pencil (Q, P). Since F(0) = ln ||x||_P,
+s* lies between ln ||x||_P / b and ln ||x||_P / a: the bracket [lo, hi], kept with F(lo) > 0 >= F(hi).
+From a first guess (the largest of the roots of the modal terms taken one at a time, or the
+previous time step's value) a safeguarded Halley iteration (``hnorm_kernel.step``: Halley's step
+when it stays in the bracket, else Newton's, else the midpoint; the midpoint also when a step is
+not under half the previous one, the rule of rtsafe) runs until a Newton step delta is so small
+that the error after it, <= C delta^2, is within tol. The constant C = (b g + b^2) / a (b/a)^2,
+g = ||P^{1/2} Gd P^{-1/2}||_2, comes from |F''| <= 2 b (g + b) and |F'| >= a: the error before the
+step is <= (b/a)|delta| and after it <= b (g + b) / a times its square. No confirming evaluation.
+Everything is in log space (x is rescaled by max_i |x_i|, modal magnitudes are shifted by their
+maximum), so |x| from 1e-300 to 1e300 neither overflows nor underflows; ``log`` gives ln ||x||_d
+even where ||x||_d itself is not a finite double.
 
-With the eigendecomposition Gd = V L V^{-1} (``Dilation`` methods "diagonal" and "eigen"), one
-evaluation of F and F' costs O(n^2) per point and no matrix exponential, vectorized over points.
-Defective Gd (Jordan blocks) use the stacked scipy.linalg.expm of ``Dilation`` ("expm"): exact, but
-about 20 us per point and Newton step. A single point with a real spectrum (the case Gd = I + mu G0
-of the paper's examples) takes a pure-Python path that avoids numpy's per-call overhead.
+Paths. A diagonalizable Gd (``Dilation`` methods "diagonal" and "eigen") uses the compiled kernel
+``hnorm_kernel.solve_point`` in real modal coordinates (F, F', F'' in O(n^2) and one exponential per
+eigenvalue; no matrix exponential): the same code for one point, a batch, the control law and the
+sampled-data integrator. A defective Gd (Jordan blocks: "expm") evaluates d(-s)x with the stacked
+scipy.linalg.expm of ``Dilation``, vectorized over the batch, and takes its steps with the same rule
+(``hnorm_kernel.step_many``): exact, but much slower.
 
-Tolerance: ``tol`` bounds the last Newton correction of s* = ln ||x||_d, i.e. the relative error of
-||x||_d (plus 4 ulp of s* when |s*| is so large that tol is below its spacing). The attainable
-accuracy is about cond(V) * u times the conditioning of ||.||_d at x (u = 1.1e-16); see ``Dilation``.
+Tolerance: ``tol`` bounds the error of s* = ln ||x||_d, i.e. the relative error of ||x||_d (plus 4
+ulp of s* when |s*| is so large that tol is below its spacing). The attainable accuracy is about
+cond(V) * u times the conditioning of ||.||_d at x (u = 1.1e-16); see ``Dilation``.
 """
 
 from __future__ import annotations
 
 import functools
 import math
-import operator
 from dataclasses import dataclass
 
 import numpy as np
 import scipy.linalg
 
+from paper_repro import hnorm_kernel as kernel
 from paper_repro.dilation import Dilation, ScaledVectors, real_square_matrix
 from paper_repro.errors import ModelError, SolverError
 
@@ -57,16 +62,13 @@ __all__ = [
     "projection",
 ]
 
-# Newton converges in about 5 steps here; bisection from the widest bracket a double allows
-# (|s| <= 1e6, width >= tol) needs < 70 halvings. Past this, something is wrong: SolverError.
-MAX_ITERATIONS = 200
-
 # Symmetry of P is checked at the package's identity tolerance (DESIGN.md, "Tolerances"); P is
 # then replaced by (P + P^T)/2.
 SYMMETRY_RTOL = 1e-9
 
 _EPS = float(np.finfo(float).eps)
 _LOG_MAX = math.log(float(np.finfo(float).max))
+_NO_GUESS = np.empty(0)
 
 
 @dataclass(frozen=True)
@@ -76,10 +78,13 @@ class NormEvaluation:
     log_norm: float for x (n,), (N,) array for x (N, n); -inf at x = 0.
     projection: pi_d(x) = d(-ln ||x||_d) x, same shape as x; 0 at x = 0 by convention (the paper
     defines pi_d on x != 0 only).
+    evaluations: the number of evaluations of F, F', F'' (one per Halley/Newton/bisection step)
+    each point took, int or (N,) ints; 0 at x = 0.
     """
 
     log_norm: float | np.ndarray
     projection: np.ndarray
+    evaluations: int | np.ndarray
 
     @property
     def norm(self) -> float | np.ndarray:
@@ -92,8 +97,8 @@ class NormEvaluation:
 class HomogeneousNorm:
     """The canonical homogeneous norm ||.||_d induced by ||y||_P = sqrt(y^T P y), d(s) = exp(s Gd).
 
-    Does the precomputation once (eigendecomposition, bracket rates, pure-Python copies for the
-    single-point path); the control law and the closed-loop right-hand side call it at every step.
+    Does the precomputation once (eigendecomposition, bracket rates, the kernel's modal arrays);
+    the control law and the closed-loop right-hand side call it at every step.
 
     Parameters
     ----------
@@ -108,18 +113,7 @@ class HomogeneousNorm:
     """
 
     def __init__(self, *, Gd, P, tol: float = 1e-12, method: str | None = None):
-        G = real_square_matrix(Gd, name="Gd")
-        Pm = real_square_matrix(P, name="P")
-        if Pm.shape != G.shape:
-            raise ModelError(f"P has shape {Pm.shape} but Gd has shape {G.shape}")
-        tol = _positive_tolerance(tol)
-        asym = float(np.linalg.norm(Pm - Pm.T)) / max(float(np.linalg.norm(Pm)), np.finfo(float).tiny)
-        if asym > SYMMETRY_RTOL:
-            raise ModelError(f"P is not symmetric: ||P - P^T|| / ||P|| = {asym:.3g} > {SYMMETRY_RTOL:g}")
-        Pm = 0.5 * (Pm + Pm.T)
-        lam_P = float(np.linalg.eigvalsh(Pm)[0])
-        if not lam_P > 0.0:
-            raise ModelError(f"P is not positive definite: smallest eigenvalue {lam_P:.6g}")
+        G, Pm, tol = _validated(Gd, P, tol)
         Q = Pm @ G + G.T @ Pm
         lam_Q = float(np.linalg.eigvalsh(Q)[0])
         if not lam_Q > 0.0:
@@ -132,20 +126,22 @@ class HomogeneousNorm:
         self._b = 0.5 * float(rates[-1])
         if not self._a > 0.0:  # rounding in the generalized eigensolver for a barely-PD Q
             raise ModelError(f"P Gd + Gd^T P is not positive definite relative to P: rate {self._a:.3g}")
-        # |F''| <= 2 b (g + b) with g = ||P^{1/2} Gd P^{-1/2}||_2 (= ||L^T Gd L^{-T}||_2, P = L L^T),
-        # so the Newton error after a step delta is <= K delta^2 (see ``_newton``).
+        # The constant C of the stopping rule (module docstring), g = ||L^T Gd L^{-T}||_2, P = L L^T.
         L = np.linalg.cholesky(Pm)
         g = float(np.linalg.norm(scipy.linalg.solve_triangular(L, (L.T @ G).T, lower=True).T, 2))
         self._newton_constant = (self._b * g + self._b**2) / self._a * (self._b / self._a) ** 2
         self._dilation = Dilation(G, method=method)
         self._P = Pm
         self._Q = Q
-        self._tol = float(tol)
+        self._tol = tol
         self._transposed: Dilation | None = None
         for arr in (self._P, self._Q):
             arr.setflags(write=False)
-        modal_real = self._dilation.method != "expm" and self._dilation.is_real_spectrum
-        self._scalar = _ScalarSolver(self) if modal_real and self.n >= 2 else None
+        self._modal = None if self._dilation.method == "expm" else _modal_data(self)
+        # the single-point path's buffers (the kernel runs under the GIL: no concurrent use)
+        self._single = (np.empty(1), np.empty(1, dtype=np.int64))
+        self._work = np.empty((3, self.n))
+        self._no_projection = np.empty((0, self.n))
 
     # ------------------------------------------------------------------ properties
     @property
@@ -173,6 +169,11 @@ class HomogeneousNorm:
         """(a, b): -dF/ds lies in [a, b], so e^{-b s} <= ||d(-s)y||_P / ||y||_P <= e^{-a s}, s >= 0."""
         return self._a, self._b
 
+    @property
+    def modal_data(self) -> kernel.ModalData | None:
+        """The compiled kernel's arrays (``hnorm_kernel.ModalData``), None for a defective Gd."""
+        return self._modal
+
     def __repr__(self) -> str:
         return f"HomogeneousNorm(n={self.n}, method={self._dilation.method!r}, tol={self._tol:g})"
 
@@ -187,44 +188,40 @@ class HomogeneousNorm:
 
     def log(self, x) -> float | np.ndarray:
         """ln ||x||_d (finite for every finite nonzero x, even where ||x||_d overflows); -inf at 0."""
-        if self._scalar is not None and type(x) is np.ndarray and x.shape == (self.n,) and x.dtype == np.float64:
-            xs = x.tolist()  # the ODE right-hand side's case: skip the general validation
-            if not all(map(math.isfinite, xs)):
+        if self._modal is not None and type(x) is np.ndarray and x.shape == (self.n,) and x.dtype == np.float64:
+            # the ODE right-hand side's case: skip the general validation
+            if not all(map(math.isfinite, x.tolist())):
                 raise ModelError("x has non-finite entries (NaN or inf)")
-            return self._scalar.solve(xs, with_projection=False)[0]
+            return float(self._solve_single(x, self._no_projection))
         X, single = self._validate(x)
-        if single and self._scalar is not None:
-            return self._scalar.solve(X[0].tolist(), with_projection=False)[0]
-        log_norm = self._solve(X, with_projection=False)[0]
+        log_norm = self._solve(X, with_projection=False).log_norm
         return float(log_norm[0]) if single else log_norm
 
     def projection(self, x) -> np.ndarray:
         """pi_d(x) = d(-ln ||x||_d) x, on the unit sphere ||.||_P = 1; 0 at x = 0 (convention)."""
         return self.evaluate(x).projection
 
-    def evaluate(self, x) -> NormEvaluation:
-        """ln ||x||_d and pi_d(x) from a single solve (what eq:u needs)."""
+    def evaluate(self, x, *, guess=None) -> NormEvaluation:
+        """ln ||x||_d and pi_d(x) from a single solve (what eq:u needs).
+
+        ``guess``: first iterates for ln ||x||_d (a float, or (N,) for a batch; NaN entries take the
+        default guess), e.g. the previous time step's values; the result does not depend on it
+        beyond the tolerance, only the number of evaluations does.
+        """
         X, single = self._validate(x)
-        if single and self._scalar is not None:
-            log_norm, proj = self._scalar.solve(X[0].tolist(), with_projection=True)
-            return NormEvaluation(log_norm=log_norm, projection=np.array(proj))
-        log_norm, proj = self._solve(X, with_projection=True)
+        ev = self._solve(X, with_projection=True, guess=guess)
         if single:
-            return NormEvaluation(log_norm=float(log_norm[0]), projection=proj[0])
-        return NormEvaluation(log_norm=log_norm, projection=proj)
+            return NormEvaluation(log_norm=float(ev.log_norm[0]), projection=ev.projection[0],
+                                  evaluations=int(ev.evaluations[0]))
+        return ev
 
     def point(self, x: list[float]) -> tuple[float, list[float]]:
-        """(ln ||x||_d, pi_d(x)) for one point given as a list of n floats: the hot path of eq:u.
+        """(ln ||x||_d, pi_d(x)) for one point given as a list of n floats.
 
-        Avoids numpy entirely when the spectrum of Gd is real (the pure-Python solver); otherwise
-        it is ``evaluate`` on an array. Checks the length and finiteness of x.
+        Checks the length and finiteness of x.
         """
         if len(x) != self.n:
             raise ModelError(f"x must have {self.n} entries, got {len(x)}")
-        if not all(map(math.isfinite, x)):
-            raise ModelError("x has non-finite entries (NaN or inf)")
-        if self._scalar is not None:
-            return self._scalar.solve(x, with_projection=True)
         ev = self.evaluate(np.asarray(x, dtype=float))
         return ev.log_norm, ev.projection.tolist()
 
@@ -241,7 +238,8 @@ class HomogeneousNorm:
             raise ModelError(
                 f"the gradient of ||x||_d is undefined at x = 0 (rows {np.flatnonzero(zero).tolist()})"
             )
-        log_norm, pi = self._solve(X, with_projection=True)
+        ev = self._solve(X, with_projection=True)
+        log_norm, pi = ev.log_norm, ev.projection
         if self._transposed is None:
             self._transposed = Dilation(self.Gd.T)
         row = self._transposed.log_apply(-log_norm, pi @ self._P)
@@ -254,30 +252,43 @@ class HomogeneousNorm:
     def _validate(self, x) -> tuple[np.ndarray, bool]:
         return as_states(x, n=self.n)
 
-    def _solve(self, X: np.ndarray, *, with_projection: bool) -> tuple[np.ndarray, np.ndarray | None]:
-        """Vectorized safeguarded Newton on X (N, n): ln ||x_k||_d (N,) and pi_d(x_k) (N, n) or None."""
+    def _solve_single(self, x: np.ndarray, projection: np.ndarray) -> float:
+        """ln ||x||_d of one finite point (n,) through the kernel (modal Gd), pi_d(x) into projection
+        (1, n) unless it is (0, n): the hot path, with buffers kept between calls."""
+        log_norm, evaluations = self._single
+        kernel.solve_rows(x.reshape(1, -1), self._modal, _NO_GUESS, log_norm, evaluations, projection, self._work)
+        _check_converged(evaluations)
+        return log_norm[0]
+
+    def _solve(self, X: np.ndarray, *, with_projection: bool, guess=None) -> NormEvaluation:
+        """ln ||x_k||_d (N,), pi_d(x_k) (N, n) (or None) and the evaluation counts for X (N, n)."""
         N = X.shape[0]
-        log_norm = np.full(N, -np.inf)
-        proj = np.zeros_like(X) if with_projection else None
-        XT = np.ascontiguousarray(X.T)  # points along the last axis: fast reductions over n
-        peak = np.abs(XT).max(axis=0)
-        nonzero = np.flatnonzero(peak > 0.0)
-        if nonzero.size == 0:
-            return log_norm, proj
-        if nonzero.size < N:
-            XT, peak = XT[:, nonzero], peak[nonzero]
-        log_r = np.log(peak)
-        XhT = XT / peak
-        rho = log_r + 0.5 * np.log(np.sum((self._P @ XhT) * XhT, axis=0))
-        lo, hi = _bracket(rho, self._a, self._b)
-        kind = _PropagateResidual if self._dilation.method == "expm" else _ModalResidual
-        residual = kind(self, XhT, log_r)
-        s0 = np.clip(residual.initial_guess(rho), lo, hi)
-        s = _newton(residual, s=s0, lo=lo, hi=hi, tol=self._tol, K=self._newton_constant)
-        log_norm[nonzero] = s
-        if with_projection:
-            proj[nonzero] = residual.projection(s)
-        return log_norm, proj
+        guesses = _NO_GUESS if guess is None else np.broadcast_to(np.asarray(guess, dtype=float), (N,))
+        if self._modal is not None:
+            log_norm, evaluations = np.empty(N), np.empty(N, dtype=np.int64)
+            proj = np.empty_like(X) if with_projection else np.empty((0, self.n))
+            kernel.solve_rows(np.ascontiguousarray(X), self._modal, np.ascontiguousarray(guesses), log_norm,
+                              evaluations, proj, np.empty((3, self.n)))
+            _check_converged(evaluations)
+            return NormEvaluation(log_norm=log_norm, projection=proj if with_projection else None,
+                                  evaluations=evaluations)
+        return _solve_expm(self, X, with_projection=with_projection, guess=guesses)
+
+def _validated(Gd, P, tol) -> tuple[np.ndarray, np.ndarray, float]:
+    """Gd, P (symmetrized) and tol, checked: shapes, finiteness, P symmetric positive definite."""
+    G = real_square_matrix(Gd, name="Gd")
+    Pm = real_square_matrix(P, name="P")
+    if Pm.shape != G.shape:
+        raise ModelError(f"P has shape {Pm.shape} but Gd has shape {G.shape}")
+    tol = _positive_tolerance(tol)
+    asym = float(np.linalg.norm(Pm - Pm.T)) / max(float(np.linalg.norm(Pm)), np.finfo(float).tiny)
+    if asym > SYMMETRY_RTOL:
+        raise ModelError(f"P is not symmetric: ||P - P^T|| / ||P|| = {asym:.3g} > {SYMMETRY_RTOL:g}")
+    Pm = 0.5 * (Pm + Pm.T)
+    lam_P = float(np.linalg.eigvalsh(Pm)[0])
+    if not lam_P > 0.0:
+        raise ModelError(f"P is not positive definite: smallest eigenvalue {lam_P:.6g}")
+    return G, Pm, tol
 
 
 def _positive_tolerance(tol) -> float:
@@ -288,160 +299,104 @@ def _positive_tolerance(tol) -> float:
     return float(tol)
 
 
-def _bracket(rho, a: float, b: float):
-    """[lo, hi] containing s* = rho / c for some c in [a, b], widened by rounding allowances.
+def _check_converged(evaluations: np.ndarray) -> None:
+    """SolverError when the kernel ran out of iterations on some point."""
+    if evaluations.size and int(evaluations.max()) >= kernel.MAX_ITERATIONS:
+        raise SolverError(
+            f"homogeneous norm: Halley/Newton/bisection did not converge in {kernel.MAX_ITERATIONS} iterations "
+            f"for {int(np.count_nonzero(evaluations >= kernel.MAX_ITERATIONS))} points"
+        )
 
-    Widening is harmless (the bracket only safeguards Newton); it covers the rounding of F.
+
+def _modal_data(norm: HomogeneousNorm) -> kernel.ModalData:
+    """The kernel's arrays (``hnorm_kernel.ModalData``) from the refined eigenpairs of ``Dilation``.
+
+    A conjugate pair a +- i b (b > 0, eigenvector v of a + i b, row u of V^{-1}) becomes the real
+    columns (Re v, Im v) and the real coordinates (2 Re(u x), -2 Im(u x)), since x = 2 Re(v u x) + ...
     """
-    s_a, s_b = rho / a, rho / b
-    lo, hi = np.minimum(s_a, s_b), np.maximum(s_a, s_b)
-    pad = 1e-12 + 1e-9 * np.abs(s_a)
-    return lo - pad, hi + pad
+    dil = norm.dilation
+    lam, V, Vinv = dil.eigenvalues, dil.eigenvectors, dil.eigenvectors_inverse
+    n = norm.n
+    cols, rows = [], []
+    blocks = np.zeros((4, n))
+    L = np.zeros((n, n))
+    for i in np.argsort(-np.asarray(lam).imag, kind="stable"):  # pairs (b > 0) first, then real
+        p = len(cols)
+        if p >= n:
+            break
+        l_i = complex(lam[i])
+        if abs(l_i.imag) <= 1e-14 * abs(l_i):  # a real eigenvalue (in a complex spectrum: rounding)
+            cols.append(V[:, i].real)
+            rows.append(Vinv[i].real)
+            blocks[:3, p] = l_i.real, 0.0, kernel.REAL
+            L[p, p] = l_i.real
+        elif l_i.imag > 0.0:
+            cols += [V[:, i].real, V[:, i].imag]
+            rows += [2.0 * Vinv[i].real, -2.0 * Vinv[i].imag]
+            blocks[:3, p], blocks[:3, p + 1] = (l_i.real, l_i.imag, kernel.PAIR_FIRST), (l_i.real, 0.0, kernel.PAIR_SECOND)
+            L[p:p + 2, p:p + 2] = [[l_i.real, l_i.imag], [-l_i.imag, l_i.real]]
+    Vr, Tr = np.array(cols).T, np.array(rows)
+    H0 = Vr.T @ norm.P @ Vr
+    H1 = L.T @ H0 + H0 @ L
+    H2 = L.T @ H1 + H1 @ L
+    H = np.stack([0.5 * (M + M.T) for M in (H0, H1, H2)])
+    weight = np.diag(H0).copy()
+    pairs = blocks[2] == kernel.PAIR_FIRST
+    weight[pairs] = 0.5 * (weight[pairs] + weight[np.flatnonzero(pairs) + 1])
+    blocks[3] = 0.5 * np.log(weight)
+    consts = np.array([norm._a, norm._b, norm.tol, norm._newton_constant])
+    data = kernel.ModalData(Vinv=np.ascontiguousarray(Tr), V=np.ascontiguousarray(Vr), blocks=blocks, H=H,
+                            consts=consts)
+    for arr in data:
+        arr.setflags(write=False)
+    return data
 
 
-def _newton(residual, *, s: np.ndarray, lo: np.ndarray, hi: np.ndarray, tol: float, K: float) -> np.ndarray:
-    """Safeguarded Halley/Newton iteration for the decreasing F of ``residual``, vectorized.
-
-    ``residual(s)`` gives F, F', F''. F(lo) > 0 >= F(hi) is maintained. With thr = tol + 4 ulp(s):
-
-    - if the Newton step delta = -F/F' satisfies K delta^2 <= thr, take it and stop: since F' is in
-      [-b, -a] and |F''| <= 2 b (g + b), the error before the step is <= (b/a)|delta| and after it
-      <= K delta^2 (K = ``HomogeneousNorm._newton_constant``), so no confirming step is needed;
-    - else take Halley's step -2 F F' / (2 F'^2 - F F'') (third order: one step fewer than Newton
-      from the modal initial guess) if its denominator is positive and it stays in [lo, hi], else
-      the Newton step if it stays in [lo, hi], else the midpoint;
-    - a step not shorter than half the previous one (the bracket's width at the start) is replaced
-      by the midpoint (the rule of Numerical Recipes' rtsafe): far from the root, where F' changes
-      from -a to -b, Newton and Halley can otherwise cycle between the two ends of the bracket;
-    - a point also stops when its step is <= thr or half its bracket width is <= thr (this ends the
-      cycle between two neighbouring values that rounding noise in F, about u |s| max|l|, can cause
-      when that noise exceeds tol, as for |s| in the hundreds).
-
-    The working set is compacted (and the residual restricted to it) once fewer than half of its
-    points still move, so that a few slow points do not keep the whole batch iterating, and there
-    is no fancy indexing at every step. Returns s (the input array, updated in place).
-    """
-    out = s
-    work = None  # None: every point; else the indices (into out) of the working set
-    last = hi - lo  # the previous step's length (the bracket's width at the start)
-    for _ in range(MAX_ITERATIONS):
-        F, dF, d2F = residual(s)
-        above = F > 0.0
-        np.copyto(lo, s, where=above)
-        np.copyto(hi, s, where=~above)
-        threshold = tol + 4.0 * _EPS * np.abs(s)
-        newton = s - F / dF
-        newton_inside = (newton >= lo) & (newton <= hi)
-        quadratic_done = newton_inside & (K * (newton - s) ** 2 <= threshold)
-        denominator = 2.0 * dF * dF - F * d2F
-        with np.errstate(divide="ignore", invalid="ignore"):
-            step = s - 2.0 * F * dF / denominator
-        halley_ok = (denominator > 0.0) & (step >= lo) & (step <= hi) & ~quadratic_done
-        np.copyto(step, newton, where=~halley_ok)
-        mid = 0.5 * (lo + hi)
-        np.copyto(step, mid, where=~(halley_ok | newton_inside))
-        # rtsafe's rule: a step not under half the previous one is not converging, bisect instead
-        # (this ends a Newton/Halley cycle between the two ends of a wide bracket)
-        length = np.abs(step - s)
-        slow = (length > 0.5 * last) & ~quadratic_done
-        if slow.any():
-            np.copyto(step, mid, where=slow)
-            length = np.abs(step - s)
-        last = length
-        moving = (last > threshold) & (hi - lo > 2.0 * threshold) & ~quadratic_done
-        s[...] = step
-        n_moving = int(np.count_nonzero(moving))
-        if work is not None:
-            out[work] = s
-        if n_moving == 0:
-            return out
-        if n_moving < s.size // 2:
-            work = np.flatnonzero(moving) if work is None else work[moving]
-            s, lo, hi, last = s[moving], lo[moving], hi[moving], last[moving]
-            residual = residual.restrict(moving)
-    raise SolverError(
-        f"homogeneous norm: Halley/Newton/bisection did not converge for {s.size} points "
-        f"in {MAX_ITERATIONS} iterations"
-    )
-
-
-class _ModalResidual:
-    """F(s) = ln ||d(-s) x||_P, F'(s), F''(s) for x = r x^ in modal coordinates, no matrix exponential.
-
-    With z = V^{-1} x^ and w = e^{-sL} z: q0 = ||d(-s)x^||_P^2 = w^H H w with H = V^H P V, and
-    its derivatives -q1, q2 with q_k = w^H H_k w, (H_k)_ij = H_ij (conj(l_i) + l_j)^k; then
-    F = (ln r) + ln(q0)/2, F' = -q1/(2 q0), F'' = (q2/q0 - (q1/q0)^2)/2. ln|w_i| is shifted by its maximum
-    over i before exponentiating (no overflow or underflow). Points lie along the last axis,
-    (n, K), where numpy's reductions over the small first axis are fast.
-    """
-
-    __slots__ = ("_log_r", "_log_modulus", "_phase", "_lam", "_V", "_HH", "_log_H_diag")
-
-    def __init__(self, norm: HomogeneousNorm, XhT: np.ndarray, log_r: np.ndarray):
-        dil = norm.dilation
-        V, lam = dil.eigenvectors, dil.eigenvalues
-        H = V.conj().T @ norm.P @ V
-        H = 0.5 * (H + H.conj().T)
-        rates = lam.conj()[:, None] + lam[None, :]
-        self._HH = np.vstack([H, H * rates, H * rates**2])
-        self._log_H_diag = np.log(np.diag(H).real)
-        self._lam, self._V, self._log_r = lam, V, log_r
-        z = dil.eigenvectors_inverse @ XhT
-        modulus = np.abs(z)
-        with np.errstate(divide="ignore"):
-            self._log_modulus = np.log(modulus)
-        if np.iscomplexobj(z):
-            self._phase = np.divide(z, modulus, out=np.zeros_like(z), where=modulus > 0.0)
-        else:
-            self._phase = np.sign(z)
-
-    def initial_guess(self, rho: np.ndarray) -> np.ndarray:
-        """max_i of the root for mode i alone, |z_i| e^{-s Re l_i} sqrt(H_ii) r = 1.
-
-        Neglecting the cross terms of w^H H w makes this a guess only (Newton corrects it), but a
-        better one than rho / sigma0: about one Newton step fewer on spread-out batches.
-        """
-        single = (self._log_r + self._log_modulus + 0.5 * self._log_H_diag[:, None]) / self._lam.real[:, None]
-        return single.max(axis=0)
-
-    def restrict(self, keep: np.ndarray) -> _ModalResidual:
-        new = object.__new__(_ModalResidual)
-        new._HH, new._lam, new._V = self._HH, self._lam, self._V
-        new._log_H_diag = self._log_H_diag
-        new._log_r = self._log_r[keep]
-        new._log_modulus = self._log_modulus[:, keep]
-        new._phase = self._phase[:, keep]
-        return new
-
-    def _modal(self, s: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """(top, w): e^{-sL} z = e^top w with max_i |w_i| = 1, shapes (K,), (n, K)."""
-        lam = self._lam
-        w = np.multiply.outer(-lam.real, s)
-        w += self._log_modulus
-        top = w.max(axis=0)
-        w -= top
-        np.exp(w, out=w)
-        if np.iscomplexobj(lam):
-            w = w * self._phase * np.exp(np.multiply.outer(-1j * lam.imag, s))
-        else:
-            w *= self._phase
-        return top, w
-
-    def __call__(self, s: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        top, w = self._modal(s)
-        n = w.shape[0]
-        Hw = (self._HH @ w).reshape(3, n, -1)  # H w, H1 w, H2 w in one product
-        Hw *= w.conj()
-        q0, q1, q2 = Hw.sum(axis=1).real
-        m1, m2 = q1 / q0, q2 / q0
-        return self._log_r + top + 0.5 * np.log(q0), -0.5 * m1, 0.5 * (m2 - m1 * m1)
-
-    def projection(self, s: np.ndarray) -> np.ndarray:
-        """d(-s_k) x_k, (K, n); at s = s* this is pi_d(x_k)."""
-        top, w = self._modal(s)
-        y = (self._V @ w).real.T  # conjugate eigenpairs: the imaginary part is rounding
-        with np.errstate(over="ignore"):
-            return np.exp(self._log_r + top)[:, None] * y
+def _solve_expm(norm: HomogeneousNorm, X: np.ndarray, *, with_projection: bool, guess: np.ndarray) -> NormEvaluation:
+    """The vectorized path for a defective Gd: ``_PropagateResidual`` and ``hnorm_kernel.step_many``
+    on the working set of points not yet done (the rule of ``hnorm_kernel.step``, in lockstep)."""
+    N = X.shape[0]
+    log_norm = np.full(N, -np.inf)
+    evaluations = np.zeros(N, dtype=np.int64)
+    proj = np.zeros_like(X) if with_projection else None
+    XT = np.ascontiguousarray(X.T)  # points along the last axis: fast reductions over n
+    peak = np.abs(XT).max(axis=0) if N else np.empty(0)
+    nonzero = np.flatnonzero(peak > 0.0)
+    if nonzero.size == 0:
+        return NormEvaluation(log_norm=log_norm, projection=proj, evaluations=evaluations)
+    XT, peak = XT[:, nonzero], peak[nonzero]
+    log_r = np.log(peak)
+    XhT = XT / peak
+    log_P = log_r + 0.5 * np.log(np.sum((norm.P @ XhT) * XhT, axis=0))  # ln ||x||_P
+    s_a, s_b = log_P / norm._a, log_P / norm._b
+    pad = 1e-12 + 1e-9 * np.abs(s_a)  # as in hnorm_kernel.solve_point
+    lo, hi = np.minimum(s_a, s_b) - pad, np.maximum(s_a, s_b) + pad
+    full = residual = _PropagateResidual(norm, XhT, log_r)
+    s = residual.initial_guess(log_P)
+    if guess.size:
+        s = np.where(np.isfinite(guess[nonzero]), guess[nonzero], s)
+    s = np.clip(s, lo, hi)
+    last = hi - lo
+    active = np.arange(nonzero.size)
+    count = np.zeros(nonzero.size, dtype=np.int64)
+    for _ in range(kernel.MAX_ITERATIONS):
+        F, dF, d2F = residual(s[active])
+        sa, la, ha, lasta = s[active], lo[active], hi[active], last[active]
+        done = np.zeros(active.size, dtype=bool)
+        kernel.step_many(sa, F, dF, d2F, la, ha, lasta, norm.tol, norm._newton_constant, done)
+        s[active], lo[active], hi[active], last[active] = sa, la, ha, lasta
+        count[active] += 1
+        if done.all():
+            break
+        active = active[~done]
+        residual = residual.restrict(~done)
+    else:
+        raise SolverError(f"homogeneous norm: Halley/Newton/bisection did not converge for {active.size} points "
+                          f"in {kernel.MAX_ITERATIONS} iterations")
+    log_norm[nonzero], evaluations[nonzero] = s, count
+    if with_projection:
+        proj[nonzero] = full.projection(s)
+    return NormEvaluation(log_norm=log_norm, projection=proj, evaluations=evaluations)
 
 
 class _PropagateResidual:
@@ -457,11 +412,11 @@ class _PropagateResidual:
         self._Q2 = self._Q @ norm.Gd + norm.Gd.T @ self._Q
         self._prepared, self._log_r = norm.dilation.prepare(XhT.T), log_r
 
-    def initial_guess(self, rho: np.ndarray) -> np.ndarray:
-        """rho / sigma0 with sigma0 = -F'(0): the first Newton step from s = 0."""
+    def initial_guess(self, log_P: np.ndarray) -> np.ndarray:
+        """ln ||x||_P / sigma0 with sigma0 = -F'(0): the first Newton step from s = 0."""
         x = self._prepared.x
         sigma0 = 0.5 * np.einsum("ki,ij,kj->k", x, self._Q, x) / np.einsum("ki,ij,kj->k", x, self._P, x)
-        return rho / sigma0
+        return log_P / sigma0
 
     def restrict(self, keep: np.ndarray) -> _PropagateResidual:
         new = object.__new__(_PropagateResidual)
@@ -482,106 +437,6 @@ class _PropagateResidual:
         y = self._dilation.propagate(-s, self._prepared)
         with np.errstate(over="ignore"):
             return np.exp(self._log_r + y.log_scale)[:, None] * y.direction
-
-
-class _ScalarSolver:
-    """Pure-Python copy of ``_newton`` with ``_ModalResidual`` for one point, real spectrum.
-
-    Same algorithm and stopping rules as the vectorized path (the tests check that they agree);
-    numpy costs ~1 us per call on tiny arrays, so for n ~ 4 plain Python floats are much faster.
-    Per Newton step it uses the pair form ||d(-s)x^||_P^2 = sum_k c_k e^{-s e_k}, k = (i <= j),
-    e_k = l_i + l_j, c_k = (2 - delta_ij) H_ij z_i z_j, and q_m = sum_k e_k^m c_k e^{-s e_k}:
-    n(n+1)/2 exponentials and three dot products, shifted by the largest exponent.
-    """
-
-    __slots__ = ("_n", "_tol", "_a", "_b", "_K", "_V", "_Vinv", "_lam", "_pair_first",
-                 "_pair_second", "_rates", "_pair_H", "_half_log_H_diag")
-
-    def __init__(self, norm: HomogeneousNorm):
-        dil = norm.dilation
-        V, lam = dil.eigenvectors, dil.eigenvalues
-        H = V.T @ norm.P @ V
-        H = 0.5 * (H + H.T)
-        n = norm.n
-        self._n = n
-        self._tol = norm.tol
-        self._a, self._b = norm.rate_bounds
-        self._K = norm._newton_constant
-        self._V = [tuple(row) for row in V.tolist()]
-        self._Vinv = [tuple(row) for row in dil.eigenvectors_inverse.tolist()]
-        self._lam = tuple(lam.tolist())
-        pairs = [(i, j) for i in range(n) for j in range(i, n)]
-        self._pair_first = operator.itemgetter(*[i for i, _ in pairs])
-        self._pair_second = operator.itemgetter(*[j for _, j in pairs])
-        self._rates = tuple(float(lam[i] + lam[j]) for i, j in pairs)
-        self._pair_H = tuple(float(H[i, j]) * (1.0 if i == j else 2.0) for i, j in pairs)
-        self._half_log_H_diag = tuple((0.5 * np.log(np.diag(H))).tolist())
-
-    def solve(self, x: list[float], *, with_projection: bool) -> tuple[float, list[float] | None]:
-        """(ln ||x||_d, pi_d(x) as a list or None) for one point x given as a list of floats."""
-        mul, log, exp = operator.mul, math.log, math.exp
-        r = max(map(abs, x))
-        if r == 0.0:
-            return -math.inf, ([0.0] * self._n if with_projection else None)
-        xh = [v / r for v in x]
-        log_r = log(r)
-        z = [sum(map(mul, row, xh)) for row in self._Vinv]
-        first, second = self._pair_first, self._pair_second  # itemgetters: C-level gathers
-        xPx = sum(map(mul, self._pair_H, map(mul, first(z), second(z))))  # = z^T H z, H = V^T P V
-        rho = log_r + 0.5 * log(xPx)
-        s_a, s_b = rho / self._a, rho / self._b
-        pad = 1e-12 + 1e-9 * abs(s_a)
-        lo, hi = min(s_a, s_b) - pad, max(s_a, s_b) + pad
-        log_z = [log(abs(v)) if v else -math.inf for v in z]
-        sign = [math.copysign(1.0, v) for v in z]
-        lam, rates, tol, K = self._lam, self._rates, self._tol, self._K
-        log_c = list(map(operator.add, first(log_z), second(log_z)))
-        c = list(map(mul, self._pair_H, map(mul, first(sign), second(sign))))
-        c_rate = list(map(mul, c, rates))
-        c_rate2 = None  # sum_k e_k^2 c_k: built on the first Halley step only
-        s = max((log_r + lz + lh) / li for lz, lh, li in zip(log_z, self._half_log_H_diag, lam))
-        s = min(max(s, lo), hi)
-        last = hi - lo
-        for _ in range(MAX_ITERATIONS):
-            exponents = [lc - s * e for lc, e in zip(log_c, rates)]
-            top = max(exponents)  # = 2 max_i ln|w_i|, attained on the diagonal: q0 >= lambda_min(H)
-            t = [exp(v - top) for v in exponents]
-            q0 = sum(map(mul, c, t))
-            m1 = sum(map(mul, c_rate, t)) / q0
-            F = log_r + 0.5 * (top + log(q0))
-            if F > 0.0:
-                lo = s
-            else:
-                hi = s
-            threshold = tol + 4.0 * _EPS * abs(s)
-            newton = s + 2.0 * F / m1
-            newton_inside = lo <= newton <= hi
-            if newton_inside and K * (newton - s) ** 2 <= threshold:
-                s = newton
-                break
-            if c_rate2 is None:
-                c_rate2 = list(map(mul, c_rate, rates))
-            m2 = sum(map(mul, c_rate2, t)) / q0  # only Halley's step needs it
-            denominator = 0.5 * m1 * m1 - F * (m2 - m1 * m1) * 0.5  # 2F'^2 - F F''
-            s_new = s + F * m1 / denominator if denominator > 0.0 else math.nan
-            if not lo <= s_new <= hi:
-                s_new = newton if newton_inside else 0.5 * (lo + hi)
-            if abs(s_new - s) > 0.5 * last:  # rtsafe's rule, as in _newton
-                s_new = 0.5 * (lo + hi)
-            last = abs(s_new - s)
-            moving = last > threshold and hi - lo > 2.0 * threshold
-            s = s_new
-            if not moving:
-                break
-        else:
-            raise SolverError(f"homogeneous norm: no convergence in {MAX_ITERATIONS} iterations")
-        if not with_projection:
-            return s, None
-        log_w = [lz - s * li for lz, li in zip(log_z, lam)]
-        top = max(log_w)
-        w = [g * exp(lw - top) for g, lw in zip(sign, log_w)]
-        scale = exp(log_r + top)
-        return s, [scale * sum(map(mul, row, w)) for row in self._V]
 
 
 # ---------------------------------------------------------------------- module functions

@@ -1,0 +1,253 @@
+"""The compiled iteration of the homogeneous norm: one safeguarded Halley/Newton rule for every path.
+
+``hnorm.HomogeneousNorm`` solves F(s) = ln ||d(-s) x||_P = 0 for s* = ln ||x||_d (see its module
+docstring for the bracket and the stopping rule). This module holds, compiled with numba
+(``cache=True``: compiled once per machine into ``__pycache__``, later imports load the machine code):
+
+- :func:`step`: the rule that takes one step from F, F', F'' at s (the only copy of the rule);
+- :func:`residual` and :func:`solve_point`: F, F', F'' in real modal coordinates and the whole
+  iteration for one point, used by the single-point path, the batch path (:func:`solve_batch`,
+  a loop over points) and the control law (``controller``), so all of them take the same steps;
+- :func:`step_many`: :func:`step` on arrays, for the vectorized expm path (defective Gd), whose
+  residual is numpy (stacked scipy expm).
+
+Real modal form (every diagonalizable Gd, real or complex spectrum). Gd V = V L with V real and L
+block diagonal: a 1x1 block l for a real eigenvalue, a 2x2 block [[a, b], [-b, a]] for the pair
+a +- i b (columns Re v, Im v of the eigenvector of a + i b). With z = V^{-1} x,
+d(-s) x = V w(s), w(s) = exp(-s L) z: per 1x1 block w = e^{-s l} z, per 2x2 block
+w = e^{-s a} R(s b) z with the rotation R(t) = [[cos t, -sin t], [sin t, cos t]]. Then
+q0 = ||d(-s)x||_P^2 = w^T H0 w, q0' = -q1, q1' = -q2 with
+
+    H0 = V^T P V,   H1 = L^T H0 + H0 L,   H2 = L^T H1 + H1 L,   q_k = w^T H_k w,
+
+so F = ln r + ln(q0)/2, F' = -q1/(2 q0), F'' = (q2/q0 - (q1/q0)^2)/2 for x = r x^, max|x^_i| = 1:
+one exponential per block and per evaluation, and no matrix exponential. The block magnitudes are
+kept in log form and shifted by their maximum before exponentiating, so |x| from 1e-300 to 1e300
+and |s| in the thousands neither overflow nor underflow.
+
+The arrays of one norm are a :class:`ModalData` (built by ``hnorm``); the kernels take it whole.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import NamedTuple
+
+import numba
+import numpy as np
+
+__all__ = ["MAX_ITERATIONS", "ModalData", "residual", "solve_batch", "solve_point", "step", "step_many"]
+
+# Halley/Newton converges in 2-4 evaluations here; bisection from the widest bracket a double
+# allows (|s| <= 1e6, width >= tol) needs < 70 halvings. Past this, something is wrong.
+MAX_ITERATIONS = 200
+
+_EPS = float(np.finfo(float).eps)
+
+#: Block kinds in ``ModalData.blocks[2]``: a real eigenvalue, the first / second coordinate of a
+#: conjugate pair (the second is handled with the first).
+REAL, PAIR_FIRST, PAIR_SECOND = 0.0, 1.0, 2.0
+
+# error_model="numpy": a division by zero gives inf/nan instead of raising (no check per division).
+_jit = numba.njit(cache=True, error_model="numpy", _nrt=False)
+_inline = numba.njit(cache=True, error_model="numpy", inline="always", _nrt=False)
+
+
+class ModalData(NamedTuple):
+    """The precomputed arrays of one norm in real modal coordinates (see the module docstring).
+
+    Vinv, V: (n, n) V^{-1} and V. blocks: (4, n) rows: the rate (l, or a of a pair, on both of its
+    coordinates), the frequency b (on the first coordinate of a pair, else 0), the kind (REAL,
+    PAIR_FIRST, PAIR_SECOND) and half the log of the block's diagonal weight of H0 (for the first
+    guess). H: (3, n, n) H0, H1, H2. consts: (4,) a, b (the bracket rates: -F' in [a, b]), tol and
+    the Newton constant C (the error after a Newton step delta is <= C delta^2).
+    """
+
+    Vinv: np.ndarray
+    V: np.ndarray
+    blocks: np.ndarray
+    H: np.ndarray
+    consts: np.ndarray
+
+
+@_inline
+def step(s, F, dF, d2F, lo, hi, last, tol, newton_constant):
+    """One safeguarded step for a decreasing F with F(lo) > 0 >= F(hi): (s, lo, hi, last, done).
+
+    With thr = tol + 4 ulp(s): the bracket is updated with the sign of F(s); the Newton step
+    delta = -F/F' is taken and the point is done when C delta^2 <= thr (C = ``newton_constant``,
+    the error after it; no confirming evaluation needed); else Halley's step
+    -2 F F' / (2 F'^2 - F F'') if its denominator is positive and it stays in the bracket, else
+    Newton's if it does, else the midpoint; a step not under half the previous one ``last`` is
+    replaced by the midpoint (rtsafe's rule: ends Newton/Halley cycles across a wide bracket). The
+    point is also done when its step or half the bracket is <= thr (rounding noise in F, about
+    u |s| max|l|, can exceed tol for |s| in the hundreds).
+    """
+    if F > 0.0:
+        lo = s
+    else:
+        hi = s
+    threshold = tol + 4.0 * _EPS * abs(s)
+    newton = s - F / dF
+    newton_inside = lo <= newton <= hi
+    if newton_inside and newton_constant * (newton - s) ** 2 <= threshold:
+        return newton, lo, hi, abs(newton - s), True
+    denominator = 2.0 * dF * dF - F * d2F
+    new = s - 2.0 * F * dF / denominator if denominator > 0.0 else math.nan
+    if not lo <= new <= hi:
+        new = newton if newton_inside else 0.5 * (lo + hi)
+    if abs(new - s) > 0.5 * last:
+        new = 0.5 * (lo + hi)
+    length = abs(new - s)
+    done = not (length > threshold and hi - lo > 2.0 * threshold)
+    return new, lo, hi, length, done
+
+
+@_jit
+def step_many(s, F, dF, d2F, lo, hi, last, tol, newton_constant, done):
+    """:func:`step` for every point of 1-D arrays, in place (done: bool array, set on exit)."""
+    for k in range(s.size):
+        s[k], lo[k], hi[k], last[k], done[k] = step(s[k], F[k], dF[k], d2F[k], lo[k], hi[k], last[k],
+                                                    tol, newton_constant)
+
+
+@_inline
+def _modal(s, work, blocks):
+    """w = e^{-top} exp(-s L) z into work[2] (block log-magnitudes in work[0], unit
+    directions in work[1]), with max block magnitude 1; returns top."""
+    n = work.shape[1]
+    top = -math.inf
+    for i in range(n):
+        if blocks[2, i] != PAIR_SECOND:
+            top = max(top, work[0, i] - s * blocks[0, i])
+    for i in range(n):
+        kind = blocks[2, i]
+        if kind == REAL:
+            work[2, i] = work[1, i] * math.exp(work[0, i] - s * blocks[0, i] - top)
+        elif kind == PAIR_FIRST:
+            g = math.exp(work[0, i] - s * blocks[0, i] - top)
+            c, sn = math.cos(s * blocks[1, i]), math.sin(s * blocks[1, i])
+            work[2, i] = g * (c * work[1, i] - sn * work[1, i + 1])
+            work[2, i + 1] = g * (sn * work[1, i] + c * work[1, i + 1])
+    return top
+
+
+@_inline
+def _quadratic_forms(work, row, H):
+    """(v^T H0 v, v^T H1 v, v^T H2 v), v = work[row], for symmetric H (3, n, n)."""
+    n = work.shape[1]
+    q0 = q1 = q2 = 0.0
+    for i in range(n):
+        a0 = a1 = a2 = 0.0
+        for j in range(i + 1, n):
+            v = work[row, j]
+            a0 += H[0, i, j] * v
+            a1 += H[1, i, j] * v
+            a2 += H[2, i, j] * v
+        v = work[row, i]
+        q0 += v * (H[0, i, i] * v + 2.0 * a0)
+        q1 += v * (H[1, i, i] * v + 2.0 * a1)
+        q2 += v * (H[2, i, i] * v + 2.0 * a2)
+    return q0, q1, q2
+
+
+@_inline
+def residual(s, log_r, work, blocks, H):
+    """(F, F', F'') at s for x = e^{log_r} x^, x^ given by ``_prepare`` in work[lane]."""
+    top = _modal(s, work, blocks)
+    q0, q1, q2 = _quadratic_forms(work, 2, H)
+    m1, m2 = q1 / q0, q2 / q0
+    return log_r + top + 0.5 * math.log(q0), -0.5 * m1, 0.5 * (m2 - m1 * m1)
+
+
+@_inline
+def _prepare(X, k, Vinv, blocks, H, work):
+    """Modal coordinates z of x^ = x / max|x_i|, x = X[k], as block log-magnitudes (work[0])
+    and unit directions (work[1]). Returns (ln max|x_i|, ln ||x||_P); (-inf, -inf) at x = 0."""
+    n = X.shape[1]
+    r = 0.0
+    for j in range(n):
+        r = max(r, abs(X[k, j]))
+    if r == 0.0:
+        return -math.inf, -math.inf
+    for j in range(n):
+        work[2, j] = X[k, j] / r
+    for i in range(n):
+        acc = 0.0
+        for j in range(n):
+            acc += Vinv[i, j] * work[2, j]
+        work[1, i] = acc
+    q0 = _quadratic_forms(work, 1, H)[0]  # ||x^||_P^2 = z^T H0 z
+    for i in range(n):
+        kind = blocks[2, i]
+        if kind == REAL:
+            mag = abs(work[1, i])
+        elif kind == PAIR_FIRST:
+            mag = math.hypot(work[1, i], work[1, i + 1])
+        else:
+            continue
+        work[0, i] = math.log(mag) if mag > 0.0 else -math.inf
+        if mag > 0.0:
+            work[1, i] /= mag
+            if kind == PAIR_FIRST:
+                work[1, i + 1] /= mag
+    log_r = math.log(r)
+    return log_r, log_r + 0.5 * math.log(q0)
+
+
+@_inline
+def _solve_row(X, k, guess, Vinv, V, blocks, H, consts, projection, work):
+    """(ln ||x||_d, evaluations) for x = X[k]; pi_d(x) into projection[k] if projection has rows.
+
+    (-inf, 0) and pi = 0 at x = 0; (NaN, MAX_ITERATIONS) if the iteration did not end.
+    """
+    n = X.shape[1]
+    a, b, tol, newton_constant = consts[0], consts[1], consts[2], consts[3]
+    log_r, log_P = _prepare(X, k, Vinv, blocks, H, work)
+    if log_r == -math.inf:
+        for i in range(projection.shape[1] if projection.shape[0] else 0):
+            projection[k, i] = 0.0
+        return -math.inf, 0
+    # -F' in [a, b] and F(0) = ln ||x||_P: s* lies between ln ||x||_P / b and ln ||x||_P / a,
+    # widened by a rounding allowance (harmless: the bracket only safeguards the steps).
+    s_a, s_b = log_P / a, log_P / b
+    pad = 1e-12 + 1e-9 * abs(s_a)
+    lo, hi = min(s_a, s_b) - pad, max(s_a, s_b) + pad
+    s = guess
+    if not math.isfinite(s):  # the largest root of the blocks taken alone
+        s = -math.inf
+        for i in range(n):
+            if blocks[2, i] != PAIR_SECOND:
+                s = max(s, (log_r + work[0, i] + blocks[3, i]) / blocks[0, i])
+    s = min(max(s, lo), hi)
+    last = hi - lo
+    evaluations, done = 0, False
+    while not done:
+        if evaluations == MAX_ITERATIONS:
+            return math.nan, evaluations
+        F, dF, d2F = residual(s, log_r, work, blocks, H)
+        s, lo, hi, last, done = step(s, F, dF, d2F, lo, hi, last, tol, newton_constant)
+        evaluations += 1
+    if projection.shape[0]:
+        scale = math.exp(log_r + _modal(s, work, blocks))
+        for i in range(n):
+            acc = 0.0
+            for j in range(n):
+                acc += V[i, j] * work[2, j]
+            projection[k, i] = scale * acc
+    return s, evaluations
+
+
+@_jit
+def solve_rows(X, data, guess, log_norm, evaluations, projection, work):
+    """ln ||x_k||_d into log_norm (N,) and the evaluation counts into evaluations (N,) for X (N, n)
+    finite; pi_d(x_k) into projection (N, n) unless it is (0, n). ``work``: (3, n) scratch.
+
+    ``guess`` (N,), or (0,) for none: first iterates (e.g. the previous time step's ln ||x||_d;
+    NaN: the largest root of the modal blocks taken alone). x_k = 0 gives -inf, 0 evaluations and
+    pi = 0; a point that did not converge NaN and MAX_ITERATIONS evaluations.
+    """
+    Vinv, V, blocks, H, consts = data
+    for k in range(X.shape[0]):
+        g = guess[k] if guess.size else math.nan
+        log_norm[k], evaluations[k] = _solve_row(X, k, g, Vinv, V, blocks, H, consts, projection, work)
