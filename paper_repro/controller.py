@@ -31,17 +31,21 @@ mu > -1. For mu = -1, u_h(d(s)x) = u_h(x) for every s: the law is bounded but di
 from __future__ import annotations
 
 import math
-import operator
 from collections.abc import Sequence
+from dataclasses import dataclass
 
 import numpy as np
 
-from paper_repro.errors import ModelError
+from paper_repro import law_kernel
+from paper_repro.errors import ModelError, SolverError
 from paper_repro.hnorm import HomogeneousNorm, as_states
+from paper_repro.hnorm_kernel import MAX_ITERATIONS, ModalData
 
 __all__ = ["LAWS", "HomogeneousController", "gain_from_python_control"]
 
 LAWS = ("proof", "literal")
+
+_NO_GUESS = np.empty(0)
 
 
 def gain_from_python_control(K) -> np.ndarray:
@@ -124,7 +128,10 @@ class HomogeneousController:
             norms.append(distinct[key])
         self._norms = tuple(norms)
         self._k_tilde = np.array([_k_tilde(K=Ks[i], P=Ps[i]) for i in range(n_modes)])
-        self._rows = tuple((_rows(K0s[i]), _rows(Ks[i])) for i in range(n_modes))
+        # the compiled "proof" law of each mode whose Gd is diagonalizable (law_kernel), else None
+        self._kernels = tuple(_ModeKernel.build(K0=K0s[i], K=Ks[i], norm=norms[i]) if law == "proof" else None
+                              for i in range(n_modes))
+        self._buffers = _Buffers.for_sizes(n=n, m=m)
         for arr in (self._K0, self._K, self._P, self._Gd, self._k_tilde):
             arr.setflags(write=False)
 
@@ -187,22 +194,21 @@ class HomogeneousController:
     def __call__(self, x, sigma) -> np.ndarray:
         """u(x, sigma): x (n,) with sigma an int -> (m,); x (N, n) with sigma an int or (N,) ints
         -> (N, m). u(0) = 0."""
-        if self._law == "proof" and _is_single(x, self._n):
-            mode = self._mode(sigma)
-            xl = x.tolist()
-            log_norm, pi = self._norms[mode].point(xl)
-            K0_rows, K_rows = self._rows[mode]
-            mul = operator.mul
-            linear = [sum(map(mul, row, xl)) for row in K0_rows]
-            if log_norm == -math.inf:
-                return np.zeros(self._m)
-            scale = math.exp((1.0 + self._mu) * log_norm)
-            return np.array([a + scale * sum(map(mul, row, pi)) for a, row in zip(linear, K_rows)])
+        if _is_single(x, self._n):
+            kernel = self._kernels[self._mode(sigma)]
+            if kernel is not None:  # the ODE right-hand side's case: skip the general validation
+                if not all(map(math.isfinite, x.tolist())):
+                    raise ModelError("x has non-finite entries (NaN or inf)")
+                return self._law_single(x, kernel)
         X, modes, single = self._validate(x, sigma)
         U = np.empty((X.shape[0], self._m))
         for j, idx in self._groups(modes):
-            Xj = X[idx]
-            U[idx] = Xj @ self._K0[j].T + self._homogeneous_part(Xj, j)
+            Xj = np.ascontiguousarray(X[idx])
+            kernel = self._kernels[j]
+            if kernel is None:
+                U[idx] = Xj @ self._K0[j].T + self._homogeneous_part(Xj, j)
+            else:
+                U[idx] = kernel.law(Xj, mu=self._mu)
         return U[0] if single else U
 
     def homogeneous_part(self, x, sigma) -> np.ndarray:
@@ -261,13 +267,21 @@ class HomogeneousController:
         "literal": with s_e = ln |x| and xi = d(-s_e) x,
             du/dx = K0 + e^{(1+mu)s} K [d(-s_e) + (1+mu) xi grad s - Gd xi x^T / |x|^2].
         """
+        if _is_single(x, self._n):
+            kernel = self._kernels[self._mode(sigma)]
+            xs = x.tolist()
+            if kernel is not None and all(map(math.isfinite, xs)) and any(xs):  # the stiff solver's case
+                return self._jacobian_single(x, kernel)
         X, modes, single = self._validate(x, sigma)
         if np.any(~np.any(X, axis=1)):
             raise ModelError("the control law is not differentiable at x = 0")
         J = np.empty((X.shape[0], self._m, self._n))
         eye = np.eye(self._n)
         for j, idx in self._groups(modes):
-            Xj, norm, Gd, P = X[idx], self._norms[j], self._Gd[j], self._norms[j].P
+            Xj, norm, Gd, P = np.ascontiguousarray(X[idx]), self._norms[j], self._Gd[j], self._norms[j].P
+            if self._kernels[j] is not None:
+                J[idx] = self._kernels[j].jacobian(Xj, mu=self._mu)
+                continue
             ev = norm.evaluate(Xj)
             s, pi = ev.log_norm, ev.projection
             scale = self._scale(s)[:, None, None]
@@ -287,6 +301,26 @@ class HomogeneousController:
         return J[0] if single else J
 
     # ------------------------------------------------------------------ internals
+    def _law_single(self, x: np.ndarray, kernel: _ModeKernel) -> np.ndarray:
+        """u(x) for one finite float64 state (n,) through the compiled law, buffers reused."""
+        b = self._buffers
+        U = np.empty((1, self._m))
+        law_kernel.law_rows(x.reshape(1, -1), kernel.data, kernel.gains, self._mu, _NO_GUESS, U, b.log_norm,
+                            b.evaluations, b.projection, b.work)
+        if b.evaluations[0] >= MAX_ITERATIONS:
+            _check_converged(b.evaluations)
+        return U[0]
+
+    def _jacobian_single(self, x: np.ndarray, kernel: _ModeKernel) -> np.ndarray:
+        """du/dx at one finite nonzero float64 state (n,) through the compiled Jacobian."""
+        b = self._buffers
+        J = np.empty((1, self._m, self._n))
+        law_kernel.jacobian_rows(x.reshape(1, -1), kernel.data, kernel.gains, kernel.KV, kernel.GdP, self._mu, J,
+                                 b.log_norm, b.evaluations, b.projection, b.work, b.rows)
+        if b.evaluations[0] >= MAX_ITERATIONS:
+            _check_converged(b.evaluations)
+        return J[0]
+
     def _scale(self, log_norm: np.ndarray) -> np.ndarray:
         """||x||_d^{1+mu} from ln ||x||_d, with the convention 0 at x = 0 (u(0) = 0) for every mu."""
         with np.errstate(over="ignore", invalid="ignore"):
@@ -345,8 +379,65 @@ def _is_single(x, n: int) -> bool:
     return type(x) is np.ndarray and x.shape == (n,) and x.dtype == np.float64
 
 
-def _rows(M: np.ndarray) -> tuple[tuple[float, ...], ...]:
-    return tuple(tuple(row) for row in M.tolist())
+@dataclass(frozen=True, eq=False)
+class _ModeKernel:
+    """The arrays of ``law_kernel`` for one mode: the norm's modal data, (K0, K), K V, (Gd, P)."""
+
+    data: ModalData
+    gains: np.ndarray
+    KV: np.ndarray
+    GdP: np.ndarray
+
+    @classmethod
+    def build(cls, *, K0: np.ndarray, K: np.ndarray, norm: HomogeneousNorm) -> _ModeKernel | None:
+        """None when Gd is defective (the norm's expm path has no compiled form)."""
+        data = norm.modal_data
+        if data is None:
+            return None
+        return cls(data=data, gains=np.ascontiguousarray(np.stack([K0, K])), KV=np.ascontiguousarray(K @ data.V),
+                   GdP=np.ascontiguousarray(np.stack([norm.Gd, norm.P])))
+
+    def law(self, X: np.ndarray, *, mu: float, guess: np.ndarray | None = None) -> np.ndarray:
+        """u(x_k) (N, m) for X (N, n) C-contiguous and finite."""
+        N, n = X.shape
+        U = np.empty((N, self.gains.shape[1]))
+        evaluations = np.empty(N, dtype=np.int64)
+        law_kernel.law_rows(X, self.data, self.gains, mu, _NO_GUESS if guess is None else guess, U, np.empty(N),
+                            evaluations, np.empty((N, n)), np.empty((3, n)))
+        _check_converged(evaluations)
+        return U
+
+    def jacobian(self, X: np.ndarray, *, mu: float) -> np.ndarray:
+        """du/dx at x_k (N, m, n) for X (N, n) C-contiguous, finite and nonzero."""
+        N, n = X.shape
+        m = self.gains.shape[1]
+        J = np.empty((N, m, n))
+        evaluations = np.empty(N, dtype=np.int64)
+        law_kernel.jacobian_rows(X, self.data, self.gains, self.KV, self.GdP, mu, J, np.empty(N), evaluations,
+                                 np.empty((N, n)), np.empty((3, n)), np.empty((m + 3, n)))
+        _check_converged(evaluations)
+        return J
+
+
+@dataclass(frozen=True, eq=False)
+class _Buffers:
+    """Output and scratch arrays of the single-point law, reused between calls (under the GIL)."""
+
+    log_norm: np.ndarray
+    evaluations: np.ndarray
+    projection: np.ndarray
+    work: np.ndarray
+    rows: np.ndarray
+
+    @classmethod
+    def for_sizes(cls, *, n: int, m: int) -> _Buffers:
+        return cls(log_norm=np.empty(1), evaluations=np.empty(1, dtype=np.int64), projection=np.empty((1, n)),
+                   work=np.empty((3, n)), rows=np.empty((m + 3, n)))
+
+
+def _check_converged(evaluations: np.ndarray) -> None:
+    if evaluations.size and int(evaluations.max()) >= MAX_ITERATIONS:
+        raise SolverError(f"homogeneous norm: no convergence in {MAX_ITERATIONS} iterations (control law)")
 
 
 def _log_euclidean(X: np.ndarray) -> np.ndarray:

@@ -27,7 +27,7 @@ maximum), so |x| from 1e-300 to 1e300 neither overflows nor underflows; ``log`` 
 even where ||x||_d itself is not a finite double.
 
 Paths. A diagonalizable Gd (``Dilation`` methods "diagonal" and "eigen") uses the compiled kernel
-``hnorm_kernel.solve_point`` in real modal coordinates (F, F', F'' in O(n^2) and one exponential per
+``hnorm_kernel.solve_row`` in real modal coordinates (F, F', F'' in O(n^2) and one exponential per
 eigenvalue; no matrix exponential): the same code for one point, a batch, the control law and the
 sampled-data integrator. A defective Gd (Jordan blocks: "expm") evaluates d(-s)x with the stacked
 scipy.linalg.expm of ``Dilation``, vectorized over the batch, and takes its steps with the same rule
@@ -257,7 +257,8 @@ class HomogeneousNorm:
         (1, n) unless it is (0, n): the hot path, with buffers kept between calls."""
         log_norm, evaluations = self._single
         kernel.solve_rows(x.reshape(1, -1), self._modal, _NO_GUESS, log_norm, evaluations, projection, self._work)
-        _check_converged(evaluations)
+        if evaluations[0] >= kernel.MAX_ITERATIONS:
+            _check_converged(evaluations)
         return log_norm[0]
 
     def _solve(self, X: np.ndarray, *, with_projection: bool, guess=None) -> NormEvaluation:
@@ -369,7 +370,7 @@ def _solve_expm(norm: HomogeneousNorm, X: np.ndarray, *, with_projection: bool, 
     XhT = XT / peak
     log_P = log_r + 0.5 * np.log(np.sum((norm.P @ XhT) * XhT, axis=0))  # ln ||x||_P
     s_a, s_b = log_P / norm._a, log_P / norm._b
-    pad = 1e-12 + 1e-9 * np.abs(s_a)  # as in hnorm_kernel.solve_point
+    pad = 1e-12 + 1e-9 * np.abs(s_a)  # as in hnorm_kernel.solve_row
     lo, hi = np.minimum(s_a, s_b) - pad, np.maximum(s_a, s_b) + pad
     full = residual = _PropagateResidual(norm, XhT, log_r)
     s = residual.initial_guess(log_P)

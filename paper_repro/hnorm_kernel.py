@@ -5,9 +5,9 @@ docstring for the bracket and the stopping rule). This module holds, compiled wi
 (``cache=True``: compiled once per machine into ``__pycache__``, later imports load the machine code):
 
 - :func:`step`: the rule that takes one step from F, F', F'' at s (the only copy of the rule);
-- :func:`residual` and :func:`solve_point`: F, F', F'' in real modal coordinates and the whole
-  iteration for one point, used by the single-point path, the batch path (:func:`solve_batch`,
-  a loop over points) and the control law (``controller``), so all of them take the same steps;
+- :func:`residual` and :func:`solve_row`: F, F', F'' in real modal coordinates and the whole
+  iteration for one point, used (inlined) by :func:`solve_rows` (one point or a batch: the same
+  loop), the control law and its Jacobian (``controller``), so all of them take the same steps;
 - :func:`step_many`: :func:`step` on arrays, for the vectorized expm path (defective Gd), whose
   residual is numpy (stacked scipy expm).
 
@@ -36,7 +36,7 @@ from typing import NamedTuple
 import numba
 import numpy as np
 
-__all__ = ["MAX_ITERATIONS", "ModalData", "residual", "solve_batch", "solve_point", "step", "step_many"]
+__all__ = ["MAX_ITERATIONS", "ModalData", "apply_modal", "residual", "solve_row", "solve_rows", "step", "step_many"]
 
 # Halley/Newton converges in 2-4 evaluations here; bisection from the widest bracket a double
 # allows (|s| <= 1e6, width >= tol) needs < 70 halvings. Past this, something is wrong.
@@ -153,7 +153,7 @@ def _quadratic_forms(work, row, H):
 
 @_inline
 def residual(s, log_r, work, blocks, H):
-    """(F, F', F'') at s for x = e^{log_r} x^, x^ given by ``_prepare`` in work[lane]."""
+    """(F, F', F'') at s for x = e^{log_r} x^, x^ given by ``_prepare`` in work[0], work[1]."""
     top = _modal(s, work, blocks)
     q0, q1, q2 = _quadratic_forms(work, 2, H)
     m1, m2 = q1 / q0, q2 / q0
@@ -196,7 +196,7 @@ def _prepare(X, k, Vinv, blocks, H, work):
 
 
 @_inline
-def _solve_row(X, k, guess, Vinv, V, blocks, H, consts, projection, work):
+def solve_row(X, k, guess, Vinv, V, blocks, H, consts, projection, work):
     """(ln ||x||_d, evaluations) for x = X[k]; pi_d(x) into projection[k] if projection has rows.
 
     (-inf, 0) and pi = 0 at x = 0; (NaN, MAX_ITERATIONS) if the iteration did not end.
@@ -250,4 +250,22 @@ def solve_rows(X, data, guess, log_norm, evaluations, projection, work):
     Vinv, V, blocks, H, consts = data
     for k in range(X.shape[0]):
         g = guess[k] if guess.size else math.nan
-        log_norm[k], evaluations[k] = _solve_row(X, k, g, Vinv, V, blocks, H, consts, projection, work)
+        log_norm[k], evaluations[k] = solve_row(X, k, g, Vinv, V, blocks, H, consts, projection, work)
+
+
+@_inline
+def apply_modal(rows, r, s, c, blocks):
+    """rows[r] <- rows[r] e^{c s} exp(-s L) in place, a row vector (n,) in modal coordinates: with V,
+    e^{c s} d(-s) = V (e^{c s} exp(-s L)) V^{-1}, the exponents (c - l) s stay moderate where e^{c s}
+    and d(-s) alone would overflow (c = 1 + mu for the control law's Jacobian)."""
+    n = rows.shape[1]
+    for i in range(n):
+        kind = blocks[2, i]
+        if kind == REAL:
+            rows[r, i] *= math.exp((c - blocks[0, i]) * s)
+        elif kind == PAIR_FIRST:
+            g = math.exp((c - blocks[0, i]) * s)
+            cs, sn = math.cos(s * blocks[1, i]), math.sin(s * blocks[1, i])
+            first, second = rows[r, i], rows[r, i + 1]
+            rows[r, i] = g * (first * cs + second * sn)
+            rows[r, i + 1] = g * (second * cs - first * sn)

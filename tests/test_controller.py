@@ -83,7 +83,8 @@ def test_continuous_at_zero_for_mu_above_minus_one(mu):
     previous = np.inf
     for eps in 10.0 ** np.arange(-2, -301, -30, dtype=float):
         peak = float(np.max(np.linalg.norm(c(eps * v, 0), axis=1)))
-        assert peak <= float(np.max(c.control_bound(eps * v, 0)))
+        # the relative slack of test_control_bound_holds (||pi_d(x)||_P = 1 to ~3e-12)
+        assert peak <= float(np.max(c.control_bound(eps * v, 0))) * (1 + 1e-11)
         assert peak < previous or peak == 0.0  # may underflow to 0 for mu >= 0
         previous = peak
     # at eps = 1e-292, ||x||_d^{1+mu} <= (1e-292)^{(1+mu)/4} (eigenvalues of Gd <= 1 - 3 mu <= 3.7)
