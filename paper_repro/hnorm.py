@@ -48,8 +48,10 @@ import numpy as np
 import scipy.linalg
 
 from paper_repro import hnorm_kernel as kernel
+from paper_repro import validation
 from paper_repro.dilation import Dilation, ScaledVectors, real_square_matrix
 from paper_repro.errors import ModelError, SolverError
+from paper_repro.tolerances import HNORM_RTOL, IDENTITY_RTOL
 
 __all__ = [
     "HomogeneousNorm",
@@ -62,9 +64,8 @@ __all__ = [
     "projection",
 ]
 
-# Symmetry of P is checked at the package's identity tolerance (DESIGN.md, "Tolerances"); P is
-# then replaced by (P + P^T)/2.
-SYMMETRY_RTOL = 1e-9
+# Symmetry of P is checked at the package's identity tolerance; P is then replaced by (P + P^T)/2.
+SYMMETRY_RTOL = IDENTITY_RTOL
 
 _EPS = float(np.finfo(float).eps)
 _LOG_MAX = math.log(float(np.finfo(float).max))
@@ -112,7 +113,7 @@ class HomogeneousNorm:
     gives the smallest eigenvalue.
     """
 
-    def __init__(self, *, Gd, P, tol: float = 1e-12, method: str | None = None):
+    def __init__(self, *, Gd, P, tol: float = HNORM_RTOL, method: str | None = None):
         G, Pm, tol = _validated(Gd, P, tol)
         Q = Pm @ G + G.T @ Pm
         lam_Q = float(np.linalg.eigvalsh(Q)[0])
@@ -459,7 +460,7 @@ def _norm_for(Gd, P, tol) -> HomogeneousNorm:
     return _cached(key_G, key_P, G.shape[0], _positive_tolerance(tol))
 
 
-def hnorm(x, Gd, P, *, tol: float = 1e-12) -> float | np.ndarray:
+def hnorm(x, Gd, P, *, tol: float = HNORM_RTOL) -> float | np.ndarray:
     """||x||_d for d(s) = exp(s Gd) and ||y||_P = sqrt(y^T P y): float for x (n,), (N,) for (N, n).
 
     hnorm(0) == 0. Raises ModelError (a ValueError) when P is not symmetric positive definite or
@@ -469,22 +470,22 @@ def hnorm(x, Gd, P, *, tol: float = 1e-12) -> float | np.ndarray:
     return _norm_for(Gd, P, tol)(x)
 
 
-def log_hnorm(x, Gd, P, *, tol: float = 1e-12) -> float | np.ndarray:
+def log_hnorm(x, Gd, P, *, tol: float = HNORM_RTOL) -> float | np.ndarray:
     """ln ||x||_d (finite for every finite x != 0, -inf at 0); shapes as ``hnorm``."""
     return _norm_for(Gd, P, tol).log(x)
 
 
-def projection(x, Gd, P, *, tol: float = 1e-12) -> np.ndarray:
+def projection(x, Gd, P, *, tol: float = HNORM_RTOL) -> np.ndarray:
     """pi_d(x) = d(-ln ||x||_d) x, with ||pi_d(x)||_P = 1 for x != 0 and pi_d(0) = 0."""
     return _norm_for(Gd, P, tol).projection(x)
 
 
-def gradient(x, Gd, P, *, tol: float = 1e-12) -> np.ndarray:
+def gradient(x, Gd, P, *, tol: float = HNORM_RTOL) -> np.ndarray:
     """d||x||_d/dx (proof of theorem:free_disturbances); same shape as x; ModelError at x = 0."""
     return _norm_for(Gd, P, tol).gradient(x)
 
 
-def hnorm_bisection(x, Gd, P, *, tol: float = 1e-12) -> float | np.ndarray:
+def hnorm_bisection(x, Gd, P, *, tol: float = HNORM_RTOL) -> float | np.ndarray:
     """Reference ||x||_d by plain bisection on s with scipy.linalg.expm at every step.
 
     Independent of the Newton solver and of ``Dilation``: the bracket is found by doubling from
@@ -524,8 +525,9 @@ def as_states(x, *, n: int) -> tuple[np.ndarray, bool]:
     """A state (n,) or a batch (N, n) of real finite numbers as a float (N, n) array, and whether
     a single state was given. Raises ModelError naming what is wrong (dtype, shape, NaN/inf)."""
     X = np.asarray(x)
-    if X.dtype.kind not in "iuf":
-        raise ModelError(f"x must be a real numeric array, got dtype {X.dtype}")
+    if X.dtype.kind not in "iuf":  # the package's rules for other input (paper_repro.validation)
+        X = (validation.real_vector(x, name="x", bounded=False) if X.ndim == 1 else
+             validation.real_matrix(x, name="x", bounded=False))
     if X.ndim not in (1, 2) or X.shape[-1] != n:
         raise ModelError(f"x must have shape ({n},) or (N, {n}), got {X.shape}")
     X = X.astype(float, copy=False)

@@ -35,6 +35,7 @@ from sympy.polys.matrices import DomainMatrix
 
 from .errors import ModelError, MuNotAdmissibleError, NoCommonDilationError
 from .model import SwitchedLinearSystem
+from .tolerances import EIGENVALUE_ZERO_RTOL, IDENTITY_RTOL
 
 __all__ = [
     "Equation",
@@ -49,13 +50,12 @@ __all__ = [
     "generator",
     "admissible_mu",
     "identity_residuals",
+    "RESIDUAL_FORMULAS",
     "homogenize",
 ]
 
 #: Relative residual below which the numeric least-squares solution counts as a solution.
-#: The equations have O(1) integer-like coefficients for the systems at hand; 1e-9 relative
-#: (DESIGN.md's tolerance for equation residuals) leaves ~6 digits of room above rounding.
-RESIDUAL_TOL = 1e-9
+RESIDUAL_TOL = IDENTITY_RTOL
 
 
 @dataclass(frozen=True)
@@ -332,7 +332,7 @@ def admissible_mu(G0: np.ndarray | sympy.Matrix) -> MuInterval:
     a = lam.real
     # tiny real parts are rounding of exact zeros: they impose no bound
     scale = max(1.0, float(np.max(np.abs(lam))))
-    pos, neg = a[a > 1e-12 * scale], a[a < -1e-12 * scale]
+    pos, neg = a[a > EIGENVALUE_ZERO_RTOL * scale], a[a < -EIGENVALUE_ZERO_RTOL * scale]
     return MuInterval(
         lower=float(np.max(-1 / pos)) if pos.size else -np.inf,
         upper=float(np.min(-1 / neg)) if neg.size else np.inf,
@@ -357,7 +357,20 @@ class IdentityResiduals:
     exact_nilpotent: bool | None = None
 
     def holds(self, tol: float = RESIDUAL_TOL) -> bool:
+        """Whether every residual is <= ``tol`` (default RESIDUAL_TOL, tolerances.IDENTITY_RTOL)."""
         return max(self.commutator, self.Gd_B, self.nilpotency) <= tol
+
+    def rows(self) -> tuple[tuple[str, float, str], ...]:
+        """(field, value, formula with its label) for each residual, in the order of the fields."""
+        return tuple((name, getattr(self, name), RESIDUAL_FORMULAS[name]) for name in RESIDUAL_FORMULAS)
+
+
+#: What each field of IdentityResiduals measures (the design file's check descriptions).
+RESIDUAL_FORMULAS = {
+    "commutator": "||A0 Gd - (Gd + mu I) A0||_F / (||A0||_F ||Gd||_F) (eq:homogeneous_identities)",
+    "Gd_B": "||Gd B - B||_F / ||B||_F (eq:homogeneous_identities)",
+    "nilpotency": "||A0^n||_F / ||A0||_F^n (Lemma lem:Matrix)",
+}
 
 
 def identity_residuals(*, A0: np.ndarray, B: np.ndarray, Gd: np.ndarray, mu: float) -> IdentityResiduals:
