@@ -11,6 +11,7 @@ Each scanner is also run on a made-up text it must reject, so the checks can fai
 from __future__ import annotations
 
 import argparse
+import fnmatch
 import importlib.util
 import re
 import shlex
@@ -53,13 +54,29 @@ def named_paths(text: str) -> set[str]:
     return out
 
 
+def _repository_paths() -> set[str]:
+    """Every file and directory of the repository (relative, posix; directories with a slash)."""
+    out = set()
+    for p in ROOT.rglob("*"):
+        rel = p.relative_to(ROOT)
+        if rel.parts[0] in (".git", ".venv", "build") or "__pycache__" in rel.parts or rel.parts[0].endswith(".egg-info"):
+            continue
+        out.add(rel.as_posix() + ("/" if p.is_dir() else ""))
+    return out
+
+
+REPOSITORY = _repository_paths()
+
+
 def missing_paths(text: str, base: Path) -> list[str]:
+    """Named paths that are not in the repository: relative to the root, to ``base``, or (a module
+    named by its short path, as the README's layout does) the end of a path in the repository."""
+    prefix = base.relative_to(ROOT).as_posix() + "/" if base != ROOT else ""
     out = []
     for t in sorted(named_paths(text)):
-        if "*" in t:
-            if not list(base.glob(t)):
-                out.append(t)
-        elif not (base / t).exists() and not (ROOT / t).exists():
+        if t.startswith("."):
+            continue  # an extension (`.csv`) or a file made by make (`.venv`)
+        if not any(fnmatch.fnmatch(p, pat) for p in REPOSITORY for pat in (t, prefix + t, "*/" + t)):
             out.append(t)
     return out
 
@@ -68,7 +85,7 @@ def command_errors(text: str) -> list[str]:
     """Commands in backticks: `make X`, `paper-repro CMD --opt ...`, `python -m MOD ...`."""
     out = []
     for cmd in re.findall(r"`((?:make|paper-repro|python -m|\.venv/bin/python -m) [^`]*)`", text):
-        words = shlex.split(cmd.replace("|", " "))
+        words = [w.strip("[]()") for w in shlex.split(cmd.replace("|", " "))]
         if words[0] == "make":
             out += [f"{cmd}: no make target {w}" for w in words[1:] if w not in MAKE_TARGETS and "=" not in w]
         elif words[0] == "paper-repro":

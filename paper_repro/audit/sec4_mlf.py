@@ -30,7 +30,7 @@ __all__ = ["sddt_dwell_time_formula", "adt_gamma_at_mu_zero"]
                "gamma [c2^{-mu} v^{-mu} + mu rho_min tau] < c1^{-mu} v^{-mu} for mu < 0 and "
                "gamma / (c2^{-mu} v^{-mu} + mu rho_min tau) < c1^{mu} v^{mu} for mu > 0 (both linear in tau), and "
                "compare the bound with the printed one (simplified difference). Verdict: holds if both agree, fails "
-               "otherwise. paper_repro.analysis.state_dependent_dwell_time uses the derived bound and reports the "
+               "otherwise. paper_repro.dwell.state_dependent_dwell_time uses the derived bound and reports the "
                "printed one as tau_printed.")
 def sddt_dwell_time_formula() -> Result:
     c1, c2, g, rho, v, tau = sympy.symbols("c1 c2 gamma rho_min v tau", positive=True)
