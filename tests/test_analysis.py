@@ -75,7 +75,8 @@ def test_uniform_time_and_the_printed_nfxts_time(mu):
     quad, _ = scipy.integrate.quad(lambda v: 1.0 / (rho * v ** (1 + mu)), r, np.inf, epsabs=0, epsrel=1e-10)
     assert bounds.fixed_time_to_level(r, mu=mu, rho=rho) == pytest.approx(quad, rel=1e-8)
     t_printed = bounds.printed_nfxts_time(mu=mu, rho=rho)
-    assert t_printed == pytest.approx(bounds.fixed_time_to_level(1.0, mu=mu, rho=rho), rel=1e-15)
+    assert t_printed == pytest.approx(1.0 / (mu * rho), rel=1e-15)
+    assert bounds.fixed_time_to_level(1.0, mu=mu, rho=rho) == pytest.approx(t_printed, rel=1e-15)
     v_at_printed = _integrate(1e6, np.array([0.0, t_printed]), mu=mu, eta=rho)[-1]
     assert v_at_printed > r
 
@@ -83,7 +84,9 @@ def test_uniform_time_and_the_printed_nfxts_time(mu):
 def test_convergence_summary_and_rate_errors():
     c = bounds.convergence(2.0, mu=1.0, rho=1.0, kappa=0.5, level=0.5)
     assert (c.regime, c.label, c.eta) == ("nearly fixed-time", "eq:nearly_fixed_time_stability", 0.5)
-    assert c.uniform_time_to_level == bounds.fixed_time_to_level(0.5, mu=1.0, rho=1.0, kappa=0.5)
+    # r^{-mu} / (mu eta) = 0.5^{-1} / (1 * 0.5); the same time from v0 = 2: (0.5^{-1} - 2^{-1}) / 0.5
+    assert c.uniform_time_to_level == pytest.approx(4.0, rel=1e-15) and c.time_to_level == pytest.approx(3.0, rel=1e-15)
+    assert c.settling_time == math.inf and c.printed_time == pytest.approx(2.0, rel=1e-15)
     with pytest.raises(HypothesisError, match="kappa in"):
         bounds.decay_rate(rho=1.0, kappa=1.0)
     with pytest.raises(ModelError):

@@ -259,9 +259,10 @@ def test_batch_equals_per_point_loop(reading):
 def test_lyapunov_is_the_homogeneous_norm_of_each_mode():
     c = law(-0.3, modes=2)
     X = states(10, seed=13)
-    for j in range(2):
-        N = HomogeneousNorm(Gd=generator(-0.3), P=monotone_P(generator(-0.3), seed=j))
-        np.testing.assert_allclose(c.lyapunov(X, j), N(X), rtol=1e-15)
+    for j in range(2):  # by definition: ||d(-ln V) x||_P = 1 with mode j's P (not another mode's)
+        V, P, d = c.lyapunov(X, j), monotone_P(generator(-0.3), seed=j), Dilation(generator(-0.3))
+        Z = np.einsum("kij,kj->ki", d.matrix(-np.log(V)), X)
+        np.testing.assert_allclose(np.einsum("ki,ij,kj->k", Z, P, Z), 1.0, rtol=1e-10)
     common = HomogeneousController(K0=[K0, K0], K=[K_ARBITRARY, K_ARBITRARY],
                                    P=[monotone_P(generator(-0.3))] * 2, Gd=generator(-0.3), mu=-0.3)
     assert common.norms[0] is common.norms[1]  # one norm object for a common P

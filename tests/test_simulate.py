@@ -110,7 +110,7 @@ def test_one_mode_matches_expm(one_mode, method):
     err = np.max(np.abs(res.x - exact(one_mode["Acl"], one_mode["x0"], res.t)))
     assert err <= 1e3 * rtol * np.max(np.abs(one_mode["x0"])), (method, err)
     assert res.t[0] == 0 and res.t[-1] == 4.0 and res.stop_reason == "t_final"
-    assert res.method == (method if method != "auto" else res.method) and res.n_steps > 0
+    assert res.method == ("LSODA" if method == "auto" else method) and res.n_steps > 0
     assert res.n_rhs_evals >= res.n_steps
     np.testing.assert_allclose(res.u, res.x @ one_mode["K"].T, rtol=0, atol=1e-14 * np.max(np.abs(res.u)))
 
@@ -303,7 +303,7 @@ def test_exact_jacobian_is_used(one_mode, method):
     law = LinearLawWithJacobian(one_mode["law"].K, one_mode["law"].P)
     res = simulate([(one_mode["A"], one_mode["B"])], law, x0=one_mode["x0"], t_final=2.0, method=method)
     assert res.jacobian == "exact"
-    assert res.n_jac_evals >= (0 if method == "LSODA" else 1)  # LSODA in Adams mode needs none
+    assert res.n_jac_evals == 0 if method == "LSODA" else res.n_jac_evals >= 1  # nonstiff: LSODA stays Adams
     assert np.max(np.abs(res.x - exact(one_mode["Acl"], one_mode["x0"], res.t))) <= 1e3 * 1e-9 * 2.0
     with pytest.raises(ModelError, match="jacobian"):
         simulate([(one_mode["A"], one_mode["B"])], one_mode["law"], x0=one_mode["x0"], t_final=1.0,

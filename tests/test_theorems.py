@@ -239,7 +239,7 @@ def test_theorem1_item1_on_generated_systems(g, sign, t):
     mu = degree(g, sign)
     check_item1(g.system, G0, Y0, mu)
     interval = admissible_mu(sol.numeric.G0)
-    assert interval.contains(mu) and interval.contains(small) if np.isfinite(small) else True
+    assert interval.contains(mu) and interval.contains(small)
 
 
 def test_broken_theorem1_item1_uncontrollable_mode_gives_singular_G0_minus_I():
@@ -375,7 +375,7 @@ def test_theorem1_decay_settling_and_control_bound_along_random_switching(case):
     sample), eq:finite_time_stability (the settle time to 1e-6 V0 is below V0^{-mu}/(-mu rho)),
     and eq:control_bound (|u| <= |K0 x| + k_tilde ||x||_d^{1+mu}, 1e-9 relative) at every sample."""
     g, d, ctrl, res = trajectory(case)
-    assert res.switch_times.size >= (5 if g.system.N > 1 else 0)
+    assert res.switch_times.size >= 5 if g.system.N > 1 else res.switch_times.size == 0
     assert res.stop_reason == "settled", res.message
     assert decay.check_decay(**common_record(res), restart_at_switches=False, mu=d.mu, rho=d.rho).holds
     # the settle event puts the last sample on V = threshold to brentq's accuracy: 1e-9 relative slack
@@ -552,6 +552,8 @@ def test_cor_sddt_state_dependent_dwell_time(case):
     at_switch = [ref(res.x[np.flatnonzero(res.t == t)[0]]) for t in res.switch_times]
     if len(at_switch) >= 2:
         assert np.all(np.diff(at_switch) < 0)
+    else:  # tau(x0) exceeds the first mode's settling time (both scale as ||x0||^{-mu}): no switch at any x0
+        assert res.switch_times.size == 0 and res.settled_at <= tau(x0, 0)
 
 
 def test_theorem3_design_really_needs_multiple_lyapunov_functions():
