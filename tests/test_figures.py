@@ -165,3 +165,62 @@ def test_formatting_helpers():
     assert fig_tables._tex_escape("a_b^{c} & 5%") == r"a\_b\textasciicircum{}\{c\} \& 5\%"
     assert fig_tables._cell(np.array([[1.0, -0.0], [2.5, 1e-7]]), fmt="md") == "[1, 0; 2.5, 1e-07]"
     assert fig_tables._cell(True, fmt="csv") == "yes" and fig_tables._cell(None, fmt="tex") == ""
+
+
+def _lines(ax) -> dict[str, tuple[np.ndarray, np.ndarray]]:
+    return {line.get_label(): (np.asarray(line.get_xdata(), float), np.asarray(line.get_ydata(), float))
+            for line in ax.get_lines()}
+
+
+def test_signal_figure_plots_the_documented_switching_signal():
+    """fig:signal1 rendered: each axis holds one step line whose corners are the periodic schedule
+    (mode 0, 1, 0, ... every SWITCHING_PERIOD seconds from t = 0 to the horizon), independently rebuilt."""
+    import matplotlib
+
+    from paper_repro import scenarios
+    from paper_repro.figures import signal
+
+    with matplotlib.rc_context(style.STYLE):
+        fig = signal.draw_signal()
+    try:
+        for ax, k in zip(fig.axes, (1, 2)):
+            (t, y), = _lines(ax).values()
+            T, horizon = scenarios.SWITCHING_PERIOD, scenarios.HORIZON[k]
+            starts = np.arange(0.0, horizon, T)
+            np.testing.assert_allclose(t, np.append(starts, horizon), rtol=0, atol=1e-12)
+            np.testing.assert_array_equal(y, np.append(np.arange(starts.size) % 2, (starts.size - 1) % 2))
+            assert ax.get_xlim() == (0.0, horizon)
+    finally:
+        matplotlib.pyplot.close(fig)
+
+
+def test_lyapunov_figure_plots_the_runs_and_their_envelopes():
+    """lyapunov_ex1 rendered: the V(t) curves are the simulated V of each variant (positive samples,
+    the log axis drops zeros) and the dashed bounds are (V(0)^(-mu) + mu rho t)^(-1/mu), computed
+    here from the formula, clipped at 0 where the bracket is negative (mu < 0)."""
+    import matplotlib
+
+    from paper_repro import scenarios
+    from paper_repro.figures import lyapunov, variants
+
+    with matplotlib.rc_context(style.STYLE):
+        fig, texts = lyapunov.draw_lyapunov(k=1)
+    try:
+        lines = _lines(fig.axes[0])
+        for v, name in ((scenarios.rederived_variant(1), "re-derived"),
+                        (variants.published(1)[0], f"published ({variants.reading_tags(variants.published(1)[0])})")):
+            res = scenarios.run(v, disturbed=False)
+            t, y = lines[f"{name}: V(t)"]
+            keep = res.V > 0
+            np.testing.assert_array_equal(t, res.t[keep])
+            np.testing.assert_array_equal(y, res.V[keep])
+            rho = float(np.min(v.rho))
+            (tb, yb), = [xy for label, xy in lines.items() if label.startswith(f"{name}: bound")]
+            grid = np.linspace(0.0, scenarios.HORIZON[1], 2001)
+            with np.errstate(divide="ignore"):
+                expected = np.maximum(res.V[0] ** (-v.mu) + v.mu * rho * grid, 0.0) ** (-1.0 / v.mu)
+            np.testing.assert_array_equal(tb, grid[expected > 0])
+            np.testing.assert_allclose(yb, expected[expected > 0], rtol=1e-12)
+        assert len(texts) == 2 and all("the bound from V(0)" in s for s in texts)
+    finally:
+        matplotlib.pyplot.close(fig)

@@ -18,7 +18,7 @@ from .plots import Curve, log_curves_figure
 from .style import Artifact, save
 from .variants import Outcome, published, reading_tags, rho_text, setup_text
 
-__all__ = ["DecaySummary", "decay_summary", "figure_lyapunov", "render"]
+__all__ = ["DecaySummary", "decay_summary", "draw_lyapunov", "figure_lyapunov", "render"]
 
 
 @dataclass(frozen=True)
@@ -48,8 +48,10 @@ def decay_summary(res: SimulationResult, *, mu: float, rho: float) -> DecaySumma
                         settling_bound=bounds.settling_time(res.V[0], mu=mu, rho=rho) if mu < 0 else None)
 
 
-def figure_lyapunov(*, k: int, outdir: Path) -> list[Artifact]:
-    """V(t) = ||x||_{d,sigma(t)} without disturbance, re-derived and published (primary), with the bound."""
+def draw_lyapunov(*, k: int) -> tuple:
+    """(figure, texts): V(t) = ||x||_{d,sigma(t)} of Example k without disturbance, re-derived (C0) and
+    published (primary reading, C3), each with the envelope of eq:lyapunov_decay from its V(0)
+    (dashed, on 2001 points of the horizon); ``texts`` says per variant what the checks found."""
     rv, pv = scenarios.rederived_variant(k), published(k)[0]
     curves, texts = [], []
     for v, color in ((rv, "C0"), (pv, "C3")):
@@ -65,6 +67,13 @@ def figure_lyapunov(*, k: int, outdir: Path) -> list[Artifact]:
                      f"{decay_summary(res, mu=v.mu, rho=rho).describe()}; {rho_text(v)}")
     fig = log_curves_figure(k=k, curves=curves, ylabel=r"$V(t) = \|x(t)\|_{d,\sigma(t)}$",
                             title=f"Example {k}: homogeneous norm of the active mode vs eq:lyapunov_decay")
+    return fig, texts
+
+
+def figure_lyapunov(*, k: int, outdir: Path) -> list[Artifact]:
+    """lyapunov_ex{k}.png, .pdf: :func:`draw_lyapunov` with its caption."""
+    rv, pv = scenarios.rederived_variant(k), published(k)[0]
+    fig, texts = draw_lyapunov(k=k)
     caption = (f"Example {k}, both variants: V(t) = ||x(t)||_d,sigma(t), the homogeneous norm of the active mode "
                f"(log axis), without "
                f"disturbance, against the bound of eq:lyapunov_decay integrated from V(0), v(t) = (V(0)^(-mu) + mu rho t)"

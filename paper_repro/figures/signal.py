@@ -10,11 +10,12 @@ import numpy as np
 from .. import paper, scenarios
 from .style import Artifact, save
 
-__all__ = ["figure_signal", "render"]
+__all__ = ["draw_signal", "figure_signal", "render"]
 
 
-def figure_signal(*, outdir: Path) -> list[Artifact]:
-    """fig:signal1: sigma(t) of scenarios.switching_signal(k) on each example's horizon."""
+def draw_signal():
+    """The figure of fig:signal1: one axis per example, sigma(t) of scenarios.switching_signal(k) as a
+    step line over the example's horizon (mode indices 0, 1, ... as the paper's caption numbers them)."""
     fig, axes = plt.subplots(2, 1, figsize=(6.4, 3.6))
     for ax, k in zip(axes, (1, 2)):
         sched = scenarios.switching_signal(k).schedule(scenarios.HORIZON[k])
@@ -27,6 +28,12 @@ def figure_signal(*, outdir: Path) -> list[Artifact]:
         ax.set_title(f"Example {k} (horizon {sched.t_final:g} s, {sched.switch_times.size} switches)")
     axes[-1].set_xlabel("t [s]")
     fig.tight_layout()
+    return fig
+
+
+def figure_signal(*, outdir: Path) -> list[Artifact]:
+    """fig:signal1 (fig_signal1.png, .pdf): :func:`draw_signal` with its caption."""
+    fig = draw_signal()
     caption = (f"Switching signal used for both examples (fig:signal1). The paper's image is not in the source "
                f"({paper.SWITCHING_SIGNAL.note}) The signal is our documented choice "
                f"(paper_repro.scenarios): periodic, each subsystem for T = {scenarios.SWITCHING_PERIOD:g} s in turn, "
