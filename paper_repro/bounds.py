@@ -21,30 +21,40 @@ from dataclasses import dataclass
 import numpy as np
 
 from paper_repro.errors import HypothesisError, ModelError
+from paper_repro.validation import real_number
 
 __all__ = ["Convergence", "convergence", "decay_rate", "envelope", "fixed_time_to_level", "printed_nfxts_time",
-           "real_parameter", "settling_time", "time_to_level"]
-
-
-def real_parameter(value, name: str) -> float:
-    """``value`` as a finite float; ModelError naming ``name`` otherwise."""
-    try:
-        v = float(value)
-    except (TypeError, ValueError) as exc:
-        raise ModelError(f"{name} must be a real number, got {value!r}") from exc
-    if not math.isfinite(v):
-        raise ModelError(f"{name} must be finite, got {v}")
-    return v
-
+           "settling_time", "time_to_level"]
 
 
 def decay_rate(*, rho: float, kappa: float = 0.0) -> float:
     """eta = rho - kappa of Theorem thm:disturbances (kappa = 0: the undisturbed eq:lyapunov_decay).
 
-    ModelError for rho <= 0 or kappa < 0; HypothesisError when kappa >= rho (the theorem needs
-    kappa in (0, rho), i.e. eta > 0).
+    Parameters
+    ----------
+    rho : float
+        Decay rate of eq:lyapunov_decay, > 0.
+    kappa : float
+        Disturbance constant of eq:dis_con, >= 0.
+
+    Returns
+    -------
+    float
+        eta = rho - kappa > 0.
+
+    Raises
+    ------
+    ModelError
+        rho <= 0, kappa < 0 or a value that is not a finite real number.
+    HypothesisError
+        kappa >= rho: the theorem needs kappa in (0, rho), i.e. eta > 0.
+
+    Examples
+    --------
+    >>> decay_rate(rho=2.0, kappa=0.5)
+    1.5
     """
-    rho, kappa = real_parameter(rho, "rho"), real_parameter(kappa, "kappa")
+    rho, kappa = real_number(rho, name="rho"), real_number(kappa, name="kappa")
     if rho <= 0:
         raise ModelError(f"rho must be positive, got {rho:g}")
     if kappa < 0:
@@ -58,10 +68,35 @@ def decay_rate(*, rho: float, kappa: float = 0.0) -> float:
 def envelope(t, *, v0, mu: float, rho: float, kappa: float = 0.0) -> np.ndarray:
     """The solution v(t) of v' = -eta v^{1+mu}, v(0) = v0, eta = rho - kappa (eq:lyapunov_decay integrated).
 
-    ``t`` (K,) times >= 0 since the start; ``v0`` a scalar or an array broadcasting with ``t``
-    (v0 = inf is allowed for mu > 0: the uniform bound (mu eta t)^{-1/mu}). Returns float (K,).
+    v(t) = (v0^{-mu} + mu eta t)^{-1/mu} for mu != 0 (0 once the bracket is <= 0, mu < 0) and
+    v(t) = e^{-eta t} v0 for mu = 0 (eq:exp_stability).
+
+    Parameters
+    ----------
+    t : array_like, shape (K,)
+        Times >= 0 since the start of the bound.
+    v0 : float or array_like
+        Initial value(s) >= 0, broadcasting with ``t``; inf is allowed for mu > 0 (the bound uniform in
+        v0, (mu eta t)^{-1/mu}).
+    mu, rho, kappa : float
+        Degree, decay rate and disturbance constant.
+
+    Returns
+    -------
+    ndarray
+        v(t), float, the broadcast shape of ``t`` and ``v0``.
+
+    Raises
+    ------
+    ModelError
+        Negative or non-finite times, v0 < 0, or bad parameters; HypothesisError for kappa >= rho.
+
+    Examples
+    --------
+    >>> envelope([0.0, 0.5, 1.0, 2.0], v0=1.0, mu=-0.5, rho=1.0)  # settles at v0^{1/2} / (1/2) = 2
+    array([1.    , 0.5625, 0.25  , 0.    ])
     """
-    mu = real_parameter(mu, "mu")
+    mu = real_number(mu, name="mu")
     eta = decay_rate(rho=rho, kappa=kappa)
     t = np.asarray(t, dtype=float)
     v0 = np.asarray(v0, dtype=float)
@@ -80,13 +115,38 @@ def envelope(t, *, v0, mu: float, rho: float, kappa: float = 0.0) -> np.ndarray:
 def time_to_level(v0: float, level: float, *, mu: float, rho: float, kappa: float = 0.0) -> float:
     """Time for the solution of v' = -eta v^{1+mu} to decrease from v0 to ``level``.
 
-    (level^{-mu} - v0^{-mu}) / (mu eta) for mu != 0, ln(v0/level)/eta for mu = 0; 0 when
-    level >= v0; inf when the level is never reached (level = 0 with mu >= 0). v0 = inf is allowed
-    for mu > 0 (the bound uniform in v0).
+    (level^{-mu} - v0^{-mu}) / (mu eta) for mu != 0 and ln(v0/level) / eta for mu = 0; 0 when
+    level >= v0; inf when the level is never reached (level = 0 with mu >= 0).
+
+    Parameters
+    ----------
+    v0 : float
+        Initial value >= 0; inf is allowed for mu > 0 (the time uniform in v0).
+    level : float
+        Target level >= 0.
+    mu, rho, kappa : float
+        Degree, decay rate and disturbance constant.
+
+    Returns
+    -------
+    float
+        The time, in the units of 1/eta.
+
+    Raises
+    ------
+    ModelError
+        v0 < 0, level < 0, v0 = inf with mu <= 0, or bad parameters.
+
+    Examples
+    --------
+    >>> time_to_level(4.0, 1.0, mu=1.0, rho=1.0)  # (1 - 1/4) / 1
+    0.75
+    >>> time_to_level(4.0, 0.0, mu=-0.5, rho=1.0)  # the settling time 4^{1/2} / (1/2)
+    4.0
     """
-    mu = real_parameter(mu, "mu")
+    mu = real_number(mu, name="mu")
     eta = decay_rate(rho=rho, kappa=kappa)
-    v0, level = float(v0), real_parameter(level, "level")
+    v0, level = float(v0), real_number(level, name="level")
     if not (v0 >= 0) or level < 0:
         raise ModelError(f"need v0 >= 0 and level >= 0, got v0 = {v0}, level = {level}")
     if v0 == math.inf and mu <= 0:
@@ -102,13 +162,59 @@ def time_to_level(v0: float, level: float, *, mu: float, rho: float, kappa: floa
 
 
 def settling_time(v0: float, *, mu: float, rho: float, kappa: float = 0.0) -> float:
-    """eq:finite_time_stability (with t0 = 0): T(x0) <= v0^{-mu}/(-mu eta) for mu < 0; inf for mu >= 0."""
+    """eq:finite_time_stability with t0 = 0: T(x0) <= v0^{-mu} / (-mu eta) for mu < 0; inf for mu >= 0.
+
+    Parameters
+    ----------
+    v0 : float
+        ||x0||_d >= 0.
+    mu, rho, kappa : float
+        Degree, decay rate and disturbance constant (eta = rho - kappa, Theorem thm:disturbances).
+
+    Returns
+    -------
+    float
+        The bound on the settling time (inf when mu >= 0: no finite-time convergence).
+
+    Raises
+    ------
+    ModelError
+        Bad parameters; HypothesisError for kappa >= rho.
+
+    Examples
+    --------
+    >>> settling_time(2.0, mu=-1.0, rho=4.0)
+    0.5
+    """
     return time_to_level(v0, 0.0, mu=mu, rho=rho, kappa=kappa)
 
 
 def fixed_time_to_level(level: float, *, mu: float, rho: float, kappa: float = 0.0) -> float:
-    """For mu > 0, the time after which v <= level for every v0: level^{-mu}/(mu eta) (uniform in v0)."""
-    if real_parameter(mu, "mu") <= 0:
+    """For mu > 0, the time after which v <= level for every v0: level^{-mu} / (mu eta).
+
+    Parameters
+    ----------
+    level : float
+        The level r > 0 of eq:nearly_fixed_time_stability.
+    mu, rho, kappa : float
+        Degree (> 0), decay rate and disturbance constant.
+
+    Returns
+    -------
+    float
+        The time, uniform in v0.
+
+    Raises
+    ------
+    ModelError
+        mu <= 0 (no bound uniform in v0 exists) or bad parameters.
+
+    Examples
+    --------
+    >>> fixed_time_to_level(0.5, mu=1.0, rho=1.0)
+    2.0
+    """
+    if real_number(mu, name="mu") <= 0:
         raise ModelError(f"a bound uniform in v0 exists only for mu > 0, got mu = {mu}")
     return time_to_level(math.inf, level, mu=mu, rho=rho, kappa=kappa)
 
@@ -116,9 +222,30 @@ def fixed_time_to_level(level: float, *, mu: float, rho: float, kappa: float = 0
 def printed_nfxts_time(*, mu: float, rho: float, kappa: float = 0.0) -> float:
     """The time 1/(mu rho) printed in eq:nearly_fixed_time_stability (1/(mu eta) in thm:disturbances).
 
-    It is ``fixed_time_to_level(1, ...)``: the printed statement "for any r > 0" holds for r >= 1 only.
+    It equals ``fixed_time_to_level(1, ...)``: the printed statement "for any r > 0" holds for r >= 1
+    only.
+
+    Parameters
+    ----------
+    mu, rho, kappa : float
+        Degree (> 0), decay rate and disturbance constant.
+
+    Returns
+    -------
+    float
+        1 / (mu eta).
+
+    Raises
+    ------
+    ModelError
+        mu <= 0 (the equation is stated for mu > 0) or bad parameters.
+
+    Examples
+    --------
+    >>> printed_nfxts_time(mu=1.0, rho=1.0) == fixed_time_to_level(1.0, mu=1.0, rho=1.0)
+    True
     """
-    if real_parameter(mu, "mu") <= 0:
+    if real_number(mu, name="mu") <= 0:
         raise ModelError(f"eq:nearly_fixed_time_stability is stated for mu > 0, got mu = {mu}")
     return 1.0 / (mu * decay_rate(rho=rho, kappa=kappa))
 
@@ -147,8 +274,34 @@ class Convergence:
 
 
 def convergence(v0: float, *, mu: float, rho: float, kappa: float = 0.0, level: float | None = None) -> Convergence:
-    """Collect the estimates of section 1 for one initial value v0 = ||x0||_d (and an optional level)."""
-    mu = real_parameter(mu, "mu")
+    """The estimates of this module for one initial value v0 = ||x0||_d (and an optional level).
+
+    Parameters
+    ----------
+    v0 : float
+        ||x0||_d >= 0.
+    mu, rho, kappa : float
+        Degree, decay rate and disturbance constant.
+    level : float, optional
+        A level for ``time_to_level`` (and, for mu > 0, the uniform time).
+
+    Returns
+    -------
+    Convergence
+        The regime and its label, eta, and the times that apply.
+
+    Raises
+    ------
+    ModelError
+        Bad parameters; HypothesisError for kappa >= rho.
+
+    Examples
+    --------
+    >>> c = convergence(1.0, mu=-0.5, rho=2.0)
+    >>> (c.regime, c.label, c.settling_time)
+    ('finite-time', 'eq:finite_time_stability', 1.0)
+    """
+    mu = real_number(mu, name="mu")
     eta = decay_rate(rho=rho, kappa=kappa)
     regime, label = (("finite-time", "eq:finite_time_stability") if mu < 0 else
                      ("exponential", "eq:exp_stability") if mu == 0 else

@@ -23,9 +23,10 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from paper_repro.bounds import envelope, real_parameter, time_to_level
+from paper_repro.bounds import envelope, time_to_level
 from paper_repro.errors import ModelError
 from paper_repro.tolerances import DECAY_ATOL, DECAY_RTOL
+from paper_repro.validation import real_number
 
 __all__ = ["DecayCheck", "SettlingCheck", "check_decay", "check_settling", "merge_switch_instants"]
 
@@ -218,7 +219,7 @@ def check_settling(t, V, *, mu: float, rho: float, threshold: float, kappa: floa
         t, V, _ = _trajectory(t, V)
     else:
         t, V = merge_switch_instants(t, V, sigma=sigma)
-    threshold = real_parameter(threshold, "threshold")
+    threshold = real_number(threshold, name="threshold")
     bound = float(t[0] + time_to_level(V[0], threshold, mu=mu, rho=rho, kappa=kappa))
     hits = np.flatnonzero(V <= threshold)
     if hits.size == 0:

@@ -20,12 +20,13 @@ from dataclasses import dataclass
 import numpy as np
 import scipy.optimize
 
-from paper_repro.bounds import real_parameter, time_to_level
+from paper_repro.bounds import time_to_level
 from paper_repro.dilation import Dilation
 from paper_repro.errors import ModelError, SolverError
 from paper_repro.hnorm import HomogeneousNorm
 from paper_repro.sphere import SearchReport, on_sphere, refine, sphere_samples, sphere_sup, top_indices
 from paper_repro.tolerances import IDENTITY_RTOL
+from paper_repro.validation import real_number
 
 __all__ = ["DisturbanceClass", "KappaEverywhere", "KappaResult", "UltimateBound", "disturbance_ratio",
            "kappa_everywhere", "kappa_outside", "ultimate_bound"]
@@ -44,14 +45,14 @@ class DisturbanceClass:
 
     @classmethod
     def ball(cls, radius: float) -> DisturbanceClass:
-        r = real_parameter(radius, "radius")
+        r = real_number(radius, name="radius")
         if r < 0:
             raise ModelError(f"radius must be >= 0, got {r}")
         return cls(kind="ball", bound=(r,))
 
     @classmethod
     def box(cls, amplitudes: Sequence[float]) -> DisturbanceClass:
-        w = tuple(real_parameter(a, "amplitude") for a in amplitudes)
+        w = tuple(real_number(a, name="amplitude") for a in amplitudes)
         if not w or min(w) < 0:
             raise ModelError(f"amplitudes must be a nonempty sequence of numbers >= 0, got {amplitudes!r}")
         return cls(kind="box", bound=w)
@@ -96,7 +97,7 @@ class _Ratio:
         if E.ndim != 2 or E.shape[0] != self.norm.n or not np.all(np.isfinite(E)):
             raise ModelError(f"E must be a finite ({self.norm.n}, p) array, got shape {E.shape}")
         disturbances.check_p(E.shape[1])
-        self.E, self.mu, self.W = E, real_parameter(mu, "mu"), disturbances
+        self.E, self.mu, self.W = E, real_number(mu, name="mu"), disturbances
         self.dilation = Dilation(self.Gd)
         self.PGd = self.P @ self.Gd
         self.a, self.b = self.norm.rate_bounds
@@ -194,7 +195,7 @@ def kappa_outside(r: float, *, Gd, P, E, mu: float, disturbances: DisturbanceCla
     tail bound (``_Ratio.tail_bound``, when mu + a > 0) is below the value found, ``n_samples`` sphere
     samples for each, Powell on (s, y) from the best ``n_starts``.
     """
-    r = real_parameter(r, "r")
+    r = real_number(r, name="r")
     if r <= 0:
         raise ModelError(f"r must be > 0 (for the whole space use kappa_everywhere), got {r}")
     if method not in ("auto", "grid"):
@@ -203,8 +204,9 @@ def kappa_outside(r: float, *, Gd, P, E, mu: float, disturbances: DisturbanceCla
     s0 = math.log(r)
     c = R.scaling_exponent
     if method == "auto" and c is not None:
-        q, z, report = sphere_sup(R.on_sphere, R.P, n_samples=n_samples, n_starts=n_starts, seed=seed,
-                                   label="exact scaling in s (Gd E = lam E)")
+        sup = sphere_sup(R.on_sphere, R.P, n_samples=n_samples, n_starts=n_starts, seed=seed,
+                         label="exact scaling in s (Gd E = lam E)")
+        q, z, report = sup.value, sup.z, sup.report
         if c < 0:  # the ratio grows without bound as ||x||_d -> inf
             return KappaResult(r=r, kappa=math.inf, x=None, s=None, z=z, scaling_exponent=c, s_window=None,
                                tail_bound=None, search=report)
@@ -237,7 +239,8 @@ def _window_sup(R: _Ratio, lo: float, hi: float, *, n_s: int, n_samples: int, n_
     ks, js = np.unravel_index(flat, vals.shape)
     starts = np.column_stack([s_grid[ks], Z[js]])
     bounds = [(lo, hi)] + [(None, None)] * R.P.shape[0]
-    value, v = refine(lambda v: R.point(v[0], on_sphere(v[1:], R.P)), starts, bounds)
+    best = refine(lambda v: R.point(v[0], on_sphere(v[1:], R.P)), starts, bounds)
+    value, v = best.value, best.x
     sampled = float(vals.ravel()[flat[0]])
     s_best, z_best = float(v[0]), on_sphere(v[1:], R.P)
     if value < sampled:
@@ -283,8 +286,8 @@ def kappa_everywhere(*, Gd, P, E, mu: float, disturbances: DisturbanceClass,
                                statement="E omega = 0 for every admissible omega: the ratio is 0")
     c = R.scaling_exponent
     if c is not None:
-        q, _, _ = sphere_sup(R.on_sphere, R.P, n_samples=n_samples, n_starts=n_starts, seed=seed,
-                              label="exact scaling")
+        q = sphere_sup(R.on_sphere, R.P, n_samples=n_samples, n_starts=n_starts, seed=seed,
+                       label="exact scaling").value
         if c == 0:
             return KappaEverywhere(infinite=False, value=q, rate=0.0, rate_is_exact=True, constant=q,
                                    statement="Gd E = lam E with lam + mu = 0: the ratio is constant along "
@@ -331,15 +334,15 @@ def ultimate_bound(*, Gd, P, E, mu: float, rho: float, eta: float, disturbances:
     s >= s_hi (by the tail bound); g is computed on ``n_s`` points of [s_lo, s_hi] and the last
     crossing is located by brentq. kappa(r) = max_{s >= ln r} g(s) is then <= rho - eta.
     """
-    rho_f, eta_f = real_parameter(rho, "rho"), real_parameter(eta, "eta")
+    rho_f, eta_f = real_number(rho, name="rho"), real_number(eta, name="eta")
     if not 0 < eta_f < rho_f:
         raise ModelError(f"need 0 < eta < rho, got eta = {eta_f}, rho = {rho_f}")
     target = rho_f - eta_f
     R = _Ratio(Gd=Gd, P=P, E=E, mu=mu, disturbances=disturbances)
     c = R.scaling_exponent
     if c is not None:
-        q, _, report = sphere_sup(R.on_sphere, R.P, n_samples=n_samples, n_starts=n_starts, seed=seed,
-                                   label="exact scaling")
+        sup = sphere_sup(R.on_sphere, R.P, n_samples=n_samples, n_starts=n_starts, seed=seed, label="exact scaling")
+        q, report = sup.value, sup.report
         if c > 0:
             r = (q / target) ** (1.0 / c)
         elif c == 0:
@@ -362,7 +365,7 @@ def ultimate_bound(*, Gd, P, E, mu: float, rho: float, eta: float, disturbances:
         def g(s: float) -> float:
             ratio = R.level(s)
             vals = ratio(Z)
-            value, _ = refine(lambda y: float(ratio(on_sphere(y, R.P))), Z[top_indices(vals, n_starts)], None)
+            value = refine(lambda y: float(ratio(on_sphere(y, R.P))), Z[top_indices(vals, n_starts)], None).value
             return max(value, float(vals.max()))
 
         s_grid = np.linspace(s_lo, s_hi, n_s)

@@ -15,11 +15,12 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from paper_repro.bounds import decay_rate, real_parameter
+from paper_repro.bounds import decay_rate
 from paper_repro.errors import ModelError
 from paper_repro.hnorm import HomogeneousNorm
 from paper_repro.sphere import SearchReport, sphere_sup
 from paper_repro.tolerances import HNORM_RTOL
+from paper_repro.validation import real_number
 
 __all__ = ["DwellTime", "JumpBound", "NormEquivalence", "StateDependentDwellTime", "average_dwell_time",
            "jump_bound", "minimum_dwell_time", "norm_equivalence", "state_dependent_dwell_time"]
@@ -57,15 +58,16 @@ def jump_bound(Ps: Sequence, *, Gd, mu: float, n_samples: int = 4096, n_starts: 
 
     For each ordered pair (i, j), i != j: sup of V_j over {z : z^T P_i z = 1} (= {V_i = 1}).
     """
-    mu = real_parameter(mu, "mu")
+    mu = real_number(mu, name="mu")
     norms = _norms(Ps, Gd, tol)
     N = len(norms)
     ratios = np.ones((N, N))
     best, pair, x_best, searches = 1.0, (0, 0), None, []
     for i, j in itertools.permutations(range(N), 2):
         # A HomogeneousNorm called on one point (n,) takes its fast scalar path.
-        value, z, report = sphere_sup(norms[j], norms[i].P, n_samples=n_samples, n_starts=n_starts, seed=seed,
-                                       label=f"sup V_{j + 1} on the unit sphere of V_{i + 1}", f_point=norms[j])
+        sup = sphere_sup(norms[j], norms[i].P, n_samples=n_samples, n_starts=n_starts, seed=seed,
+                         label=f"sup V_{j + 1} on the unit sphere of V_{i + 1}", f_point=norms[j])
+        value, z, report = sup.value, sup.z, sup.report
         ratios[i, j] = value
         searches.append(report)
         if value > best:
@@ -107,14 +109,14 @@ def norm_equivalence(Ps: Sequence, *, Gd, P_ref=None, n_samples: int = 4096, n_s
     ref = HomogeneousNorm(Gd=Gd, P=P_ref, tol=tol)  # validates P_ref Gd + Gd^T P_ref > 0
     lower, upper, searches = [], [], []
     for i, V in enumerate(norms):
-        hi, _, rep_hi = sphere_sup(V, ref.P, n_samples=n_samples, n_starts=n_starts, seed=seed,
-                                    label=f"sup V_{i + 1} on the reference unit sphere", f_point=V)
-        neg_lo, _, rep_lo = sphere_sup(lambda Z, V=V: -V(Z), ref.P, n_samples=n_samples, n_starts=n_starts,
-                                        seed=seed, label=f"inf V_{i + 1} on the reference unit sphere (negated)",
-                                        f_point=lambda z, V=V: -V(z))
-        lower.append(-neg_lo)
-        upper.append(hi)
-        searches += [rep_lo, rep_hi]
+        hi = sphere_sup(V, ref.P, n_samples=n_samples, n_starts=n_starts, seed=seed,
+                        label=f"sup V_{i + 1} on the reference unit sphere", f_point=V)
+        neg_lo = sphere_sup(lambda Z, V=V: -V(Z), ref.P, n_samples=n_samples, n_starts=n_starts,
+                            seed=seed, label=f"inf V_{i + 1} on the reference unit sphere (negated)",
+                            f_point=lambda z, V=V: -V(z))
+        lower.append(-neg_lo.value)
+        upper.append(hi.value)
+        searches += [neg_lo.report, hi.report]
     reference = ("the canonical homogeneous norm induced by the Euclidean norm (P_ref = I)"
                  if np.array_equal(P_ref, np.eye(n)) else "the canonical homogeneous norm induced by P_ref")
     return NormEquivalence(c1=min(lower), c2=max(upper), lower=np.array(lower), upper=np.array(upper),
@@ -134,7 +136,7 @@ def _eta_min(rho, kappa) -> tuple[float, bool]:
 
 
 def _gamma(gamma) -> float:
-    g = real_parameter(gamma, "gamma")
+    g = real_number(gamma, name="gamma")
     if g < 1:
         raise ModelError(f"gamma of eq:Vssp is >= 1 (take i = j), got {g}")
     return g
@@ -160,7 +162,7 @@ def minimum_dwell_time(*, gamma: float, mu: float, V0: float, rho, kappa=0.0) ->
     rho, kappa: scalars or per-mode sequences; with kappa > 0 the rate is eta_min = min(rho - kappa)
     (eq:MDT2, whose proof repeats that of eq:cdt_FTS with eta). V0 = V_{sigma_0}(x0).
     """
-    mu, g, V0 = real_parameter(mu, "mu"), _gamma(gamma), real_parameter(V0, "V0")
+    mu, g, V0 = real_number(mu, name="mu"), _gamma(gamma), real_number(V0, name="V0")
     if not mu < 0:
         raise ModelError(f"eq:cdt_FTS is stated for mu < 0, got mu = {mu}")
     rate, disturbed = _eta_min(rho, kappa)
@@ -204,7 +206,7 @@ class StateDependentDwellTime:
 def state_dependent_dwell_time(norm_x, *, mu: float, gamma: float, c1: float, c2: float, rho,
                                kappa=0.0) -> StateDependentDwellTime:
     """The state-dependent dwell time of Corollary cor:sddt at ||x(t_k)||_d = ``norm_x`` (array >= 0)."""
-    mu, g, c1, c2 = real_parameter(mu, "mu"), _gamma(gamma), real_parameter(c1, "c1"), real_parameter(c2, "c2")
+    mu, g, c1, c2 = real_number(mu, name="mu"), _gamma(gamma), real_number(c1, name="c1"), real_number(c2, name="c2")
     if mu == 0:
         raise ModelError("Corollary cor:sddt is stated for mu < 0 and mu > 0, got mu = 0")
     if not 0 < c1 <= c2:

@@ -17,7 +17,7 @@ import scipy.optimize
 
 from paper_repro.errors import ModelError
 
-__all__ = ["SearchReport", "on_sphere", "refine", "sphere_samples", "sphere_sup", "top_indices"]
+__all__ = ["Refined", "SearchReport", "SphereSup", "on_sphere", "refine", "sphere_samples", "sphere_sup", "top_indices"]
 
 # Powell's stopping tolerances of the local refinement: far below the 1e-6 relative agreement the
 # tests ask of a supremum, and well above rounding of the objective (~1e-15 relative).
@@ -37,8 +37,53 @@ class SearchReport:
     value: float
 
 
+@dataclass(frozen=True)
+class Refined:
+    """The best value of a local maximization and the parameter vector ``x`` attaining it."""
+
+    value: float
+    x: np.ndarray | None
+
+
+@dataclass(frozen=True)
+class SphereSup:
+    """A supremum over a unit sphere: the ``value`` found, the point ``z`` attaining it, and how."""
+
+    value: float
+    z: np.ndarray
+    report: SearchReport
+
+
 def sphere_samples(P: np.ndarray, n_samples: int, seed: int) -> np.ndarray:
-    """(n_samples, n) points z with z^T P z = 1 (uniform in y = L^T z on the Euclidean sphere)."""
+    """Seeded points z with z^T P z = 1, uniform in y = L^T z (P = L L^T) on the Euclidean sphere.
+
+    Parameters
+    ----------
+    P : ndarray, shape (n, n)
+        Symmetric positive definite.
+    n_samples : int
+        Number of points, >= 1.
+    seed : int
+        Seed of numpy's default generator.
+
+    Returns
+    -------
+    ndarray, shape (n_samples, n)
+
+    Raises
+    ------
+    ModelError
+        n_samples is not a positive integer.
+    numpy.linalg.LinAlgError
+        P is not positive definite.
+
+    Examples
+    --------
+    >>> P = np.diag([4.0, 1.0])
+    >>> Z = sphere_samples(P, 5, seed=0)
+    >>> np.allclose(np.einsum("ki,ij,kj->k", Z, P, Z), 1.0)
+    True
+    """
     if not (isinstance(n_samples, int) and n_samples >= 1):
         raise ModelError(f"n_samples must be a positive integer, got {n_samples!r}")
     L = np.linalg.cholesky(P)
@@ -48,43 +93,107 @@ def sphere_samples(P: np.ndarray, n_samples: int, seed: int) -> np.ndarray:
 
 
 def on_sphere(y: np.ndarray, P: np.ndarray) -> np.ndarray:
-    """y / ||y||_P along the last axis."""
+    """y / ||y||_P along the last axis.
+
+    Examples
+    --------
+    >>> on_sphere(np.array([3.0, 4.0]), np.eye(2))
+    array([0.6, 0.8])
+    """
     return y / np.sqrt(np.einsum("...i,ij,...j->...", y, P, y))[..., None]
 
 
-def refine(objective, starts: np.ndarray, bounds) -> tuple[float, np.ndarray]:
-    """Maximize ``objective`` (a function of one parameter vector) by Powell from each start."""
+def refine(objective, starts: np.ndarray, bounds) -> Refined:
+    """Maximize ``objective`` (a function of one parameter vector) by Powell from each start.
+
+    Parameters
+    ----------
+    objective : callable
+        (p,) -> float.
+    starts : ndarray, shape (k, p)
+        Starting points.
+    bounds : sequence of (low, high) or None
+        Box bounds for Powell, per parameter.
+
+    Returns
+    -------
+    Refined
+        The best value over the starts and its point.
+
+    Examples
+    --------
+    >>> r = refine(lambda x: -(x[0] - 1.0) ** 2, np.array([[0.0], [3.0]]), None)
+    >>> bool(abs(r.x[0] - 1.0) < 1e-6)
+    True
+    """
     best_value, best_x = -math.inf, None
     for x0 in starts:
         res = scipy.optimize.minimize(lambda x: -objective(x), x0, method="Powell", bounds=bounds, options=_POWELL)
         value = -float(res.fun)
         if value > best_value:
             best_value, best_x = value, np.asarray(res.x, dtype=float)
-    return best_value, best_x
+    return Refined(value=best_value, x=best_x)
 
 
 def top_indices(values: np.ndarray, k: int) -> np.ndarray:
-    """Indices of the k largest entries of a 1-D array, largest first."""
+    """Indices of the k largest entries of a 1-D array, largest first.
+
+    Examples
+    --------
+    >>> top_indices(np.array([0.1, 3.0, 2.0, -1.0]), 2)
+    array([1, 2])
+    """
     k = min(k, values.size)
     idx = np.argpartition(-values, k - 1)[:k]
     return idx[np.argsort(-values[idx])]
 
 
-def sphere_sup(f, P: np.ndarray, *, n_samples: int, n_starts: int, seed: int, label: str, f_point=None):
-    """sup of f over {z^T P z = 1}; f maps (N, n) to (N,), ``f_point`` (default: f on one row) maps
-    (n,) to a float. Returns (value, z, SearchReport)."""
+def sphere_sup(f, P: np.ndarray, *, n_samples: int, n_starts: int, seed: int, label: str, f_point=None) -> SphereSup:
+    """sup of f over {z : z^T P z = 1}: seeded samples, then Powell from the best ``n_starts``.
+
+    The value is attained at the returned point: a lower estimate of the supremum, exact to the
+    refinement's accuracy when the best basin was sampled.
+
+    Parameters
+    ----------
+    f : callable
+        (N, n) -> (N,), vectorized over points.
+    P : ndarray, shape (n, n)
+        Symmetric positive definite.
+    n_samples, n_starts, seed : int
+        Samples, refinement starts and the seed.
+    label : str
+        What is searched, for the report.
+    f_point : callable, optional
+        (n,) -> float for the refinement (default: f on one row).
+
+    Returns
+    -------
+    SphereSup
+
+    Raises
+    ------
+    ModelError
+        n_samples is not a positive integer.
+
+    Examples
+    --------
+    >>> s = sphere_sup(lambda Z: Z[:, 0], np.diag([4.0, 1.0]), n_samples=64, n_starts=2, seed=0, label="x1")
+    >>> round(s.value, 8)  # max x1 on 4 x1^2 + x2^2 = 1
+    0.5
+    """
     if f_point is None:
         def f_point(z):
             return float(f(z[None, :])[0])
     Z = sphere_samples(P, n_samples, seed)
     vals = f(Z)
     order = top_indices(vals, n_starts)
-    value, y = refine(lambda y: f_point(on_sphere(y, P)), Z[order], None)
-    z = on_sphere(y, P)
+    best = refine(lambda y: f_point(on_sphere(y, P)), Z[order], None)
+    value, z = best.value, on_sphere(best.x, P)
     if value < vals[order[0]]:  # Powell never returns worse than its start; keep the sample if so
         value, z = float(vals[order[0]]), Z[order[0]]
     report = SearchReport(method=f"{label}: {n_samples} seeded samples on the unit sphere of ||.||_P, "
                                  f"Powell from the best {len(order)}",
                           n_samples=n_samples, n_starts=len(order), seed=seed,
                           sampled_value=float(vals[order[0]]), value=float(value))
-    return float(value), z, report
+    return SphereSup(value=float(value), z=z, report=report)
