@@ -45,6 +45,13 @@ class DisturbanceClass:
 
     @classmethod
     def ball(cls, radius: float) -> DisturbanceClass:
+        """The ball ||omega||_2 <= radius.
+
+        Examples
+        --------
+        >>> DisturbanceClass.ball(0.5).support(np.array([3.0, 4.0]))
+        np.float64(2.5)
+        """
         r = real_number(radius, name="radius")
         if r < 0:
             raise ModelError(f"radius must be >= 0, got {r}")
@@ -52,12 +59,20 @@ class DisturbanceClass:
 
     @classmethod
     def box(cls, amplitudes: Sequence[float]) -> DisturbanceClass:
+        """The box |omega_j| <= amplitudes[j] (the printed amplitudes of sinusoidal disturbances).
+
+        Examples
+        --------
+        >>> DisturbanceClass.box([1.0, 2.0]).support(np.array([3.0, -4.0]))
+        np.float64(11.0)
+        """
         w = tuple(real_number(a, name="amplitude") for a in amplitudes)
         if not w or min(w) < 0:
             raise ModelError(f"amplitudes must be a nonempty sequence of numbers >= 0, got {amplitudes!r}")
         return cls(kind="box", bound=w)
 
     def check_p(self, p: int) -> None:
+        """ModelError unless the class fits omega with p entries (a box needs p amplitudes)."""
         if self.kind == "box" and len(self.bound) != p:
             raise ModelError(f"the box has {len(self.bound)} amplitudes but omega has p = {p} entries")
 
@@ -145,7 +160,35 @@ def disturbance_ratio(x, *, Gd, P, E, mu: float, disturbances: DisturbanceClass)
         ratio(x) = sup_omega pi^T P d(-ln||x||_d) E omega / (pi^T P Gd pi) / ||x||_d^mu,  pi = pi_d(x),
 
     computed directly from the definition with ``paper_repro.hnorm`` (independent of the (s, z)
-    parametrization used by the searches). x (N, n) nonzero rows (or (n,)); returns (N,) (or float).
+    parametrization used by the searches).
+
+    Parameters
+    ----------
+    x : array_like, shape (N, n) or (n,)
+        Nonzero states.
+    Gd, P : ndarray, shape (n, n)
+        The dilation generator and the Lyapunov matrix (P > 0, P Gd + Gd^T P > 0).
+    E : ndarray, shape (n, p) or (n,)
+        The disturbance channel E_sigma.
+    mu : float
+        The degree.
+    disturbances : DisturbanceClass
+        The admissible values of omega.
+
+    Returns
+    -------
+    ndarray, shape (N,), or float for one state
+
+    Raises
+    ------
+    ModelError
+        x = 0, shapes that do not match, or P, Gd that define no homogeneous norm.
+
+    Examples
+    --------
+    >>> Gd, P, E, W = np.diag([2.0, 1.0]), np.eye(2), np.array([[0.0], [1.0]]), DisturbanceClass.ball(0.1)
+    >>> disturbance_ratio(np.array([0.0, 1.0]), Gd=Gd, P=P, E=E, mu=-0.5, disturbances=W)
+    0.1
     """
     R = _Ratio(Gd=Gd, P=P, E=E, mu=mu, disturbances=disturbances)
     X = np.atleast_2d(np.asarray(x, dtype=float))
@@ -188,12 +231,47 @@ def kappa_outside(r: float, *, Gd, P, E, mu: float, disturbances: DisturbanceCla
                   s_span: float = 8.0, method: str = "auto") -> KappaResult:
     """The smallest kappa of eq:dis_con on the region ||x||_d >= r > 0.
 
-    Gd (n, n), P (n, n) (P > 0, P Gd + Gd^T P > 0), E (n, p), mu the degree. ``method="auto"`` uses the
-    exact s-scaling when Gd E = lam E (e.g. matched E = B with Gd B = B, eq:homogeneous_identities):
-    kappa(r) = r^{-c} sup_z ratio(0, z) for c = lam + mu >= 0, inf for c < 0. ``method="grid"`` always
-    searches (s, z): ``n_s`` values of s on the window [ln r, ln r + s_span], widened until the proven
-    tail bound (``_Ratio.tail_bound``, when mu + a > 0) is below the value found, ``n_samples`` sphere
-    samples for each, Powell on (s, y) from the best ``n_starts``.
+    ``method="auto"`` uses the exact s-scaling when Gd E = lam E (e.g. matched E = B with Gd B = B,
+    eq:homogeneous_identities): kappa(r) = r^{-c} sup_z ratio(0, z) for c = lam + mu >= 0, inf for
+    c < 0. ``method="grid"`` always searches (s, z): ``n_s`` values of s on the window
+    [ln r, ln r + s_span], widened until the proven tail bound (when mu + a > 0) is below the value
+    found, ``n_samples`` sphere samples for each, Powell on (s, y) from the best ``n_starts``.
+
+    Parameters
+    ----------
+    r : float
+        The radius, > 0.
+    Gd, P : ndarray, shape (n, n)
+        The dilation generator and the Lyapunov matrix (P > 0, P Gd + Gd^T P > 0).
+    E : ndarray, shape (n, p) or (n,)
+        The disturbance channel E_sigma.
+    mu : float
+        The degree.
+    disturbances : DisturbanceClass
+        The admissible values of omega.
+    n_samples, n_starts, seed : int
+        The sphere search (:func:`paper_repro.sphere.sphere_sup`).
+    n_s : int
+        Grid points in s (method "grid").
+    s_span : float
+        Initial width of the window in s (method "grid").
+    method : {"auto", "grid"}
+
+    Returns
+    -------
+    KappaResult
+
+    Raises
+    ------
+    ModelError
+        r <= 0, an unknown method or bad matrices.
+
+    Examples
+    --------
+    >>> Gd, P, E, W = np.diag([2.0, 1.0]), np.eye(2), np.array([[0.0], [1.0]]), DisturbanceClass.ball(0.1)
+    >>> k = kappa_outside(1.0, Gd=Gd, P=P, E=E, mu=-0.5, disturbances=W, n_samples=64, n_starts=1)
+    >>> round(k.kappa, 12), k.scaling_exponent  # Gd E = E: ratio = 0.1 e^{-(1 + mu) s} on ||x||_d = e^s
+    (0.1, 0.5)
     """
     r = real_number(r, name="r")
     if r <= 0:
@@ -272,13 +350,41 @@ class KappaEverywhere:
 
 def kappa_everywhere(*, Gd, P, E, mu: float, disturbances: DisturbanceClass,
                      n_samples: int = 4096, n_starts: int = 4, seed: int = 0) -> KappaEverywhere:
-    """Decide sup over all x != 0 of the ratio of eq:dis_con / eq:dis_con_MLF.
+    """Decide whether the sup over all x != 0 of the ratio of eq:dis_con / eq:dis_con_MLF is infinite.
 
     Scaling case (Gd E = lam E): sup_{||x||_d = e^s} ratio = e^{-c s} q, c = lam + mu, q > 0 the
     sphere supremum; infinite unless c = 0 (e.g. matched E = B, Gd B = B: c = 1 + mu, finite only at
     mu = -1). General case: put z = d(-s) E w* / ||d(-s) E w*||_P for the w* in W maximizing
     ||E w||_P; since ||d(t)v||_P >= e^{a t}||v||_P for t >= 0 and z^T P Gd z <= b,
     sup_{||x||_d = e^s} ratio >= e^{-(mu + a) s} omega_P / b for s <= 0: infinite when mu + a > 0.
+
+    Parameters
+    ----------
+    Gd, P : ndarray, shape (n, n)
+        The dilation generator and the Lyapunov matrix (P > 0, P Gd + Gd^T P > 0).
+    E : ndarray, shape (n, p) or (n,)
+        The disturbance channel E_sigma.
+    mu : float
+        The degree.
+    disturbances : DisturbanceClass
+        The admissible values of omega.
+    n_samples, n_starts, seed : int
+        The sphere search (:func:`paper_repro.sphere.sphere_sup`).
+
+    Returns
+    -------
+    KappaEverywhere
+
+    Raises
+    ------
+    ModelError
+        Bad matrices.
+
+    Examples
+    --------
+    >>> Gd, P, E, W = np.diag([2.0, 1.0]), np.eye(2), np.array([[0.0], [1.0]]), DisturbanceClass.ball(0.1)
+    >>> kappa_everywhere(Gd=Gd, P=P, E=E, mu=-0.5, disturbances=W, n_samples=64, n_starts=1).infinite
+    True
     """
     R = _Ratio(Gd=Gd, P=P, E=E, mu=mu, disturbances=disturbances)
     if R.omega_P == 0:
@@ -329,10 +435,47 @@ def ultimate_bound(*, Gd, P, E, mu: float, rho: float, eta: float, disturbances:
     """Smallest r with kappa_outside(r) <= rho - eta, for a required decay rate eta in (0, rho).
 
     Scaling case: r = (q / (rho - eta))^{1/c} in closed form from the sphere supremum q. General case
-    (needs mu + a > 0, else SolverError): the level supremum g(s) = sup_z ratio(s, z) exceeds
-    rho - eta for s <= s_lo (by the lower bound of ``kappa_everywhere``) and stays below it for
-    s >= s_hi (by the tail bound); g is computed on ``n_s`` points of [s_lo, s_hi] and the last
-    crossing is located by brentq. kappa(r) = max_{s >= ln r} g(s) is then <= rho - eta.
+    (needs mu + a > 0): the level supremum g(s) = sup_z ratio(s, z) exceeds rho - eta for s <= s_lo
+    (by the lower bound of ``kappa_everywhere``) and stays below it for s >= s_hi (by the tail bound);
+    g is computed on ``n_s`` points of [s_lo, s_hi] and the last crossing is located by brentq.
+    kappa(r) = max_{s >= ln r} g(s) is then <= rho - eta.
+
+    Parameters
+    ----------
+    Gd, P : ndarray, shape (n, n)
+        The dilation generator and the Lyapunov matrix (P > 0, P Gd + Gd^T P > 0).
+    E : ndarray, shape (n, p) or (n,)
+        The disturbance channel E_sigma.
+    mu : float
+        The degree.
+    disturbances : DisturbanceClass
+        The admissible values of omega.
+    rho, eta : float
+        The design's rate and the required one, 0 < eta < rho.
+    v0 : float, optional
+        ||x0||_d, for the time to reach {||x||_d <= r}.
+    n_samples, n_starts, seed : int
+        The sphere search (:func:`paper_repro.sphere.sphere_sup`).
+    n_s : int
+        Grid points in s (general case).
+
+    Returns
+    -------
+    UltimateBound
+
+    Raises
+    ------
+    ModelError
+        eta not in (0, rho) or bad matrices.
+    SolverError
+        General case with mu + a <= 0 (no bracket), or no crossing found.
+
+    Examples
+    --------
+    >>> Gd, P, E, W = np.diag([2.0, 1.0]), np.eye(2), np.array([[0.0], [1.0]]), DisturbanceClass.ball(0.1)
+    >>> ub = ultimate_bound(Gd=Gd, P=P, E=E, mu=-0.5, rho=1.0, eta=0.5, disturbances=W, n_samples=64, n_starts=1)
+    >>> round(ub.r, 12)  # (0.1 / 0.5)^(1 / 0.5)
+    0.04
     """
     rho_f, eta_f = real_number(rho, name="rho"), real_number(eta, name="eta")
     if not 0 < eta_f < rho_f:

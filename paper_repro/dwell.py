@@ -54,9 +54,39 @@ class JumpBound:
 
 def jump_bound(Ps: Sequence, *, Gd, mu: float, n_samples: int = 4096, n_starts: int = 4, seed: int = 0,
                tol: float = HNORM_RTOL) -> JumpBound:
-    """gamma of eq:Vssp for the canonical homogeneous norms induced by P_1, ..., P_N (each (n, n)).
+    """gamma of eq:Vssp for the canonical homogeneous norms V_i induced by P_1, ..., P_N.
 
-    For each ordered pair (i, j), i != j: sup of V_j over {z : z^T P_i z = 1} (= {V_i = 1}).
+    For each ordered pair (i, j), i != j: sup of V_j over {z : z^T P_i z = 1} (= {V_i = 1}); V_j / V_i
+    is homogeneous of degree 0, so that sup is sup_x V_j(x) / V_i(x), and gamma = (max ratio)^{|mu|}.
+
+    Parameters
+    ----------
+    Ps : sequence of ndarray, shape (n, n)
+        The P_i, each with P_i Gd + Gd^T P_i > 0.
+    Gd : ndarray, shape (n, n)
+        The common dilation generator.
+    mu : float
+        The degree (the power |mu| of eq:Vssp).
+    n_samples, n_starts, seed : int
+        The sphere search (:func:`paper_repro.sphere.sphere_sup`): seeded samples, Powell starts.
+    tol : float
+        Tolerance of the homogeneous norms (tolerances.HNORM_RTOL).
+
+    Returns
+    -------
+    JumpBound
+        The ratios, their maximum and where it is attained, gamma, the searches.
+
+    Raises
+    ------
+    ModelError
+        No P_i, or a P_i that does not define a homogeneous norm with Gd.
+
+    Examples
+    --------
+    >>> jb = jump_bound([np.eye(2), np.diag([2.0, 1.0])], Gd=np.diag([1.0, 2.0]), mu=-0.5, n_samples=64, n_starts=1)
+    >>> round(jb.ratio_sup, 6), round(jb.gamma, 6)  # sqrt(2) on the x1 axis, gamma = 2^(1/4)
+    (1.414214, 1.189207)
     """
     mu = real_number(mu, name="mu")
     norms = _norms(Ps, Gd, tol)
@@ -99,9 +129,37 @@ def norm_equivalence(Ps: Sequence, *, Gd, P_ref=None, n_samples: int = 4096, n_s
 
     Which ||.||_d the paper means there is not said. Default P_ref = I: the Notation's "canonical
     homogeneous norm induced by ||.||" with ||x|| = sqrt(x^T x) (the Euclidean norm); it needs
-    Gd + Gd^T > 0 (ModelError otherwise). The alternative is P_ref = P_k, the Lyapunov function of one
-    mode (then lower[k] = upper[k] = 1). Both are degree-1 homogeneous, so the bounds are extrema
-    over the unit sphere {z^T P_ref z = 1}.
+    Gd + Gd^T > 0. The alternative is P_ref = P_k, the Lyapunov function of one mode (then
+    lower[k] = upper[k] = 1). Both are degree-1 homogeneous, so the bounds are extrema over the unit
+    sphere {z^T P_ref z = 1}.
+
+    Parameters
+    ----------
+    Ps : sequence of ndarray, shape (n, n)
+        The P_i of the modes' V_i.
+    Gd : ndarray, shape (n, n)
+        The common dilation generator.
+    P_ref : ndarray, shape (n, n), optional
+        The reference norm's P (default I).
+    n_samples, n_starts, seed : int
+        The sphere search (:func:`paper_repro.sphere.sphere_sup`): seeded samples, Powell starts.
+    tol : float
+        Tolerance of the homogeneous norms (tolerances.HNORM_RTOL).
+
+    Returns
+    -------
+    NormEquivalence
+
+    Raises
+    ------
+    ModelError
+        A P that does not define a homogeneous norm with Gd (P_ref = I needs Gd + Gd^T > 0).
+
+    Examples
+    --------
+    >>> ne = norm_equivalence([np.eye(2), np.diag([2.0, 1.0])], Gd=np.diag([1.0, 2.0]), n_samples=64, n_starts=1)
+    >>> round(ne.c1, 6), round(ne.c2, 6)
+    (1.0, 1.414214)
     """
     norms = _norms(Ps, Gd, tol)
     n = norms[0].n
@@ -157,10 +215,35 @@ class DwellTime:
 
 
 def minimum_dwell_time(*, gamma: float, mu: float, V0: float, rho, kappa=0.0) -> DwellTime:
-    """eq:cdt_FTS: tau >= -(gamma - 1) / (mu gamma rho_min) V0^{-mu}, mu in [-1, 0).
+    """eq:cdt_FTS: tau >= -(gamma - 1) / (mu gamma rho_min) V0^{-mu}, for mu in [-1, 0).
 
-    rho, kappa: scalars or per-mode sequences; with kappa > 0 the rate is eta_min = min(rho - kappa)
-    (eq:MDT2, whose proof repeats that of eq:cdt_FTS with eta). V0 = V_{sigma_0}(x0).
+    With kappa > 0 the rate is eta_min = min(rho - kappa) (eq:MDT2, whose proof repeats that of
+    eq:cdt_FTS with eta).
+
+    Parameters
+    ----------
+    gamma : float
+        gamma >= 1 of eq:Vssp.
+    mu : float
+        The degree, < 0.
+    V0 : float
+        V_{sigma_0}(x0).
+    rho, kappa : float or sequence of float
+        Per-mode rates and disturbance constants (scalars apply to every mode).
+
+    Returns
+    -------
+    DwellTime
+
+    Raises
+    ------
+    ModelError
+        mu >= 0, gamma < 1 or bad numbers; HypothesisError when some kappa >= rho.
+
+    Examples
+    --------
+    >>> minimum_dwell_time(gamma=1.5, mu=-0.5, V0=1.0, rho=[1.0, 2.0]).tau  # 0.5 / (0.5 * 1.5 * 1)
+    0.6666666666666666
     """
     mu, g, V0 = real_number(mu, name="mu"), _gamma(gamma), real_number(V0, name="V0")
     if not mu < 0:
@@ -172,10 +255,31 @@ def minimum_dwell_time(*, gamma: float, mu: float, V0: float, rho, kappa=0.0) ->
 
 
 def average_dwell_time(*, gamma: float, rho, kappa=0.0) -> DwellTime:
-    """eq:ADT: tau_d > ln(gamma) / rho_min (eq:ADT2 with eta_min when kappa > 0); mu = 0.
+    """eq:ADT: tau_d > ln(gamma) / rho_min (eq:ADT2 with eta_min when kappa > 0), for mu = 0.
 
     With gamma from eq:Vssp at mu = 0 this is tau_d > 0 (see ``JumpBound``); pass
     ``JumpBound.ratio_sup`` for the usual average dwell-time argument.
+
+    Parameters
+    ----------
+    gamma : float
+        gamma >= 1.
+    rho, kappa : float or sequence of float
+        Per-mode rates and disturbance constants.
+
+    Returns
+    -------
+    DwellTime
+
+    Raises
+    ------
+    ModelError
+        gamma < 1 or bad numbers; HypothesisError when some kappa >= rho.
+
+    Examples
+    --------
+    >>> average_dwell_time(gamma=math.e, rho=2.0).tau
+    0.5
     """
     g = _gamma(gamma)
     rate, disturbed = _eta_min(rho, kappa)
@@ -205,7 +309,40 @@ class StateDependentDwellTime:
 
 def state_dependent_dwell_time(norm_x, *, mu: float, gamma: float, c1: float, c2: float, rho,
                                kappa=0.0) -> StateDependentDwellTime:
-    """The state-dependent dwell time of Corollary cor:sddt at ||x(t_k)||_d = ``norm_x`` (array >= 0)."""
+    """The state-dependent dwell time of Corollary cor:sddt at ||x(t_k)||_d = ``norm_x``.
+
+    From the corollary's proof: for mu < 0 the decay condition
+    gamma [c2^{-mu} v^{-mu} + mu rho_min tau] < c1^{-mu} v^{-mu} gives
+    tau > (c2^{-mu} - c1^{-mu}/gamma) v^{-mu} / (-mu rho_min); for mu > 0,
+    tau > (gamma c1^{-mu} - c2^{-mu}) v^{-mu} / (mu rho_min). The printed expression for mu < 0 has
+    no rho_min (``tau_printed``).
+
+    Parameters
+    ----------
+    norm_x : array_like
+        Values ||x(t_k)||_d >= 0.
+    mu : float
+        The degree, != 0.
+    gamma, c1, c2 : float
+        gamma >= 1 of eq:Vssp and 0 < c1 <= c2 of eq:ILF_emode.
+    rho, kappa : float or sequence of float
+        Per-mode rates and disturbance constants.
+
+    Returns
+    -------
+    StateDependentDwellTime
+
+    Raises
+    ------
+    ModelError
+        mu = 0, c1, c2 out of order, negative norms or bad numbers.
+
+    Examples
+    --------
+    >>> sd = state_dependent_dwell_time([1.0, 4.0], mu=-0.5, gamma=1.5, c1=0.5, c2=2.0, rho=2.0)
+    >>> sd.tau / sd.tau[0]  # homogeneous of degree -mu = 1/2
+    array([1., 2.])
+    """
     mu, g, c1, c2 = real_number(mu, name="mu"), _gamma(gamma), real_number(c1, name="c1"), real_number(c2, name="c2")
     if mu == 0:
         raise ModelError("Corollary cor:sddt is stated for mu < 0 and mu > 0, got mu = 0")

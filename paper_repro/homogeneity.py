@@ -257,9 +257,31 @@ def _solve_exact(rows, rhs, labels, n_unknowns, n, m, N) -> ExactSolution:
 def solve_homogeneity(system: SwitchedLinearSystem, *, modes: Sequence[int] | None = None) -> HomogeneitySolution:
     """Solve eq:homogeneous_eq0-eq:homogeneous_eq for a G0 common to ``modes`` (default: all).
 
-    Returns a :class:`HomogeneitySolution`; it does not raise when no solution exists (the
-    ``exact`` part then holds the certificate). The returned point is the minimum-norm solution in
-    the joint unknown (G0, Y0_1, ..., Y0_N); other solutions differ from it by the free directions.
+    The returned point is the minimum-norm solution in the joint unknown (G0, Y0_1, ..., Y0_N),
+    numerically and exactly; other solutions differ from it by the free directions.
+
+    Parameters
+    ----------
+    system : SwitchedLinearSystem
+        The plant eq:switched_linear.
+    modes : sequence of int, optional
+        0-based indices of the modes the G0 must serve (default: every mode).
+
+    Returns
+    -------
+    HomogeneitySolution
+        ``exists``; the numeric and exact solutions, or the exact infeasibility certificate (no
+        exception is raised when no common G0 exists).
+
+    Examples
+    --------
+    >>> from paper_repro.model import SwitchedLinearSystem
+    >>> chain = SwitchedLinearSystem.from_arrays(modes=[{"A": [[0, 1], [0, 0]], "B": [[0], [1]]}])
+    >>> sol = solve_homogeneity(chain)
+    >>> sol.exists, sol.exact.G0
+    (True, Matrix([
+    [-1, 0],
+    [ 0, 0]]))
     """
     modes = tuple(range(system.N)) if modes is None else tuple(modes)
     if not modes or any(not 0 <= i < system.N for i in modes):
@@ -279,14 +301,48 @@ def solve_homogeneity(system: SwitchedLinearSystem, *, modes: Sequence[int] | No
 
 
 def solve_per_mode(system: SwitchedLinearSystem) -> tuple[HomogeneitySolution, ...]:
-    """Each mode on its own (a per-mode G0_i): shows whether the obstacle to a common G0 is the
-    common requirement or a single mode."""
+    """Each mode on its own (a per-mode G0_i): whether the obstacle to a common G0 is the common
+    requirement or a single mode.
+
+    Parameters
+    ----------
+    system : SwitchedLinearSystem
+
+    Returns
+    -------
+    tuple of HomogeneitySolution
+        One per mode, as :func:`solve_homogeneity` with ``modes=[i]``.
+
+    Examples
+    --------
+    >>> from paper_repro.model import SwitchedLinearSystem
+    >>> chain = SwitchedLinearSystem.from_arrays(modes=[{"A": [[0, 1], [0, 0]], "B": [[0], [1]]}])
+    >>> [s.exists for s in solve_per_mode(chain)]
+    [True]
+    """
     return tuple(solve_homogeneity(system, modes=(i,)) for i in range(system.N))
 
 
 # --- the generator, admissible degrees ------------------------------------------------------------
 def generator(G0: np.ndarray, mu: float) -> np.ndarray:
-    """Gd = I_n + mu G0 (eq:Gh_def). Shape (n, n)."""
+    """Gd = I_n + mu G0 (eq:Gh_def).
+
+    Parameters
+    ----------
+    G0 : array_like, shape (n, n)
+    mu : float
+        The homogeneity degree.
+
+    Returns
+    -------
+    ndarray, shape (n, n)
+
+    Examples
+    --------
+    >>> generator([[-1.0, 0.0], [0.0, 0.0]], -0.5)
+    array([[1.5, 0. ],
+           [0. , 1. ]])
+    """
     G0 = np.asarray(G0, dtype=float)
     return np.eye(G0.shape[0]) + mu * G0
 
@@ -315,7 +371,25 @@ class MuInterval:
 
 
 def admissible_mu(G0: np.ndarray | sympy.Matrix) -> MuInterval:
-    """The interval of mu for which I + mu G0 is anti-Hurwitz (exact when G0 is a sympy matrix)."""
+    """The interval of mu for which Gd = I + mu G0 is anti-Hurwitz (exact when G0 is a sympy matrix).
+
+    Real parts below tolerances.EIGENVALUE_ZERO_RTOL times the spectral scale count as zero (the
+    rounding of exact zero eigenvalues): they bound no mu.
+
+    Parameters
+    ----------
+    G0 : ndarray or sympy.Matrix, shape (n, n)
+
+    Returns
+    -------
+    MuInterval
+
+    Examples
+    --------
+    >>> import sympy
+    >>> str(admissible_mu(sympy.Matrix([[-1, 0], [0, 0]])))  # 1 - mu > 0
+    '(-oo, 1)'
+    """
     if isinstance(G0, sympy.MatrixBase):
         eig = G0.eigenvals()
         # sign of each real part, exactly where sympy can decide it, else at 50 digits
@@ -374,7 +448,33 @@ RESIDUAL_FORMULAS = {
 
 
 def identity_residuals(*, A0: np.ndarray, B: np.ndarray, Gd: np.ndarray, mu: float) -> IdentityResiduals:
-    """Residuals of A0 Gd = (Gd + mu I) A0 and Gd B = B, and of A0^n = 0 (float data)."""
+    """Relative residuals of eq:homogeneous_identities, A0 Gd = (Gd + mu I) A0 and Gd B = B, and of
+    A0^n = 0 (Lemma lem:Matrix), in float64. The one implementation of these residuals: the design
+    file's checks (:mod:`paper_repro.design`) and the verification (:mod:`paper_repro.verification`)
+    format what it returns.
+
+    Parameters
+    ----------
+    A0 : ndarray, shape (n, n)
+        A0_i = A_i + B_i K0_i (eq:A0_def).
+    B : ndarray, shape (n, m)
+    Gd : ndarray, shape (n, n)
+    mu : float
+
+    Returns
+    -------
+    IdentityResiduals
+        ``commutator`` = ||A0 Gd - (Gd + mu I) A0||_F / (||A0||_F ||Gd||_F), ``Gd_B`` =
+        ||Gd B - B||_F / ||B||_F, ``nilpotency`` = ||A0^n||_F / ||A0||_F^n (0 where a norm is 0).
+
+    Examples
+    --------
+    >>> A0, B, Gd = np.array([[0.0, 1.0], [0.0, 0.0]]), np.array([[0.0], [1.0]]), np.diag([1.5, 1.0])
+    >>> identity_residuals(A0=A0, B=B, Gd=Gd, mu=-0.5).holds()
+    True
+    >>> identity_residuals(A0=A0, B=B, Gd=Gd, mu=-0.4).commutator > 1e-2  # the wrong degree
+    True
+    """
     A0, B, Gd = (np.asarray(M, dtype=float) for M in (A0, B, Gd))
     n = A0.shape[0]
     nA, nB = np.linalg.norm(A0), np.linalg.norm(B)
@@ -419,10 +519,41 @@ def _rational(mu: float | str | sympy.Rational | Fraction) -> sympy.Rational:
 def homogenize(system: SwitchedLinearSystem, *, mu: float, solution: HomogeneitySolution | None = None) -> Homogenization:
     """Homogenize ``system`` at degree ``mu`` with the common G0 of :func:`solve_homogeneity`.
 
-    Raises :class:`NoCommonDilationError` (with the exact certificate and the per-mode answers)
-    when eq:homogeneous_eq0-eq:homogeneous_eq have no common solution, and
-    :class:`MuNotAdmissibleError` (with the admissible interval) when Gd is not anti-Hurwitz.
-    ``mu`` is read as the decimal it prints as (``-0.1`` -> -1/10) for the exact path.
+    Gd = I + mu G0 (eq:Gh_def), K0_i = Y0_i (G0 - I)^{-1} and A0_i = A_i + B_i K0_i (eq:A0_def),
+    exactly (sympy) and in float64, with the residuals of eq:homogeneous_identities both ways.
+
+    Parameters
+    ----------
+    system : SwitchedLinearSystem
+    mu : float
+        The degree; read as the decimal it prints as (``-0.1`` -> -1/10) for the exact path.
+    solution : HomogeneitySolution, optional
+        A solution already computed by :func:`solve_homogeneity`.
+
+    Returns
+    -------
+    Homogenization
+
+    Raises
+    ------
+    ModelError
+        mu is not finite.
+    NoCommonDilationError
+        eq:homogeneous_eq0-eq:homogeneous_eq have no common solution (with the exact certificate and
+        the per-mode answers).
+    MuNotAdmissibleError
+        Gd is not anti-Hurwitz at this mu (with the admissible interval).
+
+    Examples
+    --------
+    >>> from paper_repro.model import SwitchedLinearSystem
+    >>> chain = SwitchedLinearSystem.from_arrays(modes=[{"A": [[0, 1], [0, 0]], "B": [[0], [1]]}])
+    >>> h = homogenize(chain, mu=-0.5)
+    >>> h.Gd
+    array([[1.5, 0. ],
+           [0. , 1. ]])
+    >>> h.residuals[0].exact_commutator, h.residuals[0].exact_Gd_B
+    (True, True)
     """
     if not np.isfinite(mu):
         raise ModelError(f"mu must be a finite number, got {mu}")
@@ -444,7 +575,7 @@ def homogenize(system: SwitchedLinearSystem, *, mu: float, solution: Homogeneity
     n = system.n
     I = sympy.eye(n)
     Gdx = I + mux * G0x
-    W = (G0x - I).inv()  # invertible: the proof of Theorem 1, item 1 (checked exactly here)
+    W = (G0x - I).inv()  # invertible for controllable modes (proof of Theorem 1, item 1); exact inverse
     K0x = tuple(Y * W for Y in Y0x)
     A0x = tuple(md.A_exact + md.B_exact * K for md, K in zip(system.modes, K0x))
     to_np = lambda M: np.array(M.tolist(), dtype=float)  # noqa: E731
