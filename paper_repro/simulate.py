@@ -425,14 +425,14 @@ def simulate(
     decides stiffness itself, step by step: it starts with Adams (nonstiff) and switches to BDF
     (stiff) when the step size Adams is held to by stability exceeds what BDF would take, and back
     (Petzold 1983); only its BDF steps evaluate a Jacobian, so ``n_jac_evals > 0`` shows that it
-    went stiff. Measured on the n = 4 chain with the
-    homogeneous law (mu = -0.5 and -1, gains ~1e3, rtol 1e-9): LSODA 0.2-0.3 s, BDF 0.5-0.8 s,
-    DOP853 0.8-1.4 s, Radau 1.8-2.5 s, with settle times agreeing to 4e-9 relative; scipy's Radau
-    pays its Python-level Newton iterations at every step. Jacobian of the implicit methods:
+    went stiff. LSODA is the default: on an n = 4 chain with the homogeneous law it was the fastest
+    of the five at equal settle times, Radau the slowest (scipy's Radau pays its Python-level Newton
+    iterations at every step); ``make bench`` times it on the paper's examples. Jacobian of the
+    implicit methods:
     A_sigma + B_sigma du/dx with the exact du/dx of ``controller.jacobian`` ("exact"; "auto" uses it
     when the controller has one), or the solver's own finite differences of f ("solver"; "auto"
-    otherwise). On that chain the exact Jacobian saves ~20% of LSODA's f evaluations at equal step
-    counts: at n = 4 it hardly pays, which is why differences remain the fallback.
+    otherwise). At n = 4 the exact Jacobian hardly pays (few f evaluations saved at equal step
+    counts), which is why differences remain the fallback.
 
     Settling: the event V_sigma(x(t)) = ``settle_threshold`` (default SETTLE_RTOL * V_{sigma_0}(x0))
     is checked at every accepted step and located on the step's dense output with brentq (time
