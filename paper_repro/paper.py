@@ -31,6 +31,7 @@ import numpy as np
 import sympy
 
 from paper_repro.errors import ModelError
+from paper_repro.model import SwitchedLinearSystem
 from paper_repro.source import SOURCE_NAME
 
 # ``SourceLocation.line`` numbers refer to the packaged source (paper_repro/data/SOURCE_NAME).
@@ -442,8 +443,6 @@ def example_system(k: int, *, disturbance_reading: str | None = None):
     E_i follows the named disturbance reading (``PaperExample.disturbance_readings``); it may be
     omitted for Example 2, which has one reading. Returns a ``paper_repro.model.SwitchedLinearSystem``.
     """
-    from paper_repro.model import SwitchedLinearSystem
-
     ex = example(k)
     reading = ex.disturbance(disturbance_reading)
     modes = []

@@ -31,6 +31,7 @@ from typing import Callable
 import numpy as np
 
 from . import paper
+from .controller import HomogeneousController
 from .design import Design, design
 from .errors import HypothesisError
 from .homogeneity import solve_per_mode
@@ -93,8 +94,6 @@ def _K0_rederived(system: SwitchedLinearSystem) -> tuple[np.ndarray, ...]:
 
 def published_variants(k: int) -> tuple[Variant, ...]:
     """The printed design of Example k under every combination of readings; the first is primary."""
-    from .controller import HomogeneousController
-
     ex = paper.example(k)
     mu = float(ex.mu.numerals_exact())
     rho = float(ex.rho.numerals_exact())
