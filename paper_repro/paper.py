@@ -431,17 +431,58 @@ SWITCHING_SIGNAL = Figure(
 
 
 def example(k: int) -> PaperExample:
-    """The printed data of Example ``k`` (1 or 2) of Sec. V."""
+    """The printed data of Example ``k`` (1 or 2) of Sec. V, as printed (strings) with their source lines.
+
+    Parameters
+    ----------
+    k : int
+        1 (the finite-time law eq:u) or 2 (eq:u_M).
+
+    Returns
+    -------
+    PaperExample
+
+    Raises
+    ------
+    ModelError
+        k is not 1 or 2.
+
+    Examples
+    --------
+    >>> ex = example(1)
+    >>> ex.mu.entries, ex.K[0].entries[0][0]
+    ('-0.1', '-40.7387')
+    """
     if k not in _EXAMPLES:
         raise ModelError(f"the paper has Examples 1 and 2 in Sec. V, got {k!r}")
     return _EXAMPLES[k]
 
 
 def example_system(k: int, *, disturbance_reading: str | None = None):
-    """The switched system (eq:switched_linear) of Example ``k`` with exact printed A_i, B_i.
+    """The switched system (eq:switched_linear) of Example ``k`` with the exact printed A_i, B_i.
 
-    E_i follows the named disturbance reading (``PaperExample.disturbance_readings``); it may be
-    omitted for Example 2, which has one reading. Returns a ``paper_repro.model.SwitchedLinearSystem``.
+    Parameters
+    ----------
+    k : int
+        1 or 2.
+    disturbance_reading : str, optional
+        The named reading (``PaperExample.disturbance_readings``) that sets E_i; it may be omitted
+        for Example 2, which has one reading.
+
+    Returns
+    -------
+    SwitchedLinearSystem
+
+    Raises
+    ------
+    ModelError
+        Unknown example or reading (or a missing reading where several exist).
+
+    Examples
+    --------
+    >>> system = example_system(2)
+    >>> system.N, system.n, system.m, system.p  # E_1 = E_2 = I_4
+    (2, 4, 2, 4)
     """
     ex = example(k)
     reading = ex.disturbance(disturbance_reading)

@@ -59,7 +59,7 @@ FIGURE_FAMILIES = (signal.render, states.render, lyapunov.render, montecarlo.ren
 
 
 def make_figures(*, outdir: str | Path) -> list[Artifact]:
-    """Render every figure family (PNG and PDF) into ``outdir``.
+    """Render every figure family (PNG and PDF) into ``outdir``, under the shared style.
 
     Parameters
     ----------
@@ -70,6 +70,11 @@ def make_figures(*, outdir: str | Path) -> list[Artifact]:
     -------
     list of Artifact
         One entry per file written.
+
+    Examples
+    --------
+    >>> [render.__module__.rsplit(".", 1)[1] for render in FIGURE_FAMILIES]  # rendered in this order
+    ['signal', 'states', 'lyapunov', 'montecarlo']
     """
     outdir = Path(outdir)
     outdir.mkdir(parents=True, exist_ok=True)
@@ -96,7 +101,7 @@ def make_all(*, outdir: str | Path = "figures", audit_markdown: str | Path | Non
     The audit runs after the figures, in this process: its closed-loop claims reuse the simulations
     the figures cached (scenarios.run). It gives table_audit_summary and ``outdir/audit.json``, and
     the full report to ``audit_markdown`` when given (``make figures`` writes AUDIT.md), so that one
-    command regenerates everything.
+    command regenerates everything (``make figures``, about a minute).
 
     Parameters
     ----------
@@ -109,6 +114,11 @@ def make_all(*, outdir: str | Path = "figures", audit_markdown: str | Path | Non
     -------
     list of dict
         The MANIFEST.json entries (docs/contracts.md, "Figures").
+
+    Examples
+    --------
+    >>> COMMAND  # what each manifest entry names as the command that regenerates it
+    'make figures'
     """
     outdir = Path(outdir)
     outdir.mkdir(parents=True, exist_ok=True)

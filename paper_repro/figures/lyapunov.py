@@ -40,8 +40,29 @@ class DecaySummary:
 
 
 def decay_summary(res: SimulationResult, *, mu: float, rho: float) -> DecaySummary:
-    """Check V against v' = -rho v^{1+mu} (:func:`paper_repro.decay.check_decay`): over [0, T] from
-    V(0), and restarted in each segment (a switching instant recorded twice: the decay module's rule)."""
+    """V(t) against v' = -rho v^{1+mu} (:func:`paper_repro.decay.check_decay`): over [0, T] from V(0),
+    and restarted in each segment (a switching instant recorded twice: the decay module's rule).
+
+    Parameters
+    ----------
+    res : SimulationResult
+        A run (its ``t``, ``V`` and ``sigma``).
+    mu, rho : float
+        The design's degree and (smallest) rate.
+
+    Returns
+    -------
+    DecaySummary
+
+    Examples
+    --------
+    >>> from types import SimpleNamespace
+    >>> run = SimpleNamespace(t=np.array([0.0, 1.0, 1.0, 2.0]), V=np.array([1.0, 0.5, 0.8, 0.4]),
+    ...                       sigma=np.array([0, 0, 1, 1]))
+    >>> s = decay_summary(run, mu=0.0, rho=0.5)
+    >>> s.from_start.holds, s.per_segment.holds  # V jumps at the switch: only the per-segment bound holds
+    (False, True)
+    """
     kw = {"mu": mu, "rho": rho, "sigma": res.sigma}
     return DecaySummary(from_start=decay.check_decay(res.t, res.V, restart_at_switches=False, **kw),
                         per_segment=decay.check_decay(res.t, res.V, **kw),
@@ -49,9 +70,27 @@ def decay_summary(res: SimulationResult, *, mu: float, rho: float) -> DecaySumma
 
 
 def draw_lyapunov(*, k: int) -> tuple:
-    """(figure, texts): V(t) = ||x||_{d,sigma(t)} of Example k without disturbance, re-derived (C0) and
-    published (primary reading, C3), each with the envelope of eq:lyapunov_decay from its V(0)
-    (dashed, on 2001 points of the horizon); ``texts`` says per variant what the checks found."""
+    """The figure of ``lyapunov_ex{k}`` and what its checks found.
+
+    V(t) = ||x||_{d,sigma(t)} of Example k without disturbance, re-derived (C0) and published (primary
+    reading, C3), each with the envelope of eq:lyapunov_decay from its V(0) (dashed, on 2001 points of
+    the horizon), on a log axis (zeros are not drawn).
+
+    Parameters
+    ----------
+    k : int
+        The example, 1 or 2.
+
+    Returns
+    -------
+    tuple
+        (matplotlib Figure, list of str): the figure and, per variant, what the checks found.
+
+    Examples
+    --------
+    >>> scenarios.HORIZON[1]  # the time axis of Example 1's figure; its data: tests/test_figures.py
+    10.0
+    """
     rv, pv = scenarios.rederived_variant(k), published(k)[0]
     curves, texts = [], []
     for v, color in ((rv, "C0"), (pv, "C3")):
@@ -71,7 +110,25 @@ def draw_lyapunov(*, k: int) -> tuple:
 
 
 def figure_lyapunov(*, k: int, outdir: Path) -> list[Artifact]:
-    """lyapunov_ex{k}.png, .pdf: :func:`draw_lyapunov` with its caption."""
+    """Write lyapunov_ex{k}.png and .pdf: :func:`draw_lyapunov` with its caption.
+
+    Parameters
+    ----------
+    k : int
+        The example, 1 or 2.
+    outdir : Path
+        Output directory.
+
+    Returns
+    -------
+    list of Artifact
+
+    Examples
+    --------
+    >>> from paper_repro.figures import FIGURE_FAMILIES
+    >>> render in FIGURE_FAMILIES  # figure_lyapunov(k=1), figure_lyapunov(k=2) through render
+    True
+    """
     rv, pv = scenarios.rederived_variant(k), published(k)[0]
     fig, texts = draw_lyapunov(k=k)
     caption = (f"Example {k}, both variants: V(t) = ||x(t)||_d,sigma(t), the homogeneous norm of the active mode "
@@ -85,5 +142,12 @@ def figure_lyapunov(*, k: int, outdir: Path) -> list[Artifact]:
 
 
 def render(*, outdir: Path) -> list[Artifact]:
-    """The family's artifacts: lyapunov_ex1, lyapunov_ex2 (PNG, PDF)."""
+    """The family's artifacts: lyapunov_ex1, lyapunov_ex2 (PNG, PDF).
+
+    Examples
+    --------
+    >>> from paper_repro.figures import FIGURE_FAMILIES
+    >>> render in FIGURE_FAMILIES
+    True
+    """
     return [a for k in (1, 2) for a in figure_lyapunov(k=k, outdir=outdir)]

@@ -48,7 +48,26 @@ class MonteCarloResult:
 
 
 def monte_carlo(setup: MonteCarloSetup = MONTE_CARLO) -> MonteCarloResult:
-    """Example 1 re-derived: x0 uniform on |x| = |x0_paper|, random switching (min dwell) or one mode only."""
+    """The runs of ``montecarlo_settling``: Example 1 re-derived, without disturbance, x0 uniform on
+    |x| = |x0_paper| (seeded), random switching signals with a minimum dwell, and runs that stay in one
+    mode (the control group), simulated as one sampled-data batch (explicit zero-order hold).
+
+    Parameters
+    ----------
+    setup : MonteCarloSetup
+        Counts, dwell, step, horizon and seed (default MONTE_CARLO).
+
+    Returns
+    -------
+    MonteCarloResult
+        Per run its group, V(0), the bound of eq:finite_time_stability from V(0) and the measured time
+        to V <= SETTLE_RTOL V(0) (nan if not reached).
+
+    Examples
+    --------
+    >>> MONTE_CARLO.n_switched + 2 * MONTE_CARLO.n_constant_per_mode  # runs for the two modes of Example 1
+    150
+    """
     v = scenarios.rederived_variant(1)
     rng = np.random.default_rng(setup.seed)
     n = v.system.n
@@ -69,7 +88,23 @@ def monte_carlo(setup: MonteCarloSetup = MONTE_CARLO) -> MonteCarloResult:
 
 
 def figure_montecarlo(*, outdir: Path, setup: MonteCarloSetup = MONTE_CARLO) -> list[Artifact]:
-    """Scatter of measured settling time against the bound of eq:finite_time_stability."""
+    """Write montecarlo_settling.png and .pdf: measured settling time against the bound of
+    eq:finite_time_stability, one marker per group, with its caption.
+
+    Parameters
+    ----------
+    outdir : Path
+    setup : MonteCarloSetup
+
+    Returns
+    -------
+    list of Artifact
+
+    Examples
+    --------
+    >>> MONTE_CARLO.h, MONTE_CARLO.min_dwell  # the step of the batch and the signals' minimum dwell (s)
+    (0.002, 0.2)
+    """
     mc = monte_carlo(setup)
     rv = scenarios.rederived_variant(1)
     fig, ax = plt.subplots(figsize=(5.0, 4.4))
@@ -106,5 +141,12 @@ def figure_montecarlo(*, outdir: Path, setup: MonteCarloSetup = MONTE_CARLO) -> 
 
 
 def render(*, outdir: Path) -> list[Artifact]:
-    """The family's artifacts: montecarlo_settling (PNG, PDF)."""
+    """The family's artifacts: montecarlo_settling (PNG, PDF).
+
+    Examples
+    --------
+    >>> from paper_repro.figures import FIGURE_FAMILIES
+    >>> render in FIGURE_FAMILIES
+    True
+    """
     return figure_montecarlo(outdir=outdir)

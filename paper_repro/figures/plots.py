@@ -24,7 +24,29 @@ class Column:
 
 
 def states_inputs_figure(*, k: int, columns: Sequence[Column]):
-    """x(t) above u(t), one column per simulation, subsystem 2 shaded (the one helper of fig:Fig3/fig:Fig4)."""
+    """x(t) above u(t), one column per simulation, subsystem 2 shaded (the layout of fig:Fig3/fig:Fig4).
+
+    Parameters
+    ----------
+    k : int
+        The example (its horizon and switching signal).
+    columns : sequence of Column
+        A title and a run (``t``, ``x``, ``u``) per column.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+
+    Examples
+    --------
+    >>> from types import SimpleNamespace
+    >>> t = np.linspace(0.0, 10.0, 11)
+    >>> run = SimpleNamespace(t=t, x=np.exp(-t)[:, None] * [1.0, 2.0], u=-np.exp(-t)[:, None])
+    >>> fig = states_inputs_figure(k=1, columns=[Column(title="demo", result=run)])
+    >>> [len(ax.get_lines()) for ax in fig.axes]  # x1, x2 above; u1 below
+    [2, 1]
+    >>> plt.close(fig)
+    """
     fig, axes = plt.subplots(2, len(columns), figsize=(4.2 * len(columns) + 1.0, 5.0), sharex=True, squeeze=False)
     for j, col in enumerate(columns):
         res = col.result
@@ -57,7 +79,28 @@ class Curve:
 
 
 def log_curves_figure(*, k: int, curves: Sequence[Curve], ylabel: str, title: str):
-    """Positive curves on a log y axis over [0, horizon], subsystem 2 shaded."""
+    """Positive curves on a log y axis over [0, horizon], subsystem 2 shaded; the y range follows the
+    curves with ``sets_ylim`` (bounds that fall to 0 do not set it), zeros are not drawn.
+
+    Parameters
+    ----------
+    k : int
+        The example (its horizon and switching signal).
+    curves : sequence of Curve
+    ylabel, title : str
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+
+    Examples
+    --------
+    >>> t = np.linspace(0.0, 10.0, 11)
+    >>> fig = log_curves_figure(k=1, curves=[Curve(label="v", t=t, y=np.maximum(1.0 - t / 5, 0.0))], ylabel="v", title="")
+    >>> fig.axes[0].get_lines()[0].get_xdata()[-1]  # the zeros from t = 5 on are dropped
+    np.float64(4.0)
+    >>> plt.close(fig)
+    """
     fig, ax = plt.subplots(figsize=(6.4, 3.8))
     for c in curves:
         keep = c.y > 0

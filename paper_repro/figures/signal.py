@@ -15,7 +15,19 @@ __all__ = ["draw_signal", "figure_signal", "render"]
 
 def draw_signal():
     """The figure of fig:signal1: one axis per example, sigma(t) of scenarios.switching_signal(k) as a
-    step line over the example's horizon (mode indices 0, 1, ... as the paper's caption numbers them)."""
+    step line over the example's horizon (mode indices 0, 1, ... as the paper's caption numbers them).
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+
+    Examples
+    --------
+    >>> fig = draw_signal()
+    >>> [float(ax.get_xlim()[1]) for ax in fig.axes]  # the two horizons
+    [10.0, 5.0]
+    >>> plt.close(fig)
+    """
     fig, axes = plt.subplots(2, 1, figsize=(6.4, 3.6))
     for ax, k in zip(axes, (1, 2)):
         sched = scenarios.switching_signal(k).schedule(scenarios.HORIZON[k])
@@ -32,7 +44,21 @@ def draw_signal():
 
 
 def figure_signal(*, outdir: Path) -> list[Artifact]:
-    """fig:signal1 (fig_signal1.png, .pdf): :func:`draw_signal` with its caption."""
+    """Write fig_signal1.png and .pdf: :func:`draw_signal` with its caption.
+
+    Parameters
+    ----------
+    outdir : Path
+
+    Returns
+    -------
+    list of Artifact
+
+    Examples
+    --------
+    >>> paper.SWITCHING_SIGNAL.label  # the manifest's paper_label of both files
+    'fig:signal1'
+    """
     fig = draw_signal()
     caption = (f"Switching signal used for both examples (fig:signal1). The paper's image is not in the source "
                f"({paper.SWITCHING_SIGNAL.note}) The signal is our documented choice "
@@ -44,5 +70,12 @@ def figure_signal(*, outdir: Path) -> list[Artifact]:
 
 
 def render(*, outdir: Path) -> list[Artifact]:
-    """The family's artifacts: fig_signal1 (PNG, PDF)."""
+    """The family's artifacts: fig_signal1 (PNG, PDF).
+
+    Examples
+    --------
+    >>> from paper_repro.figures import FIGURE_FAMILIES
+    >>> render is FIGURE_FAMILIES[0]
+    True
+    """
     return figure_signal(outdir=outdir)

@@ -39,7 +39,26 @@ def _coinciding(variants: Sequence[scenarios.Variant]) -> str:
 
 
 def figure_states_inputs(*, k: int, outdir: Path) -> list[Artifact]:
-    """fig:Fig3 (k = 1) / fig:Fig4 (k = 2): published (primary readings) and re-derived, with disturbance."""
+    """fig:Fig3 (k = 1) / fig:Fig4 (k = 2), with the paper's disturbance: ``fig{3,4}_published`` (the
+    printed gains under the primary readings, one column per prefactor reading for Example 2),
+    ``fig{3,4}_rederived`` (the package's design) and ``fig{3,4}_readings`` (|x(t)| under every reading).
+
+    Parameters
+    ----------
+    k : int
+        The example, 1 or 2.
+    outdir : Path
+
+    Returns
+    -------
+    list of Artifact
+
+    Examples
+    --------
+    >>> from paper_repro import paper
+    >>> paper.example(2).figure.label  # the label of the figure k = 2 redraws
+    'fig:Fig4'
+    """
     ex = paper.example(k)
     stem = {1: "fig3", 2: "fig4"}[k]
     setup = setup_text(k, disturbed=True)
@@ -89,5 +108,12 @@ def figure_states_inputs(*, k: int, outdir: Path) -> list[Artifact]:
 
 
 def render(*, outdir: Path) -> list[Artifact]:
-    """The family's artifacts: fig3_* and fig4_* (published, rederived, readings; PNG, PDF)."""
+    """The family's artifacts: fig3_* and fig4_* (published, rederived, readings; PNG, PDF).
+
+    Examples
+    --------
+    >>> from paper_repro.figures import FIGURE_FAMILIES
+    >>> render in FIGURE_FAMILIES
+    True
+    """
     return [a for k in (1, 2) for a in figure_states_inputs(k=k, outdir=outdir)]

@@ -42,23 +42,52 @@ class Artifact:
 
 
 def tex_power(x: float) -> str:
-    """1e-06 as 10^{-6} (math text)."""
+    """A power of ten as LaTeX math text.
+
+    Examples
+    --------
+    >>> tex_power(1e-6), tex_power(2e-3)
+    ('10^{-6}', '2\\\\cdot 10^{-3}')
+    """
     mantissa, exponent = f"{x:.0e}".split("e")
     return (f"{mantissa}\\cdot " if mantissa != "1" else "") + f"10^{{{int(exponent)}}}"
 
 
 def num(x: float, digits: int) -> str:
+    """``x`` to ``digits`` significant digits, with -0 printed as 0 (the tables' number format).
+
+    Examples
+    --------
+    >>> num(-0.0, 4), num(3.14159, 3)
+    ('0', '3.14')
+    """
     s = f"{float(x):.{digits}g}"
     return "0" if s in ("-0", "0") else s
 
 
 def plain(latex: str) -> str:
-    """Printed LaTeX as plain text: ^T for transposes, no \\left, \\right or backslashes, spaces collapsed."""
+    """Printed LaTeX as plain text: ^T for transposes, no \\left, \\right or backslashes, spaces collapsed.
+
+    Examples
+    --------
+    >>> plain(r"0.8 \\sin(10 t) x^\\top")
+    '0.8 sin(10 t) x^T'
+    """
     return " ".join(latex.replace("^\\top", "^T").replace("\\left", "").replace("\\right", "").replace("\\", "").split())
 
 
 def shade_modes(ax, k: int) -> None:
-    """Shade the intervals where subsystem 2 (mode index 1, or any mode > 0) is active."""
+    """Shade the intervals where subsystem 2 (mode index 1, or any mode > 0) is active on Example k's
+    horizon, labelling the first span for the legend.
+
+    Examples
+    --------
+    >>> fig, ax = plt.subplots()
+    >>> shade_modes(ax, 1)
+    >>> len(ax.patches)  # Example 1: 10 s, periods of 0.5 s, subsystem 2 on every second one
+    10
+    >>> plt.close(fig)
+    """
     sched = scenarios.switching_signal(k).schedule(scenarios.HORIZON[k])
     ends = np.append(sched.times[1:], sched.t_final)
     first = True
@@ -70,7 +99,28 @@ def shade_modes(ax, k: int) -> None:
 
 def save(fig, *, outdir: Path, stem: str, caption: str, paper_label: str | None, variant: str | None,
          readings: Sequence[str] = ()) -> list[Artifact]:
-    """Write ``stem``.png and ``stem``.pdf without metadata, close the figure."""
+    """Write ``stem``.png and ``stem``.pdf without metadata (SAVEFIG_METADATA), close the figure.
+
+    Parameters
+    ----------
+    fig : matplotlib.figure.Figure
+    outdir : Path
+    stem, caption : str
+    paper_label, variant : str or None
+        The manifest fields.
+    readings : sequence of str
+        What the artifact assumes.
+
+    Returns
+    -------
+    list of Artifact
+        The PNG and the PDF.
+
+    Examples
+    --------
+    >>> SAVEFIG_METADATA["pdf"]  # no creator, producer or date in the PDF: reproducible bytes
+    {'Creator': None, 'Producer': None, 'CreationDate': None}
+    """
     out = []
     for ext in ("png", "pdf"):
         fig.savefig(outdir / f"{stem}.{ext}", metadata=SAVEFIG_METADATA[ext], bbox_inches="tight")

@@ -123,7 +123,18 @@ def _design_rows(*, k: int, name: str, v: scenarios.Variant, G0s: Sequence[np.nd
 
 
 def table_matrices() -> Table:
-    """The printed designs (every K0 / prefactor reading) and the re-derived ones, with their checks."""
+    """The printed designs (every K0 / prefactor reading) and the re-derived ones, with the same checks
+    for each: eq:homogeneous_identities, the LMI block at the design's rho, the largest rho it allows.
+
+    Returns
+    -------
+    Table
+
+    Examples
+    --------
+    >>> _LMI_CHECKS["lmi"]  # one of the rows each mode of each design gets
+    'LMI block at rho: lambda_max of the pencil (< 0 needed)'
+    """
     rows: list[tuple] = []
     for k in (1, 2):
         ex = paper.example(k)
@@ -149,11 +160,34 @@ def table_matrices() -> Table:
 
 
 def audit_summary_rows(report=None) -> tuple[tuple[str, str, str], ...]:
-    """(id, verdict, where) of every audited claim, from ``report`` (an audit.AuditReport) or a fresh run."""
+    """(id, verdict, where) of every audited claim, from ``report`` (an audit.AuditReport) or a fresh run.
+
+    Examples
+    --------
+    >>> from types import SimpleNamespace
+    >>> audit_summary_rows(SimpleNamespace(claims=[SimpleNamespace(id="ex1.a", verdict="holds", where="eq:u")]))
+    (('ex1.a', 'holds', 'eq:u'),)
+    """
     return tuple((c.id, c.verdict, c.where) for c in (report or audit.run_audit()).claims)
 
 
 def table_audit_summary(rows: Sequence[tuple[str, str, str]]) -> Table:
+    """The table of verdicts: one row per claim, and a note counting the verdicts.
+
+    Parameters
+    ----------
+    rows : sequence of (id, verdict, where)
+
+    Returns
+    -------
+    Table
+
+    Examples
+    --------
+    >>> rows = [("ex1.a", "holds", "eq:u"), ("ex1.b", "fails", "eq:u"), ("paper.c", "holds", "lem:Matrix")]
+    >>> table_audit_summary(rows).note.split("Verdicts: ")[1]
+    '2 holds, 1 fails.'
+    """
     counts = {v: sum(r[1] == v for r in rows) for v in dict.fromkeys(r[1] for r in rows)}
     note = ("From paper_repro.audit.run_audit() (details and evidence: AUDIT.md, `make audit`). Verdicts: "
             + ", ".join(f"{n} {v}" for v, n in counts.items()) + ".")
@@ -162,7 +196,24 @@ def table_audit_summary(rows: Sequence[tuple[str, str, str]]) -> Table:
 
 
 def make_tables(*, outdir: str | Path, audit_rows: Sequence[tuple[str, str, str]] | None = None) -> list[Artifact]:
-    """Write the tables (md, csv, tex) into outdir; ``audit_rows`` defaults to a fresh audit run."""
+    """Write the tables (Markdown, CSV, LaTeX fragment) into ``outdir``.
+
+    Parameters
+    ----------
+    outdir : str or Path
+    audit_rows : sequence of (id, verdict, where), optional
+        Default: a fresh audit run.
+
+    Returns
+    -------
+    list of Artifact
+        table_matrices.{md,csv,tex} and table_audit_summary.{md,csv,tex}.
+
+    Examples
+    --------
+    >>> print(_cell(np.array([[1.0, -0.0], [2.5, 1e-7]]), fmt="md"))  # how matrices are written
+    [1, 0; 2.5, 1e-07]
+    """
     outdir = Path(outdir)
     outdir.mkdir(parents=True, exist_ok=True)
     out = _write_table(table_matrices(), outdir=outdir,

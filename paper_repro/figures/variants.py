@@ -19,11 +19,25 @@ published = functools.cache(scenarios.published_variants)
 
 
 def reading_tags(v: scenarios.Variant) -> str:
-    """The reading tags of a variant's name (ex1.published.K0_zero.both_inputs -> 'K0_zero, both_inputs')."""
+    """The reading tags of a variant's name, as the captions show them.
+
+    Examples
+    --------
+    >>> v = published(1)[0]  # Example 1's printed design, primary readings
+    >>> v.name, reading_tags(v)
+    ('ex1.published.K0_zero.both_inputs', 'K0_zero, both_inputs')
+    """
     return ", ".join(v.name.split(".")[2:]) or "rederived"
 
 
 def setup_text(k: int, *, disturbed: bool) -> str:
+    """The simulation set-up of Example k as the captions state it (x0, disturbance, switching, horizon, rtol).
+
+    Examples
+    --------
+    >>> setup_text(1, disturbed=False).split(", switching")[0]
+    "x0 = ['2', '0', '0', '0'] (paper), no disturbance"
+    """
     ex = paper.example(k)
     dist = f"disturbance {plain(ex.disturbance_text)} as in the paper" if disturbed else "no disturbance"
     return (f"x0 = {list(ex.x0.entries)} (paper), {dist}, switching signal: our periodic choice "
@@ -59,18 +73,41 @@ class Outcome:
 
 
 def variant_A0(v: scenarios.Variant, i: int) -> np.ndarray:
-    """A0_i = A_i + B_i K0_i (eq:A0_def) of a variant's mode i."""
+    """A0_i = A_i + B_i K0_i (eq:A0_def) of a variant's mode i.
+
+    Examples
+    --------
+    >>> v = published(1)[0]  # Example 1's printed design, primary readings
+    >>> np.array_equal(variant_A0(v, 0), v.system.A[0])  # the K0_zero reading: A0 = A
+    True
+    """
     return v.system.A[i] + v.system.B[i] @ v.controller.K0[i]
 
 
 def variant_largest_rho(v: scenarios.Variant) -> list[float]:
-    """Per mode, the largest rho for which the LMI block holds with the variant's K_i, P_i, Gd_i."""
+    """Per mode, the largest rho for which the LMI block holds with the variant's K_i, P_i, Gd_i
+    (verification.largest_rho).
+
+    Examples
+    --------
+    >>> v = published(1)[0]  # Example 1's printed design, primary readings
+    >>> [round(r, 3) for r in variant_largest_rho(v)]  # the print states rho = 2
+    [0.533, 1.214]
+    """
     c = v.controller
     return [synthesis.largest_rho(A0=[variant_A0(v, i)], B=[v.system.B[i]], Gd=c.Gd[i], K=[c.K[i]], P=c.P[i]).rho[0]
             for i in range(v.system.N)]
 
 
 def rho_text(v: scenarios.Variant) -> str:
+    """The caption's sentence on the LMI margin: the largest rho per mode against the stated rho.
+
+    Examples
+    --------
+    >>> v = published(1)[0]  # Example 1's printed design, primary readings
+    >>> rho_text(v).split(" (")[0]
+    'largest rho its K_i, P_i satisfy per mode: 0.5331, 1.214'
+    """
     rhos = np.broadcast_to(np.asarray(v.rho, dtype=float), (v.system.N,))
     got = variant_largest_rho(v)
     verdict = "meets" if all(g >= r for g, r in zip(got, rhos)) else "does not meet"
