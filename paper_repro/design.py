@@ -38,6 +38,7 @@ from .errors import DesignVerificationError, ModelError, MuNotAdmissibleError
 from .homogeneity import Homogenization, homogenize, identity_residuals
 from .model import Mode, SwitchedLinearSystem, require_controllable
 from .synthesis import GAIN_SLACK, certificate_reason
+from .tolerances import IDENTITY_RTOL
 
 __all__ = ["ModeDesign", "Design", "design", "SCHEMA", "MU_MIN"]
 
@@ -47,7 +48,7 @@ SCHEMA = validation.DESIGN_SCHEMA
 MU_MIN = -1.0
 #: Relations between a design file's matrices (Gd = I + mu G0, K0 (G0 - I) = Y0, A0 = A + B K0,
 #: eq:homogeneous_eq0) are re-checked at this relative residual, as the identities are.
-RELATION_RTOL = verification.IDENTITY_TOL
+RELATION_RTOL = IDENTITY_RTOL
 
 
 @dataclass(frozen=True, eq=False)
@@ -234,7 +235,7 @@ def reverify(d: Design, *, source: str = "design") -> Design:
     for i, md in enumerate(d.modes):
         checks.update(_relation_checks(md, d.mu, i))
         r = identity_residuals(A0=md.A0, B=md.B, Gd=md.Gd, mu=d.mu)
-        checks.update(_identity_checks(r, i))
+        checks.update(_residual_checks(r, i))
     if d.lyapunov == "common":
         spread = max(float(np.linalg.norm(md.P - d.modes[0].P)) for md in d.modes)
         checks["common_P"] = {"value": spread, "holds": spread == 0.0, "tolerance": 0.0,
@@ -297,16 +298,17 @@ def _jsonable(check: Any) -> dict[str, Any]:
     return out
 
 
-def _identity_checks(r, mode: int) -> dict[str, dict[str, Any]]:
-    """Checks of eq:homogeneous_identities and Lemma lem:Matrix from residuals ``r``, labelled as ``mode``."""
-    tol = verification.IDENTITY_TOL  # DESIGN.md: identities at 1e-9 relative
-    rows = [
-        ("identity_commutator", r.commutator, "||A0 Gd - (Gd + mu I) A0||_F / (||A0||_F ||Gd||_F) (eq:homogeneous_identities)"),
-        ("identity_Gd_B", r.Gd_B, "||Gd B - B||_F / ||B||_F (eq:homogeneous_identities)"),
-        ("nilpotent_A0", r.nilpotency, "||A0^n||_F / ||A0||_F^n (Lemma lem:Matrix)"),
-    ]
-    return {f"{name}_mode{mode + 1}": {"value": v, "holds": v <= tol, "tolerance": tol, "description": d}
-            for name, v, d in rows}
+#: Design-file check names of the fields of homogeneity.IdentityResiduals.
+_RESIDUAL_CHECK_NAMES = {"commutator": "identity_commutator", "Gd_B": "identity_Gd_B", "nilpotency": "nilpotent_A0"}
+
+
+def _residual_checks(r, mode: int) -> dict[str, dict[str, Any]]:
+    """The residuals ``r`` (homogeneity.IdentityResiduals) of eq:homogeneous_identities and Lemma
+    lem:Matrix as design-file checks, labelled as ``mode``."""
+    tol = IDENTITY_RTOL
+    return {f"{_RESIDUAL_CHECK_NAMES[name]}_mode{mode + 1}": {"value": v, "holds": v <= tol, "tolerance": tol,
+                                                             "description": d}
+            for name, v, d in r.rows()}
 
 
 def _dwell(d: Design) -> coverage.DwellRequirements:
@@ -397,7 +399,7 @@ def _assemble(system: SwitchedLinearSystem, homs: list[Homogenization], lmis: li
         [(homs[i], lmis[i], 0) for i in range(system.N)]
     checks: dict[str, Any] = {}
     for i, (h, lmi, j) in enumerate(parts):
-        checks.update(_identity_checks(h.residuals[j], i))
+        checks.update(_residual_checks(h.residuals[j], i))
     for i, lmi in enumerate(lmis):
         tag = "" if len(lmis) == 1 else f"mode{i + 1}."
         checks.update({tag + k: _jsonable(v) for k, v in lmi.checks.items()})

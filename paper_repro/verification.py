@@ -4,8 +4,8 @@ identities eq:homogeneous_identities, each beyond an explicit float64 error boun
 gains, the largest rho the LMI block allows (:func:`largest_rho`).
 
 :mod:`paper_repro.synthesis` verifies every solve with :func:`verify`; a design file is re-verified
-with it when it is loaded (:meth:`paper_repro.design.Design.load`). Light: numpy and scipy.linalg
-(no solver), so that loading a design does not import cvxpy.
+with it when it is loaded (:meth:`paper_repro.design.Design.load`). No solver is imported here
+(numpy, scipy.linalg and the residuals of :mod:`paper_repro.homogeneity`).
 """
 
 from __future__ import annotations
@@ -18,11 +18,13 @@ import scipy.linalg
 
 from . import validation
 from .errors import ModelError
+from .homogeneity import identity_residuals
+from .tolerances import IDENTITY_RTOL
 
 __all__ = ["IDENTITY_TOL", "Check", "RhoBound", "verify", "largest_rho", "fit_degree", "identity_checks",
            "mode_checks", "checked_matrix", "per_mode_matrices", "per_mode_rates", "check_shapes", "symmetric_part"]
 
-IDENTITY_TOL = 1e-9  # DESIGN.md: identities at 1e-9 relative
+IDENTITY_TOL = IDENTITY_RTOL
 # Safety factor on the float64 error bound n * eps * ||M|| of a symmetric eigenvalue computation.
 _ROUNDOFF_FACTOR = 32.0
 
@@ -99,13 +101,12 @@ def fit_degree(A0s: Sequence[np.ndarray], Gd: np.ndarray) -> float | None:
 
 
 def identity_checks(A0s, Bs, Gd, mu: float | None, labels: Sequence[int]) -> dict[str, Check]:
+    """Per mode, the larger residual of eq:homogeneous_identities (homogeneity.identity_residuals);
+    mu None (every A0_i = 0) leaves only Gd B = B to check."""
     out = {}
-    nG = np.linalg.norm(Gd)
     for A, B, i in zip(A0s, Bs, labels):
-        comm = 0.0 if mu is None else np.linalg.norm(A @ Gd - (Gd + mu * np.eye(len(Gd))) @ A) / max(
-            np.linalg.norm(A) * nG, np.finfo(float).tiny)
-        gb = np.linalg.norm(Gd @ B - B) / max(np.linalg.norm(B), np.finfo(float).tiny)
-        value = float(max(comm, gb))
+        r = identity_residuals(A0=A, B=B, Gd=Gd, mu=0.0 if mu is None else mu)
+        value = float(max(r.commutator, r.Gd_B))
         out[f"mode{i}.homogeneity"] = Check(
             value, value <= IDENTITY_TOL, IDENTITY_TOL,
             "max(||A0 Gd - (Gd + mu I) A0||_F / (||A0||_F ||Gd||_F), ||Gd B - B||_F / ||B||_F) <= tolerance, "

@@ -1,6 +1,6 @@
 """The claim registry: what a claim is, how claims are registered and run, and the report.
 
-A claim is a named module-level function of the claim modules (``examples``, ``closed_loop``,
+A claim is a named module-level function of the claim modules (``examples``, ``examples_closed_loop``,
 ``sec3``, ``sec4``, ...) registered with its id, the paper's label (``where``), the statement in words
 and how it is checked (``method``). The function returns a :class:`Result` (verdict and evidence);
 no verdict is written by hand. :func:`claim` registers a function that takes no argument (claims
@@ -22,6 +22,7 @@ import numpy as np
 import sympy
 
 from ..errors import ModelError, PaperReproError
+from ..tolerances import IDENTITY_RTOL
 
 __all__ = ["SCHEMA", "VERDICTS", "TOL", "Result", "Claim", "AuditReport", "AuditError", "claim", "example_claim",
            "claim_ids", "entry", "run_audit", "clean"]
@@ -29,7 +30,7 @@ __all__ = ["SCHEMA", "VERDICTS", "TOL", "Result", "Claim", "AuditReport", "Audit
 SCHEMA = "paper-repro/audit/1"
 VERDICTS = ("holds", "fails", "ambiguous", "not-checkable")
 #: Equation residuals and identities: relative tolerance (docs/contracts.md, "Conventions").
-TOL = 1e-9
+TOL = IDENTITY_RTOL
 EXAMPLES = (1, 2)
 
 

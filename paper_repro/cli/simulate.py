@@ -14,6 +14,7 @@ from .. import validation
 from ..errors import IncompleteRunError, ModelError
 from ..signals import DEFAULT_MAX_SWITCHES, parse_disturbance_spec, parse_switching_spec
 from ._common import floats, number, output
+from ..tolerances import DECAY_RTOL
 
 HELP = "simulate the closed loop of a design file"
 #: The comparison of a measured settling time with its bound allows this many times the
@@ -167,10 +168,10 @@ def _bound_report(d, res) -> list[str]:
     # simulate records a switching instant twice; with one V it is continuous there, keep one sample
     keep = np.concatenate([[True], np.diff(res.t) > 0]) if single else slice(None)
     t, V = res.t[keep], res.V[keep]
-    decay = check_decay(t, V, mu=d.mu, rho=rho, sigma=None if single else res.sigma, rtol=max(1e-6, slack))
+    decay = check_decay(t, V, mu=d.mu, rho=rho, sigma=None if single else res.sigma, rtol=max(DECAY_RTOL, slack))
     scope = "the whole run (one Lyapunov function, Theorem 1)" if single else (
         f"each of {decay.n_segments} segments between switches (mode-dependent V)")
-    allowance = f"allowing {max(1e-6, slack):.2g} relative for the integration tolerance"
+    allowance = f"allowing {max(DECAY_RTOL, slack):.2g} relative for the integration tolerance"
     lines = [f"decay V(t) <= envelope of V' = -rho V^(1+mu) (eq:lyapunov_decay, rho = {rho:g}) on {scope}, {allowance}: "
              + ("holds" if decay.holds else f"VIOLATED (max excess {decay.max_excess:.3g} at t = "
                                               f"{decay.max_excess_time:.6g})")]
