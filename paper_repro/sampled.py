@@ -20,6 +20,7 @@ from .closed_loop import (
 )
 from .errors import ModelError
 from .model import SwitchedLinearSystem
+from .progress import progress
 from .results import BatchResult, SimulationResult, StopReason
 from .signals import TimeSwitching, checked_signal, positive_time
 
@@ -75,7 +76,7 @@ class _March:
 
 def _march(
     plant: SwitchedLinearSystem, controller: Any, X0: NDArray, modes: NDArray, *, zoh: ZeroOrderHold, scheme: str,
-    omega: Callable | None, threshold: NDArray, on_settle: str, record_every: int,
+    omega: Callable | None, threshold: NDArray, on_settle: str, record_every: int, bar: Any = None,
 ) -> _March:
     """The sampled-data loop over k, vectorized over the B trajectories: ``modes`` (B, n_steps+1) is
     sigma_b(t_k) for k = 0..n_steps; samples every ``record_every`` steps and at k = n_steps."""
@@ -92,6 +93,8 @@ def _march(
     r = 0
     last = n_steps
     for k in range(n_steps + 1):
+        if bar is not None:
+            bar.update()
         sig = modes[:, k]
         V = lyapunov_grouped(controller, x, sig, plant.N)
         new = np.isnan(settled_at) & (V <= threshold)
@@ -262,8 +265,9 @@ def simulate_batch(
     every = max(1, math.ceil(n_steps / 1000)) if record_every is None else int(record_every)
     if every < 1:
         raise ModelError(f"record_every must be >= 1, got {record_every}")
-    run = _march(plant, controller, X0, modes, zoh=zoh, scheme=scheme, omega=omega, threshold=threshold,
-                 on_settle=on_settle, record_every=every)
+    with progress(total=n_steps + 1, desc="batch", unit="step") as bar:  # on a terminal's stderr only
+        run = _march(plant, controller, X0, modes, zoh=zoh, scheme=scheme, omega=omega, threshold=threshold,
+                     on_settle=on_settle, record_every=every, bar=bar)
     return BatchResult(
         t=run.t, x=run.x, u=run.u, sigma=run.sigma, V=run.V, x_final=run.x[:, -1], V_final=run.V[:, -1],
         settled_at=run.settled_at, settle_threshold=threshold, scheme=scheme, step=zoh.h, n_steps=run.n_steps,

@@ -22,6 +22,7 @@ import numpy as np
 import sympy
 
 from ..errors import ModelError, PaperReproError
+from ..progress import progress
 from ..tolerances import IDENTITY_RTOL
 
 __all__ = ["SCHEMA", "VERDICTS", "TOL", "Result", "Claim", "AuditReport", "AuditError", "claim", "example_claim",
@@ -200,4 +201,9 @@ def run_audit(*, only: tuple[str, ...] | None = None) -> AuditReport:
     for e in selected:
         if e.prepare is not None:
             e.prepare()
-    return AuditReport(claims=tuple(_evaluate(e) for e in selected))
+    with progress(total=len(selected), desc="audit", unit="claim") as bar:  # on a terminal's stderr only
+        claims = []
+        for e in selected:
+            claims.append(_evaluate(e))
+            bar.update()
+    return AuditReport(claims=tuple(claims))

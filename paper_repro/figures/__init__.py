@@ -45,6 +45,7 @@ from pathlib import Path
 import matplotlib
 
 from .. import audit
+from ..progress import progress
 from . import lyapunov, montecarlo, signal, states
 from .manifest import manifest_entries, readme_text
 from .montecarlo import MONTE_CARLO
@@ -112,10 +113,14 @@ def make_all(*, outdir: str | Path = "figures", audit_markdown: str | Path | Non
     """
     outdir = Path(outdir)
     outdir.mkdir(parents=True, exist_ok=True)
-    artifacts = make_figures(outdir=outdir)
-    report = audit.run_audit()
-    artifacts += make_tables(outdir=outdir, audit_rows=audit_summary_rows(report))
-    artifacts += _write_audit(report, outdir=outdir, audit_markdown=audit_markdown)
+    with progress(total=3, desc="figures", unit="stage") as bar:  # on a terminal's stderr only
+        artifacts = make_figures(outdir=outdir)
+        bar.update()
+        report = audit.run_audit()
+        bar.update()
+        artifacts += make_tables(outdir=outdir, audit_rows=audit_summary_rows(report))
+        artifacts += _write_audit(report, outdir=outdir, audit_markdown=audit_markdown)
+        bar.update()
     (outdir / "README.md").write_text(readme_text(artifacts), encoding="utf-8")
     artifacts.append(Artifact(file="README.md", paper_label=None, variant=None,
                               caption="What each artifact shows, its variant and the readings it assumes."))
