@@ -52,7 +52,7 @@ def test_design_section_commands_run_as_printed(tmp_path):
     env = dict(os.environ, PATH=f"{Path(sys.executable).parent}{os.pathsep}{os.environ['PATH']}",
                MPLBACKEND="Agg")
     blocks = _blocks(_section("Design a controller for your own switched system"), "sh")
-    assert len(blocks) == 3
+    assert len(blocks) == 4
     outputs = []
     for block in blocks:
         out = subprocess.run(["bash", "-e", "-c", block], cwd=tmp_path, env=env, capture_output=True, text=True,
@@ -65,7 +65,12 @@ def test_design_section_commands_run_as_printed(tmp_path):
     assert "exit status 3" in outputs[1].stdout
     assert len(outputs[1].stderr.strip().splitlines()) == 1 and "1/2" in outputs[1].stderr
     assert "stop reason: settled" in outputs[2].stdout
-    assert "(eq:finite_time_stability): within the bound" in outputs[2].stdout
+    assert re.search(r"\(eq:finite_time_stability\), allowing \S+ relative for the integration tolerance: within "
+                     "the bound", outputs[2].stdout)
+    # the dwell-time tutorial: the fast signal is outside Theorem 3, the slow one inside
+    summaries = [line for line in outputs[3].stdout.splitlines() if line.startswith("summary:")]
+    assert len(summaries) == 2 and "theorem: NOT covered by Theorem 3" in summaries[0]
+    assert "theorem: covered by Theorem 3" in summaries[1]
     data = np.genfromtxt(tmp_path / "run.csv", delimiter=",", names=True)
     assert data.dtype.names == ("t", "sigma", "x1", "x2", "x3", "u1", "V")
     assert set(np.unique(data["sigma"]).astype(int)) <= {1, 2}
