@@ -65,7 +65,8 @@ def test_design_section_commands_run_as_printed(tmp_path):
     assert "exit status 3" in outputs[1].stdout
     assert len(outputs[1].stderr.strip().splitlines()) == 1 and "1/2" in outputs[1].stderr
     assert "stop reason: settled" in outputs[2].stdout
-    assert "(eq:finite_time_stability): within the bound" in outputs[2].stdout
+    assert re.search(r"\(eq:finite_time_stability\), allowing [^:]* for the integration tolerance: within the bound",
+                     outputs[2].stdout)
     data = np.genfromtxt(tmp_path / "run.csv", delimiter=",", names=True)
     assert data.dtype.names == ("t", "sigma", "x1", "x2", "x3", "u1", "V")
     assert set(np.unique(data["sigma"]).astype(int)) <= {1, 2}
