@@ -35,7 +35,7 @@ import numpy as np
 
 from . import coverage, validation, verification
 from .errors import DesignVerificationError, ModelError, MuNotAdmissibleError
-from .homogeneity import Homogenization, homogenize, identity_residuals
+from .homogeneity import Homogenization, IdentityResiduals, homogenize, identity_residuals
 from .model import Mode, SwitchedLinearSystem, require_controllable
 from .synthesis import GAIN_SLACK, certificate_reason
 from .tolerances import IDENTITY_RTOL
@@ -235,7 +235,7 @@ def reverify(d: Design, *, source: str = "design") -> Design:
     for i, md in enumerate(d.modes):
         checks.update(_relation_checks(md, d.mu, i))
         r = identity_residuals(A0=md.A0, B=md.B, Gd=md.Gd, mu=d.mu)
-        checks.update(_residual_checks(r, i))
+        checks.update(_identity_checks(r, i))
     if d.lyapunov == "common":
         spread = max(float(np.linalg.norm(md.P - d.modes[0].P)) for md in d.modes)
         checks["common_P"] = {"value": spread, "holds": spread == 0.0, "tolerance": 0.0,
@@ -302,9 +302,9 @@ def _jsonable(check: Any) -> dict[str, Any]:
 _RESIDUAL_CHECK_NAMES = {"commutator": "identity_commutator", "Gd_B": "identity_Gd_B", "nilpotency": "nilpotent_A0"}
 
 
-def _residual_checks(r, mode: int) -> dict[str, dict[str, Any]]:
-    """The residuals ``r`` (homogeneity.IdentityResiduals) of eq:homogeneous_identities and Lemma
-    lem:Matrix as design-file checks, labelled as ``mode``."""
+def _identity_checks(r: IdentityResiduals, mode: int) -> dict[str, dict[str, Any]]:
+    """The residuals ``r`` of eq:homogeneous_identities and Lemma lem:Matrix as design-file checks,
+    labelled as ``mode``."""
     tol = IDENTITY_RTOL
     return {f"{_RESIDUAL_CHECK_NAMES[name]}_mode{mode + 1}": {"value": v, "holds": v <= tol, "tolerance": tol,
                                                              "description": d}
@@ -399,7 +399,7 @@ def _assemble(system: SwitchedLinearSystem, homs: list[Homogenization], lmis: li
         [(homs[i], lmis[i], 0) for i in range(system.N)]
     checks: dict[str, Any] = {}
     for i, (h, lmi, j) in enumerate(parts):
-        checks.update(_residual_checks(h.residuals[j], i))
+        checks.update(_identity_checks(h.residuals[j], i))
     for i, lmi in enumerate(lmis):
         tag = "" if len(lmis) == 1 else f"mode{i + 1}."
         checks.update({tag + k: _jsonable(v) for k, v in lmi.checks.items()})

@@ -65,8 +65,8 @@ def test_design_section_commands_run_as_printed(tmp_path):
     assert "exit status 3" in outputs[1].stdout
     assert len(outputs[1].stderr.strip().splitlines()) == 1 and "1/2" in outputs[1].stderr
     assert "stop reason: settled" in outputs[2].stdout
-    assert re.search(r"\(eq:finite_time_stability\), allowing \S+ relative for the integration tolerance: within "
-                     "the bound", outputs[2].stdout)
+    assert re.search(r"\(eq:finite_time_stability\), allowing [^:]* for the integration tolerance: within the bound",
+                     outputs[2].stdout)
     # the dwell-time tutorial: the fast signal is outside Theorem 3, the slow one inside
     summaries = [line for line in outputs[3].stdout.splitlines() if line.startswith("summary:")]
     assert len(summaries) == 2 and "theorem: NOT covered by Theorem 3" in summaries[0]

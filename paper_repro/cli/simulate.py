@@ -13,8 +13,8 @@ import numpy as np
 from .. import validation
 from ..errors import IncompleteRunError, ModelError
 from ..signals import DEFAULT_MAX_SWITCHES, parse_disturbance_spec, parse_switching_spec
-from ._common import floats, number, output
 from ..tolerances import DECAY_RTOL
+from ._common import floats, number, output
 
 HELP = "simulate the closed loop of a design file"
 #: The comparison of a measured settling time with its bound allows this many times the
@@ -165,10 +165,8 @@ def _bound_report(d, res) -> list[str]:
     slack = _slack(res)
     rho = float(np.min(d.rho))  # rho_min for mode-dependent rates
     single = d.lyapunov == "common" and d.dilation == "common"
-    # simulate records a switching instant twice; with one V it is continuous there, keep one sample
-    keep = np.concatenate([[True], np.diff(res.t) > 0]) if single else slice(None)
-    t, V = res.t[keep], res.V[keep]
-    decay = check_decay(t, V, mu=d.mu, rho=rho, sigma=None if single else res.sigma, rtol=max(DECAY_RTOL, slack))
+    decay = check_decay(res.t, res.V, mu=d.mu, rho=rho, sigma=res.sigma, restart_at_switches=not single,
+                        rtol=max(DECAY_RTOL, slack))
     scope = "the whole run (one Lyapunov function, Theorem 1)" if single else (
         f"each of {decay.n_segments} segments between switches (mode-dependent V)")
     allowance = f"allowing {max(DECAY_RTOL, slack):.2g} relative for the integration tolerance"
@@ -176,7 +174,7 @@ def _bound_report(d, res) -> list[str]:
              + ("holds" if decay.holds else f"VIOLATED (max excess {decay.max_excess:.3g} at t = "
                                               f"{decay.max_excess_time:.6g})")]
     # measured: the simulator's settling event V_sigma = threshold (located by the ODE solver)
-    bound = time_to_level(float(V[0]), res.settle_threshold, mu=d.mu, rho=rho)
+    bound = time_to_level(float(res.V[0]), res.settle_threshold, mu=d.mu, rho=rho)
     which = "eq:finite_time_stability" if d.mu < 0 else "eq:exp_stability" if d.mu == 0 else "V' = -rho V^(1+mu)"
     if res.settled_at is None:
         measured, verdict = "not reached", ("run ended before the bound" if res.t[-1] < bound else "EXCEEDS the bound")
