@@ -48,7 +48,7 @@ SCHEMA = validation.DESIGN_SCHEMA
 MU_MIN = -1.0
 #: Relations between a design file's matrices (Gd = I + mu G0, K0 (G0 - I) = Y0, A0 = A + B K0,
 #: eq:homogeneous_eq0) are re-checked at this relative residual, as the identities are.
-RELATION_RTOL = verification.IDENTITY_TOL
+RELATION_RTOL = IDENTITY_RTOL
 
 
 @dataclass(frozen=True, eq=False)
