@@ -68,7 +68,7 @@ def readme_text(artifacts: Sequence[Artifact]) -> str:
     stems: dict[str, list[Artifact]] = {}
     for a in sorted(artifacts, key=lambda a: a.file):
         stems.setdefault(a.file.rsplit(".", 1)[0], []).append(a)
-    out = ["# figures/", "", f"Everything here is written by `{COMMAND}` (paper_repro/figures.py); every number is "
+    out = ["# figures/", "", f"Everything here is written by `{COMMAND}` (paper_repro/figures/); every number is "
            "computed when it runs. MANIFEST.json lists each file with its sha256. Variants: **published** = the "
            "paper's printed numbers under the stated readings, **rederived** = the package's own design.", ""]
     for stem, arts in stems.items():
