@@ -39,6 +39,7 @@ import numpy as np
 
 from . import validation
 from .errors import ModelError
+from .homogeneity import identity_defects
 from .tolerances import CERTIFICATE_DATA_RTOL
 
 __all__ = [
@@ -273,14 +274,11 @@ def certify(*, A0: Sequence, B: Sequence, Gd, K: Sequence, P, rho, mu=None,
         notes.append("data read as small-denominator rationals (max |double - rational|): "
                      + ", ".join(f"{k} {e:.2g}" for k, e in changed.items()))
 
-    I = np.array([[Fraction(int(i == j)) for j in range(n)] for i in range(n)], dtype=object)
     blocks: list[ExactCheck] = []
-    mu_term = (mux if mux is not None else Fraction(0)) * I  # every A0_i = 0 when mux is None
     for i, (A, Bi, Ki, Pi) in enumerate(zip(A0x, Bx, Kx, Px)):
         tag = f"mode{i + 1}"
         r = data[f"rho[{i + 1}]"].value[()]
-        comm = A @ G - (G + mu_term) @ A
-        gb = G @ Bi - Bi
+        comm, gb = identity_defects(A0=A, B=Bi, Gd=G, mu=Fraction(0) if mux is None else mux)  # None: every A0_i = 0
         ok = not any(v != 0 for v in comm.flat) and not any(v != 0 for v in gb.flat)
         worst = max([abs(float(v)) for v in comm.flat] + [abs(float(v)) for v in gb.flat])
         blocks.append(ExactCheck(f"{tag}.homogeneity", "A0 Gd = (Gd + mu I) A0 and Gd B = B (eq:homogeneous_identities)",

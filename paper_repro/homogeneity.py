@@ -49,6 +49,7 @@ __all__ = [
     "solve_per_mode",
     "generator",
     "admissible_mu",
+    "identity_defects",
     "identity_residuals",
     "RESIDUAL_FORMULAS",
     "homogenize",
@@ -447,6 +448,36 @@ RESIDUAL_FORMULAS = {
 }
 
 
+def identity_defects(*, A0, B, Gd, mu) -> tuple[np.ndarray, np.ndarray]:
+    """The matrices whose vanishing is eq:homogeneous_identities: A0 Gd - (Gd + mu I) A0 and Gd B - B.
+
+    Computed in the arithmetic of the inputs: float64 arrays for :func:`identity_residuals`, object
+    arrays of Fractions for the exact certificate (:mod:`paper_repro.certificate`).
+
+    Parameters
+    ----------
+    A0 : ndarray, shape (n, n)
+    B : ndarray, shape (n, m)
+    Gd : ndarray, shape (n, n)
+    mu : float or Fraction
+
+    Returns
+    -------
+    commutator, Gd_B : ndarray
+        Shapes (n, n) and (n, m).
+
+    Examples
+    --------
+    >>> from fractions import Fraction as F
+    >>> A0 = np.array([[F(0), F(1)], [F(0), F(0)]], dtype=object)
+    >>> Gd = np.array([[F(3, 2), F(0)], [F(0), F(1)]], dtype=object)
+    >>> comm, gb = identity_defects(A0=A0, B=np.array([[F(0)], [F(1)]], dtype=object), Gd=Gd, mu=F(-1, 2))
+    >>> bool((comm == 0).all() and (gb == 0).all())
+    True
+    """
+    return A0 @ Gd - (Gd + mu * np.eye(len(Gd), dtype=Gd.dtype)) @ A0, Gd @ B - B
+
+
 def identity_residuals(*, A0: np.ndarray, B: np.ndarray, Gd: np.ndarray, mu: float) -> IdentityResiduals:
     """Relative residuals of eq:homogeneous_identities, A0 Gd = (Gd + mu I) A0 and Gd B = B, and of
     A0^n = 0 (Lemma lem:Matrix), in float64. The one implementation of these residuals: the design
@@ -478,10 +509,11 @@ def identity_residuals(*, A0: np.ndarray, B: np.ndarray, Gd: np.ndarray, mu: flo
     A0, B, Gd = (np.asarray(M, dtype=float) for M in (A0, B, Gd))
     n = A0.shape[0]
     nA, nB = np.linalg.norm(A0), np.linalg.norm(B)
-    comm = np.linalg.norm(A0 @ Gd - (Gd + mu * np.eye(n)) @ A0) / max(nA * np.linalg.norm(Gd), np.finfo(float).tiny)
+    comm, gb = identity_defects(A0=A0, B=B, Gd=Gd, mu=mu)
     nil = np.linalg.norm(np.linalg.matrix_power(A0, n)) / nA**n if nA > 0 else 0.0
-    return IdentityResiduals(commutator=float(comm), Gd_B=float(np.linalg.norm(Gd @ B - B) / max(nB, 1e-300)),
-                             nilpotency=float(nil))
+    scale = max(nA * np.linalg.norm(Gd), np.finfo(float).tiny)
+    return IdentityResiduals(commutator=float(np.linalg.norm(comm) / scale),
+                             Gd_B=float(np.linalg.norm(gb) / max(nB, 1e-300)), nilpotency=float(nil))
 
 
 @dataclass(frozen=True)
