@@ -92,6 +92,7 @@ def _K0_rederived(system: SwitchedLinearSystem) -> tuple[np.ndarray, ...]:
     return tuple(out)
 
 
+@functools.cache
 def published_variants(k: int) -> tuple[Variant, ...]:
     """The printed design of Example k under every combination of readings; the first is primary."""
     ex = paper.example(k)
@@ -167,6 +168,7 @@ def rederived(k: int) -> Rederived:
     return Rederived(example=k, design=d, mu=mu, rho=rho, rule=rule, covered_by_paper=False)
 
 
+@functools.cache
 def rederived_variant(k: int) -> Variant:
     r = rederived(k)
     ex = paper.example(k)
@@ -178,15 +180,14 @@ def rederived_variant(k: int) -> Variant:
 
 
 @functools.cache
-def _run(name: str, disturbed: bool) -> SimulationResult:
-    k = int(name[2])
-    variants = {v.name: v for v in published_variants(k)}
-    v = rederived_variant(k) if name.endswith("rederived") else variants[name]
+def _run(v: Variant, disturbed: bool) -> SimulationResult:
+    k = v.example
     return simulate(v.system, v.controller, x0=paper.example(k).x0.numerals(), t_final=HORIZON[k],
                     switching=switching_signal(k), omega=disturbance(k, v.disturbance_reading) if disturbed else None,
                     rtol=RTOL, max_steps=MAX_STEPS, max_wall_time=60.0)
 
 
 def run(variant: Variant, *, disturbed: bool = True) -> SimulationResult:
-    """Simulate ``variant`` from the example's x0 under the documented signal (cached per variant)."""
-    return _run(variant.name, disturbed)
+    """Simulate ``variant`` from the example's x0 under the documented signal, cached per variant
+    object (published_variants and rederived_variant return the same objects on every call)."""
+    return _run(variant, disturbed)

@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import functools
 from dataclasses import dataclass
 
 import numpy as np
@@ -15,7 +14,7 @@ from .style import num, plain
 __all__ = ["Outcome", "published", "reading_tags", "rho_text", "setup_text", "variant_A0", "variant_largest_rho"]
 
 
-published = functools.cache(scenarios.published_variants)
+published = scenarios.published_variants  # cached there: the same objects, so scenarios.run's cache applies
 
 
 def reading_tags(v: scenarios.Variant) -> str:
