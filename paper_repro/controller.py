@@ -131,6 +131,7 @@ class HomogeneousController:
         self._kernels = tuple(_ModeKernel.build(K0=K0s[i], K=Ks[i], norm=norms[i]) if law == "proof" else None
                               for i in range(n_modes))
         self._buffers = _Buffers.for_sizes(n=n, m=m)
+        self._stacked = _stacked_law(self._kernels, mu=self._mu)
         for arr in (self._K0, self._K, self._P, self._Gd, self._k_tilde):
             arr.setflags(write=False)
 
@@ -179,6 +180,12 @@ class HomogeneousController:
     def norms(self) -> tuple[HomogeneousNorm, ...]:
         """The homogeneous norm ||.||_{d,sigma} of each mode (shared where (Gd, P) coincide)."""
         return self._norms
+
+    @property
+    def stacked_law(self) -> law_kernel.StackedLaw | None:
+        """The compiled law of every mode for ``law_kernel.sampled_step`` (the batch integrator),
+        or None when some mode has a defective Gd or the law is the literal reading."""
+        return self._stacked
 
     @property
     def k_tilde(self) -> np.ndarray:
@@ -432,6 +439,14 @@ class _Buffers:
     def for_sizes(cls, *, n: int, m: int) -> _Buffers:
         return cls(log_norm=np.empty(1), evaluations=np.empty(1, dtype=np.int64), projection=np.empty((1, n)),
                    work=np.empty((3, n)), rows=np.empty((m + 3, n)))
+
+
+def _stacked_law(kernels: tuple[_ModeKernel | None, ...], *, mu: float) -> law_kernel.StackedLaw | None:
+    if any(k is None for k in kernels):
+        return None
+    fields = [np.ascontiguousarray(np.stack([getattr(k.data, f) for k in kernels])) for f in ModalData._fields]
+    gains = np.ascontiguousarray(np.stack([k.gains for k in kernels]))
+    return law_kernel.StackedLaw(*fields, gains=gains, mu=np.array([mu]))
 
 
 def _check_converged(evaluations: np.ndarray) -> None:

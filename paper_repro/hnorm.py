@@ -16,12 +16,14 @@ Algorithm. With Q = P Gd + Gd^T P, F'(s) = -(1/2) y^T Q y / y^T P y, y = d(-s)x,
 [a, b], a = lambda_min / 2 and b = lambda_max / 2 of the pencil (Q, P). Since F(0) = ln ||x||_P,
 s* lies between ln ||x||_P / b and ln ||x||_P / a: the bracket [lo, hi], kept with F(lo) > 0 >= F(hi).
 From a first guess (the largest of the roots of the modal terms taken one at a time, or the
-previous time step's value) a safeguarded Halley iteration (``hnorm_kernel.step``: Halley's step
-when it stays in the bracket, else Newton's, else the midpoint; the midpoint also when a step is
-not under half the previous one, the rule of rtsafe) runs until a Newton step delta is so small
-that the error after it, <= C delta^2, is within tol. The constant C = (b g + b^2) / a (b/a)^2,
-g = ||P^{1/2} Gd P^{-1/2}||_2, comes from |F''| <= 2 b (g + b) and |F'| >= a: the error before the
-step is <= (b/a)|delta| and after it <= b (g + b) / a times its square. No confirming evaluation.
+previous time step's value) a safeguarded third-order iteration (``hnorm_kernel.step``: the root
+of the local quadratic model F + F' delta + F'' delta^2 / 2 when it stays in the bracket, else
+Newton's step, else the midpoint; the midpoint also when a step is not under half the previous one,
+the rule of rtsafe) runs until a step delta is so small that the error after it, <= C |delta|^3, is
+within tol: Taylor's remainder bounds |F| after the step by M3 |delta|^3 / 6 and |F'| >= a, so
+C = M3 / (6 a), with |F'''| <= M3 = 4 b (g + b)(g + 2 b), g = ||P^{1/2} Gd P^{-1/2}||_2 (in the
+coordinates P^{1/2} y, F', F'', F''' are polynomials in y^T Q_k y / y^T P y with Q_0 = P,
+Q_{k+1} = Q_k Gd + Gd^T Q_k, whose ratios are bounded by 2b, 4bg, 8bg^2). No confirming evaluation.
 Everything is in log space (x is rescaled by max_i |x_i|, modal magnitudes are shifted by their
 maximum), so |x| from 1e-300 to 1e300 neither overflows nor underflows; ``log`` gives ln ||x||_d
 even where ||x||_d itself is not a finite double.
@@ -79,7 +81,7 @@ class NormEvaluation:
     log_norm: float for x (n,), (N,) array for x (N, n); -inf at x = 0.
     projection: pi_d(x) = d(-ln ||x||_d) x, same shape as x; 0 at x = 0 by convention (the paper
     defines pi_d on x != 0 only).
-    evaluations: the number of evaluations of F, F', F'' (one per Halley/Newton/bisection step)
+    evaluations: the number of evaluations of F, F', F'' (one per step)
     each point took, int or (N,) ints; 0 at x = 0.
     """
 
@@ -130,7 +132,7 @@ class HomogeneousNorm:
         # The constant C of the stopping rule (module docstring), g = ||L^T Gd L^{-T}||_2, P = L L^T.
         L = np.linalg.cholesky(Pm)
         g = float(np.linalg.norm(scipy.linalg.solve_triangular(L, (L.T @ G).T, lower=True).T, 2))
-        self._newton_constant = (self._b * g + self._b**2) / self._a * (self._b / self._a) ** 2
+        self._cubic_constant = 4.0 * self._b * (g + self._b) * (g + 2.0 * self._b) / (6.0 * self._a)
         self._dilation = Dilation(G, method=method)
         self._P = Pm
         self._Q = Q
@@ -305,7 +307,7 @@ def _check_converged(evaluations: np.ndarray) -> None:
     """SolverError when the kernel ran out of iterations on some point."""
     if evaluations.size and int(evaluations.max()) >= kernel.MAX_ITERATIONS:
         raise SolverError(
-            f"homogeneous norm: Halley/Newton/bisection did not converge in {kernel.MAX_ITERATIONS} iterations "
+            f"homogeneous norm: the safeguarded iteration did not converge in {kernel.MAX_ITERATIONS} iterations "
             f"for {int(np.count_nonzero(evaluations >= kernel.MAX_ITERATIONS))} points"
         )
 
@@ -346,7 +348,7 @@ def _modal_data(norm: HomogeneousNorm) -> kernel.ModalData:
     pairs = blocks[2] == kernel.PAIR_FIRST
     weight[pairs] = 0.5 * (weight[pairs] + weight[np.flatnonzero(pairs) + 1])
     blocks[3] = 0.5 * np.log(weight)
-    consts = np.array([norm._a, norm._b, norm.tol, norm._newton_constant])
+    consts = np.array([norm._a, norm._b, norm.tol, norm._cubic_constant])
     data = kernel.ModalData(Vinv=np.ascontiguousarray(Tr), V=np.ascontiguousarray(Vr), blocks=blocks, H=H,
                             consts=consts)
     for arr in data:
@@ -385,7 +387,7 @@ def _solve_expm(norm: HomogeneousNorm, X: np.ndarray, *, with_projection: bool, 
         F, dF, d2F = residual(s[active])
         sa, la, ha, lasta = s[active], lo[active], hi[active], last[active]
         done = np.zeros(active.size, dtype=bool)
-        kernel.step_many(sa, F, dF, d2F, la, ha, lasta, norm.tol, norm._newton_constant, done)
+        kernel.step_many(sa, F, dF, d2F, la, ha, lasta, norm.tol, norm._cubic_constant, done)
         s[active], lo[active], hi[active], last[active] = sa, la, ha, lasta
         count[active] += 1
         if done.all():
@@ -393,7 +395,7 @@ def _solve_expm(norm: HomogeneousNorm, X: np.ndarray, *, with_projection: bool, 
         active = active[~done]
         residual = residual.restrict(~done)
     else:
-        raise SolverError(f"homogeneous norm: Halley/Newton/bisection did not converge for {active.size} points "
+        raise SolverError(f"homogeneous norm: the safeguarded iteration did not converge for {active.size} points "
                           f"in {kernel.MAX_ITERATIONS} iterations")
     log_norm[nonzero], evaluations[nonzero] = s, count
     if with_projection:

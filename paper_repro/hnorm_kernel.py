@@ -1,4 +1,4 @@
-"""The compiled iteration of the homogeneous norm: one safeguarded Halley/Newton rule for every path.
+"""The compiled iteration of the homogeneous norm: one safeguarded third-order rule for every path.
 
 ``hnorm.HomogeneousNorm`` solves F(s) = ln ||d(-s) x||_P = 0 for s* = ln ||x||_d (see its module
 docstring for the bracket and the stopping rule). This module holds, compiled with numba
@@ -38,7 +38,7 @@ import numpy as np
 
 __all__ = ["MAX_ITERATIONS", "ModalData", "apply_modal", "residual", "solve_row", "solve_rows", "step", "step_many"]
 
-# Halley/Newton converges in 2-4 evaluations here; bisection from the widest bracket a double
+# The iteration takes 1-3 evaluations here; bisection from the widest bracket a double
 # allows (|s| <= 1e6, width >= tol) needs < 70 halvings. Past this, something is wrong.
 MAX_ITERATIONS = 200
 
@@ -60,7 +60,7 @@ class ModalData(NamedTuple):
     coordinates), the frequency b (on the first coordinate of a pair, else 0), the kind (REAL,
     PAIR_FIRST, PAIR_SECOND) and half the log of the block's diagonal weight of H0 (for the first
     guess). H: (3, n, n) H0, H1, H2. consts: (4,) a, b (the bracket rates: -F' in [a, b]), tol and
-    the Newton constant C (the error after a Newton step delta is <= C delta^2).
+    the constant C of :func:`step` (the error after a step delta is <= C |delta|^3).
     """
 
     Vinv: np.ndarray
@@ -71,15 +71,17 @@ class ModalData(NamedTuple):
 
 
 @_inline
-def step(s, F, dF, d2F, lo, hi, last, tol, newton_constant):
+def step(s, F, dF, d2F, lo, hi, last, tol, cubic_constant):
     """One safeguarded step for a decreasing F with F(lo) > 0 >= F(hi): (s, lo, hi, last, done).
 
-    With thr = tol + 4 ulp(s): the bracket is updated with the sign of F(s); the Newton step
-    delta = -F/F' is taken and the point is done when C delta^2 <= thr (C = ``newton_constant``,
-    the error after it; no confirming evaluation needed); else Halley's step
-    -2 F F' / (2 F'^2 - F F'') if its denominator is positive and it stays in the bracket, else
-    Newton's if it does, else the midpoint; a step not under half the previous one ``last`` is
-    replaced by the midpoint (rtsafe's rule: ends Newton/Halley cycles across a wide bracket). The
+    The bracket is updated with the sign of F(s). The step is the root delta, nearest 0, of the
+    local quadratic model F + F' delta + F'' delta^2 / 2, i.e. -2 F / (F' - sqrt(F'^2 - 2 F F''))
+    (F' < 0; third order, like Halley's), when it is real and stays in the bracket, else Newton's
+    -F / F' when that does, else the midpoint. By Taylor's remainder |F(s + delta)| <= M3 |delta|^3 / 6
+    with M3 >= |F'''|, and |F'| >= a, so the error after the step is <= C |delta|^3 with
+    C = ``cubic_constant`` = M3 / (6 a): with thr = tol + 4 ulp(s), the point is done when
+    C |delta|^3 <= thr, without a confirming evaluation. A step not under half the previous one
+    ``last`` is replaced by the midpoint (rtsafe's rule: ends cycles across a wide bracket). The
     point is also done when its step or half the bracket is <= thr (rounding noise in F, about
     u |s| max|l|, can exceed tol for |s| in the hundreds).
     """
@@ -88,14 +90,15 @@ def step(s, F, dF, d2F, lo, hi, last, tol, newton_constant):
     else:
         hi = s
     threshold = tol + 4.0 * _EPS * abs(s)
-    newton = s - F / dF
-    newton_inside = lo <= newton <= hi
-    if newton_inside and newton_constant * (newton - s) ** 2 <= threshold:
-        return newton, lo, hi, abs(newton - s), True
-    denominator = 2.0 * dF * dF - F * d2F
-    new = s - 2.0 * F * dF / denominator if denominator > 0.0 else math.nan
+    discriminant = dF * dF - 2.0 * F * d2F
+    new = math.nan
+    if discriminant >= 0.0:
+        new = s - 2.0 * F / (dF - math.sqrt(discriminant))
+        if lo <= new <= hi and cubic_constant * abs(new - s) ** 3 <= threshold:
+            return new, lo, hi, abs(new - s), True
     if not lo <= new <= hi:
-        new = newton if newton_inside else 0.5 * (lo + hi)
+        newton = s - F / dF
+        new = newton if lo <= newton <= hi else 0.5 * (lo + hi)
     if abs(new - s) > 0.5 * last:
         new = 0.5 * (lo + hi)
     length = abs(new - s)
@@ -104,11 +107,11 @@ def step(s, F, dF, d2F, lo, hi, last, tol, newton_constant):
 
 
 @_jit
-def step_many(s, F, dF, d2F, lo, hi, last, tol, newton_constant, done):
+def step_many(s, F, dF, d2F, lo, hi, last, tol, cubic_constant, done):
     """:func:`step` for every point of 1-D arrays, in place (done: bool array, set on exit)."""
     for k in range(s.size):
         s[k], lo[k], hi[k], last[k], done[k] = step(s[k], F[k], dF[k], d2F[k], lo[k], hi[k], last[k],
-                                                    tol, newton_constant)
+                                                    tol, cubic_constant)
 
 
 @_inline
@@ -202,7 +205,7 @@ def solve_row(X, k, guess, Vinv, V, blocks, H, consts, projection, work):
     (-inf, 0) and pi = 0 at x = 0; (NaN, MAX_ITERATIONS) if the iteration did not end.
     """
     n = X.shape[1]
-    a, b, tol, newton_constant = consts[0], consts[1], consts[2], consts[3]
+    a, b, tol, cubic_constant = consts[0], consts[1], consts[2], consts[3]
     log_r, log_P = _prepare(X, k, Vinv, blocks, H, work)
     if log_r == -math.inf:
         for i in range(projection.shape[1] if projection.shape[0] else 0):
@@ -226,7 +229,7 @@ def solve_row(X, k, guess, Vinv, V, blocks, H, consts, projection, work):
         if evaluations == MAX_ITERATIONS:
             return math.nan, evaluations
         F, dF, d2F = residual(s, log_r, work, blocks, H)
-        s, lo, hi, last, done = step(s, F, dF, d2F, lo, hi, last, tol, newton_constant)
+        s, lo, hi, last, done = step(s, F, dF, d2F, lo, hi, last, tol, cubic_constant)
         evaluations += 1
     if projection.shape[0]:
         scale = math.exp(log_r + _modal(s, work, blocks))

@@ -14,11 +14,13 @@ import numpy as np
 import scipy.linalg
 from numpy.typing import NDArray
 
+from . import law_kernel
 from .closed_loop import (
     Controller, as_system, evaluate_along, lyapunov_grouped, settle_thresholds, validated_omega,
     validated_setup,
 )
-from .errors import ModelError
+from .errors import ModelError, SolverError
+from .hnorm_kernel import MAX_ITERATIONS
 from .model import SwitchedLinearSystem
 from .results import BatchResult, SimulationResult, StopReason
 from .signals import TimeSwitching, checked_signal, positive_time
@@ -87,23 +89,22 @@ def _march(
     Vs, ss = np.empty((B, R)), np.empty((B, R), dtype=np.int64)
     settled_at = np.full(B, np.nan)
     held = np.zeros(B, dtype=bool)
-    eye = np.eye(plant.n)
+    law = _Sample(plant, controller, zoh, B) if scheme == "explicit" else None
     x = np.array(X0, dtype=float)
     r = 0
     last = n_steps
     for k in range(n_steps + 1):
         sig = modes[:, k]
-        V = lyapunov_grouped(controller, x, sig, plant.N)
+        if law is not None:
+            V, u, x_next = law(x, sig)
+        else:
+            V = lyapunov_grouped(controller, x, sig, plant.N)
+            u = _semi_implicit_input(plant, controller, x, sig, h)
+            x_next = None
         new = np.isnan(settled_at) & (V <= threshold)
         settled_at[new] = k * h
         if on_settle == "hold":
             held |= new
-        if scheme == "explicit":
-            u = np.asarray(controller(x, sig), dtype=float).reshape(B, plant.m)
-        else:
-            G = _frozen_gain(controller, x, sig)
-            M = eye - h * (plant.stacked_A[sig] + plant.stacked_B[sig] @ G)
-            u = np.einsum("bij,bj->bi", G, np.linalg.solve(M, x[..., None])[..., 0])
         stop = on_settle == "stop" and not np.any(np.isnan(settled_at))
         if r < R and (rec[r] == k or stop):
             xs[:, r], us[:, r], Vs[:, r], ss[:, r] = x, u, V, sig
@@ -111,7 +112,8 @@ def _march(
         if k == n_steps or stop:
             last = k
             break
-        x_next = np.einsum("bij,bj->bi", zoh.Phi[sig], x) + np.einsum("bij,bj->bi", zoh.Gamma_u[sig], u)
+        if x_next is None:
+            x_next = np.einsum("bij,bj->bi", zoh.Phi[sig], x) + np.einsum("bij,bj->bi", zoh.Gamma_u[sig], u)
         if omega is not None:
             w = np.broadcast_to(np.asarray(omega(k * h, x), dtype=float), (B, plant.p))
             x_next += np.einsum("bij,bj->bi", zoh.Gamma_w[sig], w)
@@ -119,6 +121,52 @@ def _march(
     t = np.append(rec[: r - 1], last)[:r] * h if r else np.empty(0)
     return _March(t=t, x=xs[:, :r], u=us[:, :r], sigma=ss[:, :r], V=Vs[:, :r], settled_at=settled_at,
                   n_steps=last, record_every=record_every)
+
+
+def _semi_implicit_input(plant: SwitchedLinearSystem, controller: Any, x: NDArray, sig: NDArray, h: float) -> NDArray:
+    """u_k = K_h (I - h (A_s + B_s K_h))^{-1} x_k with the frozen gain K_h = K_h(x_k) (simulate_sampled)."""
+    G = _frozen_gain(controller, x, sig)
+    M = np.eye(plant.n) - h * (plant.stacked_A[sig] + plant.stacked_B[sig] @ G)
+    return np.einsum("bij,bj->bi", G, np.linalg.solve(M, x[..., None])[..., 0])
+
+
+class _Sample:
+    """(V, u, x_next) of the explicit scheme at one sampling instant for the B trajectories.
+
+    With the controller's compiled law (``HomogeneousController.stacked_law``) one kernel call per
+    step gives V_sigma(x), u(x, sigma) from the same solve of ||x||_{d,sigma} (started from the linear
+    extrapolation of the last two steps' values: mostly one evaluation instead of two) and the
+    zero-order-hold update; any other
+    controller goes through its batch calls (x_next None: formed by the caller).
+    """
+
+    def __init__(self, plant: SwitchedLinearSystem, controller: Any, zoh: ZeroOrderHold, B: int):
+        self._plant, self._controller = plant, controller
+        self._law = getattr(controller, "stacked_law", None)
+        if self._law is not None:
+            n, m = plant.n, plant.m
+            self._Phi, self._Gamma = np.ascontiguousarray(zoh.Phi), np.ascontiguousarray(zoh.Gamma_u)
+            self._log_V, self._previous = np.full(B, np.nan), np.full(B, np.nan)
+            self._evaluations = np.empty(B, dtype=np.int64)
+            self._projection, self._work = np.empty((B, n)), np.empty((3, n))
+            self._shape_u = (B, m)
+
+    def __call__(self, x: NDArray, sig: NDArray) -> tuple[NDArray, NDArray, NDArray | None]:
+        if self._law is None:
+            V = lyapunov_grouped(self._controller, x, sig, self._plant.N)
+            return V, np.asarray(self._controller(x, sig), dtype=float).reshape(x.shape[0], -1), None
+        u, x_next = np.empty(self._shape_u), np.empty_like(x)
+        current = self._log_V.copy()
+        with np.errstate(invalid="ignore"):  # -inf at x = 0: no extrapolation there
+            linear = 2.0 * current - self._previous  # the first iterates: the linear extrapolation in t
+        np.copyto(self._log_V, linear, where=np.isfinite(linear))
+        self._previous = current
+        law_kernel.sampled_step(x, np.ascontiguousarray(sig), self._law, self._Phi, self._Gamma, self._log_V, u, x_next,
+                                self._evaluations, self._projection, self._work)
+        if int(self._evaluations.max()) >= MAX_ITERATIONS:
+            raise SolverError(f"homogeneous norm: no convergence in {MAX_ITERATIONS} iterations (sampled step)")
+        with np.errstate(over="ignore"):
+            return np.exp(self._log_V), u, x_next
 
 
 def _grid_modes(signal: TimeSwitching, *, n_steps: int, h: float) -> NDArray:
