@@ -2,11 +2,12 @@
 
 ``hnorm.HomogeneousNorm`` solves F(s) = ln ||d(-s) x||_P = 0 for s* = ln ||x||_d (see its module
 docstring for the bracket and the stopping rule). This module holds, compiled with numba
-(``cache=True``: compiled once per machine into ``__pycache__``, later imports load the machine code):
+(``cache=True``: compiled on first use, ~5-10 s for all kernels, into ``__pycache__``; later
+processes load the machine code in well under a second):
 
 - :func:`step`: the rule that takes one step from F, F', F'' at s (the only copy of the rule);
 - :func:`residual` and :func:`solve_row`: F, F', F'' in real modal coordinates and the whole
-  iteration for one point, used (inlined) by :func:`solve_rows` (one point or a batch: the same
+  iteration for one point, called by :func:`solve_rows` (one point or a batch: the same
   loop), the control law and its Jacobian (``controller``), so all of them take the same steps;
 - :func:`step_many`: :func:`step` on arrays, for the vectorized expm path (defective Gd), whose
   residual is numpy (stacked scipy expm).
@@ -48,7 +49,10 @@ _EPS = float(np.finfo(float).eps)
 #: conjugate pair (the second is handled with the first).
 REAL, PAIR_FIRST, PAIR_SECOND = 0.0, 1.0, 2.0
 
-# error_model="numpy": a division by zero gives inf/nan instead of raising (no check per division).
+# error_model="numpy": a division by zero gives inf/nan (no check per division). _nrt=False: no
+# reference counting; the kernels allocate nothing (the callers pass every array), and numba's
+# atomic reference counts of the arrays passed between the helpers cost more than the arithmetic
+# (measured: 600 -> 250 ns a point). inline="always": the small helpers inlined by numba itself.
 _jit = numba.njit(cache=True, error_model="numpy", _nrt=False)
 _inline = numba.njit(cache=True, error_model="numpy", inline="always", _nrt=False)
 
@@ -198,7 +202,7 @@ def _prepare(X, k, Vinv, blocks, H, work):
     return log_r, log_r + 0.5 * math.log(q0)
 
 
-@_inline
+@_jit
 def solve_row(X, k, guess, Vinv, V, blocks, H, consts, projection, work):
     """(ln ||x||_d, evaluations) for x = X[k]; pi_d(x) into projection[k] if projection has rows.
 

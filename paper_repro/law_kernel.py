@@ -25,6 +25,7 @@ from paper_repro import hnorm_kernel as hk
 
 __all__ = ["StackedLaw", "jacobian_rows", "law_rows", "sampled_step"]
 
+# compiled as the kernels of hnorm_kernel (see there for the options)
 _jit = numba.njit(cache=True, error_model="numpy", _nrt=False)
 _inline = numba.njit(cache=True, error_model="numpy", _nrt=False, inline="always")
 

@@ -342,3 +342,52 @@ def test_bad_call_arguments():
         c(np.array([1.0, np.nan, 0, 0]), 0)
     with pytest.raises(ModelError, match="non-finite"):
         c.lyapunov(np.array([1.0, np.inf, 0, 0]), 0)
+
+
+# ---------------------------------------------------------------------- the compiled law (law_kernel)
+GD_ROTATING = np.array([[1.0, 0.8, 0.0, 0.0], [-0.8, 1.0, 0.0, 0.0], [0.3, 0.0, 1.4, 0.2], [0.0, 0.1, 0.0, 0.7]])
+GD_DEFECTIVE = np.array([[1.0, 1.0, 0.0, 0.0], [0.0, 1.0, 0.0, 0.0], [0.0, 0.0, 1.2, 0.0], [0.0, 0.0, 0.0, 0.8]])
+
+
+def per_mode_law(Gd: np.ndarray, mu: float = -0.3) -> HomogeneousController:
+    P = monotone_P(Gd, seed=4)
+    return HomogeneousController(K0=[K0], K=[np.array([[1.0, -2.0, 0.5, 3.0]])], P=[P], Gd=Gd, mu=mu)
+
+
+@pytest.mark.parametrize("Gd", [GD_ROTATING, GD_DEFECTIVE], ids=["complex-spectrum", "defective"])
+def test_law_and_jacobian_against_the_definition(Gd):
+    """eq:u against its definition computed independently (bisection on expm, scipy's expm for
+    d(-s)), and du/dx against central differences: for a complex spectrum (the kernel's 2x2
+    rotation blocks) and a defective Gd (the numpy/expm path), single point and batch."""
+    from paper_repro.hnorm import hnorm_bisection
+
+    c = per_mode_law(Gd)
+    assert (c.stacked_law is None) == (c.norms[0].dilation.method == "expm")
+    X = states(5, seed=30, decades=(-2, 2))
+    for x in X:
+        V = float(hnorm_bisection(x, Gd, c.norms[0].P, tol=1e-13))
+        naive = c.K0[0] @ x + V ** (1 + c.mu) * c.K[0] @ (scipy.linalg.expm(-math.log(V) * Gd) @ x)
+        # the norm within 1e-12 relative moves u by ~|1 + mu - l| 1e-12 of its size
+        np.testing.assert_allclose(c(x, 0), naive, rtol=1e-10)
+        J = c.jacobian(x, 0)
+        h = 1e-6 * np.linalg.norm(x)
+        fd = np.stack([(c(x + h * e, 0) - c(x - h * e, 0)) / (2 * h) for e in np.eye(4)], axis=1)
+        assert np.max(np.abs(J - fd)) <= 1e-6 * np.max(np.abs(J))  # as in the finite-difference test above
+    np.testing.assert_allclose(c.jacobian(X, 0), np.stack([c.jacobian(x, 0) for x in X]), rtol=1e-13)
+    np.testing.assert_allclose(c(X, 0), np.stack([c(x, 0) for x in X]), rtol=1e-13)
+
+
+def test_compiled_jacobian_at_extreme_scales():
+    """In modal coordinates e^{(1+mu)s} d(-s) has exponents (1 + mu - l) s: the Jacobian stays
+    finite at y = d(+-300) x, where e^{(1+mu)s} and d(-s) alone over- or underflow, and satisfies
+    Euler's relation for the d-homogeneous part u_h of degree 1 + mu: du_h/dx(y) Gd y = (1 + mu) u_h(y)."""
+    c = law(-0.3)
+    x = states(1, seed=31, decades=(0, 0))[0]
+    d = Dilation(generator(-0.3))
+    for t in (-300.0, 300.0):
+        y = d.apply(t, x)
+        Jy = c.jacobian(y, 0)
+        assert np.all(np.isfinite(Jy))
+        lhs = (Jy - c.K0[0]) @ (generator(-0.3) @ y)
+        rhs = (1 - 0.3) * (c(y, 0) - c.K0[0] @ y)
+        np.testing.assert_allclose(lhs, rhs, rtol=1e-9, atol=1e-9 * np.max(np.abs(rhs)))

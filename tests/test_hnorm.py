@@ -421,3 +421,96 @@ def test_wide_bracket_does_not_cycle():
     single = np.array([N.log(x) for x in X])  # the pure-Python path
     assert np.all(np.abs(single - ref) <= TARGET + 2e-13)
     assert np.all(np.abs(N.log(X) - ref) <= TARGET + 2e-13)  # the vectorized path
+
+
+# ---------------------------------------------------------------------- one iteration for every path
+MODAL_CASES = ["hcs", "chain", "eigen", "complex", "fixed_time"]
+
+
+@pytest.mark.parametrize("name", MODAL_CASES)
+def test_single_point_and_batch_take_the_same_steps(name):
+    """The single-point path and the batch path run one compiled iteration (hnorm_kernel.solve_row):
+    bit-identical results and the same number of evaluations for every point."""
+    Gd, P = CASES[name]
+    N = HomogeneousNorm(Gd=Gd, P=P)
+    X = sample_points(Gd.shape[0], seed=21, count=50, decades=(-20, 20))
+    batch = N.evaluate(X)
+    for k, x in enumerate(X):
+        one = N.evaluate(x)
+        assert one.log_norm == batch.log_norm[k] and one.evaluations == batch.evaluations[k]
+        assert N.log(x) == batch.log_norm[k]
+        np.testing.assert_array_equal(one.projection, batch.projection[k])
+    assert 1 <= batch.evaluations.min() and batch.evaluations.max() <= 12
+
+
+@pytest.mark.parametrize("name", ["eigen", "complex"])
+def test_expm_path_takes_the_same_steps(name):
+    """The expm path (defective Gd) steps with the same rule (hnorm_kernel.step_many) from its own
+    residual; forced on a diagonalizable Gd and started from the same first iterates (their default
+    guesses differ), it agrees within the tolerance and takes the same number of steps wherever
+    rounding (~1e-15 in F) does not decide a stopping test."""
+    Gd, P = CASES[name]
+    X = sample_points(Gd.shape[0], seed=22, count=200, decades=(-5, 5))
+    start = HomogeneousNorm(Gd=Gd, P=P).log(X) + np.random.default_rng(5).uniform(-0.3, 0.3, size=200)
+    modal = HomogeneousNorm(Gd=Gd, P=P).evaluate(X, guess=start)
+    expm = HomogeneousNorm(Gd=Gd, P=P, method="expm").evaluate(X, guess=start)
+    assert np.all(np.abs(modal.log_norm - expm.log_norm) <= 2 * TARGET)
+    assert np.mean(modal.evaluations == expm.evaluations) >= 0.95
+
+
+def test_guess_changes_the_steps_not_the_result():
+    Gd, P = CASES["eigen"]
+    N = HomogeneousNorm(Gd=Gd, P=P)
+    X = sample_points(4, seed=23, count=100, decades=(-10, 10))
+    cold = N.evaluate(X)
+    warm = N.evaluate(X, guess=cold.log_norm + 1e-6)
+    assert np.all(np.abs(warm.log_norm - cold.log_norm) <= 2 * TARGET)
+    assert np.all(warm.evaluations == 1)  # the cubic stopping bound is met at once
+    wild = N.evaluate(X, guess=np.where(np.arange(100) % 2, 1e6, -1e6))  # clipped to the bracket
+    assert np.all(np.abs(wild.log_norm - cold.log_norm) <= 2 * TARGET)
+
+
+def test_compiled_kernel_is_its_python_definition():
+    """With NUMBA_DISABLE_JIT=1 the kernel is plain Python (the readable definition of the
+    iteration): it takes the same steps and gives the same values as the compiled code."""
+    import json
+    import os
+    import subprocess
+    import sys
+
+    Gd, P = CASES["complex"]
+    X = sample_points(3, seed=24, count=5, decades=(-30, 30))
+    script = ("import json, sys, numpy as np; from paper_repro.hnorm import HomogeneousNorm; "
+              "d = json.load(sys.stdin); ev = HomogeneousNorm(Gd=np.array(d['Gd']), P=np.array(d['P']))"
+              ".evaluate(np.array(d['X'])); print(json.dumps([ev.log_norm.tolist(), ev.evaluations.tolist()]))")
+    out = subprocess.run([sys.executable, "-c", script], input=json.dumps({"Gd": Gd.tolist(), "P": P.tolist(),
+                         "X": X.tolist()}), capture_output=True, text=True, check=True,
+                         env={**os.environ, "NUMBA_DISABLE_JIT": "1"})
+    log_norm, evaluations = json.loads(out.stdout)
+    compiled = HomogeneousNorm(Gd=Gd, P=P).evaluate(X)
+    assert evaluations == compiled.evaluations.tolist()
+    # the same operations; only LLVM's contraction/ordering of floating-point sums may differ
+    np.testing.assert_allclose(log_norm, compiled.log_norm, rtol=0, atol=1e-14)
+
+
+@settings(derandomize=True, max_examples=20, deadline=None)
+@given(seed=st.integers(0, 10_000), n=st.integers(2, 6), m=st.integers(1, 3), fraction=st.floats(-0.95, 0.9))
+def test_generated_systems_against_bisection(seed, n, m, fraction):
+    """The property tests' systems (tests/strategies.py: block chains under a unimodular T, so Gd =
+    I + mu G0 is non-diagonal, with repeated eigenvalues when chains have equal lengths), at a
+    degree mu across the admissible range: the compiled path against the reference bisection."""
+    from strategies import homogeneous_system
+
+    g = homogeneous_system(seed, n=n, m=min(m, n))
+    mu = fraction * min(1.0, g.mu_upper)
+    Gd = np.eye(n) + mu * g.G0_canonical
+    rng = np.random.default_rng(seed)
+    R = rng.normal(size=(n, n))
+    P = lyapunov_P(Gd, R @ R.T + 0.3 * np.eye(n))
+    N = HomogeneousNorm(Gd=Gd, P=P)
+    X = sample_points(n, seed=seed, count=8, decades=(-3, 3))
+    reference = np.log(hnorm_bisection(X, Gd, P, tol=1e-13))
+    # bisection within 1e-13; the fast path within TARGET plus the cond(V) u it is entitled to
+    allowed = TARGET + 2e-13 + 10 * np.finfo(float).eps * max(N.dilation.cond_V, 1.0)
+    assert np.all(np.abs(N.log(X) - reference) <= allowed), np.abs(N.log(X) - reference)
+    assert np.array_equal(np.array([N.log(x) for x in X]), N.log(X))
