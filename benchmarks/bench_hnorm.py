@@ -3,25 +3,32 @@
 Set-up: n = 4, Gd = T (I + mu G0) T^{-1} with G0 = diag(-3, -2, -1, 0), mu = -0.2 (eq:Gh_def for the
 4-chain) and a fixed non-orthogonal T, so that the generator is non-diagonal and non-normal (the
 "eigen" method, not the trivial diagonal one); P solves P Gd + Gd^T P = I. Points: 10^5 Gaussian
-directions scaled by 10^U, U uniform on [-10, 10] (20 decades of magnitude).
+directions scaled by 10^U, U uniform on [-10, 10] (20 decades of magnitude), tol 1e-12.
 
-Figures (each timing is the best of several repeats, which is the least disturbed by other load):
-- batch throughput of HomogeneousNorm.__call__ (target >= 2e6 evaluations/s);
-- the same against the per-point bisection-with-expm reference ``hnorm_bisection``, measured in the
-  same run on a 200-point subsample at equal accuracy (tol 1e-12 for both), target >= 1000x;
-- the largest |ln ||x||_d| difference between the two on that subsample (they must agree);
-- one single-point call (x of shape (4,)), target < 20 us: the ODE right-hand side calls it.
+Figures (each timing the best of several repeats, the least disturbed by other load):
+- baseline: the per-point bisection-with-expm reference ``hnorm_bisection`` on a 200-point
+  subsample, tol 1e-12;
+- the batch throughput of HomogeneousNorm.log (target >= 1e7 evaluations/s; the package's path:
+  numba threads for batches this large), and the same on one thread (hnorm_kernel.solve_rows);
+- beside it the arithmetic limit of this run: flops per point from the measured evaluation counts
+  (``FLOPS_*`` below) against the dense-arithmetic rate measured now (numpy matmul, 512 x 512,
+  all cores), and the fraction of that limit reached;
+- the evaluations per point (median and max), and the largest |ln ||x||_d| difference to the
+  reference (target <= 2e-12: both within 1e-12 of the root);
+- one single-point call, x of shape (4,) as the ODE right-hand side passes it (target < 5 us).
 """
 
 from __future__ import annotations
 
 import sys
+import time
 import timeit
 from pathlib import Path
 
 import numpy as np
 import scipy.linalg
 
+from paper_repro import hnorm_kernel
 from paper_repro.hnorm import HomogeneousNorm, hnorm_bisection
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
@@ -30,6 +37,17 @@ from _timing import best_seconds  # noqa: E402
 N_POINTS = 100_000
 N_REFERENCE = 200
 TOL = 1e-12
+#: Flop counts of the kernel for n states (hnorm_kernel), a transcendental (exp, log, sqrt with its
+#: reduction and polynomial) counted as FLOPS_TRANSCENDENTAL: per point z = V^{-1} x and q0 (3 n^2),
+#: n + 2 logs; per evaluation the exponents and n exps, three quadratic forms (3 (n^2 + 2n)), one log
+#: and one sqrt, and ~20 for the step rule.
+FLOPS_TRANSCENDENTAL = 20
+
+
+def flops_per_point(n: int, evaluations: float) -> float:
+    prepare = 3 * n * n + (n + 2) * FLOPS_TRANSCENDENTAL
+    evaluation = 2 * n + n * FLOPS_TRANSCENDENTAL + 3 * (n * n + 2 * n) + 2 * FLOPS_TRANSCENDENTAL + 20
+    return prepare + evaluations * evaluation
 
 
 def _setup():
@@ -43,36 +61,52 @@ def _setup():
     return Gd, P, X
 
 
+def _dense_rate() -> float:
+    A = np.random.default_rng(0).normal(size=(512, 512))
+    return 2 * 512**3 / best_seconds(lambda: A @ A, repeat=7)
+
+
 def run() -> list[dict]:
     Gd, P, X = _setup()
     norm = HomogeneousNorm(Gd=Gd, P=P, tol=TOL)
-    norm(X[:10])  # warm-up (first numpy calls allocate)
-
-    batch_s = best_seconds(lambda: norm(X), repeat=5)
-    throughput = N_POINTS / batch_s
+    norm(X[:10])
+    norm(X)  # the first calls load the compiled kernels from numba's cache (or compile them)
 
     sub = X[:: N_POINTS // N_REFERENCE][:N_REFERENCE]
-    ref_s = best_seconds(lambda: hnorm_bisection(sub, Gd, P, tol=TOL), repeat=1)
-    ref_throughput = N_REFERENCE / ref_s
-    agreement = float(np.max(np.abs(np.log(hnorm_bisection(sub, Gd, P, tol=TOL)) - norm.log(sub))))
+    t0 = time.perf_counter()
+    reference = np.log(hnorm_bisection(sub, Gd, P, tol=TOL))
+    ref_rate = N_REFERENCE / (time.perf_counter() - t0)
+    agreement = float(np.max(np.abs(reference - norm.log(sub))))
+
+    rate = N_POINTS / best_seconds(lambda: norm.log(X), repeat=7)
+    out, counts = np.empty(N_POINTS), np.empty(N_POINTS, dtype=np.int64)
+    one_thread = N_POINTS / best_seconds(lambda: hnorm_kernel.solve_rows(
+        X, norm.modal_data, np.empty(0), out, counts, np.empty((0, 4)), np.empty((3, 4))), repeat=7)
+    evaluations = norm.evaluate(X).evaluations
+    limit = _dense_rate() / flops_per_point(4, float(np.mean(evaluations)))
 
     x = X[N_POINTS // 2] / np.linalg.norm(X[N_POINTS // 2])
-    single_us = min(timeit.repeat(lambda: norm(x), number=2000, repeat=7)) / 2000 * 1e6
-
-    speedup = throughput / ref_throughput
+    single_us = min(timeit.repeat(lambda: norm.log(x), number=5000, repeat=7)) / 5000 * 1e6
+    base = "hnorm_bisection reference throughput"
+    note = (f"{rate / 1e7:.0%} of the target; {rate / limit:.0%} of the arithmetic limit; libm's exp/log are "
+            "scalar calls (numba has no vector math library here)")
     return [
-        {"name": "hnorm batch throughput (n=4, 1e5 pts, 20 decades)", "value": throughput, "unit": "1/s",
-         "baseline": None, "ratio": None, "target": ">= 2e6 evaluations/s", "ok": throughput >= 2e6},
-        {"name": "hnorm_bisection reference throughput", "value": ref_throughput, "unit": "1/s",
-         "baseline": None, "ratio": None, "target": "baseline (no target)", "ok": True},
-        {"name": "hnorm batch vs bisection+expm reference", "value": speedup, "unit": "x",
-         "baseline": "hnorm_bisection reference throughput", "ratio": speedup,
-         "target": ">= 1000x at equal accuracy", "ok": speedup >= 1000.0},
-        {"name": "max |ln ||x||_d| difference to the reference", "value": agreement, "unit": "abs",
-         "baseline": "hnorm_bisection reference throughput", "ratio": None,
-         "target": "<= 2e-12 (both within tol 1e-12)", "ok": agreement <= 2e-12},
-        {"name": "hnorm single-point call (n=4)", "value": single_us, "unit": "us",
-         "baseline": None, "ratio": None, "target": "< 20 us", "ok": single_us < 20.0},
+        dict(name=base, value=ref_rate, unit="1/s", baseline=None, ratio=None, target="baseline", ok=True),
+        dict(name="hnorm batch throughput (n=4, 1e5 pts, 20 decades)", value=rate, unit="1/s", baseline=base,
+             ratio=rate / ref_rate, target=">= 1e7 evaluations/s", ok=rate >= 1e7, note=note),
+        dict(name="  the same on one thread (hnorm_kernel.solve_rows)", value=one_thread, unit="1/s", baseline=base,
+             ratio=one_thread / ref_rate, target="-", ok=True),
+        dict(name=f"  arithmetic limit ({flops_per_point(4, float(np.mean(evaluations))):.0f} flops/pt at the dense "
+                  "rate of this run)", value=limit, unit="1/s", baseline=None, ratio=rate / limit,
+             target="fraction reached (ratio)", ok=True),
+        dict(name="  evaluations per point: median", value=float(np.median(evaluations)), unit="evals",
+             baseline=None, ratio=None, target="printed", ok=True),
+        dict(name="  evaluations per point: max", value=int(np.max(evaluations)), unit="evals",
+             baseline=None, ratio=None, target="printed", ok=True),
+        dict(name="max |ln ||x||_d| difference to the reference", value=agreement, unit="abs", baseline=base,
+             ratio=None, target="<= 2e-12 (both within tol 1e-12)", ok=agreement <= 2e-12),
+        dict(name="hnorm single-point call (n=4), as the ODE right-hand side", value=single_us, unit="us",
+             baseline=base, ratio=single_us * 1e-6 * ref_rate, target="< 5 us", ok=single_us < 5.0),
     ]
 
 

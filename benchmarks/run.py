@@ -2,7 +2,8 @@
 
 Each module exposes ``run() -> list[dict]`` with keys ``name``, ``value``, ``unit``, ``baseline``
 (the name of the baseline measured in the same run, or None), ``ratio`` (value / baseline figure,
-or None), ``target`` (text) and ``ok`` (whether the target is met). Speed figures are measured
+or None), ``target`` (text), ``ok`` (whether the target is met) and optionally ``note`` (for a
+missed target: by how much, and why). Speed figures are measured
 here, never asserted in the test suite. The table is also written to benchmarks/RESULTS.md with
 the machine it ran on.
 """
@@ -35,6 +36,12 @@ def _fmt(v) -> str:
     return "-" if v is None else (f"{v:.4g}" if isinstance(v, float) else str(v))
 
 
+def _verdict(r: dict) -> str:
+    if r["ok"]:
+        return "ok"
+    return f"MISSED ({r['note']})" if r.get("note") else "MISSED"
+
+
 def main() -> int:
     rows, failures = [], 0
     for path in sorted(HERE.glob("bench_*.py")):
@@ -52,7 +59,7 @@ def main() -> int:
             rows.append((path.stem, r))
             print(f"{path.stem:18s} {r['name']:52s} {_fmt(r['value']):>12s} {r['unit']:10s} "
                   f"ratio {_fmt(r.get('ratio')):>10s} vs {r.get('baseline') or '-':28s} "
-                  f"target {r['target']:28s} {'ok' if r['ok'] else 'MISSED'}", flush=True)
+                  f"target {r['target']:28s} {_verdict(r)}", flush=True)
         print(f"{path.stem}: {time.perf_counter() - t0:.1f} s", flush=True)
     lines = [
         "# Benchmark results",
@@ -64,7 +71,8 @@ def main() -> int:
         "|---|---|---|---|---|---|---|---|",
     ]
     lines += [f"| {b} | {r['name']} | {_fmt(r['value'])} | {r['unit']} | {_fmt(r.get('ratio'))} | "
-              f"{r.get('baseline') or '-'} | {r['target']} | {'yes' if r['ok'] else 'NO'} |" for b, r in rows]
+              f"{r.get('baseline') or '-'} | {r['target']} | {'yes' if r['ok'] else 'NO: ' + (r.get('note') or 'missed')} |"
+              for b, r in rows]
     (HERE / "RESULTS.md").write_text("\n".join(lines) + "\n")
     missed = sum(not r["ok"] for _, r in rows)
     print(f"{len(rows)} figures, {missed} targets missed, {failures} benchmarks failed; wrote benchmarks/RESULTS.md")
