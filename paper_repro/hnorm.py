@@ -322,31 +322,49 @@ def _check_converged(evaluations: np.ndarray) -> None:
 def _modal_data(norm: HomogeneousNorm) -> kernel.ModalData:
     """The kernel's arrays (``hnorm_kernel.ModalData``) from the refined eigenpairs of ``Dilation``.
 
-    A conjugate pair a +- i b (b > 0, eigenvector v of a + i b, row u of V^{-1}) becomes the real
-    columns (Re v, Im v) and the real coordinates (2 Re(u x), -2 Im(u x)), since x = 2 Re(v u x) + ...
+    A conjugate pair a +- i b (b > 0, eigenvector v of a + i b) becomes the real columns (Re v, Im v).
+    A real eigenvalue of a spectrum that also has pairs may come with complex eigenvectors (any
+    complex basis of its eigenspace, e.g. for a double eigenvalue split by rounding into a pair with
+    imaginary parts ~1e-16): its real eigenspace is spanned by the real and imaginary parts of those
+    columns (orthonormal basis from an SVD). The coordinates are then V^{-1} of the real columns; for a
+    real spectrum they are the refined V^{-1} of ``Dilation``.
     """
     dil = norm.dilation
-    lam, V, Vinv = dil.eigenvalues, dil.eigenvectors, dil.eigenvectors_inverse
+    lam, V = np.asarray(dil.eigenvalues), dil.eigenvectors
     n = norm.n
-    cols, rows = [], []
+    if not np.iscomplexobj(lam):
+        blocks = np.zeros((4, n))
+        blocks[0] = lam
+        return _finish_modal(norm, V, dil.eigenvectors_inverse, np.diag(lam), blocks)
+    real = np.abs(lam.imag) <= 1e-14 * np.abs(lam)  # real eigenvalues (imaginary part: rounding)
+    cols, kinds, L = [], [], np.zeros((n, n))
+    for i in np.flatnonzero(~real & (lam.imag > 0.0)):
+        a, b = lam[i].real, lam[i].imag
+        L[len(cols):len(cols) + 2, len(cols):len(cols) + 2] = [[a, b], [-b, a]]
+        cols += [V[:, i].real, V[:, i].imag]
+        kinds += [(a, b, kernel.PAIR_FIRST), (a, 0.0, kernel.PAIR_SECOND)]
+    remaining = list(np.flatnonzero(real))
+    while remaining:  # one real eigenspace at a time (equal eigenvalues up to rounding)
+        value = lam[remaining[0]].real
+        group = [i for i in remaining if abs(lam[i].real - value) <= 1e-12 * abs(value)]
+        remaining = [i for i in remaining if i not in group]
+        basis = np.linalg.svd(np.hstack([V[:, group].real, V[:, group].imag]), full_matrices=False)[0]
+        for j in range(len(group)):
+            L[len(cols), len(cols)] = value
+            cols.append(basis[:, j])
+            kinds.append((value, 0.0, kernel.REAL))
+    if len(cols) != n:
+        raise ModelError(f"the eigenpairs of Gd do not give {n} real modal columns (got {len(cols)})")
+    Vr = np.array(cols).T
     blocks = np.zeros((4, n))
-    L = np.zeros((n, n))
-    for i in np.argsort(-np.asarray(lam).imag, kind="stable"):  # pairs (b > 0) first, then real
-        p = len(cols)
-        if p >= n:
-            break
-        l_i = complex(lam[i])
-        if abs(l_i.imag) <= 1e-14 * abs(l_i):  # a real eigenvalue (in a complex spectrum: rounding)
-            cols.append(V[:, i].real)
-            rows.append(Vinv[i].real)
-            blocks[:3, p] = l_i.real, 0.0, kernel.REAL
-            L[p, p] = l_i.real
-        elif l_i.imag > 0.0:
-            cols += [V[:, i].real, V[:, i].imag]
-            rows += [2.0 * Vinv[i].real, -2.0 * Vinv[i].imag]
-            blocks[:3, p], blocks[:3, p + 1] = (l_i.real, l_i.imag, kernel.PAIR_FIRST), (l_i.real, 0.0, kernel.PAIR_SECOND)
-            L[p:p + 2, p:p + 2] = [[l_i.real, l_i.imag], [-l_i.imag, l_i.real]]
-    Vr, Tr = np.array(cols).T, np.array(rows)
+    blocks[:3] = np.array(kinds).T
+    return _finish_modal(norm, Vr, np.linalg.inv(Vr), L, blocks)
+
+
+def _finish_modal(norm: HomogeneousNorm, Vr: np.ndarray, Tr: np.ndarray, L: np.ndarray,
+                  blocks: np.ndarray) -> kernel.ModalData:
+    """ModalData from the real modal columns Vr, Tr = Vr^{-1}, the block-diagonal L (Gd Vr = Vr L)
+    and blocks[:3] (rates, frequencies, kinds); fills blocks[3] (the first guess's weights)."""
     H0 = Vr.T @ norm.P @ Vr
     H1 = L.T @ H0 + H0 @ L
     H2 = L.T @ H1 + H1 @ L
