@@ -15,12 +15,17 @@ Figures (each timing the best of several repeats, the least disturbed by other l
   all cores), and the fraction of that limit reached;
 - the evaluations per point (median and max), and the largest |ln ||x||_d| difference to the
   reference (target <= 2e-12: both within 1e-12 of the root);
-- one single-point call, x of shape (4,) as the ODE right-hand side passes it (target < 5 us).
+- one single-point call, x of shape (4,) as the ODE right-hand side passes it (target < 5 us);
+- the first use of every kernel in a fresh process: with numba's cache (what each run of `make
+  test` or `make figures` pays) and with an empty cache (the compilation of a first run).
 """
 
 from __future__ import annotations
 
+import os
+import subprocess
 import sys
+import tempfile
 import time
 import timeit
 from pathlib import Path
@@ -61,6 +66,30 @@ def _setup():
     return Gd, P, X
 
 
+_FIRST_USE = """
+import time, numpy as np
+t0 = time.perf_counter()
+from paper_repro.scenarios import rederived_variant
+from paper_repro.sampled import simulate_batch
+from paper_repro.signals import PeriodicSwitching
+v = rederived_variant(1)
+t1 = time.perf_counter()
+x = np.ones(4)
+v.controller(x, 0); v.controller.jacobian(x, 0); v.controller.norms[0].log(np.ones((9000, 4)))
+simulate_batch(v.system, v.controller, x0=np.ones((2, 4)), t_final=0.01, h=1e-3,
+               switching=PeriodicSwitching(period=1.0, n_modes=2))
+v.controller.norms[0].log(np.ones((3, 4)) * 1e-3)
+print(time.perf_counter() - t1)
+"""
+
+
+def _first_use_seconds(cache: str) -> float:
+    """Seconds of the first calls of every kernel in a fresh process, with numba's cache in ``cache``."""
+    env = {**os.environ, "NUMBA_CACHE_DIR": cache}
+    out = subprocess.run([sys.executable, "-c", _FIRST_USE], env=env, capture_output=True, text=True, check=True)
+    return float(out.stdout.strip().splitlines()[-1])
+
+
 def _dense_rate() -> float:
     A = np.random.default_rng(0).normal(size=(512, 512))
     return 2 * 512**3 / best_seconds(lambda: A @ A, repeat=7)
@@ -87,6 +116,8 @@ def run() -> list[dict]:
 
     x = X[N_POINTS // 2] / np.linalg.norm(X[N_POINTS // 2])
     single_us = min(timeit.repeat(lambda: norm.log(x), number=5000, repeat=7)) / 5000 * 1e6
+    with tempfile.TemporaryDirectory() as cache:
+        compile_s, cached_s = _first_use_seconds(cache), _first_use_seconds(cache)
     base = "hnorm_bisection reference throughput"
     note = (f"{rate / 1e7:.0%} of the target; {rate / limit:.0%} of the arithmetic limit; libm's exp/log are "
             "scalar calls (numba has no vector math library here)")
@@ -107,6 +138,11 @@ def run() -> list[dict]:
              ratio=None, target="<= 2e-12 (both within tol 1e-12)", ok=agreement <= 2e-12),
         dict(name="hnorm single-point call (n=4), as the ODE right-hand side", value=single_us, unit="us",
              baseline=base, ratio=single_us * 1e-6 * ref_rate, target="< 5 us", ok=single_us < 5.0),
+        dict(name="first use of every kernel in a process, numba cache loaded", value=cached_s, unit="s",
+             baseline=None, ratio=None, target="printed (what each run pays)", ok=True),
+        dict(name="  the same with an empty cache (compilation, once per machine)", value=compile_s, unit="s",
+             baseline="first use of every kernel in a process, numba cache loaded", ratio=compile_s / cached_s,
+             target="printed (first run only)", ok=True),
     ]
 
 

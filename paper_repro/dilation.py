@@ -141,7 +141,7 @@ def _refined_eigenpairs(G: np.ndarray, *, real_spectrum: bool):
     ln ||x||_d would be off by |s| * 4e-15 ~ 1e-12 at |x| ~ 1e+-300. Correctly rounded eigenpairs
     leave only the rounding of l (relative u/2). Each column of V is scaled to unit 2-norm with
     its largest entry real and positive, so eigenvectors of real eigenvalues are real; the
-    scaling of the columns cancels in V diag(e^{sl}) V^{-1}. Costs ~10 ms once per generator.
+    scaling of the columns cancels in V diag(e^{sl}) V^{-1}. Done once per generator.
     """
     with mpmath.workdps(32):
         values, vectors = mpmath.eig(mpmath.matrix(G.tolist()))

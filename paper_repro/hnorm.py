@@ -70,7 +70,7 @@ __all__ = [
 SYMMETRY_RTOL = IDENTITY_RTOL
 
 # Batches from this size on are split over numba's threads (hnorm_kernel.solve_rows_parallel, the
-# same results bit for bit): below it the threads' start-up (~0.1 ms) is not recovered.
+# same results bit for bit): below it the threads' start-up is not recovered.
 PARALLEL_MIN_POINTS = 8 * kernel.CHUNK
 
 _EPS = float(np.finfo(float).eps)

@@ -2,8 +2,8 @@
 
 ``hnorm.HomogeneousNorm`` solves F(s) = ln ||d(-s) x||_P = 0 for s* = ln ||x||_d (see its module
 docstring for the bracket and the stopping rule). This module holds, compiled with numba
-(``cache=True``: compiled on first use, ~5-10 s for all kernels, into ``__pycache__``; later
-processes load the machine code in well under a second):
+(``cache=True``: compiled on first use into ``__pycache__``, later processes load the machine
+code; benchmarks/RESULTS.md gives both costs):
 
 - :func:`step`: the rule that takes one step from F, F', F'' at s (the only copy of the rule);
 - :func:`residual` and :func:`solve_row`: F, F', F'' in real modal coordinates and the whole
@@ -54,7 +54,7 @@ REAL, PAIR_FIRST, PAIR_SECOND = 0.0, 1.0, 2.0
 # error_model="numpy": a division by zero gives inf/nan (no check per division). _nrt=False: no
 # reference counting; the kernels allocate nothing (the callers pass every array), and numba's
 # atomic reference counts of the arrays passed between the helpers cost more than the arithmetic
-# (measured: 600 -> 250 ns a point). inline="always": the small helpers inlined by numba itself.
+# (they more than doubled the time of a point). inline="always": the small helpers inlined by numba itself.
 _jit = numba.njit(cache=True, error_model="numpy", _nrt=False)
 _inline = numba.njit(cache=True, error_model="numpy", inline="always", _nrt=False)
 
@@ -280,7 +280,7 @@ def apply_modal(rows, r, s, c, blocks):
             rows[r, i + 1] = g * (second * cs - first * sn)
 
 
-#: Rows per task of :func:`solve_rows_parallel` (a task costs ~0.3 ms: thread hand-off is negligible).
+#: Rows per task of :func:`solve_rows_parallel`: enough that handing a task to a thread is negligible.
 CHUNK = 1024
 
 
