@@ -52,19 +52,6 @@ def _paper_runs() -> list[dict]:
     return rows
 
 
-class _Generic:
-    """The controller seen through its public batch calls only: the baseline of the compiled step."""
-
-    def __init__(self, controller):
-        self._c = controller
-
-    def __call__(self, x, sigma):
-        return self._c(x, sigma)
-
-    def lyapunov(self, x, sigma):
-        return self._c.lyapunov(x, sigma)
-
-
 def _monte_carlo_rows() -> list[dict]:
     """The figures' Monte Carlo set-up (``figures.MONTE_CARLO``: Example 1 re-derived, explicit ZOH
     at its h, random switching with its minimum dwell, no disturbance) over 10 s for 250, 500 and
@@ -76,15 +63,15 @@ def _monte_carlo_rows() -> list[dict]:
     X *= np.linalg.norm(paper.example(1).x0.numerals()) / np.linalg.norm(X, axis=1, keepdims=True)
     signals = random_switching_signals(max(BATCHES), min_dwell=setup.min_dwell, n_modes=v.system.N, seed=7)
 
-    def batch(B: int, controller) -> float:
-        return best_seconds(lambda: simulate_batch(v.system, controller, x0=X[:B], t_final=T_MONTE_CARLO,
-                                                   h=setup.h, switching=signals[:B]), repeat=2)
+    def batch(B: int, compiled: bool = True) -> float:
+        return best_seconds(lambda: simulate_batch(v.system, v.controller, x0=X[:B], t_final=T_MONTE_CARLO, h=setup.h,
+                                                   switching=signals[:B], compiled_step=compiled), repeat=2)
 
-    batch(4, v.controller)  # load the compiled kernels
+    batch(4)  # load the compiled kernels
     steps = int(round(T_MONTE_CARLO / setup.h))
     base = f"generic batch path (separate batch calls), {BATCHES[0]} runs"
-    generic = batch(BATCHES[0], _Generic(v.controller))
-    times = {B: batch(B, v.controller) for B in BATCHES}
+    generic = batch(BATCHES[0], compiled=False)
+    times = {B: batch(B) for B in BATCHES}
     rows = [dict(name=base, value=generic, unit="s", baseline=None, ratio=None, target="baseline", ok=True)]
     for B in BATCHES:
         last = B == max(BATCHES)

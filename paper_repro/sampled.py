@@ -77,7 +77,7 @@ class _March:
 
 def _march(
     plant: SwitchedLinearSystem, controller: Any, X0: NDArray, modes: NDArray, *, zoh: ZeroOrderHold, scheme: str,
-    omega: Callable | None, threshold: NDArray, on_settle: str, record_every: int,
+    omega: Callable | None, threshold: NDArray, on_settle: str, record_every: int, compiled_step: bool = True,
 ) -> _March:
     """The sampled-data loop over k, vectorized over the B trajectories: ``modes`` (B, n_steps+1) is
     sigma_b(t_k) for k = 0..n_steps; samples every ``record_every`` steps and at k = n_steps."""
@@ -89,7 +89,7 @@ def _march(
     Vs, ss = np.empty((B, R)), np.empty((B, R), dtype=np.int64)
     settled_at = np.full(B, np.nan)
     held = np.zeros(B, dtype=bool)
-    law = _Sample(plant, controller, zoh, B) if scheme == "explicit" else None
+    law = _Sample(plant, controller, zoh, B, compiled=compiled_step) if scheme == "explicit" else None
     x = np.array(X0, dtype=float)
     r = 0
     last = n_steps
@@ -140,9 +140,9 @@ class _Sample:
     controller goes through its batch calls (x_next None: formed by the caller).
     """
 
-    def __init__(self, plant: SwitchedLinearSystem, controller: Any, zoh: ZeroOrderHold, B: int):
+    def __init__(self, plant: SwitchedLinearSystem, controller: Any, zoh: ZeroOrderHold, B: int, *, compiled: bool):
         self._plant, self._controller = plant, controller
-        self._law = getattr(controller, "stacked_law", None)
+        self._law = getattr(controller, "stacked_law", None) if compiled else None
         if self._law is not None:
             n, m = plant.n, plant.m
             self._Phi, self._Gamma = np.ascontiguousarray(zoh.Phi), np.ascontiguousarray(zoh.Gamma_u)
@@ -271,6 +271,7 @@ def simulate_batch(
     settle_threshold: float | None = None,
     on_settle: Literal["continue", "hold"] = "continue",
     record_every: int | None = None,
+    compiled_step: bool = True,
 ) -> BatchResult:
     """Monte Carlo: the sampled-data scheme of :func:`simulate_sampled` for B initial conditions
     ``x0`` (B, n) at once, vectorized over the batch (the controller's batch path, stacked
@@ -281,6 +282,9 @@ def simulate_batch(
     ``omega`` here is vectorized: omega(t, X) with X (B, n) -> (B, p) (or (p,), broadcast).
     ``settle_threshold``: one value, or SETTLE_RTOL * V_{sigma_b(0)}(x0_b) per trajectory by
     default. Samples every ``record_every`` steps (default: about 1000 samples in all).
+    ``compiled_step``: with a controller that has a compiled law (``HomogeneousController.stacked_law``)
+    the explicit scheme takes each step in one kernel call (``law_kernel.sampled_step``); False
+    makes it use the controller's batch calls instead, the reference that step is tested against.
     """
     start = time.perf_counter()
     plant = as_system(system)
@@ -311,7 +315,7 @@ def simulate_batch(
     if every < 1:
         raise ModelError(f"record_every must be >= 1, got {record_every}")
     run = _march(plant, controller, X0, modes, zoh=zoh, scheme=scheme, omega=omega, threshold=threshold,
-                 on_settle=on_settle, record_every=every)
+                 on_settle=on_settle, record_every=every, compiled_step=compiled_step)
     return BatchResult(
         t=run.t, x=run.x, u=run.u, sigma=run.sigma, V=run.V, x_final=run.x[:, -1], V_final=run.V[:, -1],
         settled_at=run.settled_at, settle_threshold=threshold, scheme=scheme, step=zoh.h, n_steps=run.n_steps,

@@ -10,19 +10,6 @@ from paper_repro.sampled import simulate_batch
 from paper_repro.signals import random_switching_signals
 
 
-class _Generic:
-    """The controller seen through its public batch calls only (no compiled stacked law)."""
-
-    def __init__(self, controller):
-        self._c = controller
-
-    def __call__(self, x, sigma):
-        return self._c(x, sigma)
-
-    def lyapunov(self, x, sigma):
-        return self._c.lyapunov(x, sigma)
-
-
 def test_compiled_batch_step_is_the_generic_scheme():
     """Example 1 re-derived (two modes, per-mode dilations), 40 runs under random switching over
     3 s: the compiled step (one solve for V and u, extrapolated first iterates) and the generic
@@ -35,7 +22,7 @@ def test_compiled_batch_step_is_the_generic_scheme():
     signals = random_switching_signals(40, min_dwell=0.2, n_modes=2, seed=4)
     kwargs = dict(x0=X0, t_final=3.0, h=2e-3, switching=signals, record_every=10)
     fast = simulate_batch(v.system, v.controller, **kwargs)
-    slow = simulate_batch(v.system, _Generic(v.controller), **kwargs)
+    slow = simulate_batch(v.system, v.controller, compiled_step=False, **kwargs)
     # ||x||_d within 1e-12 relative at every step: u, hence x, differ by ~1e-12 relative per step,
     # amplified at most by the closed loop's growth over 1500 steps before settling
     scale = np.max(np.abs(slow.x), axis=1, keepdims=True)
