@@ -22,6 +22,7 @@ from .closed_loop import (
 from .errors import ModelError, SolverError
 from .hnorm_kernel import MAX_ITERATIONS
 from .model import SwitchedLinearSystem
+from .progress import progress
 from .results import BatchResult, SimulationResult, StopReason
 from .signals import TimeSwitching, checked_signal, positive_time
 
@@ -77,7 +78,8 @@ class _March:
 
 def _march(
     plant: SwitchedLinearSystem, controller: Any, X0: NDArray, modes: NDArray, *, zoh: ZeroOrderHold, scheme: str,
-    omega: Callable | None, threshold: NDArray, on_settle: str, record_every: int, compiled_step: bool = True,
+    omega: Callable | None, threshold: NDArray, on_settle: str, record_every: int, bar: Any = None,
+    compiled_step: bool = True,
 ) -> _March:
     """The sampled-data loop over k, vectorized over the B trajectories: ``modes`` (B, n_steps+1) is
     sigma_b(t_k) for k = 0..n_steps; samples every ``record_every`` steps and at k = n_steps."""
@@ -94,6 +96,8 @@ def _march(
     r = 0
     last = n_steps
     for k in range(n_steps + 1):
+        if bar is not None:
+            bar.update()
         sig = modes[:, k]
         if law is not None:
             V, u, x_next = law(x, sig)
@@ -314,8 +318,9 @@ def simulate_batch(
     every = max(1, math.ceil(n_steps / 1000)) if record_every is None else int(record_every)
     if every < 1:
         raise ModelError(f"record_every must be >= 1, got {record_every}")
-    run = _march(plant, controller, X0, modes, zoh=zoh, scheme=scheme, omega=omega, threshold=threshold,
-                 on_settle=on_settle, record_every=every, compiled_step=compiled_step)
+    with progress(total=n_steps + 1, desc="batch", unit="step") as bar:  # on a terminal's stderr only
+        run = _march(plant, controller, X0, modes, zoh=zoh, scheme=scheme, omega=omega, threshold=threshold,
+                     on_settle=on_settle, record_every=every, bar=bar, compiled_step=compiled_step)
     return BatchResult(
         t=run.t, x=run.x, u=run.u, sigma=run.sigma, V=run.V, x_final=run.x[:, -1], V_final=run.V[:, -1],
         settled_at=run.settled_at, settle_threshold=threshold, scheme=scheme, step=zoh.h, n_steps=run.n_steps,

@@ -4,8 +4,8 @@ identities eq:homogeneous_identities, each beyond an explicit float64 error boun
 gains, the largest rho the LMI block allows (:func:`largest_rho`).
 
 :mod:`paper_repro.synthesis` verifies every solve with :func:`verify`; a design file is re-verified
-with it when it is loaded (:meth:`paper_repro.design.Design.load`). Light: numpy and scipy.linalg
-(no solver), so that loading a design does not import cvxpy.
+with it when it is loaded (:meth:`paper_repro.design.Design.load`). No solver is imported here
+(numpy, scipy.linalg and the residuals of :mod:`paper_repro.homogeneity`).
 """
 
 from __future__ import annotations
