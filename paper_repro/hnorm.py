@@ -16,12 +16,14 @@ Algorithm. With Q = P Gd + Gd^T P, F'(s) = -(1/2) y^T Q y / y^T P y, y = d(-s)x,
 [a, b], a = lambda_min / 2 and b = lambda_max / 2 of the pencil (Q, P). Since F(0) = ln ||x||_P,
 s* lies between ln ||x||_P / b and ln ||x||_P / a: the bracket [lo, hi], kept with F(lo) > 0 >= F(hi).
 From a first guess (the largest of the roots of the modal terms taken one at a time, or the
-previous time step's value) a safeguarded Halley iteration (``hnorm_kernel.step``: Halley's step
-when it stays in the bracket, else Newton's, else the midpoint; the midpoint also when a step is
-not under half the previous one, the rule of rtsafe) runs until a Newton step delta is so small
-that the error after it, <= C delta^2, is within tol. The constant C = (b g + b^2) / a (b/a)^2,
-g = ||P^{1/2} Gd P^{-1/2}||_2, comes from |F''| <= 2 b (g + b) and |F'| >= a: the error before the
-step is <= (b/a)|delta| and after it <= b (g + b) / a times its square. No confirming evaluation.
+previous time step's value) a safeguarded third-order iteration (``hnorm_kernel.step``: the root
+of the local quadratic model F + F' delta + F'' delta^2 / 2 when it stays in the bracket, else
+Newton's step, else the midpoint; the midpoint also when a step is not under half the previous one,
+the rule of rtsafe) runs until a step delta is so small that the error after it, <= C |delta|^3, is
+within tol: Taylor's remainder bounds |F| after the step by M3 |delta|^3 / 6 and |F'| >= a, so
+C = M3 / (6 a), with |F'''| <= M3 = 4 b (g + b)(g + 2 b), g = ||P^{1/2} Gd P^{-1/2}||_2 (in the
+coordinates P^{1/2} y, F', F'', F''' are polynomials in y^T Q_k y / y^T P y with Q_0 = P,
+Q_{k+1} = Q_k Gd + Gd^T Q_k, whose ratios are bounded by 2b, 4bg, 8bg^2). No confirming evaluation.
 Everything is in log space (x is rescaled by max_i |x_i|, modal magnitudes are shifted by their
 maximum), so |x| from 1e-300 to 1e300 neither overflows nor underflows; ``log`` gives ln ||x||_d
 even where ||x||_d itself is not a finite double.
@@ -67,6 +69,10 @@ __all__ = [
 # Symmetry of P is checked at the package's identity tolerance; P is then replaced by (P + P^T)/2.
 SYMMETRY_RTOL = IDENTITY_RTOL
 
+# Batches from this size on are split over numba's threads (hnorm_kernel.solve_rows_parallel, the
+# same results bit for bit): below it the threads' start-up is not recovered.
+PARALLEL_MIN_POINTS = 8 * kernel.CHUNK
+
 _EPS = float(np.finfo(float).eps)
 _LOG_MAX = math.log(float(np.finfo(float).max))
 _NO_GUESS = np.empty(0)
@@ -79,7 +85,7 @@ class NormEvaluation:
     log_norm: float for x (n,), (N,) array for x (N, n); -inf at x = 0.
     projection: pi_d(x) = d(-ln ||x||_d) x, same shape as x; 0 at x = 0 by convention (the paper
     defines pi_d on x != 0 only).
-    evaluations: the number of evaluations of F, F', F'' (one per Halley/Newton/bisection step)
+    evaluations: the number of evaluations of F, F', F'' (one per step)
     each point took, int or (N,) ints; 0 at x = 0.
     """
 
@@ -130,7 +136,7 @@ class HomogeneousNorm:
         # The constant C of the stopping rule (module docstring), g = ||L^T Gd L^{-T}||_2, P = L L^T.
         L = np.linalg.cholesky(Pm)
         g = float(np.linalg.norm(scipy.linalg.solve_triangular(L, (L.T @ G).T, lower=True).T, 2))
-        self._newton_constant = (self._b * g + self._b**2) / self._a * (self._b / self._a) ** 2
+        self._cubic_constant = 4.0 * self._b * (g + self._b) * (g + 2.0 * self._b) / (6.0 * self._a)
         self._dilation = Dilation(G, method=method)
         self._P = Pm
         self._Q = Q
@@ -269,8 +275,11 @@ class HomogeneousNorm:
         if self._modal is not None:
             log_norm, evaluations = np.empty(N), np.empty(N, dtype=np.int64)
             proj = np.empty_like(X) if with_projection else np.empty((0, self.n))
-            kernel.solve_rows(np.ascontiguousarray(X), self._modal, np.ascontiguousarray(guesses), log_norm,
-                              evaluations, proj, np.empty((3, self.n)))
+            X, guesses = np.ascontiguousarray(X), np.ascontiguousarray(guesses)
+            if N >= PARALLEL_MIN_POINTS:
+                kernel.solve_rows_parallel(X, self._modal, guesses, log_norm, evaluations, proj)
+            else:
+                kernel.solve_rows(X, self._modal, guesses, log_norm, evaluations, proj, np.empty((3, self.n)))
             _check_converged(evaluations)
             return NormEvaluation(log_norm=log_norm, projection=proj if with_projection else None,
                                   evaluations=evaluations)
@@ -305,7 +314,7 @@ def _check_converged(evaluations: np.ndarray) -> None:
     """SolverError when the kernel ran out of iterations on some point."""
     if evaluations.size and int(evaluations.max()) >= kernel.MAX_ITERATIONS:
         raise SolverError(
-            f"homogeneous norm: Halley/Newton/bisection did not converge in {kernel.MAX_ITERATIONS} iterations "
+            f"homogeneous norm: the safeguarded iteration did not converge in {kernel.MAX_ITERATIONS} iterations "
             f"for {int(np.count_nonzero(evaluations >= kernel.MAX_ITERATIONS))} points"
         )
 
@@ -313,31 +322,49 @@ def _check_converged(evaluations: np.ndarray) -> None:
 def _modal_data(norm: HomogeneousNorm) -> kernel.ModalData:
     """The kernel's arrays (``hnorm_kernel.ModalData``) from the refined eigenpairs of ``Dilation``.
 
-    A conjugate pair a +- i b (b > 0, eigenvector v of a + i b, row u of V^{-1}) becomes the real
-    columns (Re v, Im v) and the real coordinates (2 Re(u x), -2 Im(u x)), since x = 2 Re(v u x) + ...
+    A conjugate pair a +- i b (b > 0, eigenvector v of a + i b) becomes the real columns (Re v, Im v).
+    A real eigenvalue of a spectrum that also has pairs may come with complex eigenvectors (any
+    complex basis of its eigenspace, e.g. for a double eigenvalue split by rounding into a pair with
+    imaginary parts ~1e-16): its real eigenspace is spanned by the real and imaginary parts of those
+    columns (orthonormal basis from an SVD). The coordinates are then V^{-1} of the real columns; for a
+    real spectrum they are the refined V^{-1} of ``Dilation``.
     """
     dil = norm.dilation
-    lam, V, Vinv = dil.eigenvalues, dil.eigenvectors, dil.eigenvectors_inverse
+    lam, V = np.asarray(dil.eigenvalues), dil.eigenvectors
     n = norm.n
-    cols, rows = [], []
+    if not np.iscomplexobj(lam):
+        blocks = np.zeros((4, n))
+        blocks[0] = lam
+        return _finish_modal(norm, V, dil.eigenvectors_inverse, np.diag(lam), blocks)
+    real = np.abs(lam.imag) <= 1e-14 * np.abs(lam)  # real eigenvalues (imaginary part: rounding)
+    cols, kinds, L = [], [], np.zeros((n, n))
+    for i in np.flatnonzero(~real & (lam.imag > 0.0)):
+        a, b = lam[i].real, lam[i].imag
+        L[len(cols):len(cols) + 2, len(cols):len(cols) + 2] = [[a, b], [-b, a]]
+        cols += [V[:, i].real, V[:, i].imag]
+        kinds += [(a, b, kernel.PAIR_FIRST), (a, 0.0, kernel.PAIR_SECOND)]
+    remaining = list(np.flatnonzero(real))
+    while remaining:  # one real eigenspace at a time (equal eigenvalues up to rounding)
+        value = lam[remaining[0]].real
+        group = [i for i in remaining if abs(lam[i].real - value) <= 1e-12 * abs(value)]
+        remaining = [i for i in remaining if i not in group]
+        basis = np.linalg.svd(np.hstack([V[:, group].real, V[:, group].imag]), full_matrices=False)[0]
+        for j in range(len(group)):
+            L[len(cols), len(cols)] = value
+            cols.append(basis[:, j])
+            kinds.append((value, 0.0, kernel.REAL))
+    if len(cols) != n:
+        raise ModelError(f"the eigenpairs of Gd do not give {n} real modal columns (got {len(cols)})")
+    Vr = np.array(cols).T
     blocks = np.zeros((4, n))
-    L = np.zeros((n, n))
-    for i in np.argsort(-np.asarray(lam).imag, kind="stable"):  # pairs (b > 0) first, then real
-        p = len(cols)
-        if p >= n:
-            break
-        l_i = complex(lam[i])
-        if abs(l_i.imag) <= 1e-14 * abs(l_i):  # a real eigenvalue (in a complex spectrum: rounding)
-            cols.append(V[:, i].real)
-            rows.append(Vinv[i].real)
-            blocks[:3, p] = l_i.real, 0.0, kernel.REAL
-            L[p, p] = l_i.real
-        elif l_i.imag > 0.0:
-            cols += [V[:, i].real, V[:, i].imag]
-            rows += [2.0 * Vinv[i].real, -2.0 * Vinv[i].imag]
-            blocks[:3, p], blocks[:3, p + 1] = (l_i.real, l_i.imag, kernel.PAIR_FIRST), (l_i.real, 0.0, kernel.PAIR_SECOND)
-            L[p:p + 2, p:p + 2] = [[l_i.real, l_i.imag], [-l_i.imag, l_i.real]]
-    Vr, Tr = np.array(cols).T, np.array(rows)
+    blocks[:3] = np.array(kinds).T
+    return _finish_modal(norm, Vr, np.linalg.inv(Vr), L, blocks)
+
+
+def _finish_modal(norm: HomogeneousNorm, Vr: np.ndarray, Tr: np.ndarray, L: np.ndarray,
+                  blocks: np.ndarray) -> kernel.ModalData:
+    """ModalData from the real modal columns Vr, Tr = Vr^{-1}, the block-diagonal L (Gd Vr = Vr L)
+    and blocks[:3] (rates, frequencies, kinds); fills blocks[3] (the first guess's weights)."""
     H0 = Vr.T @ norm.P @ Vr
     H1 = L.T @ H0 + H0 @ L
     H2 = L.T @ H1 + H1 @ L
@@ -346,7 +373,7 @@ def _modal_data(norm: HomogeneousNorm) -> kernel.ModalData:
     pairs = blocks[2] == kernel.PAIR_FIRST
     weight[pairs] = 0.5 * (weight[pairs] + weight[np.flatnonzero(pairs) + 1])
     blocks[3] = 0.5 * np.log(weight)
-    consts = np.array([norm._a, norm._b, norm.tol, norm._newton_constant])
+    consts = np.array([norm._a, norm._b, norm.tol, norm._cubic_constant])
     data = kernel.ModalData(Vinv=np.ascontiguousarray(Tr), V=np.ascontiguousarray(Vr), blocks=blocks, H=H,
                             consts=consts)
     for arr in data:
@@ -385,7 +412,7 @@ def _solve_expm(norm: HomogeneousNorm, X: np.ndarray, *, with_projection: bool, 
         F, dF, d2F = residual(s[active])
         sa, la, ha, lasta = s[active], lo[active], hi[active], last[active]
         done = np.zeros(active.size, dtype=bool)
-        kernel.step_many(sa, F, dF, d2F, la, ha, lasta, norm.tol, norm._newton_constant, done)
+        kernel.step_many(sa, F, dF, d2F, la, ha, lasta, norm.tol, norm._cubic_constant, done)
         s[active], lo[active], hi[active], last[active] = sa, la, ha, lasta
         count[active] += 1
         if done.all():
@@ -393,7 +420,7 @@ def _solve_expm(norm: HomogeneousNorm, X: np.ndarray, *, with_projection: bool, 
         active = active[~done]
         residual = residual.restrict(~done)
     else:
-        raise SolverError(f"homogeneous norm: Halley/Newton/bisection did not converge for {active.size} points "
+        raise SolverError(f"homogeneous norm: the safeguarded iteration did not converge for {active.size} points "
                           f"in {kernel.MAX_ITERATIONS} iterations")
     log_norm[nonzero], evaluations[nonzero] = s, count
     if with_projection:

@@ -1,13 +1,15 @@
-"""The compiled iteration of the homogeneous norm: one safeguarded Halley/Newton rule for every path.
+"""The compiled iteration of the homogeneous norm: one safeguarded third-order rule for every path.
 
 ``hnorm.HomogeneousNorm`` solves F(s) = ln ||d(-s) x||_P = 0 for s* = ln ||x||_d (see its module
 docstring for the bracket and the stopping rule). This module holds, compiled with numba
-(``cache=True``: compiled once per machine into ``__pycache__``, later imports load the machine code):
+(``cache=True``: compiled on first use into ``__pycache__``, later processes load the machine
+code; benchmarks/RESULTS.md gives both costs):
 
 - :func:`step`: the rule that takes one step from F, F', F'' at s (the only copy of the rule);
 - :func:`residual` and :func:`solve_row`: F, F', F'' in real modal coordinates and the whole
-  iteration for one point, used (inlined) by :func:`solve_rows` (one point or a batch: the same
+  iteration for one point, called by :func:`solve_rows` (one point or a batch: the same
   loop), the control law and its Jacobian (``controller``), so all of them take the same steps;
+- :func:`solve_rows_parallel`: the same on numba's threads, for large batches;
 - :func:`step_many`: :func:`step` on arrays, for the vectorized expm path (defective Gd), whose
   residual is numpy (stacked scipy expm).
 
@@ -36,9 +38,10 @@ from typing import NamedTuple
 import numba
 import numpy as np
 
-__all__ = ["MAX_ITERATIONS", "ModalData", "apply_modal", "residual", "solve_row", "solve_rows", "step", "step_many"]
+__all__ = ["CHUNK", "MAX_ITERATIONS", "ModalData", "apply_modal", "residual", "solve_row", "solve_rows",
+           "solve_rows_parallel", "step", "step_many"]
 
-# Halley/Newton converges in 2-4 evaluations here; bisection from the widest bracket a double
+# The iteration takes 1-3 evaluations here; bisection from the widest bracket a double
 # allows (|s| <= 1e6, width >= tol) needs < 70 halvings. Past this, something is wrong.
 MAX_ITERATIONS = 200
 
@@ -48,7 +51,10 @@ _EPS = float(np.finfo(float).eps)
 #: conjugate pair (the second is handled with the first).
 REAL, PAIR_FIRST, PAIR_SECOND = 0.0, 1.0, 2.0
 
-# error_model="numpy": a division by zero gives inf/nan instead of raising (no check per division).
+# error_model="numpy": a division by zero gives inf/nan (no check per division). _nrt=False: no
+# reference counting; the kernels allocate nothing (the callers pass every array), and numba's
+# atomic reference counts of the arrays passed between the helpers cost more than the arithmetic
+# (they more than doubled the time of a point). inline="always": the small helpers inlined by numba itself.
 _jit = numba.njit(cache=True, error_model="numpy", _nrt=False)
 _inline = numba.njit(cache=True, error_model="numpy", inline="always", _nrt=False)
 
@@ -60,7 +66,7 @@ class ModalData(NamedTuple):
     coordinates), the frequency b (on the first coordinate of a pair, else 0), the kind (REAL,
     PAIR_FIRST, PAIR_SECOND) and half the log of the block's diagonal weight of H0 (for the first
     guess). H: (3, n, n) H0, H1, H2. consts: (4,) a, b (the bracket rates: -F' in [a, b]), tol and
-    the Newton constant C (the error after a Newton step delta is <= C delta^2).
+    the constant C of :func:`step` (the error after a step delta is <= C |delta|^3).
     """
 
     Vinv: np.ndarray
@@ -71,15 +77,17 @@ class ModalData(NamedTuple):
 
 
 @_inline
-def step(s, F, dF, d2F, lo, hi, last, tol, newton_constant):
+def step(s, F, dF, d2F, lo, hi, last, tol, cubic_constant):
     """One safeguarded step for a decreasing F with F(lo) > 0 >= F(hi): (s, lo, hi, last, done).
 
-    With thr = tol + 4 ulp(s): the bracket is updated with the sign of F(s); the Newton step
-    delta = -F/F' is taken and the point is done when C delta^2 <= thr (C = ``newton_constant``,
-    the error after it; no confirming evaluation needed); else Halley's step
-    -2 F F' / (2 F'^2 - F F'') if its denominator is positive and it stays in the bracket, else
-    Newton's if it does, else the midpoint; a step not under half the previous one ``last`` is
-    replaced by the midpoint (rtsafe's rule: ends Newton/Halley cycles across a wide bracket). The
+    The bracket is updated with the sign of F(s). The step is the root delta, nearest 0, of the
+    local quadratic model F + F' delta + F'' delta^2 / 2, i.e. -2 F / (F' - sqrt(F'^2 - 2 F F''))
+    (F' < 0; third order, like Halley's), when it is real and stays in the bracket, else Newton's
+    -F / F' when that does, else the midpoint. By Taylor's remainder |F(s + delta)| <= M3 |delta|^3 / 6
+    with M3 >= |F'''|, and |F'| >= a, so the error after the step is <= C |delta|^3 with
+    C = ``cubic_constant`` = M3 / (6 a): with thr = tol + 4 ulp(s), the point is done when
+    C |delta|^3 <= thr, without a confirming evaluation. A step not under half the previous one
+    ``last`` is replaced by the midpoint (rtsafe's rule: ends cycles across a wide bracket). The
     point is also done when its step or half the bracket is <= thr (rounding noise in F, about
     u |s| max|l|, can exceed tol for |s| in the hundreds).
     """
@@ -88,14 +96,15 @@ def step(s, F, dF, d2F, lo, hi, last, tol, newton_constant):
     else:
         hi = s
     threshold = tol + 4.0 * _EPS * abs(s)
-    newton = s - F / dF
-    newton_inside = lo <= newton <= hi
-    if newton_inside and newton_constant * (newton - s) ** 2 <= threshold:
-        return newton, lo, hi, abs(newton - s), True
-    denominator = 2.0 * dF * dF - F * d2F
-    new = s - 2.0 * F * dF / denominator if denominator > 0.0 else math.nan
+    discriminant = dF * dF - 2.0 * F * d2F
+    new = math.nan
+    if discriminant >= 0.0:
+        new = s - 2.0 * F / (dF - math.sqrt(discriminant))
+        if lo <= new <= hi and cubic_constant * abs(new - s) ** 3 <= threshold:
+            return new, lo, hi, abs(new - s), True
     if not lo <= new <= hi:
-        new = newton if newton_inside else 0.5 * (lo + hi)
+        newton = s - F / dF
+        new = newton if lo <= newton <= hi else 0.5 * (lo + hi)
     if abs(new - s) > 0.5 * last:
         new = 0.5 * (lo + hi)
     length = abs(new - s)
@@ -104,11 +113,11 @@ def step(s, F, dF, d2F, lo, hi, last, tol, newton_constant):
 
 
 @_jit
-def step_many(s, F, dF, d2F, lo, hi, last, tol, newton_constant, done):
+def step_many(s, F, dF, d2F, lo, hi, last, tol, cubic_constant, done):
     """:func:`step` for every point of 1-D arrays, in place (done: bool array, set on exit)."""
     for k in range(s.size):
         s[k], lo[k], hi[k], last[k], done[k] = step(s[k], F[k], dF[k], d2F[k], lo[k], hi[k], last[k],
-                                                    tol, newton_constant)
+                                                    tol, cubic_constant)
 
 
 @_inline
@@ -195,14 +204,14 @@ def _prepare(X, k, Vinv, blocks, H, work):
     return log_r, log_r + 0.5 * math.log(q0)
 
 
-@_inline
+@_jit
 def solve_row(X, k, guess, Vinv, V, blocks, H, consts, projection, work):
     """(ln ||x||_d, evaluations) for x = X[k]; pi_d(x) into projection[k] if projection has rows.
 
     (-inf, 0) and pi = 0 at x = 0; (NaN, MAX_ITERATIONS) if the iteration did not end.
     """
     n = X.shape[1]
-    a, b, tol, newton_constant = consts[0], consts[1], consts[2], consts[3]
+    a, b, tol, cubic_constant = consts[0], consts[1], consts[2], consts[3]
     log_r, log_P = _prepare(X, k, Vinv, blocks, H, work)
     if log_r == -math.inf:
         for i in range(projection.shape[1] if projection.shape[0] else 0):
@@ -226,7 +235,7 @@ def solve_row(X, k, guess, Vinv, V, blocks, H, consts, projection, work):
         if evaluations == MAX_ITERATIONS:
             return math.nan, evaluations
         F, dF, d2F = residual(s, log_r, work, blocks, H)
-        s, lo, hi, last, done = step(s, F, dF, d2F, lo, hi, last, tol, newton_constant)
+        s, lo, hi, last, done = step(s, F, dF, d2F, lo, hi, last, tol, cubic_constant)
         evaluations += 1
     if projection.shape[0]:
         scale = math.exp(log_r + _modal(s, work, blocks))
@@ -269,3 +278,20 @@ def apply_modal(rows, r, s, c, blocks):
             first, second = rows[r, i], rows[r, i + 1]
             rows[r, i] = g * (first * cs + second * sn)
             rows[r, i + 1] = g * (second * cs - first * sn)
+
+
+#: Rows per task of :func:`solve_rows_parallel`: enough that handing a task to a thread is negligible.
+CHUNK = 1024
+
+
+@numba.njit(cache=True, error_model="numpy", parallel=True)
+def solve_rows_parallel(X, data, guess, log_norm, evaluations, projection):
+    """:func:`solve_rows` with the rows split into chunks run on numba's threads (one per core):
+    the same per-point code, so the same results bit for bit, for large batches."""
+    Vinv, V, blocks, H, consts = data
+    N, n = X.shape
+    for c in numba.prange((N + CHUNK - 1) // CHUNK):
+        work = np.empty((3, n))
+        for k in range(c * CHUNK, min(N, (c + 1) * CHUNK)):
+            g = guess[k] if guess.size else math.nan
+            log_norm[k], evaluations[k] = solve_row(X, k, g, Vinv, V, blocks, H, consts, projection, work)
