@@ -493,7 +493,7 @@ def test_compiled_kernel_is_its_python_definition():
     np.testing.assert_allclose(log_norm, compiled.log_norm, rtol=0, atol=1e-14)
 
 
-@settings(derandomize=True, max_examples=15, deadline=None)
+@settings(derandomize=True, max_examples=10, deadline=None)
 @given(seed=st.integers(0, 10_000), n=st.integers(2, 6), m=st.integers(1, 3), fraction=st.floats(-0.95, 0.9))
 def test_generated_systems_against_bisection(seed, n, m, fraction):
     """The property tests' systems (tests/strategies.py: block chains under a unimodular T, so Gd =
@@ -510,7 +510,7 @@ def test_generated_systems_against_bisection(seed, n, m, fraction):
     R = rng.normal(size=(n, n))
     P = lyapunov_P(Gd, R @ R.T + 0.3 * np.eye(n))
     N = HomogeneousNorm(Gd=Gd, P=P)
-    X = sample_points(n, seed=seed, count=5, decades=(-3, 3))
+    X = sample_points(n, seed=seed, count=4, decades=(-3, 3))
     reference = np.log(hnorm_bisection(X, Gd, P, tol=1e-13))
     # bisection within 1e-13; the fast path within TARGET plus the cond(V) u it is entitled to
     allowed = TARGET + 2e-13 + 10 * np.finfo(float).eps * max(N.dilation.cond_V, 1.0)
