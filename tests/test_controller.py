@@ -246,7 +246,10 @@ def test_batch_equals_per_point_loop(reading):
     sigma = np.random.default_rng(12).integers(0, 3, size=60)
     batch = c(X, sigma)
     loop = np.array([c(x, int(j)) for x, j in zip(X, sigma)])
-    # single point: pure-Python solver; batch: numpy. Both within the norm's tolerance.
+    # "proof": one compiled law (law_kernel.law_rows) for both, bit for bit; "literal": numpy, the
+    # single point and the batch within the norm's tolerance
+    if reading == "proof":
+        np.testing.assert_array_equal(batch, loop)
     np.testing.assert_allclose(batch, loop, rtol=1e-10, atol=0)
     np.testing.assert_allclose(c(X, 2), np.array([c(x, 2) for x in X]), rtol=1e-10, atol=0)
     V = c.lyapunov(X, sigma)

@@ -334,10 +334,9 @@ def test_batch_equals_per_point_loop(name):
     batch_log, batch_pi = N.log(X), N.projection(X)
     loop_log = np.array([N.log(x) for x in X])
     loop_pi = np.array([N.projection(x) for x in X])
-    # Two implementations of the same iteration (numpy batch, pure-Python single point): each
-    # within TARGET of the root.
-    assert np.all(np.abs(batch_log - loop_log) <= 2 * TARGET)
-    np.testing.assert_allclose(batch_pi, loop_pi, rtol=0, atol=1e-11)
+    # one compiled iteration for both (hnorm_kernel.solve_row): the same numbers, bit for bit
+    np.testing.assert_array_equal(batch_log, loop_log)
+    np.testing.assert_array_equal(batch_pi, loop_pi)
 
 
 # ---------------------------------------------------------------------- errors
@@ -418,9 +417,9 @@ def test_wide_bracket_does_not_cycle():
     N = HomogeneousNorm(Gd=WIDE_BRACKET_GD, P=WIDE_BRACKET_P)
     X = np.vstack([WIDE_BRACKET_X, sample_points(5, seed=11, count=200, decades=(-6, 6))])
     ref = np.log(hnorm_bisection(X, WIDE_BRACKET_GD, WIDE_BRACKET_P, tol=1e-13))
-    single = np.array([N.log(x) for x in X])  # the pure-Python path
+    single = np.array([N.log(x) for x in X])  # the single-point path
     assert np.all(np.abs(single - ref) <= TARGET + 2e-13)
-    assert np.all(np.abs(N.log(X) - ref) <= TARGET + 2e-13)  # the vectorized path
+    assert np.all(np.abs(N.log(X) - ref) <= TARGET + 2e-13)  # the batch path
 
 
 # ---------------------------------------------------------------------- one iteration for every path
