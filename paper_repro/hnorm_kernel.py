@@ -204,6 +204,41 @@ def _prepare(X, k, Vinv, blocks, H, work):
     return log_r, log_r + 0.5 * math.log(q0)
 
 
+# Largest |delta l| for which exp(-delta l) and the rotation by delta b are taken from their Taylor
+# series (to the 4th / 5th order: the remainder (1e-4)^5 / 120 is far below the rounding unit).
+_SHORT_STEP = 1e-4
+
+
+@_inline
+def _advance_modal(s, s_evaluated, work, blocks):
+    """w = e^{-top} exp(-s L) z into work[2] from its value at s_evaluated (the last evaluation),
+    by the Taylor series when the step is short (no exponential: the last step of a converged
+    iteration is), else afresh by ``_modal``; returns top."""
+    n = work.shape[1]
+    delta = s - s_evaluated
+    top = -math.inf
+    for i in range(n):
+        if blocks[2, i] != PAIR_SECOND:
+            if abs(delta * blocks[0, i]) > _SHORT_STEP or abs(delta * blocks[1, i]) > _SHORT_STEP:
+                return _modal(s, work, blocks)
+            top = max(top, work[0, i] - s_evaluated * blocks[0, i])
+    for i in range(n):
+        kind = blocks[2, i]
+        if kind == PAIR_SECOND:
+            continue
+        x = -delta * blocks[0, i]
+        g = 1.0 + x * (1.0 + x * (0.5 + x * (1.0 / 6.0 + x / 24.0)))
+        if kind == REAL:
+            work[2, i] *= g
+        else:
+            t = delta * blocks[1, i]
+            t2 = t * t
+            c, sn = 1.0 - t2 * (0.5 - t2 / 24.0), t * (1.0 - t2 * (1.0 / 6.0 - t2 / 120.0))
+            first, second = work[2, i], work[2, i + 1]
+            work[2, i], work[2, i + 1] = g * (c * first - sn * second), g * (sn * first + c * second)
+    return top
+
+
 @_jit
 def solve_row(X, k, guess, Vinv, V, blocks, H, consts, projection, work):
     """(ln ||x||_d, evaluations) for x = X[k]; pi_d(x) into projection[k] if projection has rows.
@@ -234,11 +269,12 @@ def solve_row(X, k, guess, Vinv, V, blocks, H, consts, projection, work):
     while not done:
         if evaluations == MAX_ITERATIONS:
             return math.nan, evaluations
+        s_evaluated = s
         F, dF, d2F = residual(s, log_r, work, blocks, H)
         s, lo, hi, last, done = step(s, F, dF, d2F, lo, hi, last, tol, cubic_constant)
         evaluations += 1
     if projection.shape[0]:
-        scale = math.exp(log_r + _modal(s, work, blocks))
+        scale = math.exp(log_r + _advance_modal(s, s_evaluated, work, blocks))
         for i in range(n):
             acc = 0.0
             for j in range(n):
