@@ -41,6 +41,8 @@ __all__ = [
     "NumericSolution",
     "ExactSolution",
     "HomogeneitySolution",
+    "RoundedEntry",
+    "simplest_within",
     "MuInterval",
     "IdentityResiduals",
     "Homogenization",
@@ -148,12 +150,24 @@ class ExactSolution:
 class HomogeneitySolution:
     """Both answers for the modes ``modes`` (0-based) of a system; ``agree`` says whether they agree
     on existence, on the dimension of the solution set and (when a solution exists) on the
-    minimum-norm point to ``RESIDUAL_TOL`` relative."""
+    minimum-norm point to ``RESIDUAL_TOL`` relative.
+
+    ``A_exact``, ``B_exact``: the exact data (one per entry of ``modes``) the exact answer is about.
+    They are the system's own unless its decimal entries had to be read as rounded numbers:
+    ``rounding`` lists the entries changed (each to the simplest rational within half a unit of
+    its last written digit, :func:`simplest_within`) and ``rounding_consistent`` says whether that
+    reading made the equations consistent (None: not tried, the data were consistent as written
+    or had no decimal entry to round). When it did not, the exact answer (and its certificate) is
+    that of the data as written."""
 
     modes: tuple[int, ...]
     numeric: NumericSolution
     exact: ExactSolution
     agree: bool
+    A_exact: tuple[sympy.Matrix, ...]
+    B_exact: tuple[sympy.Matrix, ...]
+    rounding: tuple[RoundedEntry, ...] = ()
+    rounding_consistent: bool | None = None
 
     @property
     def exists(self) -> bool:
@@ -174,11 +188,85 @@ class HomogeneitySolution:
             return ""
         ex = self.exact
         eqs = "; ".join(str(e) for e in ex.conflict[:6]) + ("; ..." if len(ex.conflict) > 6 else "")
-        return (
+        text = (
             f"exact rank of the coefficient matrix {ex.rank_coefficient} < rank of the augmented matrix "
             f"{ex.rank_augmented}; a weighted sum of {len(ex.conflict)} equations reads 0 = {ex.conflict_value} "
             f"({eqs}); numeric least-squares residual {self.numeric.residual:.3g}"
         )
+        if self.rounding_consistent is False:
+            text += (f"; reading the {len(self.rounding)} decimal entries that round to a simpler rational as that "
+                     f"rational ({_rounding_text(self.rounding)}) does not make them consistent either")
+        return text
+
+    def rounding_note(self) -> str:
+        """What the decimal rounding did, in one line (empty when the data were used as written)."""
+        if not self.rounding_consistent:
+            return ""
+        return ("the exact equations are inconsistent for the decimals as written but consistent when each is read "
+                "as the simplest rational within its written precision (half a unit of the last written digit, at least "
+                "one ulp of its double): " + _rounding_text(self.rounding))
+
+
+@dataclass(frozen=True)
+class RoundedEntry:
+    """A decimal entry read as a rounded number: ``written`` (the decimal as written, exactly),
+    ``value`` the rational used, ``half_unit`` half a unit of its last written digit."""
+
+    mode: int
+    matrix: str
+    entry: tuple[int, int]
+    written: sympy.Rational
+    value: sympy.Rational
+    half_unit: sympy.Rational
+
+    def __str__(self) -> str:
+        return f"mode {self.mode + 1} {self.matrix}[{self.entry[0]},{self.entry[1]}] {float(self.written)!r} -> {self.value}"
+
+
+def _rounding_text(entries: Sequence[RoundedEntry]) -> str:
+    return "; ".join(str(e) for e in entries[:6]) + ("; ..." if len(entries) > 6 else "")
+
+
+def simplest_within(x: sympy.Rational, half_unit: sympy.Rational) -> sympy.Rational:
+    """The first continued-fraction convergent p/q of x with |x - p/q| <= half_unit (x itself when
+    half_unit = 0): the simplest reading of a decimal x written to that precision.
+
+    >>> simplest_within(sympy.Rational("1.3846153846153846"), sympy.Rational(1, 2 * 10**16))
+    18/13
+    >>> simplest_within(sympy.Rational("0.1"), sympy.Rational(1, 20))
+    1/10
+    """
+    x, half_unit = sympy.Rational(x), sympy.Rational(half_unit)
+    num, den = int(x.p), int(x.q)
+    h0, h1, k0, k1 = 0, 1, 1, 0
+    while den:
+        a = num // den
+        h0, h1, k0, k1 = h1, a * h1 + h0, k1, a * k1 + k0
+        c = sympy.Rational(h1, k1)
+        if abs(c - x) <= half_unit:
+            return c
+        num, den = den, num - a * den
+    return x
+
+
+def _rounded(system: SwitchedLinearSystem, modes: Sequence[int]):
+    """(A_i, B_i) of ``modes`` with every decimal entry at :func:`simplest_within` its written
+    precision, and the entries that changed."""
+    As, Bs, changed = [], [], []
+    for i in modes:
+        md = system.modes[i]
+        pair = []
+        for name, M, H in (("A", md.A_exact, md.A_half_unit), ("B", md.B_exact, md.B_half_unit)):
+            R = M.copy()
+            if H is not None:
+                for (r, c), h in np.ndenumerate(np.array(H.tolist(), dtype=object)):
+                    if h != 0 and (v := simplest_within(M[r, c], h)) != M[r, c]:
+                        R[r, c] = v
+                        changed.append(RoundedEntry(i, name, (r + 1, c + 1), M[r, c], v, h))
+            pair.append(R)
+        As.append(pair[0])
+        Bs.append(pair[1])
+    return As, Bs, tuple(changed)
 
 
 def _solve_numeric(rows, rhs, n_unknowns, n, m, N) -> NumericSolution:
@@ -260,22 +348,39 @@ def solve_homogeneity(system: SwitchedLinearSystem, *, modes: Sequence[int] | No
     Returns a :class:`HomogeneitySolution`; it does not raise when no solution exists (the
     ``exact`` part then holds the certificate). The returned point is the minimum-norm solution in
     the joint unknown (G0, Y0_1, ..., Y0_N); other solutions differ from it by the free directions.
+
+    Decimal entries (``Mode.A_half_unit``) are rounded numbers: when the exact equations are
+    inconsistent for the decimals as written, each decimal entry is read as the simplest rational
+    within half a unit of its last written digit (:func:`simplest_within`) and the equations are
+    decided exactly again on those; the answer says so (``rounding``, ``rounding_note``). Entries
+    written exactly (integers, fractions) are never rounded.
     """
     modes = tuple(range(system.N)) if modes is None else tuple(modes)
     if not modes or any(not 0 <= i < system.N for i in modes):
         raise ModelError(f"modes must be a non-empty subset of 0..{system.N - 1}, got {modes}")
     n, m, N = system.n, system.m, len(modes)
-    exact_rows = _equations([system.modes[i].A_exact for i in modes], [system.modes[i].B_exact for i in modes], n, m)
-    rows, rhs, labels, n_unknowns = exact_rows
+    As, Bs = [system.modes[i].A_exact for i in modes], [system.modes[i].B_exact for i in modes]
+    rows, rhs, labels, n_unknowns = _equations(As, Bs, n, m)
     labels = [Equation(e.kind, modes[e.mode], e.entry) for e in labels]
     numeric = _solve_numeric(rows, rhs, n_unknowns, n, m, N)
     exact = _solve_exact(rows, rhs, labels, n_unknowns, n, m, N)
+    rounding, consistent = (), None
+    if not exact.exists:
+        # a decimal is a rounded number: decide again on its simplest reading within its precision
+        As_r, Bs_r, rounding = _rounded(system, modes)
+        if rounding:
+            rows_r, rhs_r, _, _ = _equations(As_r, Bs_r, n, m)
+            exact_r = _solve_exact(rows_r, rhs_r, labels, n_unknowns, n, m, N)
+            consistent = exact_r.exists
+            if consistent:
+                exact, As, Bs = exact_r, As_r, Bs_r
     agree = numeric.exists == exact.exists and numeric.rank == exact.rank_coefficient
     if agree and exact.exists:
         ref = np.array([float(v) for v in exact.G0] + [float(v) for Y in exact.Y0 for v in Y])
         num = np.concatenate([numeric.G0.ravel()] + [Y.ravel() for Y in numeric.Y0])
         agree = bool(np.linalg.norm(num - ref) <= RESIDUAL_TOL * max(1.0, np.linalg.norm(ref)))
-    return HomogeneitySolution(modes=modes, numeric=numeric, exact=exact, agree=agree)
+    return HomogeneitySolution(modes=modes, numeric=numeric, exact=exact, agree=agree, A_exact=tuple(As),
+                               B_exact=tuple(Bs), rounding=rounding, rounding_consistent=consistent)
 
 
 def solve_per_mode(system: SwitchedLinearSystem) -> tuple[HomogeneitySolution, ...]:
@@ -418,7 +523,8 @@ def homogenize(system: SwitchedLinearSystem, *, mu: float, solution: Homogeneity
         per_mode = solve_per_mode(system)
         alone = ", ".join(f"mode {i + 1}: {'solvable' if s.exists else 'not solvable'}" for i, s in enumerate(per_mode))
         raise NoCommonDilationError(
-            f"no common G0 solves eq:homogeneous_eq0-eq:homogeneous_eq: {sol.certificate()}; each mode alone: {alone}"
+            f"no common G0 solves eq:homogeneous_eq0-eq:homogeneous_eq: {sol.certificate()}; each mode alone: {alone}; "
+            "the nearest system that has one: paper-repro repair SYSTEM.toml --out REPAIRED.toml (paper_repro.repair)"
         )
     G0x, Y0x = sol.exact.G0, sol.exact.Y0
     mux = _rational(mu)
@@ -433,16 +539,16 @@ def homogenize(system: SwitchedLinearSystem, *, mu: float, solution: Homogeneity
     Gdx = I + mux * G0x
     W = (G0x - I).inv()  # invertible: the proof of Theorem 1, item 1 (checked exactly here)
     K0x = tuple(Y * W for Y in Y0x)
-    A0x = tuple(md.A_exact + md.B_exact * K for md, K in zip(system.modes, K0x))
+    A0x = tuple(A + B * K for A, B, K in zip(sol.A_exact, sol.B_exact, K0x))
     to_np = lambda M: np.array(M.tolist(), dtype=float)  # noqa: E731
     Gd, K0, A0 = to_np(Gdx), tuple(map(to_np, K0x)), tuple(map(to_np, A0x))
     residuals = []
-    for md, A0i, A0ix in zip(system.modes, A0, A0x):
+    for md, Bx, A0i, A0ix in zip(system.modes, sol.B_exact, A0, A0x):
         r = identity_residuals(A0=A0i, B=md.B, Gd=Gd, mu=float(mux))
         residuals.append(IdentityResiduals(
             commutator=r.commutator, Gd_B=r.Gd_B, nilpotency=r.nilpotency,
             exact_commutator=(A0ix * Gdx - (Gdx + mux * I) * A0ix).is_zero_matrix,
-            exact_Gd_B=(Gdx * md.B_exact - md.B_exact).is_zero_matrix,
+            exact_Gd_B=(Gdx * Bx - Bx).is_zero_matrix,
             exact_nilpotent=(A0ix**n).is_zero_matrix,
         ))
     return Homogenization(

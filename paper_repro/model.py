@@ -37,6 +37,7 @@ __all__ = [
     "ControllabilityReport",
     "controllability",
     "require_controllable",
+    "written_half_unit",
 ]
 
 _MODE_KEYS = ("A", "B", "E")
@@ -85,8 +86,8 @@ def _exact_scalar(value: Any, *, where: str) -> sympy.Rational:
     raise ModelError(f"{where}: entry {value!r} of type {type(value).__name__} is not a real number")
 
 
-def _exact_matrix(value: Any, *, where: str) -> sympy.Matrix:
-    """A 2-D matrix given as nested lists or an array, read exactly; ModelError on bad shape."""
+def _rows(value: Any, *, where: str) -> list[list[Any]]:
+    """The rows of a 2-D matrix given as nested lists, an array or a sympy matrix; ModelError on bad shape."""
     if isinstance(value, sympy.MatrixBase):
         rows = value.tolist()
     elif isinstance(value, np.ndarray):
@@ -105,9 +106,46 @@ def _exact_matrix(value: Any, *, where: str) -> sympy.Matrix:
     widths = {len(r) for r in rows}
     if len(widths) != 1 or 0 in widths:
         raise ModelError(f"{where}: rows of unequal or zero length {sorted(widths)}")
+    return rows
+
+
+def _exact_matrix(value: Any, *, where: str) -> sympy.Matrix:
+    """A 2-D matrix read exactly; ModelError on bad shape."""
+    rows = _rows(value, where=where)
     return sympy.Matrix(
         [[_exact_scalar(v, where=f"{where}[{i + 1},{j + 1}]") for j, v in enumerate(r)] for i, r in enumerate(rows)]
     )
+
+
+def written_half_unit(value: Any) -> sympy.Rational:
+    """How far a decimal entry may be from the number it was rounded from: half a unit of its last
+    written digit (a TOML or string decimal as written, a float as its shortest repr: ``1.25`` ->
+    1/200, ``1e-3`` -> 1/2000), and at least one unit in the last place of its double (a decimal
+    printed from a double, e.g. ``1.2169327745300265``, is within half an ulp of the double, which
+    is within half an ulp of the number: one ulp in all). 0 for an entry written exactly (an
+    integer, a fraction "p/q", a sympy Rational): it is never rounded."""
+    if isinstance(value, (bool, numbers.Integral, Fraction, sympy.Basic)):
+        return sympy.Integer(0)
+    if isinstance(value, str):
+        text = value.strip()
+        if "/" in text:
+            return sympy.Integer(0)
+        try:
+            value = Decimal(text)
+        except ArithmeticError:
+            return sympy.Integer(0)
+        if "." not in text and "e" not in text.lower():
+            return sympy.Integer(0)
+    elif isinstance(value, numbers.Real) and not isinstance(value, Decimal):
+        value = Decimal(repr(float(value)))
+    if not isinstance(value, Decimal) or not value.is_finite():
+        return sympy.Integer(0)
+    half = sympy.Rational(5, 10) * sympy.Rational(10) ** value.as_tuple().exponent
+    return max(half, sympy.Rational(math.ulp(float(value))))
+
+
+def _half_units(value: Any, *, where: str) -> sympy.Matrix:
+    return sympy.Matrix([[written_half_unit(v) for v in r] for r in _rows(value, where=where)])
 
 
 def _to_float(M: sympy.Matrix) -> np.ndarray:
@@ -121,6 +159,10 @@ class Mode:
     """One mode (A_i, B_i, E_i) of eq:switched_linear: float arrays and their exact values.
 
     Shapes: ``A`` (n, n), ``B`` (n, m), ``E`` (n, p). The float arrays are read-only.
+    ``A_half_unit``, ``B_half_unit``: per entry, half a unit of its last written digit when it was
+    written as a decimal, 0 when written exactly (:func:`written_half_unit`; None: all exact). The
+    exact path of :mod:`paper_repro.homogeneity` uses them to read a decimal as the rounded number
+    it is.
     """
 
     A: np.ndarray
@@ -129,6 +171,8 @@ class Mode:
     A_exact: sympy.Matrix
     B_exact: sympy.Matrix
     E_exact: sympy.Matrix
+    A_half_unit: sympy.Matrix | None = None
+    B_half_unit: sympy.Matrix | None = None
 
     @classmethod
     def from_matrices(cls, *, A: Any, B: Any, E: Any = None, index: int = 0) -> "Mode":
@@ -142,7 +186,8 @@ class Mode:
         for name, M in (("B", Bx), ("E", Ex)):
             if M.rows != Ax.rows:
                 raise ModelError(f"{label}: {name} has {M.rows} rows but A is {Ax.rows}x{Ax.rows}")
-        return cls(A=_to_float(Ax), B=_to_float(Bx), E=_to_float(Ex), A_exact=Ax, B_exact=Bx, E_exact=Ex)
+        return cls(A=_to_float(Ax), B=_to_float(Bx), E=_to_float(Ex), A_exact=Ax, B_exact=Bx, E_exact=Ex,
+                   A_half_unit=_half_units(A, where=f"{label}, A"), B_half_unit=_half_units(B, where=f"{label}, B"))
 
 
 @dataclass(frozen=True, eq=False)
