@@ -69,17 +69,31 @@ __all__ = ["SNAP_RTOL", "SearchStep", "RepairCertificate", "Repair", "repair"]
 SNAP_RTOL = 1e-9
 #: Denominators tried, simplest first, when a G0 (or the answer) is read as rationals.
 SNAP_DENOMINATORS = (1, 2, 3, 4, 6, 12, 100, 10**3, 10**4, 10**5)
+#: Largest number of decimal digits of a numerator or denominator of the repaired A_i' (and of a G0
+#: read as rationals) that the exact finish accepts. An optimum on a curved set of special G0 has
+#: exact readings only with huge entries (hundreds of digits for a 6-state system), which the exact
+#: check (fraction-free elimination in sympy) and ``design`` then take minutes on; such readings
+#: are skipped and reported.
+MAX_DIGITS = 20
+#: The same for a G0 read as rationals (an entrywise reading with denominators <= 1e5 has <= 6).
+MAX_G0_DIGITS = 6
 #: Penalty weights of the continuation (step 2 of the module docstring).
-PENALTY_WEIGHTS = (1.0, 1e3, 1e6, 1e9)
+PENALTY_WEIGHTS = tuple(10.0**k for k in range(10))
 #: Stopping tolerances of each least-squares solve: 1e-12 keeps the distance to ~1e-12 relative,
 #: far inside SNAP_RTOL.
 LSQ_TOL = 1e-12
+#: Weight of the pull ||p - p0||^2 towards the start of a local search (G0 entries are O(1)): it
+#: fixes the directions the distance does not depend on, at a cost ~PULL in the objective; the
+#: exact finish recomputes the distance without it.
+PULL = 1e-8
 #: A local search whose G0 grows beyond this factor times the larger of 1 and its start's norm is
 #: abandoned (the infimum escaping to infinity, see "Structure").
 G0_GROWTH_LIMIT = 100.0
 #: Singular values of T below this fraction of the largest count as zero in floating point (the
 #: exact finish decides the rank exactly).
 RANK_RTOL = 1e-9
+#: rho of the design check (a feasible rho solves every smaller one, so a small value is tried first).
+DESIGN_CHECK_RHO = 0.01
 #: Rounding the answer's entries to simple fractions is kept when the rounded system passes the
 #: exact check and is no farther than this fraction.
 ROUND_RTOL = 1e-6
@@ -239,6 +253,31 @@ def _float_distance(G0: np.ndarray, data: _Data) -> float:
     return float(np.sqrt(total))
 
 
+def _kernel_part(R: DomainMatrix, pivots: Sequence[int], a: DomainMatrix) -> DomainMatrix:
+    """The orthogonal projection of a onto ker T, T with reduced row echelon form R (``pivots``):
+    through the smaller of the row space (a - R^T (R R^T)^{-1} R a) and the kernel (K (K^T K)^{-1}
+    K^T a, K read off R), so the dense rational solve is min(rank, nullity) square."""
+    k, r = a.shape[0], len(pivots)
+    if r == 0:
+        return a
+    if r <= k - r:
+        Rr = R[:r, :]
+        return a - Rr.transpose() * (Rr * Rr.transpose()).lu_solve(Rr * a)
+    if r == k:
+        return DomainMatrix.zeros((k, 1), QQ)
+    rows = R.to_list()
+    free = [j for j in range(k) if j not in set(pivots)]
+    cols = []
+    for f in free:
+        col = [QQ(0)] * k
+        col[f] = QQ(1)
+        for i, p in enumerate(pivots):
+            col[p] = -rows[i][f]
+        cols.append(col)
+    K = DomainMatrix(cols, (len(free), k), QQ).transpose()
+    return K * (K.transpose() * K).lu_solve(K.transpose() * a)
+
+
 def _exact_projection(G0: sympy.Matrix, data: _Data) -> tuple[tuple[sympy.Matrix, ...], sympy.Rational]:
     """The exact nearest A_i' in ker T_i(G0) (within the support) and the exact squared distance."""
     n, support = data.n, [int(j) for j in data.support]
@@ -249,11 +288,8 @@ def _exact_projection(G0: sympy.Matrix, data: _Data) -> tuple[tuple[sympy.Matrix
                          (len(support), 1), QQ)
         v = a
         if W.shape[0] and support:
-            T = _operator_exact(G, W, support, n)
-            R, pivots = T.rref()
-            R = R[: len(pivots), :]
-            if len(pivots):
-                v = a - R.transpose() * (R * R.transpose()).lu_solve(R * a)
+            R, pivots = _operator_exact(G, W, support, n).rref()
+            v = _kernel_part(R, pivots, a)
         diff = (v - a).to_list_flat()
         d2 += sum((x * x for x in diff), QQ(0))
         M = sympy.zeros(n, n)
@@ -287,7 +323,7 @@ class _Affine:
         return self.G0c + np.tensordot(p, self.E, 1)
 
 
-def _penalized(p: np.ndarray, lam: float, aff: _Affine, jacobian: bool = False):
+def _penalized(p: np.ndarray, lam: float, aff: _Affine, p0: np.ndarray, jacobian: bool = False):
     """Residual of min ||A' - a||^2 + lam ||T A'||^2 with A' = (I + lam T^T T)^{-1} a eliminated
     (variable projection), stacked over modes, or its Jacobian in p; its squared norm tends to
     f(G0) as lam -> inf. dA' = -(I + lam T^T T)^{-1} lam (T_k^T T + T^T T_k) A'."""
@@ -303,7 +339,10 @@ def _penalized(p: np.ndarray, lam: float, aff: _Affine, jacobian: bool = False):
         rhs = lam * (np.tensordot(T @ Ap, Tk, axes=([0], [1])) + TkA @ T)  # (P, |support|)
         dA = -scipy.linalg.cho_solve(cho, rhs.T)  # (|support|, P)
         J += [dA, np.sqrt(lam) * (TkA.T + T @ dA)]
-    return np.vstack(J) if jacobian else np.concatenate(r)
+    # a small pull towards the start keeps directions the distance does not see from drifting
+    if jacobian:
+        return np.vstack(J + [np.sqrt(PULL) * np.eye(p.size)])
+    return np.concatenate(r + [np.sqrt(PULL) * (p - p0)])
 
 
 def _local_search(p0: np.ndarray, aff: _Affine) -> tuple[np.ndarray | None, str]:
@@ -313,8 +352,8 @@ def _local_search(p0: np.ndarray, aff: _Affine) -> tuple[np.ndarray | None, str]
     p, bound = p0.copy(), G0_GROWTH_LIMIT * max(1.0, float(np.linalg.norm(aff.G0(p0))))
     nfev = 0
     for lam in PENALTY_WEIGHTS:
-        res = scipy.optimize.least_squares(_penalized, p, jac=lambda q, lam, aff: _penalized(q, lam, aff, True),
-                                           args=(lam, aff), method="trf", xtol=LSQ_TOL, ftol=LSQ_TOL, gtol=LSQ_TOL,
+        res = scipy.optimize.least_squares(_penalized, p, jac=lambda q, *args: _penalized(q, *args, jacobian=True),
+                                           args=(lam, aff, p0), method="trf", xtol=LSQ_TOL, ftol=LSQ_TOL, gtol=LSQ_TOL,
                                            max_nfev=1000)
         p, nfev = res.x, nfev + res.nfev
         if np.linalg.norm(aff.G0(p)) > bound:
@@ -334,6 +373,15 @@ class _Exact:
     @property
     def distance(self) -> float:
         return float(sympy.sqrt(self.d2).evalf(17))
+
+    @property
+    def digits(self) -> int:
+        """The most decimal digits of a numerator or denominator of the A_i'."""
+        return _digits(v for A in self.A for v in A)
+
+
+def _digits(values) -> int:
+    return max((max(len(str(abs(int(v.p)))), len(str(int(v.q)))) for v in values), default=1)
 
 
 def _onto_constraint(G0: sympy.Matrix, data: _Data) -> sympy.Matrix:
@@ -384,27 +432,43 @@ def _similar_readings(G0: np.ndarray, data: _Data, den: int) -> sympy.Matrix | N
     return S * J * S.inv()
 
 
-def _snap(G0: np.ndarray, data: _Data, *, target: float, scale: float) -> tuple[_Exact, str]:
+def _snap(G0: np.ndarray, data: _Data, *, target: float, scale: float,
+          ceiling: float = np.inf) -> tuple[_Exact | None, str]:
     """The simplest rational reading of G0 whose exact distance exceeds ``target`` by at most
     SNAP_RTOL * max(target, scale): entrywise (continued fractions, SNAP_DENOMINATORS), then on
     G0's similarity class (:func:`_similar_readings`); else the closest one tried. Returns the
-    answer and how G0 was read."""
+    answer and how G0 was read. Readings whose floating-point distance already exceeds ``ceiling``
+    (the best exact answer so far) or the best reading tried, or whose G0 has more than
+    MAX_G0_DIGITS digits, are not computed exactly."""
     seen: dict[tuple, _Exact] = {}
     best: tuple[_Exact, str] | None = None
     readings = [(f"entries with denominators <= {d}", lambda d=d: _onto_constraint(_rational_matrix(G0, d), data))
                 for d in SNAP_DENOMINATORS]
     readings += [(f"similar to its rounded eigenvalues, eigenvectors with denominators <= {d}",
-                  lambda d=d: _similar_readings(G0, data, d)) for d in SNAP_DENOMINATORS[4:]]
+                  lambda d=d: _similar_readings(G0, data, d)) for d in SNAP_DENOMINATORS[:7]]
+    too_long = 0
     for how, read in readings:
         G0q = read()
         if G0q is None or tuple(G0q) in seen:
             continue
+        if _digits(G0q) > MAX_G0_DIGITS:
+            too_long += 1
+            continue
+        fq = _float_distance(np.array(G0q.tolist(), dtype=float), data)
+        if fq > (1 + 1e-6) * min(ceiling, best[0].distance if best else np.inf):
+            continue  # the float distance (same kernel rule) already shows it cannot win
         ex = seen[tuple(G0q)] = _exact_at(G0q, data)
+        if ex.digits > MAX_DIGITS:
+            too_long += 1
+            continue
         if best is None or ex.d2 < best[0].d2:
             best = (ex, how)
         if ex.distance <= target + SNAP_RTOL * max(target, scale):
             return ex, how
-    return best
+    skipped = f" ({too_long} reading(s) skipped: entries of more than {MAX_G0_DIGITS} (G0) or {MAX_DIGITS} (A') digits)" if too_long else ""
+    if best is None:
+        return None, "no exact reading" + skipped
+    return best[0], best[1] + f", the closest tried (none within SNAP_RTOL of the float distance){skipped}"
 
 
 # --- the search ----------------------------------------------------------------------------------
@@ -448,7 +512,7 @@ class _Snapper:
     different starts often end at the same point."""
 
     def __init__(self, data: _Data):
-        self.data, self.done = data, []
+        self.data, self.done, self.ceiling = data, [], np.inf
         self.scale = float(np.sqrt(sum(np.sum(A**2) for A in data.A)))
 
     def step(self, kind: str, start: str, G0: np.ndarray | None, detail: str) -> tuple[SearchStep, _Exact | None]:
@@ -460,10 +524,12 @@ class _Snapper:
             if np.linalg.norm(G - G0) <= 1e-6 * max(1.0, np.linalg.norm(G)) and abs(d - fd) <= 1e-9 * max(1.0, d):
                 break
         else:
-            ex, how = _snap(G0, self.data, target=fd, scale=self.scale)
+            ex, how = _snap(G0, self.data, target=fd, scale=self.scale, ceiling=self.ceiling)
             self.done.append((G0, fd, ex, how))
-        return SearchStep(kind=kind, start=start, distance=ex.distance, G0=ex.G0, float_distance=fd,
-                          detail=f"{detail}; G0 read exactly as: {how}"), ex
+        if ex is not None:
+            self.ceiling = min(self.ceiling, ex.distance)
+        return SearchStep(kind=kind, start=start, distance=ex.distance if ex else float("nan"),
+                          G0=ex.G0 if ex else None, float_distance=fd, detail=f"{detail}; G0 read exactly as: {how}"), ex
 
 
 def _candidates(system: SwitchedLinearSystem, data: _Data, snapper: _Snapper):
@@ -480,6 +546,7 @@ def _candidates(system: SwitchedLinearSystem, data: _Data, snapper: _Snapper):
             continue
         ex = _exact_at(fam.G0p, data)
         answers.append(ex)
+        snapper.ceiling = min(snapper.ceiling, ex.distance)
         steps.append(SearchStep(kind="candidate", start=where, distance=ex.distance, G0=fam.G0p,
                                 float_distance=ex.distance,
                                 detail=f"its particular member (exact); the family has {len(fam.F)} free parameter(s)"))
@@ -493,7 +560,7 @@ def _candidates(system: SwitchedLinearSystem, data: _Data, snapper: _Snapper):
             if fex is not None:
                 answers.append(fex)
                 best = fex if fex.d2 < ex.d2 else ex
-        starts.append((f"mode {i + 1}'s best candidate", to_np(best.G0)))
+        starts.append((f"mode {i + 1}'s best candidate", to_np(best.G0), best.d2))
     return steps, answers, starts
 
 
@@ -501,11 +568,13 @@ def _search(system: SwitchedLinearSystem, data: _Data) -> tuple[list[SearchStep]
     """Steps 1-3 of the module docstring: every step and every exact answer met."""
     snapper = _Snapper(data)
     steps, answers, starts = _candidates(system, data, snapper)
-    starts.append(("the least-squares G0 of the given equations", solve_homogeneity(system).numeric.G0))
+    # from the best candidate (ties: the first) and from the least-squares G0 of the given equations
+    starts = sorted(starts, key=lambda s: s[2])[:1]
+    starts.append(("the least-squares G0 of the given equations", solve_homogeneity(system).numeric.G0, None))
     Wall, n = data.Wall, data.n
     basis = np.eye(n * Wall.shape[0]).reshape(-1, n, Wall.shape[0]) @ Wall  # G0 = C Wall, C free
     full = _Affine.of(np.zeros((n, n)), basis, data)
-    for name, G0s in starts:
+    for name, G0s, _ in starts:
         G0, detail = _local_search((G0s @ Wall.T).ravel(), full)
         step, ex = snapper.step("local", name, G0, f"over all G0 with G0 B_i = 0 ({n * Wall.shape[0]} "
                                                    f"parameters), {detail}")
@@ -545,21 +614,22 @@ def _rounded(answer: _Exact, system: SwitchedLinearSystem, name: str) -> tuple[_
 
 
 def _design_check(system: SwitchedLinearSystem, G0: sympy.Matrix) -> tuple[dict | None, str | None]:
-    """Run ``design`` on the repaired system: mu = -1/10 (Example 1's) when admissible, else half
-    the admissible lower end; a common Lyapunov function at rho = 1 (Theorem 1), else mode-dependent
-    ones (Theorem 3) at the largest rho shown feasible (always feasible for controllable modes)."""
+    """Run ``design`` on the repaired system: mu = -1/10 (Example 1's) when admissible, else half the
+    admissible lower end; mode-dependent Lyapunov functions (Theorem 3, always feasible for
+    controllable modes) at rho = DESIGN_CHECK_RHO, else at the largest rho shown feasible.
+    (A common Lyapunov function, Theorem 1, is a further condition on the system, not on G0.)"""
     from .design import design
 
     interval = admissible_mu(G0)
     mu = -0.1 if interval.contains(-0.1) else float(interval.lower) / 2
     errors = []
-    for lyapunov, rho in (("common", {"rho": 1.0}), ("multiple", {"maximize_rho": True})):
+    for rho in ({"rho": DESIGN_CHECK_RHO}, {"maximize_rho": True}):
         try:
-            d = design(system, mu=mu, lyapunov=lyapunov, **rho)
+            d = design(system, mu=mu, lyapunov="multiple", **rho)
         except (HypothesisError, SolverError) as exc:
-            errors.append(f"{lyapunov}: {type(exc).__name__}: {exc}")
+            errors.append(f"{rho}: {type(exc).__name__}: {exc}")
             continue
-        return {"lyapunov": lyapunov, "mu": mu, "rho": d.rho, "verified": d.verified, "certified": d.certified}, \
+        return {"lyapunov": "multiple", "mu": mu, "rho": d.rho, "verified": d.verified, "certified": d.certified}, \
             ("; ".join(errors) or None)
     return None, "; ".join(errors)
 
@@ -648,6 +718,10 @@ def _repair_inconsistent(system: SwitchedLinearSystem, *, keep_zeros: bool, tota
     if not cert.holds:
         raise SolverError(f"the repaired system failed its exact check: {cert}")
     finite = [s.float_distance for s in steps if np.isfinite(s.float_distance)]
+    if min(finite) < chosen.distance * (1 - 1e-6):
+        notes.append(f"the floating-point search reached distance {min(finite):.6g}, but no exact reading of its G0 "
+                     f"within the digit bounds (MAX_G0_DIGITS = {MAX_G0_DIGITS}, MAX_DIGITS = {MAX_DIGITS}) was as "
+                     f"close; the answer is the closest exact one found ({chosen.distance:.6g})")
     return Repair(system=repaired, original=system, changed=True, distance=chosen.distance,
                   relative_distance=chosen.distance / float(sympy.sqrt(total)), distance_squared=chosen.d2,
                   G0=G0, G0_search=chosen.G0, float_optimum=min(finite), keep_zeros=keep_zeros,
