@@ -33,12 +33,14 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 from fractions import Fraction
-from numbers import Rational
 from typing import Sequence
 
 import numpy as np
 
+from . import validation
 from .errors import ModelError
+from .homogeneity import identity_defects
+from .tolerances import CERTIFICATE_DATA_RTOL
 
 __all__ = [
     "DEFAULT_MAX_DENOMINATOR",
@@ -56,8 +58,7 @@ __all__ = [
 # coordinates; with data_rtol = 1e-13 the chance that a generic (irrational) double falls that close
 # to such a rational is about (number of rationals ~ 0.3e8 per unit) x (window 2e-13) ~ 1e-5.
 DEFAULT_MAX_DENOMINATOR = 10**4
-# A few hundred ulps of the matrix scale: the round-off of forming T A0 T^{-1} etc. in float64.
-DEFAULT_DATA_RTOL = 1e-13
+DEFAULT_DATA_RTOL = CERTIFICATE_DATA_RTOL
 
 METHOD = (
     "exact rational arithmetic (fractions.Fraction); K_i, P_i taken as the exact values of their doubles; "
@@ -124,25 +125,12 @@ class Certificate:
 
 
 def _fraction(x, *, where: str) -> Fraction:
-    """An exact Fraction from an int, Fraction, sympy Rational, rational string or double (exact binary value)."""
-    if isinstance(x, (bool, np.bool_)):
-        raise ModelError(f"{where}: boolean entry {x!r}")
-    if isinstance(x, Rational):
-        return Fraction(x)
-    if getattr(x, "is_Rational", False):  # sympy.Rational without importing sympy
-        return Fraction(int(x.p), int(x.q))
-    if isinstance(x, str):
-        try:
-            return Fraction(x)
-        except ValueError as exc:
-            raise ModelError(f"{where}: {x!r} is not a rational number") from exc
-    try:
-        v = float(x)
-    except (TypeError, ValueError) as exc:
-        raise ModelError(f"{where}: entry {x!r} is not a real number") from exc
-    if not np.isfinite(v):
-        raise ModelError(f"{where}: non-finite entry {x!r}")
-    return Fraction(v)
+    """An exact Fraction: a double (Python or numpy float) as its exact binary value, anything else
+    under the rules of :func:`paper_repro.validation.exact_number` (ints, Fractions, sympy
+    Rationals, rational strings; bool, complex and non-finite values refused)."""
+    if isinstance(x, (float, np.floating)):
+        return Fraction(validation.real_number(x, name=where, bounded=False))
+    return validation.exact_number(x, name=where, bounded=False)
 
 
 def _is_float(x) -> bool:
@@ -286,14 +274,11 @@ def certify(*, A0: Sequence, B: Sequence, Gd, K: Sequence, P, rho, mu=None,
         notes.append("data read as small-denominator rationals (max |double - rational|): "
                      + ", ".join(f"{k} {e:.2g}" for k, e in changed.items()))
 
-    I = np.array([[Fraction(int(i == j)) for j in range(n)] for i in range(n)], dtype=object)
     blocks: list[ExactCheck] = []
-    mu_term = (mux if mux is not None else Fraction(0)) * I  # every A0_i = 0 when mux is None
     for i, (A, Bi, Ki, Pi) in enumerate(zip(A0x, Bx, Kx, Px)):
         tag = f"mode{i + 1}"
         r = data[f"rho[{i + 1}]"].value[()]
-        comm = A @ G - (G + mu_term) @ A
-        gb = G @ Bi - Bi
+        comm, gb = identity_defects(A0=A, B=Bi, Gd=G, mu=Fraction(0) if mux is None else mux)  # None: every A0_i = 0
         ok = not any(v != 0 for v in comm.flat) and not any(v != 0 for v in gb.flat)
         worst = max([abs(float(v)) for v in comm.flat] + [abs(float(v)) for v in gb.flat])
         blocks.append(ExactCheck(f"{tag}.homogeneity", "A0 Gd = (Gd + mu I) A0 and Gd B = B (eq:homogeneous_identities)",

@@ -31,11 +31,15 @@ from typing import Callable
 import numpy as np
 
 from . import paper
+from .controller import HomogeneousController
 from .design import Design, design
 from .errors import HypothesisError
 from .homogeneity import solve_per_mode
 from .model import SwitchedLinearSystem
-from .simulate import PeriodicSwitching, SimulationResult, simulate
+from .results import SimulationResult
+from .signals import PeriodicSwitching
+from .simulate import simulate
+from .tolerances import EIGENVALUE_ZERO_RTOL
 
 __all__ = ["SWITCHING_PERIOD", "HORIZON", "MIN_GD_EIG", "switching_signal", "Variant", "published_variants",
            "Rederived", "rederived", "rederived_variant", "run", "disturbance"]
@@ -88,10 +92,9 @@ def _K0_rederived(system: SwitchedLinearSystem) -> tuple[np.ndarray, ...]:
     return tuple(out)
 
 
+@functools.cache
 def published_variants(k: int) -> tuple[Variant, ...]:
     """The printed design of Example k under every combination of readings; the first is primary."""
-    from .controller import HomogeneousController
-
     ex = paper.example(k)
     mu = float(ex.mu.numerals_exact())
     rho = float(ex.rho.numerals_exact())
@@ -136,9 +139,9 @@ def _nearest_mu(system: SwitchedLinearSystem, mu: float) -> float:
     lo, hi = -np.inf, np.inf
     for sol in solve_per_mode(system):
         for a in np.linalg.eigvals(np.array(sol.exact.G0.tolist(), dtype=float)).real:
-            if a < -1e-12:
+            if a < -EIGENVALUE_ZERO_RTOL:
                 hi = min(hi, (1 - MIN_GD_EIG) / -a)
-            elif a > 1e-12:
+            elif a > EIGENVALUE_ZERO_RTOL:
                 lo = max(lo, -(1 - MIN_GD_EIG) / a)
     return float(min(max(mu, lo), hi))
 
@@ -165,6 +168,7 @@ def rederived(k: int) -> Rederived:
     return Rederived(example=k, design=d, mu=mu, rho=rho, rule=rule, covered_by_paper=False)
 
 
+@functools.cache
 def rederived_variant(k: int) -> Variant:
     r = rederived(k)
     ex = paper.example(k)
@@ -176,15 +180,14 @@ def rederived_variant(k: int) -> Variant:
 
 
 @functools.cache
-def _run(name: str, disturbed: bool) -> SimulationResult:
-    k = int(name[2])
-    variants = {v.name: v for v in published_variants(k)}
-    v = rederived_variant(k) if name.endswith("rederived") else variants[name]
+def _run(v: Variant, disturbed: bool) -> SimulationResult:
+    k = v.example
     return simulate(v.system, v.controller, x0=paper.example(k).x0.numerals(), t_final=HORIZON[k],
                     switching=switching_signal(k), omega=disturbance(k, v.disturbance_reading) if disturbed else None,
                     rtol=RTOL, max_steps=MAX_STEPS, max_wall_time=60.0)
 
 
 def run(variant: Variant, *, disturbed: bool = True) -> SimulationResult:
-    """Simulate ``variant`` from the example's x0 under the documented signal (cached per variant)."""
-    return _run(variant.name, disturbed)
+    """Simulate ``variant`` from the example's x0 under the documented signal, cached per variant
+    object (published_variants and rederived_variant return the same objects on every call)."""
+    return _run(variant, disturbed)

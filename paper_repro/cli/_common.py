@@ -1,0 +1,44 @@
+"""What the command modules share: the argparse class with exit code 2, matrix formatting, and
+the reading of option values under the rules of :mod:`paper_repro.validation` (messages name the
+option as typed, e.g. ``--cond-bound``). Light: numpy, the package's errors and validation only."""
+
+from __future__ import annotations
+
+import argparse
+
+import numpy as np
+
+from .. import validation
+from ..errors import ModelError
+
+
+class Parser(argparse.ArgumentParser):
+    """argparse with a one-line error and exit code 2."""
+
+    def error(self, message: str):  # noqa: D401
+        self.exit(2, f"{self.prog}: error: {message}\n")
+
+
+def fmt_matrix(M: np.ndarray, indent: str = "    ") -> str:
+    """A matrix as aligned rows of 6 significant digits."""
+    return "\n".join(indent + "  ".join(f"{v: .6g}" for v in row) for row in np.atleast_2d(M))
+
+
+def floats(text: str, *, what: str) -> np.ndarray:
+    """Comma-separated real numbers (:func:`paper_repro.validation.real_number`); ModelError naming
+    the option ``what`` and the entry otherwise."""
+    parts = text.split(",")
+    if len(parts) > validation.MAX_STATES:
+        raise ModelError(f"{what}: {len(parts)} entries; at most {validation.MAX_STATES} states are supported")
+    return np.array([validation.real_number(v, name=f"{what} entry {k + 1}") for k, v in enumerate(parts)])
+
+
+def number(text: str | None, *, option: str, **bounds) -> float | None:
+    """An option's value (None stays None), checked by :func:`paper_repro.validation.real_option`."""
+    return None if text is None else validation.real_option(text, name=option, **bounds)
+
+
+def output(path: str | None, *, option: str) -> None:
+    """Refuse an output path that cannot be written, before any computation."""
+    if path is not None:
+        validation.output_path(path, name=option)
