@@ -34,6 +34,7 @@ from sympy.polys.domains import QQ
 from sympy.polys.matrices import DomainMatrix
 
 from .errors import ModelError, MuNotAdmissibleError, NoCommonDilationError
+from .decimals import RoundedEntry, rounded_data, rounding_text, simplest_within
 from .model import SwitchedLinearSystem
 from .tolerances import EIGENVALUE_ZERO_RTOL, IDENTITY_RTOL
 
@@ -196,7 +197,7 @@ class HomogeneitySolution:
         )
         if self.rounding_consistent is False:
             text += (f"; reading the {len(self.rounding)} decimal entries that round to a simpler rational as that "
-                     f"rational ({_rounding_text(self.rounding)}) does not make them consistent either")
+                     f"rational ({rounding_text(self.rounding)}) does not make them consistent either")
         return text
 
     def rounding_note(self) -> str:
@@ -205,69 +206,7 @@ class HomogeneitySolution:
             return ""
         return ("the exact equations are inconsistent for the decimals as written but consistent when each is read "
                 "as the simplest rational within its written precision (half a unit of the last written digit, at least "
-                "one ulp of its double): " + _rounding_text(self.rounding))
-
-
-@dataclass(frozen=True)
-class RoundedEntry:
-    """A decimal entry read as a rounded number: ``written`` (the decimal as written, exactly),
-    ``value`` the rational used, ``half_unit`` half a unit of its last written digit."""
-
-    mode: int
-    matrix: str
-    entry: tuple[int, int]
-    written: sympy.Rational
-    value: sympy.Rational
-    half_unit: sympy.Rational
-
-    def __str__(self) -> str:
-        return f"mode {self.mode + 1} {self.matrix}[{self.entry[0]},{self.entry[1]}] {float(self.written)!r} -> {self.value}"
-
-
-def _rounding_text(entries: Sequence[RoundedEntry]) -> str:
-    return "; ".join(str(e) for e in entries[:6]) + ("; ..." if len(entries) > 6 else "")
-
-
-def simplest_within(x: sympy.Rational, half_unit: sympy.Rational) -> sympy.Rational:
-    """The first continued-fraction convergent p/q of x with |x - p/q| <= half_unit (x itself when
-    half_unit = 0): the simplest reading of a decimal x written to that precision.
-
-    >>> simplest_within(sympy.Rational("1.3846153846153846"), sympy.Rational(1, 2 * 10**16))
-    18/13
-    >>> simplest_within(sympy.Rational("0.1"), sympy.Rational(1, 20))
-    1/10
-    """
-    x, half_unit = sympy.Rational(x), sympy.Rational(half_unit)
-    num, den = int(x.p), int(x.q)
-    h0, h1, k0, k1 = 0, 1, 1, 0
-    while den:
-        a = num // den
-        h0, h1, k0, k1 = h1, a * h1 + h0, k1, a * k1 + k0
-        c = sympy.Rational(h1, k1)
-        if abs(c - x) <= half_unit:
-            return c
-        num, den = den, num - a * den
-    return x
-
-
-def _rounded(system: SwitchedLinearSystem, modes: Sequence[int]):
-    """(A_i, B_i) of ``modes`` with every decimal entry at :func:`simplest_within` its written
-    precision, and the entries that changed."""
-    As, Bs, changed = [], [], []
-    for i in modes:
-        md = system.modes[i]
-        pair = []
-        for name, M, H in (("A", md.A_exact, md.A_half_unit), ("B", md.B_exact, md.B_half_unit)):
-            R = M.copy()
-            if H is not None:
-                for (r, c), h in np.ndenumerate(np.array(H.tolist(), dtype=object)):
-                    if h != 0 and (v := simplest_within(M[r, c], h)) != M[r, c]:
-                        R[r, c] = v
-                        changed.append(RoundedEntry(i, name, (r + 1, c + 1), M[r, c], v, h))
-            pair.append(R)
-        As.append(pair[0])
-        Bs.append(pair[1])
-    return As, Bs, tuple(changed)
+                "one ulp of its double): " + rounding_text(self.rounding))
 
 
 def _solve_numeric(rows, rhs, n_unknowns, n, m, N) -> NumericSolution:
@@ -390,7 +329,7 @@ def solve_homogeneity(system: SwitchedLinearSystem, *, modes: Sequence[int] | No
     rounding, consistent = (), None
     if not exact.exists:
         # a decimal is a rounded number: decide again on its simplest reading within its precision
-        As_r, Bs_r, rounding = _rounded(system, modes)
+        As_r, Bs_r, rounding = rounded_data(system, modes)
         if rounding:
             rows_r, rhs_r, _, _ = _equations(As_r, Bs_r, n, m)
             exact_r = _solve_exact(rows_r, rhs_r, labels, n_unknowns, n, m, N)

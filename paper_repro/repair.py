@@ -29,8 +29,8 @@ The search (every step is reported in ``Repair.searched``):
    A' = (I + lam T^T T)^{-1} a, which is smooth in G0), solved by scipy's trust-region least squares
    with a continuation lam = 1, 1e2, ..., 1e8; the limit lam -> inf is the exact constraint;
 3. **exact finish**: every G0 found is read as simple rationals (continued fractions, the simplest
-   denominator that loses no more than ``SNAP_RTOL`` of the floating-point distance) and the
-   projection is computed exactly over the rationals (sympy ``DomainMatrix`` over QQ). Rational data
+   denominator that loses no more than :data:`paper_repro.nearest.SNAP_RTOL` of the floating-point
+   distance) and the projection is computed exactly over the rationals (sympy ``DomainMatrix`` over QQ). Rational data
    and a rational G0 give a rational answer; the answer is the closest exact one whose modes are all
    controllable, so it is never farther than the best candidate.
 
@@ -54,29 +54,15 @@ import numpy as np
 import scipy.linalg
 import scipy.optimize
 import sympy
-from sympy.polys.domains import QQ
-from sympy.polys.matrices import DomainMatrix
 
 from .errors import HypothesisError, ModelError, SolverError
 from .homogeneity import admissible_mu, solve_homogeneity
 from .model import SwitchedLinearSystem, controllability, require_controllable
+from .nearest import (MAX_DIGITS, MAX_G0_DIGITS, Exact, Problem, exact_at, float_distance, operator_float, problem,
+                      snap)
 
-__all__ = ["SNAP_RTOL", "SearchStep", "RepairCertificate", "Repair", "repair"]
+__all__ = ["SearchStep", "RepairCertificate", "Repair", "repair"]
 
-#: A rational G0 is accepted for the exact finish when its exact distance exceeds the floating-point
-#: distance by at most this fraction (the distance is quadratic in the G0 error at an optimum, so
-#: denominators of a few hundred usually suffice; 1e-9 keeps ~9 digits of the optimum).
-SNAP_RTOL = 1e-9
-#: Denominators tried, simplest first, when a G0 (or the answer) is read as rationals.
-SNAP_DENOMINATORS = (1, 2, 3, 4, 6, 12, 100, 10**3, 10**4, 10**5)
-#: Largest number of decimal digits of a numerator or denominator of the repaired A_i' (and of a G0
-#: read as rationals) that the exact finish accepts. An optimum on a curved set of special G0 has
-#: exact readings only with huge entries (hundreds of digits for a 6-state system), which the exact
-#: check (fraction-free elimination in sympy) and ``design`` then take minutes on; such readings
-#: are skipped and reported.
-MAX_DIGITS = 20
-#: The same for a G0 read as rationals (an entrywise reading with denominators <= 1e5 has <= 6).
-MAX_G0_DIGITS = 6
 #: Penalty weights of the continuation (step 2 of the module docstring).
 PENALTY_WEIGHTS = tuple(10.0**k for k in range(10))
 #: Stopping tolerances of each least-squares solve: 1e-12 keeps the distance to ~1e-12 relative,
@@ -89,9 +75,6 @@ PULL = 1e-8
 #: A local search whose G0 grows beyond this factor times the larger of 1 and its start's norm is
 #: abandoned (the infimum escaping to infinity, see "Structure").
 G0_GROWTH_LIMIT = 100.0
-#: Singular values of T below this fraction of the largest count as zero in floating point (the
-#: exact finish decides the rank exactly).
-RANK_RTOL = 1e-9
 #: rho of the design check (a feasible rho solves every smaller one, so a small value is tried first).
 DESIGN_CHECK_RHO = 0.01
 #: Rounding the answer's entries to simple fractions is kept when the rounded system passes the
@@ -132,8 +115,9 @@ class RepairCertificate:
 
     @property
     def holds(self) -> bool:
-        return (self.common_G0_exists and all(r == self.n for r in self.kalman_ranks)
-                and self.design is not None and self.design["verified"])
+        """The common G0 exists, every mode is controllable, and the design run (when made) verified."""
+        designed = self.design["verified"] if self.design is not None else self.design_error.startswith("not attempted")
+        return self.common_G0_exists and all(r == self.n for r in self.kalman_ranks) and designed
 
 
 @dataclass(frozen=True, eq=False)
@@ -178,127 +162,6 @@ class Repair:
         return "; ".join(parts)
 
 
-# --- the operator T_i(G0) -------------------------------------------------------------------------
-def _left_null_float(B: np.ndarray) -> np.ndarray:
-    """Orthonormal rows spanning {w : w^T B = 0}."""
-    U, s, _ = np.linalg.svd(B)
-    r = int(np.sum(s > RANK_RTOL * max(1.0, s[0] if s.size else 0.0)))
-    return U[:, r:].T
-
-
-def _left_null_exact(B: sympy.Matrix) -> DomainMatrix:
-    """Rational rows spanning {w : w^T B = 0} (a nullspace basis of B^T over QQ)."""
-    Bt = DomainMatrix.from_Matrix(B.T).convert_to(QQ)
-    return Bt.nullspace().to_dense()
-
-
-def _operator_float(G0: np.ndarray, W: np.ndarray, support: np.ndarray) -> np.ndarray:
-    """T(G0) restricted to the columns ``support`` of vec A' (row-major)."""
-    n = G0.shape[0]
-    T = np.kron(W, (G0 - np.eye(n)).T) - np.kron(W @ G0, np.eye(n))
-    return T[:, support]
-
-
-def _operator_exact(G0: DomainMatrix, W: DomainMatrix, support: Sequence[int], n: int) -> DomainMatrix:
-    """T(G0) over QQ: entry ((w, c), (r, k)) = W[w, r] (G0 - I)[k, c] - (W G0)[w, r] delta_kc."""
-    Wl, Gl = W.to_list(), (G0 - DomainMatrix.eye(n, QQ)).to_list()
-    WG = (W * G0).to_list()
-    rows = []
-    for w in range(len(Wl)):
-        for c in range(n):
-            rows.append([Wl[w][r] * Gl[k][c] - (WG[w][r] if k == c else QQ(0))
-                         for r, k in (divmod(j, n) for j in support)])
-    return DomainMatrix(rows, (len(rows), len(support)), QQ)
-
-
-# --- projections ----------------------------------------------------------------------------------
-@dataclass(frozen=True)
-class _Data:
-    """The problem in both arithmetics: float A_i, B_i, W_i and their exact counterparts, the
-    support, and the common left null space Wall (orthonormal rows: G0 = C Wall)."""
-
-    n: int
-    A: tuple[np.ndarray, ...]
-    A_exact: tuple[sympy.Matrix, ...]
-    W: tuple[np.ndarray, ...]
-    W_exact: tuple[DomainMatrix, ...]
-    support: np.ndarray
-    Wall: np.ndarray
-    B_cols_exact: sympy.Matrix
-
-
-def _data(system: SwitchedLinearSystem, keep_zeros: bool) -> _Data:
-    n = system.n
-    nonzero = np.any([A.ravel() != 0 for A in system.A], axis=0) if keep_zeros else np.ones(n * n, bool)
-    Bs = sympy.Matrix.hstack(*[md.B_exact for md in system.modes])
-    cols = [Bs[:, j] for j in Bs.rref()[1]] if Bs.rank() else []
-    return _Data(n=n, A=tuple(system.A), A_exact=tuple(md.A_exact for md in system.modes),
-                 W=tuple(_left_null_float(B) for B in system.B),
-                 W_exact=tuple(_left_null_exact(md.B_exact) for md in system.modes),
-                 support=np.flatnonzero(nonzero), Wall=_left_null_float(np.hstack(system.B)),
-                 B_cols_exact=sympy.Matrix.hstack(*cols) if cols else sympy.zeros(n, 0))
-
-
-def _float_distance(G0: np.ndarray, data: _Data) -> float:
-    """sqrt(f(G0)) in floating point (kernel by SVD, RANK_RTOL)."""
-    total = 0.0
-    for A, W in zip(data.A, data.W):
-        T = _operator_float(G0, W, data.support)
-        a = A.ravel()[data.support]
-        if T.size == 0:
-            continue
-        _, s, Vt = np.linalg.svd(T)
-        V = Vt[: int(np.sum(s > RANK_RTOL * max(s[0], 1e-300)))]
-        total += float(np.sum((V.T @ (V @ a)) ** 2))
-    return float(np.sqrt(total))
-
-
-def _kernel_part(R: DomainMatrix, pivots: Sequence[int], a: DomainMatrix) -> DomainMatrix:
-    """The orthogonal projection of a onto ker T, T with reduced row echelon form R (``pivots``):
-    through the smaller of the row space (a - R^T (R R^T)^{-1} R a) and the kernel (K (K^T K)^{-1}
-    K^T a, K read off R), so the dense rational solve is min(rank, nullity) square."""
-    k, r = a.shape[0], len(pivots)
-    if r == 0:
-        return a
-    if r <= k - r:
-        Rr = R[:r, :]
-        return a - Rr.transpose() * (Rr * Rr.transpose()).lu_solve(Rr * a)
-    if r == k:
-        return DomainMatrix.zeros((k, 1), QQ)
-    rows = R.to_list()
-    free = [j for j in range(k) if j not in set(pivots)]
-    cols = []
-    for f in free:
-        col = [QQ(0)] * k
-        col[f] = QQ(1)
-        for i, p in enumerate(pivots):
-            col[p] = -rows[i][f]
-        cols.append(col)
-    K = DomainMatrix(cols, (len(free), k), QQ).transpose()
-    return K * (K.transpose() * K).lu_solve(K.transpose() * a)
-
-
-def _exact_projection(G0: sympy.Matrix, data: _Data) -> tuple[tuple[sympy.Matrix, ...], sympy.Rational]:
-    """The exact nearest A_i' in ker T_i(G0) (within the support) and the exact squared distance."""
-    n, support = data.n, [int(j) for j in data.support]
-    G = DomainMatrix.from_Matrix(G0).convert_to(QQ)
-    out, d2 = [], QQ(0)
-    for A, W in zip(data.A_exact, data.W_exact):
-        a = DomainMatrix([[QQ(int(A[j // n, j % n].p), int(A[j // n, j % n].q))] for j in support],
-                         (len(support), 1), QQ)
-        v = a
-        if W.shape[0] and support:
-            R, pivots = _operator_exact(G, W, support, n).rref()
-            v = _kernel_part(R, pivots, a)
-        diff = (v - a).to_list_flat()
-        d2 += sum((x * x for x in diff), QQ(0))
-        M = sympy.zeros(n, n)
-        for j, x in zip(support, v.to_list_flat()):
-            M[j // n, j % n] = QQ.to_sympy(x)
-        out.append(M)
-    return tuple(out), QQ.to_sympy(d2)
-
-
 @dataclass(frozen=True, eq=False)
 class _Affine:
     """G0(p) = G0c + sum_k p_k E_k and, per mode, T_i(G0(p)) = T0_i + sum_k p_k T_ik (T is affine
@@ -311,9 +174,9 @@ class _Affine:
     a: tuple[np.ndarray, ...]
 
     @classmethod
-    def of(cls, G0c: np.ndarray, E: np.ndarray, data: _Data) -> _Affine:
+    def of(cls, G0c: np.ndarray, E: np.ndarray, data: Problem) -> _Affine:
         n = data.n
-        T0 = tuple(_operator_float(G0c, W, data.support) for W in data.W)
+        T0 = tuple(operator_float(G0c, W, data.support) for W in data.W)
         # T is affine in G0: T(G0c + E) - T(G0c) = kron(W, E^T) - kron(W E, I) on the support
         Tk = tuple(np.stack([np.kron(W, Ek.T)[:, data.support] - np.kron(W @ Ek, np.eye(n))[:, data.support]
                              for Ek in E]) if len(E) else np.zeros((0,) + T.shape) for W, T in zip(data.W, T0))
@@ -361,116 +224,6 @@ def _local_search(p0: np.ndarray, aff: _Affine) -> tuple[np.ndarray | None, str]
     return aff.G0(p), f"penalty continuation lam = {PENALTY_WEIGHTS[0]:g}..{PENALTY_WEIGHTS[-1]:g}, {nfev} evaluations"
 
 
-# --- the exact finish ----------------------------------------------------------------------------
-@dataclass(frozen=True, eq=False)
-class _Exact:
-    """An exactly projected answer: the rational G0, the A_i' and the exact squared distance."""
-
-    G0: sympy.Matrix
-    A: tuple[sympy.Matrix, ...]
-    d2: sympy.Rational
-
-    @property
-    def distance(self) -> float:
-        return float(sympy.sqrt(self.d2).evalf(17))
-
-    @property
-    def digits(self) -> int:
-        """The most decimal digits of a numerator or denominator of the A_i'."""
-        return _digits(v for A in self.A for v in A)
-
-
-def _digits(values) -> int:
-    return max((max(len(str(abs(int(v.p)))), len(str(int(v.q)))) for v in values), default=1)
-
-
-def _onto_constraint(G0: sympy.Matrix, data: _Data) -> sympy.Matrix:
-    """G0 minus its component on the columns of the B_i: then G0 B_i = 0 exactly."""
-    Bc = data.B_cols_exact
-    if Bc.cols == 0:
-        return G0
-    return G0 - G0 * Bc * (Bc.T * Bc).inv() * Bc.T
-
-
-def _exact_at(G0: sympy.Matrix, data: _Data) -> _Exact:
-    A, d2 = _exact_projection(G0, data)
-    return _Exact(G0=G0, A=A, d2=d2)
-
-
-def _rational_matrix(M: np.ndarray, den: int) -> sympy.Matrix:
-    return sympy.Matrix(M.shape[0], M.shape[1],
-                        [sympy.Rational(Fraction(float(x)).limit_denominator(den)) for x in M.ravel()])
-
-
-def _similar_readings(G0: np.ndarray, data: _Data, den: int) -> sympy.Matrix | None:
-    """G0 read as S J S^{-1} with J its eigenvalues rounded to simple rationals (denominators <= 12)
-    and S its eigenvectors as rationals with denominators <= den, the eigenspace of 0 holding the
-    columns of the B_i exactly (so G0 B_i = 0 exactly). This stays on G0's similarity class, where
-    a rounding of single entries would leave the special set the optimum lies on. None when G0 is
-    not diagonalizable with real eigenvalues near simple rationals."""
-    w, V = np.linalg.eig(G0)
-    if np.max(np.abs(w.imag), initial=0.0) > 1e-9 or np.linalg.cond(V) > 1e8:
-        return None
-    lam = [Fraction(float(x)).limit_denominator(12) for x in w.real]
-    if any(abs(float(q) - x) > 1e-6 * max(1.0, abs(x)) for q, x in zip(lam, w.real)):
-        return None
-    V = V.real
-    zero = [k for k, q in enumerate(lam) if q == 0]
-    Bc = data.B_cols_exact
-    if len(zero) < Bc.cols:
-        return None
-    Bf = np.array(Bc.tolist(), dtype=float).reshape(data.n, Bc.cols)
-    rest = V[:, zero] - Bf @ np.linalg.lstsq(Bf, V[:, zero], rcond=None)[0] if Bc.cols else V[:, zero]
-    U = np.linalg.svd(rest)[0][:, : len(zero) - Bc.cols] if len(zero) > Bc.cols else np.zeros((data.n, 0))
-    others = [k for k in range(len(lam)) if lam[k] != 0]
-    cols = np.hstack([U, V[:, others]])
-    cols = cols / np.max(np.abs(cols), axis=0, keepdims=True) if cols.size else cols
-    S = sympy.Matrix.hstack(Bc, _rational_matrix(cols, den)) if cols.size else Bc
-    if S.rank() < data.n:
-        return None
-    J = sympy.diag(*([0] * len(zero) + [sympy.Rational(lam[k]) for k in others]))
-    return S * J * S.inv()
-
-
-def _snap(G0: np.ndarray, data: _Data, *, target: float, scale: float,
-          ceiling: float = np.inf) -> tuple[_Exact | None, str]:
-    """The simplest rational reading of G0 whose exact distance exceeds ``target`` by at most
-    SNAP_RTOL * max(target, scale): entrywise (continued fractions, SNAP_DENOMINATORS), then on
-    G0's similarity class (:func:`_similar_readings`); else the closest one tried. Returns the
-    answer and how G0 was read. Readings whose floating-point distance already exceeds ``ceiling``
-    (the best exact answer so far) or the best reading tried, or whose G0 has more than
-    MAX_G0_DIGITS digits, are not computed exactly."""
-    seen: dict[tuple, _Exact] = {}
-    best: tuple[_Exact, str] | None = None
-    readings = [(f"entries with denominators <= {d}", lambda d=d: _onto_constraint(_rational_matrix(G0, d), data))
-                for d in SNAP_DENOMINATORS]
-    readings += [(f"similar to its rounded eigenvalues, eigenvectors with denominators <= {d}",
-                  lambda d=d: _similar_readings(G0, data, d)) for d in SNAP_DENOMINATORS[:7]]
-    too_long = 0
-    for how, read in readings:
-        G0q = read()
-        if G0q is None or tuple(G0q) in seen:
-            continue
-        if _digits(G0q) > MAX_G0_DIGITS:
-            too_long += 1
-            continue
-        fq = _float_distance(np.array(G0q.tolist(), dtype=float), data)
-        if fq > (1 + 1e-6) * min(ceiling, best[0].distance if best else np.inf):
-            continue  # the float distance (same kernel rule) already shows it cannot win
-        ex = seen[tuple(G0q)] = _exact_at(G0q, data)
-        if ex.digits > MAX_DIGITS:
-            too_long += 1
-            continue
-        if best is None or ex.d2 < best[0].d2:
-            best = (ex, how)
-        if ex.distance <= target + SNAP_RTOL * max(target, scale):
-            return ex, how
-    skipped = f" ({too_long} reading(s) skipped: entries of more than {MAX_G0_DIGITS} (G0) or {MAX_DIGITS} (A') digits)" if too_long else ""
-    if best is None:
-        return None, "no exact reading" + skipped
-    return best[0], best[1] + f", the closest tried (none within SNAP_RTOL of the float distance){skipped}"
-
-
 # --- the search ----------------------------------------------------------------------------------
 @dataclass(frozen=True, eq=False)
 class _Family:
@@ -511,20 +264,20 @@ class _Snapper:
     """Reads floating-point G0s exactly (:func:`_snap`), once per distinct G0: local searches from
     different starts often end at the same point."""
 
-    def __init__(self, data: _Data):
+    def __init__(self, data: Problem):
         self.data, self.done, self.ceiling = data, [], np.inf
         self.scale = float(np.sqrt(sum(np.sum(A**2) for A in data.A)))
 
-    def step(self, kind: str, start: str, G0: np.ndarray | None, detail: str) -> tuple[SearchStep, _Exact | None]:
+    def step(self, kind: str, start: str, G0: np.ndarray | None, detail: str) -> tuple[SearchStep, Exact | None]:
         if G0 is None:
             return SearchStep(kind=kind, start=start, distance=float("nan"), G0=None, float_distance=float("nan"),
                               detail=detail), None
-        fd = _float_distance(G0, self.data)
+        fd = float_distance(G0, self.data)
         for G, d, ex, how in self.done:
             if np.linalg.norm(G - G0) <= 1e-6 * max(1.0, np.linalg.norm(G)) and abs(d - fd) <= 1e-9 * max(1.0, d):
                 break
         else:
-            ex, how = _snap(G0, self.data, target=fd, scale=self.scale, ceiling=self.ceiling)
+            ex, how = snap(G0, self.data, target=fd, scale=self.scale, ceiling=self.ceiling)
             self.done.append((G0, fd, ex, how))
         if ex is not None:
             self.ceiling = min(self.ceiling, ex.distance)
@@ -532,7 +285,7 @@ class _Snapper:
                           G0=ex.G0 if ex else None, float_distance=fd, detail=f"{detail}; G0 read exactly as: {how}"), ex
 
 
-def _candidates(system: SwitchedLinearSystem, data: _Data, snapper: _Snapper):
+def _candidates(system: SwitchedLinearSystem, data: Problem, snapper: _Snapper):
     """Step 1 (with its family optimization): the steps, the exact answers and the best G0 per mode."""
     to_np = lambda M: np.array(M.tolist(), dtype=float)  # noqa: E731
     steps, answers, starts = [], [], []
@@ -544,7 +297,7 @@ def _candidates(system: SwitchedLinearSystem, data: _Data, snapper: _Snapper):
                                     float_distance=float("nan"),
                                     detail="empty: no solution of the mode alone has G0 B_j = 0 for every mode j"))
             continue
-        ex = _exact_at(fam.G0p, data)
+        ex = exact_at(fam.G0p, data)
         answers.append(ex)
         snapper.ceiling = min(snapper.ceiling, ex.distance)
         steps.append(SearchStep(kind="candidate", start=where, distance=ex.distance, G0=fam.G0p,
@@ -564,7 +317,7 @@ def _candidates(system: SwitchedLinearSystem, data: _Data, snapper: _Snapper):
     return steps, answers, starts
 
 
-def _search(system: SwitchedLinearSystem, data: _Data) -> tuple[list[SearchStep], list[_Exact]]:
+def _search(system: SwitchedLinearSystem, data: Problem) -> tuple[list[SearchStep], list[Exact]]:
     """Steps 1-3 of the module docstring: every step and every exact answer met."""
     snapper = _Snapper(data)
     steps, answers, starts = _candidates(system, data, snapper)
@@ -596,7 +349,7 @@ def _controllable(system: SwitchedLinearSystem) -> bool:
     return all(r.controllable for r in controllability(system))
 
 
-def _rounded(answer: _Exact, system: SwitchedLinearSystem, name: str) -> tuple[_Exact, str | None]:
+def _rounded(answer: Exact, system: SwitchedLinearSystem, name: str) -> tuple[Exact, str | None]:
     """The answer with its entries read as simple fractions, kept only when the rounded system still
     has a common G0 exactly, is controllable and is no farther than ROUND_RTOL; else unchanged."""
     if all(v.q <= 1000 for A in answer.A for v in A):
@@ -609,7 +362,7 @@ def _rounded(answer: _Exact, system: SwitchedLinearSystem, name: str) -> tuple[_
             continue
         candidate = _rebuilt(system, A, name)
         if solve_homogeneity(candidate).exists and _controllable(candidate):
-            return _Exact(G0=answer.G0, A=A, d2=sympy.Rational(d2)), f"entries rounded to denominators <= {den}"
+            return Exact(G0=answer.G0, A=A, d2=sympy.Rational(d2)), f"entries rounded to denominators <= {den}"
     return answer, None
 
 
@@ -634,10 +387,11 @@ def _design_check(system: SwitchedLinearSystem, G0: sympy.Matrix) -> tuple[dict 
     return None, "; ".join(errors)
 
 
-def _certificate(system: SwitchedLinearSystem) -> tuple[RepairCertificate, sympy.Matrix | None]:
+def _certificate(system: SwitchedLinearSystem, check_design: bool) -> tuple[RepairCertificate, sympy.Matrix | None]:
     sol = solve_homogeneity(system)
     kalman = tuple(r.rank_exact for r in controllability(system))
-    design_run, error = _design_check(system, sol.exact.G0) if sol.exists else (None, "no common G0")
+    design_run, error = (None, "no common G0") if not sol.exists else (
+        _design_check(system, sol.exact.G0) if check_design else (None, "not attempted (check_design=False)"))
     cert = RepairCertificate(common_G0_exists=sol.exists, rank_coefficient=sol.exact.rank_coefficient,
                              rank_augmented=sol.exact.rank_augmented, kalman_ranks=kalman, n=system.n,
                              design=design_run, design_error=error)
@@ -648,7 +402,7 @@ def _stack_norm2(system: SwitchedLinearSystem) -> sympy.Rational:
     return sum((v**2 for md in system.modes for v in md.A_exact), sympy.Integer(0))
 
 
-def repair(system: SwitchedLinearSystem, *, keep_zeros: bool = True) -> Repair:
+def repair(system: SwitchedLinearSystem, *, keep_zeros: bool = True, check_design: bool = True) -> Repair:
     """The nearest switched system (same B_i, E_i) whose A_i' admit a common G0.
 
     Parameters
@@ -657,6 +411,8 @@ def repair(system: SwitchedLinearSystem, *, keep_zeros: bool = True) -> Repair:
         Every mode controllable (as :func:`paper_repro.design.design` requires).
     keep_zeros : bool
         Keep the entries that are zero in every A_i zero (module docstring, "Structure").
+    check_design : bool
+        Also run :func:`paper_repro.design.design` on the answer (``RepairCertificate.design``).
 
     Returns
     -------
@@ -677,7 +433,7 @@ def repair(system: SwitchedLinearSystem, *, keep_zeros: bool = True) -> Repair:
     --------
     >>> from paper_repro.model import SwitchedLinearSystem
     >>> s = SwitchedLinearSystem.from_arrays(modes=[([[0, 1], [0, 0]], [[0], [1]]), ([[0, 2], [1, 0]], [[0], [1]])])
-    >>> r = repair(s)
+    >>> r = repair(s, check_design=False)
     >>> r.changed, r.distance
     (False, 0.0)
     """
@@ -687,17 +443,18 @@ def repair(system: SwitchedLinearSystem, *, keep_zeros: bool = True) -> Repair:
     require_controllable(system)
     total = _stack_norm2(system)
     if solve_homogeneity(system).exists:
-        cert, G0 = _certificate(system)
+        cert, G0 = _certificate(system, check_design)
         return Repair(system=system, original=system, changed=False, distance=0.0, relative_distance=0.0,
                       distance_squared=sympy.Integer(0), G0=G0, G0_search=G0, float_optimum=0.0,
                       keep_zeros=keep_zeros, searched=(), certificate=cert, seconds=time.perf_counter() - start,
                       notes=("the system already has a common G0: returned unchanged",))
-    return _repair_inconsistent(system, keep_zeros=keep_zeros, total=total, start=start)
+    return _repair_inconsistent(system, keep_zeros=keep_zeros, check_design=check_design, total=total, start=start)
 
 
-def _repair_inconsistent(system: SwitchedLinearSystem, *, keep_zeros: bool, total, start: float) -> Repair:
+def _repair_inconsistent(system: SwitchedLinearSystem, *, keep_zeros: bool, check_design: bool, total,
+                         start: float) -> Repair:
     notes: list[str] = []
-    data = _data(system, keep_zeros)
+    data = problem(system, keep_zeros)
     steps, answers = _search(system, data)
     name = f"{system.name or 'system'} (repaired: nearest with a common G0)"
     chosen = None
@@ -714,7 +471,7 @@ def _repair_inconsistent(system: SwitchedLinearSystem, *, keep_zeros: bool, tota
     if rounding:
         notes.append(rounding)
     repaired = _rebuilt(system, chosen.A, name)
-    cert, G0 = _certificate(repaired)
+    cert, G0 = _certificate(repaired, check_design)
     if not cert.holds:
         raise SolverError(f"the repaired system failed its exact check: {cert}")
     finite = [s.float_distance for s in steps if np.isfinite(s.float_distance)]
