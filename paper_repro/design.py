@@ -378,6 +378,8 @@ def design(
     if dilation == "common":
         h = homogenize(system, mu=mu)
         homs = [h]
+        if h.solution.rounding_consistent:
+            notes.append(h.solution.rounding_note())
         lmis = [synthesis.synthesize(A0=list(h.A0), B=list(system.B), Gd=h.Gd, lyapunov=lyapunov, **kwargs)]
     else:
         homs = [homogenize(SwitchedLinearSystem(modes=(md,)), mu=mu) for md in system.modes]
@@ -390,6 +392,18 @@ def design(
             "these modes; stability under switching is not guaranteed by the paper."
         )
     return _assemble(system, homs, lmis, mu=mu, lyapunov=lyapunov, dilation=dilation, certify=certify, notes=notes)
+
+
+def _exact_data_certificate(h: Homogenization, lmi, mu: float):
+    """The exact certificate on the homogenization's exact A0_i, B_i, Gd and mu instead of their
+    doubles: data with large denominators (e.g. a system from :func:`paper_repro.repair.repair`)
+    are not recovered from doubles by the certificate's small-denominator rule."""
+    from .certificate import certify
+    from .homogeneity import exact_rational
+
+    obj = lambda M: np.array(M.tolist(), dtype=object)  # noqa: E731
+    return certify(A0=[obj(M) for M in h.A0_exact], B=[obj(M) for M in h.solution.B_exact], Gd=obj(h.Gd_exact),
+                   K=list(lmi.K), P=list(lmi.P), rho=lmi.rho, mu=exact_rational(mu))
 
 
 def _assemble(system: SwitchedLinearSystem, homs: list[Homogenization], lmis: list, *, mu: float, lyapunov: str,
@@ -407,6 +421,8 @@ def _assemble(system: SwitchedLinearSystem, homs: list[Homogenization], lmis: li
     modes = tuple(ModeDesign(plant=md, G0=h.G0, Gd=h.Gd, Y0=h.Y0[j], K0=h.K0[j], A0=h.A0[j], K=lmi.K[j], P=lmi.P[j])
                   for md, (h, lmi, j) in zip(system.modes, parts))
     certs = [getattr(lmi, "certificate", None) for lmi in lmis]
+    if dilation == "common" and certs[0] is not None and not certs[0].certified:
+        certs = [_exact_data_certificate(homs[0], lmis[0], mu)]
     certified = None if not certify or any(c is None for c in certs) else all(bool(c.certified) for c in certs)
     cert_note = None if certified is not False else "; ".join(
         (f"mode {i + 1}: " if len(certs) > 1 else "") + certificate_reason(c) for i, c in enumerate(certs)

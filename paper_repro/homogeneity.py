@@ -586,7 +586,8 @@ class Homogenization:
     A0_exact: tuple[sympy.Matrix, ...] | None = None
 
 
-def _rational(mu: float | str | sympy.Rational | Fraction) -> sympy.Rational:
+def exact_rational(mu: float | str | sympy.Rational | Fraction) -> sympy.Rational:
+    """mu exactly, a float read as the decimal it prints as (``-0.1`` -> -1/10), as homogenize reads it."""
     if isinstance(mu, float):
         return sympy.Rational(repr(mu))
     return sympy.Rational(mu)
@@ -642,7 +643,7 @@ def homogenize(system: SwitchedLinearSystem, *, mu: float, solution: Homogeneity
             "the nearest system that has one: paper-repro repair SYSTEM.toml --out REPAIRED.toml (paper_repro.repair)"
         )
     G0x, Y0x = sol.exact.G0, sol.exact.Y0
-    mux = _rational(mu)
+    mux = exact_rational(mu)
     interval = admissible_mu(G0x)
     if not interval.contains(float(mux)):
         raise MuNotAdmissibleError(

@@ -1,4 +1,4 @@
-"""The command line: ``paper-repro design | simulate | audit | figures | where``.
+"""The command line: ``paper-repro design | simulate | repair | audit | figures | where``.
 
 Exit codes: 0 success; 2 bad input (unreadable or malformed file, wrong shapes, non-finite or
 out-of-range numbers, uncontrollable mode, invalid option, unwritable output path); 3 a hypothesis
@@ -9,7 +9,7 @@ settling), whose results are still written; 1 anything unexpected. Errors are on
 stderr, never a traceback for 2-4 (set PAPER_REPRO_DEBUG=1 to see the traceback of an unexpected
 error).
 
-One module per command (``design``, ``simulate``, ``audit``, ``figures``, ``where``), each with
+One module per command (``design``, ``simulate``, ``repair``, ``audit``, ``figures``, ``where``), each with
 ``add_parser(subparsers)`` and ``run(args)``; a new command is a new module and one entry of
 :data:`COMMANDS`. A command checks its options and input files first, with the light
 :mod:`paper_repro.validation`, and imports the heavy modules (cvxpy, sympy, scipy, matplotlib)
@@ -31,7 +31,7 @@ from ..progress import set_quiet
 from ._common import Parser
 
 #: The commands, in the order ``--help`` lists them: each is the module ``paper_repro.cli.<name>``.
-COMMANDS = ("design", "simulate", "audit", "figures", "where")
+COMMANDS = ("design", "simulate", "repair", "audit", "figures", "where")
 
 EPILOG = ("exit codes: 0 success; 2 bad input; 3 a hypothesis of the paper's theorems fails for this input; "
           "4 a run did not complete (what was computed is still written); 1 unexpected error")
