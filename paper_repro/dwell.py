@@ -12,18 +12,22 @@ import itertools
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass
+from fractions import Fraction
 
 import numpy as np
+import scipy.linalg
 
 from paper_repro.bounds import decay_rate
-from paper_repro.errors import ModelError
+from paper_repro.errors import ModelError, SolverError
 from paper_repro.hnorm import HomogeneousNorm
 from paper_repro.sphere import SearchReport, sphere_sup
 from paper_repro.tolerances import HNORM_RTOL
 from paper_repro.validation import real_number
 
-__all__ = ["DwellTime", "JumpBound", "NormEquivalence", "StateDependentDwellTime", "average_dwell_time",
-           "jump_bound", "minimum_dwell_time", "norm_equivalence", "state_dependent_dwell_time"]
+__all__ = ["CertifiedJumpBound", "CertifiedNormEquivalence", "CertifiedRatio", "DwellTime", "JumpBound",
+           "NormEquivalence", "StateDependentDwellTime", "average_dwell_time",
+           "certified_jump_bound", "certified_norm_equivalence", "certified_ratio", "jump_bound", "minimum_dwell_time",
+           "norm_equivalence", "state_dependent_dwell_time"]
 
 
 def _norms(Ps: Sequence, Gd, tol: float) -> list[HomogeneousNorm]:
@@ -179,6 +183,213 @@ def norm_equivalence(Ps: Sequence, *, Gd, P_ref=None, n_samples: int = 4096, n_s
                  if np.array_equal(P_ref, np.eye(n)) else "the canonical homogeneous norm induced by P_ref")
     return NormEquivalence(c1=min(lower), c2=max(upper), lower=np.array(lower), upper=np.array(upper),
                            P_ref=ref.P, reference=reference, searches=tuple(searches))
+
+
+# ==================================================================================================
+# Certified bounds of eq:Vssp and eq:ILF_emode
+# ==================================================================================================
+
+#: Relative width (in s = ln ratio) of the bisection bracketing a certified ratio.
+CERTIFIED_RTOL = 1e-9
+#: Digits of the exponentials e^{-s l_k} in the exact certificate (mpmath); their rounding enters
+#: the certificate's margin, so any value well above float64's 16 digits serves.
+_EXP_DIGITS = 50
+
+
+@dataclass(frozen=True)
+class CertifiedRatio:
+    """sup_x V_to(x) / V_from(x) for two canonical homogeneous norms of one dilation, bracketed:
+    ``upper`` is proved (exact arithmetic, see :func:`certified_ratio`), ``attained`` is the ratio
+    at the witness ``x`` (a value the sup reaches, to the norms' tolerance: a lower estimate)."""
+
+    upper: float
+    attained: float
+    x: np.ndarray
+    s_upper: float
+    smallest_pivot: float
+    method: str
+
+
+def _rational_eigen(Gd_exact) -> tuple[np.ndarray, np.ndarray]:
+    """Gd = V diag(l) V^{-1} with V and l rational: (V as an object array of Fractions, l as Fractions)."""
+    import sympy
+
+    G = sympy.Matrix(Gd_exact)
+    if not all(v.is_Rational for v in G):
+        raise ModelError("a certified ratio needs the generator Gd as exact rationals")
+    V, L = G.diagonalize()
+    if not all(v.is_Rational for v in list(V) + list(L)):
+        raise ModelError("a certified ratio needs Gd diagonalizable with rational eigenvalues and eigenvectors")
+    frac = lambda v: Fraction(int(v.p), int(v.q))  # noqa: E731
+    return np.array([[frac(v) for v in V.row(i)] for i in range(V.rows)], dtype=object), \
+        np.array([frac(L[k, k]) for k in range(L.rows)], dtype=object)
+
+
+def _pencil_max(s: float, P_from: np.ndarray, P_to: np.ndarray, Vf: np.ndarray, Vi: np.ndarray, lf: np.ndarray):
+    """lambda_max of the pencil (d(-s)^T P_to d(-s), P_from) and its eigenvector, d(-s) = V e^{-s L} V^{-1}."""
+    D = (Vf * np.exp(-s * lf)) @ Vi
+    w, Z = scipy.linalg.eigh(D.T @ P_to @ D, P_from)
+    return float(w[-1]), Z[:, -1]
+
+
+def _certify_at(s: float, Qf: np.ndarray, Qt: np.ndarray, lam: np.ndarray):
+    """Exactly: Q_from - T Q_to T >= 0 for T = diag(e^{-s l_k}) (s the double, exactly), by LDL^T of
+    Q_from - T^ Q_to T^ - m I with T^ the exponentials at _EXP_DIGITS digits (error eps) and
+    m = sum|Q_to| (2 max t^ + eps) eps >= ||T Q_to T - T^ Q_to T^||_2."""
+    import mpmath
+
+    from paper_repro.certificate import exact_definiteness
+
+    with mpmath.workdps(_EXP_DIGITS + 10):
+        t = [Fraction(mpmath.nstr(mpmath.exp(-mpmath.mpf(Fraction(s).numerator) / Fraction(s).denominator
+                                             * mpmath.mpf(l.numerator) / l.denominator), _EXP_DIGITS + 5))
+             for l in lam]
+    eps = Fraction(1, 10 ** (_EXP_DIGITS - 5))
+    T = np.diag(np.array(t, dtype=object))
+    m = sum((abs(v) for v in Qt.flat), Fraction(0)) * (2 * max(t) + eps) * eps
+    n = len(lam)
+    eye = np.array([[Fraction(int(i == j)) for j in range(n)] for i in range(n)], dtype=object)
+    return exact_definiteness(Qf - T @ Qt @ T - m * eye)
+
+
+def certified_ratio(P_from, P_to, *, Gd_exact, rtol: float = CERTIFIED_RTOL) -> CertifiedRatio:
+    """sup_x V_to(x) / V_from(x), V = the canonical homogeneous norms induced by P_from, P_to for the
+    dilation d(s) = exp(s Gd), with a proved upper bound.
+
+    Why it is exact. V_to <= c on {V_from = 1} = {z^T P_from z = 1} iff ||d(-ln c) z||_{P_to} <= 1
+    there (s -> ||d(-s) z||_{P_to} decreases: P_to Gd + Gd^T P_to > 0), i.e. iff
+    d(-s)^T P_to d(-s) <= P_from, s = ln c: a generalized eigenvalue condition, g(s) =
+    lambda_max(d(-s)^T P_to d(-s), P_from) <= 1, with g decreasing. The root of g = 1 is found by
+    bisection (floating point, ``rtol`` in s); at the bracket's upper end s+ the condition is proved
+    exactly: with Gd = V diag(l) V^{-1} (V, l rational), it is Q_from - T Q_to T >= 0, Q = V^T P V from
+    the exact values of the doubles P, T = diag(e^{-s+ l_k}); the exponentials enter with a rigorous
+    margin (:func:`_certify_at`) and definiteness is decided by exact LDL^T. So V_to(x) <= e^{s+}
+    V_from(x) for every x, for the norms induced by the given doubles P and the exact Gd.
+
+    Parameters
+    ----------
+    P_from, P_to : ndarray, shape (n, n)
+        Symmetric positive definite, each with P Gd + Gd^T P > 0.
+    Gd_exact : sympy Matrix or nested lists of rationals, shape (n, n)
+        The generator, diagonalizable with rational eigenvalues and eigenvectors (Gd = I + mu G0 for a
+        rational mu and a G0 of the chain structures: eigenvalues 1 - mu k).
+    rtol : float
+        Bisection width in s = ln(ratio).
+
+    Returns
+    -------
+    CertifiedRatio
+
+    Raises
+    ------
+    ModelError
+        Gd not exact or not rationally diagonalizable; a P that does not define a norm with Gd.
+    SolverError
+        The bracket's upper end could not be proved (not met for well-conditioned data).
+
+    Examples
+    --------
+    >>> r = certified_ratio(np.eye(2), np.diag([2.0, 1.0]), Gd_exact=[[1, 0], [0, 2]])
+    >>> r.attained <= 2 ** 0.5 <= r.upper < 2 ** 0.5 * (1 + 1e-8)
+    True
+    """
+    V, lam = _rational_eigen(Gd_exact)
+    Vf, lf = V.astype(float), lam.astype(float)
+    Vi = np.linalg.inv(Vf)
+    Gf = (Vf * lf) @ Vi
+    norm_from, norm_to = (HomogeneousNorm(Gd=Gf, P=P) for P in (P_from, P_to))
+    P_from, P_to = norm_from.P, norm_to.P
+    g = lambda s: _pencil_max(s, P_from, P_to, Vf, Vi, lf)[0]  # noqa: E731
+    lo, hi = -1.0, 1.0
+    while g(lo) <= 1:
+        lo *= 2
+    while g(hi) > 1:
+        hi *= 2
+    while hi - lo > rtol * max(1.0, abs(hi)):
+        mid = 0.5 * (lo + hi)
+        lo, hi = (mid, hi) if g(mid) > 1 else (lo, mid)
+    frac = np.vectorize(Fraction, otypes=[object])
+    Qf, Qt = (V.T @ frac(P) @ V for P in (P_from, P_to))
+    failed, s_up, res = lo, None, None
+    for k in range(8):  # the float bracket's end, then farther out until the exact check passes
+        s_try = hi + (hi - lo) * (10.0 ** k - 1)
+        r = _certify_at(s_try, Qf, Qt, lam)
+        if r.psd:
+            s_up, res = s_try, r
+            break
+        failed = s_try
+    if s_up is None:
+        raise SolverError(f"certified_ratio: the condition d(-s)^T P_to d(-s) <= P_from could not be proved near "
+                          f"s = {hi:.12g}")
+    for _ in range(12 if s_up > hi else 0):  # tighten between the last failure and the proof
+        s_try = 0.5 * (failed + s_up)
+        r = _certify_at(s_try, Qf, Qt, lam)
+        s_up, res, failed = (s_try, r, failed) if r.psd else (s_up, res, s_try)
+    z = _pencil_max(lo, P_from, P_to, Vf, Vi, lf)[1]
+    z = z / math.sqrt(float(z @ P_from @ z))
+    return CertifiedRatio(upper=float(np.nextafter(math.exp(s_up) * (1 + 4 * np.finfo(float).eps), np.inf)),
+                          attained=float(norm_to(z) / norm_from(z)), x=z, s_upper=s_up,
+                          smallest_pivot=float(min(res.pivots)),
+                          method="generalized eigenvalue bisection in s, upper end proved by exact LDL^T of "
+                                 "Q_from - T Q_to T - m I (Gd = V diag(l) V^-1 rational, e^{-s l} at "
+                                 f"{_EXP_DIGITS} digits with margin m)")
+
+
+@dataclass(frozen=True)
+class CertifiedJumpBound:
+    """eq:Vssp with proved bounds: ``ratios_upper[i, j]`` >= sup V_j / V_i (certified),
+    ``ratios_attained[i, j]`` reached at a point; ``gamma_upper`` = (max ratio)^{|mu|} certified,
+    ``gamma_attained`` the same from the attained ratios (a lower estimate: gamma is within)."""
+
+    mu: float
+    ratios_upper: np.ndarray
+    ratios_attained: np.ndarray
+    ratio_sup_upper: float
+    gamma_upper: float
+    gamma_attained: float
+    pair: tuple[int, int]
+    method: str
+
+
+def certified_jump_bound(Ps: Sequence, *, Gd_exact, mu: float) -> CertifiedJumpBound:
+    """gamma of eq:Vssp bracketed: every ordered pair (i, j) by :func:`certified_ratio`."""
+    mu = real_number(mu, name="mu")
+    N = len(Ps)
+    up, at = np.ones((N, N)), np.ones((N, N))
+    method = ""
+    for i, j in itertools.permutations(range(N), 2):
+        r = certified_ratio(Ps[i], Ps[j], Gd_exact=Gd_exact)
+        up[i, j], at[i, j], method = r.upper, r.attained, r.method
+    k = np.unravel_index(np.argmax(up), up.shape)
+    return CertifiedJumpBound(mu=mu, ratios_upper=up, ratios_attained=at, ratio_sup_upper=float(up.max()),
+                              gamma_upper=float(up.max()) ** abs(mu), gamma_attained=float(at.max()) ** abs(mu),
+                              pair=(int(k[0]), int(k[1])), method=method or "one mode: gamma = 1")
+
+
+@dataclass(frozen=True)
+class CertifiedNormEquivalence:
+    """eq:ILF_emode with proved bounds, c1 ||x||_d <= V_i(x) <= c2 ||x||_d: ``c1_lower`` <= c1 and
+    ``c2_upper`` >= c2 (certified), ``c1_attained`` >= c1 and ``c2_attained`` <= c2 (reached)."""
+
+    c1_lower: float
+    c2_upper: float
+    c1_attained: float
+    c2_attained: float
+    reference: str
+
+
+def certified_norm_equivalence(Ps: Sequence, *, Gd_exact, P_ref=None) -> CertifiedNormEquivalence:
+    """c1 and c2 of eq:ILF_emode bracketed (reference ||.||_d induced by P_ref, default I as in
+    :func:`norm_equivalence`): c2 = max_i sup V_i/||.||_d, c1 = min_i 1 / sup ||.||_d / V_i."""
+    n = np.shape(Ps[0])[0]
+    P_ref = np.eye(n) if P_ref is None else np.asarray(P_ref, dtype=float)
+    up = [certified_ratio(P_ref, P, Gd_exact=Gd_exact) for P in Ps]
+    down = [certified_ratio(P, P_ref, Gd_exact=Gd_exact) for P in Ps]
+    reference = ("the canonical homogeneous norm induced by the Euclidean norm (P_ref = I)"
+                 if np.array_equal(P_ref, np.eye(n)) else "the canonical homogeneous norm induced by P_ref")
+    return CertifiedNormEquivalence(c1_lower=min(1 / r.upper for r in down), c2_upper=max(r.upper for r in up),
+                                    c1_attained=min(1 / r.attained for r in down),
+                                    c2_attained=max(r.attained for r in up), reference=reference)
 
 
 # ==================================================================================================
