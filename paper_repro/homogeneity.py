@@ -34,6 +34,7 @@ from sympy.polys.domains import QQ
 from sympy.polys.matrices import DomainMatrix
 
 from .errors import ModelError, MuNotAdmissibleError, NoCommonDilationError
+from .decimals import RoundedEntry, rounded_data, rounding_text, simplest_within
 from .model import SwitchedLinearSystem
 from .tolerances import EIGENVALUE_ZERO_RTOL, IDENTITY_RTOL
 
@@ -42,6 +43,8 @@ __all__ = [
     "NumericSolution",
     "ExactSolution",
     "HomogeneitySolution",
+    "RoundedEntry",
+    "simplest_within",
     "MuInterval",
     "IdentityResiduals",
     "Homogenization",
@@ -149,12 +152,24 @@ class ExactSolution:
 class HomogeneitySolution:
     """Both answers for the modes ``modes`` (0-based) of a system; ``agree`` says whether they agree
     on existence, on the dimension of the solution set and (when a solution exists) on the
-    minimum-norm point to ``RESIDUAL_TOL`` relative."""
+    minimum-norm point to ``RESIDUAL_TOL`` relative.
+
+    ``A_exact``, ``B_exact``: the exact data (one per entry of ``modes``) the exact answer is about.
+    They are the system's own unless its decimal entries had to be read as rounded numbers:
+    ``rounding`` lists the entries changed (each to the simplest rational within half a unit of
+    its last written digit, :func:`simplest_within`) and ``rounding_consistent`` says whether that
+    reading made the equations consistent (None: not tried, the data were consistent as written
+    or had no decimal entry to round). When it did not, the exact answer (and its certificate) is
+    that of the data as written."""
 
     modes: tuple[int, ...]
     numeric: NumericSolution
     exact: ExactSolution
     agree: bool
+    A_exact: tuple[sympy.Matrix, ...]
+    B_exact: tuple[sympy.Matrix, ...]
+    rounding: tuple[RoundedEntry, ...] = ()
+    rounding_consistent: bool | None = None
 
     @property
     def exists(self) -> bool:
@@ -175,11 +190,23 @@ class HomogeneitySolution:
             return ""
         ex = self.exact
         eqs = "; ".join(str(e) for e in ex.conflict[:6]) + ("; ..." if len(ex.conflict) > 6 else "")
-        return (
+        text = (
             f"exact rank of the coefficient matrix {ex.rank_coefficient} < rank of the augmented matrix "
             f"{ex.rank_augmented}; a weighted sum of {len(ex.conflict)} equations reads 0 = {ex.conflict_value} "
             f"({eqs}); numeric least-squares residual {self.numeric.residual:.3g}"
         )
+        if self.rounding_consistent is False:
+            text += (f"; reading the {len(self.rounding)} decimal entries that round to a simpler rational as that "
+                     f"rational ({rounding_text(self.rounding)}) does not make them consistent either")
+        return text
+
+    def rounding_note(self) -> str:
+        """What the decimal rounding did, in one line (empty when the data were used as written)."""
+        if not self.rounding_consistent:
+            return ""
+        return ("the exact equations are inconsistent for the decimals as written but consistent when each is read "
+                "as the simplest rational within its written precision (half a unit of the last written digit, at least "
+                "one ulp of its double): " + rounding_text(self.rounding))
 
 
 def _solve_numeric(rows, rhs, n_unknowns, n, m, N) -> NumericSolution:
@@ -261,6 +288,12 @@ def solve_homogeneity(system: SwitchedLinearSystem, *, modes: Sequence[int] | No
     The returned point is the minimum-norm solution in the joint unknown (G0, Y0_1, ..., Y0_N),
     numerically and exactly; other solutions differ from it by the free directions.
 
+    Decimal entries (``Mode.A_half_unit``) are rounded numbers: when the exact equations are
+    inconsistent for the decimals as written, each decimal entry is read as the simplest rational
+    within its written precision (:func:`simplest_within`, :func:`paper_repro.model.written_half_unit`)
+    and the equations are decided exactly again on those; the answer says so (``rounding``,
+    ``rounding_note``). Entries written exactly (integers, fractions) are never rounded.
+
     Parameters
     ----------
     system : SwitchedLinearSystem
@@ -288,17 +321,28 @@ def solve_homogeneity(system: SwitchedLinearSystem, *, modes: Sequence[int] | No
     if not modes or any(not 0 <= i < system.N for i in modes):
         raise ModelError(f"modes must be a non-empty subset of 0..{system.N - 1}, got {modes}")
     n, m, N = system.n, system.m, len(modes)
-    exact_rows = _equations([system.modes[i].A_exact for i in modes], [system.modes[i].B_exact for i in modes], n, m)
-    rows, rhs, labels, n_unknowns = exact_rows
+    As, Bs = [system.modes[i].A_exact for i in modes], [system.modes[i].B_exact for i in modes]
+    rows, rhs, labels, n_unknowns = _equations(As, Bs, n, m)
     labels = [Equation(e.kind, modes[e.mode], e.entry) for e in labels]
     numeric = _solve_numeric(rows, rhs, n_unknowns, n, m, N)
     exact = _solve_exact(rows, rhs, labels, n_unknowns, n, m, N)
+    rounding, consistent = (), None
+    if not exact.exists:
+        # a decimal is a rounded number: decide again on its simplest reading within its precision
+        As_r, Bs_r, rounding = rounded_data(system, modes)
+        if rounding:
+            rows_r, rhs_r, _, _ = _equations(As_r, Bs_r, n, m)
+            exact_r = _solve_exact(rows_r, rhs_r, labels, n_unknowns, n, m, N)
+            consistent = exact_r.exists
+            if consistent:
+                exact, As, Bs = exact_r, As_r, Bs_r
     agree = numeric.exists == exact.exists and numeric.rank == exact.rank_coefficient
     if agree and exact.exists:
         ref = np.array([float(v) for v in exact.G0] + [float(v) for Y in exact.Y0 for v in Y])
         num = np.concatenate([numeric.G0.ravel()] + [Y.ravel() for Y in numeric.Y0])
         agree = bool(np.linalg.norm(num - ref) <= RESIDUAL_TOL * max(1.0, np.linalg.norm(ref)))
-    return HomogeneitySolution(modes=modes, numeric=numeric, exact=exact, agree=agree)
+    return HomogeneitySolution(modes=modes, numeric=numeric, exact=exact, agree=agree, A_exact=tuple(As),
+                               B_exact=tuple(Bs), rounding=rounding, rounding_consistent=consistent)
 
 
 def solve_per_mode(system: SwitchedLinearSystem) -> tuple[HomogeneitySolution, ...]:
@@ -542,7 +586,8 @@ class Homogenization:
     A0_exact: tuple[sympy.Matrix, ...] | None = None
 
 
-def _rational(mu: float | str | sympy.Rational | Fraction) -> sympy.Rational:
+def exact_rational(mu: float | str | sympy.Rational | Fraction) -> sympy.Rational:
+    """mu exactly, a float read as the decimal it prints as (``-0.1`` -> -1/10), as homogenize reads it."""
     if isinstance(mu, float):
         return sympy.Rational(repr(mu))
     return sympy.Rational(mu)
@@ -594,10 +639,11 @@ def homogenize(system: SwitchedLinearSystem, *, mu: float, solution: Homogeneity
         per_mode = solve_per_mode(system)
         alone = ", ".join(f"mode {i + 1}: {'solvable' if s.exists else 'not solvable'}" for i, s in enumerate(per_mode))
         raise NoCommonDilationError(
-            f"no common G0 solves eq:homogeneous_eq0-eq:homogeneous_eq: {sol.certificate()}; each mode alone: {alone}"
+            f"no common G0 solves eq:homogeneous_eq0-eq:homogeneous_eq: {sol.certificate()}; each mode alone: {alone}; "
+            "the nearest system that has one: paper-repro repair SYSTEM.toml --out REPAIRED.toml (paper_repro.repair)"
         )
     G0x, Y0x = sol.exact.G0, sol.exact.Y0
-    mux = _rational(mu)
+    mux = exact_rational(mu)
     interval = admissible_mu(G0x)
     if not interval.contains(float(mux)):
         raise MuNotAdmissibleError(
@@ -609,16 +655,16 @@ def homogenize(system: SwitchedLinearSystem, *, mu: float, solution: Homogeneity
     Gdx = I + mux * G0x
     W = (G0x - I).inv()  # invertible for controllable modes (proof of Theorem 1, item 1); exact inverse
     K0x = tuple(Y * W for Y in Y0x)
-    A0x = tuple(md.A_exact + md.B_exact * K for md, K in zip(system.modes, K0x))
+    A0x = tuple(A + B * K for A, B, K in zip(sol.A_exact, sol.B_exact, K0x))
     to_np = lambda M: np.array(M.tolist(), dtype=float)  # noqa: E731
     Gd, K0, A0 = to_np(Gdx), tuple(map(to_np, K0x)), tuple(map(to_np, A0x))
     residuals = []
-    for md, A0i, A0ix in zip(system.modes, A0, A0x):
+    for md, Bx, A0i, A0ix in zip(system.modes, sol.B_exact, A0, A0x):
         r = identity_residuals(A0=A0i, B=md.B, Gd=Gd, mu=float(mux))
         residuals.append(IdentityResiduals(
             commutator=r.commutator, Gd_B=r.Gd_B, nilpotency=r.nilpotency,
             exact_commutator=(A0ix * Gdx - (Gdx + mux * I) * A0ix).is_zero_matrix,
-            exact_Gd_B=(Gdx * md.B_exact - md.B_exact).is_zero_matrix,
+            exact_Gd_B=(Gdx * Bx - Bx).is_zero_matrix,
             exact_nilpotent=(A0ix**n).is_zero_matrix,
         ))
     return Homogenization(
