@@ -5,6 +5,8 @@
   fails for it (no common G0, Gd not anti-Hurwitz at this mu, an LMI infeasible at this rho)
   (exit 3). The message names the hypothesis and carries its evidence.
 - ``SolverError``: a numerical solver failed or returned a result that did not verify (exit 1).
+- ``AuditError``: the audit's own machinery failed: a proof script or the paper's source missing
+  from the installed package, a claim returning no valid verdict (exit 1).
 """
 
 from __future__ import annotations
@@ -46,5 +48,11 @@ class LMIInfeasibleError(HypothesisError):
 
 class SolverError(PaperReproError):
     """A numerical solver failed, or its answer did not pass verification."""
+
+    exit_code = 1
+
+
+class AuditError(PaperReproError):
+    """The audit could not run as designed (paper_repro.audit): never a verdict, always loud."""
 
     exit_code = 1

@@ -2,9 +2,18 @@
 
 The paper leaves these open, so the package fixes them here, once, and says so wherever they are used:
 
-- **The switching signal of fig:signal1** is unpublished (its image file name is empty). We use a
-  periodic signal, mode 1 on [0, T), mode 2 on [T, 2T), ... with ``SWITCHING_PERIOD`` T = 0.5 s,
-  for both examples (a choice; ``paper-repro simulate --switching`` takes any other).
+- **The switching signal of fig:signal1** is unpublished (its image file name is empty). No verdict
+  may rest on one guess, so the package declares a family of signals (``signal_family``), evaluated
+  by every simulation-based claim of the audit: no switching (each mode alone), periodic with the
+  periods ``PERIODS`` (0.01 s to 1 s, two decades, and 0.5 s) and seeded random signals with a
+  minimum dwell time ``RANDOM_MIN_DWELL`` (``RANDOM_SEEDS``). The figures draw one member, the
+  periodic signal with ``SWITCHING_PERIOD`` T = 0.5 s (mode 1 on [0, T), mode 2 on [T, 2T), ...).
+  ``paper-repro simulate --switching`` takes any other.
+- **The runs** (``run``): undisturbed runs stop when V_sigma reaches ``SETTLE_FRACTION`` V0 (the
+  smallest of the numerical floors the audit compares, ``FLOOR_FRACTIONS``); disturbed runs have no
+  settle event (a disturbance that does not vanish at x = 0 would push a held state away again).
+  Runs are cached by the variant's controller object, the signal and the disturbance reading, and
+  ``prefetch`` computes a batch of them in ``WORKERS`` processes.
 - **Horizons**: ``HORIZON`` (10 s for the finite-time Example 1, 5 s for Example 2).
 - **The published variant** of each example: the printed K_i, P_i and Gd at the stated mu, under
   every reading the print needs (``published_variants``): the linear part K0 (not printed:
@@ -24,7 +33,9 @@ The paper leaves these open, so the package fixes them here, once, and says so w
 
 from __future__ import annotations
 
+import concurrent.futures
 import functools
+import os
 from dataclasses import dataclass
 from typing import Callable
 
@@ -36,13 +47,28 @@ from .errors import HypothesisError
 from .homogeneity import solve_per_mode
 from .model import SwitchedLinearSystem
 from .results import SimulationResult
-from .signals import PeriodicSwitching
+from .signals import PeriodicSwitching, RandomDwellSwitching, SwitchingTable, TimeSwitching
 from .simulate import simulate
 
-__all__ = ["SWITCHING_PERIOD", "HORIZON", "MIN_GD_EIG", "switching_signal", "Variant", "published_variants",
-           "Rederived", "rederived", "rederived_variant", "run", "disturbance"]
+__all__ = ["SWITCHING_PERIOD", "PERIODS", "RANDOM_MIN_DWELL", "RANDOM_SEEDS", "HORIZON", "MIN_GD_EIG",
+           "FLOOR_FRACTIONS", "Signal", "signal_family", "dwell_family", "switching_signal", "Variant",
+           "published_variants", "Rederived", "rederived", "rederived_variant", "run", "prefetch", "simulate_many",
+           "settle_level", "disturbance"]
 
+#: The periodic signal the figures draw (s per mode).
 SWITCHING_PERIOD = 0.5
+#: Periods of the periodic members of the signal family: two decades, and the figures' 0.5 s.
+PERIODS = (0.01, 0.1, SWITCHING_PERIOD, 1.0)
+#: Random members: minimum dwell time (s; mean dwell twice that) and seeds.
+RANDOM_MIN_DWELL = 0.05
+RANDOM_SEEDS = (1, 2)
+#: Numerical floors of the audit's finite-time criterion, relative to V0: the state counts as at the
+#: origin once V_sigma <= f V0; the verdicts are compared at the three values (halved and doubled).
+FLOOR_FRACTIONS = (0.5e-6, 1e-6, 2e-6)
+#: Undisturbed runs stop at the smallest floor, so that every floor is crossed on the record.
+SETTLE_FRACTION = min(FLOOR_FRACTIONS)
+#: Worker processes of ``prefetch`` (the machine has 2 cores).
+WORKERS = max(1, min(2, os.cpu_count() or 1))
 HORIZON = {1: 10.0, 2: 5.0}
 MIN_GD_EIG = 0.5
 #: rtol of the reference simulations (the figures and the audit); atol is the simulator's default.
@@ -54,9 +80,45 @@ RTOL = 1e-8
 MAX_STEPS = 10_000
 
 
+@dataclass(frozen=True)
+class Signal:
+    """A member of a family of switching signals: its name, the signal, and its smallest dwell time
+    (inf when it never switches)."""
+
+    name: str
+    switching: TimeSwitching
+    min_dwell: float
+
+
+@functools.cache
+def signal_family(n_modes: int) -> tuple[Signal, ...]:
+    """The declared family for Sec. V's unpublished fig:signal1: each mode alone, periodic with every
+    period of ``PERIODS``, random with minimum dwell ``RANDOM_MIN_DWELL`` for every seed of ``RANDOM_SEEDS``."""
+    out = [Signal(f"mode {i + 1} only", SwitchingTable(times=[0.0], modes=[i], n_modes=n_modes), float("inf"))
+           for i in range(n_modes)]
+    out += [Signal(f"periodic {T:g} s", PeriodicSwitching(period=T, n_modes=n_modes), T) for T in PERIODS]
+    out += [Signal(f"random, dwell >= {RANDOM_MIN_DWELL:g} s, seed {s}",
+                   RandomDwellSwitching(min_dwell=RANDOM_MIN_DWELL, n_modes=n_modes, seed=s), RANDOM_MIN_DWELL)
+            for s in RANDOM_SEEDS]
+    return tuple(out)
+
+
+def dwell_family(n_modes: int, tau: float) -> tuple[Signal, ...]:
+    """Signals meeting a minimum dwell time tau (the hypothesis of eq:mdt, eq:cdt_FTS): each mode alone,
+    periodic with periods tau and 2 tau, random with minimum dwell tau for every seed of ``RANDOM_SEEDS``."""
+    out = [Signal(f"mode {i + 1} only", SwitchingTable(times=[0.0], modes=[i], n_modes=n_modes), float("inf"))
+           for i in range(n_modes)]
+    out += [Signal(f"periodic {c:g} tau = {c * tau:.4g} s", PeriodicSwitching(period=c * tau, n_modes=n_modes),
+                   c * tau) for c in (1, 2)]
+    out += [Signal(f"random, dwell >= tau = {tau:.4g} s, seed {s}",
+                   RandomDwellSwitching(min_dwell=tau, n_modes=n_modes, seed=s), tau) for s in RANDOM_SEEDS]
+    return tuple(out)
+
+
 def switching_signal(k: int) -> PeriodicSwitching:
-    """The documented stand-in for the unpublished signal of fig:signal1 (both examples)."""
-    return PeriodicSwitching(period=SWITCHING_PERIOD, n_modes=paper.example(k).N)
+    """The member of the family the figures draw: periodic, SWITCHING_PERIOD s per mode."""
+    return next(s.switching for s in signal_family(paper.example(k).N) if s.min_dwell == SWITCHING_PERIOD
+                and isinstance(s.switching, PeriodicSwitching))
 
 
 def disturbance(k: int, reading: str | None = None) -> Callable[[float, np.ndarray], np.ndarray]:
@@ -90,8 +152,12 @@ def _K0_rederived(system: SwitchedLinearSystem) -> tuple[np.ndarray, ...]:
     return tuple(out)
 
 
+@functools.cache
 def published_variants(k: int) -> tuple[Variant, ...]:
-    """The printed design of Example k under every combination of readings; the first is primary."""
+    """The printed design of Example k under every combination of readings; the first is primary.
+
+    Variants that differ only in the disturbance reading, or whose K0 readings coincide, share one
+    controller object (their undisturbed runs are then computed once)."""
     from .controller import HomogeneousController
 
     ex = paper.example(k)
@@ -99,7 +165,7 @@ def published_variants(k: int) -> tuple[Variant, ...]:
     rho = float(ex.rho.numerals_exact())
     Gd = ex.Gd.numerals()
     prefactors = [r.name for r in ex.prefactor_readings] or [None]
-    out = []
+    out, controllers = [], {}
     for dist in ex.disturbance_readings:
         system = paper.example_system(k, disturbance_reading=dist.name)
         K0s = {"K0_zero": tuple(np.zeros((system.m, system.n)) for _ in range(system.N)),
@@ -108,7 +174,8 @@ def published_variants(k: int) -> tuple[Variant, ...]:
             for pref in prefactors:
                 K = [Kp.array(prefactor_reading=pref) for Kp in ex.K]
                 P = [Pp.array(prefactor_reading=pref) for Pp in ex.P]
-                ctrl = HomogeneousController(K0=list(K0), K=K, P=P, Gd=Gd, mu=mu)
+                key = (b"".join(np.ascontiguousarray(a).tobytes() for a in K0), pref)
+                ctrl = controllers.setdefault(key, HomogeneousController(K0=list(K0), K=K, P=P, Gd=Gd, mu=mu))
                 tags = [k0_name] + ([pref] if pref else []) + [dist.name]
                 assumptions = [next(r.description for r in ex.K0_readings if r.name == k0_name), dist.description]
                 if pref:
@@ -167,6 +234,7 @@ def rederived(k: int) -> Rederived:
     return Rederived(example=k, design=d, mu=mu, rho=rho, rule=rule, covered_by_paper=False)
 
 
+@functools.cache
 def rederived_variant(k: int) -> Variant:
     r = rederived(k)
     ex = paper.example(k)
@@ -177,16 +245,73 @@ def rederived_variant(k: int) -> Variant:
                    mu=r.mu, rho=r.design.rho, disturbance_reading=dist, assumptions=(r.rule,) + r.design.notes)
 
 
+#: (id(controller), id(signal), disturbance reading or None) -> (controller, signal, future). The
+#: objects are kept with their run, so their ids stay theirs (caching "by the object", not by a name).
+_RUNS: dict[tuple, tuple[object, TimeSwitching, concurrent.futures.Future]] = {}
+
+
 @functools.cache
-def _run(name: str, disturbed: bool) -> SimulationResult:
-    k = int(name[2])
-    variants = {v.name: v for v in published_variants(k)}
-    v = rederived_variant(k) if name.endswith("rederived") else variants[name]
-    return simulate(v.system, v.controller, x0=paper.example(k).x0.numerals(), t_final=HORIZON[k],
-                    switching=switching_signal(k), omega=disturbance(k, v.disturbance_reading) if disturbed else None,
-                    rtol=RTOL, max_steps=MAX_STEPS, max_wall_time=60.0)
+def _pool() -> concurrent.futures.ProcessPoolExecutor:
+    return concurrent.futures.ProcessPoolExecutor(max_workers=WORKERS)
 
 
-def run(variant: Variant, *, disturbed: bool = True) -> SimulationResult:
-    """Simulate ``variant`` from the example's x0 under the documented signal (cached per variant)."""
-    return _run(variant.name, disturbed)
+def _key(v: Variant, signal: TimeSwitching, disturbed: bool) -> tuple:
+    # an undisturbed run does not depend on E (the disturbance reading): keyed by the controller alone
+    return (id(v.controller), id(signal), v.disturbance_reading if disturbed else None)
+
+
+def settle_level(controller, x0: np.ndarray, signal) -> float:
+    """SETTLE_FRACTION V0, V0 = V_{sigma(0)}(x0) the Lyapunov function of the signal's first mode."""
+    first = signal.mode(0) if hasattr(signal, "mode") else int(signal.schedule(1.0).modes[0])
+    return SETTLE_FRACTION * float(controller.lyapunov(x0, first))
+
+
+def _simulate(system, controller, k: int, signal: TimeSwitching, reading: str | None) -> SimulationResult:
+    """One reference run (in a worker process, or here): from the example's x0 over its horizon;
+    undisturbed (``reading`` None) it stops at SETTLE_FRACTION V0, disturbed it has no settle event."""
+    x0 = paper.example(k).x0.numerals()
+    if reading is None:
+        settle = settle_level(controller, x0, signal)
+        omega = None
+    else:
+        settle, omega = 0.0, disturbance(k, reading)
+    return simulate(system, controller, x0=x0, t_final=HORIZON[k], switching=signal, omega=omega, rtol=RTOL,
+                    max_steps=MAX_STEPS, max_wall_time=60.0, settle_threshold=settle)
+
+
+def _submit(v: Variant, signal: TimeSwitching, disturbed: bool, *, pool: bool) -> concurrent.futures.Future:
+    key = _key(v, signal, disturbed)
+    if key not in _RUNS:
+        args = (v.system, v.controller, v.example, signal, v.disturbance_reading if disturbed else None)
+        if pool and WORKERS > 1:
+            future = _pool().submit(_simulate, *args)
+        else:
+            future = concurrent.futures.Future()
+            future.set_result(_simulate(*args))
+        _RUNS[key] = (v.controller, signal, future)
+    return _RUNS[key][2]
+
+
+def prefetch(runs) -> None:
+    """Start the runs ``(variant, signal, disturbed)`` in ``WORKERS`` processes (each once); ``run``
+    then waits for its result."""
+    for v, signal, disturbed in runs:
+        _submit(v, signal, disturbed, pool=True)
+
+
+def _simulate_kwargs(kwargs: dict) -> SimulationResult:
+    return simulate(**kwargs)
+
+
+def simulate_many(jobs: list[dict]) -> list[SimulationResult]:
+    """``simulate(**job)`` for every job (picklable keyword arguments), in ``WORKERS`` processes; in order."""
+    if WORKERS > 1 and len(jobs) > 1:
+        return list(_pool().map(_simulate_kwargs, jobs))
+    return [simulate(**job) for job in jobs]
+
+
+def run(variant: Variant, *, disturbed: bool = True, signal: TimeSwitching | None = None) -> SimulationResult:
+    """Simulate ``variant`` from the example's x0 over its horizon under ``signal`` (default: the
+    figures' periodic signal), with the example's disturbance when ``disturbed``; cached."""
+    signal = switching_signal(variant.example) if signal is None else signal
+    return _submit(variant, signal, disturbed, pool=False).result()

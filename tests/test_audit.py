@@ -1,18 +1,21 @@
-"""The audit registry: the contracted claim ids, the JSON schema, freshness of the committed
+"""The audit registry: the contracted claim ids, the JSON schema, coverage of every label of the
+source, the signal families of the simulation-based claims, freshness of the committed
 figures/audit.json, checks that flip when fed other data, and `paper-repro audit --only`."""
 
 import contextlib
 import dataclasses
 import json
 import math
+import re
 import subprocess
 import sys
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 from paper_repro import audit, paper
-from paper_repro.audit import examples_closed_loop
+from paper_repro.audit import trajectories
 
 ROOT = Path(__file__).resolve().parent.parent
 COMMITTED = ROOT / "figures" / "audit.json"
@@ -29,18 +32,13 @@ REQUIRED = tuple(f"ex{k}.{name}" for k in (1, 2) for name in REQUIRED_PER_EXAMPL
 
 # Freshness tolerance: audit.clean writes every float to 6 significant digits (a shorter repr only
 # drops trailing zeros: 0.5 = 0.500000), which may move by one unit in the last digit between
-# machines: WRITTEN_RTOL = 1e-5 relative. Simulation-derived values are written to 3 digits
-# (audit.SIM_DIGITS); they belong to the claims compared loosely below. ATOL covers round-off-level
-# values (residuals ~1e-17) whose digits are noise.
+# machines: WRITTEN_RTOL = 1e-5 relative. Simulation-derived values are written to the same 6 digits
+# (audit.SIM_DIGITS) and compared at the same precision: the runs are integrated at rtol 1e-8
+# (scenarios.RTOL; 1e-10 for the scaling check), deterministic on one machine, so a fresh run
+# reproduces every written digit and a change of the model, the law, the signals or the integrator
+# settings is caught. ATOL covers round-off-level values (residuals ~1e-17) whose digits are noise.
 WRITTEN_RTOL = 1e-5
 ATOL = 1e-12
-# Simulation-derived evidence (closed loops, settling times) is compared loosely: a run that ends in
-# chattering near x = 0 (Example 2's printed gains read as 1e3) or is capped at max_steps has
-# final values at the 1e-9 level and end times set by the step count, which move with the last bits
-# of the floating point (another CPU's BLAS, a change to the norm's evaluation order). Their
-# verdicts are still compared exactly.
-SIM_CLAIMS = ("closed_loop_published", "closed_loop_rederived", "settling_time_bound")
-SIM_RTOL, SIM_ATOL = 0.1, 1e-6
 # Solver-derived evidence (LMI solutions, their eigenvalue margins near the solver's tolerance,
 # bisection brackets, local maximizations) moves with the interior point iterations' rounding:
 # 1 % relative, and 1e-5 absolute for margins that sit at the solver's tolerance.
@@ -50,9 +48,9 @@ SOLVER_RTOL, SOLVER_ATOL = 1e-2, 1e-5
 
 
 @pytest.fixture(scope="module")
-def fresh():
-    """One full audit per test session module (~30 s)."""
-    return audit.run_audit().to_json()
+def fresh(audit_report):
+    """The session's full audit (tests/conftest.py), as its JSON."""
+    return audit_report.to_json()
 
 
 def test_required_ids_exist():
@@ -103,21 +101,19 @@ def test_comparer_can_fail():
     assert _mismatches({"a": True}, {"a": 1}) and _mismatches({"a": 1}, {"b": 1})
     assert _mismatches([1.0, 2.0], [1.0]) and _mismatches("holds", "fails")
     assert _mismatches({"a": 8.79}, {"a": 9.36}) and not _mismatches({"a": 8.79}, {"a": 8.8}, rtol_floor=SOLVER_RTOL)
-    assert not _mismatches({"a": 8.79}, {"a": 9.36}, rtol_floor=SIM_RTOL)
-    assert _mismatches({"a": 8.79}, {"a": 11.0}, rtol_floor=SIM_RTOL)
 
 
 def test_committed_audit_is_fresh(fresh):
     """figures/audit.json (`make audit`) must show the verdicts and evidence a fresh run gives."""
     committed = json.loads(COMMITTED.read_text())
     assert [c["id"] for c in committed["claims"]] == [c["id"] for c in fresh["claims"]], "run `make audit`"
+    assert committed.get("coverage") == fresh["coverage"], "stale coverage: run `make audit`"
     verdicts = {c["id"]: c["verdict"] for c in committed["claims"]}
     assert verdicts == {c["id"]: c["verdict"] for c in fresh["claims"]}, "stale verdicts: run `make audit`"
     problems = []
     for c, f in zip(committed["claims"], fresh["claims"]):
         name = c["id"].split(".", 1)[1]
-        tol = (dict(rtol_floor=SIM_RTOL, atol=SIM_ATOL) if name in SIM_CLAIMS else
-               dict(rtol_floor=SOLVER_RTOL, atol=SOLVER_ATOL) if name in SOLVER_CLAIMS else {})
+        tol = dict(rtol_floor=SOLVER_RTOL, atol=SOLVER_ATOL) if name in SOLVER_CLAIMS else {}
         problems += _mismatches(c, f, f"$.{c['id']}", **tol)
     assert not problems, "stale evidence (run `make audit`):\n" + "\n".join(problems[:20])
 
@@ -184,11 +180,49 @@ def test_published_gains_hold_below_their_largest_rho():
         assert _verdict("ex1.published_gains_satisfy_lmi") == "holds"
 
 
-def test_closed_loop_rule_uses_its_threshold(monkeypatch):
-    """Example 1's printed gains end at |x| ~ 0.09 |x0|: a 1e-1 convergence level would pass them."""
-    assert _verdict("ex1.closed_loop_published") == "fails"
-    monkeypatch.setattr(examples_closed_loop, "CONVERGED_FRACTION", 0.1)
-    assert _verdict("ex1.closed_loop_published") == "holds"
+# --- the trajectory criteria decide what they should, on synthetic records ----------------------
+class _Run:
+    """A stand-in for SimulationResult with the fields the criteria read."""
+
+    def __init__(self, t, V, stop_reason="t_final"):
+        self.t, self.V = np.asarray(t, float), np.asarray(V, float)
+        self.x = self.V[:, None] * np.ones((1, 2))
+        self.sigma = np.zeros(self.t.size, dtype=int)
+        self.stop_reason, self.n_steps, self.method = stop_reason, self.t.size, "synthetic"
+
+
+def _exact_fts(v0, mu, rho, t):
+    return np.maximum(v0 ** -mu + mu * rho * t, 0.0) ** (-1 / mu)
+
+
+def test_finite_time_criterion_reaches_the_floor_and_fails_past_the_bound():
+    t = np.linspace(0, 3, 3001)
+    reached = trajectories.finite_time(_Run(t, _exact_fts(1.0, -0.5, 1.0, t)), mu=-0.5, rho=1.0, bound_applies=True)
+    assert reached.holds is True
+    # V stalls at 1e-3: the bound 2 s passes within the record without the floor: fails
+    stalled = np.maximum(_exact_fts(1.0, -0.5, 1.0, t), 1e-3)
+    assert trajectories.finite_time(_Run(t, stalled), mu=-0.5, rho=1.0, bound_applies=True).holds is False
+    # the same record without a bound that applies, or ending before the bound: not decided
+    assert trajectories.finite_time(_Run(t, stalled), mu=-0.5, rho=1.0, bound_applies=False).holds is None
+    short = t <= 1.5
+    assert trajectories.finite_time(_Run(t[short], stalled[short]), mu=-0.5, rho=1.0, bound_applies=True).holds is None
+    # a record that ends between the floors (2e-6 reached, 5e-7 not) is threshold-dependent
+    between = np.maximum(_exact_fts(1.0, -0.5, 1.0, t), 1e-6)
+    assert trajectories.finite_time(_Run(t, between), mu=-0.5, rho=1.0, bound_applies=True).holds == "ambiguous"
+
+
+def test_envelope_and_disturbed_criteria_can_fail():
+    t = np.linspace(0, 5, 501)
+    inside = _Run(t, 0.5 * np.minimum((0.5 * np.maximum(t, 1e-9)) ** -2, 10.0))
+    assert trajectories.fixed_time_envelope(inside, mu=0.5, rho=1.0).holds is True
+    outside = _Run(t, np.full(t.size, 0.5))  # above (mu rho t)^{-1/mu} = 4/t^2 once t > 2.83
+    assert trajectories.fixed_time_envelope(outside, mu=0.5, rho=1.0).holds is False
+    assert trajectories.at_origin_under_disturbance(_Run(t, np.full(t.size, 1e-2)), horizon=5.0, V0=1.0).holds \
+        is False
+    assert trajectories.at_origin_under_disturbance(_Run(t, 1e-8 * np.ones(t.size)), horizon=5.0, V0=1.0).holds \
+        is True
+    capped = _Run(t[:100], np.full(100, 1e-2), stop_reason="max_steps")
+    assert trajectories.at_origin_under_disturbance(capped, horizon=5.0, V0=1.0).holds is None
 
 
 @pytest.mark.parametrize("results, verdict", [
@@ -221,4 +255,84 @@ def test_cli_unknown_id_exits_2_with_one_line():
 
 
 def test_sim_rounding():
-    assert audit.sim(1.23456) == 1.23 and audit.sim(None) is None and math.isinf(audit.sim(math.inf))
+    assert audit.sim(1.2345678) == 1.23457 and audit.sim(None) is None and math.isinf(audit.sim(math.inf))
+
+
+# --- coverage of the paper: one entry per label of the source ------------------------------------
+SOURCE = ROOT / "paper" / paper.SOURCE_NAME
+
+
+def test_coverage_has_every_label_of_the_source(fresh):
+    """Parsed here independently of the audit: a label missing from the coverage fails."""
+    labels = re.findall(r"\\label\{([^}]+)\}", SOURCE.read_text())
+    assert len(labels) == 52
+    assert [e["label"] for e in fresh["coverage"]] == labels
+    ids = set(audit.claim_ids())
+    for e in fresh["coverage"]:
+        assert set(e) >= {"label", "claims", "note"} and e["note"], e
+        assert set(e["claims"]) <= ids, e
+
+
+def test_every_theorem_lemma_and_corollary_has_claims(fresh):
+    """The statement labels are found here from the environments (the label a theorem, lemma or
+    corollary carries before any nested environment)."""
+    statements = []
+    for m in re.finditer(r"\\begin\{(theorem|lemma|corollary)\}(.*?)\\end\{\1\}", SOURCE.read_text(), flags=re.S):
+        head = m.group(2).split("\\begin{")[0]
+        statements += re.findall(r"\\label\{([^}]+)\}", head)[:1]
+    assert len(statements) == 12, statements
+    empty = [e["label"] for e in fresh["coverage"] if e["kind"] in ("theorem", "lemma", "corollary") and not e["claims"]]
+    assert not empty, empty
+    kinds = {e["label"]: e["kind"] for e in fresh["coverage"]}
+    assert all(kinds[s] in ("theorem", "lemma", "corollary") for s in statements), statements
+
+
+def test_coverage_rejects_an_unknown_label():
+    from paper_repro.audit import coverage
+    from paper_repro.errors import AuditError
+
+    with pytest.raises(AuditError, match="eq:no_such_label"):
+        coverage.coverage({"x": ("eq:no_such_label",)})
+
+
+# --- simulation-based claims: evaluated over a declared family of signals --------------------------
+SIMULATION_CLAIMS = ("ex1.closed_loop_published", "ex1.closed_loop_rederived", "ex1.settling_time_bound",
+                     "ex2.closed_loop_published", "ex2.closed_loop_rederived", "ex2.settling_time_bound",
+                     "paper.thm1_conclusions", "paper.switched_homogeneous_scaling", "paper.thm3_min_dwell_local_fts",
+                     "paper.thm3_fixed_time_attractive", "paper.conclusions_global_dwell", "paper.sddt_convergence")
+
+
+def test_simulation_claims_have_six_signals_and_follow_the_rule(fresh):
+    from paper_repro.audit import examples_closed_loop, sec4_simulations
+
+    claims = {c["id"]: c for c in fresh["claims"]}
+    with_signals = {i for i, c in claims.items() if "per_signal" in c["evidence"]}
+    assert set(SIMULATION_CLAIMS) <= with_signals, set(SIMULATION_CLAIMS) - with_signals
+    for i in with_signals:
+        per = claims[i]["evidence"]["per_signal"]
+        assert len({p["signal"] for p in per}) >= 6, i
+        words = [p["verdict"] for p in per]
+        assert set(words) <= set(audit.VERDICTS), i
+        rule = examples_closed_loop.common_verdict if i.startswith("ex") else sec4_simulations.for_every_signal
+        assert claims[i]["verdict"] == rule(words), i
+
+
+def test_signal_family_spans_two_decades():
+    from paper_repro import scenarios
+
+    family = scenarios.signal_family(2)
+    periods = [s.min_dwell for s in family if s.name.startswith("periodic")]
+    assert len(family) >= 6 and len(periods) >= 3 and max(periods) / min(periods) >= 100
+    assert sum(s.min_dwell == float("inf") for s in family) == 2  # each mode alone
+    assert any(s.name.startswith("random") for s in family)
+
+
+@pytest.mark.parametrize("words, common, universal", [
+    (["holds", "holds"], "holds", "holds"), (["fails", "fails"], "fails", "fails"),
+    (["holds", "fails"], "ambiguous", "fails"), (["holds", "not-checkable"], "ambiguous", "ambiguous"),
+    (["not-checkable"], "not-checkable", "not-checkable")])
+def test_signal_rules(words, common, universal):
+    from paper_repro.audit import examples_closed_loop, sec4_simulations
+
+    assert examples_closed_loop.common_verdict(words) == common
+    assert sec4_simulations.for_every_signal(words) == universal

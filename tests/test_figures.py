@@ -23,8 +23,8 @@ MANIFEST = FIGURES / "MANIFEST.json"
 
 
 @pytest.fixture(scope="module")
-def audit_rows():
-    return figures._audit_rows()
+def audit_rows(audit_report):
+    return figures._audit_rows(audit_report)  # the session's one audit run (tests/conftest.py)
 
 
 @pytest.fixture(scope="module")

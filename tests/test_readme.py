@@ -1,6 +1,5 @@
 """The README is part of the product: its commands run as printed and its quoted verdicts are current."""
 
-import json
 import os
 import re
 import shutil
@@ -71,10 +70,10 @@ def test_design_section_commands_run_as_printed(tmp_path):
     assert set(np.unique(data["sigma"]).astype(int)) <= {1, 2}
 
 
-def test_quoted_verdicts_match_the_audit():
+def test_quoted_verdicts_match_the_audit(audit_report):
+    """Against the session's fresh audit (tests/conftest.py), not the committed audit.json."""
     quoted = re.findall(r"`((?:ex\d|paper)\.[A-Za-z0-9_]+)`: \*\*(holds|fails|ambiguous|not-checkable)\*\*", README)
     assert len(quoted) >= 8
-    audit = json.loads((ROOT / "figures" / "audit.json").read_text())
-    verdicts = {c["id"]: c["verdict"] for c in audit["claims"]}
+    verdicts = {c.id: c.verdict for c in audit_report.claims}
     for claim_id, verdict in quoted:
         assert verdicts.get(claim_id) == verdict, f"README quotes {claim_id}: {verdict}, audit says {verdicts.get(claim_id)}"

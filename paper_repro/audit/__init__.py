@@ -10,13 +10,17 @@ what its check function returns. The published numbers come from :mod:`paper_rep
 One module per part of the paper, each claim a named module-level function:
 
 - :mod:`.examples`: Sec. V, the printed numbers against the hypotheses;
-- :mod:`.examples_closed_loop`: Sec. V, the printed and re-derived designs, the closed loops, the figures;
+- :mod:`.examples_designs`: Sec. V, the printed and re-derived designs, the disturbances, the figures;
+- :mod:`.examples_closed_loop`: Sec. V, the closed loops over the declared family of signals;
 - :mod:`.sec3`: Sec. III (the stability theorem of Sec. III-A, lem:Matrix, lem:nilpotent_solution);
 - :mod:`.sec4`: Sec. IV-A (Theorem 1 and what leads to it);
-- :mod:`.sec4_mlf`: Sec. IV-B (Theorem 3, cor:sddt, thm:disturbances2).
+- :mod:`.sec4_disturbances`: Sec. IV-A, robustness (thm:disturbances, eq:dis_con);
+- :mod:`.sec4_mlf`: Sec. IV-B (Theorem 3, cor:sddt, thm:disturbances2);
+- :mod:`.sec4_simulations`: Sec. IV, the theorems' conclusions simulated on the testbeds of :mod:`.testbeds`.
 
 The machinery: :mod:`.registry` (claims, registration, ``run_audit``), :mod:`.common` (shared
-computations), :mod:`.proofs` (the sympy scripts of :mod:`paper_repro.proofs`), :mod:`.render`.
+computations), :mod:`.trajectories` (verdicts on simulated runs), :mod:`.proofs` (the sympy scripts of
+:mod:`paper_repro.proofs`), :mod:`.coverage` (one entry per label of the source), :mod:`.render`.
 
 A new claim module registers its claims when imported: add it to ``CLAIM_MODULES`` below.
 
@@ -39,7 +43,7 @@ __all__ = ["Claim", "AuditReport", "AuditError", "Result", "run_audit", "render_
            "TOL", "SIM_DIGITS", "CLAIM_MODULES"]
 
 #: The claim modules, imported (and so registered) in this order.
-CLAIM_MODULES = ("examples", "examples_closed_loop", "sec3", "sec4", "sec4_mlf")
+CLAIM_MODULES = ("examples", "examples_designs", "examples_closed_loop", "sec3", "sec4", "sec4_disturbances", "sec4_mlf", "sec4_simulations")
 
 for _name in CLAIM_MODULES:
     importlib.import_module(f"{__name__}.{_name}")

@@ -10,6 +10,7 @@
 from __future__ import annotations
 
 import functools
+from typing import Any
 
 import numpy as np
 import sympy
@@ -20,14 +21,18 @@ from ..model import SwitchedLinearSystem
 
 __all__ = ["SIM_DIGITS", "N_STATES", "S_SPAN", "SAMPLE_SEED", "system", "common_solution", "per_mode_solutions",
            "mu_stated", "readings", "rel", "min_eig_sym", "sim", "over_readings", "reading", "lmi_variants", "A0_of",
-           "sample_states", "sampled_modes"]
+           "sample_states", "sampled_modes", "decay_violation", "DECAY_RTOL"]
 
-#: Simulation-derived evidence is rounded to 3 significant digits: integrator results can differ in
-#: their last digits between machines and library builds, and 3 digits is what a figure can show.
-SIM_DIGITS = 3
+#: Simulation-derived evidence is written to 6 significant digits, as every other number
+#: (registry.clean): the runs are deterministic on one machine, so a fresh run reproduces them.
+SIM_DIGITS = 6
 #: Sampled checks of the control law: states x = d(s) z, ||z||_P = 1, s uniform on [-S_SPAN, S_SPAN]
 #: (so ||x||_d = e^s spans e^{+-4}), seeded.
 N_STATES, S_SPAN, SAMPLE_SEED = 2000, 4.0, 0
+#: eq:lyapunov_decay on samples: d/dt ||x||_d + rho ||x||_d^{1+mu} <= DECAY_RTOL rho ||x||_d^{1+mu}.
+#: Float64 error of d/dt ||x||_d (norm and gradient at ~1e-12 relative, A x + B u summed with gains
+#: ~1e3) is below 1e-8; the LMI slack of the designs is ~1e-4 relative, so 1e-6 separates the two.
+DECAY_RTOL = 1e-6
 
 
 @functools.cache
@@ -119,3 +124,19 @@ def sampled_modes():
     hypotheses of Theorem 1 (its own G0_i, Gd_i; identities and LMI verified, scenarios.rederived)."""
     return [(f"ex{k}.mode{j + 1}", scenarios.rederived(k).design, j) for k in (1, 2)
             for j in range(len(scenarios.rederived(k).design.modes))]
+
+
+def decay_violation(design, j: int, *, law: str) -> dict[str, Any]:
+    """max over sampled x of (d/dt ||x||_d + rho ||x||_d^{1+mu}) / (rho ||x||_d^{1+mu}) in mode j,
+    d/dt ||x||_d = grad ||x||_d (A x + B u(x)), u the law eq:u under the reading ``law``."""
+    c, md = design.controller(law=law), design.modes[j]
+    rho = float(np.atleast_1d(design.rho)[j])
+    norm = c.norms[j]
+    X = sample_states(norm)
+    V = norm(X)
+    Vdot = np.einsum("ki,ki->k", norm.gradient(X), X @ md.A.T + c(X, j) @ md.B.T)
+    target = rho * V ** (1 + design.mu)
+    excess = (Vdot + target) / target
+    w = int(np.argmax(excess))
+    return {"max_relative_excess": float(excess[w]), "holds": bool(excess[w] <= DECAY_RTOL),
+            "worst_state": X[w], "worst_norm_d": float(V[w]), "mu": design.mu, "rho": rho}

@@ -209,6 +209,7 @@ def stated_mu_admissible(k: int) -> Result:
 
 
 @example_claim("published_P_positive_definite", where="Theorem 1 (P = X^{-1}, X > 0)",
+               covers=("theorem:free_disturbances",),
         statement=lambda k: f"Example {k}: the printed P_i are symmetric positive definite.",
         method="Symmetry of the printed entries and the eigenvalues of each printed P_i (the prefactor "
                "readings are positive scalars and do not change the verdict).")

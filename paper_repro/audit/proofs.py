@@ -23,7 +23,8 @@ import subprocess
 import sys
 from typing import Any
 
-from .registry import AuditError, Result, claim
+from ..errors import AuditError
+from .registry import Result, claim
 
 __all__ = ["PROOF_PACKAGE", "proof_command", "proof_claim", "run_proof"]
 
@@ -88,6 +89,9 @@ def _verdict(script: str, compare: tuple[str, ...]) -> Result:
     for key in compare:
         ev[key] = {"printed": details.get(f"printed_{key}"), "derived": details.get(f"derived_{key}"),
                    "matches": details.get(f"printed_{key}_matches"), "note": details.get(f"note_{key}")}
+        if f"latex_derived_{key}" in details:  # the erratum: printed and corrected, LaTeX
+            ev[key]["latex"] = {"printed": details.get(f"latex_printed_{key}"),
+                                "corrected": details[f"latex_derived_{key}"]}
         matches.append(details.get(f"printed_{key}_matches"))
     if any(m is None for m in matches):
         missing = [key for key, m in zip(compare, matches) if m is None]
@@ -95,7 +99,8 @@ def _verdict(script: str, compare: tuple[str, ...]) -> Result:
     return Result("holds" if all(m == "True" for m in matches) else "fails", ev)
 
 
-def proof_claim(id: str, script: str, *, where: str, statement: str, compare: tuple[str, ...] = ()):
+def proof_claim(id: str, script: str, *, where: str, statement: str, compare: tuple[str, ...] = (),
+                covers: tuple[str, ...] = ()):
     """Decorator: register a claim backed by ``paper_repro/proofs/<script>.py``.
 
     The decorated function takes no argument; its body is replaced by the proof's verdict (the
@@ -108,7 +113,7 @@ def proof_claim(id: str, script: str, *, where: str, statement: str, compare: tu
         def check() -> Result:
             return _verdict(script, compare)
 
-        return claim(id, where=where, statement=statement, method=method,
+        return claim(id, where=where, statement=statement, method=method, covers=covers,
                      prepare=functools.partial(_started, script))(check)
 
     return register

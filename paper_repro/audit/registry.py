@@ -21,7 +21,8 @@ from typing import Any
 import numpy as np
 import sympy
 
-from ..errors import ModelError, PaperReproError
+from ..errors import AuditError, ModelError
+from .coverage import coverage, labels_in
 
 __all__ = ["SCHEMA", "VERDICTS", "TOL", "Result", "Claim", "AuditReport", "AuditError", "claim", "example_claim",
            "claim_ids", "entry", "run_audit", "clean"]
@@ -31,12 +32,6 @@ VERDICTS = ("holds", "fails", "ambiguous", "not-checkable")
 #: Equation residuals and identities: relative tolerance (docs/contracts.md, "Conventions").
 TOL = 1e-9
 EXAMPLES = (1, 2)
-
-
-class AuditError(PaperReproError):
-    """The audit machinery itself failed (a claim returned no valid verdict, a proof script is missing)."""
-
-    exit_code = 1
 
 
 @dataclass(frozen=True)
@@ -66,10 +61,16 @@ class Claim:
 
 @dataclass(frozen=True)
 class AuditReport:
+    """The verdicts; for a full run also ``coverage`` (one entry per label of the source)."""
+
     claims: tuple[Claim, ...]
+    coverage: tuple[dict[str, Any], ...] | None = None
 
     def to_json(self) -> dict[str, Any]:
-        return {"schema": SCHEMA, "claims": [c.to_json() for c in self.claims]}
+        out: dict[str, Any] = {"schema": SCHEMA, "claims": [c.to_json() for c in self.claims]}
+        if self.coverage is not None:
+            out["coverage"] = [dict(e) for e in self.coverage]
+        return out
 
     def counts(self) -> dict[str, int]:
         return {v: sum(c.verdict == v for c in self.claims) for v in VERDICTS}
@@ -104,14 +105,16 @@ def clean(obj: Any) -> Any:
 class Entry:
     """A registered claim: its text and the function computing its verdict.
 
-    ``prepare`` (optional) is called for every selected claim before any check runs (the proof
-    claims start their scripts in the background with it)."""
+    ``covers``: the labels of the source the claim checks (those named in ``where`` and any declared
+    with ``covers=``). ``prepare`` (optional) is called for every selected claim before any check
+    runs (the proof claims start their scripts in the background with it)."""
 
     id: str
     where: str
     statement: str
     method: str
-    check: Callable[[], Result | tuple[str, dict[str, Any]]]
+    check: Callable[[], Result]
+    covers: tuple[str, ...] = ()
     prepare: Callable[[], object] | None = None
 
 
@@ -124,11 +127,17 @@ def _register(e: Entry) -> None:
     _REGISTRY.append(e)
 
 
-def claim(id: str, *, where: str, statement: str, method: str, prepare: Callable[[], object] | None = None):
+def _covers(where: str, extra: tuple[str, ...]) -> tuple[str, ...]:
+    return tuple(dict.fromkeys(labels_in(where) + tuple(extra)))
+
+
+def claim(id: str, *, where: str, statement: str, method: str, covers: tuple[str, ...] = (),
+          prepare: Callable[[], object] | None = None):
     """Decorator: register ``fn()`` (returning a :class:`Result`) as the claim ``id``."""
 
     def register(fn):
-        _register(Entry(id=id, where=where, statement=statement, method=method, check=fn, prepare=prepare))
+        _register(Entry(id=id, where=where, statement=statement, method=method, check=fn,
+                        covers=_covers(where, covers), prepare=prepare))
         return fn
 
     return register
@@ -137,10 +146,12 @@ def claim(id: str, *, where: str, statement: str, method: str, prepare: Callable
 Text = str | Callable[[int], str]
 
 
-def example_claim(name: str, *, where: Text, statement: Text, method: Text):
+def example_claim(name: str, *, where: Text, statement: Text, method: Text, covers: tuple[str, ...] = (),
+                  prepare: Callable[[int], object] | None = None):
     """Decorator: register ``fn(k)`` as the claims ``ex1.<name>`` and ``ex2.<name>``.
 
-    ``where``, ``statement`` and ``method`` are strings or functions of the example number."""
+    ``where``, ``statement`` and ``method`` are strings or functions of the example number;
+    ``prepare`` a function of it."""
 
     def text(t: Text, k: int) -> str:
         return t(k) if callable(t) else t
@@ -148,7 +159,9 @@ def example_claim(name: str, *, where: Text, statement: Text, method: Text):
     def register(fn):
         for k in EXAMPLES:
             _register(Entry(id=f"ex{k}.{name}", where=text(where, k), statement=text(statement, k),
-                            method=text(method, k), check=functools.partial(fn, k)))
+                            method=text(method, k), check=functools.partial(fn, k),
+                            covers=_covers(text(where, k), covers),
+                            prepare=None if prepare is None else functools.partial(prepare, k)))
         return fn
 
     return register
@@ -172,10 +185,9 @@ def entry(claim_id: str) -> Entry:
 
 
 def _evaluate(e: Entry) -> Claim:
-    out = e.check()
-    result = out if isinstance(out, Result) else Result(*out)
-    if result.verdict not in VERDICTS:
-        raise AuditError(f"claim {e.id} returned the verdict {result.verdict!r}, not one of {VERDICTS}")
+    result = e.check()
+    if not isinstance(result, Result) or result.verdict not in VERDICTS:
+        raise AuditError(f"claim {e.id} returned {result!r}, not a Result with a verdict of {VERDICTS}")
     proof = result.evidence.get("proof") if isinstance(result.evidence.get("proof"), dict) else None
     reproduce = proof["command"] if proof else f"paper-repro audit --only {e.id}"
     return Claim(id=e.id, where=e.where, statement=e.statement, method=e.method, verdict=result.verdict,
@@ -199,4 +211,7 @@ def run_audit(*, only: tuple[str, ...] | None = None) -> AuditReport:
     for e in selected:
         if e.prepare is not None:
             e.prepare()
-    return AuditReport(claims=tuple(_evaluate(e) for e in selected))
+    claims = tuple(_evaluate(e) for e in selected)
+    if only:
+        return AuditReport(claims=claims)
+    return AuditReport(claims=claims, coverage=tuple(coverage({e.id: e.covers for e in _ordered()})))

@@ -19,19 +19,16 @@ from ..errors import LMIInfeasibleError
 from ..homogeneity import homogenize, solve_homogeneity
 from ..model import SwitchedLinearSystem, controllability
 from ..synthesis import synthesize
-from .common import N_STATES, S_SPAN, over_readings, sample_states, sampled_modes
+from .common import DECAY_RTOL, N_STATES, S_SPAN, decay_violation, over_readings, sample_states, sampled_modes
 from .proofs import proof_claim
 from .registry import TOL, Result, claim
 
-__all__ = ["corollary_commutator", "thm1_identities", "thm1_identities_notation", "I_minus_G0_invertible",
+__all__ = ["corollary_commutator", "lemma_nilpotent_switched", "lemma_nilpotent_generator",
+           "switched_homogeneous_uniqueness", "thm1_identities", "thm1_identities_notation", "I_minus_G0_invertible",
            "control_bound", "hnorm_gradient", "lyapunov_decay_algebra", "proof_thm1_euclidean_norm",
            "fts_settling_formula", "exp_formula", "nfxts_time_formula", "proof_thm1_inequality_direction",
            "eq_u_dilation_argument", "control_bound_sampled", "thm1_lmi_feasible_by_controllability"]
 
-#: eq:lyapunov_decay on samples: d/dt ||x||_d + rho ||x||_d^{1+mu} <= DECAY_RTOL rho ||x||_d^{1+mu}.
-#: Float64 error of d/dt ||x||_d (norm and gradient at ~1e-12 relative, A x + B u summed with gains
-#: ~1e3) is below 1e-8; the LMI slack of the designs is ~1e-4 relative, so 1e-6 separates the two.
-DECAY_RTOL = 1e-6
 
 
 # --- identities proved by sympy ---------------------------------------------------------------------
@@ -41,7 +38,48 @@ def corollary_commutator() -> Result:
     """cor:linearswitching: eq:commutator is equivalent to homogeneity of x' = C x."""
 
 
+@proof_claim("paper.lemma_nilpotent_switched", "lemma_nilpotent_switched",
+             where="lemma:nilpotent, eq:sylvester_conditions, eq:hom_cond_proof",
+             statement="eq:sylvester_conditions holds for some L0 iff the closed loops A_i + B_i K_{0,i} are "
+                       "d-homogeneous of a degree mu != 0 for a common generator (eq:hom_cond_proof), and then each "
+                       "A_i + B_i K_{0,i} is nilpotent.")
+def lemma_nilpotent_switched() -> Result:
+    """lemma:nilpotent, both directions."""
+
+
+@proof_claim("paper.lemma_nilpotent_generator", "lemma_nilpotent_switched", where="lemma:nilpotent (proof)",
+             statement="The proof's generator G_d := mu L0 + I is anti-Hurwitz (a dilation) for every mu in R.",
+             compare=("proof_generator",))
+def lemma_nilpotent_generator() -> Result:
+    """The generator the proof of lemma:nilpotent defines."""
+
+
+@claim("paper.switched_homogeneous_uniqueness", where="thm:switched-homogeneous (proof)",
+       covers=("def:ds-homogeneous", "eq:ds_switched"),
+       statement="The hypothesis of thm:switched-homogeneous, f_sigma continuous (eq:ds_switched), gives the "
+                 "uniqueness of solutions that its proof invokes to identify y(t) with x(t, d(s) x0, sigma_s).",
+       method="sympy counterexample: f(x) = |x|^{1/3} sign(x) on R is continuous and d-homogeneous of degree "
+              "mu = -2/3 for d(s) = e^s (f(e^s x) = e^{mu s} e^s f(x), checked for x > 0 and x < 0); from x0 = 0 "
+              "both x(t) = 0 and x(t) = (2 t/3)^{3/2} solve x' = f(x) (residuals simplified to 0). Verdict: fails "
+              "if both are solutions (continuity does not give uniqueness).")
+def switched_homogeneous_uniqueness() -> Result:
+    s, t = sympy.symbols("s t", positive=True)
+    xp = sympy.Symbol("x", positive=True)
+    mu = sympy.Rational(-2, 3)
+    f_pos = xp ** sympy.Rational(1, 3)  # f on x > 0; f(-x) = -f(x)
+    homog = sympy.simplify((sympy.exp(s) * xp) ** sympy.Rational(1, 3) - sympy.exp(mu * s) * sympy.exp(s) * f_pos) == 0
+    x2 = (2 * t / 3) ** sympy.Rational(3, 2)
+    residual = sympy.simplify(sympy.diff(x2, t) - x2 ** sympy.Rational(1, 3))
+    two = homog and residual == 0 and x2.subs(t, 0) == 0
+    ev = {"f": "|x|^(1/3) sign(x)", "degree_mu": str(mu), "homogeneity_identity_holds": homog,
+          "solutions_from_0": ["x(t) = 0", "x(t) = (2 t/3)^(3/2)"], "second_solution_residual": str(residual),
+          "consequence": "the proof needs uniqueness (e.g. f_sigma locally Lipschitz away from 0 and forward "
+                         "uniqueness at 0), as Sec. III-A assumes for eq:SN; the statement holds for such f_sigma"}
+    return Result("fails" if two else "holds", ev)
+
+
 @proof_claim("paper.thm1_identities", "homogeneity_identities", where="eq:homogeneous_identities",
+             covers=("eq:A0_def", "eq:Gh_def", "theorem:free_disturbances"),
              statement="From eq:homogeneous_eq0-eq:homogeneous_eq, eq:Gh_def and eq:A0_def: Gd B = B and "
                        "A0 Gd = (Gd + mu I) A0 (and the three lines of the proof of Theorem 1, item 1).")
 def thm1_identities() -> Result:
@@ -57,6 +95,7 @@ def thm1_identities_notation() -> Result:
 
 
 @proof_claim("paper.I_minus_G0_invertible", "I_minus_G0_invertible", where="Proof of Theorem 1, item 1)",
+             covers=("theorem:free_disturbances", "eq:A0_def"),
              statement="G0 - I is invertible for any solution G0 when (A, B) is controllable.")
 def I_minus_G0_invertible() -> Result:
     """Item 1) of the proof of Theorem 1."""
@@ -70,19 +109,21 @@ def control_bound() -> Result:
 
 
 @proof_claim("paper.hnorm_gradient", "hnorm_gradient", where="Proof of Theorem 1 (gradient of ||x||_d)",
+             covers=("theorem:free_disturbances",),
              statement="d||x||_d/dx = ||x||_d x^T d^T P d / (x^T d^T P Gd d x) with d = d(-ln||x||_d).")
 def hnorm_gradient() -> Result:
     """The gradient formula the proof of Theorem 1 quotes from Polyakov 2025."""
 
 
 @proof_claim("paper.lyapunov_decay_algebra", "lyapunov_decay", where="eq:lyapunov_decay (proof of Theorem 1)",
+             covers=("theorem:free_disturbances", "eq:homogeneous_identitiesf", "eq:K_matrices"),
              statement="The LMI eq:homogeneous_identitiesf with P = X^{-1} gives d/dt ||x||_d <= -rho ||x||_d^{1+mu}.")
 def lyapunov_decay_algebra() -> Result:
     """eq:lyapunov_decay from eq:homogeneous_identitiesf."""
 
 
 @proof_claim("paper.proof_thm1_euclidean_norm", "lyapunov_decay",
-             where="Proof of Theorem 1 (expression of d/dt ||x||_d)",
+             where="Proof of Theorem 1 (expression of d/dt ||x||_d)", covers=("theorem:free_disturbances",),
              statement="The proof's intermediate expression of the closed loop, x' = A0 x + ||x||^{1+mu} B K "
                        "d(-ln||x||_d) x with the Euclidean ||x|| in front, is the one its next line differentiates.",
              compare=("proof_line_euclidean_norm",))
@@ -91,18 +132,21 @@ def proof_thm1_euclidean_norm() -> Result:
 
 
 @proof_claim("paper.fts_settling_formula", "settling_time_formulas", where="eq:finite_time_stability",
+             covers=("theorem:free_disturbances",),
              statement="For mu in [-1, 0): x(t) = 0 for t >= t0 + ||x0||_d^{-mu}/(-mu rho).", compare=("fts",))
 def fts_settling_formula() -> Result:
     """eq:finite_time_stability from eq:lyapunov_decay."""
 
 
 @proof_claim("paper.exp_formula", "settling_time_formulas", where="eq:exp_stability",
+             covers=("theorem:free_disturbances",),
              statement="For mu = 0: ||x(t)||_d <= e^{-rho t} ||x0||_d.", compare=("exp",))
 def exp_formula() -> Result:
     """eq:exp_stability from eq:lyapunov_decay."""
 
 
 @proof_claim("paper.nfxts_time_formula", "settling_time_formulas", where="eq:nearly_fixed_time_stability",
+             covers=("theorem:free_disturbances",),
              statement="For mu > 0 and any r > 0: ||x(t)||_d <= r for all t >= 1/(mu rho), independently of x0.",
              compare=("nfxts",))
 def nfxts_time_formula() -> Result:
@@ -110,29 +154,13 @@ def nfxts_time_formula() -> Result:
 
 
 @proof_claim("paper.proof_thm1_inequality_direction", "settling_time_formulas",
-             where="Proof of Theorem 1 (after eq:lyapunov_decay)",
+             where="Proof of Theorem 1 (after eq:lyapunov_decay)", covers=("theorem:free_disturbances",),
              statement="||x(t)||_d^{-mu} <= ||x0||_d^{-mu} + mu rho t for all mu != 0.", compare=("proof_inequality",))
 def proof_thm1_inequality_direction() -> Result:
     """The comparison inequality of the proof of Theorem 1."""
 
 
 # --- the control law on sampled states of the re-derived designs ---------------------------------------
-def _decay_violation(design, j: int, *, law: str) -> dict[str, Any]:
-    """max over sampled x of (d/dt ||x||_d + rho ||x||_d^{1+mu}) / (rho ||x||_d^{1+mu}) in mode j,
-    d/dt ||x||_d = grad ||x||_d (A x + B u(x)), u the law eq:u under the reading ``law``."""
-    c, md = design.controller(law=law), design.modes[j]
-    rho = float(np.atleast_1d(design.rho)[j])
-    norm = c.norms[j]
-    X = sample_states(norm)
-    V = norm(X)
-    Vdot = np.einsum("ki,ki->k", norm.gradient(X), X @ md.A.T + c(X, j) @ md.B.T)
-    target = rho * V ** (1 + design.mu)
-    excess = (Vdot + target) / target
-    w = int(np.argmax(excess))
-    return {"max_relative_excess": float(excess[w]), "holds": bool(excess[w] <= DECAY_RTOL),
-            "worst_state": X[w], "worst_norm_d": float(V[w]), "mu": design.mu, "rho": rho}
-
-
 @claim("paper.eq_u_dilation_argument", where="eq:u, eq:lyapunov_decay",
         statement="eq:u as printed, u = K0 x + ||x||_d^{1+mu} K d(-ln ||x||) x with the Euclidean ||x|| inside the "
                   "dilation, gives d/dt ||x||_d <= -rho ||x||_d^{1+mu} (eq:lyapunov_decay) under the hypotheses of "
@@ -148,7 +176,7 @@ def eq_u_dilation_argument() -> Result:
     ev: dict[str, Any] = {"tolerance": DECAY_RTOL}
     proof_ok, literal_ok = True, True
     for label, d, j in sampled_modes():
-        proof, literal = _decay_violation(d, j, law="proof"), _decay_violation(d, j, law="literal")
+        proof, literal = decay_violation(d, j, law="proof"), decay_violation(d, j, law="literal")
         ev[label] = {"proof_law": proof, "literal_law": literal}
         proof_ok &= proof["holds"]
         literal_ok &= literal["holds"]
@@ -195,6 +223,7 @@ SIGN_FLIP_MODES = (([[0, 1], [0, 0]], [[0], [1]]), ([[0, -1], [0, 0]], [[0], [1]
 
 
 @claim("paper.thm1_lmi_feasible_by_controllability", where="Proof of Theorem 1, item 2)",
+       covers=("theorem:free_disturbances", "eq:homogeneous_identitiesf"),
         statement="Controllability of each pair (A_sigma, B_sigma) implies the feasibility of the matrix inequalities "
                   "eq:homogeneous_identitiesf (one X for all modes) for any given K_{0,sigma}.",
         method="Counterexample search on a two-mode system with x1' = +x2 in mode 1 and x1' = -x2 in mode 2, "

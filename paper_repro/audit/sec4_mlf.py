@@ -7,7 +7,9 @@ Theorem thm:disturbances2 (eq:dis_con_MLF, eq:MDT2, eq:ADT2).
 
 from __future__ import annotations
 
+import functools
 import math
+import re
 from typing import Any
 
 import numpy as np
@@ -16,9 +18,16 @@ import sympy
 
 from ..design import design
 from ..model import SwitchedLinearSystem
+from .common import DECAY_RTOL, decay_violation
+from .coverage import source_text
+from .proofs import proof_claim
 from .registry import Result, claim
+from .testbeds import DEGREES, testbed
 
-__all__ = ["sddt_dwell_time_formula", "adt_gamma_at_mu_zero"]
+__all__ = ["sddt_dwell_time_formula", "adt_gamma_at_mu_zero", "adt2_gamma_at_mu_zero", "mlf_recursions",
+           "mdt_hence_bound", "cdt_FTS_condition", "fixed_time_set", "fixed_time_set_invariance",
+           "sddt_proof_mu_positive_line", "thm_disturbances2_control_law", "thm3_mode_decay", "Vssp_gamma_exists",
+           "ILF_emode_constants"]
 
 
 @claim("paper.sddt_dwell_time_formula", where="cor:sddt (statement and proof)",
@@ -78,6 +87,12 @@ ADT_SWITCHING_PERIOD = 1e-3  # s per mode: tau_d = 1e-3 s in eq:ADT
                "it grows. The evidence also gives the usual reading, gamma = sup V_sigma'/V_sigma (exponent 1), and "
                "the tau_d eq:ADT would then demand.")
 def adt_gamma_at_mu_zero() -> Result:
+    return _adt_counterexample()
+
+
+@functools.cache
+def _adt_counterexample() -> Result:
+    """The evidence of paper.adt_gamma_at_mu_zero (shared with paper.adt2_gamma_at_mu_zero)."""
     system = SwitchedLinearSystem.from_arrays(modes=[(A, B, B) for A, B in ADT_MODES])
     d = design(system, mu=0.0, rho=1.0, lyapunov="multiple", certify=True)
     A_cl = [md.A + md.B @ (md.K0 + md.K) for md in d.modes]
@@ -103,3 +118,132 @@ def adt_gamma_at_mu_zero() -> Result:
     ev["consequence"] = ("the switched closed loop grows under a signal that meets eq:ADT as printed; under the usual "
                          "reading of gamma the signal would violate eq:ADT" if grows else "no growth found")
     return Result(("fails" if grows and d.verified and all(ev["each_mode_hurwitz"]) else "holds"), ev)
+
+
+@claim("paper.adt2_gamma_at_mu_zero", where="eq:ADT2, thm:disturbances2",
+       statement="For mu = 0, a switching signal meeting the average dwell time eq:ADT2, tau_d > ln(gamma)/eta_min, "
+                 "makes the origin of the disturbed closed loop globally uniformly exponentially stable.",
+       method="omega = 0 meets eq:dis_con_MLF for every kappa_sigma in (0, rho_sigma), so thm:disturbances2 covers "
+              "the undisturbed closed loop with eta_sigma = rho_sigma - kappa_sigma; at mu = 0 eq:Vssp again admits "
+              "every gamma > 1, so eq:ADT2 admits every tau_d > 0, and the counterexample of "
+              "paper.adt_gamma_at_mu_zero (its evidence repeated here) applies unchanged. Verdict: that claim's.")
+def adt2_gamma_at_mu_zero() -> Result:
+    base = _adt_counterexample()
+    return Result(base.verdict, {**base.evidence, "disturbance": "omega = 0 (meets eq:dis_con_MLF for every kappa)"})
+
+
+# --- the proof of Theorem 3 and of cor:sddt, unrolled by sympy ------------------------------------------
+_MLF = "mlf_dwell_time"
+
+
+@proof_claim("paper.mlf_recursions", _MLF, where="theorem:free_disturbances_MLF (proof), eq:mdt",
+             covers=("eq:close_loop_dewelltime", "eq:u_M", "eq:ILF_Dynamics"),
+             statement="The proof's recursions over the switching instants (mu < 0 and mu > 0) follow from "
+                       "eq:ILF_Dynamics and eq:Vssp, and their general lines are valid bounds; the geometric sum "
+                       "is (gamma - gamma^{1-k})/(gamma - 1); eq:close_loop_dewelltime is eq:u_M in "
+                       "eq:switched_linear.",
+             compare=("mu_positive_general_line",))
+def mlf_recursions() -> Result:
+    """The recursions of the proof of Theorem 3."""
+
+
+@proof_claim("paper.mdt_hence_bound", _MLF, where="theorem:free_disturbances_MLF (proof, mu < 0), eq:mdt",
+             statement="For mu < 0: V_{sigma_{k-1}}(t_k)^{-mu} <= gamma^{k-1} (V0^{-mu} + mu rho_min tau "
+                       "gamma/(gamma - 1)) (the line after the geometric sum).",
+             compare=("mdt_hence",))
+def mdt_hence_bound() -> Result:
+    """The 'Hence' bound of the mu < 0 case."""
+
+
+@proof_claim("paper.cdt_FTS_condition", _MLF, where="eq:cdt_FTS",
+             statement="Finite-time convergence is guaranteed if V0^{-mu} + mu rho_min gamma tau/(gamma - 1) <= 0, "
+                       "i.e. tau >= -(gamma - 1) V0^{-mu}/(mu gamma rho_min).",
+             compare=("cdt_FTS_strict",))
+def cdt_FTS_condition() -> Result:
+    """eq:cdt_FTS: its algebra and its boundary case."""
+
+
+@proof_claim("paper.fixed_time_set", _MLF, where="theorem:free_disturbances_MLF (proof, mu > 0)",
+             statement="For mu > 0 and any initial condition, V_{sigma_0}(t_1) <= (mu rho_min tau gamma/(gamma - "
+                       "1))^{-1/mu}: the set the closed loop converges to in fixed time.",
+             compare=("fixed_time_set_t1",))
+def fixed_time_set() -> Result:
+    """The fixed-time set of the mu > 0 case."""
+
+
+@proof_claim("paper.fixed_time_set_invariance", _MLF, where="theorem:free_disturbances_MLF (proof, mu > 0)",
+             statement="For mu > 0 the proof shows that the closed loop is globally fixed-time converging to that set "
+                       "(it reaches the set and stays in it).",
+             compare=("fixed_time_set_invariance",))
+def fixed_time_set_invariance() -> Result:
+    """Whether the mu > 0 argument keeps the state in the set."""
+
+
+@proof_claim("paper.sddt_proof_mu_positive_line", _MLF, where="cor:sddt (proof, mu > 0)",
+             statement="The first inequality chain of the mu > 0 case of cor:sddt's proof holds as printed.",
+             compare=("sddt_mu_positive_line",))
+def sddt_proof_mu_positive_line() -> Result:
+    """A line of the proof of cor:sddt."""
+
+
+@claim("paper.thm_disturbances2_control_law", where="thm:disturbances2", covers=("eq:u", "eq:u_M"),
+       statement="thm:disturbances2 states its conclusion for the closed loop of the mode-dependent law eq:u_M, "
+                 "whose norms ||x||_{d,sigma} its condition eq:dis_con_MLF and its proof use.",
+       method="The theorem's text in the LaTeX source (paper_repro.audit.coverage.source_text): the equation it "
+              "cites for the closed loop ('(eq:switched_linear),(eq:u)'), against the mode-dependent norm "
+              "||x||_{d,sigma} of eq:dis_con_MLF and of the proof (eq:u_M's). Verdict: fails if it cites eq:u "
+              "and not eq:u_M.")
+def thm_disturbances2_control_law() -> Result:
+    text = source_text()
+    start = text.index(r"\label{thm:disturbances2}")
+    body = text[start:text.index(r"\end{theorem}", start)]
+    cited = sorted(set(re.findall(r"\\(?:eq)?ref\{(eq:u(?:_M)?)\}", body)))
+    line = text.count("\n", 0, start + body.index("eq:u}")) + 1 if "eq:u}" in body else None
+    mode_norm = r"\|x\|_{\ds,\sigma}" in body
+    ev = {"laws_cited_in_theorem": cited, "line_citing_eq_u": line, "uses_mode_dependent_norm": mode_norm,
+          "consequence": "eq:u is Theorem 1's law (one common P); the theorem needs eq:u_M (P_sigma per mode)"}
+    return Result("fails" if cited == ["eq:u"] and mode_norm else "holds", ev)
+
+
+
+# --- Theorem 3's constants and per-mode decay on the testbed designs ------------------------------------
+@claim("paper.thm3_mode_decay", where="eq:ILF_Dynamics", covers=("theorem:free_disturbances_MLF", "eq:MLF_LMI"),
+       statement="Along the flow of each mode, the mode-dependent design of Theorem 3 gives dV_sigma/dt <= "
+                 "-rho_sigma V_sigma^{1+mu} for all x != 0.",
+       method="On testbeds.THM3_MODES (designs solving eq:MLF_LMI, mu = -1/2 and 1/2, verified and certified): "
+              "common.decay_violation on 2000 seeded states x = d(s) z per mode, s uniform on [-4, 4], for the "
+              "law eq:u_M; relative tolerance common.DECAY_RTOL. Verdict: holds if every mode meets it.")
+def thm3_mode_decay() -> Result:
+    ev, ok = {}, True
+    for mu in DEGREES:
+        bed = testbed("multiple", mu)
+        for j in range(bed.system.N):
+            r = decay_violation(bed.design, j, law="proof")
+            ev[f"mu={mu:g}.mode{j + 1}"] = r
+            ok &= r["holds"]
+    return Result("holds" if ok else "fails", {"tolerance": DECAY_RTOL, **ev})
+
+
+@claim("paper.Vssp_gamma_exists", where="eq:Vssp", covers=("theorem:free_disturbances_MLF",),
+       statement="For mu != 0 there is gamma > 1 (finite) with V_{sigma'}^{|mu|} <= gamma V_sigma^{|mu|} for all x "
+                 "and modes, since every V_sigma is d-homogeneous of degree 1.",
+       method="analysis.jump_bound on the designs of testbeds.THM3_MODES at mu = -1/2 and 1/2 (sup of V_j over the "
+              "unit sphere of V_i, seeded sampling and local refinement: a value attained, a lower estimate of the "
+              "sup). Verdict: holds if finite for both.")
+def Vssp_gamma_exists() -> Result:
+    ev = {f"mu={mu:g}": {"gamma": testbed("multiple", mu).jump.gamma,
+                         "ratio_sup_V_j_over_V_i": testbed("multiple", mu).jump.ratio_sup} for mu in DEGREES}
+    finite = all(np.isfinite(v["gamma"]) and v["gamma"] >= 1 for v in ev.values())
+    return Result("holds" if finite else "fails", ev)
+
+
+@claim("paper.ILF_emode_constants", where="eq:ILF_emode", covers=("cor:sddt",),
+       statement="There are 0 < c1 <= c2 < oo with c1 ||x||_d <= V_sigma(x) <= c2 ||x||_d for all x and modes.",
+       method="analysis.norm_equivalence on the designs of testbeds.THM3_MODES at mu = -1/2 and 1/2, reference "
+              "||.||_d = mode 1's norm (the paper does not say which ||.||_d it means). Verdict: holds if 0 < c1 "
+              "<= c2 < oo for both.")
+def ILF_emode_constants() -> Result:
+    ev = {f"mu={mu:g}": {"c1": testbed("multiple", mu).equivalence.c1, "c2": testbed("multiple", mu).equivalence.c2}
+          for mu in DEGREES}
+    ok = all(0 < v["c1"] <= v["c2"] < np.inf for v in ev.values())
+    return Result("holds" if ok else "fails", {**ev, "reference": "mode 1's norm ||.||_{d,1}"})

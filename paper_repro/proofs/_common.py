@@ -58,13 +58,19 @@ class Check:
 
 @dataclass(frozen=True)
 class PaperComparison:
-    """A formula as printed in the paper against the one the script derives."""
+    """A formula as printed in the paper against the one the script derives.
+
+    ``printed_latex`` / ``derived_latex`` (optional): both in LaTeX, the derived one from
+    ``sympy.latex`` where it is a formula; the audit's errata (``paper_repro.audit.errata``) quote them.
+    """
 
     key: str
     printed: str
     derived: str
     matches: bool
     note: str = ""
+    printed_latex: str = ""
+    derived_latex: str = ""
 
 
 @dataclass(frozen=True)
@@ -100,6 +106,10 @@ class Report:
             out[f"printed_{p.key}_matches"] = str(p.matches)
             if p.note:
                 out[f"note_{p.key}"] = p.note
+            if p.printed_latex:
+                out[f"latex_printed_{p.key}"] = p.printed_latex
+            if p.derived_latex:
+                out[f"latex_derived_{p.key}"] = p.derived_latex
         out.update({f"note_{k}": v for k, v in self.notes.items()})
         return out
 

@@ -103,7 +103,9 @@ def paper_comparisons() -> list[PaperComparison]:
     out.append(PaperComparison(
         "statement_Gd_B", "G_sigma B_sigma = B_sigma (eq:homogeneous_identities)", "G_d B_sigma = B_sigma",
         False, "notational slip: the generator is printed with subscript sigma (G_sigma is never defined); "
-               "the identity proved is Gd B = B"))
+               "the identity proved is Gd B = B",
+        printed_latex=r"\mathbf{G}_\sigma B_\sigma = B_\sigma",
+        derived_latex=r"\mathbf{G}_{\mathbf{d}} B_\sigma = B_\sigma"))
     return out
 
 

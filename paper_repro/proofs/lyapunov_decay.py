@@ -91,12 +91,20 @@ def paper_comparisons() -> list[PaperComparison]:
                         "x' = A0 x + ||x||^(1+mu) B K d(-ln||x||_d) x (Euclidean norm, proof of Theorem 1)",
                         f"needs ||x||_d^(1+mu); with ||x|| = E the residual is {euclid}", euclid == 0,
                         "typo: the proof's intermediate line writes the Euclidean norm; the next line (and the "
-                        "result) use ||x||_d^(1+mu)"),
+                        "result) use ||x||_d^(1+mu)",
+                        printed_latex=r"\dot x = A_{0,\sigma} x + \|x\|^{1+\mu} B_\sigma K_\sigma "
+                                      r"\mathbf{d}(-\ln \|x\|_{\mathbf{d}}) x",
+                        derived_latex=r"\dot x = A_{0,\sigma} x + \|x\|_{\mathbf{d}}^{1+\mu} B_\sigma K_\sigma "
+                                      r"\mathbf{d}(-\ln \|x\|_{\mathbf{d}}) x"),
         PaperComparison("control_law_eq_u", "u = K0 x + ||x||_d^(1+mu) K d(-ln||x||) x (eq:u, Euclidean norm inside d)",
                         f"the proof needs d(-ln||x||_d); with d(-ln||x||) = DE the residual is {printed_u}",
                         printed_u == 0,
                         "eq:u prints d(-ln||x||); the proof (pi_d(x) = d(-ln||x||_d) x) and Theorem 3's eq:u_M "
-                        "need the homogeneous norm"),
+                        "need the homogeneous norm",
+                        printed_latex=r"u(x) = K_{0,\sigma} x + \|x\|_{\mathbf{d}}^{1+\mu} K_\sigma "
+                                      r"\mathbf{d}(-\ln \|x\|) x",
+                        derived_latex=r"u(x) = K_{0,\sigma} x + \|x\|_{\mathbf{d}}^{1+\mu} K_\sigma "
+                                      r"\mathbf{d}(-\ln \|x\|_{\mathbf{d}}) x"),
     ]
 
 

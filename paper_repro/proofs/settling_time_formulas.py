@@ -116,19 +116,26 @@ def paper_comparisons(T_fts: sp.Expr, T_uniform: sp.Expr, slack: sp.Expr) -> lis
                         nfx_diff == 0,
                         f"printed minus derived = {nfx_diff}: equal only for r = 1, conservative for r > 1, "
                         f"false for r < 1 (mu = rho = 1, r = 1/2, ||x0||_d = 100: ||x(1)||_d = {v_at_printed} "
-                        f"> 1/2)"),
+                        f"> 1/2)",
+                        printed_latex=r"\| x(t) \|_{\mathbf{d}} \leq r, \quad \forall t \geq \frac{1}{\mu \rho}",
+                        derived_latex=r"\| x(t) \|_{\mathbf{d}} \leq r, \quad \forall t \geq " + sp.latex(T_uniform)),
         PaperComparison("proof_inequality", "||x(t)||_d^(-mu) <= ||x0||_d^(-mu) + mu rho t (proof of Theorem 1, "
                         "all mu != 0)", "<= for mu < 0, >= for mu > 0 (slack term of d/dt v^(-mu) is "
                         f"{slack}, positive for mu > 0: {slack_sign_mu_pos})", not slack_sign_mu_pos,
                         "the printed direction is right for mu < 0 only; for mu > 0 the bound reverses "
-                        "(which is what the nearly fixed-time estimate needs)"),
+                        "(which is what the nearly fixed-time estimate needs)",
+                        printed_latex=r"\|x(t)\|_d^{-\mu} \leq \|x_0\|_d^{-\mu} + \mu \rho t",
+                        derived_latex=r"\|x(t)\|_d^{-\mu} \leq \|x_0\|_d^{-\mu} + \mu \rho t \ (\mu < 0), \qquad "
+                                      r"\|x(t)\|_d^{-\mu} \geq \|x_0\|_d^{-\mu} + \mu \rho t \ (\mu > 0)"),
         PaperComparison("secIIIA_finite_time", "T(x0) <= V0^(1-alpha)/(kappa (1-alpha))",
                         f"T(x0) <= {derived_ft}", sp.simplify(printed_ft - derived_ft) == 0),
         PaperComparison("secIIIA_fixed_time", "T_max = iota^(alpha-1)/(rho (alpha-1))",
                         f"T_max = {derived_fxt}",
                         sp.simplify(printed_fxt - derived_fxt) == 0,
                         "two slips: the exponent must be 1 - alpha (not alpha - 1) and the constant kappa "
-                        "(rho is not defined in that theorem); with rho = kappa they agree only for iota = 1"),
+                        "(rho is not defined in that theorem); with rho = kappa they agree only for iota = 1",
+                        printed_latex=r"T_{\max} = \frac{1}{\rho(\alpha-1)} \iota^{\alpha-1}",
+                        derived_latex=r"T_{\max} = " + sp.latex(derived_fxt)),
     ]
 
 

@@ -1,0 +1,166 @@
+"""Verdicts on simulated runs, by the paper's own criteria, and how they combine over signals.
+
+A run is a :class:`paper_repro.results.SimulationResult` with V = V_sigma(t)(x(t)), the active mode's
+homogeneous norm. The criteria (each returns a :class:`RunVerdict`: True / False / None = not
+decided on this record, with its evidence):
+
+- :func:`finite_time` (mu < 0): the state reaches the numerical floor V <= f V0 at a finite time;
+  "fails" only where the paper's bound eq:finite_time_stability, V0^{-mu}/(-mu rho), has passed
+  within the record without it. Judged at every floor of ``scenarios.FLOOR_FRACTIONS`` (our
+  threshold, halved and doubled); a verdict that changes with the floor is reported as such.
+- :func:`fixed_time_envelope` (mu > 0): V(t) <= (mu rho t)^{-1/mu} at every sample t > 0, the
+  uniform envelope of eq:lyapunov_decay (whatever V0), within ``ENVELOPE_RTOL``.
+- :func:`at_origin_under_disturbance`: what "stabilization" means under a disturbance, x(t) = 0 (to
+  the floor) for all late t: the largest V over the last fraction w of the horizon against f V0, for
+  every floor f and w in ``RESIDUAL_WINDOWS``.
+- :func:`settling_bound` (mu < 0): the time to each floor against eq:finite_time_stability's bound
+  to that level (analysis' check_settling); :func:`printed_nfxts` (mu > 0): V <= r on the record from
+  t = 1/(mu rho) on, for the levels r of ``NFXTS_LEVELS``.
+
+A run stopped by a cap (steps, wall time) is never judged past its end, and says so.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from .. import scenarios
+from ..analysis import check_decay, check_settling, fixed_time_to_level, printed_nfxts_time, settling_time
+from .common import sim
+
+__all__ = ["ENVELOPE_RTOL", "RESIDUAL_WINDOWS", "NFXTS_LEVELS", "RunVerdict", "facts", "finite_time",
+           "fixed_time_envelope", "at_origin_under_disturbance", "settling_bound", "printed_nfxts",
+           "segment_decay", "strictly_increasing", "verdict_word"]
+
+#: Relative slack of the envelope test: the runs are integrated at rtol = scenarios.RTOL (1e-8), whose
+#: accumulated relative error over a few thousand steps stays below 1e-6.
+ENVELOPE_RTOL = 1e-6
+#: Fractions of the horizon over which the disturbed residual is measured (0.2, halved and doubled).
+RESIDUAL_WINDOWS = (0.1, 0.2, 0.4)
+#: Levels r of eq:nearly_fixed_time_stability: r = 1, where the printed time 1/(mu rho) equals the
+#: derived r^{-mu}/(mu rho), and r = 0.1 (with 0.05 and 0.2, halved and doubled), where it does not.
+NFXTS_LEVELS = (1.0, 0.05, 0.1, 0.2)
+#: A sample counts as at the floor when V <= f V0 (1 + FLOOR_RTOL): the undisturbed runs stop at the
+#: smallest floor, located by root finding on the step's dense output (V there is the floor to ~1e-9).
+FLOOR_RTOL = 1e-6
+_CAPS = ("max_steps", "max_wall_time", "max_switches", "zeno", "solver_failure")
+
+
+@dataclass(frozen=True)
+class RunVerdict:
+    """A criterion on one run: ``holds`` True / False / None (not decided on this record)."""
+
+    holds: bool | None
+    evidence: dict[str, Any]
+
+
+def verdict_word(holds: bool | None | str) -> str:
+    """holds / fails / not-checkable (None) / ambiguous (a verdict that changed with our threshold)."""
+    return holds if isinstance(holds, str) else {True: "holds", False: "fails", None: "not-checkable"}[holds]
+
+
+def _common(values: list[bool | None]) -> bool | None | str:
+    """The common value of the per-threshold verdicts, or 'ambiguous' when they differ."""
+    return values[0] if len(set(values)) == 1 else "ambiguous"
+
+
+def strictly_increasing(t: np.ndarray, *arrays: np.ndarray) -> tuple[np.ndarray, ...]:
+    """Drop all but the last sample of each repeated time (a switch is recorded twice: old, new mode)."""
+    keep = np.concatenate([t[1:] > t[:-1], [True]])
+    return (t[keep],) + tuple(a[keep] for a in arrays)
+
+
+def facts(res) -> dict[str, Any]:
+    """How the run went: end time, stop reason, whether a cap stopped it, steps, method."""
+    return {"t_end": sim(res.t[-1]), "stop_reason": res.stop_reason, "capped": res.stop_reason in _CAPS,
+            "n_steps": int(res.n_steps), "method": res.method}
+
+
+def finite_time(res, *, mu: float, rho: float, bound_applies: bool) -> RunVerdict:
+    """mu < 0: the first time V <= f V0 for every floor f; see the module docstring."""
+    t, V = strictly_increasing(res.t, res.V)
+    V0 = float(V[0])
+    bound = float(settling_time(V0, mu=mu, rho=rho))
+    ev: dict[str, Any] = {**facts(res), "V0": sim(V0), "bound_eq_finite_time_stability": sim(bound),
+                          "bound_applies": bound_applies}
+    values = []
+    for f in scenarios.FLOOR_FRACTIONS:
+        hit = np.flatnonzero(V <= f * V0 * (1 + FLOOR_RTOL))
+        if hit.size:
+            values.append(True)
+        else:
+            values.append(False if bound_applies and t[-1] >= bound and not ev["capped"] else None)
+        ev[f"time_to_floor_{f:g}_V0"] = sim(float(t[hit[0]])) if hit.size else None
+    ev["V_end_over_V0"] = sim(float(V[-1]) / V0)
+    return RunVerdict(_common(values), ev)
+
+
+def fixed_time_envelope(res, *, mu: float, rho: float) -> RunVerdict:
+    """mu > 0: V(t) <= (1 + ENVELOPE_RTOL) (mu rho t)^{-1/mu} at every sample t > 0."""
+    t, V = strictly_increasing(res.t, res.V)
+    pos = t > 0
+    env = (mu * rho * t[pos]) ** (-1.0 / mu)
+    ratio = V[pos] / env
+    w = int(np.argmax(ratio))
+    ok = bool(ratio[w] <= 1 + ENVELOPE_RTOL)
+    ev = {**facts(res), "max_V_over_envelope": sim(float(ratio[w])), "at_time": sim(float(t[pos][w])),
+          "envelope": "(mu rho_min t)^(-1/mu)", "rtol": ENVELOPE_RTOL}
+    return RunVerdict(True if ok and not ev["capped"] else (False if not ok else None), ev)
+
+
+def at_origin_under_disturbance(res, *, horizon: float, V0: float) -> RunVerdict:
+    """max V over the last fraction w of the horizon <= f V0, for every floor f and window w."""
+    ev: dict[str, Any] = facts(res)
+    if res.t[-1] < horizon:
+        return RunVerdict(None, {**ev, "note": "the run ended before the horizon: no residual"})
+    values = []
+    for w in RESIDUAL_WINDOWS:
+        level = float(res.V[res.t >= (1 - w) * horizon].max())
+        ev[f"max_V_last_{w:.0%}_over_V0"] = sim(level / V0)
+        values += [level <= f * V0 for f in scenarios.FLOOR_FRACTIONS]
+    ev["final_norm_x"] = sim(float(np.linalg.norm(res.x[-1])))
+    return RunVerdict(_common(values), ev)
+
+
+def settling_bound(res, *, mu: float, rho: float) -> RunVerdict:
+    """mu < 0: check_settling at every floor (time to f V0 against (f V0)^{-mu} - V0^{-mu})/(mu rho))."""
+    t, V = strictly_increasing(res.t, res.V)
+    V0 = float(V[0])
+    ev: dict[str, Any] = {**facts(res), "V0": sim(V0), "bound_to_zero": sim(float(settling_time(V0, mu=mu, rho=rho)))}
+    values = []
+    for f in scenarios.FLOOR_FRACTIONS:
+        s = check_settling(t, V, mu=mu, rho=rho, threshold=f * V0 * (1 + FLOOR_RTOL))
+        holds = None if s.holds is False and ev["capped"] and not np.isfinite(s.measured) else s.holds
+        values.append(holds)
+        ev[f"floor_{f:g}_V0"] = {"measured": sim(s.measured) if np.isfinite(s.measured) else None,
+                                 "bound": sim(s.bound), "within_bound": holds}
+    return RunVerdict(_common(values), ev)
+
+
+def printed_nfxts(res, *, mu: float, rho: float) -> RunVerdict:
+    """mu > 0: for each r of NFXTS_LEVELS, V <= r on the record from t = 1/(mu rho) on."""
+    t, V = strictly_increasing(res.t, res.V)
+    printed = float(printed_nfxts_time(mu=mu, rho=rho))
+    ev: dict[str, Any] = {**facts(res), "printed_time_1_over_mu_rho": sim(printed)}
+    values = []
+    for r in NFXTS_LEVELS:
+        late = t >= printed
+        holds = None if t[-1] < printed else bool(np.all(V[late] <= r))
+        above = np.flatnonzero(V > r)
+        enter = 0.0 if above.size == 0 else (float(t[above[-1] + 1]) if above[-1] + 1 < t.size else None)
+        values.append(holds)
+        ev[f"r={r:g}"] = {"measured_time_V_stays_below_r": sim(enter), "printed_claim_holds_on_record": holds,
+                          "derived_uniform_time": sim(float(fixed_time_to_level(r, mu=mu, rho=rho)))}
+    verdict = False if False in values else (None if None in values else True)
+    return RunVerdict(verdict, ev)
+
+
+def segment_decay(res, *, mu: float, rho: float) -> dict[str, Any]:
+    """eq:lyapunov_decay restarted at each switch (analysis.check_decay with sigma): the per-mode
+    statement eq:ILF_Dynamics, all a mode-dependent V_sigma can give."""
+    c = check_decay(res.t, res.V, mu=mu, rho=rho, sigma=res.sigma)
+    return {"segments": c.n_segments, "holds_on_every_segment": c.holds, "max_excess": sim(c.max_excess),
+            "at_time": sim(c.max_excess_time), "rtol": c.rtol, "atol": c.atol}
