@@ -15,11 +15,12 @@ import scipy.linalg
 from numpy.typing import NDArray
 
 from .closed_loop import (
-    Controller, Plant, evaluate_along, lyapunov_grouped, settle_thresholds, stacked_plant, validated_omega,
+    Controller, as_system, evaluate_along, lyapunov_grouped, settle_thresholds, validated_omega,
     validated_setup,
 )
 from .errors import ModelError
 from .model import SwitchedLinearSystem
+from .progress import progress
 from .results import BatchResult, SimulationResult, StopReason
 from .signals import TimeSwitching, checked_signal, positive_time
 
@@ -41,11 +42,11 @@ class ZeroOrderHold:
 
 def zoh_matrices(system: SwitchedLinearSystem | Sequence[Any], *, h: float) -> ZeroOrderHold:
     """The :class:`ZeroOrderHold` of every mode at step h: one stacked matrix exponential."""
-    plant = system if isinstance(system, Plant) else stacked_plant(system)
+    plant = as_system(system)
     h = positive_time(h, name="the step h")
     N, n, m, p = plant.N, plant.n, plant.m, plant.p
     M = np.zeros((N, n + m + p, n + m + p))
-    M[:, :n, :n], M[:, :n, n:n + m], M[:, :n, n + m:] = plant.A, plant.B, plant.E
+    M[:, :n, :n], M[:, :n, n:n + m], M[:, :n, n + m:] = plant.stacked_A, plant.stacked_B, plant.stacked_E
     F = scipy.linalg.expm(h * M)
     return ZeroOrderHold(h=h, Phi=F[:, :n, :n], Gamma_u=F[:, :n, n:n + m], Gamma_w=F[:, :n, n + m:])
 
@@ -74,8 +75,8 @@ class _March:
 
 
 def _march(
-    plant: Plant, controller: Any, X0: NDArray, modes: NDArray, *, zoh: ZeroOrderHold, scheme: str,
-    omega: Callable | None, threshold: NDArray, on_settle: str, record_every: int,
+    plant: SwitchedLinearSystem, controller: Any, X0: NDArray, modes: NDArray, *, zoh: ZeroOrderHold, scheme: str,
+    omega: Callable | None, threshold: NDArray, on_settle: str, record_every: int, bar: Any = None,
 ) -> _March:
     """The sampled-data loop over k, vectorized over the B trajectories: ``modes`` (B, n_steps+1) is
     sigma_b(t_k) for k = 0..n_steps; samples every ``record_every`` steps and at k = n_steps."""
@@ -92,6 +93,8 @@ def _march(
     r = 0
     last = n_steps
     for k in range(n_steps + 1):
+        if bar is not None:
+            bar.update()
         sig = modes[:, k]
         V = lyapunov_grouped(controller, x, sig, plant.N)
         new = np.isnan(settled_at) & (V <= threshold)
@@ -102,7 +105,7 @@ def _march(
             u = np.asarray(controller(x, sig), dtype=float).reshape(B, plant.m)
         else:
             G = _frozen_gain(controller, x, sig)
-            M = eye - h * (plant.A[sig] + plant.B[sig] @ G)
+            M = eye - h * (plant.stacked_A[sig] + plant.stacked_B[sig] @ G)
             u = np.einsum("bij,bj->bi", G, np.linalg.solve(M, x[..., None])[..., 0])
         stop = on_settle == "stop" and not np.any(np.isnan(settled_at))
         if r < R and (rec[r] == k or stop):
@@ -175,7 +178,7 @@ def simulate_sampled(
     the state from the first sample with V <= threshold) or "stop" (end there).
     """
     start = time.perf_counter()
-    plant = stacked_plant(system)
+    plant = as_system(system)
     x0, t_final = validated_setup(plant, controller, x0, t_final)
     omega = validated_omega(omega, plant, x0)
     signal = checked_signal(switching, plant.N)
@@ -235,7 +238,7 @@ def simulate_batch(
     default. Samples every ``record_every`` steps (default: about 1000 samples in all).
     """
     start = time.perf_counter()
-    plant = stacked_plant(system)
+    plant = as_system(system)
     try:
         X0 = np.asarray(x0, dtype=float)
     except (TypeError, ValueError) as exc:
@@ -262,8 +265,9 @@ def simulate_batch(
     every = max(1, math.ceil(n_steps / 1000)) if record_every is None else int(record_every)
     if every < 1:
         raise ModelError(f"record_every must be >= 1, got {record_every}")
-    run = _march(plant, controller, X0, modes, zoh=zoh, scheme=scheme, omega=omega, threshold=threshold,
-                 on_settle=on_settle, record_every=every)
+    with progress(total=n_steps + 1, desc="batch", unit="step") as bar:  # on a terminal's stderr only
+        run = _march(plant, controller, X0, modes, zoh=zoh, scheme=scheme, omega=omega, threshold=threshold,
+                     on_settle=on_settle, record_every=every, bar=bar)
     return BatchResult(
         t=run.t, x=run.x, u=run.u, sigma=run.sigma, V=run.V, x_final=run.x[:, -1], V_final=run.V[:, -1],
         settled_at=run.settled_at, settle_threshold=threshold, scheme=scheme, step=zoh.h, n_steps=run.n_steps,

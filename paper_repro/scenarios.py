@@ -49,6 +49,7 @@ from .model import SwitchedLinearSystem
 from .results import SimulationResult
 from .signals import PeriodicSwitching, RandomDwellSwitching, SwitchingTable, TimeSwitching
 from .simulate import simulate
+from .tolerances import EIGENVALUE_ZERO_RTOL
 
 __all__ = ["SWITCHING_PERIOD", "PERIODS", "RANDOM_MIN_DWELL", "RANDOM_SEEDS", "HORIZON", "MIN_GD_EIG",
            "FLOOR_FRACTIONS", "Signal", "signal_family", "dwell_family", "switching_signal", "Variant",
@@ -205,9 +206,9 @@ def _nearest_mu(system: SwitchedLinearSystem, mu: float) -> float:
     lo, hi = -np.inf, np.inf
     for sol in solve_per_mode(system):
         for a in np.linalg.eigvals(np.array(sol.exact.G0.tolist(), dtype=float)).real:
-            if a < -1e-12:
+            if a < -EIGENVALUE_ZERO_RTOL:
                 hi = min(hi, (1 - MIN_GD_EIG) / -a)
-            elif a > 1e-12:
+            elif a > EIGENVALUE_ZERO_RTOL:
                 lo = max(lo, -(1 - MIN_GD_EIG) / a)
     return float(min(max(mu, lo), hi))
 

@@ -259,7 +259,7 @@ def test_sim_rounding():
 
 
 # --- coverage of the paper: one entry per label of the source ------------------------------------
-SOURCE = ROOT / "paper" / paper.SOURCE_NAME
+SOURCE = ROOT / "paper_repro" / "data" / paper.SOURCE_NAME
 
 
 def test_coverage_has_every_label_of_the_source(fresh):

@@ -18,10 +18,11 @@ import sympy
 from .. import paper, scenarios
 from ..homogeneity import solve_homogeneity, solve_per_mode
 from ..model import SwitchedLinearSystem
+from ..tolerances import DECAY_RTOL
 
 __all__ = ["SIM_DIGITS", "N_STATES", "S_SPAN", "SAMPLE_SEED", "system", "common_solution", "per_mode_solutions",
            "mu_stated", "readings", "rel", "min_eig_sym", "sim", "over_readings", "reading", "lmi_variants", "A0_of",
-           "sample_states", "sampled_modes", "decay_violation", "DECAY_RTOL"]
+           "sample_states", "sampled_modes", "decay_violation"]
 
 #: Simulation-derived evidence is written to 6 significant digits, as every other number
 #: (registry.clean): the runs are deterministic on one machine, so a fresh run reproduces them.
@@ -29,10 +30,6 @@ SIM_DIGITS = 6
 #: Sampled checks of the control law: states x = d(s) z, ||z||_P = 1, s uniform on [-S_SPAN, S_SPAN]
 #: (so ||x||_d = e^s spans e^{+-4}), seeded.
 N_STATES, S_SPAN, SAMPLE_SEED = 2000, 4.0, 0
-#: eq:lyapunov_decay on samples: d/dt ||x||_d + rho ||x||_d^{1+mu} <= DECAY_RTOL rho ||x||_d^{1+mu}.
-#: Float64 error of d/dt ||x||_d (norm and gradient at ~1e-12 relative, A x + B u summed with gains
-#: ~1e3) is below 1e-8; the LMI slack of the designs is ~1e-4 relative, so 1e-6 separates the two.
-DECAY_RTOL = 1e-6
 
 
 @functools.cache
@@ -127,7 +124,8 @@ def sampled_modes():
 
 
 def decay_violation(design, j: int, *, law: str) -> dict[str, Any]:
-    """max over sampled x of (d/dt ||x||_d + rho ||x||_d^{1+mu}) / (rho ||x||_d^{1+mu}) in mode j,
+    """max over sampled x of (d/dt ||x||_d + rho ||x||_d^{1+mu}) / (rho ||x||_d^{1+mu}) in mode j (<= DECAY_RTOL:
+    tolerances.DECAY_RTOL, float64 error of d/dt ||x||_d below 1e-8 with gains ~1e3),
     d/dt ||x||_d = grad ||x||_d (A x + B u(x)), u the law eq:u under the reading ``law``."""
     c, md = design.controller(law=law), design.modes[j]
     rho = float(np.atleast_1d(design.rho)[j])

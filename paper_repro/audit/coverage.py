@@ -1,34 +1,34 @@
 """Coverage of the paper by the audit: one entry per ``\\label`` of the LaTeX source.
 
-The labels are parsed from the source at run time (:func:`source_labels`), never listed by hand;
-each gets the claims that check it (the labels named in a claim's ``where``, plus the ones a claim
-declares with ``covers=``) and a note (:data:`NOTES`): what the claims check, or why nothing is
-checkable (a definition, notation). The source ships inside the package as
-``paper_repro/paper_source.txt`` (a link to ``paper/000_6dec2cb9ccd27045.txt`` in the repository).
+The labels are parsed from the source at run time (:func:`paper_repro.source.labels`, with the
+innermost environment of each, :func:`paper_repro.source.where`), never listed by hand; each gets
+the claims that check it (the labels named in a claim's ``where``, plus the ones a claim declares
+with ``covers=``) and a note (:data:`NOTES`): what the claims check, or why nothing is checkable (a
+definition, notation).
 """
 
 from __future__ import annotations
 
-import importlib.resources
 import re
 from dataclasses import dataclass
 
-from .. import paper
+from .. import source
 from ..errors import AuditError
 
-__all__ = ["Label", "source_text", "source_labels", "coverage", "NOTES", "LABEL_PATTERN", "labels_in"]
+__all__ = ["Label", "source_text", "source_labels", "coverage", "NOTES", "LABEL_PATTERN", "labels_in",
+           "STATEMENT_KINDS"]
 
 #: A label reference as the claims write it in ``where`` (``eq:u``, ``thm:2020``, ``def:ds-homogeneous``).
 LABEL_PATTERN = re.compile(r"\b(?:eq|thm|theorem|lem|lemma|cor|def|fig):[A-Za-z0-9_-]*[A-Za-z0-9]")
-#: Environments that give a label its kind (the innermost one wins).
-_KINDS = ("theorem", "lemma", "corollary", "definition", "remark", "figure", "equation", "align", "gather")
 #: Kinds whose labels must have at least one claim.
 STATEMENT_KINDS = ("theorem", "lemma", "corollary")
+_KEPT = STATEMENT_KINDS + ("definition", "remark", "figure")
 
 
 @dataclass(frozen=True)
 class Label:
-    """A ``\\label`` of the source: its name, the environment it sits in and its 1-based line."""
+    """A ``\\label`` of the source: its name, its kind (theorem, lemma, corollary, definition, remark,
+    figure, or equation for the equation environments) and its 1-based line."""
 
     name: str
     kind: str
@@ -36,36 +36,16 @@ class Label:
 
 
 def source_text() -> str:
-    """The paper's LaTeX source (:data:`paper_repro.paper.SOURCE_NAME`), as shipped with the package.
-
-    Raises
-    ------
-    AuditError
-        When the package was installed without it.
-    """
-    path = importlib.resources.files("paper_repro") / "paper_source.txt"
-    try:
-        return path.read_text(encoding="utf-8")
-    except (FileNotFoundError, NotADirectoryError) as exc:
-        raise AuditError(f"the paper's source ({paper.SOURCE_NAME}) is missing from the package: {exc}") from None
+    """The paper's LaTeX source (shipped with the package, paper_repro/data/)."""
+    return source.read_source()
 
 
-def source_labels(text: str | None = None) -> tuple[Label, ...]:
-    """Every ``\\label{...}`` of the source in order, with the innermost enclosing environment."""
-    text = source_text() if text is None else text
-    token = re.compile(r"\\(begin|end)\{([A-Za-z*]+)\}|\\label\{([^}]+)\}")
-    stack: list[str] = []
+def source_labels() -> tuple[Label, ...]:
+    """Every ``\\label`` of the source in order, with its kind and line."""
     out = []
-    for m in token.finditer(text):
-        if m.group(1) == "begin":
-            stack.append(m.group(2).rstrip("*"))
-        elif m.group(1) == "end":
-            if stack and stack[-1] == m.group(2).rstrip("*"):
-                stack.pop()
-        else:
-            kind = next((env for env in reversed(stack) if env in _KINDS), "text")
-            kind = "equation" if kind in ("align", "gather") else kind
-            out.append(Label(name=m.group(3), kind=kind, line=text.count("\n", 0, m.start()) + 1))
+    for name in source.labels():
+        st = source.where(name)
+        out.append(Label(name=name, kind=st.environment if st.environment in _KEPT else "equation", line=st.line))
     return tuple(out)
 
 

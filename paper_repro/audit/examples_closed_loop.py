@@ -174,14 +174,14 @@ def _bound_statement(k: int) -> str:
 
 def _bound_method(k: int) -> str:
     if _finite_time(k):
-        text = ("analysis.check_settling on V(t) = ||x(t)||_{d,sigma(t)} (the active mode's norm) of the undisturbed "
+        text = ("decay.check_settling on V(t) = ||x(t)||_{d,sigma(t)} (the active mode's norm) of the undisturbed "
                 "run, at each floor f V0 (f = " + ", ".join(f"{f:g}" for f in scenarios.FLOOR_FRACTIONS) + "): the "
                 "first sample with V <= f V0 against the comparison bound to that level, ((f V0)^{-mu} - "
                 "V0^{-mu})/(mu rho); the bound to 0, V0^{-mu}/(-mu rho), is reported too.")
     else:
         text = (f"For r in {list(tr.NFXTS_LEVELS)} (r = 0.1 halved and doubled): whether V(t) = ||x(t)||_{{d,sigma(t)}} "
                 "<= r on the record of the undisturbed run from the printed time 1/(mu rho) on "
-                "(analysis.printed_nfxts_time), with the derived uniform time r^{-mu}/(mu rho); not decided when the "
+                "(bounds.printed_nfxts_time), with the derived uniform time r^{-mu}/(mu rho); not decided when the "
                 "record ends before 1/(mu rho). The claim is for any r: one level that fails fails it.")
     return text + (" For every signal of scenarios.signal_family and every published reading (per signal: the "
                    "readings' common verdict; the claim: the signals' common verdict, else ambiguous). The bound is a "
@@ -189,7 +189,7 @@ def _bound_method(k: int) -> str:
                    + ("differ" if paper.example(k).control_law == "eq:u" else "are mode-dependent in eq:u_M")
                    + f" ({theorem_name(k)}'s hypotheses fail for the printed design, see exK.common_G0_exists), so V "
                    "may jump at switches; the per-mode part (decay of V_sigma on each constant-mode segment, "
-                   "analysis.check_decay with sigma) is reported for each. The re-derived design's numbers are "
+                   "decay.check_decay with sigma) is reported for each. The re-derived design's numbers are "
                    "evidence only, not part of the verdict.")
 
 

@@ -13,7 +13,7 @@ from typing import Any
 import numpy as np
 
 from .. import paper, scenarios
-from ..analysis import DisturbanceClass, kappa_everywhere, kappa_outside, ultimate_bound
+from ..disturbance import DisturbanceClass, kappa_everywhere, kappa_outside, ultimate_bound
 from ..synthesis import largest_rho, verify
 from .common import A0_of, common_solution, lmi_variants, over_readings, reading, readings
 from .registry import Result, claim, example_claim
@@ -113,7 +113,7 @@ def rederived_design(k: int) -> Result:
                                    "x != 0, as the robustness theorem needs.",
                method=lambda k: "For every reading (disturbance channel, prefactor), per mode with the printed P_i and "
                                 "Gd: the disturbance class is the box |omega_j| <= printed amplitude "
-                                "(analysis.DisturbanceClass.box); analysis.kappa_everywhere decides whether sup over "
+                                "(disturbance.DisturbanceClass.box); disturbance.kappa_everywhere decides whether sup over "
                                 f"x != 0 of the ratio in {_dis_label(k)} is finite (proven unbounded as x -> 0 when "
                                 "mu + a > 0, a the monotonicity rate of ||d(s).||_P; exact rate when Gd E = lam E). "
                                 "Practical version, as evidence: kappa_outside(r) at r = ||x0||_{d,i} and the "

@@ -22,6 +22,8 @@ import numpy as np
 import sympy
 
 from ..errors import AuditError, ModelError
+from ..progress import progress
+from ..tolerances import IDENTITY_RTOL
 from .coverage import coverage, labels_in
 
 __all__ = ["SCHEMA", "VERDICTS", "TOL", "Result", "Claim", "AuditReport", "AuditError", "claim", "example_claim",
@@ -30,7 +32,7 @@ __all__ = ["SCHEMA", "VERDICTS", "TOL", "Result", "Claim", "AuditReport", "Audit
 SCHEMA = "paper-repro/audit/1"
 VERDICTS = ("holds", "fails", "ambiguous", "not-checkable")
 #: Equation residuals and identities: relative tolerance (docs/contracts.md, "Conventions").
-TOL = 1e-9
+TOL = IDENTITY_RTOL
 EXAMPLES = (1, 2)
 
 
@@ -211,7 +213,11 @@ def run_audit(*, only: tuple[str, ...] | None = None) -> AuditReport:
     for e in selected:
         if e.prepare is not None:
             e.prepare()
-    claims = tuple(_evaluate(e) for e in selected)
+    with progress(total=len(selected), desc="audit", unit="claim") as bar:  # on a terminal's stderr only
+        claims = []
+        for e in selected:
+            claims.append(_evaluate(e))
+            bar.update()
     if only:
-        return AuditReport(claims=claims)
-    return AuditReport(claims=claims, coverage=tuple(coverage({e.id: e.covers for e in _ordered()})))
+        return AuditReport(claims=tuple(claims))
+    return AuditReport(claims=tuple(claims), coverage=tuple(coverage({e.id: e.covers for e in _ordered()})))

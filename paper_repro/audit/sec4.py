@@ -19,7 +19,8 @@ from ..errors import LMIInfeasibleError
 from ..homogeneity import homogenize, solve_homogeneity
 from ..model import SwitchedLinearSystem, controllability
 from ..synthesis import synthesize
-from .common import DECAY_RTOL, N_STATES, S_SPAN, decay_violation, over_readings, sample_states, sampled_modes
+from ..tolerances import DECAY_RTOL
+from .common import N_STATES, S_SPAN, decay_violation, over_readings, sample_states, sampled_modes
 from .proofs import proof_claim
 from .registry import TOL, Result, claim
 

@@ -39,7 +39,7 @@ __all__ = ["sddt_dwell_time_formula", "adt_gamma_at_mu_zero", "adt2_gamma_at_mu_
                "gamma [c2^{-mu} v^{-mu} + mu rho_min tau] < c1^{-mu} v^{-mu} for mu < 0 and "
                "gamma / (c2^{-mu} v^{-mu} + mu rho_min tau) < c1^{mu} v^{mu} for mu > 0 (both linear in tau), and "
                "compare the bound with the printed one (simplified difference). Verdict: holds if both agree, fails "
-               "otherwise. paper_repro.analysis.state_dependent_dwell_time uses the derived bound and reports the "
+               "otherwise. paper_repro.dwell.state_dependent_dwell_time uses the derived bound and reports the "
                "printed one as tau_printed.")
 def sddt_dwell_time_formula() -> Result:
     c1, c2, g, rho, v, tau = sympy.symbols("c1 c2 gamma rho_min v tau", positive=True)
@@ -227,7 +227,7 @@ def thm3_mode_decay() -> Result:
 @claim("paper.Vssp_gamma_exists", where="eq:Vssp", covers=("theorem:free_disturbances_MLF",),
        statement="For mu != 0 there is gamma > 1 (finite) with V_{sigma'}^{|mu|} <= gamma V_sigma^{|mu|} for all x "
                  "and modes, since every V_sigma is d-homogeneous of degree 1.",
-       method="analysis.jump_bound on the designs of testbeds.THM3_MODES at mu = -1/2 and 1/2 (sup of V_j over the "
+       method="dwell.jump_bound on the designs of testbeds.THM3_MODES at mu = -1/2 and 1/2 (sup of V_j over the "
               "unit sphere of V_i, seeded sampling and local refinement: a value attained, a lower estimate of the "
               "sup). Verdict: holds if finite for both.")
 def Vssp_gamma_exists() -> Result:
@@ -239,7 +239,7 @@ def Vssp_gamma_exists() -> Result:
 
 @claim("paper.ILF_emode_constants", where="eq:ILF_emode", covers=("cor:sddt",),
        statement="There are 0 < c1 <= c2 < oo with c1 ||x||_d <= V_sigma(x) <= c2 ||x||_d for all x and modes.",
-       method="analysis.norm_equivalence on the designs of testbeds.THM3_MODES at mu = -1/2 and 1/2, reference "
+       method="dwell.norm_equivalence on the designs of testbeds.THM3_MODES at mu = -1/2 and 1/2, reference "
               "||.||_d = mode 1's norm (the paper does not say which ||.||_d it means). Verdict: holds if 0 < c1 "
               "<= c2 < oo for both.")
 def ILF_emode_constants() -> Result:

@@ -16,7 +16,9 @@ from typing import Any
 import numpy as np
 
 from .. import scenarios
-from ..analysis import check_decay, minimum_dwell_time, settling_time, state_dependent_dwell_time
+from ..bounds import settling_time
+from ..decay import check_decay
+from ..dwell import minimum_dwell_time, state_dependent_dwell_time
 from ..signals import PeriodicSwitching, RandomDwellSwitching, StateDependentDwellSwitching, SwitchingTable
 from ..simulate import simulate
 from . import trajectories as tr
@@ -72,7 +74,7 @@ def _jobs(bed, x0, t_final: float, switchings, *, settle: bool = True) -> list[d
 
 def _whole_decay(res, mu: float) -> dict[str, Any]:
     """eq:lyapunov_decay integrated over the whole run (one common V: no restart at switches)."""
-    c = check_decay(*tr.strictly_increasing(res.t, res.V), mu=mu, rho=RHO)
+    c = check_decay(res.t, res.V, mu=mu, rho=RHO, sigma=res.sigma, restart_at_switches=False)
     return {"holds": c.holds, "max_excess": sim(c.max_excess), "rtol": c.rtol, "atol": c.atol}
 
 
@@ -84,7 +86,7 @@ def _whole_decay(res, mu: float) -> dict[str, Any]:
                  "asymptotically stable system).",
        method=f"On testbeds.THM1_MODES (a verified, certified common design, rho = {RHO:g}) at mu = "
               f"{', '.join(f'{m:g}' for m in DEGREES)}, from V(x0) in {list(LEVELS)}, for every signal of "
-              f"scenarios.signal_family (arbitrary switching), rtol {RTOL:g}: analysis.check_decay of the whole run "
+              f"scenarios.signal_family (arbitrary switching), rtol {RTOL:g}: decay.check_decay of the whole run "
               "against eq:lyapunov_decay integrated (one V, no restart), and for mu < 0 trajectories.finite_time "
               "with the bound applying (floors 1e-6 V0 halved and doubled; horizon 1.2 x the bound), for mu > 0 "
               "trajectories.fixed_time_envelope (horizon 5 s). Verdict: for_every_signal.")
@@ -147,9 +149,8 @@ def switched_homogeneous_scaling() -> Result:
 
 
 def _at(res, times: np.ndarray) -> np.ndarray:
-    """The states of ``res`` at ``times`` (t_eval points; the last of a repeated time)."""
-    t, x = tr.strictly_increasing(res.t, res.x)
-    return np.array([x[int(np.argmin(np.abs(t - v)))] for v in times])
+    """The states of ``res`` at ``times`` (its t_eval points; x is continuous across a switch)."""
+    return np.array([res.x[int(np.argmin(np.abs(res.t - v)))] for v in times])
 
 
 @claim("paper.thm3_min_dwell_local_fts", where="theorem:free_disturbances_MLF, eq:cdt_FTS",
@@ -157,11 +158,11 @@ def _at(res, times: np.ndarray) -> np.ndarray:
        statement="For mu in [-1, 0), a switching signal whose dwell times are >= tau of eq:cdt_FTS (for the "
                  "initial V0) brings the state of Theorem 3's closed loop to x = 0 in finite time (locally "
                  "finite-time stable).",
-       method=f"On testbeds.THM3_MODES at mu = {DEGREES[0]:g}: gamma of eq:Vssp (analysis.jump_bound), V0 = 1 (mode 1's "
-              f"norm), tau = {DWELL_MARGIN:g} x analysis.minimum_dwell_time; every signal of scenarios.dwell_family "
+       method=f"On testbeds.THM3_MODES at mu = {DEGREES[0]:g}: gamma of eq:Vssp (dwell.jump_bound), V0 = 1 (mode 1's "
+              f"norm), tau = {DWELL_MARGIN:g} x dwell.minimum_dwell_time; every signal of scenarios.dwell_family "
               f"(tau) (each mode alone, periodic tau and 2 tau, random with dwell >= tau), rtol {RTOL:g}: "
               "trajectories.finite_time (floors 1e-6 V0 halved and doubled, horizon 20 tau) and eq:ILF_Dynamics on "
-              "each segment (analysis.check_decay with sigma). Verdict: for_every_signal.")
+              "each segment (decay.check_decay with sigma). Verdict: for_every_signal.")
 def thm3_min_dwell_local_fts() -> Result:
     bed = testbed("multiple", DEGREES[0])
     x0 = unit_state(bed)
@@ -200,7 +201,7 @@ def thm3_fixed_time_attractive() -> Result:
     for level in FIXED_TIME_LEVELS:
         jobs = _jobs(bed, unit_state(bed, level), 10 * tau, [s.switching for s in signals], settle=False)
         for s, res in zip(signals, scenarios.simulate_many(jobs)):
-            t, V = tr.strictly_increasing(res.t, res.V)
+            t, V = tr.record(res)
             late = V[t >= tau]
             ok = bool(late.max() <= radius * (1 + tr.ENVELOPE_RTOL))
             first = res.switch_times[0] if res.switch_times.size else None
@@ -255,7 +256,7 @@ def conclusions_global_dwell() -> Result:
        statement="For mu < 0, switching with the state-dependent dwell time of cor:sddt makes the origin "
                  "finite-time stable.",
        method=f"On testbeds.THM3_MODES at mu = {DEGREES[0]:g}: dwell t_(k+1) - t_k = factor x tau(x(t_k)), tau the "
-              "corollary's dwell time with the 1/rho_min its proof derives (analysis.state_dependent_dwell_time; "
+              "corollary's dwell time with the 1/rho_min its proof derives (dwell.state_dependent_dwell_time; "
               "gamma, c1, c2 of eq:Vssp and eq:ILF_emode, reference norm mode 1's), factor in "
               f"{list(SDDT_FACTORS)}, first mode 1 or 2 (8 signals), from V_1(x0) = 1, rtol {RTOL:g}: "
               "trajectories.finite_time (horizon 50 x the one-mode settling time) and the decrease of the "

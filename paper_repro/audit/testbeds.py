@@ -11,7 +11,7 @@ two small switched systems of our own, both double integrators x1' = c_i x2, x2'
 
 Designs are the package's (paper_repro.design: verified, with exact certificates) at rho = 1 and
 mu = +-1/2; gamma of eq:Vssp and c1, c2 of eq:ILF_emode (reference: mode 1's norm) are computed by
-paper_repro.analysis.
+paper_repro.dwell.
 """
 
 from __future__ import annotations
@@ -21,7 +21,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..analysis import JumpBound, NormEquivalence, jump_bound, norm_equivalence
+from ..dwell import JumpBound, NormEquivalence, jump_bound, norm_equivalence
 from ..design import Design, design
 from ..model import SwitchedLinearSystem
 

@@ -14,7 +14,7 @@ decided on this record, with its evidence):
   the floor) for all late t: the largest V over the last fraction w of the horizon against f V0, for
   every floor f and w in ``RESIDUAL_WINDOWS``.
 - :func:`settling_bound` (mu < 0): the time to each floor against eq:finite_time_stability's bound
-  to that level (analysis' check_settling); :func:`printed_nfxts` (mu > 0): V <= r on the record from
+  to that level (decay.check_settling); :func:`printed_nfxts` (mu > 0): V <= r on the record from
   t = 1/(mu rho) on, for the levels r of ``NFXTS_LEVELS``.
 
 A run stopped by a cap (steps, wall time) is never judged past its end, and says so.
@@ -28,12 +28,13 @@ from typing import Any
 import numpy as np
 
 from .. import scenarios
-from ..analysis import check_decay, check_settling, fixed_time_to_level, printed_nfxts_time, settling_time
+from ..bounds import fixed_time_to_level, printed_nfxts_time, settling_time
+from ..decay import check_decay, check_settling, merge_switch_instants
 from .common import sim
 
 __all__ = ["ENVELOPE_RTOL", "RESIDUAL_WINDOWS", "NFXTS_LEVELS", "RunVerdict", "facts", "finite_time",
            "fixed_time_envelope", "at_origin_under_disturbance", "settling_bound", "printed_nfxts",
-           "segment_decay", "strictly_increasing", "verdict_word"]
+           "segment_decay", "record", "verdict_word"]
 
 #: Relative slack of the envelope test: the runs are integrated at rtol = scenarios.RTOL (1e-8), whose
 #: accumulated relative error over a few thousand steps stays below 1e-6.
@@ -67,10 +68,10 @@ def _common(values: list[bool | None]) -> bool | None | str:
     return values[0] if len(set(values)) == 1 else "ambiguous"
 
 
-def strictly_increasing(t: np.ndarray, *arrays: np.ndarray) -> tuple[np.ndarray, ...]:
-    """Drop all but the last sample of each repeated time (a switch is recorded twice: old, new mode)."""
-    keep = np.concatenate([t[1:] > t[:-1], [True]])
-    return (t[keep],) + tuple(a[keep] for a in arrays)
+def record(res) -> tuple[np.ndarray, np.ndarray]:
+    """(t, V) of a run with each switching instant once, by the package's one rule
+    (decay.merge_switch_instants: the instant keeps its larger V)."""
+    return merge_switch_instants(res.t, res.V, sigma=res.sigma)
 
 
 def facts(res) -> dict[str, Any]:
@@ -81,7 +82,7 @@ def facts(res) -> dict[str, Any]:
 
 def finite_time(res, *, mu: float, rho: float, bound_applies: bool) -> RunVerdict:
     """mu < 0: the first time V <= f V0 for every floor f; see the module docstring."""
-    t, V = strictly_increasing(res.t, res.V)
+    t, V = record(res)
     V0 = float(V[0])
     bound = float(settling_time(V0, mu=mu, rho=rho))
     ev: dict[str, Any] = {**facts(res), "V0": sim(V0), "bound_eq_finite_time_stability": sim(bound),
@@ -100,7 +101,7 @@ def finite_time(res, *, mu: float, rho: float, bound_applies: bool) -> RunVerdic
 
 def fixed_time_envelope(res, *, mu: float, rho: float) -> RunVerdict:
     """mu > 0: V(t) <= (1 + ENVELOPE_RTOL) (mu rho t)^{-1/mu} at every sample t > 0."""
-    t, V = strictly_increasing(res.t, res.V)
+    t, V = record(res)
     pos = t > 0
     env = (mu * rho * t[pos]) ** (-1.0 / mu)
     ratio = V[pos] / env
@@ -127,12 +128,12 @@ def at_origin_under_disturbance(res, *, horizon: float, V0: float) -> RunVerdict
 
 def settling_bound(res, *, mu: float, rho: float) -> RunVerdict:
     """mu < 0: check_settling at every floor (time to f V0 against (f V0)^{-mu} - V0^{-mu})/(mu rho))."""
-    t, V = strictly_increasing(res.t, res.V)
+    t, V = record(res)
     V0 = float(V[0])
     ev: dict[str, Any] = {**facts(res), "V0": sim(V0), "bound_to_zero": sim(float(settling_time(V0, mu=mu, rho=rho)))}
     values = []
     for f in scenarios.FLOOR_FRACTIONS:
-        s = check_settling(t, V, mu=mu, rho=rho, threshold=f * V0 * (1 + FLOOR_RTOL))
+        s = check_settling(res.t, res.V, sigma=res.sigma, mu=mu, rho=rho, threshold=f * V0 * (1 + FLOOR_RTOL))
         holds = None if s.holds is False and ev["capped"] and not np.isfinite(s.measured) else s.holds
         values.append(holds)
         ev[f"floor_{f:g}_V0"] = {"measured": sim(s.measured) if np.isfinite(s.measured) else None,
@@ -142,7 +143,7 @@ def settling_bound(res, *, mu: float, rho: float) -> RunVerdict:
 
 def printed_nfxts(res, *, mu: float, rho: float) -> RunVerdict:
     """mu > 0: for each r of NFXTS_LEVELS, V <= r on the record from t = 1/(mu rho) on."""
-    t, V = strictly_increasing(res.t, res.V)
+    t, V = record(res)
     printed = float(printed_nfxts_time(mu=mu, rho=rho))
     ev: dict[str, Any] = {**facts(res), "printed_time_1_over_mu_rho": sim(printed)}
     values = []
@@ -159,7 +160,7 @@ def printed_nfxts(res, *, mu: float, rho: float) -> RunVerdict:
 
 
 def segment_decay(res, *, mu: float, rho: float) -> dict[str, Any]:
-    """eq:lyapunov_decay restarted at each switch (analysis.check_decay with sigma): the per-mode
+    """eq:lyapunov_decay restarted at each switch (decay.check_decay with sigma): the per-mode
     statement eq:ILF_Dynamics, all a mode-dependent V_sigma can give."""
     c = check_decay(res.t, res.V, mu=mu, rho=rho, sigma=res.sigma)
     return {"segments": c.n_segments, "holds_on_every_segment": c.holds, "max_excess": sim(c.max_excess),
