@@ -23,7 +23,7 @@ test: $(STAMP)
 	MPLBACKEND=Agg $(PY) -m pytest -q
 
 audit: $(STAMP)
-	$(PY) -m paper_repro.cli audit --json figures/audit.json --markdown AUDIT.md
+	$(PY) -m paper_repro.cli audit --json figures/audit.json --markdown AUDIT.md --readme README.md
 
 proofs: $(STAMP)
 	@set -e; for f in paper_repro/proofs/[!_]*.py; do m=$$(basename $$f .py); echo "== $$m"; \

@@ -54,7 +54,7 @@ from .tolerances import EIGENVALUE_ZERO_RTOL
 __all__ = ["SWITCHING_PERIOD", "PERIODS", "RANDOM_MIN_DWELL", "RANDOM_SEEDS", "HORIZON", "MIN_GD_EIG",
            "FLOOR_FRACTIONS", "Signal", "signal_family", "dwell_family", "switching_signal", "Variant",
            "published_variants", "Rederived", "rederived", "rederived_variant", "run", "prefetch", "simulate_many",
-           "settle_level", "disturbance"]
+           "settle_level", "step_cap", "disturbance"]
 
 #: The periodic signal the figures draw (s per mode).
 SWITCHING_PERIOD = 0.5
@@ -74,11 +74,14 @@ HORIZON = {1: 10.0, 2: 5.0}
 MIN_GD_EIG = 0.5
 #: rtol of the reference simulations (the figures and the audit); atol is the simulator's default.
 RTOL = 1e-8
-#: Step cap of the reference simulations. The regular runs take < 5000 steps; Example 2's printed
-#: gains under the matlab_1e3 reading, undisturbed, reach |x| ~ 1e-8 by t ~ 1.7 s and then chatter
-#: there with steps of ~1e-6 s (V stays ~5e-5 V0, above the settle threshold): without a cap they
-#: spend the simulator's 200000 steps (~30 s each). The cap stops them there (stop_reason "max_steps").
+#: Step cap of the reference simulations: MAX_STEPS plus STEPS_PER_SEGMENT for every switching
+#: segment of the run's signal within the horizon (each segment restarts the integrator, which costs
+#: ~10-20 steps: a 0.01 s periodic signal over 10 s needs ~25000 steps in all). Regular runs stay far
+#: below it; Example 2's printed gains under the matlab_1e3 reading chatter near x = 0 with steps of
+#: ~1e-6 s (V stays ~5e-5 V0, above the settle threshold) and would spend the simulator's 200000 steps
+#: (~30 s each): the cap stops them (stop_reason "max_steps", reported as capped by the audit).
 MAX_STEPS = 10_000
+STEPS_PER_SEGMENT = 20
 
 
 @dataclass(frozen=True)
@@ -261,6 +264,12 @@ def _key(v: Variant, signal: TimeSwitching, disturbed: bool) -> tuple:
     return (id(v.controller), id(signal), v.disturbance_reading if disturbed else None)
 
 
+def step_cap(signal, horizon: float) -> int:
+    """MAX_STEPS + STEPS_PER_SEGMENT x (switching segments of ``signal`` on [0, horizon))."""
+    segments = signal.schedule(horizon).times.size if isinstance(signal, TimeSwitching) else 1
+    return MAX_STEPS + STEPS_PER_SEGMENT * segments
+
+
 def settle_level(controller, x0: np.ndarray, signal) -> float:
     """SETTLE_FRACTION V0, V0 = V_{sigma(0)}(x0) the Lyapunov function of the signal's first mode."""
     first = signal.mode(0) if hasattr(signal, "mode") else int(signal.schedule(1.0).modes[0])
@@ -277,7 +286,7 @@ def _simulate(system, controller, k: int, signal: TimeSwitching, reading: str | 
     else:
         settle, omega = 0.0, disturbance(k, reading)
     return simulate(system, controller, x0=x0, t_final=HORIZON[k], switching=signal, omega=omega, rtol=RTOL,
-                    max_steps=MAX_STEPS, max_wall_time=60.0, settle_threshold=settle)
+                    max_steps=step_cap(signal, HORIZON[k]), max_wall_time=120.0, settle_threshold=settle)
 
 
 def _submit(v: Variant, signal: TimeSwitching, disturbed: bool, *, pool: bool) -> concurrent.futures.Future:

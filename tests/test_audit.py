@@ -65,7 +65,12 @@ def test_schema(fresh):
     assert fresh["schema"] == audit.SCHEMA == "paper-repro/audit/1"
     assert [c["id"] for c in fresh["claims"]] == list(audit.claim_ids())
     for c in fresh["claims"]:
-        assert set(c) == {"id", "where", "statement", "method", "verdict", "evidence", "reproduce"}, c["id"]
+        base = {"id", "where", "statement", "method", "verdict", "evidence", "reproduce"}
+        finding = {"severity", "root_cause"} if c["verdict"] in ("fails", "ambiguous") else set()
+        assert set(c) == base | finding, c["id"]
+        if finding:
+            assert c["severity"] in ("substantive", "consequential", "minor"), c["id"]
+            assert c["root_cause"] in fresh["root_causes"], c["id"]
         assert c["verdict"] in audit.VERDICTS, c["id"]
         assert all(isinstance(c[k], str) and c[k] for k in ("where", "statement", "method")), c["id"]
         assert isinstance(c["evidence"], dict) and c["evidence"], c["id"]
@@ -262,6 +267,31 @@ def test_sim_rounding():
 SOURCE = ROOT / "paper_repro" / "data" / paper.SOURCE_NAME
 
 
+def test_root_causes_are_shared_and_explained(fresh):
+    used = {c["root_cause"] for c in fresh["claims"] if "root_cause" in c}
+    assert used == set(fresh["root_causes"]) and all(isinstance(s, str) and s for s in fresh["root_causes"].values())
+    # a root cause explains several claims where they share it (the printed G0/Gd: ten claims)
+    assert sum(c.get("root_cause") == "printed_G0_Gd" for c in fresh["claims"]) >= 10
+
+
+def test_audit_md_opens_with_the_ranked_summary(audit_report):
+    from paper_repro.audit import render
+
+    text = render.render_markdown(audit_report)
+    summary = text.index("## Referee's summary")
+    assert summary < text.index("## Claims") < text.index("### `")
+    ranked = audit_report.root_causes()
+    positions = [text.index(f"`{r}`:", summary) for r in ranked]
+    assert positions == sorted(positions)
+    order = ("substantive", "consequential", "minor")
+    severities = [min((c.severity for c in audit_report.claims if c.root_cause == r), key=order.index) for r in ranked]
+    assert severities == sorted(severities, key=order.index)
+    committed = (ROOT / "AUDIT.md").read_text()
+    part = slice(text.index("## Referee's summary"), text.index("## Claims"))
+    assert committed[committed.index("## Referee's summary"):committed.index("## Claims")] == text[part], \
+        "stale AUDIT.md summary: run `make audit`"
+
+
 def test_coverage_has_every_label_of_the_source(fresh):
     """Parsed here independently of the audit: a label missing from the coverage fails."""
     labels = re.findall(r"\\label\{([^}]+)\}", SOURCE.read_text())
@@ -336,3 +366,27 @@ def test_signal_rules(words, common, universal):
 
     assert examples_closed_loop.common_verdict(words) == common
     assert sec4_simulations.for_every_signal(words) == universal
+
+
+# --- errata: one entry per failing formula claim --------------------------------------------------
+def test_errata_cover_every_failing_formula_claim(audit_report):
+    from paper_repro.audit import errata
+
+    items = errata.errata(audit_report)
+    with_formula = {c.id for c in audit_report.claims if c.verdict == "fails" and errata._latex_items(c.evidence)}
+    assert {e.claim_id for e in items} == with_formula and len(items) >= 12
+    for e in items:
+        assert e.printed != e.corrected and "\\" in e.corrected
+    assert (ROOT / "figures" / "errata.md").read_text() == errata.render_markdown(items), "stale: run `make figures`"
+    assert (ROOT / "figures" / "errata.tex").read_text() == errata.render_latex(items), "stale: run `make figures`"
+    tex = errata.render_latex(items)
+    assert tex.count("\\item[") == len(items) and tex.count("\\[") == 2 * len(items)
+
+
+def test_cli_only_prints_the_claim_in_full():
+    out = _cli("--only", "paper.sddt_dwell_time_formula")
+    assert out.returncode == 0, out.stderr
+    for part in ("statement:", "method:", "paper.sddt_dwell_time_formula: fails (consequential, root cause "
+                 "sddt_rho_min)", "finding:", "evidence:", "derived_bound:"):
+        assert part in out.stdout, part
+    assert not out.stdout.lstrip().startswith("{")  # readable, not raw JSON

@@ -117,12 +117,16 @@ def test_manifest_structure(manifest):
         assert set(e) >= {"file", "paper_label", "variant", "command", "sha256", "caption"}
         assert e["command"] == "make figures"
         assert e["variant"] in ("published", "rederived", None)
-        assert e["paper_label"] in ("fig:signal1", "fig:Fig3", "fig:Fig4", None)
+        if e["file"].startswith("errata."):  # one entry per erratum: the labels of the equations they correct
+            assert e["paper_label"] and all(lab.startswith(("eq:", "thm:", "theorem:", "cor:", "lem"))
+                                            for lab in e["paper_label"]), e
+        else:
+            assert e["paper_label"] in ("fig:signal1", "fig:Fig3", "fig:Fig4", None)
         path = FIGURES / e["file"]
         assert path.is_file(), e["file"]
         assert hashlib.sha256(path.read_bytes()).hexdigest() == e["sha256"], f"{e['file']}: sha256 differs"
         assert e["caption"].strip()
-    labels = {(e["paper_label"], e["variant"]) for e in manifest}
+    labels = {(e["paper_label"], e["variant"]) for e in manifest if not isinstance(e["paper_label"], list)}
     assert ("fig:signal1", None) in labels
     for label in ("fig:Fig3", "fig:Fig4"):
         assert {(label, "published"), (label, "rederived")} <= labels

@@ -82,3 +82,15 @@ def test_quoted_verdicts_match_the_audit(audit_report):
     verdicts = {c.id: c.verdict for c in audit_report.claims}
     for claim_id, verdict in quoted:
         assert verdicts.get(claim_id) == verdict, f"README quotes {claim_id}: {verdict}, audit says {verdicts.get(claim_id)}"
+
+
+def test_findings_list_is_what_a_fresh_audit_renders(audit_report):
+    """The README's list "What the audit finds" is render.readme_findings of the session's fresh audit
+    (`make audit` rewrites it)."""
+    from paper_repro.audit import render
+
+    start, end = README.find(render.README_BEGIN), README.find(render.README_END)
+    assert 0 <= start < end, "README lacks the generated findings block"
+    assert README[start:end + len(render.README_END)] == render.readme_findings(audit_report), \
+        "stale findings list: run `make audit`"
+    assert start > README.index("## What the audit finds")

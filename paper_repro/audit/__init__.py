@@ -10,6 +10,7 @@ what its check function returns. The published numbers come from :mod:`paper_rep
 One module per part of the paper, each claim a named module-level function:
 
 - :mod:`.examples`: Sec. V, the printed numbers against the hypotheses;
+- :mod:`.examples_explained`: Sec. V, how the printed G0 and Gd could have arisen (exact relations);
 - :mod:`.examples_designs`: Sec. V, the printed and re-derived designs, the disturbances, the figures;
 - :mod:`.examples_closed_loop`: Sec. V, the closed loops over the declared family of signals;
 - :mod:`.sec3`: Sec. III (the stability theorem of Sec. III-A, lem:Matrix, lem:nilpotent_solution);
@@ -20,7 +21,8 @@ One module per part of the paper, each claim a named module-level function:
 
 The machinery: :mod:`.registry` (claims, registration, ``run_audit``), :mod:`.common` (shared
 computations), :mod:`.trajectories` (verdicts on simulated runs), :mod:`.proofs` (the sympy scripts of
-:mod:`paper_repro.proofs`), :mod:`.coverage` (one entry per label of the source), :mod:`.render`.
+:mod:`paper_repro.proofs`), :mod:`.coverage` (one entry per label of the source), :mod:`.findings`
+(severity and root cause of each failing or ambiguous claim), :mod:`.render`.
 
 A new claim module registers its claims when imported: add it to ``CLAIM_MODULES`` below.
 
@@ -36,14 +38,15 @@ import importlib
 from .common import SIM_DIGITS, over_readings, sim
 from .registry import (SCHEMA, TOL, VERDICTS, AuditError, AuditReport, Claim, Result, claim_ids, clean, entry,
                        run_audit)
-from .render import render_markdown, render_table, write_json, write_markdown
+from .render import (readme_findings, referee_summary, render_claim, render_markdown, render_table, update_readme,
+                     write_json, write_markdown)
 
-__all__ = ["Claim", "AuditReport", "AuditError", "Result", "run_audit", "render_table", "render_markdown",
-           "write_json", "write_markdown", "claim_ids", "entry", "clean", "sim", "over_readings", "SCHEMA", "VERDICTS",
+__all__ = ["Claim", "AuditReport", "AuditError", "Result", "run_audit", "render_table", "render_claim",
+           "render_markdown", "referee_summary", "readme_findings", "update_readme", "write_json", "write_markdown", "claim_ids", "entry", "clean", "sim", "over_readings", "SCHEMA", "VERDICTS",
            "TOL", "SIM_DIGITS", "CLAIM_MODULES"]
 
 #: The claim modules, imported (and so registered) in this order.
-CLAIM_MODULES = ("examples", "examples_designs", "examples_closed_loop", "sec3", "sec4", "sec4_disturbances", "sec4_mlf", "sec4_simulations")
+CLAIM_MODULES = ("examples", "examples_explained", "examples_designs", "examples_closed_loop", "sec3", "sec4", "sec4_disturbances", "sec4_mlf", "sec4_simulations")
 
 for _name in CLAIM_MODULES:
     importlib.import_module(f"{__name__}.{_name}")

@@ -110,8 +110,8 @@ def _criterion(k: int) -> str:
         undisturbed = ("nearly fixed time: V_sigma(t) <= (mu rho_min t)^{-1/mu} at every sample t > 0 (the uniform "
                        f"envelope of eq:lyapunov_decay), within {tr.ENVELOPE_RTOL:g} relative")
     windows = ", ".join(f"{w:.0%}" for w in tr.RESIDUAL_WINDOWS)
-    return (f"Simulated (scenarios.run, rtol {scenarios.RTOL:g}, at most {scenarios.MAX_STEPS} steps; a capped run "
-            f"says so and is not judged past its end) over the horizon {scenarios.HORIZON[k]:g} s, for every signal "
+    return (f"Simulated (scenarios.run, rtol {scenarios.RTOL:g}, at most {scenarios.MAX_STEPS} steps plus "
+            f"{scenarios.STEPS_PER_SEGMENT} per switching segment; a capped run says so and is not judged past its end) over the horizon {scenarios.HORIZON[k]:g} s, for every signal "
             f"of scenarios.signal_family ({', '.join(s.name for s in _signals(k))}). Undisturbed, {undisturbed}. "
             f"Disturbed ({paper.example(k).disturbance_text}): stabilization means x(t) = 0 at late times: the "
             f"largest V over the last {windows} of the horizon must be <= f V0 for the floors f above. A signal's "
@@ -131,6 +131,7 @@ def _claim_text(k: int) -> str:
 
 
 @example_claim("closed_loop_published", where=lambda k: f"{paper.example(k).figure.label}, Sec. V",
+               finding=lambda k: ("nonvanishing_disturbance", "substantive") if k == 1 else ("printed_closed_loop", "substantive"),
                statement=lambda k: _claim_text(k) + "; with the printed K_i, P_i, Gd and mu.",
                method=lambda k: _criterion(k) + " Every reading of the print (scenarios.published_variants) is run; "
                                                 "per signal, the readings' common verdict (ambiguous if they differ).",
@@ -142,6 +143,7 @@ def closed_loop_published(k: int) -> Result:
 
 
 @example_claim("closed_loop_rederived", where=lambda k: f"{paper.example(k).figure.label}, Sec. V",
+               finding=("nonvanishing_disturbance", "substantive"),
                statement=lambda k: _claim_text(k) + "; reproduced with the package's re-derived design "
                                                     "(scenarios.rederived; per-mode dilation, beyond the paper's "
                                                     "theorems).",
@@ -194,6 +196,7 @@ def _bound_method(k: int) -> str:
 
 
 @example_claim("settling_time_bound",
+               finding=lambda k: ("unpublished_signal", "consequential") if k == 1 else ("nfxts_time_r1", "consequential"),
                where=lambda k: "eq:finite_time_stability" if _finite_time(k) else "eq:nearly_fixed_time_stability",
                statement=_bound_statement, method=_bound_method, prepare=lambda k: prefetch())
 def settling_time_bound(k: int) -> Result:

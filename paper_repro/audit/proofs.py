@@ -100,7 +100,7 @@ def _verdict(script: str, compare: tuple[str, ...]) -> Result:
 
 
 def proof_claim(id: str, script: str, *, where: str, statement: str, compare: tuple[str, ...] = (),
-                covers: tuple[str, ...] = ()):
+                covers: tuple[str, ...] = (), finding: tuple[str, str] | None = None):
     """Decorator: register a claim backed by ``paper_repro/proofs/<script>.py``.
 
     The decorated function takes no argument; its body is replaced by the proof's verdict (the
@@ -113,7 +113,7 @@ def proof_claim(id: str, script: str, *, where: str, statement: str, compare: tu
         def check() -> Result:
             return _verdict(script, compare)
 
-        return claim(id, where=where, statement=statement, method=method, covers=covers,
+        return claim(id, where=where, statement=statement, method=method, covers=covers, finding=finding,
                      prepare=functools.partial(_started, script))(check)
 
     return register

@@ -25,6 +25,7 @@ from ..errors import AuditError, ModelError
 from ..progress import progress
 from ..tolerances import IDENTITY_RTOL
 from .coverage import coverage, labels_in
+from .findings import ROOT_CAUSES, SEVERITIES, check_finding
 
 __all__ = ["SCHEMA", "VERDICTS", "TOL", "Result", "Claim", "AuditReport", "AuditError", "claim", "example_claim",
            "claim_ids", "entry", "run_audit", "clean"]
@@ -46,7 +47,8 @@ class Result:
 
 @dataclass(frozen=True)
 class Claim:
-    """One audited claim and its computed verdict."""
+    """One audited claim and its computed verdict; ``severity`` and ``root_cause`` (findings.py) when
+    the verdict is fails or ambiguous, else None."""
 
     id: str
     where: str
@@ -55,10 +57,15 @@ class Claim:
     verdict: str
     evidence: dict[str, Any]
     reproduce: str
+    severity: str | None = None
+    root_cause: str | None = None
 
     def to_json(self) -> dict[str, Any]:
-        return {"id": self.id, "where": self.where, "statement": self.statement, "method": self.method,
-                "verdict": self.verdict, "evidence": clean(self.evidence), "reproduce": self.reproduce}
+        out = {"id": self.id, "where": self.where, "statement": self.statement, "method": self.method,
+               "verdict": self.verdict, "evidence": clean(self.evidence), "reproduce": self.reproduce}
+        if self.root_cause is not None:
+            out.update(severity=self.severity, root_cause=self.root_cause)
+        return out
 
 
 @dataclass(frozen=True)
@@ -69,10 +76,24 @@ class AuditReport:
     coverage: tuple[dict[str, Any], ...] | None = None
 
     def to_json(self) -> dict[str, Any]:
-        out: dict[str, Any] = {"schema": SCHEMA, "claims": [c.to_json() for c in self.claims]}
+        out: dict[str, Any] = {"schema": SCHEMA, "claims": [c.to_json() for c in self.claims],
+                               "root_causes": {r: ROOT_CAUSES[r] for r in self.root_causes()}}
         if self.coverage is not None:
             out["coverage"] = [dict(e) for e in self.coverage]
         return out
+
+    def root_causes(self) -> list[str]:
+        """The root causes of this report's claims, ranked: by the most serious severity among their
+        claims, then by how many claims they explain, then by first appearance."""
+        order = {s: i for i, s in enumerate(SEVERITIES)}
+        seen: dict[str, list[Claim]] = {}
+        for c in self.claims:
+            if c.root_cause is not None:
+                seen.setdefault(c.root_cause, []).append(c)
+        return sorted(seen, key=lambda r: (min(order[c.severity] for c in seen[r]), -len(seen[r])))
+
+    def severity_counts(self) -> dict[str, int]:
+        return {s: sum(c.severity == s for c in self.claims) for s in SEVERITIES}
 
     def counts(self) -> dict[str, int]:
         return {v: sum(c.verdict == v for c in self.claims) for v in VERDICTS}
@@ -108,7 +129,8 @@ class Entry:
     """A registered claim: its text and the function computing its verdict.
 
     ``covers``: the labels of the source the claim checks (those named in ``where`` and any declared
-    with ``covers=``). ``prepare`` (optional) is called for every selected claim before any check
+    with ``covers=``); ``finding``: (root cause, severity) of findings.py, attached when the verdict
+    is fails or ambiguous. ``prepare`` (optional) is called for every selected claim before any check
     runs (the proof claims start their scripts in the background with it)."""
 
     id: str
@@ -118,12 +140,14 @@ class Entry:
     check: Callable[[], Result]
     covers: tuple[str, ...] = ()
     prepare: Callable[[], object] | None = None
+    finding: tuple[str, str] | None = None
 
 
 _REGISTRY: list[Entry] = []
 
 
 def _register(e: Entry) -> None:
+    check_finding(e.id, e.finding)
     if any(x.id == e.id for x in _REGISTRY):
         raise AuditError(f"claim id {e.id} registered twice")
     _REGISTRY.append(e)
@@ -134,12 +158,12 @@ def _covers(where: str, extra: tuple[str, ...]) -> tuple[str, ...]:
 
 
 def claim(id: str, *, where: str, statement: str, method: str, covers: tuple[str, ...] = (),
-          prepare: Callable[[], object] | None = None):
+          prepare: Callable[[], object] | None = None, finding: tuple[str, str] | None = None):
     """Decorator: register ``fn()`` (returning a :class:`Result`) as the claim ``id``."""
 
     def register(fn):
         _register(Entry(id=id, where=where, statement=statement, method=method, check=fn,
-                        covers=_covers(where, covers), prepare=prepare))
+                        covers=_covers(where, covers), prepare=prepare, finding=finding))
         return fn
 
     return register
@@ -149,11 +173,12 @@ Text = str | Callable[[int], str]
 
 
 def example_claim(name: str, *, where: Text, statement: Text, method: Text, covers: tuple[str, ...] = (),
-                  prepare: Callable[[int], object] | None = None):
+                  prepare: Callable[[int], object] | None = None,
+                  finding: tuple[str, str] | Callable[[int], tuple[str, str] | None] | None = None):
     """Decorator: register ``fn(k)`` as the claims ``ex1.<name>`` and ``ex2.<name>``.
 
     ``where``, ``statement`` and ``method`` are strings or functions of the example number;
-    ``prepare`` a function of it."""
+    ``prepare`` and ``finding`` (or a fixed finding) too."""
 
     def text(t: Text, k: int) -> str:
         return t(k) if callable(t) else t
@@ -163,7 +188,8 @@ def example_claim(name: str, *, where: Text, statement: Text, method: Text, cove
             _register(Entry(id=f"ex{k}.{name}", where=text(where, k), statement=text(statement, k),
                             method=text(method, k), check=functools.partial(fn, k),
                             covers=_covers(text(where, k), covers),
-                            prepare=None if prepare is None else functools.partial(prepare, k)))
+                            prepare=None if prepare is None else functools.partial(prepare, k),
+                            finding=finding(k) if callable(finding) else finding))
         return fn
 
     return register
@@ -192,8 +218,14 @@ def _evaluate(e: Entry) -> Claim:
         raise AuditError(f"claim {e.id} returned {result!r}, not a Result with a verdict of {VERDICTS}")
     proof = result.evidence.get("proof") if isinstance(result.evidence.get("proof"), dict) else None
     reproduce = proof["command"] if proof else f"paper-repro audit --only {e.id}"
+    finding = None
+    if result.verdict in ("fails", "ambiguous"):
+        if e.finding is None:
+            raise AuditError(f"claim {e.id} {result.verdict} but declares no finding (root cause, severity)")
+        finding = e.finding
     return Claim(id=e.id, where=e.where, statement=e.statement, method=e.method, verdict=result.verdict,
-                 evidence=result.evidence, reproduce=reproduce)
+                 evidence=result.evidence, reproduce=reproduce, severity=finding and finding[1],
+                 root_cause=finding and finding[0])
 
 
 def run_audit(*, only: tuple[str, ...] | None = None) -> AuditReport:

@@ -67,7 +67,7 @@ def _result(per: list[dict[str, Any]], **evidence) -> Result:
 def _jobs(bed, x0, t_final: float, switchings, *, settle: bool = True) -> list[dict]:
     """Runs from x0 under each switching; they stop at the smallest floor (settle) or never (settle False)."""
     return [dict(system=bed.system, controller=bed.controller, x0=x0, t_final=t_final, switching=sw, rtol=RTOL,
-                 max_steps=scenarios.MAX_STEPS,
+                 max_steps=scenarios.step_cap(sw, t_final),
                  settle_threshold=scenarios.settle_level(bed.controller, x0, sw) if settle else 0.0)
             for sw in switchings]
 
@@ -136,8 +136,8 @@ def switched_homogeneous_scaling() -> Result:
         dil = bed.controller.norms[0].dilation
         for s in scenarios.signal_family(2):
             sigma, sigma_s = _scaled_table(s.switching, horizon=horizon * 1.001, c=c)
-            common = dict(system=bed.system, controller=bed.controller, rtol=SCALING_INTEGRATION_RTOL, settle_threshold=0.0,
-                          max_steps=scenarios.MAX_STEPS)
+            common = dict(system=bed.system, controller=bed.controller, rtol=SCALING_INTEGRATION_RTOL,
+                          settle_threshold=0.0, max_steps=scenarios.step_cap(sigma, horizon))
             ref, scaled = scenarios.simulate_many([
                 dict(common, x0=x0, t_final=c * ts[-1] * 1.001, switching=sigma, t_eval=c * ts),
                 dict(common, x0=dil.apply(SCALING_S, x0), t_final=ts[-1] * 1.001, switching=sigma_s, t_eval=ts)])
@@ -215,6 +215,7 @@ def thm3_fixed_time_attractive() -> Result:
 
 
 @claim("paper.conclusions_global_dwell", where="Sec. VI (Conclusions); Sec. I (contributions)",
+       finding=("global_vs_local_dwell", "substantive"),
        covers=("theorem:free_disturbances_MLF",),
        statement="Under a minimum (or average) dwell-time condition, the mode-dependent design gives global "
                  "uniform finite-time stability (Conclusions: 'global uniform finite-time, exponential, or nearly "
@@ -274,7 +275,8 @@ def sddt_convergence() -> Result:
             sw = StateDependentDwellSwitching(tau=tau, n_modes=2, sequence=(first, 1 - first))
             x0 = unit_state(bed)
             res = simulate(bed.system, bed.controller, x0=x0, t_final=horizon, switching=sw, rtol=RTOL,
-                           max_steps=scenarios.MAX_STEPS, settle_threshold=scenarios.settle_level(bed.controller, x0, sw))
+                           max_steps=scenarios.step_cap(sw, horizon),
+                           settle_threshold=scenarios.settle_level(bed.controller, x0, sw))
             check = tr.finite_time(res, mu=bed.mu, rho=bed.rho_min, bound_applies=False)
             at_switch = [float(ref(res.x[np.flatnonzero(res.t == t)[0]])) for t in res.switch_times]
             decreasing = bool(np.all(np.diff(at_switch) < 0)) if len(at_switch) >= 2 else True

@@ -45,6 +45,7 @@ from pathlib import Path
 import matplotlib
 
 from .. import audit
+from ..audit import errata
 from ..progress import progress
 from . import lyapunov, montecarlo, signal, states
 from .manifest import manifest_entries, readme_text
@@ -82,13 +83,20 @@ def make_figures(*, outdir: str | Path) -> list[Artifact]:
 
 
 def _write_audit(report: audit.AuditReport, *, outdir: Path, audit_markdown: str | Path | None) -> list[Artifact]:
-    """``outdir/audit.json`` (the JSON of ``paper-repro audit --json``) and, when asked, the Markdown report."""
+    """``outdir/audit.json`` (the JSON of ``paper-repro audit --json``), the errata (errata.md, errata.tex:
+    printed vs corrected formulas, paper_label the equations' labels) and, when asked, the Markdown report."""
     audit.write_json(report, outdir / "audit.json")
     if audit_markdown is not None:
         audit.write_markdown(report, audit_markdown)
+    files, items = errata.write_errata(report, outdir)
+    labels = tuple(dict.fromkeys(e.label for e in items if e.label))
     return [Artifact(file="audit.json", paper_label=None, variant=None,
                      caption="Every audited claim with its verdict, evidence and reproducing command "
-                             "(paper-repro audit --json).")]
+                             "(paper-repro audit --json).")] + [
+        Artifact(file=f, paper_label=labels, variant=None,
+                 caption=f"Errata: {len(items)} formulas as printed and as derived (sympy), one per failing "
+                         "formula claim of the audit" + (" (LaTeX fragment)" if f.endswith(".tex") else ""))
+        for f in files]
 
 
 def make_all(*, outdir: str | Path = "figures", audit_markdown: str | Path | None = None) -> list[dict]:

@@ -18,7 +18,8 @@ def _sha256(path: Path) -> str:
 def manifest_entries(artifacts: Sequence[Artifact], *, outdir: Path) -> list[dict]:
     """MANIFEST.json entries (DESIGN.md fields file, paper_label, variant, command, sha256; plus caption,
     readings), sorted by file."""
-    return [{"file": a.file, "paper_label": a.paper_label, "variant": a.variant, "command": COMMAND,
+    return [{"file": a.file, "paper_label": list(a.paper_label) if isinstance(a.paper_label, tuple) else a.paper_label,
+             "variant": a.variant, "command": COMMAND,
              "sha256": _sha256(outdir / a.file), "caption": a.caption, "readings": list(a.readings)}
             for a in sorted(artifacts, key=lambda a: a.file)]
 

@@ -35,7 +35,7 @@ class Artifact:
     """One file of the manifest: what it shows (``caption``), its paper label, variant and readings."""
 
     file: str
-    paper_label: str | None
+    paper_label: str | tuple[str, ...] | None  # a tuple of labels for a file about several equations (errata)
     variant: str | None
     caption: str
     readings: tuple[str, ...] = ()
