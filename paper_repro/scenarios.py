@@ -76,12 +76,13 @@ MIN_GD_EIG = 0.5
 RTOL = 1e-8
 #: Step cap of the reference simulations: MAX_STEPS plus STEPS_PER_SEGMENT for every switching
 #: segment of the run's signal within the horizon (each segment restarts the integrator, which costs
-#: ~10-20 steps: a 0.01 s periodic signal over 10 s needs ~25000 steps in all). Regular runs stay far
-#: below it; Example 2's printed gains under the matlab_1e3 reading chatter near x = 0 with steps of
-#: ~1e-6 s (V stays ~5e-5 V0, above the settle threshold) and would spend the simulator's 200000 steps
-#: (~30 s each): the cap stops them (stop_reason "max_steps", reported as capped by the audit).
+#: ~10-40 steps; Example 1 disturbed under the 0.01 s periodic signal needs ~40000 over 10 s). Regular
+#: runs stay far below it; Example 2's printed gains under the matlab_1e3 reading chatter near x = 0
+#: with steps of ~1e-6 s (V stays ~5e-5 V0, above the settle threshold) and would spend the
+#: simulator's 200000 steps (~30 s each): the cap stops them (stop_reason "max_steps", reported as
+#: capped by the audit).
 MAX_STEPS = 10_000
-STEPS_PER_SEGMENT = 20
+STEPS_PER_SEGMENT = 40
 
 
 @dataclass(frozen=True)

@@ -34,7 +34,7 @@ from .common import sim
 
 __all__ = ["ENVELOPE_RTOL", "RESIDUAL_WINDOWS", "NFXTS_LEVELS", "RunVerdict", "facts", "finite_time",
            "fixed_time_envelope", "at_origin_under_disturbance", "settling_bound", "printed_nfxts",
-           "segment_decay", "record", "verdict_word"]
+           "segment_decay", "record", "record_right_continuous", "verdict_word"]
 
 #: Relative slack of the envelope test: the runs are integrated at rtol = scenarios.RTOL (1e-8), whose
 #: accumulated relative error over a few thousand steps stays below 1e-6.
@@ -69,9 +69,16 @@ def _common(values: list[bool | None]) -> bool | None | str:
 
 
 def record(res) -> tuple[np.ndarray, np.ndarray]:
-    """(t, V) of a run with each switching instant once, by the package's one rule
+    """(t, V) of a run with each switching instant once, by the package's one rule for upper bounds
     (decay.merge_switch_instants: the instant keeps its larger V)."""
     return merge_switch_instants(res.t, res.V, sigma=res.sigma)
+
+
+def record_right_continuous(res) -> tuple[np.ndarray, np.ndarray]:
+    """(t, V) with each switching instant once, keeping the new mode's V: sigma is right-continuous, so
+    that is V_sigma(t)(x(t)) at the instant; used where a level is reached (a run may settle there)."""
+    keep = np.concatenate([res.t[1:] > res.t[:-1], [True]])
+    return res.t[keep], res.V[keep]
 
 
 def facts(res) -> dict[str, Any]:
@@ -82,7 +89,7 @@ def facts(res) -> dict[str, Any]:
 
 def finite_time(res, *, mu: float, rho: float, bound_applies: bool) -> RunVerdict:
     """mu < 0: the first time V <= f V0 for every floor f; see the module docstring."""
-    t, V = record(res)
+    t, V = record_right_continuous(res)
     V0 = float(V[0])
     bound = float(settling_time(V0, mu=mu, rho=rho))
     ev: dict[str, Any] = {**facts(res), "V0": sim(V0), "bound_eq_finite_time_stability": sim(bound),
@@ -128,12 +135,12 @@ def at_origin_under_disturbance(res, *, horizon: float, V0: float) -> RunVerdict
 
 def settling_bound(res, *, mu: float, rho: float) -> RunVerdict:
     """mu < 0: check_settling at every floor (time to f V0 against (f V0)^{-mu} - V0^{-mu})/(mu rho))."""
-    t, V = record(res)
+    t, V = record_right_continuous(res)
     V0 = float(V[0])
     ev: dict[str, Any] = {**facts(res), "V0": sim(V0), "bound_to_zero": sim(float(settling_time(V0, mu=mu, rho=rho)))}
     values = []
     for f in scenarios.FLOOR_FRACTIONS:
-        s = check_settling(res.t, res.V, sigma=res.sigma, mu=mu, rho=rho, threshold=f * V0 * (1 + FLOOR_RTOL))
+        s = check_settling(t, V, mu=mu, rho=rho, threshold=f * V0 * (1 + FLOOR_RTOL))
         holds = None if s.holds is False and ev["capped"] and not np.isfinite(s.measured) else s.holds
         values.append(holds)
         ev[f"floor_{f:g}_V0"] = {"measured": sim(s.measured) if np.isfinite(s.measured) else None,
