@@ -33,6 +33,7 @@ The paper leaves these open, so the package fixes them here, once, and says so w
 
 from __future__ import annotations
 
+import atexit
 import concurrent.futures
 import functools
 import os
@@ -257,7 +258,9 @@ _RUNS: dict[tuple, tuple[object, TimeSwitching, concurrent.futures.Future]] = {}
 
 @functools.cache
 def _pool() -> concurrent.futures.ProcessPoolExecutor:
-    return concurrent.futures.ProcessPoolExecutor(max_workers=WORKERS)
+    pool = concurrent.futures.ProcessPoolExecutor(max_workers=WORKERS)
+    atexit.register(pool.shutdown)  # before interpreter teardown, so its workers end cleanly
+    return pool
 
 
 def _key(v: Variant, signal: TimeSwitching, disturbed: bool) -> tuple:

@@ -196,5 +196,6 @@ def published_figure_curves(k: int) -> Result:
     fig = _FIGURE_STEM[k]
     return _figure_result(paper.example(k).figure,
                           f"figures/{fig}_published, {fig}_readings and {fig}_rederived: the printed design under "
-                          "every reading, and the package's own design, simulated on the documented signal; "
-                          f"ex{k}.closed_loop_published reports what each does.")
+                          "every reading, and the package's own design, simulated under the figures' periodic 0.5 s "
+                          f"signal; ex{k}.closed_loop_published reports each reading under every signal of the "
+                          "declared family.")

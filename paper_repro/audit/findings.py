@@ -31,17 +31,19 @@ ROOT_CAUSES: dict[str, str] = {
                      "satisfy none of the equations they come from (eq:homogeneous_eq0, eq:homogeneous_eq, "
                      "eq:Gh_def, eq:homogeneous_identities, eq:commutator); both printed Gd equal I + mu (I - G0_2) "
                      "exactly, G0_2 the diagonal solution of mode 2 alone (exK.published_Gd_explained).",
-    "printed_design_lmi": "The printed K_i, P_i do not satisfy the LMIs of their theorem at the stated rho "
-                          "(Example 1 also prints two different P_i for the common-P law eq:u).",
-    "printed_closed_loop": "Example 2's printed design fails the nearly fixed-time envelope of eq:lyapunov_decay in "
-                           "every simulated reading and signal (growth in mode 1 alone under the e^3 reading).",
-    "nonvanishing_disturbance": "The disturbances of Sec. V do not vanish at x = 0, and for such disturbances the "
-                                "supremum in eq:dis_con / eq:dis_con_MLF is infinite (matched channels: for every "
-                                "mu != -1; channels with Gd E = lam E: for every mu != -lam): the robustness "
-                                "theorems do not cover them and the disturbed states stay away from x = 0.",
-    "unpublished_signal": "fig:signal1 has no image, and the printed Example 1 design meets the finite-time claims "
-                          "under some signals of the declared family and not under others: the published result "
-                          "depends on a signal the paper does not give.",
+    "printed_design_lmi": "The printed K_i, P_i do not satisfy the LMIs of their theorem at the stated rho under any "
+                          "reading of the print (Example 1 also prints two different P_i for the common-P law eq:u).",
+    "printed_closed_loop": "Under every signal of the declared family, every reading of Example 2's printed design "
+                           "either leaves the nearly fixed-time envelope of eq:lyapunov_decay (undisturbed) or stays "
+                           "away from x = 0 under the printed disturbance.",
+    "nonvanishing_disturbance": "The disturbances of Sec. V depend on t only and do not vanish at x = 0; for such a "
+                                "disturbance the supremum in eq:dis_con / eq:dis_con_MLF is infinite in every channel "
+                                "with Gd E = lam E unless mu = -lam (matched channels, lam = 1: unless mu = -1), and it "
+                                "is infinite for both examples as printed: the robustness theorems do not cover them, "
+                                "and the simulated disturbed states stay away from x = 0.",
+    "unpublished_signal": "fig:signal1 has no image, and the printed Example 1 design meets the bound "
+                          "eq:finite_time_stability under some signals of the declared family and not under others: "
+                          "the published result depends on a signal the paper does not give.",
     "disturbance_dimension": "Example 1's scalar disturbance 0.8 sin(10 t) does not fit E_sigma = B_sigma with two "
                              "columns; the channel is left to the reader.",
     "nfxts_time_r1": "eq:nearly_fixed_time_stability (and its disturbed version in thm:disturbances) prints the time "
@@ -70,8 +72,9 @@ ROOT_CAUSES: dict[str, str] = {
     "cdt_strict": "eq:cdt_FTS needs a strict inequality: at equality the recursion's bound stays positive for every k.",
     "fixed_time_set": "In the mu > 0 case of Theorem 3's proof the set reached at t_1 is printed with the k -> oo "
                       "value gamma/(gamma - 1) of the geometric sum, and the k-th bound tends to infinity, so the "
-                      "proof does not keep the state in it; the set {V <= (gamma/(mu rho_min tau))^{1/mu}} is "
-                      "reached by t = tau and kept.",
+                      "proof does not keep the state in it; the set {V <= (gamma/(mu rho_min tau))^{1/mu}}, derived "
+                      "one dwell interval at a time, is reached by t = tau and kept (paper.thm3_fixed_time_attractive "
+                      "checks it on a Theorem 3 design).",
     "sddt_proof_line": "A line of cor:sddt's mu > 0 proof adds a positive term on the right that the next inequality "
                        "drops.",
     "thm2020_generator": "thm:2020 never states the generator of its dilation; its exponent mu(1+gamma) + eps and its "
@@ -84,8 +87,9 @@ ROOT_CAUSES: dict[str, str] = {
                              "instead of eq:u_M, whose norms ||x||_{d,sigma} it uses.",
     "global_vs_local_dwell": "The Conclusions (and the contributions in Sec. I) claim global uniform finite-time "
                              "stability under a minimum or average dwell time; Theorem 3 proves local finite-time "
-                             "stability only, and by homogeneity every fixed dwell time is violated at large states "
-                             "(a design that diverges from a large x0 under dwell >= 1 s).",
+                             "stability only, and by homogeneity a fixed dwell time is short at large states: from "
+                             "large x0, a verified Theorem 3 design ends larger than it started under signals with "
+                             "every dwell time >= 1 s.",
 }
 
 

@@ -27,10 +27,11 @@ def figure_signal(*, outdir: Path) -> list[Artifact]:
         ax.set_title(f"Example {k} (horizon {sched.t_final:g} s, {sched.switch_times.size} switches)")
     axes[-1].set_xlabel("t [s]")
     fig.tight_layout()
-    caption = (f"Switching signal used for both examples (fig:signal1). The paper's image is not in the source "
-               f"({paper.SWITCHING_SIGNAL.note}) The signal is our documented choice "
+    caption = (f"Switching signal the figures use for both examples (fig:signal1). The paper's image is not in the "
+               f"source ({paper.SWITCHING_SIGNAL.note}) The signal is our documented choice "
                f"(paper_repro.scenarios): periodic, each subsystem for T = {scenarios.SWITCHING_PERIOD:g} s in turn, "
-               "starting with subsystem 1; value 0 = subsystem 1, 1 = subsystem 2 as in the paper's caption.")
+               "starting with subsystem 1; value 0 = subsystem 1, 1 = subsystem 2 as in the paper's caption. The "
+               "audit evaluates every member of the declared family scenarios.signal_family instead.")
     return save(fig, outdir=outdir, stem="fig_signal1", caption=caption, paper_label=paper.SWITCHING_SIGNAL.label,
                 variant=None, readings=("switching signal: periodic, T = "
                                         f"{scenarios.SWITCHING_PERIOD:g} s (our choice)",))
