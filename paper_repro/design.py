@@ -235,7 +235,7 @@ def reverify(d: Design, *, source: str = "design") -> Design:
     for i, md in enumerate(d.modes):
         checks.update(_relation_checks(md, d.mu, i))
         r = identity_residuals(A0=md.A0, B=md.B, Gd=md.Gd, mu=d.mu)
-        checks.update(_identity_checks(r, i))
+        checks.update(_residual_checks(r, i))
     if d.lyapunov == "common":
         spread = max(float(np.linalg.norm(md.P - d.modes[0].P)) for md in d.modes)
         checks["common_P"] = {"value": spread, "holds": spread == 0.0, "tolerance": 0.0,
@@ -302,7 +302,7 @@ def _jsonable(check: Any) -> dict[str, Any]:
 _RESIDUAL_CHECK_NAMES = {"commutator": "identity_commutator", "Gd_B": "identity_Gd_B", "nilpotency": "nilpotent_A0"}
 
 
-def _identity_checks(r: IdentityResiduals, mode: int) -> dict[str, dict[str, Any]]:
+def _residual_checks(r: IdentityResiduals, mode: int) -> dict[str, dict[str, Any]]:
     """The residuals ``r`` of eq:homogeneous_identities and Lemma lem:Matrix as design-file checks,
     labelled as ``mode``."""
     tol = IDENTITY_RTOL
@@ -354,7 +354,8 @@ def design(
     ``mu``, ``rho``, ``cond_bound``, ``gain_slack``: any real number type (int, float, numpy
     scalars, Fraction, Decimal, exact strings such as ``"-1/10"``; :mod:`paper_repro.validation`).
     ``mu >= -1`` (the theorems' range). Exactly one of ``rho`` (> 0) and ``maximize_rho=True`` is
-    given; ``cond_bound`` bounds cond(X) when rho is maximized (default: :mod:`paper_repro.synthesis`'s).
+    given; ``cond_bound`` bounds cond(X) in every solve (at a given rho, while maximizing rho, and in
+    the gain stage; default: :mod:`paper_repro.synthesis`'s DEFAULT_COND_BOUND).
     ``gain_slack``: the factor on cond(X) the gain stage may spend on smaller gains (None:
     best-conditioned X only; :mod:`paper_repro.synthesis`, "Gains"). A multiple-Lyapunov design with a
     common dilation carries its dwell-time requirements (``dwell_time``, :mod:`paper_repro.coverage`).
@@ -399,7 +400,7 @@ def _assemble(system: SwitchedLinearSystem, homs: list[Homogenization], lmis: li
         [(homs[i], lmis[i], 0) for i in range(system.N)]
     checks: dict[str, Any] = {}
     for i, (h, lmi, j) in enumerate(parts):
-        checks.update(_identity_checks(h.residuals[j], i))
+        checks.update(_residual_checks(h.residuals[j], i))
     for i, lmi in enumerate(lmis):
         tag = "" if len(lmis) == 1 else f"mode{i + 1}."
         checks.update({tag + k: _jsonable(v) for k, v in lmi.checks.items()})

@@ -20,12 +20,13 @@ from dataclasses import dataclass
 import numpy as np
 import scipy.optimize
 
-from paper_repro.bounds import real_parameter, time_to_level
+from paper_repro.bounds import time_to_level
 from paper_repro.dilation import Dilation
 from paper_repro.errors import ModelError, SolverError
 from paper_repro.hnorm import HomogeneousNorm
 from paper_repro.sphere import SearchReport, on_sphere, refine, sphere_samples, sphere_sup, top_indices
 from paper_repro.tolerances import IDENTITY_RTOL
+from paper_repro.validation import real_number
 
 __all__ = ["DisturbanceClass", "KappaEverywhere", "KappaResult", "UltimateBound", "disturbance_ratio",
            "kappa_everywhere", "kappa_outside", "ultimate_bound"]
@@ -44,19 +45,34 @@ class DisturbanceClass:
 
     @classmethod
     def ball(cls, radius: float) -> DisturbanceClass:
-        r = real_parameter(radius, "radius")
+        """The ball ||omega||_2 <= radius.
+
+        Examples
+        --------
+        >>> DisturbanceClass.ball(0.5).support(np.array([3.0, 4.0]))
+        np.float64(2.5)
+        """
+        r = real_number(radius, name="radius")
         if r < 0:
             raise ModelError(f"radius must be >= 0, got {r}")
         return cls(kind="ball", bound=(r,))
 
     @classmethod
     def box(cls, amplitudes: Sequence[float]) -> DisturbanceClass:
-        w = tuple(real_parameter(a, "amplitude") for a in amplitudes)
+        """The box |omega_j| <= amplitudes[j] (the printed amplitudes of sinusoidal disturbances).
+
+        Examples
+        --------
+        >>> DisturbanceClass.box([1.0, 2.0]).support(np.array([3.0, -4.0]))
+        np.float64(11.0)
+        """
+        w = tuple(real_number(a, name="amplitude") for a in amplitudes)
         if not w or min(w) < 0:
             raise ModelError(f"amplitudes must be a nonempty sequence of numbers >= 0, got {amplitudes!r}")
         return cls(kind="box", bound=w)
 
     def check_p(self, p: int) -> None:
+        """ModelError unless the class fits omega with p entries (a box needs p amplitudes)."""
         if self.kind == "box" and len(self.bound) != p:
             raise ModelError(f"the box has {len(self.bound)} amplitudes but omega has p = {p} entries")
 
@@ -96,7 +112,7 @@ class _Ratio:
         if E.ndim != 2 or E.shape[0] != self.norm.n or not np.all(np.isfinite(E)):
             raise ModelError(f"E must be a finite ({self.norm.n}, p) array, got shape {E.shape}")
         disturbances.check_p(E.shape[1])
-        self.E, self.mu, self.W = E, real_parameter(mu, "mu"), disturbances
+        self.E, self.mu, self.W = E, real_number(mu, name="mu"), disturbances
         self.dilation = Dilation(self.Gd)
         self.PGd = self.P @ self.Gd
         self.a, self.b = self.norm.rate_bounds
@@ -144,7 +160,35 @@ def disturbance_ratio(x, *, Gd, P, E, mu: float, disturbances: DisturbanceClass)
         ratio(x) = sup_omega pi^T P d(-ln||x||_d) E omega / (pi^T P Gd pi) / ||x||_d^mu,  pi = pi_d(x),
 
     computed directly from the definition with ``paper_repro.hnorm`` (independent of the (s, z)
-    parametrization used by the searches). x (N, n) nonzero rows (or (n,)); returns (N,) (or float).
+    parametrization used by the searches).
+
+    Parameters
+    ----------
+    x : array_like, shape (N, n) or (n,)
+        Nonzero states.
+    Gd, P : ndarray, shape (n, n)
+        The dilation generator and the Lyapunov matrix (P > 0, P Gd + Gd^T P > 0).
+    E : ndarray, shape (n, p) or (n,)
+        The disturbance channel E_sigma.
+    mu : float
+        The degree.
+    disturbances : DisturbanceClass
+        The admissible values of omega.
+
+    Returns
+    -------
+    ndarray, shape (N,), or float for one state
+
+    Raises
+    ------
+    ModelError
+        x = 0, shapes that do not match, or P, Gd that define no homogeneous norm.
+
+    Examples
+    --------
+    >>> Gd, P, E, W = np.diag([2.0, 1.0]), np.eye(2), np.array([[0.0], [1.0]]), DisturbanceClass.ball(0.1)
+    >>> disturbance_ratio(np.array([0.0, 1.0]), Gd=Gd, P=P, E=E, mu=-0.5, disturbances=W)
+    0.1
     """
     R = _Ratio(Gd=Gd, P=P, E=E, mu=mu, disturbances=disturbances)
     X = np.atleast_2d(np.asarray(x, dtype=float))
@@ -187,14 +231,49 @@ def kappa_outside(r: float, *, Gd, P, E, mu: float, disturbances: DisturbanceCla
                   s_span: float = 8.0, method: str = "auto") -> KappaResult:
     """The smallest kappa of eq:dis_con on the region ||x||_d >= r > 0.
 
-    Gd (n, n), P (n, n) (P > 0, P Gd + Gd^T P > 0), E (n, p), mu the degree. ``method="auto"`` uses the
-    exact s-scaling when Gd E = lam E (e.g. matched E = B with Gd B = B, eq:homogeneous_identities):
-    kappa(r) = r^{-c} sup_z ratio(0, z) for c = lam + mu >= 0, inf for c < 0. ``method="grid"`` always
-    searches (s, z): ``n_s`` values of s on the window [ln r, ln r + s_span], widened until the proven
-    tail bound (``_Ratio.tail_bound``, when mu + a > 0) is below the value found, ``n_samples`` sphere
-    samples for each, Powell on (s, y) from the best ``n_starts``.
+    ``method="auto"`` uses the exact s-scaling when Gd E = lam E (e.g. matched E = B with Gd B = B,
+    eq:homogeneous_identities): kappa(r) = r^{-c} sup_z ratio(0, z) for c = lam + mu >= 0, inf for
+    c < 0. ``method="grid"`` always searches (s, z): ``n_s`` values of s on the window
+    [ln r, ln r + s_span], widened until the proven tail bound (when mu + a > 0) is below the value
+    found, ``n_samples`` sphere samples for each, Powell on (s, y) from the best ``n_starts``.
+
+    Parameters
+    ----------
+    r : float
+        The radius, > 0.
+    Gd, P : ndarray, shape (n, n)
+        The dilation generator and the Lyapunov matrix (P > 0, P Gd + Gd^T P > 0).
+    E : ndarray, shape (n, p) or (n,)
+        The disturbance channel E_sigma.
+    mu : float
+        The degree.
+    disturbances : DisturbanceClass
+        The admissible values of omega.
+    n_samples, n_starts, seed : int
+        The sphere search (:func:`paper_repro.sphere.sphere_sup`).
+    n_s : int
+        Grid points in s (method "grid").
+    s_span : float
+        Initial width of the window in s (method "grid").
+    method : {"auto", "grid"}
+
+    Returns
+    -------
+    KappaResult
+
+    Raises
+    ------
+    ModelError
+        r <= 0, an unknown method or bad matrices.
+
+    Examples
+    --------
+    >>> Gd, P, E, W = np.diag([2.0, 1.0]), np.eye(2), np.array([[0.0], [1.0]]), DisturbanceClass.ball(0.1)
+    >>> k = kappa_outside(1.0, Gd=Gd, P=P, E=E, mu=-0.5, disturbances=W, n_samples=64, n_starts=1)
+    >>> round(k.kappa, 12), k.scaling_exponent  # Gd E = E: ratio = 0.1 e^{-(1 + mu) s} on ||x||_d = e^s
+    (0.1, 0.5)
     """
-    r = real_parameter(r, "r")
+    r = real_number(r, name="r")
     if r <= 0:
         raise ModelError(f"r must be > 0 (for the whole space use kappa_everywhere), got {r}")
     if method not in ("auto", "grid"):
@@ -203,8 +282,9 @@ def kappa_outside(r: float, *, Gd, P, E, mu: float, disturbances: DisturbanceCla
     s0 = math.log(r)
     c = R.scaling_exponent
     if method == "auto" and c is not None:
-        q, z, report = sphere_sup(R.on_sphere, R.P, n_samples=n_samples, n_starts=n_starts, seed=seed,
-                                   label="exact scaling in s (Gd E = lam E)")
+        sup = sphere_sup(R.on_sphere, R.P, n_samples=n_samples, n_starts=n_starts, seed=seed,
+                         label="exact scaling in s (Gd E = lam E)")
+        q, z, report = sup.value, sup.z, sup.report
         if c < 0:  # the ratio grows without bound as ||x||_d -> inf
             return KappaResult(r=r, kappa=math.inf, x=None, s=None, z=z, scaling_exponent=c, s_window=None,
                                tail_bound=None, search=report)
@@ -237,7 +317,8 @@ def _window_sup(R: _Ratio, lo: float, hi: float, *, n_s: int, n_samples: int, n_
     ks, js = np.unravel_index(flat, vals.shape)
     starts = np.column_stack([s_grid[ks], Z[js]])
     bounds = [(lo, hi)] + [(None, None)] * R.P.shape[0]
-    value, v = refine(lambda v: R.point(v[0], on_sphere(v[1:], R.P)), starts, bounds)
+    best = refine(lambda v: R.point(v[0], on_sphere(v[1:], R.P)), starts, bounds)
+    value, v = best.value, best.x
     sampled = float(vals.ravel()[flat[0]])
     s_best, z_best = float(v[0]), on_sphere(v[1:], R.P)
     if value < sampled:
@@ -269,13 +350,41 @@ class KappaEverywhere:
 
 def kappa_everywhere(*, Gd, P, E, mu: float, disturbances: DisturbanceClass,
                      n_samples: int = 4096, n_starts: int = 4, seed: int = 0) -> KappaEverywhere:
-    """Decide sup over all x != 0 of the ratio of eq:dis_con / eq:dis_con_MLF.
+    """Decide whether the sup over all x != 0 of the ratio of eq:dis_con / eq:dis_con_MLF is infinite.
 
     Scaling case (Gd E = lam E): sup_{||x||_d = e^s} ratio = e^{-c s} q, c = lam + mu, q > 0 the
     sphere supremum; infinite unless c = 0 (e.g. matched E = B, Gd B = B: c = 1 + mu, finite only at
     mu = -1). General case: put z = d(-s) E w* / ||d(-s) E w*||_P for the w* in W maximizing
     ||E w||_P; since ||d(t)v||_P >= e^{a t}||v||_P for t >= 0 and z^T P Gd z <= b,
     sup_{||x||_d = e^s} ratio >= e^{-(mu + a) s} omega_P / b for s <= 0: infinite when mu + a > 0.
+
+    Parameters
+    ----------
+    Gd, P : ndarray, shape (n, n)
+        The dilation generator and the Lyapunov matrix (P > 0, P Gd + Gd^T P > 0).
+    E : ndarray, shape (n, p) or (n,)
+        The disturbance channel E_sigma.
+    mu : float
+        The degree.
+    disturbances : DisturbanceClass
+        The admissible values of omega.
+    n_samples, n_starts, seed : int
+        The sphere search (:func:`paper_repro.sphere.sphere_sup`).
+
+    Returns
+    -------
+    KappaEverywhere
+
+    Raises
+    ------
+    ModelError
+        Bad matrices.
+
+    Examples
+    --------
+    >>> Gd, P, E, W = np.diag([2.0, 1.0]), np.eye(2), np.array([[0.0], [1.0]]), DisturbanceClass.ball(0.1)
+    >>> kappa_everywhere(Gd=Gd, P=P, E=E, mu=-0.5, disturbances=W, n_samples=64, n_starts=1).infinite
+    True
     """
     R = _Ratio(Gd=Gd, P=P, E=E, mu=mu, disturbances=disturbances)
     if R.omega_P == 0:
@@ -283,8 +392,8 @@ def kappa_everywhere(*, Gd, P, E, mu: float, disturbances: DisturbanceClass,
                                statement="E omega = 0 for every admissible omega: the ratio is 0")
     c = R.scaling_exponent
     if c is not None:
-        q, _, _ = sphere_sup(R.on_sphere, R.P, n_samples=n_samples, n_starts=n_starts, seed=seed,
-                              label="exact scaling")
+        q = sphere_sup(R.on_sphere, R.P, n_samples=n_samples, n_starts=n_starts, seed=seed,
+                       label="exact scaling").value
         if c == 0:
             return KappaEverywhere(infinite=False, value=q, rate=0.0, rate_is_exact=True, constant=q,
                                    statement="Gd E = lam E with lam + mu = 0: the ratio is constant along "
@@ -326,20 +435,57 @@ def ultimate_bound(*, Gd, P, E, mu: float, rho: float, eta: float, disturbances:
     """Smallest r with kappa_outside(r) <= rho - eta, for a required decay rate eta in (0, rho).
 
     Scaling case: r = (q / (rho - eta))^{1/c} in closed form from the sphere supremum q. General case
-    (needs mu + a > 0, else SolverError): the level supremum g(s) = sup_z ratio(s, z) exceeds
-    rho - eta for s <= s_lo (by the lower bound of ``kappa_everywhere``) and stays below it for
-    s >= s_hi (by the tail bound); g is computed on ``n_s`` points of [s_lo, s_hi] and the last
-    crossing is located by brentq. kappa(r) = max_{s >= ln r} g(s) is then <= rho - eta.
+    (needs mu + a > 0): the level supremum g(s) = sup_z ratio(s, z) exceeds rho - eta for s <= s_lo
+    (by the lower bound of ``kappa_everywhere``) and stays below it for s >= s_hi (by the tail bound);
+    g is computed on ``n_s`` points of [s_lo, s_hi] and the last crossing is located by brentq.
+    kappa(r) = max_{s >= ln r} g(s) is then <= rho - eta.
+
+    Parameters
+    ----------
+    Gd, P : ndarray, shape (n, n)
+        The dilation generator and the Lyapunov matrix (P > 0, P Gd + Gd^T P > 0).
+    E : ndarray, shape (n, p) or (n,)
+        The disturbance channel E_sigma.
+    mu : float
+        The degree.
+    disturbances : DisturbanceClass
+        The admissible values of omega.
+    rho, eta : float
+        The design's rate and the required one, 0 < eta < rho.
+    v0 : float, optional
+        ||x0||_d, for the time to reach {||x||_d <= r}.
+    n_samples, n_starts, seed : int
+        The sphere search (:func:`paper_repro.sphere.sphere_sup`).
+    n_s : int
+        Grid points in s (general case).
+
+    Returns
+    -------
+    UltimateBound
+
+    Raises
+    ------
+    ModelError
+        eta not in (0, rho) or bad matrices.
+    SolverError
+        General case with mu + a <= 0 (no bracket), or no crossing found.
+
+    Examples
+    --------
+    >>> Gd, P, E, W = np.diag([2.0, 1.0]), np.eye(2), np.array([[0.0], [1.0]]), DisturbanceClass.ball(0.1)
+    >>> ub = ultimate_bound(Gd=Gd, P=P, E=E, mu=-0.5, rho=1.0, eta=0.5, disturbances=W, n_samples=64, n_starts=1)
+    >>> round(ub.r, 12)  # (0.1 / 0.5)^(1 / 0.5)
+    0.04
     """
-    rho_f, eta_f = real_parameter(rho, "rho"), real_parameter(eta, "eta")
+    rho_f, eta_f = real_number(rho, name="rho"), real_number(eta, name="eta")
     if not 0 < eta_f < rho_f:
         raise ModelError(f"need 0 < eta < rho, got eta = {eta_f}, rho = {rho_f}")
     target = rho_f - eta_f
     R = _Ratio(Gd=Gd, P=P, E=E, mu=mu, disturbances=disturbances)
     c = R.scaling_exponent
     if c is not None:
-        q, _, report = sphere_sup(R.on_sphere, R.P, n_samples=n_samples, n_starts=n_starts, seed=seed,
-                                   label="exact scaling")
+        sup = sphere_sup(R.on_sphere, R.P, n_samples=n_samples, n_starts=n_starts, seed=seed, label="exact scaling")
+        q, report = sup.value, sup.report
         if c > 0:
             r = (q / target) ** (1.0 / c)
         elif c == 0:
@@ -362,7 +508,7 @@ def ultimate_bound(*, Gd, P, E, mu: float, rho: float, eta: float, disturbances:
         def g(s: float) -> float:
             ratio = R.level(s)
             vals = ratio(Z)
-            value, _ = refine(lambda y: float(ratio(on_sphere(y, R.P))), Z[top_indices(vals, n_starts)], None)
+            value = refine(lambda y: float(ratio(on_sphere(y, R.P))), Z[top_indices(vals, n_starts)], None).value
             return max(value, float(vals.max()))
 
         s_grid = np.linspace(s_lo, s_hi, n_s)

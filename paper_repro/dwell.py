@@ -15,11 +15,12 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from paper_repro.bounds import decay_rate, real_parameter
+from paper_repro.bounds import decay_rate
 from paper_repro.errors import ModelError
 from paper_repro.hnorm import HomogeneousNorm
 from paper_repro.sphere import SearchReport, sphere_sup
 from paper_repro.tolerances import HNORM_RTOL
+from paper_repro.validation import real_number
 
 __all__ = ["DwellTime", "JumpBound", "NormEquivalence", "StateDependentDwellTime", "average_dwell_time",
            "jump_bound", "minimum_dwell_time", "norm_equivalence", "state_dependent_dwell_time"]
@@ -53,19 +54,50 @@ class JumpBound:
 
 def jump_bound(Ps: Sequence, *, Gd, mu: float, n_samples: int = 4096, n_starts: int = 4, seed: int = 0,
                tol: float = HNORM_RTOL) -> JumpBound:
-    """gamma of eq:Vssp for the canonical homogeneous norms induced by P_1, ..., P_N (each (n, n)).
+    """gamma of eq:Vssp for the canonical homogeneous norms V_i induced by P_1, ..., P_N.
 
-    For each ordered pair (i, j), i != j: sup of V_j over {z : z^T P_i z = 1} (= {V_i = 1}).
+    For each ordered pair (i, j), i != j: sup of V_j over {z : z^T P_i z = 1} (= {V_i = 1}); V_j / V_i
+    is homogeneous of degree 0, so that sup is sup_x V_j(x) / V_i(x), and gamma = (max ratio)^{|mu|}.
+
+    Parameters
+    ----------
+    Ps : sequence of ndarray, shape (n, n)
+        The P_i, each with P_i Gd + Gd^T P_i > 0.
+    Gd : ndarray, shape (n, n)
+        The common dilation generator.
+    mu : float
+        The degree (the power |mu| of eq:Vssp).
+    n_samples, n_starts, seed : int
+        The sphere search (:func:`paper_repro.sphere.sphere_sup`): seeded samples, Powell starts.
+    tol : float
+        Tolerance of the homogeneous norms (tolerances.HNORM_RTOL).
+
+    Returns
+    -------
+    JumpBound
+        The ratios, their maximum and where it is attained, gamma, the searches.
+
+    Raises
+    ------
+    ModelError
+        No P_i, or a P_i that does not define a homogeneous norm with Gd.
+
+    Examples
+    --------
+    >>> jb = jump_bound([np.eye(2), np.diag([2.0, 1.0])], Gd=np.diag([1.0, 2.0]), mu=-0.5, n_samples=64, n_starts=1)
+    >>> round(jb.ratio_sup, 6), round(jb.gamma, 6)  # sqrt(2) on the x1 axis, gamma = 2^(1/4)
+    (1.414214, 1.189207)
     """
-    mu = real_parameter(mu, "mu")
+    mu = real_number(mu, name="mu")
     norms = _norms(Ps, Gd, tol)
     N = len(norms)
     ratios = np.ones((N, N))
     best, pair, x_best, searches = 1.0, (0, 0), None, []
     for i, j in itertools.permutations(range(N), 2):
         # A HomogeneousNorm called on one point (n,) takes its fast scalar path.
-        value, z, report = sphere_sup(norms[j], norms[i].P, n_samples=n_samples, n_starts=n_starts, seed=seed,
-                                       label=f"sup V_{j + 1} on the unit sphere of V_{i + 1}", f_point=norms[j])
+        sup = sphere_sup(norms[j], norms[i].P, n_samples=n_samples, n_starts=n_starts, seed=seed,
+                         label=f"sup V_{j + 1} on the unit sphere of V_{i + 1}", f_point=norms[j])
+        value, z, report = sup.value, sup.z, sup.report
         ratios[i, j] = value
         searches.append(report)
         if value > best:
@@ -97,9 +129,37 @@ def norm_equivalence(Ps: Sequence, *, Gd, P_ref=None, n_samples: int = 4096, n_s
 
     Which ||.||_d the paper means there is not said. Default P_ref = I: the Notation's "canonical
     homogeneous norm induced by ||.||" with ||x|| = sqrt(x^T x) (the Euclidean norm); it needs
-    Gd + Gd^T > 0 (ModelError otherwise). The alternative is P_ref = P_k, the Lyapunov function of one
-    mode (then lower[k] = upper[k] = 1). Both are degree-1 homogeneous, so the bounds are extrema
-    over the unit sphere {z^T P_ref z = 1}.
+    Gd + Gd^T > 0. The alternative is P_ref = P_k, the Lyapunov function of one mode (then
+    lower[k] = upper[k] = 1). Both are degree-1 homogeneous, so the bounds are extrema over the unit
+    sphere {z^T P_ref z = 1}.
+
+    Parameters
+    ----------
+    Ps : sequence of ndarray, shape (n, n)
+        The P_i of the modes' V_i.
+    Gd : ndarray, shape (n, n)
+        The common dilation generator.
+    P_ref : ndarray, shape (n, n), optional
+        The reference norm's P (default I).
+    n_samples, n_starts, seed : int
+        The sphere search (:func:`paper_repro.sphere.sphere_sup`): seeded samples, Powell starts.
+    tol : float
+        Tolerance of the homogeneous norms (tolerances.HNORM_RTOL).
+
+    Returns
+    -------
+    NormEquivalence
+
+    Raises
+    ------
+    ModelError
+        A P that does not define a homogeneous norm with Gd (P_ref = I needs Gd + Gd^T > 0).
+
+    Examples
+    --------
+    >>> ne = norm_equivalence([np.eye(2), np.diag([2.0, 1.0])], Gd=np.diag([1.0, 2.0]), n_samples=64, n_starts=1)
+    >>> round(ne.c1, 6), round(ne.c2, 6)
+    (1.0, 1.414214)
     """
     norms = _norms(Ps, Gd, tol)
     n = norms[0].n
@@ -107,14 +167,14 @@ def norm_equivalence(Ps: Sequence, *, Gd, P_ref=None, n_samples: int = 4096, n_s
     ref = HomogeneousNorm(Gd=Gd, P=P_ref, tol=tol)  # validates P_ref Gd + Gd^T P_ref > 0
     lower, upper, searches = [], [], []
     for i, V in enumerate(norms):
-        hi, _, rep_hi = sphere_sup(V, ref.P, n_samples=n_samples, n_starts=n_starts, seed=seed,
-                                    label=f"sup V_{i + 1} on the reference unit sphere", f_point=V)
-        neg_lo, _, rep_lo = sphere_sup(lambda Z, V=V: -V(Z), ref.P, n_samples=n_samples, n_starts=n_starts,
-                                        seed=seed, label=f"inf V_{i + 1} on the reference unit sphere (negated)",
-                                        f_point=lambda z, V=V: -V(z))
-        lower.append(-neg_lo)
-        upper.append(hi)
-        searches += [rep_lo, rep_hi]
+        hi = sphere_sup(V, ref.P, n_samples=n_samples, n_starts=n_starts, seed=seed,
+                        label=f"sup V_{i + 1} on the reference unit sphere", f_point=V)
+        neg_lo = sphere_sup(lambda Z, V=V: -V(Z), ref.P, n_samples=n_samples, n_starts=n_starts,
+                            seed=seed, label=f"inf V_{i + 1} on the reference unit sphere (negated)",
+                            f_point=lambda z, V=V: -V(z))
+        lower.append(-neg_lo.value)
+        upper.append(hi.value)
+        searches += [neg_lo.report, hi.report]
     reference = ("the canonical homogeneous norm induced by the Euclidean norm (P_ref = I)"
                  if np.array_equal(P_ref, np.eye(n)) else "the canonical homogeneous norm induced by P_ref")
     return NormEquivalence(c1=min(lower), c2=max(upper), lower=np.array(lower), upper=np.array(upper),
@@ -134,7 +194,7 @@ def _eta_min(rho, kappa) -> tuple[float, bool]:
 
 
 def _gamma(gamma) -> float:
-    g = real_parameter(gamma, "gamma")
+    g = real_number(gamma, name="gamma")
     if g < 1:
         raise ModelError(f"gamma of eq:Vssp is >= 1 (take i = j), got {g}")
     return g
@@ -155,12 +215,37 @@ class DwellTime:
 
 
 def minimum_dwell_time(*, gamma: float, mu: float, V0: float, rho, kappa=0.0) -> DwellTime:
-    """eq:cdt_FTS: tau >= -(gamma - 1) / (mu gamma rho_min) V0^{-mu}, mu in [-1, 0).
+    """eq:cdt_FTS: tau >= -(gamma - 1) / (mu gamma rho_min) V0^{-mu}, for mu in [-1, 0).
 
-    rho, kappa: scalars or per-mode sequences; with kappa > 0 the rate is eta_min = min(rho - kappa)
-    (eq:MDT2, whose proof repeats that of eq:cdt_FTS with eta). V0 = V_{sigma_0}(x0).
+    With kappa > 0 the rate is eta_min = min(rho - kappa) (eq:MDT2, whose proof repeats that of
+    eq:cdt_FTS with eta).
+
+    Parameters
+    ----------
+    gamma : float
+        gamma >= 1 of eq:Vssp.
+    mu : float
+        The degree, < 0.
+    V0 : float
+        V_{sigma_0}(x0).
+    rho, kappa : float or sequence of float
+        Per-mode rates and disturbance constants (scalars apply to every mode).
+
+    Returns
+    -------
+    DwellTime
+
+    Raises
+    ------
+    ModelError
+        mu >= 0, gamma < 1 or bad numbers; HypothesisError when some kappa >= rho.
+
+    Examples
+    --------
+    >>> minimum_dwell_time(gamma=1.5, mu=-0.5, V0=1.0, rho=[1.0, 2.0]).tau  # 0.5 / (0.5 * 1.5 * 1)
+    0.6666666666666666
     """
-    mu, g, V0 = real_parameter(mu, "mu"), _gamma(gamma), real_parameter(V0, "V0")
+    mu, g, V0 = real_number(mu, name="mu"), _gamma(gamma), real_number(V0, name="V0")
     if not mu < 0:
         raise ModelError(f"eq:cdt_FTS is stated for mu < 0, got mu = {mu}")
     rate, disturbed = _eta_min(rho, kappa)
@@ -170,10 +255,31 @@ def minimum_dwell_time(*, gamma: float, mu: float, V0: float, rho, kappa=0.0) ->
 
 
 def average_dwell_time(*, gamma: float, rho, kappa=0.0) -> DwellTime:
-    """eq:ADT: tau_d > ln(gamma) / rho_min (eq:ADT2 with eta_min when kappa > 0); mu = 0.
+    """eq:ADT: tau_d > ln(gamma) / rho_min (eq:ADT2 with eta_min when kappa > 0), for mu = 0.
 
     With gamma from eq:Vssp at mu = 0 this is tau_d > 0 (see ``JumpBound``); pass
     ``JumpBound.ratio_sup`` for the usual average dwell-time argument.
+
+    Parameters
+    ----------
+    gamma : float
+        gamma >= 1.
+    rho, kappa : float or sequence of float
+        Per-mode rates and disturbance constants.
+
+    Returns
+    -------
+    DwellTime
+
+    Raises
+    ------
+    ModelError
+        gamma < 1 or bad numbers; HypothesisError when some kappa >= rho.
+
+    Examples
+    --------
+    >>> average_dwell_time(gamma=math.e, rho=2.0).tau
+    0.5
     """
     g = _gamma(gamma)
     rate, disturbed = _eta_min(rho, kappa)
@@ -203,8 +309,41 @@ class StateDependentDwellTime:
 
 def state_dependent_dwell_time(norm_x, *, mu: float, gamma: float, c1: float, c2: float, rho,
                                kappa=0.0) -> StateDependentDwellTime:
-    """The state-dependent dwell time of Corollary cor:sddt at ||x(t_k)||_d = ``norm_x`` (array >= 0)."""
-    mu, g, c1, c2 = real_parameter(mu, "mu"), _gamma(gamma), real_parameter(c1, "c1"), real_parameter(c2, "c2")
+    """The state-dependent dwell time of Corollary cor:sddt at ||x(t_k)||_d = ``norm_x``.
+
+    From the corollary's proof: for mu < 0 the decay condition
+    gamma [c2^{-mu} v^{-mu} + mu rho_min tau] < c1^{-mu} v^{-mu} gives
+    tau > (c2^{-mu} - c1^{-mu}/gamma) v^{-mu} / (-mu rho_min); for mu > 0,
+    tau > (gamma c1^{-mu} - c2^{-mu}) v^{-mu} / (mu rho_min). The printed expression for mu < 0 has
+    no rho_min (``tau_printed``).
+
+    Parameters
+    ----------
+    norm_x : array_like
+        Values ||x(t_k)||_d >= 0.
+    mu : float
+        The degree, != 0.
+    gamma, c1, c2 : float
+        gamma >= 1 of eq:Vssp and 0 < c1 <= c2 of eq:ILF_emode.
+    rho, kappa : float or sequence of float
+        Per-mode rates and disturbance constants.
+
+    Returns
+    -------
+    StateDependentDwellTime
+
+    Raises
+    ------
+    ModelError
+        mu = 0, c1, c2 out of order, negative norms or bad numbers.
+
+    Examples
+    --------
+    >>> sd = state_dependent_dwell_time([1.0, 4.0], mu=-0.5, gamma=1.5, c1=0.5, c2=2.0, rho=2.0)
+    >>> sd.tau / sd.tau[0]  # homogeneous of degree -mu = 1/2
+    array([1., 2.])
+    """
+    mu, g, c1, c2 = real_number(mu, name="mu"), _gamma(gamma), real_number(c1, name="c1"), real_number(c2, name="c2")
     if mu == 0:
         raise ModelError("Corollary cor:sddt is stated for mu < 0 and mu > 0, got mu = 0")
     if not 0 < c1 <= c2:

@@ -43,6 +43,7 @@ from typing import Callable
 import numpy as np
 
 from . import paper
+from .controller import HomogeneousController
 from .design import Design, design
 from .errors import HypothesisError
 from .homogeneity import solve_per_mode
@@ -164,8 +165,6 @@ def published_variants(k: int) -> tuple[Variant, ...]:
 
     Variants that differ only in the disturbance reading, or whose K0 readings coincide, share one
     controller object (their undisturbed runs are then computed once)."""
-    from .controller import HomogeneousController
-
     ex = paper.example(k)
     mu = float(ex.mu.numerals_exact())
     rho = float(ex.rho.numerals_exact())

@@ -27,9 +27,9 @@ def add_parser(subparsers) -> argparse.ArgumentParser:
                    "> 0 nearly fixed-time)")
     g = d.add_mutually_exclusive_group(required=True)
     g.add_argument("--rho", help="decay rate rho > 0 of eq:lyapunov_decay")
-    g.add_argument("--max-rho", action="store_true", help="maximize rho subject to cond(X) <= --cond-bound")
-    d.add_argument("--cond-bound", default=None, help="bound >= 1 on cond(X) (default: the library's, "
-                   "paper_repro.synthesis.DEFAULT_COND_BOUND)")
+    g.add_argument("--max-rho", action="store_true", help="maximize rho (subject to cond(X) <= --cond-bound)")
+    d.add_argument("--cond-bound", default=None, help="bound >= 1 on cond(X) in every solve: at --rho, "
+                   "with --max-rho, and in the gain stage (default: paper_repro.synthesis.DEFAULT_COND_BOUND)")
     d.add_argument("--lyapunov", choices=("common", "multiple"), default="common",
                    help="common (Theorem 1, eq:u) or mode-dependent (Theorem 3, eq:u_M) Lyapunov functions; "
                         "multiple also reports the dwell times Theorem 3 requires")

@@ -10,11 +10,24 @@ import numpy as np
 from .. import paper, scenarios
 from .style import Artifact, save
 
-__all__ = ["figure_signal", "render"]
+__all__ = ["draw_signal", "figure_signal", "render"]
 
 
-def figure_signal(*, outdir: Path) -> list[Artifact]:
-    """fig:signal1: sigma(t) of scenarios.switching_signal(k) on each example's horizon."""
+def draw_signal():
+    """The figure of fig:signal1: one axis per example, sigma(t) of scenarios.switching_signal(k) as a
+    step line over the example's horizon (mode indices 0, 1, ... as the paper's caption numbers them).
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+
+    Examples
+    --------
+    >>> fig = draw_signal()
+    >>> [float(ax.get_xlim()[1]) for ax in fig.axes]  # the two horizons
+    [10.0, 5.0]
+    >>> plt.close(fig)
+    """
     fig, axes = plt.subplots(2, 1, figsize=(6.4, 3.6))
     for ax, k in zip(axes, (1, 2)):
         sched = scenarios.switching_signal(k).schedule(scenarios.HORIZON[k])
@@ -27,6 +40,26 @@ def figure_signal(*, outdir: Path) -> list[Artifact]:
         ax.set_title(f"Example {k} (horizon {sched.t_final:g} s, {sched.switch_times.size} switches)")
     axes[-1].set_xlabel("t [s]")
     fig.tight_layout()
+    return fig
+
+
+def figure_signal(*, outdir: Path) -> list[Artifact]:
+    """Write fig_signal1.png and .pdf: :func:`draw_signal` with its caption.
+
+    Parameters
+    ----------
+    outdir : Path
+
+    Returns
+    -------
+    list of Artifact
+
+    Examples
+    --------
+    >>> paper.SWITCHING_SIGNAL.label  # the manifest's paper_label of both files
+    'fig:signal1'
+    """
+    fig = draw_signal()
     caption = (f"Switching signal the figures use for both examples (fig:signal1). The paper's image is not in the "
                f"source ({paper.SWITCHING_SIGNAL.note}) The signal is our documented choice "
                f"(paper_repro.scenarios): periodic, each subsystem for T = {scenarios.SWITCHING_PERIOD:g} s in turn, "
@@ -38,5 +71,12 @@ def figure_signal(*, outdir: Path) -> list[Artifact]:
 
 
 def render(*, outdir: Path) -> list[Artifact]:
-    """The family's artifacts: fig_signal1 (PNG, PDF)."""
+    """The family's artifacts: fig_signal1 (PNG, PDF).
+
+    Examples
+    --------
+    >>> from paper_repro.figures import FIGURE_FAMILIES
+    >>> render is FIGURE_FAMILIES[0]
+    True
+    """
     return figure_signal(outdir=outdir)

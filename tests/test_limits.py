@@ -1,0 +1,73 @@
+"""Limits that keep the package readable: no module in paper_repro/ over MAX_MODULE_LINES lines, no
+function over MAX_FUNCTION_LINES lines of code (docstrings, comments and blank lines not counted),
+and no ``assert`` in library code (checks that must survive ``python -O`` raise typed errors)."""
+
+from __future__ import annotations
+
+import ast
+import io
+import tokenize
+from pathlib import Path
+
+PACKAGE = Path(__file__).resolve().parent.parent / "paper_repro"
+MAX_MODULE_LINES = 700
+MAX_FUNCTION_LINES = 80
+
+
+def code_lines(source: str) -> set[int]:
+    """Line numbers holding code: not blank, not only a comment, not part of a docstring."""
+    lines = set()
+    for tok in tokenize.generate_tokens(io.StringIO(source).readline):
+        if tok.type not in (tokenize.COMMENT, tokenize.NL, tokenize.NEWLINE, tokenize.INDENT, tokenize.DEDENT,
+                            tokenize.ENDMARKER):
+            lines.update(range(tok.start[0], tok.end[0] + 1))
+    for node in ast.walk(ast.parse(source)):
+        body = getattr(node, "body", None)
+        if isinstance(node, (ast.Module, ast.ClassDef, ast.FunctionDef, ast.AsyncFunctionDef)) and body and \
+                isinstance(body[0], ast.Expr) and isinstance(body[0].value, ast.Constant) and \
+                isinstance(body[0].value.value, str):
+            lines -= set(range(body[0].lineno, body[0].end_lineno + 1))
+    return lines
+
+
+def long_functions(source: str, name: str) -> list[str]:
+    """'name:line function (k lines)' for every function with more than MAX_FUNCTION_LINES code lines."""
+    code, out = code_lines(source), []
+    for node in ast.walk(ast.parse(source)):
+        if isinstance(node, (ast.FunctionDef, ast.AsyncFunctionDef)):
+            first = min([node.lineno] + [d.lineno for d in node.decorator_list])
+            k = len(code & set(range(first, node.end_lineno + 1)))
+            if k > MAX_FUNCTION_LINES:
+                out.append(f"{name}:{node.lineno} {node.name} ({k} lines of code)")
+    return out
+
+
+def modules():
+    return sorted(p for p in PACKAGE.rglob("*.py") if "__pycache__" not in p.parts)
+
+
+def test_no_module_is_over_the_limit():
+    over = [f"{p.relative_to(PACKAGE.parent)} ({n} lines)" for p in modules()
+            if (n := len(p.read_text(encoding="utf-8").splitlines())) > MAX_MODULE_LINES]
+    assert not over, f"modules over {MAX_MODULE_LINES} lines: {over}"
+
+
+def test_no_function_is_over_the_limit():
+    over = [f for p in modules() for f in long_functions(p.read_text(encoding="utf-8"), str(p.relative_to(PACKAGE.parent)))]
+    assert not over, f"functions over {MAX_FUNCTION_LINES} lines of code: {over}"
+
+
+def test_no_assert_in_library_code():
+    found = [f"{p.relative_to(PACKAGE.parent)}:{n.lineno}" for p in modules()
+             for n in ast.walk(ast.parse(p.read_text(encoding="utf-8"))) if isinstance(n, ast.Assert)]
+    assert not found, f"assert in library code (use a typed error): {found}"
+
+
+def test_the_counter_counts_code_only():
+    """The def line and MAX_FUNCTION_LINES - 1 statements are at the limit, whatever the docstring,
+    comments and blank lines around them; two more lines of code go over it."""
+    body = "\n".join(f"    x{i} = {i}  # comment" for i in range(MAX_FUNCTION_LINES - 1))
+    padding = '    """A docstring\n\n    over lines."""\n    # a comment\n\n'
+    assert long_functions(f"def f():\n{padding}{body}\n", "m") == []
+    over = f"def f():\n{padding}{body}\n    return (1,\n            2)\n"
+    assert long_functions(over, "m") == [f"m:1 f ({MAX_FUNCTION_LINES + 2} lines of code)"]
