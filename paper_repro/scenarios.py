@@ -100,7 +100,15 @@ class Signal:
 @functools.cache
 def signal_family(n_modes: int) -> tuple[Signal, ...]:
     """The declared family for Sec. V's unpublished fig:signal1: each mode alone, periodic with every
-    period of ``PERIODS``, random with minimum dwell ``RANDOM_MIN_DWELL`` for every seed of ``RANDOM_SEEDS``."""
+    period of ``PERIODS``, random with minimum dwell ``RANDOM_MIN_DWELL`` for every seed of ``RANDOM_SEEDS``.
+
+    Examples
+    --------
+    >>> [s.name for s in signal_family(2)][:3]
+    ['mode 1 only', 'mode 2 only', 'periodic 0.01 s']
+    >>> len(signal_family(2)), min(s.min_dwell for s in signal_family(2))
+    (8, 0.01)
+    """
     out = [Signal(f"mode {i + 1} only", SwitchingTable(times=[0.0], modes=[i], n_modes=n_modes), float("inf"))
            for i in range(n_modes)]
     out += [Signal(f"periodic {T:g} s", PeriodicSwitching(period=T, n_modes=n_modes), T) for T in PERIODS]
@@ -268,7 +276,13 @@ def _key(v: Variant, signal: TimeSwitching, disturbed: bool) -> tuple:
 
 
 def step_cap(signal, horizon: float) -> int:
-    """MAX_STEPS + STEPS_PER_SEGMENT x (switching segments of ``signal`` on [0, horizon))."""
+    """MAX_STEPS + STEPS_PER_SEGMENT x (switching segments of ``signal`` on [0, horizon)).
+
+    Examples
+    --------
+    >>> step_cap(PeriodicSwitching(period=0.01, n_modes=2), 10.0)
+    50000
+    """
     segments = signal.schedule(horizon).times.size if isinstance(signal, TimeSwitching) else 1
     return MAX_STEPS + STEPS_PER_SEGMENT * segments
 

@@ -50,7 +50,13 @@ def source_labels() -> tuple[Label, ...]:
 
 
 def labels_in(text: str) -> tuple[str, ...]:
-    """The labels a claim's ``where`` names."""
+    """The labels a claim's ``where`` names.
+
+    Examples
+    --------
+    >>> labels_in("eq:ADT, eq:Vssp (Theorem theorem:free_disturbances_MLF)")
+    ('eq:ADT', 'eq:Vssp', 'theorem:free_disturbances_MLF')
+    """
     return tuple(dict.fromkeys(LABEL_PATTERN.findall(text)))
 
 

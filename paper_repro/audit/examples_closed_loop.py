@@ -35,7 +35,13 @@ def _signals(k: int) -> tuple[scenarios.Signal, ...]:
 
 
 def common_verdict(words: list[str]) -> str:
-    """The common verdict of signals (or readings) when all agree, else ambiguous."""
+    """The common verdict of signals (or readings) when all agree, else ambiguous.
+
+    Examples
+    --------
+    >>> common_verdict(["fails", "fails"]), common_verdict(["holds", "fails"])
+    ('fails', 'ambiguous')
+    """
     return words[0] if words and len(set(words)) == 1 else "ambiguous"
 
 

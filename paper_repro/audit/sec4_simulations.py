@@ -52,7 +52,13 @@ SDDT_FACTORS = (1.01, 1.5, 2.0, 4.0)
 
 def for_every_signal(words: list[str]) -> str:
     """A universal statement over signals: fails if one fails, holds if all hold, not-checkable if
-    none was decided, else ambiguous."""
+    none was decided, else ambiguous.
+
+    Examples
+    --------
+    >>> for_every_signal(["holds", "fails", "not-checkable"]), for_every_signal(["holds", "not-checkable"])
+    ('fails', 'ambiguous')
+    """
     if "fails" in words:
         return "fails"
     if words and all(w == "holds" for w in words):

@@ -59,7 +59,13 @@ class RunVerdict:
 
 
 def verdict_word(holds: bool | None | str) -> str:
-    """holds / fails / not-checkable (None) / ambiguous (a verdict that changed with our threshold)."""
+    """holds / fails / not-checkable (None) / ambiguous (a verdict that changed with our threshold).
+
+    Examples
+    --------
+    >>> [verdict_word(v) for v in (True, False, None, "ambiguous")]
+    ['holds', 'fails', 'not-checkable', 'ambiguous']
+    """
     return holds if isinstance(holds, str) else {True: "holds", False: "fails", None: "not-checkable"}[holds]
 
 
