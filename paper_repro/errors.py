@@ -9,6 +9,8 @@
 - ``IncompleteRunError``: a run that did not complete (non-finite state, a cap reached before
   t_final without settling) (exit 4); what was computed is still written.
 - ``SolverError``: a numerical solver failed or returned a result that did not verify (exit 1).
+- ``AuditError``: the audit's own machinery failed: a proof script or the paper's source missing
+  from the installed package, a claim returning no valid verdict (exit 1).
 """
 
 from __future__ import annotations
@@ -61,5 +63,11 @@ class IncompleteRunError(PaperReproError):
 
 class SolverError(PaperReproError):
     """A numerical solver failed, or its answer did not pass verification."""
+
+    exit_code = 1
+
+
+class AuditError(PaperReproError):
+    """The audit could not run as designed (paper_repro.audit): never a verdict, always loud."""
 
     exit_code = 1

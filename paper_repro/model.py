@@ -53,6 +53,11 @@ class Mode:
     """One mode (A_i, B_i, E_i) of eq:switched_linear: float arrays and their exact values.
 
     Shapes: ``A`` (n, n), ``B`` (n, m), ``E`` (n, p). The float arrays are read-only.
+    ``A_half_unit``, ``B_half_unit``: per entry, half a unit of its last written digit when it was
+    written as a decimal, 0 when written exactly (:func:`paper_repro.validation.written_half_unit`;
+    None: not recorded, all read as exact). The
+    exact path of :mod:`paper_repro.homogeneity` uses them to read a decimal as the rounded number
+    it is.
     """
 
     A: np.ndarray
@@ -61,6 +66,8 @@ class Mode:
     A_exact: sympy.Matrix
     B_exact: sympy.Matrix
     E_exact: sympy.Matrix
+    A_half_unit: sympy.Matrix | None = None
+    B_half_unit: sympy.Matrix | None = None
 
     @classmethod
     def from_matrices(cls, *, A: Any, B: Any, E: Any = None, index: int = 0) -> "Mode":
@@ -69,11 +76,14 @@ class Mode:
         return cls._from_exact(*validation.system_mode((A, B, E), index=index))
 
     @classmethod
-    def _from_exact(cls, A: list, B: list, E: list | None) -> "Mode":
+    def _from_exact(cls, A: list, B: list, E: list | None, A_half_unit: list | None = None,
+                    B_half_unit: list | None = None) -> "Mode":
         """From checked rows of Fractions (:func:`paper_repro.validation.system_mode`)."""
         Ax, Bx = _sympy_matrix(A), _sympy_matrix(B)
         Ex = Bx if E is None else _sympy_matrix(E)
-        return cls(A=_to_float(Ax), B=_to_float(Bx), E=_to_float(Ex), A_exact=Ax, B_exact=Bx, E_exact=Ex)
+        HA, HB = (None if H is None else _sympy_matrix(H) for H in (A_half_unit, B_half_unit))
+        return cls(A=_to_float(Ax), B=_to_float(Bx), E=_to_float(Ex), A_exact=Ax, B_exact=Bx, E_exact=Ex,
+                   A_half_unit=HA, B_half_unit=HB)
 
 
 @dataclass(frozen=True, eq=False)

@@ -51,6 +51,7 @@ __all__ = [
     "real_matrix",
     "real_vector",
     "system_mode",
+    "written_half_unit",
     "system_modes",
     "system_mapping",
     "read_text_file",
@@ -265,9 +266,34 @@ def real_vector(value: Any, *, name: str, size: int | None = None, bounded: bool
 _MODE_KEYS = ("A", "B", "E")
 
 
-def system_mode(entry: Any, *, index: int) -> tuple[list, list, list | None]:
-    """(A, B, E or None) of mode ``index`` (0-based; messages say ``mode index+1``) read exactly
-    (:func:`exact_matrix`), shapes checked: A square, B and E with n rows."""
+def written_half_unit(value: Any) -> Fraction:
+    """How far a decimal entry may be from the number it was rounded from: half a unit of its last
+    written digit (a TOML or string decimal as written, a float as its shortest repr: ``1.25`` ->
+    1/200, ``1e-3`` -> 1/2000), and at least one unit in the last place of its double (a decimal
+    printed from a double, e.g. ``1.2169327745300265``, is within half an ulp of the double, which
+    is within half an ulp of the number: one ulp in all). 0 for an entry written exactly (an
+    integer, a fraction "p/q", an exact sympy number): it is never rounded
+    (:func:`paper_repro.homogeneity.solve_homogeneity`)."""
+    if isinstance(value, str):
+        text = value.strip()
+        if "/" in text or ("." not in text and "e" not in text.lower()):
+            return Fraction(0)
+        try:
+            value = Decimal(text)
+        except InvalidOperation:
+            return Fraction(0)
+    elif _is_real_type(value) and not isinstance(value, (numbers.Integral, Fraction, Decimal)) \
+            and not getattr(value, "is_Number", False):
+        value = Decimal(repr(float(value)))
+    if not isinstance(value, Decimal) or not value.is_finite() or not -400 <= value.adjusted() <= 400:
+        return Fraction(0)
+    return max(Fraction(5, 10) * Fraction(10) ** value.as_tuple().exponent, Fraction(math.ulp(float(value))))
+
+
+def system_mode(entry: Any, *, index: int) -> tuple[list, list, list | None, list, list]:
+    """(A, B, E or None, half units of A, half units of B) of mode ``index`` (0-based; messages say
+    ``mode index+1``) read exactly (:func:`exact_matrix`), shapes checked: A square, B and E with n
+    rows; the half units (:func:`written_half_unit`) say which entries were written as decimals."""
     label = f"mode {index + 1}"
     if isinstance(entry, Mapping):
         unknown = sorted(set(entry) - set(_MODE_KEYS))
@@ -289,7 +315,8 @@ def system_mode(entry: Any, *, index: int) -> tuple[list, list, list | None]:
     for key, M in (("B", B), ("E", E)):
         if M is not None and len(M) != n:
             raise ModelError(f"{label}: {key} has {len(M)} rows but A is {n}x{n}")
-    return A, B, E
+    halves = [[[written_half_unit(v) for v in r] for r in _rows(M, name=label)] for M in raw[:2]]
+    return A, B, E, halves[0], halves[1]
 
 
 def system_modes(modes: Any) -> list[tuple[list, list, list | None]]:

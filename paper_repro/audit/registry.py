@@ -21,9 +21,11 @@ from typing import Any
 import numpy as np
 import sympy
 
-from ..errors import ModelError, PaperReproError
+from ..errors import AuditError, ModelError
 from ..progress import progress
 from ..tolerances import IDENTITY_RTOL
+from .coverage import coverage, labels_in
+from .findings import ROOT_CAUSES, SEVERITIES, check_finding
 
 __all__ = ["SCHEMA", "VERDICTS", "TOL", "Result", "Claim", "AuditReport", "AuditError", "claim", "example_claim",
            "claim_ids", "entry", "run_audit", "clean"]
@@ -33,12 +35,6 @@ VERDICTS = ("holds", "fails", "ambiguous", "not-checkable")
 #: Equation residuals and identities: relative tolerance (docs/contracts.md, "Conventions").
 TOL = IDENTITY_RTOL
 EXAMPLES = (1, 2)
-
-
-class AuditError(PaperReproError):
-    """The audit machinery itself failed (a claim returned no valid verdict, a proof script is missing)."""
-
-    exit_code = 1
 
 
 @dataclass(frozen=True)
@@ -51,7 +47,8 @@ class Result:
 
 @dataclass(frozen=True)
 class Claim:
-    """One audited claim and its computed verdict."""
+    """One audited claim and its computed verdict; ``severity`` and ``root_cause`` (findings.py) when
+    the verdict is fails or ambiguous, else None."""
 
     id: str
     where: str
@@ -60,18 +57,43 @@ class Claim:
     verdict: str
     evidence: dict[str, Any]
     reproduce: str
+    severity: str | None = None
+    root_cause: str | None = None
 
     def to_json(self) -> dict[str, Any]:
-        return {"id": self.id, "where": self.where, "statement": self.statement, "method": self.method,
-                "verdict": self.verdict, "evidence": clean(self.evidence), "reproduce": self.reproduce}
+        out = {"id": self.id, "where": self.where, "statement": self.statement, "method": self.method,
+               "verdict": self.verdict, "evidence": clean(self.evidence), "reproduce": self.reproduce}
+        if self.root_cause is not None:
+            out.update(severity=self.severity, root_cause=self.root_cause)
+        return out
 
 
 @dataclass(frozen=True)
 class AuditReport:
+    """The verdicts; for a full run also ``coverage`` (one entry per label of the source)."""
+
     claims: tuple[Claim, ...]
+    coverage: tuple[dict[str, Any], ...] | None = None
 
     def to_json(self) -> dict[str, Any]:
-        return {"schema": SCHEMA, "claims": [c.to_json() for c in self.claims]}
+        out: dict[str, Any] = {"schema": SCHEMA, "claims": [c.to_json() for c in self.claims],
+                               "root_causes": {r: ROOT_CAUSES[r] for r in self.root_causes()}}
+        if self.coverage is not None:
+            out["coverage"] = [dict(e) for e in self.coverage]
+        return out
+
+    def root_causes(self) -> list[str]:
+        """The root causes of this report's claims, ranked: by the most serious severity among their
+        claims, then by how many claims they explain, then by first appearance."""
+        order = {s: i for i, s in enumerate(SEVERITIES)}
+        seen: dict[str, list[Claim]] = {}
+        for c in self.claims:
+            if c.root_cause is not None:
+                seen.setdefault(c.root_cause, []).append(c)
+        return sorted(seen, key=lambda r: (min(order[c.severity] for c in seen[r]), -len(seen[r])))
+
+    def severity_counts(self) -> dict[str, int]:
+        return {s: sum(c.severity == s for c in self.claims) for s in SEVERITIES}
 
     def counts(self) -> dict[str, int]:
         return {v: sum(c.verdict == v for c in self.claims) for v in VERDICTS}
@@ -106,31 +128,42 @@ def clean(obj: Any) -> Any:
 class Entry:
     """A registered claim: its text and the function computing its verdict.
 
-    ``prepare`` (optional) is called for every selected claim before any check runs (the proof
-    claims start their scripts in the background with it)."""
+    ``covers``: the labels of the source the claim checks (those named in ``where`` and any declared
+    with ``covers=``); ``finding``: (root cause, severity) of findings.py, attached when the verdict
+    is fails or ambiguous. ``prepare`` (optional) is called for every selected claim before any check
+    runs (the proof claims start their scripts in the background with it)."""
 
     id: str
     where: str
     statement: str
     method: str
-    check: Callable[[], Result | tuple[str, dict[str, Any]]]
+    check: Callable[[], Result]
+    covers: tuple[str, ...] = ()
     prepare: Callable[[], object] | None = None
+    finding: tuple[str, str] | None = None
 
 
 _REGISTRY: list[Entry] = []
 
 
 def _register(e: Entry) -> None:
+    check_finding(e.id, e.finding)
     if any(x.id == e.id for x in _REGISTRY):
         raise AuditError(f"claim id {e.id} registered twice")
     _REGISTRY.append(e)
 
 
-def claim(id: str, *, where: str, statement: str, method: str, prepare: Callable[[], object] | None = None):
+def _covers(where: str, extra: tuple[str, ...]) -> tuple[str, ...]:
+    return tuple(dict.fromkeys(labels_in(where) + tuple(extra)))
+
+
+def claim(id: str, *, where: str, statement: str, method: str, covers: tuple[str, ...] = (),
+          prepare: Callable[[], object] | None = None, finding: tuple[str, str] | None = None):
     """Decorator: register ``fn()`` (returning a :class:`Result`) as the claim ``id``."""
 
     def register(fn):
-        _register(Entry(id=id, where=where, statement=statement, method=method, check=fn, prepare=prepare))
+        _register(Entry(id=id, where=where, statement=statement, method=method, check=fn,
+                        covers=_covers(where, covers), prepare=prepare, finding=finding))
         return fn
 
     return register
@@ -139,10 +172,13 @@ def claim(id: str, *, where: str, statement: str, method: str, prepare: Callable
 Text = str | Callable[[int], str]
 
 
-def example_claim(name: str, *, where: Text, statement: Text, method: Text):
+def example_claim(name: str, *, where: Text, statement: Text, method: Text, covers: tuple[str, ...] = (),
+                  prepare: Callable[[int], object] | None = None,
+                  finding: tuple[str, str] | Callable[[int], tuple[str, str] | None] | None = None):
     """Decorator: register ``fn(k)`` as the claims ``ex1.<name>`` and ``ex2.<name>``.
 
-    ``where``, ``statement`` and ``method`` are strings or functions of the example number."""
+    ``where``, ``statement`` and ``method`` are strings or functions of the example number;
+    ``prepare`` and ``finding`` (or a fixed finding) too."""
 
     def text(t: Text, k: int) -> str:
         return t(k) if callable(t) else t
@@ -150,7 +186,10 @@ def example_claim(name: str, *, where: Text, statement: Text, method: Text):
     def register(fn):
         for k in EXAMPLES:
             _register(Entry(id=f"ex{k}.{name}", where=text(where, k), statement=text(statement, k),
-                            method=text(method, k), check=functools.partial(fn, k)))
+                            method=text(method, k), check=functools.partial(fn, k),
+                            covers=_covers(text(where, k), covers),
+                            prepare=None if prepare is None else functools.partial(prepare, k),
+                            finding=finding(k) if callable(finding) else finding))
         return fn
 
     return register
@@ -174,14 +213,19 @@ def entry(claim_id: str) -> Entry:
 
 
 def _evaluate(e: Entry) -> Claim:
-    out = e.check()
-    result = out if isinstance(out, Result) else Result(*out)
-    if result.verdict not in VERDICTS:
-        raise AuditError(f"claim {e.id} returned the verdict {result.verdict!r}, not one of {VERDICTS}")
+    result = e.check()
+    if not isinstance(result, Result) or result.verdict not in VERDICTS:
+        raise AuditError(f"claim {e.id} returned {result!r}, not a Result with a verdict of {VERDICTS}")
     proof = result.evidence.get("proof") if isinstance(result.evidence.get("proof"), dict) else None
     reproduce = proof["command"] if proof else f"paper-repro audit --only {e.id}"
+    finding = None
+    if result.verdict in ("fails", "ambiguous"):
+        if e.finding is None:
+            raise AuditError(f"claim {e.id} {result.verdict} but declares no finding (root cause, severity)")
+        finding = e.finding
     return Claim(id=e.id, where=e.where, statement=e.statement, method=e.method, verdict=result.verdict,
-                 evidence=result.evidence, reproduce=reproduce)
+                 evidence=result.evidence, reproduce=reproduce, severity=finding and finding[1],
+                 root_cause=finding and finding[0])
 
 
 def run_audit(*, only: tuple[str, ...] | None = None) -> AuditReport:
@@ -206,4 +250,6 @@ def run_audit(*, only: tuple[str, ...] | None = None) -> AuditReport:
         for e in selected:
             claims.append(_evaluate(e))
             bar.update()
-    return AuditReport(claims=tuple(claims))
+    if only:
+        return AuditReport(claims=tuple(claims))
+    return AuditReport(claims=tuple(claims), coverage=tuple(coverage({e.id: e.covers for e in _ordered()})))
