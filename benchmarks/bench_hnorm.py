@@ -8,8 +8,7 @@ directions scaled by 10^U, U uniform on [-10, 10] (20 decades of magnitude), tol
 Figures (each timing the best of several repeats, the least disturbed by other load):
 - baseline: the per-point bisection-with-expm reference ``hnorm_bisection`` on a 200-point
   subsample, tol 1e-12;
-- the batch throughput of HomogeneousNorm.log (target >= 1e7 evaluations/s; the package's path:
-  numba threads for batches this large), and the same on one thread (hnorm_kernel.solve_rows);
+- the batch throughput of HomogeneousNorm.log (target >= 1e7 evaluations/s; one thread);
 - beside it the arithmetic limit of this run: flops per point from the measured evaluation counts
   (``FLOPS_*`` below) against the dense-arithmetic rate measured now (numpy matmul, 512 x 512,
   all cores), and the fraction of that limit reached;
@@ -33,7 +32,6 @@ from pathlib import Path
 import numpy as np
 import scipy.linalg
 
-from paper_repro import hnorm_kernel
 from paper_repro.hnorm import HomogeneousNorm, hnorm_bisection
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
@@ -108,9 +106,6 @@ def run() -> list[dict]:
     agreement = float(np.max(np.abs(reference - norm.log(sub))))
 
     rate = N_POINTS / best_seconds(lambda: norm.log(X), repeat=7)
-    out, counts = np.empty(N_POINTS), np.empty(N_POINTS, dtype=np.int64)
-    one_thread = N_POINTS / best_seconds(lambda: hnorm_kernel.solve_rows(
-        X, norm.modal_data, np.empty(0), out, counts, np.empty((0, 4)), np.empty((3, 4))), repeat=7)
     evaluations = norm.evaluate(X).evaluations
     limit = _dense_rate() / flops_per_point(4, float(np.mean(evaluations)))
 
@@ -125,8 +120,6 @@ def run() -> list[dict]:
         dict(name=base, value=ref_rate, unit="1/s", baseline=None, ratio=None, target="baseline", ok=True),
         dict(name="hnorm batch throughput (n=4, 1e5 pts, 20 decades)", value=rate, unit="1/s", baseline=base,
              ratio=rate / ref_rate, target=">= 1e7 evaluations/s", ok=rate >= 1e7, note=note),
-        dict(name="  the same on one thread (hnorm_kernel.solve_rows)", value=one_thread, unit="1/s", baseline=base,
-             ratio=one_thread / ref_rate, target="-", ok=True),
         dict(name=f"  arithmetic limit ({flops_per_point(4, float(np.mean(evaluations))):.0f} flops/pt at the dense "
                   "rate of this run)", value=limit, unit="1/s", baseline=None, ratio=rate / limit,
              target="fraction reached (ratio)", ok=True),

@@ -69,10 +69,6 @@ __all__ = [
 # Symmetry of P is checked at the package's identity tolerance; P is then replaced by (P + P^T)/2.
 SYMMETRY_RTOL = IDENTITY_RTOL
 
-# Batches from this size on are split over numba's threads (hnorm_kernel.solve_rows_parallel, the
-# same results bit for bit): below it the threads' start-up is not recovered.
-PARALLEL_MIN_POINTS = 8 * kernel.CHUNK
-
 _EPS = float(np.finfo(float).eps)
 _LOG_MAX = math.log(float(np.finfo(float).max))
 _NO_GUESS = np.empty(0)
@@ -275,11 +271,8 @@ class HomogeneousNorm:
         if self._modal is not None:
             log_norm, evaluations = np.empty(N), np.empty(N, dtype=np.int64)
             proj = np.empty_like(X) if with_projection else np.empty((0, self.n))
-            X, guesses = np.ascontiguousarray(X), np.ascontiguousarray(guesses)
-            if N >= PARALLEL_MIN_POINTS:
-                kernel.solve_rows_parallel(X, self._modal, guesses, log_norm, evaluations, proj)
-            else:
-                kernel.solve_rows(X, self._modal, guesses, log_norm, evaluations, proj, np.empty((3, self.n)))
+            kernel.solve_rows(np.ascontiguousarray(X), self._modal, np.ascontiguousarray(guesses), log_norm,
+                              evaluations, proj, np.empty((3, self.n)))
             _check_converged(evaluations)
             return NormEvaluation(log_norm=log_norm, projection=proj if with_projection else None,
                                   evaluations=evaluations)

@@ -9,7 +9,6 @@ code; benchmarks/RESULTS.md gives both costs):
 - :func:`residual` and :func:`solve_row`: F, F', F'' in real modal coordinates and the whole
   iteration for one point, called by :func:`solve_rows` (one point or a batch: the same
   loop), the control law and its Jacobian (``controller``), so all of them take the same steps;
-- :func:`solve_rows_parallel`: the same on numba's threads, for large batches;
 - :func:`step_many`: :func:`step` on arrays, for the vectorized expm path (defective Gd), whose
   residual is numpy (stacked scipy expm).
 
@@ -38,8 +37,7 @@ from typing import NamedTuple
 import numba
 import numpy as np
 
-__all__ = ["CHUNK", "MAX_ITERATIONS", "ModalData", "apply_modal", "residual", "solve_row", "solve_rows",
-           "solve_rows_parallel", "step", "step_many"]
+__all__ = ["MAX_ITERATIONS", "ModalData", "apply_modal", "residual", "solve_row", "solve_rows", "step", "step_many"]
 
 # The iteration takes 1-3 evaluations here; bisection from the widest bracket a double
 # allows (|s| <= 1e6, width >= tol) needs < 70 halvings. Past this, something is wrong.
@@ -314,20 +312,3 @@ def apply_modal(rows, r, s, c, blocks):
             first, second = rows[r, i], rows[r, i + 1]
             rows[r, i] = g * (first * cs + second * sn)
             rows[r, i + 1] = g * (second * cs - first * sn)
-
-
-#: Rows per task of :func:`solve_rows_parallel`: enough that handing a task to a thread is negligible.
-CHUNK = 1024
-
-
-@numba.njit(cache=True, error_model="numpy", parallel=True)
-def solve_rows_parallel(X, data, guess, log_norm, evaluations, projection):
-    """:func:`solve_rows` with the rows split into chunks run on numba's threads (one per core):
-    the same per-point code, so the same results bit for bit, for large batches."""
-    Vinv, V, blocks, H, consts = data
-    N, n = X.shape
-    for c in numba.prange((N + CHUNK - 1) // CHUNK):
-        work = np.empty((3, n))
-        for k in range(c * CHUNK, min(N, (c + 1) * CHUNK)):
-            g = guess[k] if guess.size else math.nan
-            log_norm[k], evaluations[k] = solve_row(X, k, g, Vinv, V, blocks, H, consts, projection, work)

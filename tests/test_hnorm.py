@@ -515,19 +515,3 @@ def test_generated_systems_against_bisection(seed, n, m, fraction):
     allowed = TARGET + 2e-13 + 10 * np.finfo(float).eps * max(N.dilation.cond_V, 1.0)
     assert np.all(np.abs(N.log(X) - reference) <= allowed), np.abs(N.log(X) - reference)
     assert np.array_equal(np.array([N.log(x) for x in X]), N.log(X))
-
-
-def test_threaded_batch_is_the_serial_iteration():
-    """Batches from PARALLEL_MIN_POINTS on run on numba's threads: the same results bit for bit."""
-    from paper_repro import hnorm_kernel
-    from paper_repro.hnorm import PARALLEL_MIN_POINTS
-
-    Gd, P = CASES["eigen"]
-    N = HomogeneousNorm(Gd=Gd, P=P)
-    X = sample_points(4, seed=25, count=PARALLEL_MIN_POINTS + 5, decades=(-10, 10))
-    threaded = N.evaluate(X)
-    log_norm, evaluations, proj = np.empty(len(X)), np.empty(len(X), dtype=np.int64), np.empty_like(X)
-    hnorm_kernel.solve_rows(X, N.modal_data, np.empty(0), log_norm, evaluations, proj, np.empty((3, 4)))
-    np.testing.assert_array_equal(threaded.log_norm, log_norm)
-    np.testing.assert_array_equal(threaded.evaluations, evaluations)
-    np.testing.assert_array_equal(threaded.projection, proj)
