@@ -343,7 +343,8 @@ def test_simulation_claims_have_six_signals_and_follow_the_rule(fresh):
         assert len({p["signal"] for p in per}) >= 6, i
         words = [p["verdict"] for p in per]
         assert set(words) <= set(audit.VERDICTS), i
-        rule = examples_closed_loop.common_verdict if i.startswith("ex") else sec4_simulations.for_every_signal
+        rule = {"common": examples_closed_loop.common_verdict,
+                "for_every_signal": sec4_simulations.for_every_signal}[claims[i]["evidence"]["signal_rule"]]
         assert claims[i]["verdict"] == rule(words), i
 
 

@@ -23,7 +23,11 @@ from .common import lmi_variants, reading
 from .examples_designs import theorem_name
 from .registry import Result, example_claim
 
-__all__ = ["closed_loop_published", "closed_loop_rederived", "settling_time_bound", "common_verdict", "prefetch"]
+__all__ = ["closed_loop_published", "closed_loop_rederived", "settling_time_bound", "common_verdict", "prefetch",
+           "SIGNAL_RULE"]
+
+#: How a claim about Sec. V combines its signals (its evidence says so: ``signal_rule``).
+SIGNAL_RULE = "common"
 
 
 def _finite_time(k: int) -> bool:
@@ -145,7 +149,8 @@ def _claim_text(k: int) -> str:
 def closed_loop_published(k: int) -> Result:
     variants = {reading(v): v for v in scenarios.published_variants(k)}
     verdict, per = _per_signal(variants, _closed_loop)
-    return Result(verdict, {"per_signal": per, "assumptions": {n: list(v.assumptions) for n, v in variants.items()}})
+    return Result(verdict, {"per_signal": per, "signal_rule": SIGNAL_RULE,
+                            "assumptions": {n: list(v.assumptions) for n, v in variants.items()}})
 
 
 @example_claim("closed_loop_rederived", where=lambda k: f"{paper.example(k).figure.label}, Sec. V",
@@ -160,7 +165,8 @@ def closed_loop_published(k: int) -> Result:
 def closed_loop_rederived(k: int) -> Result:
     v = scenarios.rederived_variant(k)
     verdict, per = _per_signal({"rederived": v}, _closed_loop)
-    return Result(verdict, {"per_signal": per, "mu": v.mu, "rho": v.rho, "assumptions": list(v.assumptions)})
+    return Result(verdict, {"per_signal": per, "signal_rule": SIGNAL_RULE, "mu": v.mu, "rho": v.rho,
+                            "assumptions": list(v.assumptions)})
 
 
 def _settling(v: scenarios.Variant, signal: scenarios.Signal) -> tuple[Any, dict[str, Any]]:
@@ -209,6 +215,6 @@ def settling_time_bound(k: int) -> Result:
     variants = {reading(v, disturbance=False): v for v in lmi_variants(k)}
     verdict, per = _per_signal(variants, _settling)
     _, rederived = _per_signal({"rederived": scenarios.rederived_variant(k)}, _settling)
-    return Result(verdict, {"per_signal": per, "rederived_per_signal": rederived,
+    return Result(verdict, {"per_signal": per, "signal_rule": SIGNAL_RULE, "rederived_per_signal": rederived,
                             "rederived_note": "per-mode dilation and Lyapunov functions with switching: the "
                                               "single-function bound does not apply across switches"})

@@ -26,7 +26,7 @@ from .common import sim
 from .registry import Result, claim
 from .testbeds import DEGREES, RHO, testbed, unit_state
 
-__all__ = ["for_every_signal", "thm1_conclusions", "switched_homogeneous_scaling", "thm3_min_dwell_local_fts",
+__all__ = ["SIGNAL_RULE", "for_every_signal", "thm1_conclusions", "switched_homogeneous_scaling", "thm3_min_dwell_local_fts",
            "thm3_fixed_time_attractive", "conclusions_global_dwell", "sddt_convergence"]
 
 #: Integration tolerance of the scaling check (2-state systems: cheap); the identity is compared at
@@ -66,8 +66,13 @@ def for_every_signal(words: list[str]) -> str:
     return "not-checkable" if all(w == "not-checkable" for w in words) else "ambiguous"
 
 
+#: How a theorem's claim combines its signals (its evidence says so: ``signal_rule``).
+SIGNAL_RULE = "for_every_signal"
+
+
 def _result(per: list[dict[str, Any]], **evidence) -> Result:
-    return Result(for_every_signal([p["verdict"] for p in per]), {"per_signal": per, **evidence})
+    return Result(for_every_signal([p["verdict"] for p in per]),
+                  {"per_signal": per, "signal_rule": SIGNAL_RULE, **evidence})
 
 
 def _jobs(bed, x0, t_final: float, switchings, *, settle: bool = True) -> list[dict]:
