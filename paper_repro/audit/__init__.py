@@ -46,7 +46,8 @@ __all__ = ["Claim", "AuditReport", "AuditError", "Result", "run_audit", "render_
            "TOL", "SIM_DIGITS", "CLAIM_MODULES"]
 
 #: The claim modules, imported (and so registered) in this order.
-CLAIM_MODULES = ("examples", "examples_explained", "examples_designs", "examples_closed_loop", "sec3", "sec4", "sec4_disturbances", "sec4_mlf", "sec4_simulations")
+CLAIM_MODULES = ("examples", "examples_explained", "examples_designs", "examples_closed_loop", "sec3", "sec4",
+                 "sec4_disturbances", "sec4_mlf", "sec4_simulations")
 
 for _name in CLAIM_MODULES:
     importlib.import_module(f"{__name__}.{_name}")
