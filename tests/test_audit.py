@@ -32,13 +32,19 @@ REQUIRED = tuple(f"ex{k}.{name}" for k in (1, 2) for name in REQUIRED_PER_EXAMPL
 
 # Freshness tolerance: audit.clean writes every float to 6 significant digits (a shorter repr only
 # drops trailing zeros: 0.5 = 0.500000), which may move by one unit in the last digit between
-# machines: WRITTEN_RTOL = 1e-5 relative. Simulation-derived values are written to the same 6 digits
-# (audit.SIM_DIGITS) and compared at the same precision: the runs are integrated at rtol 1e-8
-# (scenarios.RTOL; 1e-10 for the scaling check), deterministic on one machine, so a fresh run
-# reproduces every written digit and a change of the model, the law, the signals or the integrator
-# settings is caught. ATOL covers round-off-level values (residuals ~1e-17) whose digits are noise.
+# machines: WRITTEN_RTOL = 1e-5 relative. ATOL covers round-off-level values (residuals ~1e-17) whose
+# digits are noise.
 WRITTEN_RTOL = 1e-5
 ATOL = 1e-12
+# Simulation-derived evidence (the claims with evidence.per_signal): the runs are integrated at rtol
+# 1e-8 (scenarios.RTOL; 1e-10 for the scaling check). Two runs whose arithmetic differs in the last
+# bits (another machine, or the compiled kernels specialized in another order by what the process ran
+# before: make figures draws figures first, this suite runs other tests first) take different step
+# sequences, and every number read off the samples (the first sample below a floor, a maximum over
+# a window, the end of a capped run) moves by up to about one step: measured ~5e-4 relative here.
+# They are compared at SIM_RTOL = 1e-2 (20 times that spread; a change of the model, the law, the
+# signals, the criteria or the integrator settings moves them far more), verdicts exactly.
+SIM_RTOL, SIM_ATOL = 1e-2, 1e-9
 # Solver-derived evidence (LMI solutions, their eigenvalue margins near the solver's tolerance,
 # bisection brackets, local maximizations) moves with the interior point iterations' rounding:
 # 1 % relative, and 1e-5 absolute for margins that sit at the solver's tolerance.
@@ -106,6 +112,8 @@ def test_comparer_can_fail():
     assert _mismatches({"a": True}, {"a": 1}) and _mismatches({"a": 1}, {"b": 1})
     assert _mismatches([1.0, 2.0], [1.0]) and _mismatches("holds", "fails")
     assert _mismatches({"a": 8.79}, {"a": 9.36}) and not _mismatches({"a": 8.79}, {"a": 8.8}, rtol_floor=SOLVER_RTOL)
+    assert not _mismatches({"a": 8.22425}, {"a": 8.22834}, rtol_floor=SIM_RTOL)  # one step apart
+    assert _mismatches({"a": 8.22}, {"a": 8.5}, rtol_floor=SIM_RTOL)
 
 
 def test_committed_audit_is_fresh(fresh):
@@ -118,7 +126,8 @@ def test_committed_audit_is_fresh(fresh):
     problems = []
     for c, f in zip(committed["claims"], fresh["claims"]):
         name = c["id"].split(".", 1)[1]
-        tol = dict(rtol_floor=SOLVER_RTOL, atol=SOLVER_ATOL) if name in SOLVER_CLAIMS else {}
+        tol = (dict(rtol_floor=SIM_RTOL, atol=SIM_ATOL) if "per_signal" in f["evidence"] else
+               dict(rtol_floor=SOLVER_RTOL, atol=SOLVER_ATOL) if name in SOLVER_CLAIMS else {})
         problems += _mismatches(c, f, f"$.{c['id']}", **tol)
     assert not problems, "stale evidence (run `make audit`):\n" + "\n".join(problems[:20])
 

@@ -88,9 +88,9 @@ def record_right_continuous(res) -> tuple[np.ndarray, np.ndarray]:
 
 
 def facts(res) -> dict[str, Any]:
-    """How the run went: end time, stop reason, whether a cap stopped it, steps, method."""
+    """How the run went: end time, stop reason, whether a cap stopped it, the integrator."""
     return {"t_end": sim(res.t[-1]), "stop_reason": res.stop_reason, "capped": res.stop_reason in _CAPS,
-            "n_steps": int(res.n_steps), "method": res.method}
+            "method": res.method}
 
 
 def finite_time(res, *, mu: float, rho: float, bound_applies: bool) -> RunVerdict:
