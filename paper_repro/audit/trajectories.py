@@ -176,5 +176,8 @@ def segment_decay(res, *, mu: float, rho: float) -> dict[str, Any]:
     """eq:lyapunov_decay restarted at each switch (decay.check_decay with sigma): the per-mode
     statement eq:ILF_Dynamics, all a mode-dependent V_sigma can give."""
     c = check_decay(res.t, res.V, mu=mu, rho=rho, sigma=res.sigma)
-    return {"segments": c.n_segments, "holds_on_every_segment": c.holds, "max_excess": sim(c.max_excess),
-            "at_time": sim(c.max_excess_time), "rtol": c.rtol, "atol": c.atol}
+    out = {"segments": c.n_segments, "holds_on_every_segment": c.holds, "max_excess": sim(c.max_excess),
+           "rtol": c.rtol, "atol": c.atol}
+    if not c.holds:  # where it fails (a location of a round-off-level excess would say nothing)
+        out["at_time"] = sim(c.max_excess_time)
+    return out
