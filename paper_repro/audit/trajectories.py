@@ -88,9 +88,9 @@ def record_right_continuous(res) -> tuple[np.ndarray, np.ndarray]:
 
 
 def facts(res) -> dict[str, Any]:
-    """How the run went: end time, stop reason, whether a cap stopped it, steps, method."""
+    """How the run went: end time, stop reason, whether a cap stopped it, the integrator."""
     return {"t_end": sim(res.t[-1]), "stop_reason": res.stop_reason, "capped": res.stop_reason in _CAPS,
-            "n_steps": int(res.n_steps), "method": res.method}
+            "method": res.method}
 
 
 def finite_time(res, *, mu: float, rho: float, bound_applies: bool) -> RunVerdict:
@@ -176,5 +176,8 @@ def segment_decay(res, *, mu: float, rho: float) -> dict[str, Any]:
     """eq:lyapunov_decay restarted at each switch (decay.check_decay with sigma): the per-mode
     statement eq:ILF_Dynamics, all a mode-dependent V_sigma can give."""
     c = check_decay(res.t, res.V, mu=mu, rho=rho, sigma=res.sigma)
-    return {"segments": c.n_segments, "holds_on_every_segment": c.holds, "max_excess": sim(c.max_excess),
-            "at_time": sim(c.max_excess_time), "rtol": c.rtol, "atol": c.atol}
+    out = {"segments": c.n_segments, "holds_on_every_segment": c.holds, "max_excess": sim(c.max_excess),
+           "rtol": c.rtol, "atol": c.atol}
+    if not c.holds:  # where it fails (a location of a round-off-level excess would say nothing)
+        out["at_time"] = sim(c.max_excess_time)
+    return out
