@@ -1,6 +1,6 @@
 """Benchmark of the CLI's fast answers (run by `make bench` through benchmarks/run.py): the wall
-time of ``paper-repro --help``, ``--version`` and three bad-input errors (a missing system file, a
-malformed option, a malformed design file), each as a fresh process, against ``python -c pass``
+time of ``paper-repro --help``, ``--version`` and four bad-input errors (a missing system file, a
+malformed option, an uncontrollable mode, a malformed design file), each as a fresh process, against ``python -c pass``
 in the same run. Target (issue: inputs): each answers in under 0.5 s; the ratio to the bare
 interpreter says how much of that is the package."""
 
@@ -22,11 +22,14 @@ def _cases(tmp: Path) -> dict[str, list[str]]:
     bad_design.write_text('{"schema": "paper-repro/design/1", "system": {"n": 2, "m": 1}}')
     system = tmp / "s.toml"
     system.write_text("[[modes]]\nA = [[0, 1], [0, 0]]\nB = [[0], [1]]\n")
+    uncontrollable = tmp / "u.toml"  # mode 2: x2' = -3 x2 is not reached by u
+    uncontrollable.write_text(system.read_text() + "[[modes]]\nA = [[1, 0], [0, -3]]\nB = [[1], [0]]\n")
     return {
         "--help": ["--help"],
         "--version": ["--version"],
         "design: missing file": ["design", str(tmp / "missing.toml"), "--mu", "-0.5", "--rho", "1"],
         "design: --rho nan": ["design", str(system), "--mu", "-0.5", "--rho", "nan"],
+        "design: uncontrollable mode": ["design", str(uncontrollable), "--mu", "-0.5", "--rho", "1"],
         "simulate: malformed design file": ["simulate", str(bad_design), "--x0", "1,0", "--t-final", "1"],
     }
 

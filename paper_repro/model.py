@@ -27,8 +27,8 @@ import numpy as np
 import sympy
 import tomli_w
 
-from . import validation
-from .errors import ModelError, UncontrollableModeError
+from . import kalman, validation
+from .errors import ModelError
 
 __all__ = [
     "Mode",
@@ -225,59 +225,40 @@ def _stack(arrays: Sequence[np.ndarray]) -> np.ndarray:
 class ControllabilityReport:
     """Controllability of one mode (A_i, B_i), decided three ways.
 
+    - ``rank_exact``: rank of the Kalman matrix over the rationals (decisive: the data are exact),
+      from the exact Kalman decomposition ``kalman`` (:mod:`paper_repro.kalman`).
     - ``rank_numeric``: rank of python-control's ``ctrb(A, B)``, singular values below
       ``tol = max(n, n m) * eps * sigma_max`` counted as zero (numpy's default rule).
-    - ``rank_exact``: rank of the Kalman matrix over the rationals (decisive: the data are exact).
     - ``pbh_min_singular``: min over the eigenvalues lambda of A of sigma_min([A - lambda I, B]),
       relative to ||[A, B]||_2 (the Popov-Belevitch-Hautus test, evaluated at the computed
       eigenvalues; small means uncontrollable).
     ``uncontrollable_eigenvalues``: the eigenvalues of A on the quotient by the controllable
-    subspace (Kalman decomposition, computed exactly, given as complex floats).
+    subspace (the block A22 of the exact Kalman decomposition; complex floats).
     """
 
     mode: int
     n: int
     rank_numeric: int
-    rank_exact: int
     tol: float
     pbh_min_singular: float
-    uncontrollable_eigenvalues: tuple[complex, ...]
+    kalman: kalman.KalmanDecomposition
+
+    @property
+    def rank_exact(self) -> int:
+        return self.kalman.rank
+
+    @property
+    def uncontrollable_eigenvalues(self) -> tuple[complex, ...]:
+        return self.kalman.uncontrollable_eigenvalues
 
     @property
     def controllable(self) -> bool:
-        return self.rank_exact == self.n
+        return self.kalman.controllable
 
     @property
     def consistent(self) -> bool:
         """Whether the numeric rank, the exact rank and the PBH test agree (PBH threshold 1e-8)."""
         return (self.rank_numeric == self.rank_exact) and ((self.pbh_min_singular > 1e-8) == self.controllable)
-
-
-def _uncontrollable_eigenvalues(A: sympy.Matrix, B: sympy.Matrix) -> tuple[complex, ...]:
-    """Exact Kalman decomposition: eigenvalues of A acting on R^n / span(ctrb(A, B))."""
-    n = A.rows
-    blocks = [B]
-    for _ in range(n - 1):
-        blocks.append(A * blocks[-1])
-    C = sympy.Matrix.hstack(*blocks)
-    basis = C.columnspace()
-    r = len(basis)
-    if r == n:
-        return ()
-    # complete the basis of the controllable subspace with unit vectors
-    T_cols = list(basis)
-    for k in range(n):
-        e = sympy.zeros(n, 1)
-        e[k] = 1
-        if sympy.Matrix.hstack(*T_cols, e).rank() > len(T_cols):
-            T_cols.append(e)
-    T = sympy.Matrix.hstack(*T_cols)
-    A22 = (T.inv() * A * T)[r:, r:]
-    # numeric roots of each exact square-free factor, repeated by multiplicity: mpmath's polyroots
-    # (behind nroots) does not converge on a multiple root (e.g. A22 = 0, charpoly lambda^k)
-    poly = sympy.Poly(A22.charpoly().as_expr(), sympy.Symbol("lambda"))
-    roots = [complex(z) for factor, k in poly.sqf_list()[1] for z in factor.nroots(n=30) for _ in range(k)]
-    return tuple(sorted(roots, key=lambda z: (z.real, z.imag)))
 
 
 def controllability(system: SwitchedLinearSystem) -> tuple[ControllabilityReport, ...]:
@@ -295,24 +276,18 @@ def controllability(system: SwitchedLinearSystem) -> tuple[ControllabilityReport
             np.linalg.svd(np.hstack([A - lam * np.eye(n), B]), compute_uv=False)[-1] / scale
             for lam in np.linalg.eigvals(A)
         )
-        unc = _uncontrollable_eigenvalues(mode.A_exact, mode.B_exact)
         reports.append(
             ControllabilityReport(
-                mode=i, n=n, rank_numeric=rank_numeric, rank_exact=n - len(unc), tol=float(tol),
-                pbh_min_singular=float(pbh), uncontrollable_eigenvalues=unc,
+                mode=i, n=n, rank_numeric=rank_numeric, tol=float(tol), pbh_min_singular=float(pbh),
+                kalman=kalman.kalman_decomposition(A=mode.A_exact, B=mode.B_exact),
             )
         )
     return tuple(reports)
 
 
 def require_controllable(system: SwitchedLinearSystem) -> tuple[ControllabilityReport, ...]:
-    """Raise :class:`UncontrollableModeError` naming the first uncontrollable mode and eigenvalue."""
+    """Raise :class:`~paper_repro.errors.UncontrollableModeError` naming the first uncontrollable mode and eigenvalue
+    (:func:`paper_repro.kalman.require_controllable`); otherwise return the reports."""
     reports = controllability(system)
-    for r in reports:
-        if not r.controllable:
-            eig = ", ".join(f"{z.real:.6g}" if abs(z.imag) < 1e-12 else f"{z:.6g}" for z in r.uncontrollable_eigenvalues)
-            raise UncontrollableModeError(
-                f"mode {r.mode + 1}: (A, B) is not controllable (Kalman rank {r.rank_exact} < n = {r.n}); "
-                f"uncontrollable eigenvalue(s) of A: {eig}"
-            )
+    kalman.require_controllable([r.kalman for r in reports])
     return reports

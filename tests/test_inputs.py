@@ -45,6 +45,16 @@ A = [[0, 2, 0], [0, 0, 1], [0, 0, 0]]
 B = [[0], [0], ["1/2"]]
 """
 
+#: Mode 2's unreachable part is a Jordan block of eigenvalue 2 (size 3, in a non-triangular basis):
+#: the exact Kalman decomposition reports it as 2, 2, 2 (numpy's eigvals of the block: 1.99999, 2.00000+-7e-6j).
+UNCONTROLLABLE_DEFECTIVE = """[[modes]]
+A = [[0, 1, 0, 0, 0], [0, 0, 1, 0, 0], [0, 0, 0, 1, 0], [0, 0, 0, 0, 1], [0, 0, 0, 0, 0]]
+B = [[0], [0], [0], [0], [1]]
+[[modes]]
+A = [["5/3", "5/3", "1/3", 0, 0], ["-1/3", "8/3", "1/3", 0, 0], ["1/3", "1/3", "5/3", 0, 0], [1, 0, 0, 0, 1], [0, 0, 0, 0, 0]]
+B = [[0], [0], [0], [0], [1]]
+"""
+
 MEMORY_LIMIT = 2 * 2**30  # bytes of address space for the subprocesses: far below what a runaway input would take
 
 
@@ -418,11 +428,15 @@ def test_subprocesses_under_a_memory_limit(tmp_path, designs):
         r = _run_limited(args)
         assert r.returncode == code, (args, r.stderr)
         assert re.search(match, one_line_error(r.stderr)), r.stderr
-    probe = subprocess.run([sys.executable, "-c", "import sys\nfrom paper_repro.cli import main\n"
-                            "try:\n    main(['design', 'missing.toml', '--mu', '0', '--rho', '1'])\nexcept SystemExit:\n"
-                            "    pass\nprint(sorted(m for m in ('cvxpy', 'sympy', 'matplotlib', 'scipy', 'control') "
-                            "if m in sys.modules))"], capture_output=True, text=True, timeout=60)
-    assert probe.stdout.strip() == "[]", probe.stdout + probe.stderr
+    uncontrollable = write(tmp_path, UNCONTROLLABLE_DEFECTIVE, "u.toml")
+    for argv, code in ((["design", "missing.toml", "--mu", "0", "--rho", "1"], 2),
+                       (["design", uncontrollable, "--mu", "-0.5", "--rho", "1"], 2)):
+        probe = subprocess.run([sys.executable, "-c", f"import sys\nfrom paper_repro.cli import main\n"
+                                f"print(main({argv!r}))\nprint(sorted(m for m in ('cvxpy', 'sympy', 'matplotlib', "
+                                "'scipy', 'control', 'numba') if m in sys.modules))"],
+                               capture_output=True, text=True, timeout=60)
+        assert probe.stdout.split() == [str(code), "[]"], probe.stdout + probe.stderr
+    assert re.search(r"mode 2: .*Kalman rank 2 < n = 5.*eigenvalue\(s\) of A: 2, 2, 2$", one_line_error(probe.stderr))
 
 
 def test_a_diverging_unverified_design_exits_4_in_a_subprocess(tmp_path, designs):

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+from fractions import Fraction
 
 import control
 import numpy as np
@@ -10,6 +11,7 @@ import pytest
 import sympy
 
 from paper_repro.errors import ModelError, UncontrollableModeError
+from paper_repro.kalman import kalman_decomposition
 from paper_repro.model import SwitchedLinearSystem, controllability, require_controllable
 
 CHAIN_A = [[0, 1, 0], [0, 0, 1], [0, 0, 0]]
@@ -143,3 +145,50 @@ def test_controllability_cross_check_random():
         if trial % 2:
             assert not r.controllable
             assert r.uncontrollable_eigenvalues[0].real == pytest.approx(A[-1, -1])
+
+
+@pytest.mark.parametrize("seed", range(12))
+def test_kalman_decomposition_is_exact(seed):
+    """The exact Kalman decomposition (paper_repro.kalman) against sympy on random rational pairs, half
+    of them made uncontrollable by a hidden block-triangular structure: the rank is the Kalman
+    matrix's, T^{-1} A T is block upper triangular with T^{-1} B zero below the controllable part,
+    A22 is exactly its quotient block, and the eigenvalues are A22's (sympy's exact roots)."""
+    rng = np.random.default_rng(seed)
+    n, m = int(rng.integers(2, 7)), int(rng.integers(1, 3))
+    A = [[Fraction(int(p), int(q)) for p, q in zip(rp, rq)]
+         for rp, rq in zip(rng.integers(-4, 5, (n, n)), rng.integers(1, 4, (n, n)))]
+    B = [[Fraction(int(v)) for v in row] for row in rng.integers(-2, 3, (n, m))]
+    if seed % 2:  # states >= r unreachable, then a permutation hides the structure
+        r = int(rng.integers(1, n))
+        A = [[0 if (i >= r > j) else v for j, v in enumerate(row)] for i, row in enumerate(A)]
+        B = [[0] * m if i >= r else row for i, row in enumerate(B)]
+        perm = rng.permutation(n)
+        A, B = [[A[i][j] for j in perm] for i in perm], [B[i] for i in perm]
+    dec = kalman_decomposition(A=A, B=B)
+    As, Bs = sympy.Matrix(A), sympy.Matrix(B)
+    assert dec.rank == sympy.Matrix.hstack(*[As**k * Bs for k in range(n)]).rank()
+    assert dec.controllable == (dec.rank == n) and (seed % 2 == 0 or not dec.controllable)
+    T = sympy.Matrix(dec.T)
+    At, Bt, r = T.inv() * As * T, T.inv() * Bs, dec.rank
+    assert At[r:, :r].is_zero_matrix and Bt[r:, :].is_zero_matrix
+    assert At[r:, r:] == sympy.Matrix(n - r, n - r, [v for row in dec.A22 for v in row])
+    exact = sorted((complex(z) for z, k in At[r:, r:].eigenvals().items() for _ in range(k)),
+                   key=lambda z: (z.real, z.imag))
+    assert np.allclose(dec.uncontrollable_eigenvalues, exact, rtol=1e-9, atol=1e-12)
+
+
+def test_repeated_defective_uncontrollable_eigenvalue_reported_at_its_value():
+    """A Jordan block J_3(-1/3), in a non-triangular basis, outside the controllable subspace: the
+    eigenvalue -1/3 three times to 1e-12 (numpy's eigvals of that 3x3 block splits it by ~3e-6,
+    ~eps^(1/3)), and the message prints it three times."""
+    J = [["-2/3", "5/3", "1/3"], ["-1/3", "1/3", "1/3"], ["1/3", "1/3", "-2/3"]]  # S J_3(-1/3) S^-1, not triangular
+    A = [[Fraction(v) for v in row] + [0] for row in J] + [[1, 1, 1, 0]]
+    B = [[0], [0], [0], [1]]
+    dec = kalman_decomposition(A=A, B=B)
+    assert dec.rank == 1
+    assert np.allclose(dec.uncontrollable_eigenvalues, [-1 / 3] * 3, rtol=0, atol=1e-12)
+    system = SwitchedLinearSystem.from_arrays(modes=[(A, B)])
+    with pytest.raises(UncontrollableModeError, match=r"mode 1: .*rank 1 < n = 4.*of A: -0\.333333, -0\.333333, "
+                                                      r"-0\.333333$"):
+        require_controllable(system)
+    assert controllability(system)[0].kalman == dec

@@ -5,7 +5,7 @@ from __future__ import annotations
 
 import argparse
 
-from .. import validation
+from .. import kalman, validation
 from ..errors import MuNotAdmissibleError
 from ._common import fmt_matrix, number, output
 
@@ -48,7 +48,7 @@ def add_parser(subparsers) -> argparse.ArgumentParser:
 def _checked(args: argparse.Namespace) -> dict:
     """Every option and the system file checked before the heavy imports (a bad input answers at once)."""
     output(args.json, option="--json")
-    validation.read_system_file(args.system)
+    system = validation.read_system_file(args.system)
     mu = validation.real_number(args.mu, name="--mu")
     if mu < -1:
         raise MuNotAdmissibleError(f"--mu {mu:g} < -1: the theorems cover mu >= -1 only (for mu < -1 the law eq:u is "
@@ -60,6 +60,8 @@ def _checked(args: argparse.Namespace) -> dict:
         kwargs["gain_slack"] = None
     elif args.gain_slack is not None:
         kwargs["gain_slack"] = number(args.gain_slack, option="--gain-slack", low=1.0)
+    # exact and light (Fractions): an uncontrollable mode is refused before sympy and python-control load
+    kalman.require_controllable([kalman.kalman_decomposition(A=A, B=B) for A, B, _ in system["modes"]])
     return kwargs  # no gain_slack: the library's default
 
 
