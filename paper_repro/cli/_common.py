@@ -1,6 +1,7 @@
 """What the command modules share: the argparse class with exit code 2, matrix formatting, and
 the reading of option values under the rules of :mod:`paper_repro.validation` (messages name the
-option as typed, e.g. ``--cond-bound``). Light: numpy, the package's errors and validation only."""
+option as typed, e.g. ``--cond-bound``), the exact controllability check of a system file. Light:
+numpy, the package's errors, validation and kalman only."""
 
 from __future__ import annotations
 
@@ -8,7 +9,7 @@ import argparse
 
 import numpy as np
 
-from .. import validation
+from .. import kalman, validation
 from ..errors import ModelError
 
 
@@ -42,3 +43,10 @@ def output(path: str | None, *, option: str) -> None:
     """Refuse an output path that cannot be written, before any computation."""
     if path is not None:
         validation.output_path(path, name=option)
+
+
+def require_controllable(system: dict) -> None:
+    """Refuse a checked system file (:func:`paper_repro.validation.read_system_file`) with an
+    uncontrollable mode (:func:`paper_repro.kalman.require_controllable`: exact and light, so the
+    error answers before sympy and python-control load)."""
+    kalman.require_controllable([kalman.kalman_decomposition(A=A, B=B) for A, B, _ in system["modes"]])

@@ -5,9 +5,9 @@ from __future__ import annotations
 
 import argparse
 
-from .. import kalman, validation
+from .. import validation
 from ..errors import MuNotAdmissibleError
-from ._common import fmt_matrix, number, output
+from ._common import fmt_matrix, number, output, require_controllable
 
 HELP = "design a homogeneous controller for a switched system file (TOML)"
 SYSTEM_FORMAT = """system file (TOML):
@@ -60,8 +60,7 @@ def _checked(args: argparse.Namespace) -> dict:
         kwargs["gain_slack"] = None
     elif args.gain_slack is not None:
         kwargs["gain_slack"] = number(args.gain_slack, option="--gain-slack", low=1.0)
-    # exact and light (Fractions): an uncontrollable mode is refused before sympy and python-control load
-    kalman.require_controllable([kalman.kalman_decomposition(A=A, B=B) for A, B, _ in system["modes"]])
+    require_controllable(system)  # after the options, as in the library
     return kwargs  # no gain_slack: the library's default
 
 
