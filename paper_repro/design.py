@@ -34,10 +34,11 @@ import control
 import numpy as np
 
 from . import coverage, validation, verification
+from .controller import HomogeneousController
 from .errors import DesignVerificationError, ModelError, MuNotAdmissibleError
 from .homogeneity import Homogenization, IdentityResiduals, homogenize, identity_residuals
 from .model import Mode, SwitchedLinearSystem, require_controllable
-from .synthesis import GAIN_SLACK, certificate_reason
+from .synthesis import GAIN_SLACK, certificate_reason, synthesize
 from .tolerances import IDENTITY_RTOL
 
 __all__ = ["ModeDesign", "Design", "design", "SCHEMA", "MU_MIN"]
@@ -126,8 +127,6 @@ class Design:
 
     def controller(self, *, law: str = "proof"):
         """The control law eq:u / eq:u_M of this design (:class:`paper_repro.controller.HomogeneousController`)."""
-        from .controller import HomogeneousController
-
         common = self.dilation == "common"
         return HomogeneousController(
             K0=[md.K0 for md in self.modes], K=[md.K for md in self.modes], P=[md.P for md in self.modes],
@@ -364,8 +363,6 @@ def design(
     NoCommonDilationError / MuNotAdmissibleError (also for mu < -1) / LMIInfeasibleError (exit 3)
     or SolverError; a returned design has passed verification.
     """
-    from . import synthesis
-
     if not isinstance(system, SwitchedLinearSystem):
         raise ModelError(f"system must be a SwitchedLinearSystem, got {type(system).__name__}")
     mu, rho, cond_bound, gain_slack = _checked_design_options(mu, rho, maximize_rho, lyapunov, dilation, cond_bound,
@@ -378,10 +375,10 @@ def design(
     if dilation == "common":
         h = homogenize(system, mu=mu)
         homs = [h]
-        lmis = [synthesis.synthesize(A0=list(h.A0), B=list(system.B), Gd=h.Gd, lyapunov=lyapunov, **kwargs)]
+        lmis = [synthesize(A0=list(h.A0), B=list(system.B), Gd=h.Gd, lyapunov=lyapunov, **kwargs)]
     else:
         homs = [homogenize(SwitchedLinearSystem(modes=(md,)), mu=mu) for md in system.modes]
-        lmis = [synthesis.synthesize(A0=[h.A0[0]], B=[md.B], Gd=h.Gd, lyapunov="common", **kwargs)
+        lmis = [synthesize(A0=[h.A0[0]], B=[md.B], Gd=h.Gd, lyapunov="common", **kwargs)
                 for h, md in zip(homs, system.modes)]
         lyapunov = "multiple"
         notes.append(

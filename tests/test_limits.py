@@ -1,6 +1,8 @@
 """Limits that keep the package readable: no module in paper_repro/ over MAX_MODULE_LINES lines, no
 function over MAX_FUNCTION_LINES lines of code (docstrings, comments and blank lines not counted),
-and no ``assert`` in library code (checks that must survive ``python -O`` raise typed errors)."""
+no ``assert`` in library code (checks that must survive ``python -O`` raise typed errors), and
+imports at the top of each module: none inside a function or class, except in the CLI (paper_repro/cli/),
+whose commands import the heavy modules only when they run."""
 
 from __future__ import annotations
 
@@ -61,6 +63,22 @@ def test_no_assert_in_library_code():
     found = [f"{p.relative_to(PACKAGE.parent)}:{n.lineno}" for p in modules()
              for n in ast.walk(ast.parse(p.read_text(encoding="utf-8"))) if isinstance(n, ast.Assert)]
     assert not found, f"assert in library code (use a typed error): {found}"
+
+
+def nested_imports(source: str, name: str) -> list[str]:
+    """'name:line' for every import statement inside a function or a class body."""
+    lines = {inner.lineno for node in ast.walk(ast.parse(source))
+             if isinstance(node, (ast.FunctionDef, ast.AsyncFunctionDef, ast.ClassDef))
+             for inner in ast.walk(node) if isinstance(inner, (ast.Import, ast.ImportFrom))}
+    return [f"{name}:{line}" for line in sorted(lines)]
+
+
+def test_imports_at_the_top_of_library_modules():
+    found = [f for p in modules() if "cli" not in p.relative_to(PACKAGE).parts[:-1]
+             for f in nested_imports(p.read_text(encoding="utf-8"), str(p.relative_to(PACKAGE.parent)))]
+    assert not found, f"imports inside functions (move them to the top of the module): {found}"
+    nested = "import os\nclass C:\n    def f(self):\n        if True:\n            from . import x\n"
+    assert nested_imports(nested, "m") == ["m:5"]
 
 
 def test_the_counter_counts_code_only():
