@@ -146,7 +146,7 @@ def time_to_level(v0: float, level: float, *, mu: float, rho: float, kappa: floa
     """
     mu = real_number(mu, name="mu")
     eta = decay_rate(rho=rho, kappa=kappa)
-    v0, level = float(v0), real_number(level, name="level")
+    v0, level = float(v0), real_number(level, name="level", bounded=False)  # a derived level: any finite size
     if not (v0 >= 0) or level < 0:
         raise ModelError(f"need v0 >= 0 and level >= 0, got v0 = {v0}, level = {level}")
     if v0 == math.inf and mu <= 0:

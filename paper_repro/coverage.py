@@ -25,11 +25,11 @@ from __future__ import annotations
 
 import math
 from dataclasses import asdict, dataclass
-from typing import Any, Sequence
+from typing import Any, Mapping, Sequence
 
 import numpy as np
 
-from . import dwell
+from . import dwell, validation
 from .errors import ModelError
 
 __all__ = ["DwellRequirements", "Coverage", "dwell_requirements", "signal_coverage", "common_coverage"]
@@ -69,10 +69,22 @@ class DwellRequirements:
 
     @classmethod
     def from_json(cls, data: Any, *, source: str) -> "DwellRequirements":
-        try:
-            return cls(**{k: data[k] for k in cls.__dataclass_fields__})
-        except (KeyError, TypeError) as exc:
-            raise ModelError(f"{source}: malformed \"dwell_time\" ({type(exc).__name__}: {exc})") from None
+        """The design file's ``"dwell_time"`` entry, every field present and of its type (numbers
+        under :func:`paper_repro.validation.real_number`); ModelError naming the field otherwise."""
+        where, fields = f"{source}: dwell_time", cls.__dataclass_fields__
+        if not isinstance(data, Mapping):
+            raise ModelError(f"{where} must be an object with the fields {', '.join(fields)}")
+        missing = [k for k in fields if k not in data]
+        if missing:
+            raise ModelError(f"{where}: missing field(s) {missing}")
+        values = {}
+        for key, f in fields.items():
+            v = data[key]
+            if f.type == "str" and not isinstance(v, str):
+                raise ModelError(f"{where}.{key} must be a string, got {v!r}")
+            values[key] = v if f.type == "str" or (v is None and "None" in f.type) else \
+                validation.real_number(v, name=f"{where}.{key}", bounded=False)
+        return cls(**values)
 
     def lines(self) -> list[str]:
         """What ``paper-repro design`` prints."""

@@ -212,11 +212,7 @@ class Design:
         dwell = data.get("dwell_time")
         d = cls(
             name=f["name"], mu=f["mu"], lyapunov=f["lyapunov"], dilation=f["dilation"], modes=tuple(modes),
-            rho=tuple(f["rhos"]) if isinstance(f["rho"], list) else float(f["rhos"][0]),
-            checks=dict(data.get("checks") or {}), scaling=str(data.get("scaling", "")),
-            rho_bracket=tuple(data["rho_bracket"]) if data.get("rho_bracket") else None,
-            cond_bound=data.get("cond_bound"), solver=str(data.get("solver", "")), certified=data.get("certified"),
-            notes=tuple(data.get("notes", ())), certificate_note=data.get("certificate_note"),
+            rho=tuple(f["rhos"]) if isinstance(f["rho"], list) else float(f["rhos"][0]), **f["extras"],
             dwell_time=None if dwell is None else coverage.DwellRequirements.from_json(dwell, source=source),
             reverified=False,
         )
@@ -226,10 +222,14 @@ class Design:
 def reverify(d: Design, *, source: str = "design") -> Design:
     """Recompute every check of ``d`` from its matrices (the file's ``checks`` are not trusted) and
     return it with the fresh checks and ``reverified=True``; raise DesignVerificationError naming
-    the first check that fails. Checked: Gd = I + mu G0 (eq:Gh_def), eq:homogeneous_eq0,
+    the first check that fails. Checked: mu >= -1 (the theorems' range), Gd = I + mu G0 (eq:Gh_def), eq:homogeneous_eq0,
     K0 (G0 - I) = Y0 and A0 = A + B K0 (eq:A0_def), eq:homogeneous_identities and Lemma lem:Matrix,
     one P for a common Lyapunov function, the LMIs (:func:`paper_repro.verification.verify`), and
     the dwell-time requirements of a multiple-Lyapunov design (recomputed)."""
+    if d.mu < MU_MIN:  # the LMIs may hold, but the theorems do not cover the law eq:u there
+        raise DesignVerificationError(f"{source}: the design fails re-verification: mu = {d.mu:g} < {MU_MIN:g}, outside "
+                                      "the theorems' range mu >= -1 (eq:u is unbounded near x = 0); give --no-verify "
+                                      "(verify=False) to use it anyway as an unverified design")
     checks: dict[str, dict[str, Any]] = {}
     for i, md in enumerate(d.modes):
         checks.update(_relation_checks(md, d.mu, i))
@@ -322,6 +322,7 @@ def _checked_design_options(mu, rho, maximize_rho, lyapunov, dilation, cond_boun
     if mu < MU_MIN:
         raise MuNotAdmissibleError(f"mu = {mu:g} < {MU_MIN:g}: the theorems cover mu >= -1 only (for mu < -1 the law "
                                    "eq:u is unbounded near x = 0); admissible: mu >= -1 with Gd = I + mu G0 anti-Hurwitz")
+    mu = validation.degree(mu, name="mu")
     if not isinstance(maximize_rho, (bool, np.bool_)):
         raise ModelError(f"maximize_rho must be True or False, got {maximize_rho!r}")
     if (rho is None) == (not maximize_rho):

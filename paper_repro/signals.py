@@ -90,6 +90,8 @@ class TimeSwitching(ABC):
 MAX_SEGMENTS = 10**6
 #: The adaptive integrator's default cap on switching segments (``simulate(max_switches=...)``).
 DEFAULT_MAX_SWITCHES = 100_000
+#: The adaptive integrator's default cap on accepted solver steps (``simulate(max_steps=...)``).
+DEFAULT_MAX_STEPS = 200_000
 
 
 def _segment_count(count: float, *, what: str) -> int:
@@ -343,6 +345,8 @@ def parse_switching_spec(spec: str, *, n_modes: int) -> TimeSwitching:
         if kind == "periodic" and len(args) == 1:
             return PeriodicSwitching(period=float(args[0]), n_modes=n_modes)
         if kind == "random" and len(args) == 2:
+            if not args[1].strip().isdigit():
+                raise ModelError(f"the seed must be a non-negative integer, got {args[1]!r}")
             return RandomDwellSwitching(min_dwell=float(args[0]), n_modes=n_modes, seed=int(args[1]))
     except ValueError as exc:
         if isinstance(exc, ModelError):
@@ -364,36 +368,34 @@ class Disturbance:
     def __call__(self, t: float, x) -> NDArray:
         return self.offset + self.amplitude * math.sin(self.frequency * t)
 
+    def min_steps(self, t_final: float) -> float:
+        """A lower bound on the solver steps an honest integration over [0, t_final] takes: one per
+        half-period of the sine (frequency t_final / pi), each of whose sign changes a step must see."""
+        return self.frequency * t_final / math.pi if np.any(self.amplitude) else 0.0
+
 
 def parse_disturbance_spec(spec: str, *, p: int) -> Disturbance:
     """The CLI's ``--disturbance SPEC``: ``sin:A:W`` (omega_j = A_j sin(W t)), ``const:V`` (omega_j =
-    V_j); A and V one number (every component) or p comma-separated ones, W in rad/s. ModelError
-    (naming the spec) for anything else, for non-finite values and for the wrong number of components."""
+    V_j); A and V one number (every component) or p comma-separated ones, W in rad/s, each a real
+    number under :mod:`paper_repro.validation`'s rules (finite, magnitude in [1e-12, 1e12] or 0).
+    ModelError (naming the spec and the entry) for anything else and for the wrong number of components."""
     usage = f"expected sin:A:W or const:V, A and V one number or {p} comma-separated ones"
     kind, _, rest = str(spec).strip().partition(":")
     args = rest.split(":") if rest else []
 
-    def vector(text: str) -> NDArray:
-        try:
-            v = np.array([float(a) for a in text.split(",")])
-        except ValueError:
-            raise ModelError(f"disturbance spec {spec!r}: non-numeric value ({usage})") from None
-        if v.size not in (1, p):
-            raise ModelError(f"disturbance spec {spec!r}: {v.size} components, but E has p = {p} columns")
-        if not np.all(np.isfinite(v)):
-            raise ModelError(f"disturbance spec {spec!r}: non-finite value")
+    def vector(text: str, what: str) -> NDArray:
+        parts = text.split(",")
+        if len(parts) not in (1, p):
+            raise ModelError(f"disturbance spec {spec!r}: {len(parts)} components, but E has p = {p} columns")
+        v = np.array([validation.real_number(a, name=f"disturbance spec {spec!r}: {what}"
+                                             + (f" entry {k + 1}" if len(parts) > 1 else "")) for k, a in enumerate(parts)])
         return np.broadcast_to(v, (p,)).copy()
 
     if kind == "sin" and len(args) == 2:
-        try:
-            w = float(args[1])
-        except ValueError:
-            raise ModelError(f"disturbance spec {spec!r}: non-numeric frequency ({usage})") from None
-        if not math.isfinite(w):
-            raise ModelError(f"disturbance spec {spec!r}: non-finite frequency")
-        return Disturbance(spec=spec, amplitude=vector(args[0]), frequency=w, offset=np.zeros(p))
+        w = validation.real_number(args[1], name=f"disturbance spec {spec!r}: the frequency W")
+        return Disturbance(spec=spec, amplitude=vector(args[0], "the amplitude A"), frequency=w, offset=np.zeros(p))
     if kind == "const" and len(args) == 1:
-        return Disturbance(spec=spec, amplitude=np.zeros(p), frequency=0.0, offset=vector(args[0]))
+        return Disturbance(spec=spec, amplitude=np.zeros(p), frequency=0.0, offset=vector(args[0], "the value V"))
     raise ModelError(f"disturbance spec {spec!r}: {usage}")
 
 

@@ -31,13 +31,14 @@ from scipy import integrate, optimize
 from .closed_loop import (
     Controller, as_system, evaluate_along, settle_thresholds, validated_omega, validated_setup,
 )
+from . import validation
 from .errors import ModelError
 from .model import SwitchedLinearSystem
 from .progress import progress
 from .results import SimulationResult, StopReason
-from .signals import DEFAULT_MAX_SWITCHES, SwitchingSignal, TimeSwitching, checked_signal
+from .signals import DEFAULT_MAX_STEPS, DEFAULT_MAX_SWITCHES, SwitchingSignal, TimeSwitching, checked_signal
 
-__all__ = ["simulate", "DEFAULT_RTOL", "DIVERGENCE_FACTOR"]
+__all__ = ["simulate", "DEFAULT_RTOL", "DIVERGENCE_FACTOR", "MAX_T_EVAL"]
 
 
 _METHODS = {
@@ -53,6 +54,9 @@ _IMPLICIT = ("Radau", "BDF", "LSODA")
 DIVERGENCE_FACTOR = 1e12
 #: The default relative tolerance of :func:`simulate` (the CLI's default too).
 DEFAULT_RTOL = 1e-9
+#: The most ``t_eval`` times a run records: 10^6 samples of t, x, u, V, sigma (n, m <= 12) are
+#: about 200 MB; more is refused up front rather than filling memory.
+MAX_T_EVAL = 10**6
 
 
 def _ray_scale(controller: Any, direction: NDArray, level: float, N: int) -> float:
@@ -150,6 +154,18 @@ class _SegmentEnd:
     end_recorded: bool
 
 
+def _max_steps_message(solver: integrate.OdeSolver, max_steps: int) -> str:
+    """Why the step cap was reached: a step size down at the rounding of t (the tolerances cannot be
+    met in float64 there) or many ordinary steps (a long or stalling run)."""
+    where = f"stopped after {max_steps} solver steps at t = {solver.t:.6g}"
+    h = solver.step_size
+    if h is not None and h <= 16 * np.finfo(float).eps * max(1.0, abs(solver.t)):
+        return (f"{where}: the step size fell to {h:.3g}, the rounding of t, so rtol/atol cannot be met there in "
+                "float64 (too small an atol, or a right-hand side too steep there)")
+    return (f"{where} (last step {'?' if h is None else f'{h:.3g}'}); raise max_steps, or settle_threshold if it is "
+            "stalling near the origin")
+
+
 def _integrate_segment(
     solver: integrate.OdeSolver, *, sigma: int, t_end: float, V_of: Callable[[NDArray], float],
     threshold: float, t_eval: NDArray | None, rec: _Recorder, budget: _Budget, method: str,
@@ -159,11 +175,7 @@ def _integrate_segment(
     message = ""
     while solver.status == "running":
         if budget.n_steps >= budget.max_steps:
-            last = "?" if solver.step_size is None else f"{solver.step_size:.3g}"
-            stop, message = "max_steps", (
-                f"stopped after {budget.max_steps} solver steps at t = {solver.t:.6g} (last step {last}); "
-                "raise max_steps, or settle_threshold if it is stalling near the origin"
-            )
+            stop, message = "max_steps", _max_steps_message(solver, budget.max_steps)
             break
         if time.perf_counter() - budget.start > budget.max_wall_time:
             stop, message = "max_wall_time", f"stopped after {budget.max_wall_time:g} s of wall time at t = {solver.t:.6g}"
@@ -172,6 +184,11 @@ def _integrate_segment(
         failure = solver.step()
         if solver.status == "failed":
             stop, message = "solver_failure", f"{method} failed at t = {t_old:.6g}: {failure}"
+            break
+        if solver.t <= t_old:  # the step is below the rounding of t: no later step will advance either
+            stop, message = "solver_failure", (f"{method} made no progress at t = {t_old:.6g} (step size "
+                                               f"{solver.step_size:.3g}): rtol/atol cannot be met there in float64 "
+                                               "(too small an atol, or a right-hand side too steep there)")
             break
         budget.n_steps += 1
         t_new, y_new = solver.t, solver.y
@@ -188,8 +205,10 @@ def _integrate_segment(
         dense = solver.dense_output() if crossed or (pts is not None and pts.size) else None
         if crossed:
             # V > threshold at t_old (checked at the previous step end or the segment start)
+            # brentq's rtol (4 eps) sets the accuracy; xtol is a floor below the step (steps can be ~1e-30 s)
             t_s = optimize.brentq(lambda s: V_of(dense(s)) - threshold, t_old, t_new,
-                                  xtol=4 * np.finfo(float).eps * max(1.0, abs(t_new)))
+                                  xtol=4 * np.finfo(float).eps * (t_new - t_old))
+            t_s = max(t_s, float(np.nextafter(t_old, t_new)))  # after the sample at t_old, where V > threshold
             if pts is not None and np.any(pts < t_s):
                 rec.add(pts[pts < t_s], dense(pts[pts < t_s]).T, sigma)
             x_s = dense(t_s)
@@ -274,8 +293,7 @@ def _prepare(system, controller, *, x0, t_final, switching, omega, method, rtol,
     if on_settle not in ("stop", "hold"):
         raise ModelError(f"on_settle must be 'stop' or 'hold', got {on_settle!r}")
     method, reason, jac_kind = _choose_method(method, jacobian, controller)
-    if not (math.isfinite(rtol) and rtol > 0):
-        raise ModelError(f"rtol must be finite and > 0, got {rtol}")
+    rtol = validation.real_option(rtol, name="rtol", low=0.0, low_open=True, bounded=False)
     schedule = signal.schedule(t_final) if isinstance(signal, TimeSwitching) else None
     sigma0 = int(schedule.modes[0]) if schedule is not None else signal.mode(0)
     threshold = settle_thresholds(settle_threshold, controller, x0[None], np.array([sigma0]), plant.N)[0]
@@ -288,10 +306,20 @@ def _prepare(system, controller, *, x0, t_final, switching, omega, method, rtol,
     return _Setup(
         plant=plant, controller=controller, x0=x0, t_final=t_final, signal=signal, schedule=schedule, omega=omega,
         threshold=threshold, on_settle=on_settle, rtol=float(rtol), atol=atol_arr, atol_given=atol,
-        max_step=max_step, max_switches=int(max_switches),
-        t_eval=None if t_eval is None else np.sort(np.asarray(t_eval, dtype=float)),
+        max_step=math.inf if max_step == math.inf else validation.real_option(max_step, name="max_step", low=0.0,
+                                                                               low_open=True, bounded=False),
+        max_switches=validation.integer_option(max_switches, name="max_switches", low=1),
+        t_eval=None if t_eval is None else _checked_t_eval(t_eval),
         method=method, method_reason=reason, jac_kind=jac_kind,
     )
+
+
+def _checked_t_eval(t_eval: Any) -> NDArray:
+    """The recording times, sorted; at most MAX_T_EVAL of them (bounded memory)."""
+    if np.size(t_eval) > MAX_T_EVAL:
+        raise ModelError(f"t_eval has {np.size(t_eval)} times; at most {MAX_T_EVAL} are recorded (each sample keeps "
+                         "t, x, u, V and sigma)")
+    return np.sort(validation.real_vector(t_eval, name="t_eval", bounded=False))
 
 
 def _segment_bounds(setup: _Setup, run: _Run) -> tuple[int, float]:
@@ -405,7 +433,7 @@ def simulate(
     on_settle: Literal["stop", "hold"] = "stop",
     t_eval: Sequence[float] | None = None,
     max_step: float = math.inf,
-    max_steps: int = 200_000,
+    max_steps: int = DEFAULT_MAX_STEPS,
     max_switches: int = DEFAULT_MAX_SWITCHES,
     max_wall_time: float = 120.0,
 ) -> SimulationResult:
@@ -435,8 +463,8 @@ def simulate(
     counts), which is why differences remain the fallback.
 
     Settling: the event V_sigma(x(t)) = ``settle_threshold`` (default SETTLE_RTOL * V_{sigma_0}(x0))
-    is checked at every accepted step and located on the step's dense output with brentq (time
-    tolerance 4 eps max(1, t)), as solve_ivp locates a terminal event. ``on_settle="stop"`` ends the
+    is checked at every accepted step and located on the step's dense output with brentq (relative
+    time tolerance 4 eps), as solve_ivp locates a terminal event. ``on_settle="stop"`` ends the
     run there (stop_reason "settled"); ``"hold"`` keeps x at the settled state x(settled_at) for the
     rest of the horizon without integrating (recorded at the t_eval points and segment boundaries;
     stop_reason "settled_hold"). Either way the solver never meets the non-Lipschitz origin (the
@@ -450,7 +478,9 @@ def simulate(
     of every step end; segment boundaries are always recorded. ``omega``: the disturbance
     omega(t, x) -> (p,), or None.
     """
-    budget = _Budget(max_steps=int(max_steps), max_wall_time=float(max_wall_time), start=time.perf_counter())
+    budget = _Budget(max_steps=validation.integer_option(max_steps, name="max_steps", low=0),
+                     max_wall_time=validation.real_option(max_wall_time, name="max_wall_time", low=0.0, bounded=False),
+                     start=time.perf_counter())
     setup = _prepare(system, controller, x0=x0, t_final=t_final, switching=switching, omega=omega, method=method,
                      rtol=rtol, atol=atol, jacobian=jacobian, settle_threshold=settle_threshold, on_settle=on_settle,
                      t_eval=t_eval, max_step=max_step, max_switches=max_switches)

@@ -93,13 +93,20 @@ def sphere_samples(P: np.ndarray, n_samples: int, seed: int) -> np.ndarray:
 
 
 def on_sphere(y: np.ndarray, P: np.ndarray) -> np.ndarray:
-    """y / ||y||_P along the last axis.
+    """y / ||y||_P along the last axis. y = 0 has no direction: it maps to e_1 / ||e_1||_P, a point
+    of the sphere, so a search that steps on 0 (Powell in one dimension does) still evaluates one.
 
     Examples
     --------
     >>> on_sphere(np.array([3.0, 4.0]), np.eye(2))
     array([0.6, 0.8])
+    >>> on_sphere(np.array([0.0]), np.array([[4.0]]))
+    array([0.5])
     """
+    y = np.asarray(y, dtype=float)
+    zero = ~np.any(y, axis=-1)
+    if np.any(zero):
+        y = np.where(zero[..., None], np.eye(y.shape[-1])[0], y)
     return y / np.sqrt(np.einsum("...i,ij,...j->...", y, P, y))[..., None]
 
 

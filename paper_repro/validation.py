@@ -42,9 +42,11 @@ __all__ = [
     "MAX_FILE_BYTES",
     "MAX_STATES",
     "MAX_MODES",
+    "MU_MAX",
     "exact_number",
     "real_number",
     "real_option",
+    "degree",
     "integer_option",
     "choice",
     "exact_matrix",
@@ -72,6 +74,12 @@ MAX_FILE_BYTES = 16 * 2**20
 #: size n; at n = 12 these already take tens of seconds, and the LMIs of size N n^2.
 MAX_STATES = 12
 MAX_MODES = 16
+#: Largest |mu| a design accepts: a numerical limit, not the paper's (Theorem 1 admits every mu >= -1
+#: with Gd = I + mu G0 anti-Hurwitz, unbounded when G0 = 0, e.g. m = n). The law eq:u and the bounds
+#: of eq:lyapunov_decay raise V to the powers +-mu and 1 + mu; for V in [1e-18, 1e18] (states within
+#: the magnitudes above, down to the settle threshold a millionth below them) V^10 stays within
+#: 1e+-180, leaving float64 room for the gains and constants; at mu = 30 the bounds overflow.
+MU_MAX = 10.0
 
 
 # --- numbers --------------------------------------------------------------------------------------
@@ -101,9 +109,9 @@ def exact_number(value: Any, *, name: str, bounded: bool = True) -> Fraction:
             result = Fraction(repr(float(value)))
         elif isinstance(value, str):
             num, slash, den = value.strip().partition("/")
-            result = _decimal_fraction(Decimal(num), name=name)
+            result = _decimal_fraction(Decimal(num), name=f"{name} (numerator)" if slash else name)
             if slash:
-                result /= _decimal_fraction(Decimal(den), name=name)
+                result /= _decimal_fraction(Decimal(den), name=f"{name} (denominator)")
         else:
             raise ModelError(f"{name}: {type(value).__name__} value {value!r} is not a real number")
     except ModelError:
@@ -164,6 +172,16 @@ def _range_text(low, high, low_open: bool, high_open: bool) -> str:
     return f"in {'(' if low_open else '['}{low:g}, {high:g}{')' if high_open else ']'}"
 
 
+def degree(value: Any, *, name: str) -> float:
+    """A homogeneity degree mu (a real number) with |mu| <= MU_MAX; the message gives the reason.
+    (mu >= -1, the theorems' hypothesis, is the design's check: a HypothesisError, exit 3.)"""
+    mu = real_number(value, name=name)
+    if abs(mu) > MU_MAX:
+        raise ModelError(f"{name} = {mu:g}: |mu| > {MU_MAX:g} is beyond what the package computes in float64 (V^mu "
+                         "overflows over the range of states); a numerical limit, not the paper's")
+    return mu
+
+
 def integer_option(value: Any, *, name: str, low: int = 0, high: int | None = None) -> int:
     """An integer (int or numpy integer, not bool) in [low, high]."""
     if isinstance(value, (bool, np.bool_)) or not isinstance(value, numbers.Integral):
@@ -194,6 +212,8 @@ def _rows(value: Any, *, name: str) -> list[list[Any]]:
                              "parts are 0)")
         if value.ndim != 2:
             raise ModelError(f"{name}: expected a 2-D matrix, got an array of shape {value.shape}")
+        if value.size == 0:
+            raise ModelError(f"{name}: expected a non-empty matrix, got an array of shape {value.shape}")
         return value.tolist()
     if not isinstance(value, (list, tuple)) or not value:
         raise ModelError(f"{name}: expected a matrix (a non-empty list of rows), got {type(value).__name__}")
@@ -346,6 +366,8 @@ def read_system_file(path: str | Path) -> dict[str, Any]:
         data = tomllib.loads(text, parse_float=Decimal)
     except tomllib.TOMLDecodeError as exc:
         raise ModelError(f"{path}: not valid TOML: {exc}") from None
+    except RecursionError:
+        raise ModelError(f"{path}: arrays nested too deeply for a system file (matrices nest two levels)") from None
     return system_mapping(data, source=str(path))
 
 
@@ -381,6 +403,8 @@ def read_json_file(path: str | Path, *, what: str) -> Any:
         return json.loads(text, parse_constant=_no_constants)
     except ValueError as exc:
         raise ModelError(f"{path}: not valid JSON: {exc}") from None
+    except RecursionError:
+        raise ModelError(f"{path}: arrays or objects nested too deeply for a {what}") from None
 
 
 # --- output paths ---------------------------------------------------------------------------------
@@ -406,8 +430,9 @@ _DILATION = ("common", "per-mode")
 
 def design_fields(data: Any, *, source: str) -> dict[str, Any]:
     """The fields of a design file (schema paper-repro/design/1) checked for type, shape and
-    finiteness: ``mu``, ``rho``, ``lyapunov``, ``dilation``, ``name``, ``n``, ``m`` and per mode the
-    matrices A, B, E, G0, Gd, Y0, K0, A0, K, P as float arrays. Whether they form a valid design is
+    finiteness: ``mu``, ``rho``, ``lyapunov``, ``dilation``, ``name``, ``n``, ``m``, per mode the
+    matrices A, B, E, G0, Gd, Y0, K0, A0, K, P as float arrays, and under ``"extras"`` the optional
+    entries of a design run's report (``checks``, ``notes``, ``scaling``, ``solver``, ``certified``, ...). Whether they form a valid design is
     :meth:`paper_repro.design.Design.load`'s re-verification; this is the part that needs no
     computation (and answers at once in the CLI)."""
     if not isinstance(data, dict):
@@ -432,7 +457,7 @@ def design_fields(data: Any, *, source: str) -> dict[str, Any]:
         raise ModelError(f"{source}: system.name must be a string or null")
     lyapunov = choice(data.get("lyapunov", "common"), name=f"{source}: lyapunov", choices=_LYAPUNOV)
     dilation = choice(data.get("dilation", "common"), name=f"{source}: dilation", choices=_DILATION)
-    mu = real_number(field("mu"), name=f"{source}: mu", bounded=False)
+    mu = degree(field("mu"), name=f"{source}: mu")
     modes = field("modes")
     if not isinstance(modes, list) or not 1 <= len(modes) <= MAX_MODES:
         raise ModelError(f"{source}: modes must be a list of 1 to {MAX_MODES} mode entries")
@@ -445,20 +470,57 @@ def design_fields(data: Any, *, source: str) -> dict[str, Any]:
             where = f"{source}: modes[{i + 1}].{key}"
             value = field(key, data, "") if key in ("G0", "Gd") and dilation == "common" else field(
                 key, entry, f"modes[{i + 1}].")
-            mode[key] = real_matrix(value, name=where if key not in ("G0", "Gd") or dilation != "common" else
-                                    f"{source}: {key}", shape=shape, bounded=False)
+            label = where if key not in ("G0", "Gd") or dilation != "common" else f"{source}: {key}"
+            # computed matrices hold rounding-level entries (1e-17 for an exact 0): only the upper magnitude bound
+            mode[key] = real_matrix(value, name=label, shape=shape, bounded=False)
+            if mode[key].size and np.max(np.abs(mode[key])) > MAGNITUDE_MAX:
+                raise ModelError(f"{label}: an entry of magnitude {np.max(np.abs(mode[key])):.3g} > {MAGNITUDE_MAX:g}: "
+                                 "more than a design's computations can hold without overflow")
         out_modes.append(mode)
     rho = field("rho")
     N = len(out_modes)
     if lyapunov == "common" and not isinstance(rho, list):
-        rhos = [real_option(rho, name=f"{source}: rho", low=0.0, low_open=True, bounded=False)] * N
+        rhos = [real_option(rho, name=f"{source}: rho", low=0.0, low_open=True)] * N
     elif isinstance(rho, list) and len(rho) == N:
-        rhos = [real_option(r, name=f"{source}: rho[{k + 1}]", low=0.0, low_open=True, bounded=False)
+        rhos = [real_option(r, name=f"{source}: rho[{k + 1}]", low=0.0, low_open=True)
                 for k, r in enumerate(rho)]
     else:
         raise ModelError(f"{source}: rho must be a number (lyapunov common) or a list of {N} numbers")
     return {"name": name, "n": n, "m": m, "mu": mu, "rho": rho if not isinstance(rho, list) else rhos,
-            "rhos": rhos, "lyapunov": lyapunov, "dilation": dilation, "modes": out_modes}
+            "rhos": rhos, "lyapunov": lyapunov, "dilation": dilation, "modes": out_modes,
+            "extras": _design_extras(data, source=source)}
+
+
+def _design_extras(data: Mapping, *, source: str) -> dict[str, Any]:
+    """The optional entries a design file carries beside its matrices (what its design run
+    reported), each of its type; absent ones get their defaults."""
+
+    def typed(key: str, default: Any, kinds: tuple, what: str) -> Any:
+        value = data.get(key, default)
+        if not isinstance(value, kinds) or (isinstance(value, bool) and bool not in kinds):
+            raise ModelError(f"{source}: {key} must be {what}, got {type(value).__name__}")
+        return value
+
+    checks = typed("checks", {}, (dict,), "an object of checks")
+    for k, c in checks.items():
+        if not isinstance(c, dict) or not isinstance(c.get("holds"), bool):
+            raise ModelError(f"{source}: checks.{k} must be an object with a boolean \"holds\"")
+    notes = typed("notes", [], (list,), "a list of strings")
+    if not all(isinstance(x, str) for x in notes):
+        raise ModelError(f"{source}: notes must be a list of strings")
+    bracket = typed("rho_bracket", None, (list, type(None)), "null or a list [low, high]")
+    if bracket and len(bracket) != 2:
+        raise ModelError(f"{source}: rho_bracket must be null or a list [low, high], got {len(bracket)} entries")
+    cond = data.get("cond_bound")
+    return {
+        "checks": checks, "notes": tuple(notes),
+        "rho_bracket": tuple(real_number(v, name=f"{source}: rho_bracket", bounded=False) for v in bracket)
+        if bracket else None,
+        "cond_bound": None if cond is None else real_option(cond, name=f"{source}: cond_bound", low=1.0, bounded=False),
+        "scaling": typed("scaling", "", (str,), "a string"), "solver": typed("solver", "", (str,), "a string"),
+        "certified": typed("certified", None, (bool, type(None)), "true, false or null"),
+        "certificate_note": typed("certificate_note", None, (str, type(None)), "a string or null"),
+    }
 
 
 def read_design_file(path: str | Path) -> dict[str, Any]:

@@ -269,7 +269,10 @@ def test_simulate_with_a_disturbance_runs_to_t_final_and_reports_the_residual(de
 @pytest.mark.parametrize("spec, match", [
     ("sin:0.5", "expected sin:A:W or const:V"),
     ("sin:1,2:3", "2 components, but E has p = 1"),
-    ("const:x", "non-numeric"),
+    ("const:x", "cannot read 'x' as a finite real number"),
+    ("const:1e200", "the value V: magnitude 1e+200 outside"),
+    ("sin:1:1e300", "the frequency W: magnitude"),
+    ("sin:1e-300:1", "the amplitude A: magnitude"),
     ("sin:1:nan", "non-finite"),
     ("const:inf", "non-finite"),
     ("cos:1:2", "expected sin:A:W or const:V"),

@@ -98,7 +98,8 @@ def designs(tmp_path_factory):
 @pytest.mark.parametrize("entry, match", [
     ('"nan"', "non-finite"), ("inf", "non-finite"), ('"1/0"', "cannot read"), ('"1+2j"', "cannot read"),
     ("1e300", "magnitude"), ("1e-300", "magnitude"), ('"1e999999999"', "beyond float64"), ("true", "boolean"),
-    ('"abc"', "cannot read"), ("[1]", "not a real number"),
+    ('"abc"', "cannot read"), ("[1]", "not a real number"), ('"1e500/3"', r"\(numerator\).*beyond float64"),
+    ('"0.1/1e-500"', r"\(denominator\).*beyond float64"),
 ])
 def test_system_file_entries_exit_2(tmp_path, capsys, entry, match):
     text = CHAIN.replace("A = [[0, 1], [0, 0]]", f"A = [[0, {entry}], [0, 0]]")
@@ -488,3 +489,119 @@ def test_switching_spec_parse_rules_shared_with_the_api():
         parse_switching_spec("periodic:0", n_modes=2)
     with pytest.raises(ModelError, match="period T must be > 0"):
         PeriodicSwitching(period=0, n_modes=2)
+
+
+# --- second pass over the issue: fresh cases a new user meets ---------------------------------------
+ONE_STATE = "[[modes]]\nA = [[0]]\nB = [[1]]\n"  # m = n: G0 = 0, so every mu >= -1 is admissible
+
+
+def _edited(tmp_path, designs, edit, which="common") -> str:
+    data = json.loads(Path(designs[which]).read_text())
+    edit(data)
+    return write(tmp_path, json.dumps(data), "edited.json")
+
+
+def test_a_tiny_x0_gets_its_bound_report(capsys, designs):
+    """x0 = 1e-12 is within the data's magnitudes; the settle level a millionth of V(0) below it is
+    a derived number, not data, and is not held to them (it was refused after the run: exit 2, 'level')."""
+    code, out, err = cli(["simulate", designs["common"], "--x0", "1e-12,0,0", "--t-final", "1"], capsys)
+    assert code == 0 and err == "", err
+    assert "within the bound" in out and "decay V(t) <= envelope" in out and "holds" in out
+
+
+@pytest.mark.parametrize("mu", ["-1", "5", "10"])
+def test_degrees_up_to_the_limit_compute_at_the_extreme_states(tmp_path, capsys, mu):
+    """At |mu| <= MU_MAX the law, the settling event and the bounds stay finite from x0 = 1e12 and 1e-12
+    (at mu = 5 the settle event after 1e-31 s steps was located before the last sample: 't must be
+    strictly increasing', exit 2), and a multiple-Lyapunov design of one state (Powell's search of
+    gamma on a one-dimensional sphere stepped on 0) warns of nothing."""
+    out_file = tmp_path / "one.json"
+    code, out, err = cli(["design", write(tmp_path, ONE_STATE), "--mu", mu, "--rho", "1", "--lyapunov", "multiple",
+                          "--json", out_file], capsys)
+    assert code == 0, err
+    for x0 in ("1e12", "1e-12"):
+        code, out, err = cli(["simulate", out_file, "--x0", x0, "--t-final", "10"], capsys)
+        assert code == 0 and err == "" and "summary: run completed" in out, (x0, out, err)
+    d = Design.load(out_file)
+    res = simulate(system=d.system(), controller=d.controller(), x0=[1e12], t_final=10.0)
+    assert res.completed and np.all(np.diff(res.t) > 0)
+
+
+def test_a_degree_beyond_the_float64_limit_exit_2(tmp_path, capsys, designs):
+    code, out, err = cli(["design", write(tmp_path, ONE_STATE), "--mu", "30", "--rho", "1"], capsys)
+    assert code == 2 and re.search(r"--mu = 30: \|mu\| > 10 .*float64", one_line_error(err))
+    with pytest.raises(ModelError, match=r"mu = 11: \|mu\| > 10"):
+        design(SwitchedLinearSystem.from_toml(write(tmp_path, ONE_STATE)), mu=11, rho=1)
+    edited = _edited(tmp_path, designs, lambda d: d.update(mu=1e12))
+    code, out, err = cli(["simulate", edited, "--x0", "1,0,0", "--t-final", "1", "--no-verify"], capsys)
+    assert code == 2 and "edited.json: mu = 1e+12" in one_line_error(err)  # was exit 1, OverflowError
+
+
+def test_a_design_file_below_mu_minus_one_fails_reverification(tmp_path, capsys, designs):
+    edited = _edited(tmp_path, designs, lambda d: d.update(mu=-2))
+    code, out, err = cli(["simulate", edited, "--x0", "1,0,0", "--t-final", "1"], capsys)
+    assert code == 3 and "mu = -2 < -1, outside the theorems' range" in one_line_error(err)
+
+
+@pytest.mark.parametrize("edit, match", [
+    (lambda d: d.update(checks="x"), "checks must be an object"),
+    (lambda d: d["checks"].update(extra={"value": 1}), 'checks.extra must be an object with a boolean "holds"'),
+    (lambda d: d.update(notes=5), "notes must be a list of strings"),
+    (lambda d: d.update(certified="yes"), "certified must be true, false or null"),
+    (lambda d: d.update(rho_bracket=[1, 2, 3]), "rho_bracket must be null or a list"),
+    (lambda d: d.update(cond_bound=0.5), "cond_bound must be >= 1"),
+    (lambda d: d["modes"][0].update(K=[[1e300, 1e300, 1e300]]), r"modes\[1\]\.K: an entry of magnitude 1e\+300"),
+    (lambda d: d.update(rho=1e-300), "rho: magnitude"),
+    (lambda d: d.update(dwell_time="x"), "dwell_time must be an object with the fields mu, rho_min"),
+])
+def test_a_design_file_s_other_entries_are_typed(tmp_path, capsys, designs, edit, match):
+    """Entries beside the matrices (a report's checks, notes, ...) were read untyped: a string for
+    ``checks`` or an int for ``notes`` exited 1; a K of 1e300 under --no-verify warned of overflow."""
+    code, out, err = cli(["simulate", _edited(tmp_path, designs, edit), "--x0", "1,0,0", "--t-final", "1",
+                          "--no-verify"], capsys)
+    assert code == 2 and re.search(match, one_line_error(err)), err
+
+
+def test_a_dwell_time_entry_is_typed(tmp_path, capsys, designs):
+    edited = _edited(tmp_path, designs, lambda d: d["dwell_time"].update(gamma="x"), which="multiple")
+    code, out, err = cli(["simulate", edited, "--x0", "1,0,0", "--t-final", "1"], capsys)
+    assert code == 2 and "dwell_time.gamma: cannot read 'x'" in one_line_error(err)
+
+
+def test_deeply_nested_files_exit_2(tmp_path, capsys, designs):
+    nested = write(tmp_path, "[" * 100_000 + "]" * 100_000, "deep.json")
+    code, out, err = cli(["simulate", nested, "--x0", "1,0,0", "--t-final", "1"], capsys)
+    assert code == 2 and "nested too deeply" in one_line_error(err)  # was exit 1, RecursionError
+    deep = write(tmp_path, "[[modes]]\nA = " + "[" * 50_000 + "]" * 50_000 + "\nB = [[1]]\n", "deep.toml")
+    code, out, err = cli(["design", deep, "--mu", "-0.5", "--rho", "1"], capsys)
+    assert code == 2 and "nested too deeply" in one_line_error(err)
+
+
+def test_disturbances_obey_the_number_rules_and_the_step_budget(capsys, designs):
+    """A sine faster than the step cap can follow is refused up front with the number it needs
+    (sin:1:1e300 ran into the cap after ~10 s); an atol that cannot be met stops at once, saying so
+    (it spent 200000 zero-length steps)."""
+    base = ["simulate", designs["common"], "--x0", "1,0,0", "--t-final", "1"]
+    code, out, err = cli(base + ["--disturbance", "sin:1:1e6"], capsys)
+    assert code == 2 and re.search(r"has 3\.18e\+05 half-periods.* allows 200000", one_line_error(err))
+    code, out, err = cli(base + ["--atol", "1e-300"], capsys)
+    assert code == 4 and "made no progress at t = 0" in one_line_error(err) and "atol" in err
+
+
+def test_simulate_checks_its_caps_and_recording_times(designs):
+    d = designs["common_design"]
+    kw = dict(system=d.system(), controller=d.controller(), x0=[1.0, 0.0, 0.0], t_final=1.0,
+              switching=PeriodicSwitching(period=1.0, n_modes=2))
+    for bad, match in [({"max_steps": -1}, "max_steps must be an integer in"), ({"max_steps": 1.5}, "integer"),
+                       ({"rtol": "x"}, "rtol: cannot read"), ({"max_wall_time": float("nan")}, "non-finite"),
+                       ({"t_eval": np.zeros(10**6 + 1)}, "at most 1000000"), ({"t_eval": ["a"]}, r"t_eval\[1\]")]:
+        with pytest.raises(ModelError, match=match):
+            simulate(**kw, **bad)
+
+
+@pytest.mark.parametrize("shapes, match", [(((2, 2), (2, 1), (2, 0)), "mode 1, E: expected a non-empty matrix"),
+                                           (((0, 0), (0, 1), None), "mode 1, A: expected a non-empty matrix")])
+def test_empty_arrays_are_refused_like_empty_lists(shapes, match):
+    mode = tuple(np.zeros(s) for s in shapes if s is not None)
+    with pytest.raises(ModelError, match=match):  # an (0, 0) A was an IndexError; an (n, 0) E was accepted
+        SwitchedLinearSystem.from_arrays(modes=[mode])

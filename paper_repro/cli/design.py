@@ -24,7 +24,7 @@ def add_parser(subparsers) -> argparse.ArgumentParser:
                               formatter_class=argparse.RawDescriptionHelpFormatter)
     d.add_argument("system", help="system file (TOML; format below)")
     d.add_argument("--mu", required=True, help="homogeneity degree, mu >= -1 (mu < 0 finite-time, 0 exponential, "
-                   "> 0 nearly fixed-time)")
+                   "> 0 nearly fixed-time), at most paper_repro.validation.MU_MAX (a float64 limit)")
     g = d.add_mutually_exclusive_group(required=True)
     g.add_argument("--rho", help="decay rate rho > 0 of eq:lyapunov_decay")
     g.add_argument("--max-rho", action="store_true", help="maximize rho (subject to cond(X) <= --cond-bound)")
@@ -53,6 +53,7 @@ def _checked(args: argparse.Namespace) -> dict:
     if mu < -1:
         raise MuNotAdmissibleError(f"--mu {mu:g} < -1: the theorems cover mu >= -1 only (for mu < -1 the law eq:u is "
                                    "unbounded near x = 0); admissible range: mu >= -1")
+    mu = validation.degree(mu, name="--mu")
     kwargs = dict(mu=mu, rho=number(args.rho, option="--rho", low=0.0, low_open=True), maximize_rho=args.max_rho,
                   lyapunov=args.lyapunov, dilation=args.dilation,
                   cond_bound=number(args.cond_bound, option="--cond-bound", low=1.0), certify=not args.no_certify)

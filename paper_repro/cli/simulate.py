@@ -12,7 +12,7 @@ import numpy as np
 
 from .. import validation
 from ..errors import IncompleteRunError, ModelError
-from ..signals import DEFAULT_MAX_SWITCHES, parse_disturbance_spec, parse_switching_spec
+from ..signals import DEFAULT_MAX_STEPS, DEFAULT_MAX_SWITCHES, parse_disturbance_spec, parse_switching_spec
 from ..tolerances import DECAY_RTOL
 from ._common import floats, number, output
 
@@ -62,6 +62,9 @@ def _checked(args: argparse.Namespace) -> dict:
                          f"the simulation allows {DEFAULT_MAX_SWITCHES}")
     p = fields["modes"][0]["E"].shape[1]
     omega = None if args.disturbance is None else parse_disturbance_spec(args.disturbance, p=p)
+    if omega is not None and omega.min_steps(t_final) > DEFAULT_MAX_STEPS:
+        raise ModelError(f"--disturbance {args.disturbance} over --t-final {t_final:g} has {omega.min_steps(t_final):.3g} "
+                         f"half-periods, each needing at least one solver step; the simulation allows {DEFAULT_MAX_STEPS}")
     eps = float(np.finfo(float).eps)
     tol = {}
     if args.rtol is not None:  # scipy raises rtol below 100 eps with a warning: refused here instead
