@@ -26,7 +26,11 @@ from .progress import progress
 from .results import BatchResult, SimulationResult, StopReason
 from .signals import TimeSwitching, checked_signal, positive_time
 
-__all__ = ["ZeroOrderHold", "zoh_matrices", "simulate_sampled", "simulate_batch"]
+__all__ = ["ZeroOrderHold", "zoh_matrices", "simulate_sampled", "simulate_batch", "MAX_SAMPLED_BYTES"]
+
+#: The most memory a sampled run allocates up front for its grid's modes and recorded samples (1 GiB;
+#: the figures' Monte Carlo takes ~20 MB): more is refused with the size it would need.
+MAX_SAMPLED_BYTES = 2**30
 
 
 @dataclass(frozen=True, eq=False)
@@ -185,6 +189,15 @@ def _step_count(t_final: float, h: float) -> int:
     return max(1, math.ceil(t_final / h - 1e-9))
 
 
+def _check_memory(*, B: int, n_steps: int, samples: int, plant: SwitchedLinearSystem) -> None:
+    """Refuse, before allocating, a run whose grid modes and recorded samples exceed MAX_SAMPLED_BYTES."""
+    need = 8 * B * ((n_steps + 1) + samples * (plant.n + plant.m + 2))
+    if need > MAX_SAMPLED_BYTES:
+        raise ModelError(f"{B} trajectories of {n_steps} steps ({samples} samples each) need {need / 2**20:.3g} MiB; at "
+                         f"most {MAX_SAMPLED_BYTES / 2**20:.0f} MiB are allocated (a larger h, fewer trajectories or a "
+                         "larger record_every)")
+
+
 def _check_scheme(scheme: str) -> None:
     if scheme not in ("explicit", "semi-implicit"):
         raise ModelError(f"scheme must be 'explicit' or 'semi-implicit', got {scheme!r}")
@@ -238,6 +251,7 @@ def simulate_sampled(
         raise ModelError("state-dependent switching is supported by simulate() only, not by the sampled schemes")
     zoh = zoh_matrices(plant, h=h)
     n_steps = _step_count(t_final, zoh.h)
+    _check_memory(B=1, n_steps=n_steps, samples=n_steps + 1, plant=plant)
     modes = _grid_modes(signal, n_steps=n_steps, h=zoh.h)[None]
     threshold = settle_thresholds(settle_threshold, controller, x0[None], modes[:, 0], plant.N)
     omega_b = None if omega is None else (lambda t, X: np.atleast_1d(omega(t, X[0]))[None])
@@ -313,11 +327,12 @@ def simulate_batch(
         checked_signal(s, plant.N)
     zoh = zoh_matrices(plant, h=h)
     n_steps = _step_count(t_final, zoh.h)
-    modes = np.stack([_grid_modes(s, n_steps=n_steps, h=zoh.h) for s in signals])
-    threshold = settle_thresholds(settle_threshold, controller, X0, modes[:, 0], plant.N)
     every = max(1, math.ceil(n_steps / 1000)) if record_every is None else int(record_every)
     if every < 1:
         raise ModelError(f"record_every must be >= 1, got {record_every}")
+    _check_memory(B=X0.shape[0], n_steps=n_steps, samples=n_steps // every + 2, plant=plant)
+    modes = np.stack([_grid_modes(s, n_steps=n_steps, h=zoh.h) for s in signals])
+    threshold = settle_thresholds(settle_threshold, controller, X0, modes[:, 0], plant.N)
     with progress(total=n_steps + 1, desc="batch", unit="step") as bar:  # on a terminal's stderr only
         run = _march(plant, controller, X0, modes, zoh=zoh, scheme=scheme, omega=omega, threshold=threshold,
                      on_settle=on_settle, record_every=every, bar=bar, compiled_step=compiled_step)

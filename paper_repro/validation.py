@@ -59,6 +59,7 @@ __all__ = [
     "read_system_file",
     "read_json_file",
     "output_path",
+    "output_folder",
     "DESIGN_SCHEMA",
     "design_fields",
     "read_design_file",
@@ -419,6 +420,20 @@ def output_path(path: str | Path, *, name: str) -> Path:
         raise ModelError(f"{name} {p}: the folder {parent} does not exist")
     if not os.access(parent, os.W_OK) or (p.exists() and not os.access(p, os.W_OK)):
         raise ModelError(f"{name} {p}: not writable")
+    return p
+
+
+def output_folder(path: str | Path, *, name: str) -> Path:
+    """Check, before any computation, that ``path`` is a writable folder or can be created as one
+    (its nearest existing ancestor is a writable folder). ModelError naming the option otherwise."""
+    p = Path(path)
+    if str(path) == "":
+        raise ModelError(f"{name}: an empty path is not a folder")
+    existing = next(q for q in (p, *p.parents) if q.exists() or q == Path(q.anchor or "."))
+    if not existing.is_dir():
+        raise ModelError(f"{name} {p}: {existing} is a file, not a folder")
+    if not os.access(existing, os.W_OK):
+        raise ModelError(f"{name} {p}: {existing} is not writable")
     return p
 
 

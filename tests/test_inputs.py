@@ -605,3 +605,37 @@ def test_empty_arrays_are_refused_like_empty_lists(shapes, match):
     mode = tuple(np.zeros(s) for s in shapes if s is not None)
     with pytest.raises(ModelError, match=match):  # an (0, 0) A was an IndexError; an (n, 0) E was accepted
         SwitchedLinearSystem.from_arrays(modes=[mode])
+
+
+@pytest.mark.parametrize("argv, match", [
+    (["audit", "--json", "."], "--json '.': is a directory"),
+    (["audit", "--markdown", "missing/dir/a.md"], "--markdown missing/dir/a.md: the folder missing/dir does not exist"),
+    (["figures", "--outdir", "a.txt/sub"], "--outdir a.txt/sub: a.txt is a file, not a folder"),
+    (["figures", "--audit-markdown", "."], "--audit-markdown '.': is a directory"),
+])
+def test_audit_and_figures_check_their_outputs_before_working(tmp_path, monkeypatch, capsys, argv, match):
+    """They exited 1 (IsADirectoryError, FileExistsError) after the whole audit (~50 s) or at once."""
+    monkeypatch.chdir(tmp_path)
+    (tmp_path / "a.txt").write_text("")
+    code, out, err = cli(argv, capsys)
+    assert code == 2 and match in one_line_error(err) and out == ""
+
+
+def test_sampled_runs_refuse_what_memory_cannot_hold(designs):
+    """The grid's modes and the samples of a sampled or batch run were allocated whatever their size
+    (100 runs of 1e7 steps: MemoryError, exit 1); now refused up front with the size. In a subprocess
+    under the memory limit, so that a regression fails instead of filling the machine."""
+    script = (
+        "import numpy as np\nfrom paper_repro.design import Design\n"
+        "from paper_repro.sampled import simulate_batch, simulate_sampled\n"
+        "from paper_repro.signals import PeriodicSwitching\nfrom paper_repro.errors import ModelError\n"
+        f"d = Design.load({designs['common']!r})\nsw = PeriodicSwitching(period=1e3, n_modes=2)\n"
+        "for run in (lambda: simulate_batch(d.system(), d.controller(), x0=np.ones((100, 3)), t_final=10, h=1e-6,"
+        " switching=sw), lambda: simulate_sampled(d.system(), d.controller(), x0=[1, 0, 0], t_final=1e3, h=1e-9,"
+        " switching=sw)):\n"
+        "    try:\n        run()\n    except ModelError as exc:\n        print(exc)\n")
+    r = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True, timeout=120,
+                       preexec_fn=lambda: resource.setrlimit(resource.RLIMIT_AS, (MEMORY_LIMIT, MEMORY_LIMIT)))
+    lines = r.stdout.strip().splitlines()
+    assert len(lines) == 2 and all(re.search(r"need [0-9.e+]+ MiB; at most 1024 MiB", ln) for ln in lines), r
+    assert lines[0].startswith("100 trajectories of 10000000 steps")

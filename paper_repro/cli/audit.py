@@ -4,6 +4,8 @@ from __future__ import annotations
 
 import argparse
 
+from ._common import output
+
 HELP = "check the paper's claims and published numbers"
 
 
@@ -17,6 +19,8 @@ def add_parser(subparsers) -> argparse.ArgumentParser:
 
 
 def run(args: argparse.Namespace) -> int:
+    output(args.json, option="--json")
+    output(args.markdown, option="--markdown")
     from .. import audit
 
     report = audit.run_audit(only=tuple(args.only) if args.only else None)

@@ -4,6 +4,10 @@ from __future__ import annotations
 
 import argparse
 
+from .. import validation
+from ..errors import ModelError
+from ._common import output
+
 HELP = "regenerate every figure and table"
 
 
@@ -17,6 +21,12 @@ def add_parser(subparsers) -> argparse.ArgumentParser:
 
 
 def run(args: argparse.Namespace) -> int:
+    output(args.audit_markdown, option="--audit-markdown")
+    outdir = validation.output_folder(args.outdir, name="--outdir")
+    try:  # created now (make_all would), so that a folder that cannot be made fails before the work
+        outdir.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        raise ModelError(f"--outdir {outdir}: cannot create it: {exc.strerror or exc}") from None
     import matplotlib
 
     matplotlib.use("Agg")  # files only; the library never selects a backend
