@@ -9,7 +9,6 @@ code; benchmarks/RESULTS.md gives both costs):
 - :func:`residual` and :func:`solve_row`: F, F', F'' in real modal coordinates and the whole
   iteration for one point, called by :func:`solve_rows` (one point or a batch: the same
   loop), the control law and its Jacobian (``controller``), so all of them take the same steps;
-- :func:`solve_rows_parallel`: the same on numba's threads, for large batches;
 - :func:`step_many`: :func:`step` on arrays, for the vectorized expm path (defective Gd), whose
   residual is numpy (stacked scipy expm).
 
@@ -38,8 +37,7 @@ from typing import NamedTuple
 import numba
 import numpy as np
 
-__all__ = ["CHUNK", "MAX_ITERATIONS", "ModalData", "apply_modal", "residual", "solve_row", "solve_rows",
-           "solve_rows_parallel", "step", "step_many"]
+__all__ = ["MAX_ITERATIONS", "ModalData", "apply_modal", "residual", "solve_row", "solve_rows", "step", "step_many"]
 
 # The iteration takes 1-3 evaluations here; bisection from the widest bracket a double
 # allows (|s| <= 1e6, width >= tol) needs < 70 halvings. Past this, something is wrong.
@@ -204,6 +202,41 @@ def _prepare(X, k, Vinv, blocks, H, work):
     return log_r, log_r + 0.5 * math.log(q0)
 
 
+# Largest |delta l| for which exp(-delta l) and the rotation by delta b are taken from their Taylor
+# series (to the 4th / 5th order: the remainder (1e-4)^5 / 120 is far below the rounding unit).
+_SHORT_STEP = 1e-4
+
+
+@_inline
+def _advance_modal(s, s_evaluated, work, blocks):
+    """w = e^{-top} exp(-s L) z into work[2] from its value at s_evaluated (the last evaluation),
+    by the Taylor series when the step is short (no exponential: the last step of a converged
+    iteration is), else afresh by ``_modal``; returns top."""
+    n = work.shape[1]
+    delta = s - s_evaluated
+    top = -math.inf
+    for i in range(n):
+        if blocks[2, i] != PAIR_SECOND:
+            if abs(delta * blocks[0, i]) > _SHORT_STEP or abs(delta * blocks[1, i]) > _SHORT_STEP:
+                return _modal(s, work, blocks)
+            top = max(top, work[0, i] - s_evaluated * blocks[0, i])
+    for i in range(n):
+        kind = blocks[2, i]
+        if kind == PAIR_SECOND:
+            continue
+        x = -delta * blocks[0, i]
+        g = 1.0 + x * (1.0 + x * (0.5 + x * (1.0 / 6.0 + x / 24.0)))
+        if kind == REAL:
+            work[2, i] *= g
+        else:
+            t = delta * blocks[1, i]
+            t2 = t * t
+            c, sn = 1.0 - t2 * (0.5 - t2 / 24.0), t * (1.0 - t2 * (1.0 / 6.0 - t2 / 120.0))
+            first, second = work[2, i], work[2, i + 1]
+            work[2, i], work[2, i + 1] = g * (c * first - sn * second), g * (sn * first + c * second)
+    return top
+
+
 @_jit
 def solve_row(X, k, guess, Vinv, V, blocks, H, consts, projection, work):
     """(ln ||x||_d, evaluations) for x = X[k]; pi_d(x) into projection[k] if projection has rows.
@@ -234,11 +267,12 @@ def solve_row(X, k, guess, Vinv, V, blocks, H, consts, projection, work):
     while not done:
         if evaluations == MAX_ITERATIONS:
             return math.nan, evaluations
+        s_evaluated = s
         F, dF, d2F = residual(s, log_r, work, blocks, H)
         s, lo, hi, last, done = step(s, F, dF, d2F, lo, hi, last, tol, cubic_constant)
         evaluations += 1
     if projection.shape[0]:
-        scale = math.exp(log_r + _modal(s, work, blocks))
+        scale = math.exp(log_r + _advance_modal(s, s_evaluated, work, blocks))
         for i in range(n):
             acc = 0.0
             for j in range(n):
@@ -278,20 +312,3 @@ def apply_modal(rows, r, s, c, blocks):
             first, second = rows[r, i], rows[r, i + 1]
             rows[r, i] = g * (first * cs + second * sn)
             rows[r, i + 1] = g * (second * cs - first * sn)
-
-
-#: Rows per task of :func:`solve_rows_parallel`: enough that handing a task to a thread is negligible.
-CHUNK = 1024
-
-
-@numba.njit(cache=True, error_model="numpy", parallel=True)
-def solve_rows_parallel(X, data, guess, log_norm, evaluations, projection):
-    """:func:`solve_rows` with the rows split into chunks run on numba's threads (one per core):
-    the same per-point code, so the same results bit for bit, for large batches."""
-    Vinv, V, blocks, H, consts = data
-    N, n = X.shape
-    for c in numba.prange((N + CHUNK - 1) // CHUNK):
-        work = np.empty((3, n))
-        for k in range(c * CHUNK, min(N, (c + 1) * CHUNK)):
-            g = guess[k] if guess.size else math.nan
-            log_norm[k], evaluations[k] = solve_row(X, k, g, Vinv, V, blocks, H, consts, projection, work)

@@ -431,6 +431,7 @@ def test_subprocesses_under_a_memory_limit(tmp_path, designs):
         assert re.search(match, one_line_error(r.stderr)), r.stderr
     uncontrollable = write(tmp_path, UNCONTROLLABLE_DEFECTIVE, "u.toml")
     for argv, code in ((["design", "missing.toml", "--mu", "0", "--rho", "1"], 2),
+                       (["repair", uncontrollable, "--out", str(tmp_path / "r.toml")], 2),
                        (["design", uncontrollable, "--mu", "-0.5", "--rho", "1"], 2)):
         probe = subprocess.run([sys.executable, "-c", f"import sys\nfrom paper_repro.cli import main\n"
                                 f"print(main({argv!r}))\nprint(sorted(m for m in ('cvxpy', 'sympy', 'matplotlib', "

@@ -49,4 +49,4 @@ def require_controllable(system: dict) -> None:
     """Refuse a checked system file (:func:`paper_repro.validation.read_system_file`) with an
     uncontrollable mode (:func:`paper_repro.kalman.require_controllable`: exact and light, so the
     error answers before sympy and python-control load)."""
-    kalman.require_controllable([kalman.kalman_decomposition(A=A, B=B) for A, B, _ in system["modes"]])
+    kalman.require_controllable([kalman.kalman_decomposition(A=mode[0], B=mode[1]) for mode in system["modes"]])

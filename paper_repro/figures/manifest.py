@@ -38,7 +38,8 @@ def manifest_entries(artifacts: Sequence[Artifact], *, outdir: Path) -> list[dic
     >>> e["command"], e["sha256"][:12]
     ('make figures', 'ca978112ca1b')
     """
-    return [{"file": a.file, "paper_label": a.paper_label, "variant": a.variant, "command": COMMAND,
+    return [{"file": a.file, "paper_label": list(a.paper_label) if isinstance(a.paper_label, tuple) else a.paper_label,
+             "variant": a.variant, "command": COMMAND,
              "sha256": _sha256(outdir / a.file), "caption": a.caption, "readings": list(a.readings)}
             for a in sorted(artifacts, key=lambda a: a.file)]
 
