@@ -34,10 +34,12 @@ import control
 import numpy as np
 
 from . import coverage, validation, verification
+from .controller import HomogeneousController
 from .errors import DesignVerificationError, ModelError, MuNotAdmissibleError
-from .homogeneity import Homogenization, IdentityResiduals, homogenize, identity_residuals
+from .certificate import certify
+from .homogeneity import Homogenization, IdentityResiduals, exact_rational, homogenize, identity_residuals
 from .model import Mode, SwitchedLinearSystem, require_controllable
-from .synthesis import GAIN_SLACK, certificate_reason
+from .synthesis import GAIN_SLACK, certificate_reason, synthesize
 from .tolerances import IDENTITY_RTOL
 
 __all__ = ["ModeDesign", "Design", "design", "SCHEMA", "MU_MIN"]
@@ -126,8 +128,6 @@ class Design:
 
     def controller(self, *, law: str = "proof"):
         """The control law eq:u / eq:u_M of this design (:class:`paper_repro.controller.HomogeneousController`)."""
-        from .controller import HomogeneousController
-
         common = self.dilation == "common"
         return HomogeneousController(
             K0=[md.K0 for md in self.modes], K=[md.K for md in self.modes], P=[md.P for md in self.modes],
@@ -213,11 +213,7 @@ class Design:
         dwell = data.get("dwell_time")
         d = cls(
             name=f["name"], mu=f["mu"], lyapunov=f["lyapunov"], dilation=f["dilation"], modes=tuple(modes),
-            rho=tuple(f["rhos"]) if isinstance(f["rho"], list) else float(f["rhos"][0]),
-            checks=dict(data.get("checks") or {}), scaling=str(data.get("scaling", "")),
-            rho_bracket=tuple(data["rho_bracket"]) if data.get("rho_bracket") else None,
-            cond_bound=data.get("cond_bound"), solver=str(data.get("solver", "")), certified=data.get("certified"),
-            notes=tuple(data.get("notes", ())), certificate_note=data.get("certificate_note"),
+            rho=tuple(f["rhos"]) if isinstance(f["rho"], list) else float(f["rhos"][0]), **f["extras"],
             dwell_time=None if dwell is None else coverage.DwellRequirements.from_json(dwell, source=source),
             reverified=False,
         )
@@ -227,10 +223,14 @@ class Design:
 def reverify(d: Design, *, source: str = "design") -> Design:
     """Recompute every check of ``d`` from its matrices (the file's ``checks`` are not trusted) and
     return it with the fresh checks and ``reverified=True``; raise DesignVerificationError naming
-    the first check that fails. Checked: Gd = I + mu G0 (eq:Gh_def), eq:homogeneous_eq0,
+    the first check that fails. Checked: mu >= -1 (the theorems' range), Gd = I + mu G0 (eq:Gh_def), eq:homogeneous_eq0,
     K0 (G0 - I) = Y0 and A0 = A + B K0 (eq:A0_def), eq:homogeneous_identities and Lemma lem:Matrix,
     one P for a common Lyapunov function, the LMIs (:func:`paper_repro.verification.verify`), and
     the dwell-time requirements of a multiple-Lyapunov design (recomputed)."""
+    if d.mu < MU_MIN:  # the LMIs may hold, but the theorems do not cover the law eq:u there
+        raise DesignVerificationError(f"{source}: the design fails re-verification: mu = {d.mu:g} < {MU_MIN:g}, outside "
+                                      "the theorems' range mu >= -1 (eq:u is unbounded near x = 0); give --no-verify "
+                                      "(verify=False) to use it anyway as an unverified design")
     checks: dict[str, dict[str, Any]] = {}
     for i, md in enumerate(d.modes):
         checks.update(_relation_checks(md, d.mu, i))
@@ -323,6 +323,7 @@ def _checked_design_options(mu, rho, maximize_rho, lyapunov, dilation, cond_boun
     if mu < MU_MIN:
         raise MuNotAdmissibleError(f"mu = {mu:g} < {MU_MIN:g}: the theorems cover mu >= -1 only (for mu < -1 the law "
                                    "eq:u is unbounded near x = 0); admissible: mu >= -1 with Gd = I + mu G0 anti-Hurwitz")
+    mu = validation.degree(mu, name="mu")
     if not isinstance(maximize_rho, (bool, np.bool_)):
         raise ModelError(f"maximize_rho must be True or False, got {maximize_rho!r}")
     if (rho is None) == (not maximize_rho):
@@ -364,8 +365,6 @@ def design(
     NoCommonDilationError / MuNotAdmissibleError (also for mu < -1) / LMIInfeasibleError (exit 3)
     or SolverError; a returned design has passed verification.
     """
-    from . import synthesis
-
     if not isinstance(system, SwitchedLinearSystem):
         raise ModelError(f"system must be a SwitchedLinearSystem, got {type(system).__name__}")
     mu, rho, cond_bound, gain_slack = _checked_design_options(mu, rho, maximize_rho, lyapunov, dilation, cond_bound,
@@ -380,10 +379,10 @@ def design(
         homs = [h]
         if h.solution.rounding_consistent:
             notes.append(h.solution.rounding_note())
-        lmis = [synthesis.synthesize(A0=list(h.A0), B=list(system.B), Gd=h.Gd, lyapunov=lyapunov, **kwargs)]
+        lmis = [synthesize(A0=list(h.A0), B=list(system.B), Gd=h.Gd, lyapunov=lyapunov, **kwargs)]
     else:
         homs = [homogenize(SwitchedLinearSystem(modes=(md,)), mu=mu) for md in system.modes]
-        lmis = [synthesis.synthesize(A0=[h.A0[0]], B=[md.B], Gd=h.Gd, lyapunov="common", **kwargs)
+        lmis = [synthesize(A0=[h.A0[0]], B=[md.B], Gd=h.Gd, lyapunov="common", **kwargs)
                 for h, md in zip(homs, system.modes)]
         lyapunov = "multiple"
         notes.append(
@@ -398,9 +397,6 @@ def _exact_data_certificate(h: Homogenization, lmi, mu: float):
     """The exact certificate on the homogenization's exact A0_i, B_i, Gd and mu instead of their
     doubles: data with large denominators (e.g. a system from :func:`paper_repro.repair.repair`)
     are not recovered from doubles by the certificate's small-denominator rule."""
-    from .certificate import certify
-    from .homogeneity import exact_rational
-
     obj = lambda M: np.array(M.tolist(), dtype=object)  # noqa: E731
     return certify(A0=[obj(M) for M in h.A0_exact], B=[obj(M) for M in h.solution.B_exact], Gd=obj(h.Gd_exact),
                    K=list(lmi.K), P=list(lmi.P), rho=lmi.rho, mu=exact_rational(mu))

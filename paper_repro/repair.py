@@ -55,6 +55,7 @@ import scipy.linalg
 import scipy.optimize
 import sympy
 
+from .design import design
 from .errors import HypothesisError, ModelError, SolverError
 from .homogeneity import admissible_mu, solve_homogeneity
 from .model import SwitchedLinearSystem, controllability, require_controllable
@@ -371,8 +372,6 @@ def _design_check(system: SwitchedLinearSystem, G0: sympy.Matrix) -> tuple[dict 
     admissible lower end; mode-dependent Lyapunov functions (Theorem 3, always feasible for
     controllable modes) at rho = DESIGN_CHECK_RHO, else at the largest rho shown feasible.
     (A common Lyapunov function, Theorem 1, is a further condition on the system, not on G0.)"""
-    from .design import design
-
     interval = admissible_mu(G0)
     mu = -0.1 if interval.contains(-0.1) else float(interval.lower) / 2
     errors = []

@@ -4,6 +4,8 @@ from __future__ import annotations
 
 import argparse
 
+from ._common import output
+
 HELP = "check the paper's claims and published numbers"
 
 
@@ -19,6 +21,8 @@ def add_parser(subparsers) -> argparse.ArgumentParser:
 
 
 def run(args: argparse.Namespace) -> int:
+    output(args.json, option="--json")
+    output(args.markdown, option="--markdown")
     from .. import audit
     from ..errors import ModelError
 
