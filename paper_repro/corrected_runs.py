@@ -1,0 +1,234 @@
+"""The Monte Carlo batches of the corrected examples (:mod:`paper_repro.corrected`), run once per
+process and shared by the figures and the audit (each function is cached).
+
+Set-up (``SETUP``, our choices): ``n_runs`` initial states per batch, x0 = r u with u uniform on the
+Euclidean unit sphere and log10 r uniform on ``decades`` (six decades), seeded; no disturbance (the
+theorems' omega = 0); the sampled-data zero-order-hold integrator (:func:`paper_repro.sampled.simulate_batch`,
+explicit law eq:u / eq:u_M at each sample) at step ``h``. The checks allow the package's decay
+tolerance (tolerances.DECAY_RTOL relative, DECAY_ATOL absolute) beyond the envelope; a settling time
+is resolved to one step h.
+
+- Example 1 (Theorem 1, any switching): random switching signals with minimum dwell ``ex1_min_dwell``
+  and mean dwell twice that (:func:`paper_repro.signals.random_switching_signals`); horizon 1.1 times
+  the largest settling bound of the batch.
+- Example 2 (Theorem 3, mu > 0), three batches on one x0 set over ``ex2_horizon``:
+  ``mdt``: dwell times ``ex2_min_dwell`` plus a geometric number of grid steps (every dwell >= tau:
+  eq:mdt, which for mu > 0 admits any tau > 0); ``sddt``: the state-dependent dwell of cor:sddt,
+  t_{k+1} - t_k = (1 + ``sddt_margin``) b ||x(t_k)||_d^{-mu} rounded up to the grid (b certified,
+  :func:`paper_repro.corrected.sddt_dwell`); ``fast``: periodic switching every ``ex2_fast_period``,
+  which violates cor:sddt (shown for contrast). Switch times lie on the recording grid, so the state
+  at every switching instant is recorded.
+"""
+
+from __future__ import annotations
+
+import functools
+import math
+import time
+from dataclasses import dataclass
+
+import numpy as np
+
+from . import bounds, corrected
+from .hnorm import HomogeneousNorm
+from .sampled import simulate_batch, zoh_matrices
+from .signals import SwitchingTable, random_switching_signals
+from .tolerances import DECAY_ATOL, DECAY_RTOL, SETTLE_RTOL
+
+__all__ = ["SETUP", "Setup", "Ex1Batch", "Ex2Batch", "ex1_batch", "ex2_batch", "initial_states"]
+
+
+@dataclass(frozen=True)
+class Setup:
+    """The batches' numbers (module docstring)."""
+
+    n_runs: int = 1000
+    decades: tuple[float, float] = (-3.0, 3.0)
+    seed: int = 20260101
+    h: float = 2e-3
+    ex1_min_dwell: float = 0.05
+    ex2_horizon: float = 5.0
+    ex2_min_dwell: float = 0.1
+    ex2_fast_period: float = 0.01
+    sddt_margin: float = 0.01
+    record_every: int = 5
+
+
+SETUP = Setup()
+
+
+def initial_states(n: int, setup: Setup = SETUP) -> np.ndarray:
+    """(n_runs, n): directions uniform on the unit sphere, magnitudes log-uniform over ``decades``."""
+    rng = np.random.default_rng(setup.seed)
+    Y = rng.standard_normal((setup.n_runs, n))
+    r = 10.0 ** rng.uniform(*setup.decades, setup.n_runs)
+    return r[:, None] * Y / np.linalg.norm(Y, axis=1, keepdims=True)
+
+
+@dataclass(frozen=True, eq=False)
+class Ex1Batch:
+    """Example 1's batch: per run V0, the bound of eq:finite_time_stability, the measured settling
+    time (first sample with V <= SETTLE_RTOL V0), the largest excess of V over the envelope of
+    eq:lyapunov_decay beyond the tolerance (<= 0: holds), and where it is largest."""
+
+    x0: np.ndarray
+    V0: np.ndarray
+    bound: np.ndarray
+    measured: np.ndarray
+    decay_margin: np.ndarray
+    decay_excess_rel: np.ndarray
+    t_final: float
+    h: float
+    seconds: float
+    signal_seeds: tuple[int, ...]
+
+
+@functools.cache
+def ex1_batch(setup: Setup = SETUP) -> Ex1Batch:
+    """The Example 1 batch (module docstring)."""
+    cd = corrected.corrected_design(1)
+    system, ctrl = cd.design.system(), cd.design.controller()
+    X0 = initial_states(system.n, setup)
+    V0 = ctrl.lyapunov(X0, np.zeros(len(X0), dtype=int))  # one P: the same V in every mode
+    bound = np.array([bounds.settling_time(v, mu=cd.mu_float, rho=cd.rho_min) for v in V0])
+    t_final = 1.1 * float(bound.max())
+    signals = random_switching_signals(setup.n_runs, min_dwell=setup.ex1_min_dwell, n_modes=system.N, seed=setup.seed)
+    start = time.perf_counter()
+    res = simulate_batch(system, ctrl, x0=X0, t_final=t_final, h=setup.h, switching=signals,
+                         record_every=setup.record_every)
+    seconds = time.perf_counter() - start
+    env = bounds.envelope(res.t[None, :], v0=res.V[:, :1], mu=cd.mu_float, rho=cd.rho_min)
+    margin = res.V - env * (1 + DECAY_RTOL) - DECAY_ATOL
+    with np.errstate(divide="ignore", invalid="ignore"):
+        rel = np.where(env > 0, (res.V - env) / env, -np.inf)
+    return Ex1Batch(x0=X0, V0=res.V[:, 0], bound=bound, measured=res.settled_at, decay_margin=margin.max(axis=1),
+                    decay_excess_rel=rel.max(axis=1), t_final=t_final, h=setup.h, seconds=seconds,
+                    signal_seeds=tuple(s.seed for s in signals))
+
+
+# --- Example 2 -------------------------------------------------------------------------------------
+@dataclass(frozen=True, eq=False)
+class Ex2Batch:
+    """One Example 2 batch. Per run: ``V`` (B, R) the active V_sigma at the recorded times ``t``,
+    ``sigma`` (B, R); per switch (flattened, ``run`` its run): the time, the index k (1 = first),
+    V_old (the left mode's V at the switching state), V_new, the reference norm ||x||_d there, the
+    dwell that ended, and the run's shortest dwell. Checks are in :mod:`paper_repro.audit.corrected`."""
+
+    name: str
+    t: np.ndarray
+    V: np.ndarray
+    sigma: np.ndarray
+    V0: np.ndarray
+    ref0: np.ndarray
+    run: np.ndarray
+    k: np.ndarray
+    t_switch: np.ndarray
+    V_old: np.ndarray
+    V_new: np.ndarray
+    ref: np.ndarray
+    dwell: np.ndarray
+    min_dwell: np.ndarray
+    seconds: float
+    description: str
+
+
+def _grid_signal(rng, *, min_steps: int, extra_mean: float, n_modes: int, t_final: float, step: float) -> SwitchingTable:
+    """Switch times on the recording grid: dwell = (min_steps + Geometric) grid units."""
+    times, modes, t, mode = [], [], 0.0, int(rng.integers(n_modes))
+    while t < t_final:
+        times.append(t)
+        modes.append(mode)
+        t += step * (min_steps + int(rng.geometric(1.0 / (1.0 + extra_mean))) - 1)
+        mode = (mode + 1) % n_modes
+    return SwitchingTable(times=times, modes=modes, n_modes=n_modes)
+
+
+def _switch_records(name, description, t, x, sigma, V, ctrl, ref_norm, seconds) -> Ex2Batch:
+    """Ex2Batch from recorded trajectories: the switches are where sigma changes between samples."""
+    B = sigma.shape[0]
+    runs, idx = np.nonzero(sigma[:, 1:] != sigma[:, :-1])
+    idx = idx + 1
+    xs = x[runs, idx]
+    V_old = _lyap(ctrl, xs, sigma[runs, idx - 1], int(sigma.max()) + 1)
+    first = np.ones(runs.size, dtype=bool)
+    first[1:] = runs[1:] != runs[:-1]
+    group = np.cumsum(first) - 1
+    k = np.arange(runs.size) - np.flatnonzero(first)[group] + 1  # 1 for a run's first switch
+    before = np.where(first, 0.0, np.concatenate(([0.0], t[idx][:-1])))
+    dwell = t[idx] - before
+    min_dwell = np.full(B, math.inf)
+    np.minimum.at(min_dwell, runs, dwell)
+    return Ex2Batch(name=name, t=t, V=V, sigma=sigma, V0=V[:, 0], ref0=ref_norm(x[:, 0]), run=runs, k=k,
+                    t_switch=t[idx], V_old=V_old, V_new=V[runs, idx], ref=ref_norm(xs) if runs.size else np.zeros(0),
+                    dwell=dwell, min_dwell=min_dwell[runs], seconds=seconds, description=description)
+
+
+def _sddt_march(system, ctrl, X0, *, h: float, t_final: float, record_every: int, margin: float, ref_norm):
+    """The closed loop under cor:sddt's state-dependent dwell, vectorized over runs: the zero-order
+    hold of every mode at h, u from the controller's batch call; mode k of each run lasts
+    (1 + margin) b ||x(t_k)||_d^{-mu} rounded up to whole recording intervals."""
+    zoh = zoh_matrices(system, h=h)
+    B, n_steps = X0.shape[0], int(math.ceil(t_final / h - 1e-9))
+    unit = record_every
+    x = np.array(X0, dtype=float)
+    sig = np.zeros(B, dtype=int)
+    until = _sddt_steps(x, ref_norm, margin, h, unit)
+    keep = np.arange(0, n_steps + 1, record_every)
+    xs, ss, Vs = np.empty((B, keep.size, X0.shape[1])), np.empty((B, keep.size), dtype=int), np.empty((B, keep.size))
+    r = 0
+    for step in range(n_steps + 1):
+        switch = step >= until
+        if step and np.any(switch):
+            sig = np.where(switch, (sig + 1) % system.N, sig)
+            until = np.where(switch, step + _sddt_steps(x, ref_norm, margin, h, unit), until)
+        if step % record_every == 0:
+            xs[:, r], ss[:, r], Vs[:, r] = x, sig, _lyap(ctrl, x, sig, system.N)
+            r += 1
+        if step < n_steps:
+            u = np.asarray(ctrl(x, sig), dtype=float).reshape(B, -1)
+            x = np.einsum("bij,bj->bi", zoh.Phi[sig], x) + np.einsum("bij,bj->bi", zoh.Gamma_u[sig], u)
+    return keep * h, xs, ss, Vs
+
+
+def _sddt_steps(x, ref_norm, margin, h, unit) -> np.ndarray:
+    tau = (1 + margin) * corrected.sddt_dwell(ref_norm(x))
+    return (np.ceil(np.minimum(tau, 1e9) / (h * unit)) * unit).astype(np.int64)
+
+
+def _lyap(ctrl, x, sig, N) -> np.ndarray:
+    V = np.empty(x.shape[0])
+    for j in range(N):
+        m = sig == j
+        if np.any(m):
+            V[m] = ctrl.lyapunov(x[m], j)
+    return V
+
+
+@functools.cache
+def ex2_batch(name: str, setup: Setup = SETUP) -> Ex2Batch:
+    """One Example 2 batch: ``name`` "mdt", "sddt" or "fast" (module docstring)."""
+    cd = corrected.corrected_design(2)
+    system, ctrl = cd.design.system(), cd.design.controller()
+    X0 = initial_states(system.n, setup)
+    ref = HomogeneousNorm(Gd=cd.design.modes[0].Gd, P=np.eye(system.n))
+    step = setup.h * setup.record_every
+    start = time.perf_counter()
+    if name == "sddt":
+        t, x, sigma, V = _sddt_march(system, ctrl, X0, h=setup.h, t_final=setup.ex2_horizon,
+                                     record_every=setup.record_every, margin=setup.sddt_margin, ref_norm=ref)
+        what = (f"cor:sddt: dwell (1 + {setup.sddt_margin:g}) b ||x(t_k)||_d^(-mu), b = "
+                f"{corrected.dwell_analysis().sddt_coefficient:.6g} (certified), modes 1, 2, 1, ... from mode 1")
+    else:
+        if name == "mdt":
+            rng = np.random.default_rng(setup.seed + 1)
+            signals = [_grid_signal(rng, min_steps=round(setup.ex2_min_dwell / step), extra_mean=10.0,
+                                    n_modes=system.N, t_final=setup.ex2_horizon, step=step) for _ in range(setup.n_runs)]
+            what = f"eq:mdt: every dwell >= tau = {setup.ex2_min_dwell:g} s (plus a geometric number of {step:g} s steps)"
+        else:
+            times = np.arange(0.0, setup.ex2_horizon, setup.ex2_fast_period)
+            signals = SwitchingTable(times=times, modes=np.arange(times.size) % system.N, n_modes=system.N)
+            what = f"periodic switching every {setup.ex2_fast_period:g} s (violates cor:sddt)"
+        res = simulate_batch(system, ctrl, x0=X0, t_final=setup.ex2_horizon, h=setup.h, switching=signals,
+                             record_every=setup.record_every)
+        t, x, sigma, V = res.t, res.x, res.sigma, res.V
+    return _switch_records(name, what, t, x, sigma, V, ctrl, ref, time.perf_counter() - start)
