@@ -39,7 +39,7 @@ from .errors import LMIInfeasibleError
 from .homogeneity import Homogenization, admissible_mu, homogenize
 from .repair import Repair, repair
 
-__all__ = ["CorrectedDesign", "DwellAnalysis", "corrected_design", "corrected_system", "dwell_analysis",
+__all__ = ["CorrectedDesign", "DwellAnalysis", "adt_design", "corrected_design", "corrected_system", "dwell_analysis",
            "mdt_level", "sddt_dwell"]
 
 
@@ -113,6 +113,16 @@ def corrected_design(k: int) -> CorrectedDesign:
     return CorrectedDesign(example=k, theorem=theorem, lyapunov=lyapunov, mu=mu, rho=d.rho, mu_stated=mu_stated,
                            rho_stated=rho_stated, rule=f"{theorem}; {mu_rule}; {rho_rule}", design=d,
                            homogenization=h)
+
+
+@functools.cache
+def adt_design() -> tuple[Design, dwell.CertifiedJumpBound]:
+    """eq:ADT is stated for mu = 0: a Theorem 3 design of the corrected Example 2 at mu = 0 (rho = 1 per
+    mode as stated) and the certified sup V_j/V_i of its P_i (the gamma of the usual average dwell-time
+    argument; the printed eq:Vssp gives gamma = 1 at mu = 0, audit paper.adt_gamma_at_mu_zero)."""
+    d = design(corrected_system(2).system, mu=0.0, rho=1.0, lyapunov="multiple")
+    jump = dwell.certified_jump_bound([md.P for md in d.modes], Gd_exact=sympy.eye(d.n), mu=1.0)
+    return d, jump
 
 
 # --- Example 2: the dwell times of Theorem 3 and cor:sddt ------------------------------------------

@@ -16,7 +16,11 @@ is resolved to one step h.
   eq:mdt, which for mu > 0 admits any tau > 0); ``sddt``: the state-dependent dwell of cor:sddt,
   t_{k+1} - t_k = (1 + ``sddt_margin``) b ||x(t_k)||_d^{-mu} rounded up to the grid (b certified,
   :func:`paper_repro.corrected.sddt_dwell`); ``fast``: periodic switching every ``ex2_fast_period``,
-  which violates cor:sddt (shown for contrast). Switch times lie on the recording grid, so the state
+  which violates cor:sddt (shown for contrast). ``ex2_runs`` runs each (the first of the x0 set),
+  integrated at h/2 and at h: the difference bounds the integration error (RICHARDSON_SAFETY), an
+  allowance the checks state. (At h alone the sampled loop lags the envelope of eq:ILF_Dynamics by up
+  to ~1e-3 relative, which the adaptive integrator does not reproduce.) eq:ADT (stated for mu = 0): the corrected Example 2 at
+  mu = 0, periodic switching at ``adt_factor`` times its tau_d, and the fast signal. Switch times lie on the recording grid, so the state
   at every switching instant is recorded.
 """
 
@@ -25,7 +29,7 @@ from __future__ import annotations
 import functools
 import math
 import time
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 
@@ -35,7 +39,8 @@ from .sampled import simulate_batch, zoh_matrices
 from .signals import SwitchingTable, random_switching_signals
 from .tolerances import DECAY_ATOL, DECAY_RTOL, SETTLE_RTOL
 
-__all__ = ["SETUP", "Setup", "Ex1Batch", "Ex2Batch", "ex1_batch", "ex2_batch", "initial_states"]
+__all__ = ["SETUP", "Setup", "Ex1Batch", "Ex2Batch", "ex1_batch", "ex2_adt_batch", "ex2_batch", "initial_states",
+           "REPLAY_RTOL", "replay"]
 
 
 @dataclass(frozen=True)
@@ -51,10 +56,18 @@ class Setup:
     ex2_min_dwell: float = 0.1
     ex2_fast_period: float = 0.01
     sddt_margin: float = 0.01
+    adt_factor: float = 1.5
     record_every: int = 5
+    ex2_runs: int = 300
 
 
 SETUP = Setup()
+#: rtol (atol 1e-4 rtol relative to |x0|) of the adaptive integrator that re-checks a run the batch flags.
+REPLAY_RTOL = 1e-10
+#: Factor on |V(h) - V(h/2)|, the estimate of the h/2 run's error for a first-order scheme (error(h/2)
+#: ~ V(h) - V(h/2)), in the allowance of the Example 2 checks: 2 covers a ratio of errors off the
+#: asymptotic 2 by up to a factor 2.
+RICHARDSON_SAFETY = 2.0
 
 
 def initial_states(n: int, setup: Setup = SETUP) -> np.ndarray:
@@ -130,6 +143,17 @@ class Ex2Batch:
     min_dwell: np.ndarray
     seconds: float
     description: str
+    V_coarse: np.ndarray | None = None
+    ref_coarse: np.ndarray | None = None
+
+    def allowance(self) -> np.ndarray:
+        """(B, R): the integration-error allowance RICHARDSON_SAFETY |V(h) - V(h/2)| of the recorded V
+        (the batch is integrated at h/2; for a first-order scheme its error is ~ V(h) - V(h/2))."""
+        return RICHARDSON_SAFETY * np.abs(self.V_coarse - self.V)
+
+    def ref_allowance(self) -> np.ndarray:
+        """The same for the reference norm at the switching instants."""
+        return RICHARDSON_SAFETY * np.abs(self.ref_coarse - self.ref)
 
 
 def _grid_signal(rng, *, min_steps: int, extra_mean: float, n_modes: int, t_final: float, step: float) -> SwitchingTable:
@@ -205,30 +229,96 @@ def _lyap(ctrl, x, sig, N) -> np.ndarray:
 
 
 @functools.cache
+def ex2_adt_batch(name: str, setup: Setup = SETUP) -> Ex2Batch:
+    """The corrected Example 2 at mu = 0 (:func:`paper_repro.corrected.adt_design`): ``name`` "adt", periodic
+    switching with dwell ``adt_factor`` times tau_d = ln(gamma)/rho_min (eq:ADT, gamma = the certified
+    sup V_j/V_i), or "fast", periodic switching every ex2_fast_period (below tau_d)."""
+    d, jump = corrected.adt_design()
+    system, ctrl = d.system(), d.controller()
+    X0 = _initial_ex2(system.n, setup)
+    tau_d = math.log(jump.ratio_sup_upper) / float(np.min(d.rho))
+    step = setup.h * setup.record_every
+    period = math.ceil(setup.adt_factor * tau_d / step) * step if name == "adt" else setup.ex2_fast_period
+    times = np.arange(0.0, setup.ex2_horizon, period)
+    signal = SwitchingTable(times=times, modes=np.arange(times.size) % system.N, n_modes=system.N)
+    start = time.perf_counter()
+    res = simulate_batch(system, ctrl, x0=X0, t_final=setup.ex2_horizon, h=setup.h, switching=signal,
+                         record_every=setup.record_every)
+    ref = HomogeneousNorm(Gd=np.eye(system.n), P=np.eye(system.n))
+    what = f"periodic switching every {period:g} s (eq:ADT: tau_d = ln(gamma)/rho_min = {tau_d:.4g} s)"
+    return _switch_records(name, what, res.t, res.x, res.sigma, res.V, ctrl, ref, time.perf_counter() - start)
+
+
+def _initial_ex2(n: int, setup: Setup) -> np.ndarray:
+    return initial_states(n, setup)[: setup.ex2_runs]
+
+
+def _pair(system, ctrl, X0, signals, setup: Setup):
+    """The batch at h/2 (recorded every 2 record_every steps) and at h (every record_every): the same
+    recording times, the coarse V for the integration-error allowance."""
+    fine = simulate_batch(system, ctrl, x0=X0, t_final=setup.ex2_horizon, h=setup.h / 2, switching=signals,
+                          record_every=2 * setup.record_every)
+    coarse = simulate_batch(system, ctrl, x0=X0, t_final=setup.ex2_horizon, h=setup.h, switching=signals,
+                            record_every=setup.record_every)
+    return fine.t, fine.x, fine.sigma, fine.V, coarse.x
+
+
+def _replayed(t, sigma) -> list[SwitchingTable]:
+    """Each run's recorded switching as a time table (to integrate the same signal at another step)."""
+    out = []
+    for row in sigma:
+        at = np.concatenate(([0], np.flatnonzero(row[1:] != row[:-1]) + 1))
+        out.append(SwitchingTable(times=t[at], modes=row[at], n_modes=int(sigma.max()) + 1))
+    return out
+
+
+@functools.cache
 def ex2_batch(name: str, setup: Setup = SETUP) -> Ex2Batch:
-    """One Example 2 batch: ``name`` "mdt", "sddt" or "fast" (module docstring)."""
+    """One Example 2 batch: ``name`` "mdt", "sddt" or "fast" (module docstring), integrated at h/2 with the
+    h run beside it for the integration-error allowance."""
     cd = corrected.corrected_design(2)
     system, ctrl = cd.design.system(), cd.design.controller()
-    X0 = initial_states(system.n, setup)
+    X0 = _initial_ex2(system.n, setup)
     ref = HomogeneousNorm(Gd=cd.design.modes[0].Gd, P=np.eye(system.n))
     step = setup.h * setup.record_every
     start = time.perf_counter()
     if name == "sddt":
-        t, x, sigma, V = _sddt_march(system, ctrl, X0, h=setup.h, t_final=setup.ex2_horizon,
-                                     record_every=setup.record_every, margin=setup.sddt_margin, ref_norm=ref)
+        t, x, sigma, V = _sddt_march(system, ctrl, X0, h=setup.h / 2, t_final=setup.ex2_horizon,
+                                     record_every=2 * setup.record_every, margin=setup.sddt_margin, ref_norm=ref)
+        coarse = simulate_batch(system, ctrl, x0=X0, t_final=setup.ex2_horizon, h=setup.h,
+                                switching=_replayed(t, sigma), record_every=setup.record_every).x
         what = (f"cor:sddt: dwell (1 + {setup.sddt_margin:g}) b ||x(t_k)||_d^(-mu), b = "
                 f"{corrected.dwell_analysis().sddt_coefficient:.6g} (certified), modes 1, 2, 1, ... from mode 1")
     else:
         if name == "mdt":
             rng = np.random.default_rng(setup.seed + 1)
             signals = [_grid_signal(rng, min_steps=round(setup.ex2_min_dwell / step), extra_mean=10.0,
-                                    n_modes=system.N, t_final=setup.ex2_horizon, step=step) for _ in range(setup.n_runs)]
+                                    n_modes=system.N, t_final=setup.ex2_horizon, step=step) for _ in range(len(X0))]
             what = f"eq:mdt: every dwell >= tau = {setup.ex2_min_dwell:g} s (plus a geometric number of {step:g} s steps)"
         else:
             times = np.arange(0.0, setup.ex2_horizon, setup.ex2_fast_period)
             signals = SwitchingTable(times=times, modes=np.arange(times.size) % system.N, n_modes=system.N)
             what = f"periodic switching every {setup.ex2_fast_period:g} s (violates cor:sddt)"
-        res = simulate_batch(system, ctrl, x0=X0, t_final=setup.ex2_horizon, h=setup.h, switching=signals,
-                             record_every=setup.record_every)
-        t, x, sigma, V = res.t, res.x, res.sigma, res.V
-    return _switch_records(name, what, t, x, sigma, V, ctrl, ref, time.perf_counter() - start)
+        t, x, sigma, V, coarse = _pair(system, ctrl, X0, signals, setup)
+    seconds = time.perf_counter() - start
+    batch = _switch_records(name, what, t, x, sigma, V, ctrl, ref, seconds)
+    runs, idx = np.nonzero(sigma[:, 1:] != sigma[:, :-1])
+    V_coarse = _lyap(ctrl, coarse.reshape(-1, system.n), sigma.ravel(), system.N).reshape(V.shape)
+    return replace(batch, V_coarse=V_coarse, ref_coarse=ref(coarse[runs, idx + 1]) if runs.size else np.zeros(0))
+
+
+@functools.cache
+def replay(name: str, run: int, t_final: float, setup: Setup = SETUP):
+    """Run ``run`` of the Example 2 batch ``name`` again with the adaptive integrator
+    (:func:`paper_repro.simulate.simulate`, rtol REPLAY_RTOL) under the same switching, to ``t_final``:
+    what decides a violation the sampled-data batch flags."""
+    from .simulate import simulate
+
+    b = ex2_batch(name, setup)
+    cd = corrected.corrected_design(2)
+    row = b.sigma[run]
+    at = np.concatenate(([0], np.flatnonzero(row[1:] != row[:-1]) + 1))
+    x0 = _initial_ex2(cd.design.n, setup)[run]
+    signal = SwitchingTable(times=b.t[at], modes=row[at], n_modes=cd.design.system().N)
+    return simulate(cd.design.system(), cd.design.controller(), x0=x0, t_final=t_final, switching=signal,
+                    rtol=REPLAY_RTOL, atol=1e-4 * REPLAY_RTOL * float(np.linalg.norm(x0)))

@@ -13,7 +13,8 @@ One module per part of the paper, each claim a named module-level function:
 - :mod:`.examples_closed_loop`: Sec. V, the printed and re-derived designs, the closed loops, the figures;
 - :mod:`.sec3`: Sec. III (the stability theorem of Sec. III-A, lem:Matrix, lem:nilpotent_solution);
 - :mod:`.sec4`: Sec. IV-A (Theorem 1 and what leads to it);
-- :mod:`.sec4_mlf`: Sec. IV-B (Theorem 3, cor:sddt, thm:disturbances2).
+- :mod:`.sec4_mlf`: Sec. IV-B (Theorem 3, cor:sddt, thm:disturbances2);
+- :mod:`.corrected`: the theorems on the corrected examples (``ex1.corrected_*``, ``ex2.corrected_*``).
 
 The machinery: :mod:`.registry` (claims, registration, ``run_audit``), :mod:`.common` (shared
 computations), :mod:`.proofs` (the sympy scripts of :mod:`paper_repro.proofs`), :mod:`.render`.
@@ -39,7 +40,7 @@ __all__ = ["Claim", "AuditReport", "AuditError", "Result", "run_audit", "render_
            "TOL", "SIM_DIGITS", "CLAIM_MODULES"]
 
 #: The claim modules, imported (and so registered) in this order.
-CLAIM_MODULES = ("examples", "examples_closed_loop", "sec3", "sec4", "sec4_mlf")
+CLAIM_MODULES = ("examples", "examples_closed_loop", "sec3", "sec4", "sec4_mlf", "corrected")
 
 for _name in CLAIM_MODULES:
     importlib.import_module(f"{__name__}.{_name}")
