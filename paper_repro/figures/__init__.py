@@ -22,6 +22,8 @@ The families (each ``render(*, outdir) -> list[Artifact]``):
   and restarted at every switch (:func:`paper_repro.decay.check_decay`);
 - :mod:`.montecarlo`: ``montecarlo_settling``, measured settling times against
   eq:finite_time_stability over seeded random x0 and switching signals;
+- :mod:`.corrected`: the corrected variant (the repaired systems, their designs, fig3_corrected,
+  fig4_corrected, montecarlo_corrected; :mod:`paper_repro.corrected`);
 - :mod:`.tables`: ``table_matrices`` and ``table_audit_summary`` (Markdown, CSV, LaTeX fragment);
 - :mod:`.manifest`: figures/README.md and MANIFEST.json. Shared style and writer: :mod:`.style`,
   :mod:`.plots`, :mod:`.variants`.
@@ -46,7 +48,7 @@ import matplotlib
 
 from .. import audit
 from ..progress import progress
-from . import lyapunov, montecarlo, signal, states
+from . import corrected, lyapunov, montecarlo, signal, states
 from .manifest import manifest_entries, readme_text
 from .montecarlo import MONTE_CARLO
 from .style import COMMAND, STYLE, Artifact
@@ -56,7 +58,7 @@ __all__ = ["COMMAND", "FIGURE_FAMILIES", "MONTE_CARLO", "Artifact", "make_all", 
            "manifest_entries"]
 
 #: The figure families, rendered in this order under the shared style by ``make_figures``.
-FIGURE_FAMILIES = (signal.render, states.render, lyapunov.render, montecarlo.render)
+FIGURE_FAMILIES = (signal.render, states.render, lyapunov.render, montecarlo.render, corrected.render)
 
 
 def make_figures(*, outdir: str | Path) -> list[Artifact]:
@@ -75,7 +77,7 @@ def make_figures(*, outdir: str | Path) -> list[Artifact]:
     Examples
     --------
     >>> [render.__module__.rsplit(".", 1)[1] for render in FIGURE_FAMILIES]  # rendered in this order
-    ['signal', 'states', 'lyapunov', 'montecarlo']
+    ['signal', 'states', 'lyapunov', 'montecarlo', 'corrected']
     """
     outdir = Path(outdir)
     outdir.mkdir(parents=True, exist_ok=True)
