@@ -39,13 +39,16 @@ ATOL = 1e-12
 # final values at the 1e-9 level and end times set by the step count, which move with the last bits
 # of the floating point (another CPU's BLAS, a change to the norm's evaluation order). Their
 # verdicts are still compared exactly.
-SIM_CLAIMS = ("closed_loop_published", "closed_loop_rederived", "settling_time_bound")
+SIM_CLAIMS = ("closed_loop_published", "closed_loop_rederived", "settling_time_bound", "corrected_lyapunov_decay",
+              "corrected_finite_time_stability", "corrected_ilf_dynamics", "corrected_mdt", "corrected_sddt",
+              "corrected_adt")
 SIM_RTOL, SIM_ATOL = 0.1, 1e-6
 # Solver-derived evidence (LMI solutions, their eigenvalue margins near the solver's tolerance,
 # bisection brackets, local maximizations) moves with the interior point iterations' rounding:
 # 1 % relative, and 1e-5 absolute for margins that sit at the solver's tolerance.
 SOLVER_CLAIMS = ("rederived_design", "published_gains_satisfy_lmi", "disturbance_condition", "adt_gamma_at_mu_zero",
-                 "eq_u_dilation_argument", "control_bound_sampled")  # the last two sample the re-derived designs
+                 "eq_u_dilation_argument", "control_bound_sampled",  # these two sample the re-derived designs
+                 "corrected_system", "corrected_hypotheses", "corrected_gamma")
 SOLVER_RTOL, SOLVER_ATOL = 1e-2, 1e-5
 
 

@@ -139,7 +139,6 @@ def ex1_corrected_lyapunov_decay() -> Result:
     i = int(np.argmax(b.decay_margin))
     ev = {"runs": b.V0.size, "violations": bad.size, "largest_excess_beyond_tolerance": b.decay_margin[i],
           "worst_run": _worst(b, i), "V0_range": [b.V0.min(), b.V0.max()], "horizon": b.t_final,
-          "batch_seconds": b.seconds,
           "per_signal": [{"signal": "random, min dwell " f"{corrected_runs.SETUP.ex1_min_dwell:g} s",
                           "verdict": "holds" if not bad.size else "fails", "violations": bad.size}]}
     return Result("holds" if not bad.size else "fails", ev)
@@ -239,7 +238,7 @@ def ex2_corrected_ilf_dynamics() -> Result:
         jumps = _jumps(b, a.jump.ratio_sup_upper)
         verdict = "fails" if (decay["confirmed"] or jumps) else ("ambiguous" if decay["undecided"] else "holds")
         row = {"signal": b.description, "verdict": verdict, "decay": decay, "switches": b.run.size,
-               "jumps_above_gamma": jumps, "batch_seconds": b.seconds}
+               "jumps_above_gamma": jumps}
         (contrast if name == "fast" else rows).append(row)
     verdicts = {r["verdict"] for r in rows}
     return Result(verdicts.pop() if len(verdicts) == 1 else "ambiguous", {"per_signal": rows, "contrast": contrast})
@@ -333,6 +332,6 @@ def ex2_corrected_adt() -> Result:
         over = b.V > bound * (1 + DECAY_RTOL) + DECAY_ATOL
         rows.append({"signal": b.description, "verdict": "holds" if not over.any() else "fails",
                      "rate_of_the_bound": rate, "runs_above_bound": int(over.any(axis=1).sum()),
-                     "largest_V_end_over_V0": float(np.max(b.V[:, -1] / b.V0)), "batch_seconds": b.seconds})
+                     "largest_V_end_over_V0": float(np.max(b.V[:, -1] / b.V0))})
     return Result(rows[0]["verdict"], {"gamma_certified": g, "tau_d": math.log(g) / rho, "rho_min": rho,
                                        "per_signal": rows[:1], "contrast": rows[1:]})
