@@ -52,7 +52,7 @@ def test_design_section_commands_run_as_printed(tmp_path):
     env = dict(os.environ, PATH=f"{Path(sys.executable).parent}{os.pathsep}{os.environ['PATH']}",
                MPLBACKEND="Agg")
     blocks = _blocks(_section("Design a controller for your own switched system"), "sh")
-    assert len(blocks) == 4
+    assert len(blocks) == 5
     outputs = []
     for block in blocks:
         out = subprocess.run(["bash", "-e", "-c", block], cwd=tmp_path, env=env, capture_output=True, text=True,
@@ -71,6 +71,10 @@ def test_design_section_commands_run_as_printed(tmp_path):
     summaries = [line for line in outputs[3].stdout.splitlines() if line.startswith("summary:")]
     assert len(summaries) == 2 and "theorem: NOT covered by Theorem 3" in summaries[0]
     assert "theorem: covered by Theorem 3" in summaries[1]
+    # no common G0: design exits 3 pointing to repair; the repaired system designs, certified
+    assert "exit status 3" in outputs[4].stdout and "paper-repro repair" in outputs[4].stderr
+    assert "distance ||(A_1' - A_1, ..., A_N' - A_N)||_F = 1.33434" in outputs[4].stdout
+    assert "exact certificate: certified" in outputs[4].stdout.split("wrote example1_repaired.toml")[1]
     data = np.genfromtxt(tmp_path / "run.csv", delimiter=",", names=True)
     assert data.dtype.names == ("t", "sigma", "x1", "x2", "x3", "u1", "V")
     assert set(np.unique(data["sigma"]).astype(int)) <= {1, 2}
