@@ -283,7 +283,8 @@ def _mdt_bounds(b, a) -> dict[str, Any]:
                        "bounds largest). Both statements checked at every switch / every first switch, beyond the "
                        "integration allowance; a flagged first switch is re-computed with the adaptive integrator "
                        "(corrected_runs.replay). Verdict: holds if neither is violated, fails otherwise (the evidence "
-                       "names the worst run)."))
+                       "names the worst run)."),
+       finding=("fixed_time_set", "consequential"))
 def ex2_corrected_mdt() -> Result:
     a = corrected.dwell_analysis()
     ev = _mdt_bounds(corrected_runs.ex2_batch("mdt"), a)
