@@ -37,7 +37,7 @@ from . import bounds, corrected
 from .hnorm import HomogeneousNorm
 from .sampled import simulate_batch, zoh_matrices
 from .signals import SwitchingTable, random_switching_signals
-from .tolerances import DECAY_ATOL, DECAY_RTOL, SETTLE_RTOL
+from .tolerances import DECAY_ATOL, DECAY_RTOL
 
 __all__ = ["SETUP", "Setup", "Ex1Batch", "Ex2Batch", "ex1_batch", "ex2_adt_batch", "ex2_batch", "initial_states",
            "REPLAY_RTOL", "replay"]

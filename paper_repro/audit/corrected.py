@@ -147,7 +147,7 @@ def ex1_corrected_lyapunov_decay() -> Result:
 @claim("ex1.corrected_finite_time_stability", where="eq:finite_time_stability",
        statement="Every closed-loop trajectory of the corrected Example 1 (any switching signal) reaches 0 by "
                  "T(x0) <= ||x0||_d^{-mu} / (-mu rho).",
-       method=(f"The batch of ex1.corrected_lyapunov_decay over 1.1 times the largest bound; measured: the "
+       method=("The batch of ex1.corrected_lyapunov_decay over 1.1 times the largest bound; measured: the "
                        "first sampling instant with V <= SETTLE_RTOL V(0) (tolerances.SETTLE_RTOL: the sampled loop "
                        "chatters at the step's scale, not at 0); a violation is measured - h > bound. Verdict: holds "
                        "with zero violations and every run settled."))
