@@ -34,6 +34,7 @@ from dataclasses import dataclass, replace
 import numpy as np
 
 from . import bounds, corrected
+from .closed_loop import lyapunov_grouped
 from .hnorm import HomogeneousNorm
 from .sampled import simulate_batch, zoh_matrices
 from .signals import SwitchingTable, random_switching_signals
@@ -173,7 +174,7 @@ def _switch_records(name, description, t, x, sigma, V, ctrl, ref_norm, seconds) 
     runs, idx = np.nonzero(sigma[:, 1:] != sigma[:, :-1])
     idx = idx + 1
     xs = x[runs, idx]
-    V_old = _lyap(ctrl, xs, sigma[runs, idx - 1], int(sigma.max()) + 1)
+    V_old = lyapunov_grouped(ctrl, xs, sigma[runs, idx - 1], int(sigma.max()) + 1)
     first = np.ones(runs.size, dtype=bool)
     first[1:] = runs[1:] != runs[:-1]
     group = np.cumsum(first) - 1
@@ -206,7 +207,7 @@ def _sddt_march(system, ctrl, X0, *, h: float, t_final: float, record_every: int
             sig = np.where(switch, (sig + 1) % system.N, sig)
             until = np.where(switch, step + _sddt_steps(x, ref_norm, margin, h, unit), until)
         if step % record_every == 0:
-            xs[:, r], ss[:, r], Vs[:, r] = x, sig, _lyap(ctrl, x, sig, system.N)
+            xs[:, r], ss[:, r], Vs[:, r] = x, sig, lyapunov_grouped(ctrl, x, sig, system.N)
             r += 1
         if step < n_steps:
             u = np.asarray(ctrl(x, sig), dtype=float).reshape(B, -1)
@@ -217,15 +218,6 @@ def _sddt_march(system, ctrl, X0, *, h: float, t_final: float, record_every: int
 def _sddt_steps(x, ref_norm, margin, h, unit) -> np.ndarray:
     tau = (1 + margin) * corrected.sddt_dwell(ref_norm(x))
     return (np.ceil(np.minimum(tau, 1e9) / (h * unit)) * unit).astype(np.int64)
-
-
-def _lyap(ctrl, x, sig, N) -> np.ndarray:
-    V = np.empty(x.shape[0])
-    for j in range(N):
-        m = sig == j
-        if np.any(m):
-            V[m] = ctrl.lyapunov(x[m], j)
-    return V
 
 
 @functools.cache
@@ -303,7 +295,7 @@ def ex2_batch(name: str, setup: Setup = SETUP) -> Ex2Batch:
     seconds = time.perf_counter() - start
     batch = _switch_records(name, what, t, x, sigma, V, ctrl, ref, seconds)
     runs, idx = np.nonzero(sigma[:, 1:] != sigma[:, :-1])
-    V_coarse = _lyap(ctrl, coarse.reshape(-1, system.n), sigma.ravel(), system.N).reshape(V.shape)
+    V_coarse = lyapunov_grouped(ctrl, coarse.reshape(-1, system.n), sigma.ravel(), system.N).reshape(V.shape)
     return replace(batch, V_coarse=V_coarse, ref_coarse=ref(coarse[runs, idx + 1]) if runs.size else np.zeros(0))
 
 

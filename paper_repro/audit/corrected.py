@@ -125,6 +125,15 @@ def _worst(b, i: int) -> dict[str, Any]:
     return {"run": int(i), "x0": b.x0[i], "V0": b.V0[i], "signal_seed": b.signal_seeds[i]}
 
 
+def _ex1_result(b, bad: np.ndarray, ev: dict[str, Any]) -> Result:
+    """The verdict of an Example 1 batch claim (one signal class: random switching) with its evidence."""
+    verdict = "holds" if not bad.size else "fails"
+    ev = {"runs": b.V0.size, "violations": bad.size} | ev | {
+        "per_signal": [{"signal": f"random, min dwell {corrected_runs.SETUP.ex1_min_dwell:g} s", "verdict": verdict,
+                        "violations": bad.size}]}
+    return Result(verdict, ev)
+
+
 @claim("ex1.corrected_lyapunov_decay", where="eq:lyapunov_decay",
        statement="Along every closed-loop trajectory of the corrected Example 1 (any switching signal), "
                  "||x(t)||_d stays below the solution of v' = -rho v^{1+mu} from ||x0||_d.",
@@ -135,13 +144,10 @@ def _worst(b, i: int) -> dict[str, Any]:
                        "Verdict: holds with zero violations."))
 def ex1_corrected_lyapunov_decay() -> Result:
     b = corrected_runs.ex1_batch()
-    bad = np.flatnonzero(b.decay_margin > 0)
     i = int(np.argmax(b.decay_margin))
-    ev = {"runs": b.V0.size, "violations": bad.size, "largest_excess_beyond_tolerance": b.decay_margin[i],
-          "worst_run": _worst(b, i), "V0_range": [b.V0.min(), b.V0.max()], "horizon": b.t_final,
-          "per_signal": [{"signal": "random, min dwell " f"{corrected_runs.SETUP.ex1_min_dwell:g} s",
-                          "verdict": "holds" if not bad.size else "fails", "violations": bad.size}]}
-    return Result("holds" if not bad.size else "fails", ev)
+    return _ex1_result(b, np.flatnonzero(b.decay_margin > 0), {
+        "largest_excess_beyond_tolerance": b.decay_margin[i], "worst_run": _worst(b, i),
+        "V0_range": [b.V0.min(), b.V0.max()], "horizon": b.t_final})
 
 
 @claim("ex1.corrected_finite_time_stability", where="eq:finite_time_stability",
@@ -154,14 +160,11 @@ def ex1_corrected_lyapunov_decay() -> Result:
 def ex1_corrected_finite_time_stability() -> Result:
     b = corrected_runs.ex1_batch()
     ratio = b.measured / b.bound
-    bad = np.flatnonzero(~(b.measured - b.h <= b.bound))
     i = int(np.nanargmax(ratio))
-    ev = {"runs": b.V0.size, "violations": bad.size, "not_settled": int(np.isnan(b.measured).sum()),
-          "measured_over_bound": [np.nanmin(ratio), np.nanmax(ratio)], "bound_range": [b.bound.min(), b.bound.max()],
-          "closest_run": _worst(b, i) | {"measured": b.measured[i], "bound": b.bound[i]},
-          "per_signal": [{"signal": "random, min dwell " f"{corrected_runs.SETUP.ex1_min_dwell:g} s",
-                          "verdict": "holds" if not bad.size else "fails", "violations": bad.size}]}
-    return Result("holds" if not bad.size else "fails", ev)
+    return _ex1_result(b, np.flatnonzero(~(b.measured - b.h <= b.bound)), {
+        "not_settled": int(np.isnan(b.measured).sum()), "measured_over_bound": [np.nanmin(ratio), np.nanmax(ratio)],
+        "bound_range": [b.bound.min(), b.bound.max()],
+        "closest_run": _worst(b, i) | {"measured": b.measured[i], "bound": b.bound[i]}})
 
 
 # --- Example 2: Theorem 3's dwell times ------------------------------------------------------------------
