@@ -344,7 +344,9 @@ def test_simulation_claims_have_six_signals_and_follow_the_rule(fresh):
     assert set(SIMULATION_CLAIMS) <= with_signals, set(SIMULATION_CLAIMS) - with_signals
     for i in with_signals:
         per = claims[i]["evidence"]["per_signal"]
-        assert len({p["signal"] for p in per}) >= 6, i
+        # the corrected claims take the signal classes of their theorem (paper_repro.audit.corrected),
+        # not the declared family
+        assert ".corrected_" in i or len({p["signal"] for p in per}) >= 6, i
         words = [p["verdict"] for p in per]
         assert set(words) <= set(audit.VERDICTS), i
         rule = examples_closed_loop.common_verdict if i.startswith("ex") else sec4_simulations.for_every_signal

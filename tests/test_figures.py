@@ -116,7 +116,7 @@ def test_manifest_structure(manifest):
     for e in manifest:
         assert set(e) >= {"file", "paper_label", "variant", "command", "sha256", "caption"}
         assert e["command"] == "make figures"
-        assert e["variant"] in ("published", "rederived", None)
+        assert e["variant"] in ("published", "rederived", "corrected", None)
         if e["file"].startswith("errata."):  # one entry per erratum: the labels of the equations they correct
             assert e["paper_label"] and all(lab.startswith(("eq:", "thm:", "theorem:", "cor:", "lem"))
                                             for lab in e["paper_label"]), e

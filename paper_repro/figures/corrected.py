@@ -28,6 +28,7 @@ from .style import SHADE, Artifact, save
 __all__ = ["render", "run"]
 
 VARIANT = "corrected"
+PAPER_LABELS = {1: "fig:Fig3", 2: "fig:Fig4"}
 
 
 @functools.cache
@@ -94,13 +95,14 @@ def _figure(k: int, *, outdir: Path) -> list[Artifact]:
     sig = ("the periodic stand-in for fig:signal1 (scenarios.SWITCHING_PERIOD = 0.5 s; Theorem 1 covers any signal)"
            if k == 1 else "cor:sddt's state-dependent dwell time (1 + sddt_margin) b ||x(t_k)||_d^(-mu), "
            f"b = {corrected.dwell_analysis().sddt_coefficient:.6g} (certified)")
-    caption = (f"fig:{'Fig3' if k == 1 else 'Fig4'} redrawn for the corrected Example {k} "
+    label = PAPER_LABELS[k]
+    caption = (f"{label} redrawn for the corrected Example {k} "
                f"(figures/ex{k}_corrected.toml, distance {corrected.corrected_system(k).distance:.6g} from the printed "
                f"A_i): {cd.rule}. x0 = {paper.example(k).x0.numerals().tolist()} as printed, no disturbance, switching "
                f"{sig}, {len(res.switch_times)} switches, adaptive integration (rtol {scenarios.RTOL:g}, stop: "
                f"{res.stop_reason}). Bottom: the active mode's ||x||_d against the theorem's bound.")
     return save(fig, outdir=outdir, stem=f"fig{k + 2}_corrected", caption=caption,
-                paper_label=f"fig:Fig{k + 2}", variant=VARIANT, readings=(cd.rule,))
+                paper_label=label, variant=VARIANT, readings=(cd.rule,))
 
 
 def _montecarlo(*, outdir: Path) -> list[Artifact]:
