@@ -70,7 +70,7 @@ def test_theorem3_checks_on_the_corrected_example2():
     assert ilf.verdict == "holds", ilf.evidence
     assert all(row["jumps_above_gamma"] == 0 for row in ilf.evidence["per_signal"])
     sddt = _claim("ex2.corrected_sddt")
-    assert sddt.verdict == "holds" and sddt.evidence["per_signal"][0]["increases"] == 0
+    assert sddt.verdict == "holds" and sddt.evidence["per_signal"][0]["fraction_of_switches_with_increase"] == 0
 
 
 def test_mdt_first_switch_claim_fails_by_the_flow_alone():

@@ -188,6 +188,9 @@ def ex2_corrected_gamma() -> Result:
         "largest_observed_jump_ratio": jumps, "method": a.jump.method})
 
 
+#: The first switches above the claimed level re-computed by the adaptive integrator (the most
+#: violating first): one confirmed run decides the verdict, more only add evidence.
+K1_REPLAYS = 5
 #: At most this many runs flagged by a batch are re-checked with the adaptive integrator; beyond it
 #: the verdict is ambiguous (the batch alone cannot tell a violation from its integration error).
 MAX_REPLAYS = 40
@@ -205,16 +208,18 @@ def _segment_decay(b, *, mu: float, rho: float) -> dict[str, Any]:
     rows = np.arange(B)[:, None]
     env = bounds.envelope(b.t[None, :] - b.t[start], v0=b.V[rows, start], mu=mu, rho=rho)
     margin = b.V - env * (1 + DECAY_RTOL) - DECAY_ATOL - b.allowance()
-    flagged = np.flatnonzero(margin.max(axis=1) > 0)
-    confirmed, checked = [], flagged[:MAX_REPLAYS]
-    for i in checked:
+    worst = margin.max(axis=1)
+    flagged = np.flatnonzero(worst > 0)
+    confirmed = []
+    checked = flagged[np.argsort(-worst[flagged] / np.maximum(b.V0[flagged], 1e-300))][:MAX_REPLAYS]
+    for i in checked:  # the most flagged first (relative excess)
         t_end = float(b.t[min(int(np.argmax(margin[i])) + 1, R - 1)])
         res = corrected_runs.replay(b.name, int(i), t_end)
         chk = check_decay(res.t, res.V, mu=mu, rho=rho, sigma=res.sigma)
         if not chk.holds:
             confirmed.append({"run": int(i), "V0": b.V0[i], "t": chk.max_excess_time, "excess": chk.max_excess})
-    return {"flagged_by_batch": int(flagged.size), "rechecked_adaptive": int(checked.size),
-            "confirmed": confirmed, "undecided": int(flagged.size - checked.size)}
+    # the number flagged moves with the last bits of the batch (runs near the allowance): not evidence
+    return {"confirmed_by_adaptive_integrator": confirmed, "undecided": bool(flagged.size > MAX_REPLAYS)}
 
 
 def _jumps(b, ratio: float) -> int:
@@ -239,7 +244,8 @@ def ex2_corrected_ilf_dynamics() -> Result:
         b = corrected_runs.ex2_batch(name)
         decay = _segment_decay(b, mu=cd.mu_float, rho=cd.rho_min)
         jumps = _jumps(b, a.jump.ratio_sup_upper)
-        verdict = "fails" if (decay["confirmed"] or jumps) else ("ambiguous" if decay["undecided"] else "holds")
+        verdict = ("fails" if (decay["confirmed_by_adaptive_integrator"] or jumps) else
+                   "ambiguous" if decay["undecided"] else "holds")
         row = {"signal": b.description, "verdict": verdict, "decay": decay, "switches": b.run.size,
                "jumps_above_gamma": jumps}
         (contrast if name == "fast" else rows).append(row)
@@ -261,9 +267,9 @@ def _mdt_bounds(b, a) -> dict[str, Any]:
     first = b.k == 1
     level = np.array([corrected.mdt_level(t, a) for t in tau[first]])
     over1 = b.V_old[first] > level * (1 + DECAY_RTOL) + slack[first]
-    runs1, t1 = b.run[first], b.t_switch[first]
+    runs1, t1, ratio = b.run[first], b.t_switch[first], b.V_old[first] / level
     confirmed = []
-    for j in np.flatnonzero(over1)[:MAX_REPLAYS]:  # the adaptive integrator decides
+    for j in [j for j in np.argsort(-ratio) if over1[j]][:K1_REPLAYS]:  # the most violating first
         res = corrected_runs.replay(b.name, int(runs1[j]), float(t1[j]))
         V1 = float(res.V_modes[-1][int(b.sigma[runs1[j], 0])])
         if V1 > level[j] * (1 + DECAY_RTOL):
@@ -271,9 +277,8 @@ def _mdt_bounds(b, a) -> dict[str, Any]:
                               "V_at_t1_adaptive": V1, "claimed_level": level[j]})
     worst = max(confirmed, key=lambda c: c["V_at_t1_adaptive"] / c["claimed_level"], default=None)
     return {"switches": b.run.size, "printed_bound_violations": int(over.sum()), "k1_runs": int(first.sum()),
-            "k1_flagged_by_batch": int(over1.sum()), "k1_confirmed_adaptive": len(confirmed),
-            "k1_undecided": int(max(0, over1.sum() - MAX_REPLAYS)), "k1_worst": worst,
-            "smallest_V0_confirmed": min((c["V0"] for c in confirmed), default=None)}
+            "k1_checked_adaptive": min(int(over1.sum()), K1_REPLAYS), "k1_confirmed_adaptive": len(confirmed),
+            "k1_worst": worst}
 
 
 @claim("ex2.corrected_mdt", where="eq:mdt (theorem:free_disturbances_MLF, mu > 0)",
@@ -309,8 +314,10 @@ def ex2_corrected_sddt() -> Result:
         b = corrected_runs.ex2_batch(name)
         prev = np.where(b.k == 1, b.ref0[b.run], np.concatenate(([np.nan], b.ref[:-1])))
         up = b.ref - b.ref_allowance() >= prev
+        # fractions, not counts: switches near equality move with the last bits of the batch
         rows.append({"signal": b.description, "verdict": "holds" if not up.any() else "fails", "switches": b.run.size,
-                     "increases": int(up.sum()), "runs_with_increase": int(np.unique(b.run[up]).size)})
+                     "fraction_of_switches_with_increase": float(up.mean()) if up.size else 0.0,
+                     "fraction_of_runs_with_increase": np.unique(b.run[up]).size / b.V0.size})
     return Result(rows[0]["verdict"], {"per_signal": rows[:1], "contrast": rows[1:]})
 
 
