@@ -51,7 +51,11 @@ SIM_RTOL, SIM_ATOL = 5e-2, 1e-9
 # bisection brackets, local maximizations) moves with the interior point iterations' rounding:
 # 1 % relative, and 1e-5 absolute for margins that sit at the solver's tolerance.
 SOLVER_CLAIMS = ("rederived_design", "published_gains_satisfy_lmi", "disturbance_condition", "adt_gamma_at_mu_zero",
-                 "eq_u_dilation_argument", "control_bound_sampled")  # the last two sample the re-derived designs
+                 "eq_u_dilation_argument", "control_bound_sampled",  # these two sample the re-derived designs
+                 "corrected_system", "corrected_hypotheses", "corrected_gamma",
+                 # the corrected examples' batches run the solver's designs
+                 "corrected_lyapunov_decay", "corrected_finite_time_stability", "corrected_ilf_dynamics",
+                 "corrected_mdt", "corrected_sddt", "corrected_adt")
 SOLVER_RTOL, SOLVER_ATOL = 1e-2, 1e-5
 
 
@@ -351,7 +355,9 @@ def test_simulation_claims_have_six_signals_and_follow_the_rule(fresh):
     assert set(SIMULATION_CLAIMS) <= with_signals, set(SIMULATION_CLAIMS) - with_signals
     for i in with_signals:
         per = claims[i]["evidence"]["per_signal"]
-        assert len({p["signal"] for p in per}) >= 6, i
+        # the corrected claims take the signal classes of their theorem (paper_repro.audit.corrected),
+        # not the declared family
+        assert ".corrected_" in i or len({p["signal"] for p in per}) >= 6, i
         words = [p["verdict"] for p in per]
         assert set(words) <= set(audit.VERDICTS), i
         rule = {"common": examples_closed_loop.common_verdict,
