@@ -40,7 +40,7 @@ from _timing import best_seconds  # noqa: E402
 N_POINTS = 100_000
 N_REFERENCE = 200
 TOL = 1e-12
-#: Flop counts of the kernel for n states (hnorm_kernel), a transcendental (exp, log, sqrt with its
+#: Flop counts of the kernel for n states (kernels), a transcendental (exp, log, sqrt with its
 #: reduction and polynomial) counted as FLOPS_TRANSCENDENTAL: per point z = V^{-1} x and q0 (3 n^2),
 #: n + 2 logs; per evaluation the exponents and n exps, three quadratic forms (3 (n^2 + 2n)), one log
 #: and one sqrt, and ~20 for the step rule.

@@ -36,10 +36,10 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from paper_repro import law_kernel, validation
+from paper_repro import kernels, validation
 from paper_repro.errors import ModelError, SolverError
 from paper_repro.hnorm import HomogeneousNorm, as_states
-from paper_repro.hnorm_kernel import MAX_ITERATIONS, ModalData
+from paper_repro.kernels import MAX_ITERATIONS, ModalData
 from paper_repro.tolerances import HNORM_RTOL
 
 __all__ = ["LAWS", "HomogeneousController", "gain_from_python_control"]
@@ -127,7 +127,7 @@ class HomogeneousController:
             norms.append(distinct[key])
         self._norms = tuple(norms)
         self._k_tilde = np.array([_k_tilde(K=Ks[i], P=Ps[i]) for i in range(n_modes)])
-        # the compiled "proof" law of each mode whose Gd is diagonalizable (law_kernel), else None
+        # the compiled "proof" law of each mode whose Gd is diagonalizable (kernels.law_rows), else None
         self._kernels = tuple(_ModeKernel.build(K0=K0s[i], K=Ks[i], norm=norms[i]) if law == "proof" else None
                               for i in range(n_modes))
         self._buffers = _Buffers.for_sizes(n=n, m=m)
@@ -182,8 +182,8 @@ class HomogeneousController:
         return self._norms
 
     @property
-    def stacked_law(self) -> law_kernel.StackedLaw | None:
-        """The compiled law of every mode for ``law_kernel.sampled_step`` (the batch integrator),
+    def stacked_law(self) -> kernels.StackedLaw | None:
+        """The compiled law of every mode for ``kernels.sampled_step`` (the batch integrator),
         or None when some mode has a defective Gd or the law is the literal reading."""
         return self._stacked
 
@@ -311,7 +311,7 @@ class HomogeneousController:
         """u(x) for one finite float64 state (n,) through the compiled law, buffers reused."""
         b = self._buffers
         U = np.empty((1, self._m))
-        law_kernel.law_rows(x.reshape(1, -1), kernel.data, kernel.gains, self._mu, _NO_GUESS, U, b.log_norm,
+        kernels.law_rows(x.reshape(1, -1), kernel.data, kernel.gains, self._mu, _NO_GUESS, U, b.log_norm,
                             b.evaluations, b.projection, b.work)
         if b.evaluations[0] >= MAX_ITERATIONS:
             _check_converged(b.evaluations)
@@ -321,7 +321,7 @@ class HomogeneousController:
         """du/dx at one finite nonzero float64 state (n,) through the compiled Jacobian."""
         b = self._buffers
         J = np.empty((1, self._m, self._n))
-        law_kernel.jacobian_rows(x.reshape(1, -1), kernel.data, kernel.gains, kernel.KV, kernel.GdP, self._mu, J,
+        kernels.jacobian_rows(x.reshape(1, -1), kernel.data, kernel.gains, kernel.KV, kernel.GdP, self._mu, J,
                                  b.log_norm, b.evaluations, b.projection, b.work, b.rows)
         if b.evaluations[0] >= MAX_ITERATIONS:
             _check_converged(b.evaluations)
@@ -387,7 +387,7 @@ def _is_single(x, n: int) -> bool:
 
 @dataclass(frozen=True, eq=False)
 class _ModeKernel:
-    """The arrays of ``law_kernel`` for one mode: the norm's modal data, (K0, K), K V, (Gd, P)."""
+    """The arrays of the compiled law (``kernels``) for one mode: the norm's modal data, (K0, K), K V, (Gd, P)."""
 
     data: ModalData
     gains: np.ndarray
@@ -408,7 +408,7 @@ class _ModeKernel:
         N, n = X.shape
         U = np.empty((N, self.gains.shape[1]))
         evaluations = np.empty(N, dtype=np.int64)
-        law_kernel.law_rows(X, self.data, self.gains, mu, _NO_GUESS if guess is None else guess, U, np.empty(N),
+        kernels.law_rows(X, self.data, self.gains, mu, _NO_GUESS if guess is None else guess, U, np.empty(N),
                             evaluations, np.empty((N, n)), np.empty((3, n)))
         _check_converged(evaluations)
         return U
@@ -419,7 +419,7 @@ class _ModeKernel:
         m = self.gains.shape[1]
         J = np.empty((N, m, n))
         evaluations = np.empty(N, dtype=np.int64)
-        law_kernel.jacobian_rows(X, self.data, self.gains, self.KV, self.GdP, mu, J, np.empty(N), evaluations,
+        kernels.jacobian_rows(X, self.data, self.gains, self.KV, self.GdP, mu, J, np.empty(N), evaluations,
                                  np.empty((N, n)), np.empty((3, n)), np.empty((m + 3, n)))
         _check_converged(evaluations)
         return J
@@ -441,12 +441,12 @@ class _Buffers:
                    work=np.empty((3, n)), rows=np.empty((m + 3, n)))
 
 
-def _stacked_law(kernels: tuple[_ModeKernel | None, ...], *, mu: float) -> law_kernel.StackedLaw | None:
-    if any(k is None for k in kernels):
+def _stacked_law(modes: tuple[_ModeKernel | None, ...], *, mu: float) -> kernels.StackedLaw | None:
+    if any(k is None for k in modes):
         return None
-    fields = [np.ascontiguousarray(np.stack([getattr(k.data, f) for k in kernels])) for f in ModalData._fields]
-    gains = np.ascontiguousarray(np.stack([k.gains for k in kernels]))
-    return law_kernel.StackedLaw(*fields, gains=gains, mu=np.array([mu]))
+    fields = [np.ascontiguousarray(np.stack([getattr(k.data, f) for k in modes])) for f in ModalData._fields]
+    gains = np.ascontiguousarray(np.stack([k.gains for k in modes]))
+    return kernels.StackedLaw(*fields, gains=gains, mu=np.array([mu]))
 
 
 def _check_converged(evaluations: np.ndarray) -> None:

@@ -16,7 +16,7 @@ Algorithm. With Q = P Gd + Gd^T P, F'(s) = -(1/2) y^T Q y / y^T P y, y = d(-s)x,
 [a, b], a = lambda_min / 2 and b = lambda_max / 2 of the pencil (Q, P). Since F(0) = ln ||x||_P,
 s* lies between ln ||x||_P / b and ln ||x||_P / a: the bracket [lo, hi], kept with F(lo) > 0 >= F(hi).
 From a first guess (the largest of the roots of the modal terms taken one at a time, or the
-previous time step's value) a safeguarded third-order iteration (``hnorm_kernel.step``: the root
+previous time step's value) a safeguarded third-order iteration (``kernels.step``: the root
 of the local quadratic model F + F' delta + F'' delta^2 / 2 when it stays in the bracket, else
 Newton's step, else the midpoint; the midpoint also when a step is not under half the previous one,
 the rule of rtsafe) runs until a step delta is so small that the error after it, <= C |delta|^3, is
@@ -29,11 +29,11 @@ maximum), so |x| from 1e-300 to 1e300 neither overflows nor underflows; ``log`` 
 even where ||x||_d itself is not a finite double.
 
 Paths. A diagonalizable Gd (``Dilation`` methods "diagonal" and "eigen") uses the compiled kernel
-``hnorm_kernel.solve_row`` in real modal coordinates (F, F', F'' in O(n^2) and one exponential per
+``kernels.solve_row`` in real modal coordinates (F, F', F'' in O(n^2) and one exponential per
 eigenvalue; no matrix exponential): the same code for one point, a batch, the control law and the
 sampled-data integrator. A defective Gd (Jordan blocks: "expm") evaluates d(-s)x with the stacked
 scipy.linalg.expm of ``Dilation``, vectorized over the batch, and takes its steps with the same rule
-(``hnorm_kernel.step_many``): exact, but much slower.
+(``kernels.step_many``): exact, but much slower.
 
 Tolerance: ``tol`` bounds the error of s* = ln ||x||_d, i.e. the relative error of ||x||_d (plus 4
 ulp of s* when |s*| is so large that tol is below its spacing). The attainable accuracy is about
@@ -49,7 +49,7 @@ from dataclasses import dataclass
 import numpy as np
 import scipy.linalg
 
-from paper_repro import hnorm_kernel as kernel
+from paper_repro import kernels
 from paper_repro import validation
 from paper_repro.dilation import Dilation, ScaledVectors, real_square_matrix
 from paper_repro.errors import ModelError, SolverError
@@ -173,8 +173,8 @@ class HomogeneousNorm:
         return self._a, self._b
 
     @property
-    def modal_data(self) -> kernel.ModalData | None:
-        """The compiled kernel's arrays (``hnorm_kernel.ModalData``), None for a defective Gd."""
+    def modal_data(self) -> kernels.ModalData | None:
+        """The compiled kernel's arrays (``kernels.ModalData``), None for a defective Gd."""
         return self._modal
 
     def __repr__(self) -> str:
@@ -259,8 +259,8 @@ class HomogeneousNorm:
         """ln ||x||_d of one finite point (n,) through the kernel (modal Gd), pi_d(x) into projection
         (1, n) unless it is (0, n): the hot path, with buffers kept between calls."""
         log_norm, evaluations = self._single
-        kernel.solve_rows(x.reshape(1, -1), self._modal, _NO_GUESS, log_norm, evaluations, projection, self._work)
-        if evaluations[0] >= kernel.MAX_ITERATIONS:
+        kernels.solve_rows(x.reshape(1, -1), self._modal, _NO_GUESS, log_norm, evaluations, projection, self._work)
+        if evaluations[0] >= kernels.MAX_ITERATIONS:
             _check_converged(evaluations)
         return log_norm[0]
 
@@ -271,7 +271,7 @@ class HomogeneousNorm:
         if self._modal is not None:
             log_norm, evaluations = np.empty(N), np.empty(N, dtype=np.int64)
             proj = np.empty_like(X) if with_projection else np.empty((0, self.n))
-            kernel.solve_rows(np.ascontiguousarray(X), self._modal, np.ascontiguousarray(guesses), log_norm,
+            kernels.solve_rows(np.ascontiguousarray(X), self._modal, np.ascontiguousarray(guesses), log_norm,
                               evaluations, proj, np.empty((3, self.n)))
             _check_converged(evaluations)
             return NormEvaluation(log_norm=log_norm, projection=proj if with_projection else None,
@@ -305,15 +305,15 @@ def _positive_tolerance(tol) -> float:
 
 def _check_converged(evaluations: np.ndarray) -> None:
     """SolverError when the kernel ran out of iterations on some point."""
-    if evaluations.size and int(evaluations.max()) >= kernel.MAX_ITERATIONS:
+    if evaluations.size and int(evaluations.max()) >= kernels.MAX_ITERATIONS:
         raise SolverError(
-            f"homogeneous norm: the safeguarded iteration did not converge in {kernel.MAX_ITERATIONS} iterations "
-            f"for {int(np.count_nonzero(evaluations >= kernel.MAX_ITERATIONS))} points"
+            f"homogeneous norm: the safeguarded iteration did not converge in {kernels.MAX_ITERATIONS} iterations "
+            f"for {int(np.count_nonzero(evaluations >= kernels.MAX_ITERATIONS))} points"
         )
 
 
-def _modal_data(norm: HomogeneousNorm) -> kernel.ModalData:
-    """The kernel's arrays (``hnorm_kernel.ModalData``) from the refined eigenpairs of ``Dilation``.
+def _modal_data(norm: HomogeneousNorm) -> kernels.ModalData:
+    """The kernel's arrays (``kernels.ModalData``) from the refined eigenpairs of ``Dilation``.
 
     A conjugate pair a +- i b (b > 0, eigenvector v of a + i b) becomes the real columns (Re v, Im v).
     A real eigenvalue of a spectrum that also has pairs may come with complex eigenvectors (any
@@ -335,7 +335,7 @@ def _modal_data(norm: HomogeneousNorm) -> kernel.ModalData:
         a, b = lam[i].real, lam[i].imag
         L[len(cols):len(cols) + 2, len(cols):len(cols) + 2] = [[a, b], [-b, a]]
         cols += [V[:, i].real, V[:, i].imag]
-        kinds += [(a, b, kernel.PAIR_FIRST), (a, 0.0, kernel.PAIR_SECOND)]
+        kinds += [(a, b, kernels.PAIR_FIRST), (a, 0.0, kernels.PAIR_SECOND)]
     remaining = list(np.flatnonzero(real))
     while remaining:  # one real eigenspace at a time (equal eigenvalues up to rounding)
         value = lam[remaining[0]].real
@@ -345,7 +345,7 @@ def _modal_data(norm: HomogeneousNorm) -> kernel.ModalData:
         for j in range(len(group)):
             L[len(cols), len(cols)] = value
             cols.append(basis[:, j])
-            kinds.append((value, 0.0, kernel.REAL))
+            kinds.append((value, 0.0, kernels.REAL))
     if len(cols) != n:
         raise ModelError(f"the eigenpairs of Gd do not give {n} real modal columns (got {len(cols)})")
     Vr = np.array(cols).T
@@ -355,7 +355,7 @@ def _modal_data(norm: HomogeneousNorm) -> kernel.ModalData:
 
 
 def _finish_modal(norm: HomogeneousNorm, Vr: np.ndarray, Tr: np.ndarray, L: np.ndarray,
-                  blocks: np.ndarray) -> kernel.ModalData:
+                  blocks: np.ndarray) -> kernels.ModalData:
     """ModalData from the real modal columns Vr, Tr = Vr^{-1}, the block-diagonal L (Gd Vr = Vr L)
     and blocks[:3] (rates, frequencies, kinds); fills blocks[3] (the first guess's weights)."""
     H0 = Vr.T @ norm.P @ Vr
@@ -363,11 +363,11 @@ def _finish_modal(norm: HomogeneousNorm, Vr: np.ndarray, Tr: np.ndarray, L: np.n
     H2 = L.T @ H1 + H1 @ L
     H = np.stack([0.5 * (M + M.T) for M in (H0, H1, H2)])
     weight = np.diag(H0).copy()
-    pairs = blocks[2] == kernel.PAIR_FIRST
+    pairs = blocks[2] == kernels.PAIR_FIRST
     weight[pairs] = 0.5 * (weight[pairs] + weight[np.flatnonzero(pairs) + 1])
     blocks[3] = 0.5 * np.log(weight)
     consts = np.array([norm._a, norm._b, norm.tol, norm._cubic_constant])
-    data = kernel.ModalData(Vinv=np.ascontiguousarray(Tr), V=np.ascontiguousarray(Vr), blocks=blocks, H=H,
+    data = kernels.ModalData(Vinv=np.ascontiguousarray(Tr), V=np.ascontiguousarray(Vr), blocks=blocks, H=H,
                             consts=consts)
     for arr in data:
         arr.setflags(write=False)
@@ -375,8 +375,8 @@ def _finish_modal(norm: HomogeneousNorm, Vr: np.ndarray, Tr: np.ndarray, L: np.n
 
 
 def _solve_expm(norm: HomogeneousNorm, X: np.ndarray, *, with_projection: bool, guess: np.ndarray) -> NormEvaluation:
-    """The vectorized path for a defective Gd: ``_PropagateResidual`` and ``hnorm_kernel.step_many``
-    on the working set of points not yet done (the rule of ``hnorm_kernel.step``, in lockstep)."""
+    """The vectorized path for a defective Gd: ``_PropagateResidual`` and ``kernels.step_many``
+    on the working set of points not yet done (the rule of ``kernels.step``, in lockstep)."""
     N = X.shape[0]
     log_norm = np.full(N, -np.inf)
     evaluations = np.zeros(N, dtype=np.int64)
@@ -391,7 +391,7 @@ def _solve_expm(norm: HomogeneousNorm, X: np.ndarray, *, with_projection: bool, 
     XhT = XT / peak
     log_P = log_r + 0.5 * np.log(np.sum((norm.P @ XhT) * XhT, axis=0))  # ln ||x||_P
     s_a, s_b = log_P / norm._a, log_P / norm._b
-    pad = 1e-12 + 1e-9 * np.abs(s_a)  # as in hnorm_kernel.solve_row
+    pad = 1e-12 + 1e-9 * np.abs(s_a)  # as in kernels.solve_row
     lo, hi = np.minimum(s_a, s_b) - pad, np.maximum(s_a, s_b) + pad
     full = residual = _PropagateResidual(norm, XhT, log_r)
     s = residual.initial_guess(log_P)
@@ -401,11 +401,11 @@ def _solve_expm(norm: HomogeneousNorm, X: np.ndarray, *, with_projection: bool, 
     last = hi - lo
     active = np.arange(nonzero.size)
     count = np.zeros(nonzero.size, dtype=np.int64)
-    for _ in range(kernel.MAX_ITERATIONS):
+    for _ in range(kernels.MAX_ITERATIONS):
         F, dF, d2F = residual(s[active])
         sa, la, ha, lasta = s[active], lo[active], hi[active], last[active]
         done = np.zeros(active.size, dtype=bool)
-        kernel.step_many(sa, F, dF, d2F, la, ha, lasta, norm.tol, norm._cubic_constant, done)
+        kernels.step_many(sa, F, dF, d2F, la, ha, lasta, norm.tol, norm._cubic_constant, done)
         s[active], lo[active], hi[active], last[active] = sa, la, ha, lasta
         count[active] += 1
         if done.all():
@@ -414,7 +414,7 @@ def _solve_expm(norm: HomogeneousNorm, X: np.ndarray, *, with_projection: bool, 
         residual = residual.restrict(~done)
     else:
         raise SolverError(f"homogeneous norm: the safeguarded iteration did not converge for {active.size} points "
-                          f"in {kernel.MAX_ITERATIONS} iterations")
+                          f"in {kernels.MAX_ITERATIONS} iterations")
     log_norm[nonzero], evaluations[nonzero] = s, count
     if with_projection:
         proj[nonzero] = full.projection(s)

@@ -14,13 +14,13 @@ import numpy as np
 import scipy.linalg
 from numpy.typing import NDArray
 
-from . import law_kernel
+from . import kernels
 from .closed_loop import (
     Controller, as_system, evaluate_along, lyapunov_grouped, settle_thresholds, validated_omega,
     validated_setup,
 )
 from .errors import ModelError, SolverError
-from .hnorm_kernel import MAX_ITERATIONS
+from .kernels import MAX_ITERATIONS
 from .model import SwitchedLinearSystem
 from .progress import progress
 from .results import BatchResult, SimulationResult, StopReason
@@ -169,7 +169,7 @@ class _Sample:
             linear = 2.0 * current - self._previous  # the first iterates: the linear extrapolation in t
         np.copyto(self._log_V, linear, where=np.isfinite(linear))
         self._previous = current
-        law_kernel.sampled_step(x, np.ascontiguousarray(sig), self._law, self._Phi, self._Gamma, self._log_V, u, x_next,
+        kernels.sampled_step(x, np.ascontiguousarray(sig), self._law, self._Phi, self._Gamma, self._log_V, u, x_next,
                                 self._evaluations, self._projection, self._work)
         if int(self._evaluations.max()) >= MAX_ITERATIONS:
             raise SolverError(f"homogeneous norm: no convergence in {MAX_ITERATIONS} iterations (sampled step)")
@@ -301,7 +301,7 @@ def simulate_batch(
     ``settle_threshold``: one value, or SETTLE_RTOL * V_{sigma_b(0)}(x0_b) per trajectory by
     default. Samples every ``record_every`` steps (default: about 1000 samples in all).
     ``compiled_step``: with a controller that has a compiled law (``HomogeneousController.stacked_law``)
-    the explicit scheme takes each step in one kernel call (``law_kernel.sampled_step``); False
+    the explicit scheme takes each step in one kernel call (``kernels.sampled_step``); False
     makes it use the controller's batch calls instead, the reference that step is tested against.
     """
     start = time.perf_counter()

@@ -246,7 +246,7 @@ def test_batch_equals_per_point_loop(reading):
     sigma = np.random.default_rng(12).integers(0, 3, size=60)
     batch = c(X, sigma)
     loop = np.array([c(x, int(j)) for x, j in zip(X, sigma)])
-    # "proof": one compiled law (law_kernel.law_rows) for both, bit for bit; "literal": numpy, the
+    # "proof": one compiled law (kernels.law_rows) for both, bit for bit; "literal": numpy, the
     # single point and the batch within the norm's tolerance
     if reading == "proof":
         np.testing.assert_array_equal(batch, loop)
@@ -348,7 +348,7 @@ def test_bad_call_arguments():
         c.lyapunov(np.array([1.0, np.inf, 0, 0]), 0)
 
 
-# ---------------------------------------------------------------------- the compiled law (law_kernel)
+# ---------------------------------------------------------------------- the compiled law (kernels)
 GD_ROTATING = np.array([[1.0, 0.8, 0.0, 0.0], [-0.8, 1.0, 0.0, 0.0], [0.3, 0.0, 1.4, 0.2], [0.0, 0.1, 0.0, 0.7]])
 GD_DEFECTIVE = np.array([[1.0, 1.0, 0.0, 0.0], [0.0, 1.0, 0.0, 0.0], [0.0, 0.0, 1.2, 0.0], [0.0, 0.0, 0.0, 0.8]])
 

@@ -334,7 +334,7 @@ def test_batch_equals_per_point_loop(name):
     batch_log, batch_pi = N.log(X), N.projection(X)
     loop_log = np.array([N.log(x) for x in X])
     loop_pi = np.array([N.projection(x) for x in X])
-    # one compiled iteration for both (hnorm_kernel.solve_row): the same numbers, bit for bit
+    # one compiled iteration for both (kernels.solve_row): the same numbers, bit for bit
     np.testing.assert_array_equal(batch_log, loop_log)
     np.testing.assert_array_equal(batch_pi, loop_pi)
 
@@ -428,7 +428,7 @@ MODAL_CASES = ["hcs", "chain", "eigen", "complex", "fixed_time"]
 
 @pytest.mark.parametrize("name", MODAL_CASES)
 def test_single_point_and_batch_take_the_same_steps(name):
-    """The single-point path and the batch path run one compiled iteration (hnorm_kernel.solve_row):
+    """The single-point path and the batch path run one compiled iteration (kernels.solve_row):
     bit-identical results and the same number of evaluations for every point."""
     Gd, P = CASES[name]
     N = HomogeneousNorm(Gd=Gd, P=P)
@@ -444,7 +444,7 @@ def test_single_point_and_batch_take_the_same_steps(name):
 
 @pytest.mark.parametrize("name", ["eigen", "complex"])
 def test_expm_path_takes_the_same_steps(name):
-    """The expm path (defective Gd) steps with the same rule (hnorm_kernel.step_many) from its own
+    """The expm path (defective Gd) steps with the same rule (kernels.step_many) from its own
     residual; forced on a diagonalizable Gd and started from the same first iterates (their default
     guesses differ), it agrees within the tolerance and takes the same number of steps wherever
     rounding (~1e-15 in F) does not decide a stopping test."""

@@ -1,14 +1,23 @@
-"""The compiled iteration of the homogeneous norm: one safeguarded third-order rule for every path.
+"""The compiled kernels (numba): the homogeneous norm's iteration and the control law eq:u / eq:u_M.
 
-``hnorm.HomogeneousNorm`` solves F(s) = ln ||d(-s) x||_P = 0 for s* = ln ||x||_d (see its module
-docstring for the bracket and the stopping rule). This module holds, compiled with numba
-(``cache=True``: compiled on first use into ``__pycache__``, later processes load the machine
-code; benchmarks/RESULTS.md gives both costs):
+One module on purpose. numba's cache (``cache=True``: compiled on first use, later processes
+load the machine code; benchmarks/RESULTS.md gives both costs) keys each cached function on the
+content of the file that defines it, and a compiled caller contains the code of the compiled
+functions it calls. With the law in another file than the norm's iteration, a change of the
+iteration left the law's cached code running the old one (the law and the norm then disagreed in
+the last bits, and which of them a process loaded first decided the numbers it computed). Every
+kernel lives here and calls only kernels of this file (tests/test_kernels.py checks both), so a
+change of any kernel invalidates all of them. The cache is the package's ``__pycache__``, or the
+user's cache directory (numba's own fallbacks) when the package directory is read-only; with no
+writable directory the kernels are compiled in every process.
+
+The norm. ``hnorm.HomogeneousNorm`` solves F(s) = ln ||d(-s) x||_P = 0 for s* = ln ||x||_d (see
+its module docstring for the bracket and the stopping rule):
 
 - :func:`step`: the rule that takes one step from F, F', F'' at s (the only copy of the rule);
 - :func:`residual` and :func:`solve_row`: F, F', F'' in real modal coordinates and the whole
   iteration for one point, called by :func:`solve_rows` (one point or a batch: the same
-  loop), the control law and its Jacobian (``controller``), so all of them take the same steps;
+  loop), the control law and its Jacobian, so all of them take the same steps;
 - :func:`step_many`: :func:`step` on arrays, for the vectorized expm path (defective Gd), whose
   residual is numpy (stacked scipy expm).
 
@@ -27,6 +36,17 @@ kept in log form and shifted by their maximum before exponentiating, so |x| from
 and |s| in the thousands neither overflow nor underflow.
 
 The arrays of one norm are a :class:`ModalData` (built by ``hnorm``); the kernels take it whole.
+
+The law (``controller``; :func:`law_rows`, :func:`jacobian_rows`, :func:`sampled_step`). For one
+mode with K0, K (m, n), mu, s = ln ||x||_d and pi = pi_d(x) = d(-s) x from :func:`solve_row`:
+
+    u(x)  = K0 x + e^{(1+mu) s} K pi                                    (u(0) = K0 0 = 0),
+    du/dx = K0 + [K V E + (K g)(h^T V E) / (h^T Gd pi)] V^{-1},   x != 0,
+
+with g = ((1+mu) I - Gd) pi, h = P pi and E = e^{(1+mu) s} exp(-s L) (:func:`apply_modal`),
+i.e. e^{(1+mu) s} K [I + g h^T / (pi^T P Gd pi)] d(-s), the formula of
+``controller.HomogeneousController.jacobian`` in modal coordinates: no matrix exponential, and
+the exponents (1 + mu - l) s stay moderate where e^{(1+mu) s} and d(-s) alone would overflow.
 """
 
 from __future__ import annotations
@@ -37,7 +57,8 @@ from typing import NamedTuple
 import numba
 import numpy as np
 
-__all__ = ["MAX_ITERATIONS", "ModalData", "apply_modal", "residual", "solve_row", "solve_rows", "step", "step_many"]
+__all__ = ["MAX_ITERATIONS", "ModalData", "StackedLaw", "apply_modal", "jacobian_rows", "law_rows", "residual",
+           "sampled_step", "solve_row", "solve_rows", "step", "step_many"]
 
 # The iteration takes 1-3 evaluations here; bisection from the widest bracket a double
 # allows (|s| <= 1e6, width >= tol) needs < 70 halvings. Past this, something is wrong.
@@ -53,8 +74,22 @@ REAL, PAIR_FIRST, PAIR_SECOND = 0.0, 1.0, 2.0
 # reference counting; the kernels allocate nothing (the callers pass every array), and numba's
 # atomic reference counts of the arrays passed between the helpers cost more than the arithmetic
 # (they more than doubled the time of a point). inline="always": the small helpers inlined by numba itself.
-_jit = numba.njit(cache=True, error_model="numpy", _nrt=False)
-_inline = numba.njit(cache=True, error_model="numpy", inline="always", _nrt=False)
+_OPTIONS = dict(error_model="numpy", _nrt=False)
+
+
+def _compiled(**options):
+    """numba.njit with the kernels' options, cached where numba finds a writable directory (the
+    package's __pycache__, else the user's cache directory), compiled in every process otherwise."""
+    def decorate(function):
+        try:
+            return numba.njit(cache=True, **_OPTIONS, **options)(function)
+        except RuntimeError:  # numba: "cannot cache function ...: no locator available"
+            return numba.njit(**_OPTIONS, **options)(function)
+    return decorate
+
+
+_jit = _compiled()
+_inline = _compiled(inline="always")
 
 
 class ModalData(NamedTuple):
@@ -312,3 +347,115 @@ def apply_modal(rows, r, s, c, blocks):
             first, second = rows[r, i], rows[r, i + 1]
             rows[r, i] = g * (first * cs + second * sn)
             rows[r, i + 1] = g * (second * cs - first * sn)
+
+
+# ---------------------------------------------------------------------- the control law eq:u / eq:u_M
+class StackedLaw(NamedTuple):
+    """The law of every mode for :func:`sampled_step`: the fields of :class:`ModalData`
+    stacked over the modes (axis 0), gains (N, 2, m, n) = (K0_j, K_j), and mu as a (1,) array."""
+
+    Vinv: np.ndarray
+    V: np.ndarray
+    blocks: np.ndarray
+    H: np.ndarray
+    consts: np.ndarray
+    gains: np.ndarray
+    mu: np.ndarray
+
+
+@_inline
+def _law_row(X, k, K0, K, mu, s, projection, U):
+    """U[k] = K0 x_k + e^{(1+mu) s} K pi_k (s = ln ||x_k||_d, pi_k = projection[k]; 0 at x = 0)."""
+    m, n = K0.shape[0], K0.shape[1]
+    scale = 0.0 if s == -math.inf else math.exp((1.0 + mu) * s)
+    for i in range(m):
+        linear = 0.0
+        homogeneous = 0.0
+        for j in range(n):
+            linear += K0[i, j] * X[k, j]
+            homogeneous += K[i, j] * projection[k, j]
+        U[k, i] = linear + scale * homogeneous
+
+
+@_jit
+def law_rows(X, data, gains, mu, guess, U, log_norm, evaluations, projection, work):
+    """U[k] = u(x_k) (eq:u) for X (N, n) finite; log_norm, evaluations and projection (N, n) are
+    filled as by :func:`solve_rows` (guess (N,) or (0,)); gains (2, m, n) = (K0, K)."""
+    Vinv, V, blocks, H, consts = data
+    for k in range(X.shape[0]):
+        g = guess[k] if guess.size else math.nan
+        s, count = solve_row(X, k, g, Vinv, V, blocks, H, consts, projection, work)
+        log_norm[k], evaluations[k] = s, count
+        _law_row(X, k, gains[0], gains[1], mu, s, projection, U)
+
+
+@_jit
+def jacobian_rows(X, data, gains, KV, GdP, mu, J, log_norm, evaluations, projection, work, rows):
+    """J[k] = du/dx at x_k != 0 (the module docstring) for X (N, n) finite and nonzero.
+
+    gains (2, m, n) = (K0, K); KV (m, n) = K V; GdP (2, n, n) = (Gd, P); ``rows`` (m + 3, n)
+    scratch. log_norm, evaluations, projection (N, n) are filled as by :func:`solve_rows`.
+    """
+    Vinv, V, blocks, H, consts = data
+    m, n = gains.shape[1], gains.shape[2]
+    c = 1.0 + mu
+    for k in range(X.shape[0]):
+        s, count = solve_row(X, k, math.nan, Vinv, V, blocks, H, consts, projection, work)
+        log_norm[k], evaluations[k] = s, count
+        for i in range(n):
+            Gpi = 0.0
+            Ppi = 0.0
+            for j in range(n):
+                Gpi += GdP[0, i, j] * projection[k, j]
+                Ppi += GdP[1, i, j] * projection[k, j]
+            rows[m + 1, i] = c * projection[k, i] - Gpi  # g
+            rows[m + 2, i] = Ppi  # h
+        denominator = 0.0
+        for i in range(n):
+            acc = 0.0
+            for j in range(n):
+                acc += GdP[0, i, j] * projection[k, j]
+            denominator += rows[m + 2, i] * acc
+        for j in range(n):  # rows[m] = h^T V
+            acc = 0.0
+            for i in range(n):
+                acc += rows[m + 2, i] * V[i, j]
+            rows[m, j] = acc
+        for i in range(m):
+            for j in range(n):
+                rows[i, j] = KV[i, j]
+        for i in range(m + 1):
+            apply_modal(rows, i, s, c, blocks)
+        for i in range(m):
+            Kg = 0.0
+            for j in range(n):
+                Kg += gains[1, i, j] * rows[m + 1, j]
+            factor = Kg / denominator
+            for j in range(n):
+                acc = 0.0
+                for p in range(n):
+                    acc += (rows[i, p] + factor * rows[m, p]) * Vinv[p, j]
+                J[k, i, j] = gains[0, i, j] + acc
+
+
+@_jit
+def sampled_step(X, sigma, law, Phi, Gamma, log_V, U, X_next, evaluations, projection, work):
+    """One step of the explicit sampled-data scheme for B trajectories X (B, n), modes sigma (B,):
+    log_V (B,) <- ln V_sigma(x) = ln ||x||_{d,sigma} (its input: the first iterates, e.g. the
+    previous step's, NaN for none), U (B, m) <- u(x, sigma) (eq:u / eq:u_M) from the same solve,
+    X_next (B, n) <- Phi_sigma x + Gamma_sigma u (the zero-order hold). Phi (N, n, n), Gamma (N, n, m)."""
+    m, n = U.shape[1], X.shape[1]
+    mu = law.mu[0]
+    for b in range(X.shape[0]):
+        j = sigma[b]
+        s, count = solve_row(X, b, log_V[b], law.Vinv[j], law.V[j], law.blocks[j], law.H[j], law.consts[j],
+                                projection, work)
+        log_V[b], evaluations[b] = s, count
+        _law_row(X, b, law.gains[j, 0], law.gains[j, 1], mu, s, projection, U)
+        for i in range(n):
+            acc = 0.0
+            for p in range(n):
+                acc += Phi[j, i, p] * X[b, p]
+            for p in range(m):
+                acc += Gamma[j, i, p] * U[b, p]
+            X_next[b, i] = acc
