@@ -9,14 +9,26 @@ Set HYPOTHESIS_PROFILE=thorough for a longer (still deterministic) local run.
 
 ``audit_report``: the one full audit of the session (paper_repro.audit.run_audit), shared by
 tests/test_audit.py, tests/test_readme.py and tests/test_figures.py.
+
+BLAS threads: one (``OPENBLAS_NUM_THREADS=1`` unless the caller set it), before numpy is first
+imported, inherited by the tests' subprocesses. The package's matrices are at most ~10 x 10, where
+OpenBLAS's worker threads only hand work off, and on a loaded 2-core machine every hand-off waits
+for a time slice: with both cores busy, scipy.linalg.expm of a 5 x 5 generator (its LU solve,
+getrs, runs threaded) took 16 ms instead of 70 us, so the references that take an expm per
+bisection step (hnorm.hnorm_bisection) made tests/test_hnorm.py::test_wide_bracket_does_not_cycle
+take 7-31 s instead of 0.3 s, and test_hnorm, test_controller and test_dilation together 24 s
+instead of 12 s (load ~5). What the tests check does not depend on it: the results are the same
+bit for bit (tests/test_kernels.py runs one of its call histories with OpenBLAS's default threads).
 """
 
 from __future__ import annotations
 
 import os
 
-import pytest
-from hypothesis import HealthCheck, settings
+os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")  # before numpy: see the module docstring
+
+import pytest  # noqa: E402
+from hypothesis import HealthCheck, settings  # noqa: E402
 
 settings.register_profile(
     "ci",
