@@ -129,6 +129,7 @@ def _ex1_result(b, bad: np.ndarray, ev: dict[str, Any]) -> Result:
     """The verdict of an Example 1 batch claim (one signal class: random switching) with its evidence."""
     verdict = "holds" if not bad.size else "fails"
     ev = {"runs": b.V0.size, "violations": bad.size} | ev | {
+        "signal_rule": "common",
         "per_signal": [{"signal": f"random, min dwell {corrected_runs.SETUP.ex1_min_dwell:g} s", "verdict": verdict,
                         "violations": bad.size}]}
     return Result(verdict, ev)
@@ -250,7 +251,8 @@ def ex2_corrected_ilf_dynamics() -> Result:
                "jumps_above_gamma": jumps}
         (contrast if name == "fast" else rows).append(row)
     verdicts = {r["verdict"] for r in rows}
-    return Result(verdicts.pop() if len(verdicts) == 1 else "ambiguous", {"per_signal": rows, "contrast": contrast})
+    verdict = verdicts.pop() if len(verdicts) == 1 else "ambiguous"
+    return Result(verdict, {"signal_rule": "common", "per_signal": rows, "contrast": contrast})
 
 
 def _mdt_bounds(b, a) -> dict[str, Any]:
@@ -297,6 +299,7 @@ def ex2_corrected_mdt() -> Result:
     a = corrected.dwell_analysis()
     ev = _mdt_bounds(corrected_runs.ex2_batch("mdt"), a)
     ok = ev["printed_bound_violations"] == 0 and ev["k1_confirmed_adaptive"] == 0
+    ev["signal_rule"] = "common"
     ev["per_signal"] = [{"signal": corrected_runs.ex2_batch("mdt").description, "verdict": "holds" if ok else "fails"}]
     return Result("holds" if ok else "fails", ev)
 
@@ -318,7 +321,7 @@ def ex2_corrected_sddt() -> Result:
         rows.append({"signal": b.description, "verdict": "holds" if not up.any() else "fails", "switches": b.run.size,
                      "fraction_of_switches_with_increase": float(up.mean()) if up.size else 0.0,
                      "fraction_of_runs_with_increase": np.unique(b.run[up]).size / b.V0.size})
-    return Result(rows[0]["verdict"], {"per_signal": rows[:1], "contrast": rows[1:]})
+    return Result(rows[0]["verdict"], {"signal_rule": "common", "per_signal": rows[:1], "contrast": rows[1:]})
 
 
 @claim("ex2.corrected_adt", where="eq:ADT (theorem:free_disturbances_MLF, mu = 0)",
@@ -345,4 +348,4 @@ def ex2_corrected_adt() -> Result:
                      "rate_of_the_bound": rate, "runs_above_bound": int(over.any(axis=1).sum()),
                      "largest_V_end_over_V0": float(np.max(b.V[:, -1] / b.V0))})
     return Result(rows[0]["verdict"], {"gamma_certified": g, "tau_d": math.log(g) / rho, "rho_min": rho,
-                                       "per_signal": rows[:1], "contrast": rows[1:]})
+                                       "signal_rule": "common", "per_signal": rows[:1], "contrast": rows[1:]})
