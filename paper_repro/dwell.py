@@ -14,10 +14,13 @@ from collections.abc import Sequence
 from dataclasses import dataclass
 from fractions import Fraction
 
+import mpmath
 import numpy as np
 import scipy.linalg
+import sympy
 
 from paper_repro.bounds import decay_rate
+from paper_repro.certificate import exact_definiteness
 from paper_repro.errors import ModelError, SolverError
 from paper_repro.hnorm import HomogeneousNorm
 from paper_repro.sphere import SearchReport, sphere_sup
@@ -212,8 +215,6 @@ class CertifiedRatio:
 
 def _rational_eigen(Gd_exact) -> tuple[np.ndarray, np.ndarray]:
     """Gd = V diag(l) V^{-1} with V and l rational: (V as an object array of Fractions, l as Fractions)."""
-    import sympy
-
     G = sympy.Matrix(Gd_exact)
     if not all(v.is_Rational for v in G):
         raise ModelError("a certified ratio needs the generator Gd as exact rationals")
@@ -236,10 +237,6 @@ def _certify_at(s: float, Qf: np.ndarray, Qt: np.ndarray, lam: np.ndarray):
     """Exactly: Q_from - T Q_to T >= 0 for T = diag(e^{-s l_k}) (s the double, exactly), by LDL^T of
     Q_from - T^ Q_to T^ - m I with T^ the exponentials at _EXP_DIGITS digits (error eps) and
     m = sum|Q_to| (2 max t^ + eps) eps >= ||T Q_to T - T^ Q_to T^||_2."""
-    import mpmath
-
-    from paper_repro.certificate import exact_definiteness
-
     with mpmath.workdps(_EXP_DIGITS + 10):
         t = [Fraction(mpmath.nstr(mpmath.exp(-mpmath.mpf(Fraction(s).numerator) / Fraction(s).denominator
                                              * mpmath.mpf(l.numerator) / l.denominator), _EXP_DIGITS + 5))

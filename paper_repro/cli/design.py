@@ -7,7 +7,7 @@ import argparse
 
 from .. import validation
 from ..errors import MuNotAdmissibleError
-from ._common import fmt_matrix, number, output
+from ._common import fmt_matrix, number, output, require_controllable
 
 HELP = "design a homogeneous controller for a switched system file (TOML)"
 SYSTEM_FORMAT = """system file (TOML):
@@ -24,7 +24,7 @@ def add_parser(subparsers) -> argparse.ArgumentParser:
                               formatter_class=argparse.RawDescriptionHelpFormatter)
     d.add_argument("system", help="system file (TOML; format below)")
     d.add_argument("--mu", required=True, help="homogeneity degree, mu >= -1 (mu < 0 finite-time, 0 exponential, "
-                   "> 0 nearly fixed-time)")
+                   "> 0 nearly fixed-time), at most paper_repro.validation.MU_MAX (a float64 limit)")
     g = d.add_mutually_exclusive_group(required=True)
     g.add_argument("--rho", help="decay rate rho > 0 of eq:lyapunov_decay")
     g.add_argument("--max-rho", action="store_true", help="maximize rho (subject to cond(X) <= --cond-bound)")
@@ -48,11 +48,12 @@ def add_parser(subparsers) -> argparse.ArgumentParser:
 def _checked(args: argparse.Namespace) -> dict:
     """Every option and the system file checked before the heavy imports (a bad input answers at once)."""
     output(args.json, option="--json")
-    validation.read_system_file(args.system)
+    system = validation.read_system_file(args.system)
     mu = validation.real_number(args.mu, name="--mu")
     if mu < -1:
         raise MuNotAdmissibleError(f"--mu {mu:g} < -1: the theorems cover mu >= -1 only (for mu < -1 the law eq:u is "
                                    "unbounded near x = 0); admissible range: mu >= -1")
+    mu = validation.degree(mu, name="--mu")
     kwargs = dict(mu=mu, rho=number(args.rho, option="--rho", low=0.0, low_open=True), maximize_rho=args.max_rho,
                   lyapunov=args.lyapunov, dilation=args.dilation,
                   cond_bound=number(args.cond_bound, option="--cond-bound", low=1.0), certify=not args.no_certify)
@@ -60,6 +61,7 @@ def _checked(args: argparse.Namespace) -> dict:
         kwargs["gain_slack"] = None
     elif args.gain_slack is not None:
         kwargs["gain_slack"] = number(args.gain_slack, option="--gain-slack", low=1.0)
+    require_controllable(system)  # after the options, as in the library
     return kwargs  # no gain_slack: the library's default
 
 

@@ -10,7 +10,7 @@ import argparse
 import numpy as np
 
 from .. import validation
-from ._common import fmt_matrix, output
+from ._common import fmt_matrix, output, require_controllable
 
 HELP = "the nearest system with a common G0 (same B_i, E_i), written as a system file (TOML)"
 
@@ -39,7 +39,7 @@ def _changes(rep) -> list[str]:
 
 def run(args: argparse.Namespace) -> int:
     output(args.out, option="--out")
-    validation.read_system_file(args.system)
+    require_controllable(validation.read_system_file(args.system))  # repair needs it: refused before heavy imports
     from ..model import SwitchedLinearSystem
     from ..repair import repair
 
