@@ -38,6 +38,7 @@ from .closed_loop import lyapunov_grouped
 from .hnorm import HomogeneousNorm
 from .sampled import simulate_batch, zoh_matrices
 from .signals import SwitchingTable, random_switching_signals
+from .simulate import simulate
 from .tolerances import DECAY_ATOL, DECAY_RTOL
 
 __all__ = ["SETUP", "Setup", "Ex1Batch", "Ex2Batch", "ex1_batch", "ex2_adt_batch", "ex2_batch", "initial_states",
@@ -304,8 +305,6 @@ def replay(name: str, run: int, t_final: float, setup: Setup = SETUP):
     """Run ``run`` of the Example 2 batch ``name`` again with the adaptive integrator
     (:func:`paper_repro.simulate.simulate`, rtol REPLAY_RTOL) under the same switching, to ``t_final``:
     what decides a violation the sampled-data batch flags."""
-    from .simulate import simulate
-
     b = ex2_batch(name, setup)
     cd = corrected.corrected_design(2)
     row = b.sigma[run]
