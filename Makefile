@@ -17,7 +17,7 @@ $(STAMP): requirements.lock pyproject.toml
 	@touch $(STAMP)
 
 figures: $(STAMP)
-	MPLBACKEND=Agg $(PY) -m paper_repro.cli figures --outdir figures --audit-markdown AUDIT.md
+	MPLBACKEND=Agg $(PY) -m paper_repro.cli figures --outdir figures --audit-markdown AUDIT.md --readme README.md
 
 test: $(STAMP)
 	MPLBACKEND=Agg $(PY) -m pytest -q

@@ -56,7 +56,8 @@ from .tolerances import EIGENVALUE_ZERO_RTOL
 __all__ = ["SWITCHING_PERIOD", "PERIODS", "RANDOM_MIN_DWELL", "RANDOM_SEEDS", "HORIZON", "MIN_GD_EIG",
            "FLOOR_FRACTIONS", "Signal", "signal_family", "dwell_family", "switching_signal", "Variant",
            "published_variants", "Rederived", "rederived", "rederived_variant", "run", "prefetch", "simulate_many",
-           "settle_level", "step_cap", "disturbance"]
+           "settle_level", "initial_level", "record_options", "NFXTS_LEVELS", "RESIDUAL_WINDOWS", "RECORD_POINTS", "step_cap",
+           "disturbance"]
 
 #: The periodic signal the figures draw (s per mode).
 SWITCHING_PERIOD = 0.5
@@ -70,6 +71,21 @@ RANDOM_SEEDS = (1, 2)
 FLOOR_FRACTIONS = (0.5e-6, 1e-6, 2e-6)
 #: Undisturbed runs stop at the smallest floor, so that every floor is crossed on the record.
 SETTLE_FRACTION = min(FLOOR_FRACTIONS)
+#: Levels r of eq:nearly_fixed_time_stability the audit reads (V <= r from t = 1/(mu rho) on): r = 1,
+#: where the printed time 1/(mu rho) equals the derived r^{-mu}/(mu rho), and r = 0.1 (with 0.05 and
+#: 0.2, halved and doubled), where it does not.
+NFXTS_LEVELS = (1.0, 0.05, 0.1, 0.2)
+#: Fractions w of the horizon over which the audit measures a disturbed run's residual (the last
+#: 20%, halved and doubled); their starts (1 - w) x horizon are recorded times.
+RESIDUAL_WINDOWS = (0.1, 0.2, 0.4)
+#: Every reference run records V on a fixed grid of RECORD_POINTS times over its horizon, besides
+#: every step end, and locates the crossings of the floors f V0 and of NFXTS_LEVELS on the steps'
+#: dense output (simulate's t_eval, keep_steps, levels; ``record_options``). What the audit reads
+#: off a record (the time a floor is reached, the largest V over a window, V after tau) is then read
+#: at times that do not depend on where the integrator's steps fell: a run that takes other steps
+#: (the last bits of another CPU) moves it by the integration error, not by a step. 10001 points:
+#: 1 ms apart over Example 1's 10 s horizon, 0.5 ms over Example 2's 5 s.
+RECORD_POINTS = 10_001
 #: Worker processes of ``prefetch`` (the machine has 2 cores).
 WORKERS = max(1, min(2, os.cpu_count() or 1))
 HORIZON = {1: 10.0, 2: 5.0}
@@ -78,13 +94,14 @@ MIN_GD_EIG = 0.5
 RTOL = 1e-8
 #: Step cap of the reference simulations: MAX_STEPS plus STEPS_PER_SEGMENT for every switching
 #: segment of the run's signal within the horizon (each segment restarts the integrator, which costs
-#: ~10-40 steps; Example 1 disturbed under the 0.01 s periodic signal needs ~40000 over 10 s). Regular
-#: runs stay far below it; Example 2's printed gains under the matlab_1e3 reading chatter near x = 0
+#: ~10-50 steps; Example 1 disturbed under the 0.01 s periodic signal needs ~49000 over 10 s, 70% of
+#: its cap: a run on another CPU takes a few % more or fewer steps, measured <= 2%). Regular runs stay
+#: below it; Example 2's printed gains under the matlab_1e3 reading chatter near x = 0
 #: with steps of ~1e-6 s (V stays ~5e-5 V0, above the settle threshold) and would spend the
 #: simulator's 200000 steps (~30 s each): the cap stops them (stop_reason "max_steps", reported as
 #: capped by the audit).
 MAX_STEPS = 10_000
-STEPS_PER_SEGMENT = 40
+STEPS_PER_SEGMENT = 60
 
 
 @dataclass(frozen=True)
@@ -281,16 +298,31 @@ def step_cap(signal, horizon: float) -> int:
     Examples
     --------
     >>> step_cap(PeriodicSwitching(period=0.01, n_modes=2), 10.0)
-    50000
+    70000
     """
     segments = signal.schedule(horizon).times.size if isinstance(signal, TimeSwitching) else 1
     return MAX_STEPS + STEPS_PER_SEGMENT * segments
 
 
-def settle_level(controller, x0: np.ndarray, signal) -> float:
-    """SETTLE_FRACTION V0, V0 = V_{sigma(0)}(x0) the Lyapunov function of the signal's first mode."""
+def initial_level(controller, x0: np.ndarray, signal) -> float:
+    """V0 = V_{sigma(0)}(x0), the Lyapunov function of the signal's first mode at x0."""
     first = signal.mode(0) if hasattr(signal, "mode") else int(signal.schedule(1.0).modes[0])
-    return SETTLE_FRACTION * float(controller.lyapunov(x0, first))
+    return float(controller.lyapunov(x0, first))
+
+
+def settle_level(controller, x0: np.ndarray, signal) -> float:
+    """SETTLE_FRACTION V0 (``initial_level``)."""
+    return SETTLE_FRACTION * initial_level(controller, x0, signal)
+
+
+def record_options(controller, x0: np.ndarray, signal, horizon: float, *, times: tuple[float, ...] = ()) -> dict:
+    """simulate's recording options of a reference run: besides the step ends, RECORD_POINTS times on
+    [0, horizon], the starts of the RESIDUAL_WINDOWS and ``times``; the located crossings of f V0 for
+    every floor f and of NFXTS_LEVELS."""
+    V0 = initial_level(controller, x0, signal)
+    grid = np.linspace(0.0, horizon, RECORD_POINTS)
+    return dict(t_eval=np.union1d(grid, [(1 - w) * horizon for w in RESIDUAL_WINDOWS] + list(times)), keep_steps=True,
+                levels=tuple(f * V0 for f in FLOOR_FRACTIONS) + NFXTS_LEVELS)
 
 
 def _simulate(system, controller, k: int, signal: TimeSwitching, reading: str | None) -> SimulationResult:
@@ -303,7 +335,8 @@ def _simulate(system, controller, k: int, signal: TimeSwitching, reading: str | 
     else:
         settle, omega = 0.0, disturbance(k, reading)
     return simulate(system, controller, x0=x0, t_final=HORIZON[k], switching=signal, omega=omega, rtol=RTOL,
-                    max_steps=step_cap(signal, HORIZON[k]), max_wall_time=120.0, settle_threshold=settle)
+                    max_steps=step_cap(signal, HORIZON[k]), max_wall_time=120.0, settle_threshold=settle,
+                    **record_options(controller, x0, signal, HORIZON[k]))
 
 
 def _submit(v: Variant, signal: TimeSwitching, disturbed: bool, *, pool: bool) -> concurrent.futures.Future:

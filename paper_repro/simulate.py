@@ -166,13 +166,26 @@ def _max_steps_message(solver: integrate.OdeSolver, max_steps: int) -> str:
             "stalling near the origin")
 
 
+def _located(dense: Callable, V_of: Callable[[NDArray], float], level: float, t_old: float, t_new: float) -> float:
+    """The time in (t_old, t_new] where V_of(dense(t)) = level, V - level changing sign over the step.
+
+    brentq's rtol (4 eps) sets the accuracy; xtol is a floor below the step (steps can be ~1e-30 s);
+    the result is after t_old, the sample where V was on the other side."""
+    t = optimize.brentq(lambda s: V_of(dense(s)) - level, t_old, t_new, xtol=4 * np.finfo(float).eps * (t_new - t_old))
+    return max(t, float(np.nextafter(t_old, t_new)))
+
+
 def _integrate_segment(
-    solver: integrate.OdeSolver, *, sigma: int, t_end: float, V_of: Callable[[NDArray], float],
-    threshold: float, t_eval: NDArray | None, rec: _Recorder, budget: _Budget, method: str,
+    solver: integrate.OdeSolver, *, sigma: int, t_end: float, V_of: Callable[[NDArray], float], V_start: float,
+    threshold: float, t_eval: NDArray | None, keep_steps: bool, levels: NDArray, rec: _Recorder, budget: _Budget,
+    method: str,
 ) -> _SegmentEnd:
-    """Step ``solver`` to t_end in mode sigma, recording samples, watching the settle event and the caps."""
+    """Step ``solver`` to t_end in mode sigma, recording samples (step ends, t_eval points, the
+    crossings of ``levels``), watching the settle event and the caps."""
     stop: StopReason | None = None
     message = ""
+    steps_recorded = t_eval is None or keep_steps
+    V_old = V_start
     while solver.status == "running":
         if budget.n_steps >= budget.max_steps:
             stop, message = "max_steps", _max_steps_message(solver, budget.max_steps)
@@ -200,28 +213,28 @@ def _integrate_segment(
             stop, message = "diverged", (f"|x| exceeded {budget.max_state:.3g} (1e12 max(1, |x0|)) at t = {t_new:.6g}: "
                                          "the closed loop diverges")
             break
+        V_new = V_of(y_new)
         pts = _t_eval_between(t_eval, t_old, t_new, t_end)
-        crossed = V_of(y_new) <= threshold
-        dense = solver.dense_output() if crossed or (pts is not None and pts.size) else None
+        pts = np.empty(0) if pts is None else pts
+        crossing = levels[(V_old - levels) * (V_new - levels) < 0]
+        crossed = V_new <= threshold  # V > threshold at t_old (the previous step end or the segment start)
+        dense = solver.dense_output() if crossed or crossing.size or pts.size else None
+        times = np.unique(np.concatenate([pts, [_located(dense, V_of, L, t_old, t_new) for L in crossing]]))
+        t_s = _located(dense, V_of, threshold, t_old, t_new) if crossed else None
+        times = times[times < t_s] if crossed else (times[times < t_new] if steps_recorded else times)
+        if times.size:
+            rec.add(times, dense(times).T, sigma)
         if crossed:
-            # V > threshold at t_old (checked at the previous step end or the segment start)
-            # brentq's rtol (4 eps) sets the accuracy; xtol is a floor below the step (steps can be ~1e-30 s)
-            t_s = optimize.brentq(lambda s: V_of(dense(s)) - threshold, t_old, t_new,
-                                  xtol=4 * np.finfo(float).eps * (t_new - t_old))
-            t_s = max(t_s, float(np.nextafter(t_old, t_new)))  # after the sample at t_old, where V > threshold
-            if pts is not None and np.any(pts < t_s):
-                rec.add(pts[pts < t_s], dense(pts[pts < t_s]).T, sigma)
             x_s = dense(t_s)
             rec.add(t_s, x_s, sigma)
             budget.account(solver)
             return _SegmentEnd(t=t_s, x=x_s, settled=True, stop_reason=None, message="", end_recorded=True)
-        if pts is None:
+        if steps_recorded:
             rec.add(t_new, y_new, sigma)
-        elif pts.size:
-            rec.add(pts, dense(pts).T, sigma)
+        V_old = V_new
     budget.account(solver)
     return _SegmentEnd(t=solver.t, x=np.array(solver.y), settled=False, stop_reason=stop, message=message,
-                       end_recorded=t_eval is None)
+                       end_recorded=steps_recorded)
 
 
 @dataclass(frozen=True, eq=False)
@@ -243,6 +256,8 @@ class _Setup:
     max_step: float
     max_switches: int
     t_eval: NDArray | None
+    keep_steps: bool
+    levels: NDArray
     method: str
     method_reason: str
     jac_kind: str | None
@@ -284,7 +299,7 @@ def _choose_method(method: str, jacobian: str, controller: Any) -> tuple[str, st
 
 
 def _prepare(system, controller, *, x0, t_final, switching, omega, method, rtol, atol, jacobian, settle_threshold,
-             on_settle, t_eval, max_step, max_switches) -> _Setup:
+             on_settle, t_eval, keep_steps, levels, max_step, max_switches) -> _Setup:
     """Check every input of :func:`simulate` and derive the threshold, atol and method."""
     plant = as_system(system)
     x0, t_final = validated_setup(plant, controller, x0, t_final)
@@ -309,8 +324,8 @@ def _prepare(system, controller, *, x0, t_final, switching, omega, method, rtol,
         max_step=math.inf if max_step == math.inf else validation.real_option(max_step, name="max_step", low=0.0,
                                                                                low_open=True, bounded=False),
         max_switches=validation.integer_option(max_switches, name="max_switches", low=1),
-        t_eval=None if t_eval is None else _checked_t_eval(t_eval),
-        method=method, method_reason=reason, jac_kind=jac_kind,
+        t_eval=None if t_eval is None else _checked_t_eval(t_eval), keep_steps=bool(keep_steps),
+        levels=_checked_levels(levels), method=method, method_reason=reason, jac_kind=jac_kind,
     )
 
 
@@ -320,6 +335,14 @@ def _checked_t_eval(t_eval: Any) -> NDArray:
         raise ModelError(f"t_eval has {np.size(t_eval)} times; at most {MAX_T_EVAL} are recorded (each sample keeps "
                          "t, x, u, V and sigma)")
     return np.sort(validation.real_vector(t_eval, name="t_eval", bounded=False))
+
+
+def _checked_levels(levels: Any) -> NDArray:
+    """The levels of V whose crossings are recorded: positive and finite, each once."""
+    v = validation.real_vector(levels, name="levels", bounded=False)
+    if np.any(v <= 0):
+        raise ModelError(f"levels must be positive (values of V = ||x||_d), got {v[v <= 0][0]:g}")
+    return np.unique(v)
 
 
 def _segment_bounds(setup: _Setup, run: _Run) -> tuple[int, float]:
@@ -363,7 +386,8 @@ def _advance(setup: _Setup, run: _Run, rec: _Recorder, budget: _Budget) -> None:
         rec.switches.append(run.t)
     run.sigma = sigma
     rec.add(run.t, run.x, sigma)
-    if run.settled_at is None and float(setup.controller.lyapunov(run.x, sigma)) <= setup.threshold:
+    V_start = float(setup.controller.lyapunov(run.x, sigma))
+    if run.settled_at is None and V_start <= setup.threshold:
         run.settled_at = run.t
     if run.settled_at is not None and setup.on_settle == "stop":
         return run.stop("settled")
@@ -372,8 +396,9 @@ def _advance(setup: _Setup, run: _Run, rec: _Recorder, budget: _Budget) -> None:
     else:
         seg = _integrate_segment(
             _solver(setup, sigma, run.t, run.x, t_end), sigma=sigma, t_end=t_end,
-            V_of=lambda y: float(setup.controller.lyapunov(y, sigma)), threshold=setup.threshold,
-            t_eval=setup.t_eval, rec=rec, budget=budget, method=setup.method,
+            V_of=lambda y: float(setup.controller.lyapunov(y, sigma)), V_start=V_start, threshold=setup.threshold,
+            t_eval=setup.t_eval, keep_steps=setup.keep_steps, levels=setup.levels, rec=rec, budget=budget,
+            method=setup.method,
         )
         run.x = seg.x
         if seg.stop_reason is not None:
@@ -432,6 +457,8 @@ def simulate(
     settle_threshold: float | None = None,
     on_settle: Literal["stop", "hold"] = "stop",
     t_eval: Sequence[float] | None = None,
+    keep_steps: bool = False,
+    levels: Sequence[float] = (),
     max_step: float = math.inf,
     max_steps: int = DEFAULT_MAX_STEPS,
     max_switches: int = DEFAULT_MAX_SWITCHES,
@@ -475,7 +502,12 @@ def simulate(
     ("non_finite"): the run then stops early, the stop_reason says which, the samples so far are
     returned (never silently) and ``SimulationResult.completed`` is False. A run longer than
     :data:`paper_repro.progress.DELAY` shows a progress bar on a terminal's stderr. ``t_eval``: record these times (within segments, from the dense output) instead
-    of every step end; segment boundaries are always recorded. ``omega``: the disturbance
+    of every step end (and every step end as well with ``keep_steps``: a fixed grid of times, on
+    which what is read off the record does not depend on the step sequence, without thinning the
+    record); segment boundaries are always recorded. ``levels``: values of V whose crossings within
+    a step (V_sigma - level changing sign between two step ends) are located on the step's dense
+    output, as the settle event is, and recorded as samples: the time a level is reached is then a
+    sample to the integration's accuracy, not the next step end. ``omega``: the disturbance
     omega(t, x) -> (p,), or None.
     """
     budget = _Budget(max_steps=validation.integer_option(max_steps, name="max_steps", low=0),
@@ -483,7 +515,8 @@ def simulate(
                      start=time.perf_counter())
     setup = _prepare(system, controller, x0=x0, t_final=t_final, switching=switching, omega=omega, method=method,
                      rtol=rtol, atol=atol, jacobian=jacobian, settle_threshold=settle_threshold, on_settle=on_settle,
-                     t_eval=t_eval, max_step=max_step, max_switches=max_switches)
+                     t_eval=t_eval, keep_steps=keep_steps, levels=levels, max_step=max_step,
+                     max_switches=max_switches)
     budget.max_state = DIVERGENCE_FACTOR * max(1.0, float(np.max(np.abs(setup.x0))))
     run, rec = _Run(t=0.0, x=setup.x0), _Recorder()
     # overflow near divergence is detected and reported (stop_reason "non_finite"), not warned about

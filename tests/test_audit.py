@@ -14,8 +14,9 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from paper_repro import audit, paper
+from paper_repro import audit, paper, scenarios
 from paper_repro.audit import trajectories
+from paper_repro.tolerances import DECAY_ATOL
 
 ROOT = Path(__file__).resolve().parent.parent
 COMMITTED = ROOT / "figures" / "audit.json"
@@ -30,29 +31,73 @@ REQUIRED_PER_EXAMPLE = (
 )
 REQUIRED = tuple(f"ex{k}.{name}" for k in (1, 2) for name in REQUIRED_PER_EXAMPLE)
 
-# Freshness tolerance: audit.clean writes every float to 6 significant digits (a shorter repr only
-# drops trailing zeros: 0.5 = 0.500000), which may move by one unit in the last digit between
-# machines: WRITTEN_RTOL = 1e-5 relative. ATOL covers round-off-level values (residuals ~1e-17) whose
-# digits are noise.
+# Freshness tolerances. audit.clean writes every float to 6 significant digits (a shorter repr only
+# drops trailing zeros: 0.5 = 0.500000): two values that agree to far better than that may still be
+# written one unit of the 6th digit apart, at most WRITTEN_RTOL = 1e-5 relative. ATOL covers
+# round-off-level values (residuals ~1e-17) whose digits are noise.
 WRITTEN_RTOL = 1e-5
 ATOL = 1e-12
-# Simulation-derived evidence (the claims with evidence.per_signal): the runs are integrated at rtol
-# 1e-8 (scenarios.RTOL; 1e-10 for the scaling check). Two runs whose arithmetic differs in the last
-# bits (another machine, or the compiled kernels specialized in another order by what the process ran
-# before: make figures draws figures first, this suite runs other tests first) take different step
-# sequences, and every number read off the samples (the first sample below a floor, a maximum over
-# a window, the end of a capped run) moves by up to about one step: measured ~5e-4 relative for the
-# printed designs. The designs the package solves (re-derived, testbeds) come from an interior-point
-# solve whose optimum is flat: their gains, hence their runs, move by up to ~3% (measured). Compared
-# at SIM_RTOL = 5e-2: a change of the model, the law, the signals, the criteria or the integrator
-# settings moves them far more; verdicts are compared exactly.
-SIM_RTOL, SIM_ATOL = 5e-2, 1e-9
+# Simulation-derived evidence (the claims with evidence.per_signal). The runs are integrated at rtol
+# scenarios.RTOL = 1e-8 (LSODA; atol at most 1e-12 max(1, |x0|)) and recorded on a fixed grid of times
+# besides their step ends, with the crossings of the floors located on the dense output
+# (scenarios.record_options), so what the audit reads off a run (V at a time, the largest V over a
+# window, the time a floor is reached) is a value of the state at a time that does not depend on where
+# the steps fell. Two runs of the same loop differ by the difference of their global errors: a modest
+# multiple of rtol for these contracting loops, as long as the steps are nearly the same, which is
+# what another CPU's last bits give. Measured (every right-hand-side evaluation perturbed by one unit
+# of round-off, 32 runs of both examples): V on the grid moves by <= 8e-7 = 80 rtol and the step
+# count by <= 2%; the whole audit under that perturbation reproduces every value at 6 digits except
+# the diagnostics below. So SIM_RTOL = 1000 rtol = 1e-5: above the measured spread and equal to the
+# written precision, 5000 times tighter than a change of the model, the law, the signals, the
+# criteria or the integrator's settings moves these numbers (they move by 1e-3 to 1e-1: compare
+# rtol 1e-8 with 1e-10, or perturb one printed gain). SIM_ATOL = 1e-12 for the values V/V0 (>= 1e-7).
+SIM_RTOL = 1000 * scenarios.RTOL
+SIM_ATOL = 1e-12
+# Residuals of a check that sit at round-off level when it holds (the excess of V over an envelope,
+# ~1e-16 V; the scaling identity's relative error at rtol 1e-10, ~1e-11): noise below 1e-9 (the decay
+# check's own atol, tolerances.DECAY_ATOL).
+RESIDUAL_KEYS, RESIDUAL_ATOL = ("max_excess", "max_relative_error"), DECAY_ATOL
+# The location of a largest excess (at_time, reported where a check fails) is a sample: a grid point or a
+# step end between two of them, so it is compared within one spacing of the examples' grid.
+AT_TIME_ATOL = max(scenarios.HORIZON.values()) / (scenarios.RECORD_POINTS - 1)
+# Diagnostics: a step count, and everything read off a run stopped by a step cap (its record ends
+# after a number of steps, not at a time). Measured: <= 2% under the perturbation above; compared
+# within DIAGNOSTIC_RTOL = 10%: a change of the caps or of the integrator moves them by more.
+DIAGNOSTIC_RTOL = 0.1
 # Solver-derived evidence (LMI solutions, their eigenvalue margins near the solver's tolerance,
 # bisection brackets, local maximizations) moves with the interior point iterations' rounding:
 # 1 % relative, and 1e-5 absolute for margins that sit at the solver's tolerance.
 SOLVER_CLAIMS = ("rederived_design", "published_gains_satisfy_lmi", "disturbance_condition", "adt_gamma_at_mu_zero",
                  "eq_u_dilation_argument", "control_bound_sampled")  # the last two sample the re-derived designs
 SOLVER_RTOL, SOLVER_ATOL = 1e-2, 1e-5
+
+
+@dataclasses.dataclass(frozen=True)
+class Rule:
+    """How the numbers of one claim are compared: ``rtol`` (at least WRITTEN_RTOL) plus ``atol``; for a
+    simulation-based claim (``simulated``) by what each number is (see the constants above)."""
+
+    rtol: float = WRITTEN_RTOL
+    atol: float = ATOL
+    simulated: bool = False
+
+    def tolerance(self, key: str, capped: bool) -> tuple[float, float]:
+        if not self.simulated:
+            return max(WRITTEN_RTOL, self.rtol), self.atol
+        if capped or key == "n_steps":
+            return DIAGNOSTIC_RTOL, SIM_ATOL
+        if key == "at_time":
+            return WRITTEN_RTOL, AT_TIME_ATOL
+        return SIM_RTOL, RESIDUAL_ATOL if key in RESIDUAL_KEYS else SIM_ATOL
+
+
+SIMULATED = Rule(simulated=True)
+
+
+def _rule(claim: dict) -> Rule:
+    if "per_signal" in claim["evidence"]:
+        return SIMULATED
+    return Rule(SOLVER_RTOL, SOLVER_ATOL) if claim["id"].split(".", 1)[1] in SOLVER_CLAIMS else Rule()
 
 
 @pytest.fixture(scope="module")
@@ -86,24 +131,42 @@ def test_schema(fresh):
         json.dumps(c)  # plain JSON
 
 
-def _mismatches(a, b, path="$", *, rtol_floor=0.0, atol=ATOL):
-    """Where two JSON values differ: structure, strings, bools and ints exactly; floats within one
-    unit of the 6th significant digit (WRITTEN_RTOL relative, at least ``rtol_floor``) plus ``atol``."""
-    more = dict(rtol_floor=rtol_floor, atol=atol)
+def _is_number(x) -> bool:
+    return isinstance(x, (int, float)) and not isinstance(x, bool)
+
+
+def _mismatches(a, b, path="$", *, rule=Rule(), key="", capped=False):
+    """Where two JSON values differ: structure, strings, bools and ints exactly (but step counts and a
+    capped run's numbers, by the rule); floats within the rule's tolerance for their key."""
+    more = dict(rule=rule)
     if isinstance(a, dict) and isinstance(b, dict):
         if a.keys() != b.keys():
             return [f"{path}: keys {sorted(a.keys() ^ b.keys())}"]
-        return [m for k in a for m in _mismatches(a[k], b[k], f"{path}.{k}", **more)]
+        capped = capped or a.get("capped") is True
+        return [m for k in a for m in _mismatches(a[k], b[k], f"{path}.{k}", key=k, capped=capped, **more)]
     if isinstance(a, list) and isinstance(b, list):
         if len(a) != len(b):
             return [f"{path}: length {len(a)} != {len(b)}"]
-        return [m for i, (x, y) in enumerate(zip(a, b)) for m in _mismatches(x, y, f"{path}[{i}]", **more)]
-    if isinstance(a, float) and isinstance(b, (int, float)) and not isinstance(b, bool) or \
-            isinstance(b, float) and isinstance(a, (int, float)) and not isinstance(a, bool):
-        rtol = max(WRITTEN_RTOL, rtol_floor)
+        return [m for i, (x, y) in enumerate(zip(a, b))
+                for m in _mismatches(x, y, f"{path}[{i}]", key=key, capped=capped, **more)]
+    rtol, atol = rule.tolerance(key, capped)
+    if _is_number(a) and _is_number(b) and (isinstance(a, float) or isinstance(b, float) or rtol >= DIAGNOSTIC_RTOL):
         ok = abs(a - b) <= rtol * max(abs(a), abs(b)) + atol
-        return [] if ok else [f"{path}: {a} != {b} (rtol {rtol:g})"]
+        return [] if ok else [f"{path}: {a} != {b} (rtol {rtol:g}, atol {atol:g})"]
     return [] if type(a) is type(b) and a == b else [f"{path}: {a!r} != {b!r}"]
+
+
+def _claim_mismatches(committed: dict, fresh: dict) -> list[str]:
+    """The differences of two audit JSONs: ids, coverage and verdicts exactly, evidence by each claim's rule."""
+    ids = [c["id"] for c in committed["claims"]]
+    if ids != [c["id"] for c in fresh["claims"]]:
+        return ["claim ids differ"]
+    problems = [] if committed.get("coverage") == fresh.get("coverage") else ["coverage differs"]
+    problems += [f"{c['id']}: verdict {c['verdict']} != {f['verdict']}" for c, f in zip(committed["claims"], fresh["claims"])
+                 if c["verdict"] != f["verdict"]]
+    for c, f in zip(committed["claims"], fresh["claims"]):
+        problems += _mismatches(c, f, f"$.{c['id']}", rule=_rule(f))
+    return problems
 
 
 def test_comparer_can_fail():
@@ -113,25 +176,74 @@ def test_comparer_can_fail():
     assert _mismatches({"a": 1.23456}, {"a": 1.23476})
     assert _mismatches({"a": True}, {"a": 1}) and _mismatches({"a": 1}, {"b": 1})
     assert _mismatches([1.0, 2.0], [1.0]) and _mismatches("holds", "fails")
-    assert _mismatches({"a": 8.79}, {"a": 9.36}) and not _mismatches({"a": 8.79}, {"a": 8.8}, rtol_floor=SOLVER_RTOL)
-    assert not _mismatches({"a": 8.22425}, {"a": 8.22834}, rtol_floor=SIM_RTOL)  # one step apart
-    assert _mismatches({"a": 8.22}, {"a": 9.0}, rtol_floor=SIM_RTOL)
+    assert _mismatches({"a": 8.79}, {"a": 9.36}) and not _mismatches({"a": 8.79}, {"a": 8.8}, rule=Rule(SOLVER_RTOL))
+    # simulation-derived: a state value at SIM_RTOL, a step count in the band, never an exact int
+    assert not _mismatches({"V": 8.22834}, {"V": 8.22835}, rule=SIMULATED)
+    assert _mismatches({"V": 8.22834}, {"V": 8.22934}, rule=SIMULATED)  # 1.2e-4
+    assert not _mismatches({"n_steps": 1876}, {"n_steps": 1886}, rule=SIMULATED)
+    assert _mismatches({"n_steps": 1876}, {"n_steps": 2300}, rule=SIMULATED)
+    assert _mismatches({"n_steps": 1876}, {"n_steps": 1886})  # elsewhere ints are exact
+    capped = {"capped": True, "t_end": 1.84661, "max_V_over_envelope": 0.711353}
+    assert not _mismatches(capped, dict(capped, t_end=1.87), rule=SIMULATED)
+    assert _mismatches(capped, dict(capped, t_end=2.3), rule=SIMULATED)
+    assert _mismatches(dict(capped, capped=False), dict(capped, capped=False, t_end=1.87), rule=SIMULATED)
+    assert not _mismatches({"at_time": 0.366}, {"at_time": 0.365585}, rule=SIMULATED)
+    assert _mismatches({"at_time": 0.366}, {"at_time": 0.368}, rule=SIMULATED)
+    assert not _mismatches({"max_excess": 5.55e-17}, {"max_excess": 0.0}, rule=SIMULATED)
+    assert _mismatches({"max_excess": 5.2e-4}, {"max_excess": 5.3e-4}, rule=SIMULATED)
+
+
+def _leaves(obj, path=()):
+    """(path, value) of every number in a JSON value, with the keys and capped flags above it."""
+    if isinstance(obj, dict):
+        for k, v in obj.items():
+            yield from _leaves(v, path + ((k, obj.get("capped") is True),))
+    elif isinstance(obj, list):
+        for i, v in enumerate(obj):
+            yield from _leaves(v, path + ((i, False),))
+    elif _is_number(obj):
+        yield path, obj
+
+
+def _set(obj, path, value):
+    for k, _ in path[:-1]:
+        obj = obj[k]
+    obj[path[-1][0]] = value
+
+
+def test_comparer_catches_a_change_beyond_the_tolerance():
+    """Each kind of simulation-derived number of the committed audit, perturbed beyond its tolerance,
+    is caught; within it (a last-bit difference), it is not; a verdict is caught exactly."""
+    committed = json.loads(COMMITTED.read_text())
+    assert not _claim_mismatches(committed, committed)
+    claims = [c for c in committed["claims"] if "per_signal" in c["evidence"]]
+    kinds = {}
+    for c in claims:
+        for path, value in _leaves(c["evidence"], (("evidence", False),)):
+            key = next(k for k, _ in reversed(path) if isinstance(k, str))
+            capped = any(flag for _, flag in path)
+            kind = "diagnostic" if capped or key == "n_steps" else key if key in ("at_time", *RESIDUAL_KEYS) else "state"
+            if value and kind not in kinds:
+                kinds[kind] = (c["id"], path, value, SIMULATED.tolerance(key, capped))
+    assert set(kinds) == {"state", "diagnostic", "at_time", "max_excess", "max_relative_error"}, set(kinds)
+    for kind, (cid, path, value, (rtol, atol)) in kinds.items():
+        for factor, caught in ((3.0, True), (0.3, False)):
+            changed = json.loads(json.dumps(committed))
+            claim = next(c for c in changed["claims"] if c["id"] == cid)
+            step = factor * (rtol * abs(value) + atol)
+            _set(claim, path, type(value)(round(value + step)) if isinstance(value, int) else value + step)
+            found = _claim_mismatches(committed, changed)
+            assert bool(found) is caught, (kind, cid, path, value, factor, found)
+    changed = json.loads(json.dumps(committed))
+    changed["claims"][0]["verdict"] = "holds" if changed["claims"][0]["verdict"] != "holds" else "fails"
+    assert _claim_mismatches(committed, changed)
 
 
 def test_committed_audit_is_fresh(fresh):
-    """figures/audit.json (`make audit`) must show the verdicts and evidence a fresh run gives."""
+    """figures/audit.json (`make figures`) must show the verdicts and evidence a fresh run gives."""
     committed = json.loads(COMMITTED.read_text())
-    assert [c["id"] for c in committed["claims"]] == [c["id"] for c in fresh["claims"]], "run `make audit`"
-    assert committed.get("coverage") == fresh["coverage"], "stale coverage: run `make audit`"
-    verdicts = {c["id"]: c["verdict"] for c in committed["claims"]}
-    assert verdicts == {c["id"]: c["verdict"] for c in fresh["claims"]}, "stale verdicts: run `make audit`"
-    problems = []
-    for c, f in zip(committed["claims"], fresh["claims"]):
-        name = c["id"].split(".", 1)[1]
-        tol = (dict(rtol_floor=SIM_RTOL, atol=SIM_ATOL) if "per_signal" in f["evidence"] else
-               dict(rtol_floor=SOLVER_RTOL, atol=SOLVER_ATOL) if name in SOLVER_CLAIMS else {})
-        problems += _mismatches(c, f, f"$.{c['id']}", **tol)
-    assert not problems, "stale evidence (run `make audit`):\n" + "\n".join(problems[:20])
+    problems = _claim_mismatches(committed, fresh)
+    assert not problems, "stale evidence (run `make figures`):\n" + "\n".join(problems[:20])
 
 
 def test_committed_markdown_lists_every_claim(fresh):
@@ -263,11 +375,36 @@ def test_cli_only(tmp_path):
     assert [c["id"] for c in data["claims"]] == ["ex1.modes_controllable"]
 
 
-def test_cli_unknown_id_exits_2_with_one_line():
-    out = _cli("--only", "ex1.no_such_claim")
-    assert out.returncode == 2
-    assert len(out.stderr.strip().splitlines()) == 1 and "ex1.no_such_claim" in out.stderr
-    assert "Traceback" not in out.stderr
+HEAVY = ("cvxpy", "sympy", "matplotlib", "scipy", "control", "numba", "paper_repro.audit")
+
+
+def test_cli_refuses_bad_input_before_loading_the_audit(tmp_path):
+    """An unknown id (with the nearest ids), --readme with --only, an unwritable output, and --list answer
+    from the light id list: exit 2 (0 for --list), one line, no traceback, and none of the numerics loaded
+    (the audit's import takes ~2 s; this path ~0.2 s)."""
+    cases = ((["--only", "ex1.modes_controlable", "ex1.nope"], 2), (["--only", "ex1.modes_controllable", "--readme",
+             "README.md"], 2), (["--only", "ex1.modes_controllable", "--json", str(tmp_path)], 2),
+             (["--readme", str(tmp_path / "missing.md")], 2), (["--list"], 0))
+    code = ("import sys\nfrom paper_repro.cli import main\n"
+            f"print([main(['audit', *args]) for args, _ in {[c for c in cases]!r}])\n"
+            f"print(sorted(m for m in {HEAVY!r} if m in sys.modules))")
+    probe = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=60, cwd=ROOT)
+    *listed, codes, heavy = probe.stdout.strip().splitlines()
+    assert codes == str([c for _, c in cases]) and heavy == "[]", probe.stdout + probe.stderr
+    errors = probe.stderr.strip().splitlines()
+    assert len(errors) == 4 and "Traceback" not in probe.stderr, probe.stderr
+    assert "ex1.modes_controlable, ex1.nope; nearest: ex1.modes_controllable" in errors[0]
+    assert "--readme needs the full audit" in errors[1] and "is a directory" in errors[2] and "missing.md" in errors[3]
+    assert tuple(listed) == audit.claim_ids()
+
+
+def test_light_claim_ids_are_the_registry():
+    """paper_repro/cli/claim_ids.py is generated from the registry: regenerate with
+    `python -m paper_repro.cli.claim_ids` when a claim is added."""
+    from paper_repro.cli import claim_ids
+
+    assert claim_ids.CLAIM_IDS == audit.claim_ids(), "stale: run `python -m paper_repro.cli.claim_ids`"
+    assert claim_ids.module_text(audit.claim_ids()) == Path(claim_ids.__file__).read_text()
 
 
 def test_sim_rounding():

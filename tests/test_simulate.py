@@ -138,6 +138,26 @@ def test_t_eval_samples_and_boundaries(one_mode):
     assert np.max(np.abs(res.x - exact(one_mode["Acl"], one_mode["x0"], res.t))) < 1e-6
 
 
+def test_t_eval_with_steps_and_located_levels(two_modes):
+    """keep_steps: the t_eval grid and every step end (the same steps as without a grid); levels: a
+    sample where V crosses each level, V there equal to the level, between the step ends around it."""
+    law, sw = two_modes["law"], PeriodicSwitching(period=0.55, n_modes=2)
+    common = dict(x0=two_modes["x0"], t_final=6.0, switching=sw, rtol=1e-9)
+    steps = simulate(two_modes["modes"], law, **common)
+    grid = np.linspace(0, 6, 61)
+    both = simulate(two_modes["modes"], law, t_eval=grid, keep_steps=True, **common)
+    assert set(steps.t) | set(grid) == set(both.t) and both.n_steps == steps.n_steps
+    levels = (0.5 * steps.V[0], 0.01 * steps.V[0])
+    located = simulate(two_modes["modes"], law, levels=levels, **common)
+    for level in levels:
+        crossing = int(np.flatnonzero(located.V <= level * (1 + 1e-9))[0])
+        assert located.V[crossing] == pytest.approx(level, rel=1e-9)
+        assert located.t[crossing] not in steps.t  # a new sample, inside a step of the run without levels
+    assert set(steps.t) < set(located.t) and located.n_steps == steps.n_steps
+    with pytest.raises(ModelError, match="levels must be positive"):
+        simulate(two_modes["modes"], law, levels=(0.0,), **common)
+
+
 # --- switching ------------------------------------------------------------------------------------
 def test_t_eval_with_switches_and_hold(two_modes):
     """Samples = the t_eval points plus every switching instant twice (old mode, new mode); after a

@@ -119,9 +119,11 @@ def _criterion(k: int) -> str:
     else:
         undisturbed = ("nearly fixed time: V_sigma(t) <= (mu rho_min t)^{-1/mu} at every sample t > 0 (the uniform "
                        f"envelope of eq:lyapunov_decay), within {tr.ENVELOPE_RTOL:g} relative")
-    windows = ", ".join(f"{w:.0%}" for w in tr.RESIDUAL_WINDOWS)
+    windows = ", ".join(f"{w:.0%}" for w in scenarios.RESIDUAL_WINDOWS)
     return (f"Simulated (scenarios.run, rtol {scenarios.RTOL:g}, at most {scenarios.MAX_STEPS} steps plus "
-            f"{scenarios.STEPS_PER_SEGMENT} per switching segment; a capped run says so and is not judged past its end) over the horizon {scenarios.HORIZON[k]:g} s, for every signal "
+            f"{scenarios.STEPS_PER_SEGMENT} per switching segment; a capped run says so and is not judged past its "
+            f"end; recorded at every step end, at {scenarios.RECORD_POINTS} equally spaced times and where V crosses "
+            f"each floor, located on the step's dense output) over the horizon {scenarios.HORIZON[k]:g} s, for every signal "
             f"of scenarios.signal_family ({', '.join(s.name for s in _signals(k))}). Undisturbed, {undisturbed}. "
             f"Disturbed ({paper.example(k).disturbance_text}): stabilization means x(t) = 0 at late times: the "
             f"largest V over the last {windows} of the horizon must be <= f V0 for the floors f above. A signal's "
@@ -193,7 +195,7 @@ def _bound_method(k: int) -> str:
                 "first sample with V <= f V0 against the comparison bound to that level, ((f V0)^{-mu} - "
                 "V0^{-mu})/(mu rho); the bound to 0, V0^{-mu}/(-mu rho), is reported too.")
     else:
-        text = (f"For r in {list(tr.NFXTS_LEVELS)} (r = 0.1 halved and doubled): whether V(t) = ||x(t)||_{{d,sigma(t)}} "
+        text = (f"For r in {list(scenarios.NFXTS_LEVELS)} (r = 0.1 halved and doubled): whether V(t) = ||x(t)||_{{d,sigma(t)}} "
                 "<= r on the record of the undisturbed run from the printed time 1/(mu rho) on "
                 "(bounds.printed_nfxts_time), with the derived uniform time r^{-mu}/(mu rho); not decided when the "
                 "record ends before 1/(mu rho). The claim is for any r: one level that fails fails it.")

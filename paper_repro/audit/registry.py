@@ -209,7 +209,7 @@ def entry(claim_id: str) -> Entry:
     for e in _REGISTRY:
         if e.id == claim_id:
             return e
-    raise ModelError(f"unknown claim id {claim_id!r}; see `paper-repro audit` for the list")
+    raise ModelError(f"unknown claim id {claim_id!r}; `paper-repro audit --list` prints the ids")
 
 
 def _evaluate(e: Entry) -> Claim:
@@ -240,7 +240,7 @@ def run_audit(*, only: tuple[str, ...] | None = None) -> AuditReport:
     """
     unknown = set(only or ()) - set(claim_ids())
     if unknown:
-        raise ModelError(f"unknown claim id(s) {sorted(unknown)}; see `paper-repro audit` for the list")
+        raise ModelError(f"unknown claim id(s) {sorted(unknown)}; `paper-repro audit --list` prints the ids")
     selected = [e for e in _ordered() if not only or e.id in only]
     for e in selected:
         if e.prepare is not None:

@@ -5,7 +5,9 @@ rests) under arbitrary switching, the scaling identity eq:ds_solutions_switched
 (thm:switched-homogeneous), Theorem 3 under its minimum dwell time (mu < 0 and mu > 0), the
 Conclusions' "global" reading of it, and cor:sddt. A theorem is a statement for every admissible
 switching signal, so it is evaluated over a declared family of admissible signals (evidence
-``per_signal``) and one signal that contradicts it refutes it (:func:`for_every_signal`).
+``per_signal``) and one signal that contradicts it refutes it (:func:`for_every_signal`). The runs
+are recorded as the examples' reference runs are (:func:`paper_repro.scenarios.record_options`: every
+step end, a fixed grid of times, the located crossings of the floors).
 """
 
 from __future__ import annotations
@@ -75,11 +77,13 @@ def _result(per: list[dict[str, Any]], **evidence) -> Result:
                   {"per_signal": per, "signal_rule": SIGNAL_RULE, **evidence})
 
 
-def _jobs(bed, x0, t_final: float, switchings, *, settle: bool = True) -> list[dict]:
-    """Runs from x0 under each switching; they stop at the smallest floor (settle) or never (settle False)."""
+def _jobs(bed, x0, t_final: float, switchings, *, settle: bool = True, times: tuple[float, ...] = ()) -> list[dict]:
+    """Runs from x0 under each switching; they stop at the smallest floor (settle) or never (settle
+    False); recorded as the reference runs are (scenarios.record_options, with ``times``)."""
     return [dict(system=bed.system, controller=bed.controller, x0=x0, t_final=t_final, switching=sw, rtol=RTOL,
                  max_steps=scenarios.step_cap(sw, t_final),
-                 settle_threshold=scenarios.settle_level(bed.controller, x0, sw) if settle else 0.0)
+                 settle_threshold=scenarios.settle_level(bed.controller, x0, sw) if settle else 0.0,
+                 **scenarios.record_options(bed.controller, x0, sw, t_final, times=times))
             for sw in switchings]
 
 
@@ -210,7 +214,7 @@ def thm3_fixed_time_attractive() -> Result:
     signals = scenarios.dwell_family(2, tau)
     per = []
     for level in FIXED_TIME_LEVELS:
-        jobs = _jobs(bed, unit_state(bed, level), 10 * tau, [s.switching for s in signals], settle=False)
+        jobs = _jobs(bed, unit_state(bed, level), 10 * tau, [s.switching for s in signals], settle=False, times=(tau,))
         for s, res in zip(signals, scenarios.simulate_many(jobs)):
             t, V = tr.record(res)
             late = V[t >= tau]
@@ -287,7 +291,8 @@ def sddt_convergence() -> Result:
             x0 = unit_state(bed)
             res = simulate(bed.system, bed.controller, x0=x0, t_final=horizon, switching=sw, rtol=RTOL,
                            max_steps=scenarios.step_cap(sw, horizon),
-                           settle_threshold=scenarios.settle_level(bed.controller, x0, sw))
+                           settle_threshold=scenarios.settle_level(bed.controller, x0, sw),
+                           **scenarios.record_options(bed.controller, x0, sw, horizon))
             check = tr.finite_time(res, mu=bed.mu, rho=bed.rho_min, bound_applies=False)
             at_switch = [float(ref(res.x[np.flatnonzero(res.t == t)[0]])) for t in res.switch_times]
             decreasing = bool(np.all(np.diff(at_switch) < 0)) if len(at_switch) >= 2 else True

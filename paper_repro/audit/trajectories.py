@@ -12,10 +12,10 @@ decided on this record, with its evidence):
   uniform envelope of eq:lyapunov_decay (whatever V0), within ``ENVELOPE_RTOL``.
 - :func:`at_origin_under_disturbance`: what "stabilization" means under a disturbance, x(t) = 0 (to
   the floor) for all late t: the largest V over the last fraction w of the horizon against f V0, for
-  every floor f and w in ``RESIDUAL_WINDOWS``.
+  every floor f and w in ``scenarios.RESIDUAL_WINDOWS``.
 - :func:`settling_bound` (mu < 0): the time to each floor against eq:finite_time_stability's bound
   to that level (decay.check_settling); :func:`printed_nfxts` (mu > 0): V <= r on the record from
-  t = 1/(mu rho) on, for the levels r of ``NFXTS_LEVELS``.
+  t = 1/(mu rho) on, for the levels r of ``scenarios.NFXTS_LEVELS``.
 
 A run stopped by a cap (steps, wall time) is never judged past its end, and says so.
 """
@@ -32,20 +32,16 @@ from ..bounds import fixed_time_to_level, printed_nfxts_time, settling_time
 from ..decay import check_decay, check_settling, merge_switch_instants
 from .common import sim
 
-__all__ = ["ENVELOPE_RTOL", "RESIDUAL_WINDOWS", "NFXTS_LEVELS", "RunVerdict", "facts", "finite_time",
+__all__ = ["ENVELOPE_RTOL", "RunVerdict", "facts", "finite_time",
            "fixed_time_envelope", "at_origin_under_disturbance", "settling_bound", "printed_nfxts",
            "segment_decay", "record", "record_right_continuous", "verdict_word"]
 
 #: Relative slack of the envelope test: the runs are integrated at rtol = scenarios.RTOL (1e-8), whose
 #: accumulated relative error over a few thousand steps stays below 1e-6.
 ENVELOPE_RTOL = 1e-6
-#: Fractions of the horizon over which the disturbed residual is measured (0.2, halved and doubled).
-RESIDUAL_WINDOWS = (0.1, 0.2, 0.4)
-#: Levels r of eq:nearly_fixed_time_stability: r = 1, where the printed time 1/(mu rho) equals the
-#: derived r^{-mu}/(mu rho), and r = 0.1 (with 0.05 and 0.2, halved and doubled), where it does not.
-NFXTS_LEVELS = (1.0, 0.05, 0.1, 0.2)
-#: A sample counts as at the floor when V <= f V0 (1 + FLOOR_RTOL): the undisturbed runs stop at the
-#: smallest floor, located by root finding on the step's dense output (V there is the floor to ~1e-9).
+#: A sample counts as at or below a level L (a floor f V0, a level r) when V <= L (1 + FLOOR_RTOL): the
+#: reference runs record the crossings of these levels, located on the steps' dense output
+#: (scenarios.record_options; V there is L to ~1e-12), and stop at the smallest floor.
 FLOOR_RTOL = 1e-6
 _CAPS = ("max_steps", "max_wall_time", "max_switches", "zeno", "solver_failure")
 
@@ -88,9 +84,10 @@ def record_right_continuous(res) -> tuple[np.ndarray, np.ndarray]:
 
 
 def facts(res) -> dict[str, Any]:
-    """How the run went: end time, stop reason, whether a cap stopped it, the integrator."""
+    """How the run went: end time, stop reason, whether a cap stopped it, the integrator and its
+    accepted steps (a diagnostic: another CPU's last bits move it by a few %)."""
     return {"t_end": sim(res.t[-1]), "stop_reason": res.stop_reason, "capped": res.stop_reason in _CAPS,
-            "method": res.method}
+            "method": res.method, "n_steps": res.n_steps}
 
 
 def finite_time(res, *, mu: float, rho: float, bound_applies: bool) -> RunVerdict:
@@ -120,8 +117,10 @@ def fixed_time_envelope(res, *, mu: float, rho: float) -> RunVerdict:
     ratio = V[pos] / env
     w = int(np.argmax(ratio))
     ok = bool(ratio[w] <= 1 + ENVELOPE_RTOL)
-    ev = {**facts(res), "max_V_over_envelope": sim(float(ratio[w])), "at_time": sim(float(t[pos][w])),
-          "envelope": "(mu rho_min t)^(-1/mu)", "rtol": ENVELOPE_RTOL}
+    ev = {**facts(res), "max_V_over_envelope": sim(float(ratio[w])), "envelope": "(mu rho_min t)^(-1/mu)",
+          "rtol": ENVELOPE_RTOL}
+    if not ok:  # where it fails (the location of a ratio that stays near its largest value says nothing)
+        ev["at_time"] = sim(float(t[pos][w]))
     return RunVerdict(True if ok and not ev["capped"] else (False if not ok else None), ev)
 
 
@@ -131,7 +130,7 @@ def at_origin_under_disturbance(res, *, horizon: float, V0: float) -> RunVerdict
     if res.t[-1] < horizon:
         return RunVerdict(None, {**ev, "note": "the run ended before the horizon: no residual"})
     values = []
-    for w in RESIDUAL_WINDOWS:
+    for w in scenarios.RESIDUAL_WINDOWS:
         level = float(res.V[res.t >= (1 - w) * horizon].max())
         ev[f"max_V_last_{w:.0%}_over_V0"] = sim(level / V0)
         values += [level <= f * V0 for f in scenarios.FLOOR_FRACTIONS]
@@ -155,16 +154,18 @@ def settling_bound(res, *, mu: float, rho: float) -> RunVerdict:
 
 
 def printed_nfxts(res, *, mu: float, rho: float) -> RunVerdict:
-    """mu > 0: for each r of NFXTS_LEVELS, V <= r on the record from t = 1/(mu rho) on."""
+    """mu > 0: for each r of scenarios.NFXTS_LEVELS, V <= r on the record from t = 1/(mu rho) on."""
     t, V = record(res)
+    t_right, V_right = record_right_continuous(res)  # V stays below r from a switch on when the new mode's V is
     printed = float(printed_nfxts_time(mu=mu, rho=rho))
     ev: dict[str, Any] = {**facts(res), "printed_time_1_over_mu_rho": sim(printed)}
     values = []
-    for r in NFXTS_LEVELS:
+    for r in scenarios.NFXTS_LEVELS:
         late = t >= printed
-        holds = None if t[-1] < printed else bool(np.all(V[late] <= r))
-        above = np.flatnonzero(V > r)
-        enter = 0.0 if above.size == 0 else (float(t[above[-1] + 1]) if above[-1] + 1 < t.size else None)
+        holds = None if t[-1] < printed else bool(np.all(V[late] <= r * (1 + FLOOR_RTOL)))
+        # the sample after the last one above r: the located crossing of r, or a switching instant
+        above = np.flatnonzero(V_right > r * (1 + FLOOR_RTOL))
+        enter = 0.0 if above.size == 0 else (float(t_right[above[-1] + 1]) if above[-1] + 1 < t_right.size else None)
         values.append(holds)
         ev[f"r={r:g}"] = {"measured_time_V_stays_below_r": sim(enter), "printed_claim_holds_on_record": holds,
                           "derived_uniform_time": sim(float(fixed_time_to_level(r, mu=mu, rho=rho)))}

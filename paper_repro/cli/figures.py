@@ -16,12 +16,17 @@ def add_parser(subparsers) -> argparse.ArgumentParser:
     f.add_argument("--outdir", default="figures", help="folder for the figures, tables and MANIFEST.json "
                    "(default: figures)")
     f.add_argument("--audit-markdown", metavar="OUT", help="also write the audit report (Markdown), e.g. AUDIT.md")
+    f.add_argument("--readme", metavar="README", help="also rewrite the generated findings list of README from the "
+                   "same audit, e.g. README.md")
     f.set_defaults(func=run)
     return f
 
 
 def run(args: argparse.Namespace) -> int:
     output(args.audit_markdown, option="--audit-markdown")
+    if args.readme:
+        validation.read_text_file(args.readme, what="--readme file")  # it must exist: its list is rewritten
+        output(args.readme, option="--readme")
     outdir = validation.output_folder(args.outdir, name="--outdir")
     try:  # created now (make_all would), so that a folder that cannot be made fails before the work
         outdir.mkdir(parents=True, exist_ok=True)
@@ -32,6 +37,6 @@ def run(args: argparse.Namespace) -> int:
     matplotlib.use("Agg")  # files only; the library never selects a backend
     from .. import figures
 
-    manifest = figures.make_all(outdir=args.outdir, audit_markdown=args.audit_markdown)
+    manifest = figures.make_all(outdir=args.outdir, audit_markdown=args.audit_markdown, readme=args.readme)
     print(f"wrote {len(manifest)} artifacts to {args.outdir} (see {args.outdir}/MANIFEST.json)")
     return 0

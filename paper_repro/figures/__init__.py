@@ -104,13 +104,15 @@ def _write_audit(report: audit.AuditReport, *, outdir: Path, audit_markdown: str
         for f in files]
 
 
-def make_all(*, outdir: str | Path = "figures", audit_markdown: str | Path | None = None) -> list[dict]:
+def make_all(*, outdir: str | Path = "figures", audit_markdown: str | Path | None = None,
+             readme: str | Path | None = None) -> list[dict]:
     """Every artifact, figures/README.md and MANIFEST.json into ``outdir``; returns the manifest entries.
 
     The audit runs after the figures, in this process: its closed-loop claims reuse the simulations
-    the figures cached (scenarios.run). It gives table_audit_summary and ``outdir/audit.json``, and
-    the full report to ``audit_markdown`` when given (``make figures`` writes AUDIT.md), so that one
-    command regenerates everything (``make figures``, about a minute).
+    the figures cached (scenarios.run). It gives table_audit_summary and ``outdir/audit.json``, the
+    full report to ``audit_markdown`` and the findings list of ``readme`` when given (``make figures``
+    writes AUDIT.md and README.md's list), so that one command regenerates everything (``make figures``,
+    about a minute).
 
     Parameters
     ----------
@@ -118,6 +120,8 @@ def make_all(*, outdir: str | Path = "figures", audit_markdown: str | Path | Non
         Output directory, created if missing.
     audit_markdown : str or Path, optional
         Where to write the audit's Markdown report (AUDIT.md).
+    readme : str or Path, optional
+        A README whose generated findings list (audit.update_readme) is rewritten from the same audit.
 
     Returns
     -------
@@ -138,6 +142,8 @@ def make_all(*, outdir: str | Path = "figures", audit_markdown: str | Path | Non
         bar.update()
         artifacts += make_tables(outdir=outdir, audit_rows=audit_summary_rows(report))
         artifacts += _write_audit(report, outdir=outdir, audit_markdown=audit_markdown)
+        if readme is not None:
+            audit.update_readme(report, readme)
         bar.update()
     (outdir / "README.md").write_text(readme_text(artifacts), encoding="utf-8")
     artifacts.append(Artifact(file="README.md", paper_label=None, variant=None,
