@@ -17,7 +17,8 @@ One module per part of the paper, each claim a named module-level function:
 - :mod:`.sec4`: Sec. IV-A (Theorem 1 and what leads to it);
 - :mod:`.sec4_disturbances`: Sec. IV-A, robustness (thm:disturbances, eq:dis_con);
 - :mod:`.sec4_mlf`: Sec. IV-B (Theorem 3, cor:sddt, thm:disturbances2);
-- :mod:`.sec4_simulations`: Sec. IV, the theorems' conclusions simulated on the testbeds of :mod:`.testbeds`.
+- :mod:`.sec4_simulations`: Sec. IV, the theorems' conclusions simulated on the testbeds of :mod:`.testbeds`;
+- :mod:`.corrected`: the theorems on the corrected examples (``ex1.corrected_*``, ``ex2.corrected_*``).
 
 The machinery: :mod:`.registry` (claims, registration, ``run_audit``), :mod:`.common` (shared
 computations), :mod:`.trajectories` (verdicts on simulated runs), :mod:`.proofs` (the sympy scripts of
@@ -47,7 +48,7 @@ __all__ = ["Claim", "AuditReport", "AuditError", "Result", "run_audit", "render_
 
 #: The claim modules, imported (and so registered) in this order.
 CLAIM_MODULES = ("examples", "examples_explained", "examples_designs", "examples_closed_loop", "sec3", "sec4",
-                 "sec4_disturbances", "sec4_mlf", "sec4_simulations")
+                 "sec4_disturbances", "sec4_mlf", "sec4_simulations", "corrected")
 
 for _name in CLAIM_MODULES:
     importlib.import_module(f"{__name__}.{_name}")
