@@ -95,29 +95,41 @@ def _segment_functions(plant: SwitchedLinearSystem, controller: Any, sigma: int,
 
 
 class _Recorder:
-    """Append-only sample buffers (t, x, sigma) and the switching instants met."""
+    """Append-only sample buffers (t, x, sigma) and the switching instants met. Samples are kept as
+    Python lists of scalars and state rows (one append per step: the hot path of a run), stacked once
+    by ``arrays``."""
 
     def __init__(self) -> None:
         self.switches: list[float] = []
-        self.t: list[NDArray] = []
+        self.t: list[float] = []
         self.x: list[NDArray] = []
-        self.sigma: list[NDArray] = []
+        self.sigma: list[int] = []
 
     def add(self, t: Any, x: NDArray, sigma: int) -> None:
-        t = np.atleast_1d(np.asarray(t, dtype=float))
-        self.t.append(t)
-        self.x.append(np.reshape(x, (t.size, -1)))
-        self.sigma.append(np.full(t.size, sigma, dtype=np.int64))
+        """One sample (t a scalar, x of shape (n,)) or several (t of shape (k,), x of shape (k, n))."""
+        if np.ndim(t) == 0:
+            self.t.append(float(t))
+            self.x.append(np.reshape(x, -1))
+            self.sigma.append(sigma)
+            return
+        t = np.asarray(t, dtype=float)
+        x = np.reshape(x, (t.size, -1))
+        self.t.extend(t.tolist())
+        self.x.extend(x)
+        self.sigma.extend([sigma] * t.size)
 
     def arrays(self) -> tuple[NDArray, NDArray, NDArray]:
-        return np.concatenate(self.t), np.concatenate(self.x), np.concatenate(self.sigma)
+        return np.array(self.t, dtype=float), np.array(self.x, dtype=float), np.array(self.sigma, dtype=np.int64)
 
 
 def _t_eval_between(t_eval: NDArray | None, lo: float, hi: float, end: float) -> NDArray | None:
-    """The t_eval points in (lo, hi] strictly before the segment end (None: record step ends)."""
+    """The t_eval points (sorted: _checked_t_eval) in (lo, hi] strictly before the segment end (None:
+    record step ends); by bisection, as this runs once per step."""
     if t_eval is None:
         return None
-    return t_eval[(t_eval > lo) & (t_eval <= hi) & (t_eval < end)]
+    i = int(t_eval.searchsorted(lo, side="right"))
+    j = min(int(t_eval.searchsorted(hi, side="right")), int(t_eval.searchsorted(end, side="left")))
+    return t_eval[i:max(i, j)]
 
 
 @dataclass
@@ -206,10 +218,11 @@ def _integrate_segment(
         budget.n_steps += 1
         t_new, y_new = solver.t, solver.y
         budget.bar.update(t_new - t_old)
-        if not np.all(np.isfinite(y_new)):
+        size = float(np.max(np.abs(y_new)))  # nan or inf when some entry is not finite
+        if not math.isfinite(size):
             stop, message = "non_finite", f"the state became non-finite at t = {t_new:.6g} (overflow)"
             break
-        if np.max(np.abs(y_new)) > budget.max_state:
+        if size > budget.max_state:
             stop, message = "diverged", (f"|x| exceeded {budget.max_state:.3g} (1e12 max(1, |x0|)) at t = {t_new:.6g}: "
                                          "the closed loop diverges")
             break
@@ -219,9 +232,13 @@ def _integrate_segment(
         crossing = levels[(V_old - levels) * (V_new - levels) < 0]
         crossed = V_new <= threshold  # V > threshold at t_old (the previous step end or the segment start)
         dense = solver.dense_output() if crossed or crossing.size or pts.size else None
-        times = np.unique(np.concatenate([pts, [_located(dense, V_of, L, t_old, t_new) for L in crossing]]))
+        if crossing.size:
+            times = np.unique(np.concatenate([pts, [_located(dense, V_of, L, t_old, t_new) for L in crossing]]))
+        else:  # the common case: no level crossed (pts is sorted; unique only drops a repeated time)
+            times = np.unique(pts) if pts.size > 1 else pts
         t_s = _located(dense, V_of, threshold, t_old, t_new) if crossed else None
-        times = times[times < t_s] if crossed else (times[times < t_new] if steps_recorded else times)
+        if times.size:
+            times = times[times < t_s] if crossed else (times[times < t_new] if steps_recorded else times)
         if times.size:
             rec.add(times, dense(times).T, sigma)
         if crossed:
