@@ -22,18 +22,22 @@ choices, shared by the figures and the audit (as :mod:`paper_repro.scenarios` is
   its proof derives it (the printed mu > 0 branch agrees).
 
 The Monte Carlo batches of the audit and figures are :mod:`paper_repro.corrected_runs`.
+
+Each of these is computed once, as a task of the worker processes (:mod:`paper_repro.workers`,
+computed here when there are none): the repaired system and its design together
+(:func:`corrected_system`, :func:`corrected_design`), then :func:`dwell_analysis` and
+:func:`adt_design` from them (their inputs handed over, not recomputed).
 """
 
 from __future__ import annotations
 
-import functools
 import math
 from dataclasses import dataclass
 
 import numpy as np
 import sympy
 
-from . import dwell, paper, scenarios
+from . import dwell, paper, scenarios, workers
 from .design import Design, design
 from .errors import LMIInfeasibleError
 from .homogeneity import Homogenization, admissible_mu, homogenize
@@ -43,11 +47,9 @@ __all__ = ["CorrectedDesign", "DwellAnalysis", "adt_design", "corrected_design",
            "mdt_level", "sddt_dwell"]
 
 
-@functools.cache
 def corrected_system(k: int) -> Repair:
     """The repaired Example k (the nearest system with a common G0, module docstring)."""
-    ex = paper.example(k)
-    return repair(paper.example_system(k, disturbance_reading=ex.disturbance_readings[0].name))
+    return _corrected(k).repair
 
 
 @dataclass(frozen=True, eq=False)
@@ -99,28 +101,44 @@ def _designed(system, *, mu: sympy.Rational, rho: float, lyapunov: str) -> tuple
                    f"defaults (cond(X) <= {d.cond_bound:g}); at rho = {rho:g}: {str(exc).split(';')[0]}")
 
 
-@functools.cache
 def corrected_design(k: int) -> CorrectedDesign:
     """The design of the corrected Example k (module docstring for the rule)."""
-    rep = corrected_system(k)
+    return _corrected(k).design
+
+
+@dataclass(frozen=True, eq=False)
+class _Corrected:
+    repair: Repair
+    design: CorrectedDesign
+
+
+def _corrected(k: int) -> _Corrected:
+    return workers.value(_compute_corrected, k, priority=workers.PRIORITY_CORRECTED)
+
+
+def _compute_corrected(k: int) -> _Corrected:
     ex = paper.example(k)
+    rep = repair(paper.example_system(k, disturbance_reading=ex.disturbance_readings[0].name))
     mu_stated, rho_stated = sympy.Rational(ex.mu.numerals_exact()), sympy.Rational(ex.rho.numerals_exact())
     lyapunov, theorem = ("common", "Theorem 1 (theorem:free_disturbances, eq:u)") if k == 1 else \
         ("multiple", "Theorem 3 (theorem:free_disturbances_MLF, eq:u_M)")
     mu, mu_rule = _mu(k, rep.system, mu_stated, rep.G0)
     d, rho_rule = _designed(rep.system, mu=mu, rho=float(rho_stated), lyapunov=lyapunov)
     h = homogenize(rep.system, mu=float(mu))
-    return CorrectedDesign(example=k, theorem=theorem, lyapunov=lyapunov, mu=mu, rho=d.rho, mu_stated=mu_stated,
-                           rho_stated=rho_stated, rule=f"{theorem}; {mu_rule}; {rho_rule}", design=d,
-                           homogenization=h)
+    return _Corrected(repair=rep, design=CorrectedDesign(
+        example=k, theorem=theorem, lyapunov=lyapunov, mu=mu, rho=d.rho, mu_stated=mu_stated, rho_stated=rho_stated,
+        rule=f"{theorem}; {mu_rule}; {rho_rule}", design=d, homogenization=h))
 
 
-@functools.cache
 def adt_design() -> tuple[Design, dwell.CertifiedJumpBound]:
     """eq:ADT is stated for mu = 0: a Theorem 3 design of the corrected Example 2 at mu = 0 (rho = 1 per
     mode as stated) and the certified sup V_j/V_i of its P_i (the gamma of the usual average dwell-time
     argument; the printed eq:Vssp gives gamma = 1 at mu = 0, audit paper.adt_gamma_at_mu_zero)."""
-    d = design(corrected_system(2).system, mu=0.0, rho=1.0, lyapunov="multiple")
+    return workers.value(_compute_adt_design, corrected_system(2), priority=workers.PRIORITY_CORRECTED)
+
+
+def _compute_adt_design(rep: Repair) -> tuple[Design, dwell.CertifiedJumpBound]:
+    d = design(rep.system, mu=0.0, rho=1.0, lyapunov="multiple")
     jump = dwell.certified_jump_bound([md.P for md in d.modes], Gd_exact=sympy.eye(d.n), mu=1.0)
     return d, jump
 
@@ -146,10 +164,12 @@ class DwellAnalysis:
     sddt_coefficient_attained: float
 
 
-@functools.cache
 def dwell_analysis() -> DwellAnalysis:
     """gamma, c1, c2 and the cor:sddt coefficient of the corrected Example 2 (certified)."""
-    cd = corrected_design(2)
+    return workers.value(_compute_dwell_analysis, corrected_design(2), priority=workers.PRIORITY_CORRECTED)
+
+
+def _compute_dwell_analysis(cd: CorrectedDesign) -> DwellAnalysis:
     Ps = [md.P for md in cd.design.modes]
     Gd = cd.homogenization.Gd_exact
     mu = cd.mu_float

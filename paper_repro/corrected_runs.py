@@ -28,12 +28,13 @@ from __future__ import annotations
 
 import functools
 import math
+import threading
 import time
 from dataclasses import dataclass, replace
 
 import numpy as np
 
-from . import bounds, corrected
+from . import bounds, corrected, workers
 from .closed_loop import lyapunov_grouped
 from .hnorm import HomogeneousNorm
 from .sampled import simulate_batch, zoh_matrices
@@ -42,7 +43,7 @@ from .simulate import simulate
 from .tolerances import DECAY_ATOL, DECAY_RTOL
 
 __all__ = ["SETUP", "Setup", "Ex1Batch", "Ex2Batch", "ex1_batch", "ex2_adt_batch", "ex2_batch", "initial_states",
-           "REPLAY_RTOL", "replay"]
+           "REPLAY_RTOL", "replay", "loop", "prefetch"]
 
 
 @dataclass(frozen=True)
@@ -98,11 +99,13 @@ class Ex1Batch:
     signal_seeds: tuple[int, ...]
 
 
-@functools.cache
 def ex1_batch(setup: Setup = SETUP) -> Ex1Batch:
-    """The Example 1 batch (module docstring)."""
-    cd = corrected.corrected_design(1)
-    system, ctrl = cd.design.system(), cd.design.controller()
+    """The Example 1 batch (module docstring); a task of the worker processes."""
+    return workers.value(_ex1_batch, corrected.corrected_design(1), setup, priority=workers.PRIORITY_CORRECTED)
+
+
+def _ex1_batch(cd: corrected.CorrectedDesign, setup: Setup) -> Ex1Batch:
+    system, ctrl = loop(cd)
     X0 = initial_states(system.n, setup)
     V0 = ctrl.lyapunov(X0, np.zeros(len(X0), dtype=int))  # one P: the same V in every mode
     bound = np.array([bounds.settling_time(v, mu=cd.mu_float, rho=cd.rho_min) for v in V0])
@@ -189,7 +192,7 @@ def _switch_records(name, description, t, x, sigma, V, ctrl, ref_norm, seconds) 
                     dwell=dwell, min_dwell=min_dwell[runs], seconds=seconds, description=description)
 
 
-def _sddt_march(system, ctrl, X0, *, h: float, t_final: float, record_every: int, margin: float, ref_norm):
+def _sddt_march(system, ctrl, X0, *, h: float, t_final: float, record_every: int, margin: float, ref_norm, analysis):
     """The closed loop under cor:sddt's state-dependent dwell, vectorized over runs: the zero-order
     hold of every mode at h, u from the controller's batch call; mode k of each run lasts
     (1 + margin) b ||x(t_k)||_d^{-mu} rounded up to whole recording intervals."""
@@ -198,7 +201,7 @@ def _sddt_march(system, ctrl, X0, *, h: float, t_final: float, record_every: int
     unit = record_every
     x = np.array(X0, dtype=float)
     sig = np.zeros(B, dtype=int)
-    until = _sddt_steps(x, ref_norm, margin, h, unit)
+    until = _sddt_steps(x, ref_norm, margin, h, unit, analysis)
     keep = np.arange(0, n_steps + 1, record_every)
     xs, ss, Vs = np.empty((B, keep.size, X0.shape[1])), np.empty((B, keep.size), dtype=int), np.empty((B, keep.size))
     r = 0
@@ -206,7 +209,7 @@ def _sddt_march(system, ctrl, X0, *, h: float, t_final: float, record_every: int
         switch = step >= until
         if step and np.any(switch):
             sig = np.where(switch, (sig + 1) % system.N, sig)
-            until = np.where(switch, step + _sddt_steps(x, ref_norm, margin, h, unit), until)
+            until = np.where(switch, step + _sddt_steps(x, ref_norm, margin, h, unit, analysis), until)
         if step % record_every == 0:
             xs[:, r], ss[:, r], Vs[:, r] = x, sig, lyapunov_grouped(ctrl, x, sig, system.N)
             r += 1
@@ -216,17 +219,20 @@ def _sddt_march(system, ctrl, X0, *, h: float, t_final: float, record_every: int
     return keep * h, xs, ss, Vs
 
 
-def _sddt_steps(x, ref_norm, margin, h, unit) -> np.ndarray:
-    tau = (1 + margin) * corrected.sddt_dwell(ref_norm(x))
+def _sddt_steps(x, ref_norm, margin, h, unit, analysis) -> np.ndarray:
+    tau = (1 + margin) * corrected.sddt_dwell(ref_norm(x), analysis)
     return (np.ceil(np.minimum(tau, 1e9) / (h * unit)) * unit).astype(np.int64)
 
 
-@functools.cache
 def ex2_adt_batch(name: str, setup: Setup = SETUP) -> Ex2Batch:
     """The corrected Example 2 at mu = 0 (:func:`paper_repro.corrected.adt_design`): ``name`` "adt", periodic
     switching with dwell ``adt_factor`` times tau_d = ln(gamma)/rho_min (eq:ADT, gamma = the certified
-    sup V_j/V_i), or "fast", periodic switching every ex2_fast_period (below tau_d)."""
-    d, jump = corrected.adt_design()
+    sup V_j/V_i), or "fast", periodic switching every ex2_fast_period (below tau_d); a task of the workers."""
+    return workers.value(_ex2_adt_batch, name, corrected.adt_design(), setup, priority=workers.PRIORITY_CORRECTED)
+
+
+def _ex2_adt_batch(name: str, adt, setup: Setup) -> Ex2Batch:
+    d, jump = adt
     system, ctrl = d.system(), d.controller()
     X0 = _initial_ex2(system.n, setup)
     tau_d = math.log(jump.ratio_sup_upper) / float(np.min(d.rho))
@@ -265,23 +271,27 @@ def _replayed(t, sigma) -> list[SwitchingTable]:
     return out
 
 
-@functools.cache
 def ex2_batch(name: str, setup: Setup = SETUP) -> Ex2Batch:
     """One Example 2 batch: ``name`` "mdt", "sddt" or "fast" (module docstring), integrated at h/2 with the
-    h run beside it for the integration-error allowance."""
-    cd = corrected.corrected_design(2)
-    system, ctrl = cd.design.system(), cd.design.controller()
+    h run beside it for the integration-error allowance; a task of the worker processes."""
+    return workers.value(_ex2_batch, name, corrected.corrected_design(2), corrected.dwell_analysis(), setup,
+                         priority=workers.PRIORITY_CORRECTED)
+
+
+def _ex2_batch(name: str, cd: corrected.CorrectedDesign, analysis: corrected.DwellAnalysis, setup: Setup) -> Ex2Batch:
+    system, ctrl = loop(cd)
     X0 = _initial_ex2(system.n, setup)
     ref = HomogeneousNorm(Gd=cd.design.modes[0].Gd, P=np.eye(system.n))
     step = setup.h * setup.record_every
     start = time.perf_counter()
     if name == "sddt":
         t, x, sigma, V = _sddt_march(system, ctrl, X0, h=setup.h / 2, t_final=setup.ex2_horizon,
-                                     record_every=2 * setup.record_every, margin=setup.sddt_margin, ref_norm=ref)
+                                     record_every=2 * setup.record_every, margin=setup.sddt_margin, ref_norm=ref,
+                                     analysis=analysis)
         coarse = simulate_batch(system, ctrl, x0=X0, t_final=setup.ex2_horizon, h=setup.h,
                                 switching=_replayed(t, sigma), record_every=setup.record_every).x
         what = (f"cor:sddt: dwell (1 + {setup.sddt_margin:g}) b ||x(t_k)||_d^(-mu), b = "
-                f"{corrected.dwell_analysis().sddt_coefficient:.6g} (certified), modes 1, 2, 1, ... from mode 1")
+                f"{analysis.sddt_coefficient:.6g} (certified), modes 1, 2, 1, ... from mode 1")
     else:
         if name == "mdt":
             rng = np.random.default_rng(setup.seed + 1)
@@ -307,9 +317,44 @@ def replay(name: str, run: int, t_final: float, setup: Setup = SETUP):
     what decides a violation the sampled-data batch flags."""
     b = ex2_batch(name, setup)
     cd = corrected.corrected_design(2)
+    system, ctrl = loop(cd)
     row = b.sigma[run]
     at = np.concatenate(([0], np.flatnonzero(row[1:] != row[:-1]) + 1))
     x0 = _initial_ex2(cd.design.n, setup)[run]
-    signal = SwitchingTable(times=b.t[at], modes=row[at], n_modes=cd.design.system().N)
-    return simulate(cd.design.system(), cd.design.controller(), x0=x0, t_final=t_final, switching=signal,
+    signal = SwitchingTable(times=b.t[at], modes=row[at], n_modes=system.N)
+    return simulate(system, ctrl, x0=x0, t_final=t_final, switching=signal,
                     rtol=REPLAY_RTOL, atol=1e-4 * REPLAY_RTOL * float(np.linalg.norm(x0)))
+
+
+@functools.cache
+def loop(cd: corrected.CorrectedDesign):
+    """(system, controller) of a corrected design, built once per process (a controller precomputes
+    its dilations' eigenpairs: the batches and every replay share it)."""
+    return cd.design.system(), cd.design.controller()
+
+
+def prefetch() -> None:
+    """Start the corrected examples' chain in the worker processes, from a helper thread (so that this
+    returns at once): the repaired systems and their designs, then, as their inputs arrive, Example
+    1's batch, Example 2's dwell analysis and its batches, the mu = 0 design and its batches (each a
+    task that is computed once: :func:`ex1_batch` etc. then wait for it)."""
+    if workers.ready():
+        threading.Thread(target=_chain, name="corrected-chain", daemon=True).start()
+
+
+def _chain() -> None:
+    P = workers.PRIORITY_CORRECTED
+    try:
+        for k in (1, 2):
+            workers.task(corrected._compute_corrected, k, priority=P)
+        workers.task(_ex1_batch, corrected.corrected_design(1), SETUP, priority=P)
+        cd2 = corrected.corrected_design(2)
+        workers.task(corrected._compute_adt_design, corrected.corrected_system(2), priority=P)
+        a = corrected.dwell_analysis()
+        for name in ("mdt", "sddt", "fast"):
+            workers.task(_ex2_batch, name, cd2, a, SETUP, priority=P)
+        adt = corrected.adt_design()
+        for name in ("adt", "fast"):
+            workers.task(_ex2_adt_batch, name, adt, SETUP, priority=P)
+    except Exception:  # noqa: BLE001 - whoever needs the failed step meets the same error and reports it
+        return

@@ -13,7 +13,7 @@ The paper leaves these open, so the package fixes them here, once, and says so w
   smallest of the numerical floors the audit compares, ``FLOOR_FRACTIONS``); disturbed runs have no
   settle event (a disturbance that does not vanish at x = 0 would push a held state away again).
   Runs are cached by the variant's controller object, the signal and the disturbance reading, and
-  ``prefetch`` computes a batch of them in ``WORKERS`` processes.
+  ``prefetch`` starts a batch of them in the worker processes (:mod:`paper_repro.workers`).
 - **Horizons**: ``HORIZON`` (10 s for the finite-time Example 1, 5 s for Example 2).
 - **The published variant** of each example: the printed K_i, P_i and Gd at the stated mu, under
   every reading the print needs (``published_variants``): the linear part K0 (not printed:
@@ -33,16 +33,15 @@ The paper leaves these open, so the package fixes them here, once, and says so w
 
 from __future__ import annotations
 
-import atexit
 import concurrent.futures
 import functools
-import os
+import threading
 from dataclasses import dataclass
 from typing import Callable
 
 import numpy as np
 
-from . import paper
+from . import paper, workers
 from .controller import HomogeneousController
 from .design import Design, design
 from .errors import HypothesisError
@@ -55,7 +54,7 @@ from .tolerances import EIGENVALUE_ZERO_RTOL
 
 __all__ = ["SWITCHING_PERIOD", "PERIODS", "RANDOM_MIN_DWELL", "RANDOM_SEEDS", "HORIZON", "MIN_GD_EIG",
            "FLOOR_FRACTIONS", "Signal", "signal_family", "dwell_family", "switching_signal", "Variant",
-           "published_variants", "Rederived", "rederived", "rederived_variant", "run", "prefetch", "simulate_many",
+           "published_variants", "Rederived", "rederived", "rederived_variant", "run", "future", "prefetch", "simulate_many",
            "settle_level", "initial_level", "record_options", "NFXTS_LEVELS", "RESIDUAL_WINDOWS", "RECORD_POINTS", "step_cap",
            "disturbance"]
 
@@ -86,8 +85,6 @@ RESIDUAL_WINDOWS = (0.1, 0.2, 0.4)
 #: (the last bits of another CPU) moves it by the integration error, not by a step. 10001 points:
 #: 1 ms apart over Example 1's 10 s horizon, 0.5 ms over Example 2's 5 s.
 RECORD_POINTS = 10_001
-#: Worker processes of ``prefetch`` (the machine has 2 cores).
-WORKERS = max(1, min(2, os.cpu_count() or 1))
 HORIZON = {1: 10.0, 2: 5.0}
 MIN_GD_EIG = 0.5
 #: rtol of the reference simulations (the figures and the audit); atol is the simulator's default.
@@ -278,13 +275,7 @@ def rederived_variant(k: int) -> Variant:
 #: (id(controller), id(signal), disturbance reading or None) -> (controller, signal, future). The
 #: objects are kept with their run, so their ids stay theirs (caching "by the object", not by a name).
 _RUNS: dict[tuple, tuple[object, TimeSwitching, concurrent.futures.Future]] = {}
-
-
-@functools.cache
-def _pool() -> concurrent.futures.ProcessPoolExecutor:
-    pool = concurrent.futures.ProcessPoolExecutor(max_workers=WORKERS)
-    atexit.register(pool.shutdown)  # before interpreter teardown, so its workers end cleanly
-    return pool
+_RUNS_LOCK = threading.Lock()  # prefetch may submit from a helper thread while the main thread runs
 
 
 def _key(v: Variant, signal: TimeSwitching, disturbed: bool) -> tuple:
@@ -339,24 +330,32 @@ def _simulate(system, controller, k: int, signal: TimeSwitching, reading: str | 
                     **record_options(controller, x0, signal, HORIZON[k]))
 
 
-def _submit(v: Variant, signal: TimeSwitching, disturbed: bool, *, pool: bool) -> concurrent.futures.Future:
+def _submit(v: Variant, signal: TimeSwitching, disturbed: bool, *, pool: bool,
+            priority: int = workers.PRIORITY_RUNS) -> concurrent.futures.Future:
+    """The run's Future: started in a worker process (``pool``) or computed here, once per key."""
     key = _key(v, signal, disturbed)
-    if key not in _RUNS:
-        args = (v.system, v.controller, v.example, signal, v.disturbance_reading if disturbed else None)
-        if pool and WORKERS > 1:
-            future = _pool().submit(_simulate, *args)
-        else:
-            future = concurrent.futures.Future()
+    args = (v.system, v.controller, v.example, signal, v.disturbance_reading if disturbed else None)
+    pool = pool and workers.ready()  # forked before the lock is taken
+    with _RUNS_LOCK:
+        entry = _RUNS.get(key)
+        if entry is None:
+            future = workers.start(_simulate, *args, priority=priority) if pool else concurrent.futures.Future()
+            _RUNS[key] = (v.controller, signal, future)
+    if entry is not None:
+        return entry[2]
+    if not pool:  # computed here, outside the lock
+        try:
             future.set_result(_simulate(*args))
-        _RUNS[key] = (v.controller, signal, future)
-    return _RUNS[key][2]
+        except BaseException as exc:
+            future.set_exception(exc)
+    return future
 
 
-def prefetch(runs) -> None:
-    """Start the runs ``(variant, signal, disturbed)`` in ``WORKERS`` processes (each once); ``run``
-    then waits for its result."""
+def prefetch(runs, *, priority: int = workers.PRIORITY_RUNS) -> None:
+    """Start the runs ``(variant, signal, disturbed)`` in the worker processes (each once, queued by
+    ``priority``, :mod:`paper_repro.workers`); ``run`` then waits for its result."""
     for v, signal, disturbed in runs:
-        _submit(v, signal, disturbed, pool=True)
+        _submit(v, signal, disturbed, pool=True, priority=priority)
 
 
 def _simulate_kwargs(kwargs: dict) -> SimulationResult:
@@ -364,14 +363,17 @@ def _simulate_kwargs(kwargs: dict) -> SimulationResult:
 
 
 def simulate_many(jobs: list[dict]) -> list[SimulationResult]:
-    """``simulate(**job)`` for every job (picklable keyword arguments), in ``WORKERS`` processes; in order."""
-    if WORKERS > 1 and len(jobs) > 1:
-        return list(_pool().map(_simulate_kwargs, jobs))
-    return [simulate(**job) for job in jobs]
+    """``simulate(**job)`` for every job (picklable keyword arguments), in the worker processes; in order."""
+    return workers.map_tasks(_simulate_kwargs, jobs)
+
+
+def future(variant: Variant, *, disturbed: bool = True, signal: TimeSwitching | None = None) -> concurrent.futures.Future:
+    """The Future of :func:`run` (the run started by ``prefetch``, or computed here now)."""
+    signal = switching_signal(variant.example) if signal is None else signal
+    return _submit(variant, signal, disturbed, pool=False)
 
 
 def run(variant: Variant, *, disturbed: bool = True, signal: TimeSwitching | None = None) -> SimulationResult:
     """Simulate ``variant`` from the example's x0 over its horizon under ``signal`` (default: the
     figures' periodic signal), with the example's disturbance when ``disturbed``; cached."""
-    signal = switching_signal(variant.example) if signal is None else signal
-    return _submit(variant, signal, disturbed, pool=False).result()
+    return future(variant, disturbed=disturbed, signal=signal).result()

@@ -38,11 +38,11 @@ import importlib
 
 from .common import SIM_DIGITS, over_readings, sim
 from .registry import (SCHEMA, TOL, VERDICTS, AuditError, AuditReport, Claim, Result, claim_ids, clean, entry,
-                       run_audit)
+                       prepare, run_audit)
 from .render import (readme_findings, referee_summary, render_claim, render_markdown, render_table, update_readme,
                      write_json, write_markdown)
 
-__all__ = ["Claim", "AuditReport", "AuditError", "Result", "run_audit", "render_table", "render_claim",
+__all__ = ["Claim", "AuditReport", "AuditError", "Result", "prepare", "run_audit", "render_table", "render_claim",
            "render_markdown", "referee_summary", "readme_findings", "update_readme", "write_json", "write_markdown", "claim_ids", "entry", "clean", "sim", "over_readings", "SCHEMA", "VERDICTS",
            "TOL", "SIM_DIGITS", "CLAIM_MODULES"]
 

@@ -12,12 +12,14 @@ disturbance = x(t) = 0 (to the floor) at late times.
 
 from __future__ import annotations
 
+import concurrent.futures
 import functools
+import threading
 from typing import Any
 
 import numpy as np
 
-from .. import paper, scenarios
+from .. import paper, scenarios, workers
 from . import trajectories as tr
 from .common import lmi_variants, reading
 from .examples_designs import theorem_name
@@ -74,12 +76,25 @@ def _undisturbed(v: scenarios.Variant, signal: scenarios.Signal) -> tr.RunVerdic
 
 @functools.cache
 def prefetch() -> None:
-    """Start, in the worker processes, every run the closed-loop claims need: first the undisturbed
-    runs of both examples (every variant, every signal), then the disturbed runs of the pairs whose
-    undisturbed run does not already fail (a failing one decides the signal's verdict alone)."""
+    """Start, in the worker processes, every run the closed-loop claims need: the undisturbed runs of
+    both examples (every variant, every signal) now, and the disturbed run of each pair, as soon as
+    its undisturbed run is known not to fail (a failing one decides the signal's verdict alone), from
+    a helper thread, so that this returns at once."""
     pairs = [(v, s) for j in (1, 2) for v in _variants(j) for s in _signals(j)]
     scenarios.prefetch([(v, s.switching, False) for v, s in pairs])
-    scenarios.prefetch([(v, s.switching, True) for v, s in pairs if _undisturbed(v, s).holds is not False])
+    if workers.parallel():
+        threading.Thread(target=_prefetch_disturbed, args=(pairs,), name="prefetch-disturbed", daemon=True).start()
+
+
+def _prefetch_disturbed(pairs) -> None:
+    waiting = {scenarios.future(v, disturbed=False, signal=s.switching): (v, s) for v, s in pairs}
+    try:
+        for done in concurrent.futures.as_completed(waiting):
+            v, s = waiting[done]
+            if _undisturbed(v, s).holds is not False:
+                scenarios.prefetch([(v, s.switching, True)])
+    except Exception:  # noqa: BLE001 - the claim that needs the run meets the same error and reports it
+        return
 
 
 def _closed_loop(v: scenarios.Variant, signal: scenarios.Signal) -> tuple[Any, dict[str, Any]]:

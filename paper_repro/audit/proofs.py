@@ -8,29 +8,28 @@ the paper's printed formulas with the derived ones (``printed_<key>``, ``derived
 a missing script is an :class:`~paper_repro.audit.registry.AuditError`, never a quiet
 ``not-checkable``.
 
-The selected proofs start in the background (one worker thread around subprocesses) when
-:func:`~paper_repro.audit.registry.run_audit` prepares its claims, and run while the main thread
-simulates.
+The selected proofs start in the worker processes (:mod:`paper_repro.workers`) when
+:func:`~paper_repro.audit.registry.run_audit` prepares its claims, and run while the main process
+simulates or renders. A worker runs the script's own ``prove`` (what ``python -m ... --json`` runs,
+with the exit code its ``run`` would give): the same computation without an interpreter start and
+a sympy import per script.
 """
 
 from __future__ import annotations
 
-import concurrent.futures
 import functools
+import importlib
 import importlib.util
 import json
-import subprocess
-import sys
 from typing import Any
 
+from .. import workers
 from ..errors import AuditError
 from .registry import Result, claim
 
 __all__ = ["PROOF_PACKAGE", "proof_command", "proof_claim", "run_proof"]
 
 PROOF_PACKAGE = "paper_repro.proofs"
-#: Seconds a proof script may take (each takes a few seconds; sympy's simplify is the slow part).
-PROOF_TIMEOUT_S = 300
 
 
 def proof_command(script: str) -> str:
@@ -38,37 +37,28 @@ def proof_command(script: str) -> str:
     return f"python -m {PROOF_PACKAGE}.{script}"
 
 
-@functools.cache
-def _pool() -> concurrent.futures.ThreadPoolExecutor:
-    # One worker: the proofs (~15 s of sympy in subprocesses) run while the main thread simulates,
-    # without competing with each other for the cores.
-    return concurrent.futures.ThreadPoolExecutor(max_workers=1, thread_name_prefix="proofs")
-
-
-@functools.cache
-def _started(script: str) -> concurrent.futures.Future:
-    return _pool().submit(run_proof, script)
+def _started(script: str):
+    return workers.task(run_proof, script, priority=workers.PRIORITY_PROOFS)
 
 
 def run_proof(script: str) -> dict[str, Any]:
-    """Run ``paper_repro.proofs.<script> --json``; the JSON it prints, with its ``exit_code``.
+    """Run the proof ``paper_repro.proofs.<script>``: the JSON its ``--json`` prints (``prove(broken=False)``,
+    ``Report.to_json``), with the ``exit_code`` its command would exit with (0 iff the checks hold).
 
     Raises
     ------
     AuditError
-        When the script is not installed, or prints no JSON (a crash, not a failed proof).
+        When the script is not installed, or its proof raises (a crash, not a failed proof).
     """
     module = f"{PROOF_PACKAGE}.{script}"
     if importlib.util.find_spec(module) is None:
         raise AuditError(f"the proof script {module} is missing from the installed package")
-    out = subprocess.run([sys.executable, "-m", module, "--json"], capture_output=True, text=True,
-                         timeout=PROOF_TIMEOUT_S)
     try:
-        data = json.loads(out.stdout)
-    except json.JSONDecodeError:
-        tail = out.stderr.strip().splitlines()[-1:] or ["no output"]
-        raise AuditError(f"{module} printed no JSON (exit {out.returncode}): {tail[0]}") from None
-    data["exit_code"] = out.returncode
+        report = importlib.import_module(module).prove(broken=False)
+        data = json.loads(json.dumps(report.to_json()))  # exactly what --json prints
+    except Exception as exc:
+        raise AuditError(f"{module} crashed: {type(exc).__name__}: {exc}") from None
+    data["exit_code"] = 0 if report.holds else 1
     return data
 
 

@@ -9,6 +9,12 @@ no verdict is written by hand. :func:`claim` registers a function that takes no 
 
 Claims are listed in the order ``ex1.*``, ``ex2.*``, ``paper.*``, each group in registration order
 (the order the claim modules are imported in ``paper_repro/audit/__init__.py``).
+
+Where a claim is computed: :func:`prepare` starts, in the worker processes (:mod:`paper_repro.workers`),
+what the selected claims declare (``prepare``: the reference runs, the proof scripts) and the checks of
+the claims registered with ``worker=True`` (self-contained: they need nothing the main process
+computes for other claims); the other checks run in the main process while the workers compute.
+Where a check runs does not change its result (same code, same inputs).
 """
 
 from __future__ import annotations
@@ -21,6 +27,7 @@ from typing import Any
 import numpy as np
 import sympy
 
+from .. import workers
 from ..errors import AuditError, ModelError
 from ..progress import progress
 from ..tolerances import IDENTITY_RTOL
@@ -28,7 +35,7 @@ from .coverage import coverage, labels_in
 from .findings import ROOT_CAUSES, SEVERITIES, check_finding
 
 __all__ = ["SCHEMA", "VERDICTS", "TOL", "Result", "Claim", "AuditReport", "AuditError", "claim", "example_claim",
-           "claim_ids", "entry", "run_audit", "clean"]
+           "claim_ids", "entry", "prepare", "run_audit", "clean"]
 
 SCHEMA = "paper-repro/audit/1"
 VERDICTS = ("holds", "fails", "ambiguous", "not-checkable")
@@ -131,7 +138,8 @@ class Entry:
     ``covers``: the labels of the source the claim checks (those named in ``where`` and any declared
     with ``covers=``); ``finding``: (root cause, severity) of findings.py, attached when the verdict
     is fails or ambiguous. ``prepare`` (optional) is called for every selected claim before any check
-    runs (the proof claims start their scripts in the background with it)."""
+    runs (the proof claims start their scripts in the worker processes with it); ``worker``: the check
+    runs in a worker process (:func:`prepare`)."""
 
     id: str
     where: str
@@ -141,6 +149,7 @@ class Entry:
     covers: tuple[str, ...] = ()
     prepare: Callable[[], object] | None = None
     finding: tuple[str, str] | None = None
+    worker: bool = False
 
 
 _REGISTRY: list[Entry] = []
@@ -158,12 +167,13 @@ def _covers(where: str, extra: tuple[str, ...]) -> tuple[str, ...]:
 
 
 def claim(id: str, *, where: str, statement: str, method: str, covers: tuple[str, ...] = (),
-          prepare: Callable[[], object] | None = None, finding: tuple[str, str] | None = None):
-    """Decorator: register ``fn()`` (returning a :class:`Result`) as the claim ``id``."""
+          prepare: Callable[[], object] | None = None, finding: tuple[str, str] | None = None, worker: bool = False):
+    """Decorator: register ``fn()`` (returning a :class:`Result`) as the claim ``id``; ``worker``: its
+    check is self-contained and runs in a worker process."""
 
     def register(fn):
         _register(Entry(id=id, where=where, statement=statement, method=method, check=fn,
-                        covers=_covers(where, covers), prepare=prepare, finding=finding))
+                        covers=_covers(where, covers), prepare=prepare, finding=finding, worker=worker))
         return fn
 
     return register
@@ -174,11 +184,12 @@ Text = str | Callable[[int], str]
 
 def example_claim(name: str, *, where: Text, statement: Text, method: Text, covers: tuple[str, ...] = (),
                   prepare: Callable[[int], object] | None = None,
-                  finding: tuple[str, str] | Callable[[int], tuple[str, str] | None] | None = None):
+                  finding: tuple[str, str] | Callable[[int], tuple[str, str] | None] | None = None,
+                  worker: bool = False):
     """Decorator: register ``fn(k)`` as the claims ``ex1.<name>`` and ``ex2.<name>``.
 
     ``where``, ``statement`` and ``method`` are strings or functions of the example number;
-    ``prepare`` and ``finding`` (or a fixed finding) too."""
+    ``prepare`` and ``finding`` (or a fixed finding) too; ``worker`` as for :func:`claim`."""
 
     def text(t: Text, k: int) -> str:
         return t(k) if callable(t) else t
@@ -189,7 +200,7 @@ def example_claim(name: str, *, where: Text, statement: Text, method: Text, cove
                             method=text(method, k), check=functools.partial(fn, k),
                             covers=_covers(text(where, k), covers),
                             prepare=None if prepare is None else functools.partial(prepare, k),
-                            finding=finding(k) if callable(finding) else finding))
+                            finding=finding(k) if callable(finding) else finding, worker=worker))
         return fn
 
     return register
@@ -212,8 +223,27 @@ def entry(claim_id: str) -> Entry:
     raise ModelError(f"unknown claim id {claim_id!r}; `paper-repro audit --list` prints the ids")
 
 
+def _check(claim_id: str) -> Result:
+    """The check of ``claim_id`` (a task of the worker processes for ``worker=True`` claims)."""
+    return entry(claim_id).check()
+
+
+def prepare(only: tuple[str, ...] | None = None) -> None:
+    """Start what the claims (all, or the ids in ``only``) compute in the worker processes: their
+    ``prepare`` (reference runs, proof scripts), then the checks of the ``worker=True`` claims. Called
+    by :func:`run_audit`; ``make figures`` calls it first, so that the workers compute while the
+    figures are drawn. Idempotent: every task starts once."""
+    selected = [e for e in _ordered() if not only or e.id in only]
+    for e in selected:
+        if e.prepare is not None:
+            e.prepare()
+    for e in selected:
+        if e.worker:
+            workers.task(_check, e.id, priority=workers.PRIORITY_CLAIMS)
+
+
 def _evaluate(e: Entry) -> Claim:
-    result = e.check()
+    result = workers.value(_check, e.id) if e.worker else e.check()
     if not isinstance(result, Result) or result.verdict not in VERDICTS:
         raise AuditError(f"claim {e.id} returned {result!r}, not a Result with a verdict of {VERDICTS}")
     proof = result.evidence.get("proof") if isinstance(result.evidence.get("proof"), dict) else None
@@ -241,10 +271,8 @@ def run_audit(*, only: tuple[str, ...] | None = None) -> AuditReport:
     unknown = set(only or ()) - set(claim_ids())
     if unknown:
         raise ModelError(f"unknown claim id(s) {sorted(unknown)}; `paper-repro audit --list` prints the ids")
+    prepare(only)
     selected = [e for e in _ordered() if not only or e.id in only]
-    for e in selected:
-        if e.prepare is not None:
-            e.prepare()
     with progress(total=len(selected), desc="audit", unit="claim") as bar:  # on a terminal's stderr only
         claims = []
         for e in selected:

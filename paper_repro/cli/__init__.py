@@ -25,10 +25,15 @@ import sys
 import traceback
 from typing import Sequence
 
-from .. import __version__
-from ..errors import PaperReproError
-from ..progress import set_quiet
-from ._common import Parser
+# One BLAS thread unless the caller chose (before numpy is first imported, below): the package's
+# matrices are at most ~10 x 10, where OpenBLAS's threads only hand work off and spin, and with the
+# worker processes of `figures` and `audit` (paper_repro.workers) on every core they compete with them.
+os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
+
+from .. import __version__  # noqa: E402
+from ..errors import PaperReproError  # noqa: E402
+from ..progress import set_quiet  # noqa: E402
+from ._common import Parser  # noqa: E402
 
 #: The commands, in the order ``--help`` lists them: each is the module ``paper_repro.cli.<name>``.
 COMMANDS = ("design", "simulate", "repair", "audit", "figures", "where")

@@ -35,7 +35,8 @@ Every number in a caption or table is computed when this package runs. Determini
 tables are byte-identical across runs (numbers printed to fixed significant digits); PNG and PDF are
 written without time stamps or version strings (:data:`.style.SAVEFIG_METADATA`), which makes
 their bytes (and the manifest's sha256) reproducible for a fixed matplotlib/freetype
-(requirements.lock). The audit runs last, reusing the cached simulations. The package never selects
+(requirements.lock). The audit's work runs in the worker processes while the figures are drawn
+(:func:`make_all`); every simulation is computed once, whoever asks first. The package never selects
 a matplotlib backend: the CLI and the Makefile do (Agg).
 """
 
@@ -110,8 +111,9 @@ def make_all(*, outdir: str | Path = "figures", audit_markdown: str | Path | Non
              readme: str | Path | None = None) -> list[dict]:
     """Every artifact, figures/README.md and MANIFEST.json into ``outdir``; returns the manifest entries.
 
-    The audit runs after the figures, in this process: its closed-loop claims reuse the simulations
-    the figures cached (scenarios.run). It gives table_audit_summary and ``outdir/audit.json``, the
+    The audit's work starts first, in the worker processes (audit.prepare: the reference runs, the
+    proofs, the self-contained claims), with the figures' own runs ahead of it (states.prefetch); the
+    figures are drawn meanwhile, then the audit is evaluated, reusing every run (scenarios.run). It gives table_audit_summary and ``outdir/audit.json``, the
     full report to ``audit_markdown`` and the findings list of ``readme`` when given (``make figures``
     writes AUDIT.md and README.md's list), so that one command regenerates everything (``make figures``,
     about a minute).
@@ -137,6 +139,9 @@ def make_all(*, outdir: str | Path = "figures", audit_markdown: str | Path | Non
     """
     outdir = Path(outdir)
     outdir.mkdir(parents=True, exist_ok=True)
+    for family in (states, lyapunov, corrected):  # the figures' work first, then the audit's, in the workers
+        family.prefetch()
+    audit.prepare()
     with progress(total=3, desc="figures", unit="stage") as bar:  # on a terminal's stderr only
         artifacts = make_figures(outdir=outdir)
         bar.update()

@@ -12,39 +12,46 @@ every signal), Example 2 under cor:sddt's state-dependent dwell time (the signal
 
 from __future__ import annotations
 
-import functools
 from pathlib import Path
 
 import matplotlib.pyplot as plt
 import numpy as np
 
-from .. import bounds, corrected, corrected_runs, paper, scenarios
+from .. import bounds, corrected, corrected_runs, paper, scenarios, workers
 from ..hnorm import HomogeneousNorm
 from ..results import SimulationResult
 from ..signals import StateDependentDwellSwitching
 from ..simulate import simulate
 from .style import SHADE, Artifact, save
 
-__all__ = ["render", "run"]
+__all__ = ["prefetch", "render", "run"]
 
 VARIANT = "corrected"
 PAPER_LABELS = {1: "fig:Fig3", 2: "fig:Fig4"}
 
 
-@functools.cache
 def run(k: int) -> SimulationResult:
-    """The figure run of the corrected Example k (module docstring)."""
-    cd = corrected.corrected_design(k)
-    system, ctrl = cd.design.system(), cd.design.controller()
+    """The figure run of the corrected Example k (module docstring); a task of the worker processes."""
+    analysis = corrected.dwell_analysis() if k == 2 else None
+    return workers.value(_run, k, corrected.corrected_design(k), analysis, priority=workers.PRIORITY_FIGURES)
+
+
+def _run(k: int, cd: corrected.CorrectedDesign, analysis: corrected.DwellAnalysis | None) -> SimulationResult:
+    system, ctrl = corrected_runs.loop(cd)
     if k == 1:
         signal = scenarios.switching_signal(1)
     else:
         ref = HomogeneousNorm(Gd=cd.design.modes[0].Gd, P=np.eye(system.n))
         margin = 1 + corrected_runs.SETUP.sddt_margin
-        signal = StateDependentDwellSwitching(tau=lambda x, s: margin * float(corrected.sddt_dwell(ref(x))),
-                                              n_modes=system.N)
+        signal = StateDependentDwellSwitching(
+            tau=lambda x, s: margin * float(corrected.sddt_dwell(ref(x), analysis)), n_modes=system.N)
     return simulate(system, ctrl, x0=paper.example(k).x0.numerals(), t_final=scenarios.HORIZON[k], switching=signal,
                     rtol=scenarios.RTOL, max_wall_time=60.0)
+
+
+def prefetch() -> None:
+    """Start the corrected variant's work in the worker processes (corrected_runs.prefetch)."""
+    corrected_runs.prefetch()
 
 
 def _shade(ax, res: SimulationResult) -> None:

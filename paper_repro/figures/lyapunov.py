@@ -12,13 +12,13 @@ from pathlib import Path
 
 import numpy as np
 
-from .. import bounds, decay, scenarios
+from .. import bounds, decay, scenarios, workers
 from ..results import SimulationResult
 from .plots import Curve, log_curves_figure
 from .style import Artifact, save
 from .variants import Outcome, published, reading_tags, rho_text, setup_text
 
-__all__ = ["DecaySummary", "decay_summary", "draw_lyapunov", "figure_lyapunov", "render"]
+__all__ = ["DecaySummary", "decay_summary", "draw_lyapunov", "figure_lyapunov", "prefetch", "render"]
 
 
 @dataclass(frozen=True)
@@ -139,6 +139,12 @@ def figure_lyapunov(*, k: int, outdir: Path) -> list[Artifact]:
                f"{setup_text(k, disturbed=False)}. " + ". ".join(texts) + ".")
     return save(fig, outdir=outdir, stem=f"lyapunov_ex{k}", caption=caption, paper_label=None, variant=None,
                 readings=rv.assumptions + pv.assumptions)
+
+
+def prefetch() -> None:
+    """Start this family's runs (undisturbed, the figures' signal) in the worker processes."""
+    scenarios.prefetch([(v, scenarios.switching_signal(k), False) for k in (1, 2)
+                        for v in (scenarios.rederived_variant(k), published(k)[0])], priority=workers.PRIORITY_FIGURES)
 
 
 def render(*, outdir: Path) -> list[Artifact]:

@@ -7,12 +7,12 @@ from pathlib import Path
 
 import numpy as np
 
-from .. import paper, scenarios
+from .. import paper, scenarios, workers
 from .plots import Column, Curve, log_curves_figure, states_inputs_figure
 from .style import Artifact, save
 from .variants import Outcome, published, reading_tags, rho_text, setup_text
 
-__all__ = ["figure_states_inputs", "render"]
+__all__ = ["figure_states_inputs", "prefetch", "render"]
 
 
 def _primary_by_prefactor(k: int) -> list[scenarios.Variant]:
@@ -105,6 +105,13 @@ def figure_states_inputs(*, k: int, outdir: Path) -> list[Artifact]:
     out += save(fig, outdir=outdir, stem=f"{stem}_readings", caption=caption, paper_label=ex.figure.label,
                 variant="published", readings=sorted({a for v in variants[:-1] for a in v.assumptions}))
     return out
+
+
+def prefetch() -> None:
+    """Start this family's runs in the worker processes (scenarios.prefetch): every variant with the
+    paper's disturbance under the figures' signal (those the audit needs too are computed once)."""
+    scenarios.prefetch([(v, scenarios.switching_signal(k), True) for k in (1, 2)
+                        for v in published(k) + (scenarios.rederived_variant(k),)], priority=workers.PRIORITY_FIGURES)
 
 
 def render(*, outdir: Path) -> list[Artifact]:
