@@ -333,8 +333,9 @@ def loop(cd: corrected.CorrectedDesign):
     return cd.design.system(), cd.design.controller()
 
 
+@functools.cache
 def prefetch() -> None:
-    """Start the corrected examples' chain in the worker processes, from a helper thread (so that this
+    """Start (once) the corrected examples' chain in the worker processes, from a helper thread (so that this
     returns at once): the repaired systems and their designs, then, as their inputs arrive, Example
     1's batch, Example 2's dwell analysis and its batches, the mu = 0 design and its batches (each a
     task that is computed once: :func:`ex1_batch` etc. then wait for it)."""
