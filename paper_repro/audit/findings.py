@@ -34,13 +34,17 @@ ROOT_CAUSES: dict[str, str] = {
     "printed_design_lmi": "The printed K_i, P_i do not satisfy the LMIs of their theorem at the stated rho under any "
                           "reading of the print (Example 1 also prints two different P_i for the common-P law eq:u).",
     "printed_closed_loop": "Under every signal of the declared family, every reading of Example 2's printed design "
-                           "either leaves the nearly fixed-time envelope of eq:lyapunov_decay (undisturbed) or stays "
-                           "away from x = 0 under the printed disturbance.",
+                           "either leaves the nearly fixed-time envelope of eq:lyapunov_decay (undisturbed) or, under "
+                           "the printed disturbance, is not at x = 0 late in the run (V above the floor 1e-6 V0, halved "
+                           "and doubled, somewhere in the last 10%, 20% and 40% of the horizon).",
     "nonvanishing_disturbance": "The disturbances of Sec. V depend on t only and do not vanish at x = 0; for such a "
-                                "disturbance the supremum in eq:dis_con / eq:dis_con_MLF is infinite in every channel "
-                                "with Gd E = lam E unless mu = -lam (matched channels, lam = 1: unless mu = -1), and it "
-                                "is infinite for both examples as printed: the robustness theorems do not cover them, "
-                                "and the simulated disturbed states stay away from x = 0.",
+                                "disturbance (E omega != 0) the supremum in eq:dis_con / eq:dis_con_MLF is infinite "
+                                "in every channel with Gd E = lam E unless mu = -lam (matched channels, lam = 1: unless "
+                                "mu = -1), and it is infinite for both examples as printed, in every mode and reading: "
+                                "the robustness theorems do not cover them, and no disturbed run simulated is at x = 0 "
+                                "late in the run (V above the floor 1e-6 V0, halved and doubled, somewhere in the last "
+                                "10%, 20% and 40% of the horizon). (Example 1's printed design also misses "
+                                "eq:finite_time_stability undisturbed under some signals: unpublished_signal.)",
     "unpublished_signal": "fig:signal1 has no image, and the printed Example 1 design meets the bound "
                           "eq:finite_time_stability under some signals of the declared family and not under others: "
                           "the published result depends on a signal the paper does not give.",
