@@ -20,7 +20,7 @@ figures: $(STAMP)
 	MPLBACKEND=Agg $(PY) -m paper_repro.cli figures --outdir figures --audit-markdown AUDIT.md --readme README.md
 
 test: $(STAMP)
-	MPLBACKEND=Agg $(PY) -m pytest -q
+	MPLBACKEND=Agg $(PY) -m pytest -q -n auto
 
 audit: $(STAMP)
 	$(PY) -m paper_repro.cli audit --json figures/audit.json --markdown AUDIT.md --readme README.md

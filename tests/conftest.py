@@ -8,7 +8,12 @@ number of examples. Tests that set their own ``@settings`` override these fields
 Set HYPOTHESIS_PROFILE=thorough for a longer (still deterministic) local run.
 
 ``audit_report``: the one full audit of the session (paper_repro.audit.run_audit), shared by
-tests/test_audit.py, tests/test_readme.py and tests/test_figures.py.
+tests/test_audit.py, tests/test_readme.py and tests/test_figures.py. ``make test`` runs the suite in
+two pytest-xdist workers (``-n 2``): the tests that need the audit are moved to the end of the
+collection, so both workers first share the rest of the suite; the first worker to need the audit
+runs it (its simulations in paper_repro.scenarios.WORKERS processes, which keep both cores busy)
+and pickles it to the session's shared temporary folder while the other waits on a file lock and
+then loads it. One audit per session, whatever the number of workers.
 
 BLAS threads: one (``OPENBLAS_NUM_THREADS=1`` unless the caller set it), before numpy is first
 imported, inherited by the tests' subprocesses. The package's matrices are at most ~10 x 10, where
@@ -23,7 +28,9 @@ bit for bit (tests/test_kernels.py runs one of its call histories with OpenBLAS'
 
 from __future__ import annotations
 
+import fcntl
 import os
+import pickle
 
 os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")  # before numpy: see the module docstring
 
@@ -43,9 +50,26 @@ settings.register_profile("thorough", parent=settings.get_profile("ci"), max_exa
 settings.load_profile(os.environ.get("HYPOTHESIS_PROFILE", "ci"))
 
 
+def pytest_collection_modifyitems(items):
+    """Run the tests that need the session's audit last (stable order otherwise): see the docstring."""
+    items.sort(key=lambda item: "audit_report" in getattr(item, "fixturenames", ()))
+
+
 @pytest.fixture(scope="session")
-def audit_report():
-    """The full audit, run once per session (its simulations run in paper_repro.scenarios.WORKERS processes)."""
+def audit_report(tmp_path_factory):
+    """The full audit, run once per session, also across xdist workers (see the module docstring)."""
     from paper_repro import audit
 
-    return audit.run_audit()
+    if "PYTEST_XDIST_WORKER" not in os.environ:
+        return audit.run_audit()
+    shared = tmp_path_factory.getbasetemp().parent  # the same folder for every worker of the session
+    with open(shared / "audit.lock", "w") as lock:
+        # lockf, not flock: a POSIX record lock belongs to this process, so the audit's pool
+        # processes forked while it is held do not keep it held after this worker closes the file
+        fcntl.lockf(lock, fcntl.LOCK_EX)
+        cached = shared / "audit.pickle"
+        if cached.exists():
+            return pickle.loads(cached.read_bytes())
+        report = audit.run_audit()
+        cached.write_bytes(pickle.dumps(report))
+        return report
