@@ -183,7 +183,7 @@ class HomogeneousController:
 
     @property
     def stacked_law(self) -> kernels.StackedLaw | None:
-        """The compiled law of every mode for ``kernels.sampled_step`` (the batch integrator),
+        """The compiled law of every mode for ``kernels.sampled_march`` (the batch integrator),
         or None when some mode has a defective Gd or the law is the literal reading."""
         return self._stacked
 

@@ -37,7 +37,7 @@ and |s| in the thousands neither overflow nor underflow.
 
 The arrays of one norm are a :class:`ModalData` (built by ``hnorm``); the kernels take it whole.
 
-The law (``controller``; :func:`law_rows`, :func:`jacobian_rows`, :func:`sampled_step`). For one
+The law (``controller``; :func:`law_rows`, :func:`jacobian_rows`, :func:`sampled_march`). For one
 mode with K0, K (m, n), mu, s = ln ||x||_d and pi = pi_d(x) = d(-s) x from :func:`solve_row`:
 
     u(x)  = K0 x + e^{(1+mu) s} K pi                                    (u(0) = K0 0 = 0),
@@ -57,8 +57,8 @@ from typing import NamedTuple
 import numba
 import numpy as np
 
-__all__ = ["MAX_ITERATIONS", "ModalData", "StackedLaw", "apply_modal", "jacobian_rows", "law_rows", "residual",
-           "sampled_step", "solve_row", "solve_rows", "step", "step_many"]
+__all__ = ["MAX_ITERATIONS", "MarchSamples", "MarchState", "ModalData", "StackedLaw", "apply_modal", "jacobian_rows",
+           "law_rows", "residual", "sampled_march", "solve_row", "solve_rows", "step", "step_many"]
 
 # The iteration takes 1-3 evaluations here; bisection from the widest bracket a double
 # allows (|s| <= 1e6, width >= tol) needs < 70 halvings. Past this, something is wrong.
@@ -351,7 +351,7 @@ def apply_modal(rows, r, s, c, blocks):
 
 # ---------------------------------------------------------------------- the control law eq:u / eq:u_M
 class StackedLaw(NamedTuple):
-    """The law of every mode for :func:`sampled_step`: the fields of :class:`ModalData`
+    """The law of every mode for :func:`sampled_march`: the fields of :class:`ModalData`
     stacked over the modes (axis 0), gains (N, 2, m, n) = (K0_j, K_j), and mu as a (1,) array."""
 
     Vinv: np.ndarray
@@ -438,24 +438,99 @@ def jacobian_rows(X, data, gains, KV, GdP, mu, J, log_norm, evaluations, project
                 J[k, i, j] = gains[0, i, j] + acc
 
 
+class MarchState(NamedTuple):
+    """The arrays of :func:`sampled_march` for B trajectories, updated in place. x, x_next (B, n):
+    the states at the current step and the next; u (B, m); log_V, previous (B,): ln V_sigma(x) at
+    the last two steps (NaN before: no first iterate); settled_at (B,) (NaN: not yet); held (B,)
+    bool; projection (B, n) scratch; rec (R,) the steps to record, in order; count (2,) int64: the
+    samples recorded so far and the most evaluations of the norm in one solve."""
+
+    x: np.ndarray
+    x_next: np.ndarray
+    u: np.ndarray
+    log_V: np.ndarray
+    previous: np.ndarray
+    settled_at: np.ndarray
+    held: np.ndarray
+    projection: np.ndarray
+    rec: np.ndarray
+    count: np.ndarray
+
+
+class MarchSamples(NamedTuple):
+    """The recorded samples of :func:`sampled_march`: x (B, R, n), u (B, R, m), V (B, R), sigma (B, R)."""
+
+    x: np.ndarray
+    u: np.ndarray
+    V: np.ndarray
+    sigma: np.ndarray
+
+
+@_inline
+def _sample_row(b, k, modes, law, Phi, Gamma, state, work):
+    """Step k of trajectory b: ln V_sigma(x) into log_V[b] (first iterate: the linear extrapolation
+    of the last two steps' values, mostly one evaluation), u(x, sigma) (eq:u / eq:u_M) from the same
+    solve into u[b] and x_next[b] = Phi_sigma x + Gamma_sigma u (the zero-order hold). Returns V."""
+    n, m = state.x.shape[1], state.u.shape[1]
+    j = modes[b, k]
+    current = state.log_V[b]
+    guess = 2.0 * current - state.previous[b]
+    if not math.isfinite(guess):  # the first two steps, or x = 0 (-inf)
+        guess = current
+    state.previous[b] = current
+    s, count = solve_row(state.x, b, guess, law.Vinv[j], law.V[j], law.blocks[j], law.H[j], law.consts[j],
+                         state.projection, work)
+    state.log_V[b] = s
+    state.count[1] = max(state.count[1], count)
+    _law_row(state.x, b, law.gains[j, 0], law.gains[j, 1], law.mu[0], s, state.projection, state.u)
+    for i in range(n):
+        acc = 0.0
+        for p in range(n):
+            acc += Phi[j, i, p] * state.x[b, p]
+        for p in range(m):
+            acc += Gamma[j, i, p] * state.u[b, p]
+        state.x_next[b, i] = acc
+    return math.exp(s)
+
+
 @_jit
-def sampled_step(X, sigma, law, Phi, Gamma, log_V, U, X_next, evaluations, projection, work):
-    """One step of the explicit sampled-data scheme for B trajectories X (B, n), modes sigma (B,):
-    log_V (B,) <- ln V_sigma(x) = ln ||x||_{d,sigma} (its input: the first iterates, e.g. the
-    previous step's, NaN for none), U (B, m) <- u(x, sigma) (eq:u / eq:u_M) from the same solve,
-    X_next (B, n) <- Phi_sigma x + Gamma_sigma u (the zero-order hold). Phi (N, n, n), Gamma (N, n, m)."""
-    m, n = U.shape[1], X.shape[1]
-    mu = law.mu[0]
-    for b in range(X.shape[0]):
-        j = sigma[b]
-        s, count = solve_row(X, b, log_V[b], law.Vinv[j], law.V[j], law.blocks[j], law.H[j], law.consts[j],
-                                projection, work)
-        log_V[b], evaluations[b] = s, count
-        _law_row(X, b, law.gains[j, 0], law.gains[j, 1], mu, s, projection, U)
-        for i in range(n):
-            acc = 0.0
-            for p in range(n):
-                acc += Phi[j, i, p] * X[b, p]
-            for p in range(m):
-                acc += Gamma[j, i, p] * U[b, p]
-            X_next[b, i] = acc
+def sampled_march(first, last, n_steps, stop, hold, h, modes, law, Phi, Gamma, disturbance, threshold, state,
+                  samples, work):
+    """Steps k = first, ..., last - 1 of the explicit sampled-data scheme (``sampled.simulate_batch``)
+    for the B trajectories of ``state`` (:class:`MarchState`), modes (B, n_steps + 1) sigma_b(t_k):
+
+    V, u and x_next of every trajectory (``_sample_row``); settled_at[b] = k h at the first step with
+    V <= threshold[b] (and held[b] with ``hold``); the samples of the steps in ``rec`` into
+    ``samples`` (:class:`MarchSamples`), and of the last step; then x <- x_next + disturbance[b]
+    (disturbance (B, n), or (0, n) for none) unless held. Returns the last step when the march ends
+    there (k = n_steps, or every trajectory settled with ``stop``), else -1 (x is then at step ``last``).
+    """
+    B, n = state.x.shape[0], state.x.shape[1]
+    for k in range(first, last):
+        all_settled = True
+        for b in range(B):
+            V = _sample_row(b, k, modes, law, Phi, Gamma, state, work)
+            if math.isnan(state.settled_at[b]):
+                if V <= threshold[b]:
+                    state.settled_at[b] = k * h
+                    state.held[b] = hold
+                else:
+                    all_settled = False
+        ending = k == n_steps or (stop and all_settled)
+        r = state.count[0]
+        if r < state.rec.size and (state.rec[r] == k or ending):
+            for b in range(B):
+                for i in range(n):
+                    samples.x[b, r, i] = state.x[b, i]
+                for i in range(state.u.shape[1]):
+                    samples.u[b, r, i] = state.u[b, i]
+                samples.V[b, r] = math.exp(state.log_V[b])
+                samples.sigma[b, r] = modes[b, k]
+            state.count[0] = r + 1
+        if ending:
+            return k
+        for b in range(B):
+            if not state.held[b]:
+                for i in range(n):
+                    state.x[b, i] = state.x_next[b, i] + (disturbance[b, i] if disturbance.shape[0] else 0.0)
+    return -1

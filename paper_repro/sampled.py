@@ -86,16 +86,74 @@ def _march(
     compiled_step: bool = True,
 ) -> _March:
     """The sampled-data loop over k, vectorized over the B trajectories: ``modes`` (B, n_steps+1) is
-    sigma_b(t_k) for k = 0..n_steps; samples every ``record_every`` steps and at k = n_steps."""
-    B, n_steps = X0.shape[0], modes.shape[1] - 1
-    h = zoh.h
+    sigma_b(t_k) for k = 0..n_steps; samples every ``record_every`` steps and at k = n_steps. The
+    explicit scheme with a compiled law marches in ``kernels.sampled_march``; anything else here."""
+    n_steps = modes.shape[1] - 1
     rec = np.unique(np.concatenate((np.arange(0, n_steps + 1, record_every), [n_steps])))
+    law = getattr(controller, "stacked_law", None) if compiled_step and scheme == "explicit" else None
+    march = _march_compiled if law is not None else _march_generic
+    x, u, V, sigma, settled_at, last, r = march(plant, controller, X0, modes, zoh=zoh, scheme=scheme, omega=omega,
+                                                threshold=threshold, on_settle=on_settle, rec=rec, bar=bar)
+    t = np.append(rec[: r - 1], last)[:r] * zoh.h if r else np.empty(0)
+    return _March(t=t, x=x[:, :r], u=u[:, :r], sigma=sigma[:, :r], V=V[:, :r], settled_at=settled_at, n_steps=last,
+                  record_every=record_every)
+
+
+def _disturbance_step(zoh: ZeroOrderHold, omega: Callable, k: int, x: NDArray, sig: NDArray) -> NDArray:
+    """Gamma_w,sigma omega(t_k, x_k) (B, n): the held disturbance's part of x_{k+1}."""
+    w = np.broadcast_to(np.asarray(omega(k * zoh.h, x), dtype=float), (x.shape[0], zoh.Gamma_w.shape[2]))
+    return np.einsum("bij,bj->bi", zoh.Gamma_w[sig], w)
+
+
+#: Steps per call of ``kernels.sampled_march`` without a disturbance (with one: one step, omega
+#: being Python): long enough that the call costs nothing, short enough for the progress bar.
+_MARCH_BLOCK = 256
+
+
+def _march_compiled(plant: SwitchedLinearSystem, controller: Any, X0: NDArray, modes: NDArray, *, zoh: ZeroOrderHold,
+                    scheme: str, omega: Callable | None, threshold: NDArray, on_settle: str, rec: NDArray,
+                    bar: Any) -> tuple:
+    """The explicit scheme in ``kernels.sampled_march``, blocks of steps per call."""
+    B, n, m, n_steps = X0.shape[0], plant.n, plant.m, modes.shape[1] - 1
+    R = rec.size
+    state = kernels.MarchState(
+        x=np.array(X0, dtype=float), x_next=np.empty((B, n)), u=np.empty((B, m)), log_V=np.full(B, np.nan),
+        previous=np.full(B, np.nan), settled_at=np.full(B, np.nan), held=np.zeros(B, dtype=bool),
+        projection=np.empty((B, n)), rec=rec.astype(np.int64), count=np.zeros(2, dtype=np.int64))
+    samples = kernels.MarchSamples(x=np.empty((B, R, n)), u=np.empty((B, R, m)), V=np.empty((B, R)),
+                                   sigma=np.empty((B, R), dtype=np.int64))
+    law, modes = controller.stacked_law, np.ascontiguousarray(modes, dtype=np.int64)
+    Phi, Gamma, work = np.ascontiguousarray(zoh.Phi), np.ascontiguousarray(zoh.Gamma_u), np.empty((3, n))
+    no_disturbance = np.empty((0, n))
+    k, end = 0, -1
+    while end < 0:
+        stop = min(k + (1 if omega is not None else _MARCH_BLOCK), n_steps + 1)
+        if omega is not None:
+            x_now = state.x.view()
+            x_now.flags.writeable = False
+            disturbance = np.ascontiguousarray(_disturbance_step(zoh, omega, k, x_now, modes[:, k]))
+        else:
+            disturbance = no_disturbance
+        end = kernels.sampled_march(k, stop, n_steps, on_settle == "stop", on_settle == "hold", zoh.h, modes, law,
+                                    Phi, Gamma, disturbance, threshold, state, samples, work)
+        if state.count[1] >= MAX_ITERATIONS:
+            raise SolverError(f"homogeneous norm: no convergence in {MAX_ITERATIONS} iterations (sampled step)")
+        if bar is not None:
+            bar.update((end + 1 if end >= 0 else stop) - k)
+        k = stop
+    return samples.x, samples.u, samples.V, samples.sigma, state.settled_at, end, int(state.count[0])
+
+
+def _march_generic(plant: SwitchedLinearSystem, controller: Any, X0: NDArray, modes: NDArray, *, zoh: ZeroOrderHold,
+                   scheme: str, omega: Callable | None, threshold: NDArray, on_settle: str, rec: NDArray,
+                   bar: Any) -> tuple:
+    """Either scheme through the controller's batch calls (the reference of ``_march_compiled``)."""
+    B, n_steps, h = X0.shape[0], modes.shape[1] - 1, zoh.h
     R = rec.size
     xs, us = np.empty((B, R, plant.n)), np.empty((B, R, plant.m))
     Vs, ss = np.empty((B, R)), np.empty((B, R), dtype=np.int64)
     settled_at = np.full(B, np.nan)
     held = np.zeros(B, dtype=bool)
-    law = _Sample(plant, controller, zoh, B, compiled=compiled_step) if scheme == "explicit" else None
     x = np.array(X0, dtype=float)
     r = 0
     last = n_steps
@@ -103,12 +161,11 @@ def _march(
         if bar is not None:
             bar.update()
         sig = modes[:, k]
-        if law is not None:
-            V, u, x_next = law(x, sig)
+        V = lyapunov_grouped(controller, x, sig, plant.N)
+        if scheme == "explicit":
+            u = np.asarray(controller(x, sig), dtype=float).reshape(B, -1)
         else:
-            V = lyapunov_grouped(controller, x, sig, plant.N)
             u = _semi_implicit_input(plant, controller, x, sig, h)
-            x_next = None
         new = np.isnan(settled_at) & (V <= threshold)
         settled_at[new] = k * h
         if on_settle == "hold":
@@ -120,15 +177,11 @@ def _march(
         if k == n_steps or stop:
             last = k
             break
-        if x_next is None:
-            x_next = np.einsum("bij,bj->bi", zoh.Phi[sig], x) + np.einsum("bij,bj->bi", zoh.Gamma_u[sig], u)
+        x_next = np.einsum("bij,bj->bi", zoh.Phi[sig], x) + np.einsum("bij,bj->bi", zoh.Gamma_u[sig], u)
         if omega is not None:
-            w = np.broadcast_to(np.asarray(omega(k * h, x), dtype=float), (B, plant.p))
-            x_next += np.einsum("bij,bj->bi", zoh.Gamma_w[sig], w)
+            x_next += _disturbance_step(zoh, omega, k, x, sig)
         x = np.where(held[:, None], x, x_next)
-    t = np.append(rec[: r - 1], last)[:r] * h if r else np.empty(0)
-    return _March(t=t, x=xs[:, :r], u=us[:, :r], sigma=ss[:, :r], V=Vs[:, :r], settled_at=settled_at,
-                  n_steps=last, record_every=record_every)
+    return xs, us, Vs, ss, settled_at, last, r
 
 
 def _semi_implicit_input(plant: SwitchedLinearSystem, controller: Any, x: NDArray, sig: NDArray, h: float) -> NDArray:
@@ -136,45 +189,6 @@ def _semi_implicit_input(plant: SwitchedLinearSystem, controller: Any, x: NDArra
     G = _frozen_gain(controller, x, sig)
     M = np.eye(plant.n) - h * (plant.stacked_A[sig] + plant.stacked_B[sig] @ G)
     return np.einsum("bij,bj->bi", G, np.linalg.solve(M, x[..., None])[..., 0])
-
-
-class _Sample:
-    """(V, u, x_next) of the explicit scheme at one sampling instant for the B trajectories.
-
-    With the controller's compiled law (``HomogeneousController.stacked_law``) one kernel call per
-    step gives V_sigma(x), u(x, sigma) from the same solve of ||x||_{d,sigma} (started from the linear
-    extrapolation of the last two steps' values: mostly one evaluation instead of two) and the
-    zero-order-hold update; any other
-    controller goes through its batch calls (x_next None: formed by the caller).
-    """
-
-    def __init__(self, plant: SwitchedLinearSystem, controller: Any, zoh: ZeroOrderHold, B: int, *, compiled: bool):
-        self._plant, self._controller = plant, controller
-        self._law = getattr(controller, "stacked_law", None) if compiled else None
-        if self._law is not None:
-            n, m = plant.n, plant.m
-            self._Phi, self._Gamma = np.ascontiguousarray(zoh.Phi), np.ascontiguousarray(zoh.Gamma_u)
-            self._log_V, self._previous = np.full(B, np.nan), np.full(B, np.nan)
-            self._evaluations = np.empty(B, dtype=np.int64)
-            self._projection, self._work = np.empty((B, n)), np.empty((3, n))
-            self._shape_u = (B, m)
-
-    def __call__(self, x: NDArray, sig: NDArray) -> tuple[NDArray, NDArray, NDArray | None]:
-        if self._law is None:
-            V = lyapunov_grouped(self._controller, x, sig, self._plant.N)
-            return V, np.asarray(self._controller(x, sig), dtype=float).reshape(x.shape[0], -1), None
-        u, x_next = np.empty(self._shape_u), np.empty_like(x)
-        current = self._log_V.copy()
-        with np.errstate(invalid="ignore"):  # -inf at x = 0: no extrapolation there
-            linear = 2.0 * current - self._previous  # the first iterates: the linear extrapolation in t
-        np.copyto(self._log_V, linear, where=np.isfinite(linear))
-        self._previous = current
-        kernels.sampled_step(x, np.ascontiguousarray(sig), self._law, self._Phi, self._Gamma, self._log_V, u, x_next,
-                                self._evaluations, self._projection, self._work)
-        if int(self._evaluations.max()) >= MAX_ITERATIONS:
-            raise SolverError(f"homogeneous norm: no convergence in {MAX_ITERATIONS} iterations (sampled step)")
-        with np.errstate(over="ignore"):
-            return np.exp(self._log_V), u, x_next
 
 
 def _grid_modes(signal: TimeSwitching, *, n_steps: int, h: float) -> NDArray:
@@ -301,7 +315,7 @@ def simulate_batch(
     ``settle_threshold``: one value, or SETTLE_RTOL * V_{sigma_b(0)}(x0_b) per trajectory by
     default. Samples every ``record_every`` steps (default: about 1000 samples in all).
     ``compiled_step``: with a controller that has a compiled law (``HomogeneousController.stacked_law``)
-    the explicit scheme takes each step in one kernel call (``kernels.sampled_step``); False
+    the explicit scheme marches in compiled blocks of steps (``kernels.sampled_march``); False
     makes it use the controller's batch calls instead, the reference that step is tested against.
     """
     start = time.perf_counter()

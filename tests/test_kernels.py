@@ -80,7 +80,7 @@ def test_every_kernel_is_in_one_file_and_calls_only_its_kernels():
                        if re.search(r"^\s*(import numba|from numba)", p.read_text(encoding="utf-8"), flags=re.M))
     assert compiling == ["kernels.py"]
     jitted = {name: f for name, f in vars(kernels).items() if is_jitted(f)}
-    assert {"solve_row", "solve_rows", "law_rows", "jacobian_rows", "sampled_step"} <= set(jitted)
+    assert {"solve_row", "solve_rows", "law_rows", "jacobian_rows", "sampled_march"} <= set(jitted)
     for name, function in jitted.items():
         for ref in function.py_func.__code__.co_names:
             target = function.py_func.__globals__.get(ref)

@@ -1,5 +1,5 @@
 """Tests of the compiled step of the sampled-data batch integrator (paper_repro.sampled,
-kernels.sampled_step): it is the same scheme as the controller's generic batch calls."""
+kernels.sampled_march): it is the same scheme as the controller's generic batch calls."""
 
 from __future__ import annotations
 
