@@ -143,7 +143,7 @@ class HomogeneousNorm:
         self._modal = None if self._dilation.method == "expm" else _modal_data(self)
         # the single-point path's buffers (the kernel runs under the GIL: no concurrent use)
         self._single = (np.empty(1), np.empty(1, dtype=np.int64))
-        self._work = np.empty((3, self.n))
+        self._work, self._lanes = np.empty((1, 3, self.n)), np.empty((5, 1))
         self._no_projection = np.empty((0, self.n))
 
     # ------------------------------------------------------------------ properties
@@ -259,7 +259,8 @@ class HomogeneousNorm:
         """ln ||x||_d of one finite point (n,) through the kernel (modal Gd), pi_d(x) into projection
         (1, n) unless it is (0, n): the hot path, with buffers kept between calls."""
         log_norm, evaluations = self._single
-        kernels.solve_rows(x.reshape(1, -1), self._modal, _NO_GUESS, log_norm, evaluations, projection, self._work)
+        kernels.solve_rows(x.reshape(1, -1), self._modal, _NO_GUESS, log_norm, evaluations, projection, self._work,
+                           self._lanes)
         if evaluations[0] >= kernels.MAX_ITERATIONS:
             _check_converged(evaluations)
         return log_norm[0]
@@ -272,7 +273,7 @@ class HomogeneousNorm:
             log_norm, evaluations = np.empty(N), np.empty(N, dtype=np.int64)
             proj = np.empty_like(X) if with_projection else np.empty((0, self.n))
             kernels.solve_rows(np.ascontiguousarray(X), self._modal, np.ascontiguousarray(guesses), log_norm,
-                              evaluations, proj, np.empty((3, self.n)))
+                              evaluations, proj, np.empty((kernels.LANES, 3, self.n)), np.empty((5, kernels.LANES)))
             _check_converged(evaluations)
             return NormEvaluation(log_norm=log_norm, projection=proj if with_projection else None,
                                   evaluations=evaluations)

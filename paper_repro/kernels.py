@@ -16,8 +16,10 @@ its module docstring for the bracket and the stopping rule):
 
 - :func:`step`: the rule that takes one step from F, F', F'' at s (the only copy of the rule);
 - :func:`residual` and :func:`solve_row`: F, F', F'' in real modal coordinates and the whole
-  iteration for one point, called by :func:`solve_rows` (one point or a batch: the same
-  loop), the control law and its Jacobian, so all of them take the same steps;
+  iteration for one point (its parts ``_begin``, ``residual`` + :func:`step`, ``_finish``), called
+  by the control law, its Jacobian and the batch integrator; :func:`solve_rows` (one point or a
+  batch) takes the same steps on blocks of LANES points interleaved, so all of them compute the
+  same numbers;
 - :func:`step_many`: :func:`step` on arrays, for the vectorized expm path (defective Gd), whose
   residual is numpy (stacked scipy expm).
 
@@ -272,19 +274,15 @@ def _advance_modal(s, s_evaluated, work, blocks):
     return top
 
 
-@_jit
-def solve_row(X, k, guess, Vinv, V, blocks, H, consts, projection, work):
-    """(ln ||x||_d, evaluations) for x = X[k]; pi_d(x) into projection[k] if projection has rows.
-
-    (-inf, 0) and pi = 0 at x = 0; (NaN, MAX_ITERATIONS) if the iteration did not end.
-    """
+@_inline
+def _begin(X, k, guess, Vinv, blocks, H, consts, work):
+    """(log_r, s, lo, hi) for x = X[k]: ``_prepare``, the bracket and the first iterate s (``guess``
+    if finite, else the largest root of the modal blocks taken alone); log_r = -inf at x = 0."""
     n = X.shape[1]
-    a, b, tol, cubic_constant = consts[0], consts[1], consts[2], consts[3]
+    a, b = consts[0], consts[1]
     log_r, log_P = _prepare(X, k, Vinv, blocks, H, work)
     if log_r == -math.inf:
-        for i in range(projection.shape[1] if projection.shape[0] else 0):
-            projection[k, i] = 0.0
-        return -math.inf, 0
+        return log_r, 0.0, 0.0, 0.0
     # -F' in [a, b] and F(0) = ln ||x||_P: s* lies between ln ||x||_P / b and ln ||x||_P / a,
     # widened by a rounding allowance (harmless: the bracket only safeguards the steps).
     s_a, s_b = log_P / a, log_P / b
@@ -296,7 +294,33 @@ def solve_row(X, k, guess, Vinv, V, blocks, H, consts, projection, work):
         for i in range(n):
             if blocks[2, i] != PAIR_SECOND:
                 s = max(s, (log_r + work[0, i] + blocks[3, i]) / blocks[0, i])
-    s = min(max(s, lo), hi)
+    return log_r, min(max(s, lo), hi), lo, hi
+
+
+@_inline
+def _finish(projection, k, s, s_evaluated, log_r, V, blocks, work):
+    """pi_d(x) = e^{log_r} V w(s) into projection[k] (0 at x = 0: log_r = -inf), if projection has rows."""
+    n = V.shape[0]
+    if projection.shape[0]:
+        scale = 0.0 if log_r == -math.inf else math.exp(log_r + _advance_modal(s, s_evaluated, work, blocks))
+        for i in range(n):
+            acc = 0.0
+            for j in range(n):
+                acc += V[i, j] * work[2, j]
+            projection[k, i] = scale * acc
+
+
+@_jit
+def solve_row(X, k, guess, Vinv, V, blocks, H, consts, projection, work):
+    """(ln ||x||_d, evaluations) for x = X[k]; pi_d(x) into projection[k] if projection has rows.
+
+    (-inf, 0) and pi = 0 at x = 0; (NaN, MAX_ITERATIONS) if the iteration did not end.
+    """
+    tol, cubic_constant = consts[2], consts[3]
+    log_r, s, lo, hi = _begin(X, k, guess, Vinv, blocks, H, consts, work)
+    if log_r == -math.inf:
+        _finish(projection, k, 0.0, 0.0, log_r, V, blocks, work)
+        return -math.inf, 0
     last = hi - lo
     evaluations, done = 0, False
     while not done:
@@ -306,29 +330,65 @@ def solve_row(X, k, guess, Vinv, V, blocks, H, consts, projection, work):
         F, dF, d2F = residual(s, log_r, work, blocks, H)
         s, lo, hi, last, done = step(s, F, dF, d2F, lo, hi, last, tol, cubic_constant)
         evaluations += 1
-    if projection.shape[0]:
-        scale = math.exp(log_r + _advance_modal(s, s_evaluated, work, blocks))
-        for i in range(n):
-            acc = 0.0
-            for j in range(n):
-                acc += V[i, j] * work[2, j]
-            projection[k, i] = scale * acc
+    _finish(projection, k, s, s_evaluated, log_r, V, blocks, work)
     return s, evaluations
 
 
+#: Points iterated together by :func:`solve_rows` (interleaved: the dependent chain of one point's
+#: evaluations, exp -> quadratic forms -> log -> step, leaves the core idle; a block's independent
+#: points fill it).
+LANES = 8
+
+
 @_jit
-def solve_rows(X, data, guess, log_norm, evaluations, projection, work):
+def solve_rows(X, data, guess, log_norm, evaluations, projection, work, lanes):
     """ln ||x_k||_d into log_norm (N,) and the evaluation counts into evaluations (N,) for X (N, n)
-    finite; pi_d(x_k) into projection (N, n) unless it is (0, n). ``work``: (3, n) scratch.
+    finite; pi_d(x_k) into projection (N, n) unless it is (0, n). ``work``: (P, 3, n) and
+    ``lanes`` (5, P) scratch for blocks of P points iterated together, each taking the steps of
+    :func:`solve_row` (the same numbers).
 
     ``guess`` (N,), or (0,) for none: first iterates (e.g. the previous time step's ln ||x||_d;
     NaN: the largest root of the modal blocks taken alone). x_k = 0 gives -inf, 0 evaluations and
     pi = 0; a point that did not converge NaN and MAX_ITERATIONS evaluations.
     """
     Vinv, V, blocks, H, consts = data
-    for k in range(X.shape[0]):
-        g = guess[k] if guess.size else math.nan
-        log_norm[k], evaluations[k] = solve_row(X, k, g, Vinv, V, blocks, H, consts, projection, work)
+    tol, cubic_constant = consts[2], consts[3]
+    P = work.shape[0]
+    for start in range(0, X.shape[0], P):
+        count = min(P, X.shape[0] - start)
+        active = 0
+        for p in range(count):
+            k = start + p
+            g = guess[k] if guess.size else math.nan
+            log_r, s, lo, hi = _begin(X, k, g, Vinv, blocks, H, consts, work[p])
+            lanes[0, p], lanes[1, p], lanes[2, p], lanes[3, p], lanes[4, p] = log_r, s, lo, hi, hi - lo
+            log_norm[k], evaluations[k] = s, 0
+            if log_r == -math.inf:
+                log_norm[k] = -math.inf
+            else:
+                active += 1
+        while active:
+            for p in range(count):
+                k = start + p
+                if lanes[0, p] == -math.inf or evaluations[k] < 0:
+                    continue
+                s = lanes[1, p]
+                F, dF, d2F = residual(s, lanes[0, p], work[p], blocks, H)
+                new, lanes[2, p], lanes[3, p], lanes[4, p], done = step(s, F, dF, d2F, lanes[2, p], lanes[3, p],
+                                                                       lanes[4, p], tol, cubic_constant)
+                evaluations[k] += 1
+                log_norm[k], lanes[1, p] = new, s  # lanes[1]: the last point evaluated
+                if done or evaluations[k] == MAX_ITERATIONS:
+                    if not done:
+                        log_norm[k] = math.nan
+                    active -= 1
+                    evaluations[k] = -evaluations[k]  # marks the lane finished
+                else:
+                    lanes[1, p] = new
+        for p in range(count):
+            k = start + p
+            evaluations[k] = -evaluations[k]
+            _finish(projection, k, log_norm[k], lanes[1, p], lanes[0, p], V, blocks, work[p])
 
 
 @_inline
