@@ -29,6 +29,8 @@ import time
 import timeit
 from pathlib import Path
 
+import llvmlite.binding
+import numba
 import numpy as np
 import scipy.linalg
 
@@ -114,8 +116,10 @@ def run() -> list[dict]:
     with tempfile.TemporaryDirectory() as cache:
         compile_s, cached_s = _first_use_seconds(cache), _first_use_seconds(cache)
     base = "hnorm_bisection reference throughput"
-    note = (f"{rate / 1e7:.0%} of the target; {rate / limit:.0%} of the arithmetic limit; libm's exp/log are "
-            "scalar calls (numba has no vector math library here)")
+    note = (f"{rate / 1e7:.0%} of the target; {rate / limit:.0%} of the arithmetic limit; one thread, scalar libm "
+            f"exp/log (numba's vector math, Intel SVML, in use: {numba.config.USING_SVML}; it needs an llvmlite built "
+            f"with SVML: {llvmlite.binding.config.has_svml}), and one point's evaluations are a dependent chain "
+            "(exp -> quadratic forms -> log -> step): latency-bound, LANES points interleaved")
     return [
         dict(name=base, value=ref_rate, unit="1/s", baseline=None, ratio=None, target="baseline", ok=True),
         dict(name="hnorm batch throughput (n=4, 1e5 pts, 20 decades)", value=rate, unit="1/s", baseline=base,

@@ -518,11 +518,11 @@ class MarchState(NamedTuple):
 
 
 class MarchSamples(NamedTuple):
-    """The recorded samples of :func:`sampled_march`: x (B, R, n), u (B, R, m), V (B, R), sigma (B, R)."""
+    """The recorded samples of :func:`sampled_march`: x (B, R, n), u (B, R, m), ln V (B, R), sigma (B, R)."""
 
     x: np.ndarray
     u: np.ndarray
-    V: np.ndarray
+    log_V: np.ndarray
     sigma: np.ndarray
 
 
@@ -584,7 +584,7 @@ def sampled_march(first, last, n_steps, stop, hold, h, modes, law, Phi, Gamma, d
                     samples.x[b, r, i] = state.x[b, i]
                 for i in range(state.u.shape[1]):
                     samples.u[b, r, i] = state.u[b, i]
-                samples.V[b, r] = math.exp(state.log_V[b])
+                samples.log_V[b, r] = state.log_V[b]
                 samples.sigma[b, r] = modes[b, k]
             state.count[0] = r + 1
         if ending:

@@ -120,7 +120,7 @@ def _march_compiled(plant: SwitchedLinearSystem, controller: Any, X0: NDArray, m
         x=np.array(X0, dtype=float), x_next=np.empty((B, n)), u=np.empty((B, m)), log_V=np.full(B, np.nan),
         previous=np.full(B, np.nan), settled_at=np.full(B, np.nan), held=np.zeros(B, dtype=bool),
         projection=np.empty((B, n)), rec=rec.astype(np.int64), count=np.zeros(2, dtype=np.int64))
-    samples = kernels.MarchSamples(x=np.empty((B, R, n)), u=np.empty((B, R, m)), V=np.empty((B, R)),
+    samples = kernels.MarchSamples(x=np.empty((B, R, n)), u=np.empty((B, R, m)), log_V=np.empty((B, R)),
                                    sigma=np.empty((B, R), dtype=np.int64))
     law, modes = controller.stacked_law, np.ascontiguousarray(modes, dtype=np.int64)
     Phi, Gamma, work = np.ascontiguousarray(zoh.Phi), np.ascontiguousarray(zoh.Gamma_u), np.empty((3, n))
@@ -141,7 +141,9 @@ def _march_compiled(plant: SwitchedLinearSystem, controller: Any, X0: NDArray, m
         if bar is not None:
             bar.update((end + 1 if end >= 0 else stop) - k)
         k = stop
-    return samples.x, samples.u, samples.V, samples.sigma, state.settled_at, end, int(state.count[0])
+    with np.errstate(over="ignore"):  # numpy's exp, as the generic path's V (libm's differs in the last bit)
+        V = np.exp(samples.log_V)
+    return samples.x, samples.u, V, samples.sigma, state.settled_at, end, int(state.count[0])
 
 
 def _march_generic(plant: SwitchedLinearSystem, controller: Any, X0: NDArray, modes: NDArray, *, zoh: ZeroOrderHold,
