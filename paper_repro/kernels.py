@@ -301,13 +301,18 @@ def _begin(X, k, guess, Vinv, blocks, H, consts, work):
 def _finish(projection, k, s, s_evaluated, log_r, V, blocks, work):
     """pi_d(x) = e^{log_r} V w(s) into projection[k] (0 at x = 0: log_r = -inf), if projection has rows."""
     n = V.shape[0]
-    if projection.shape[0]:
-        scale = 0.0 if log_r == -math.inf else math.exp(log_r + _advance_modal(s, s_evaluated, work, blocks))
+    if projection.shape[0] == 0:
+        return
+    if log_r == -math.inf:  # not 0 * work: a lane's scratch may hold anything
         for i in range(n):
-            acc = 0.0
-            for j in range(n):
-                acc += V[i, j] * work[2, j]
-            projection[k, i] = scale * acc
+            projection[k, i] = 0.0
+        return
+    scale = math.exp(log_r + _advance_modal(s, s_evaluated, work, blocks))
+    for i in range(n):
+        acc = 0.0
+        for j in range(n):
+            acc += V[i, j] * work[2, j]
+        projection[k, i] = scale * acc
 
 
 @_jit
