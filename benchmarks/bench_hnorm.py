@@ -34,6 +34,7 @@ import numba
 import numpy as np
 import scipy.linalg
 
+from paper_repro import kernels
 from paper_repro.hnorm import HomogeneousNorm, hnorm_bisection
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
@@ -119,7 +120,7 @@ def run() -> list[dict]:
     note = (f"{rate / 1e7:.0%} of the target; {rate / limit:.0%} of the arithmetic limit; one thread, scalar libm "
             f"exp/log (numba's vector math, Intel SVML, in use: {numba.config.USING_SVML}; it needs an llvmlite built "
             f"with SVML: {llvmlite.binding.config.has_svml}), and one point's evaluations are a dependent chain "
-            "(exp -> quadratic forms -> log -> step): latency-bound, LANES points interleaved")
+            f"(exp -> quadratic forms -> log -> step): latency-bound, {kernels.LANES} points interleaved")
     return [
         dict(name=base, value=ref_rate, unit="1/s", baseline=None, ratio=None, target="baseline", ok=True),
         dict(name="hnorm batch throughput (n=4, 1e5 pts, 20 decades)", value=rate, unit="1/s", baseline=base,
