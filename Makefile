@@ -8,12 +8,14 @@ STAMP  := $(VENV)/.installed
 
 venv: $(STAMP)
 
-# Rebuilt when missing or older than the lock or pyproject.
+# Rebuilt when missing or older than the lock or pyproject; the last step compiles the numba kernels
+# into their cache (paper_repro/warmup.py), once per machine.
 $(STAMP): requirements.lock pyproject.toml
 	@test -x $(PY) || $(PYTHON) -m venv $(VENV)
 	$(PY) -m pip install --quiet --upgrade pip
 	$(PY) -m pip install --quiet -r requirements.lock
 	$(PY) -m pip install --quiet --no-deps --no-build-isolation -e .
+	$(PY) -m paper_repro.warmup
 	@touch $(STAMP)
 
 figures: $(STAMP)

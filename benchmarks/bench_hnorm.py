@@ -67,21 +67,7 @@ def _setup():
     return Gd, P, X
 
 
-_FIRST_USE = """
-import time, numpy as np
-t0 = time.perf_counter()
-from paper_repro.scenarios import rederived_variant
-from paper_repro.sampled import simulate_batch
-from paper_repro.signals import PeriodicSwitching
-v = rederived_variant(1)
-t1 = time.perf_counter()
-x = np.ones(4)
-v.controller(x, 0); v.controller.jacobian(x, 0); v.controller.norms[0].log(np.ones((9000, 4)))
-simulate_batch(v.system, v.controller, x0=np.ones((2, 4)), t_final=0.01, h=1e-3,
-               switching=PeriodicSwitching(period=1.0, n_modes=2))
-v.controller.norms[0].log(np.ones((3, 4)) * 1e-3)
-print(time.perf_counter() - t1)
-"""
+_FIRST_USE = "from paper_repro.warmup import compile_kernels; print(compile_kernels())"
 
 
 def _first_use_seconds(cache: str) -> float:
