@@ -8,19 +8,21 @@ STAMP  := $(VENV)/.installed
 
 venv: $(STAMP)
 
-# Rebuilt when missing or older than the lock or pyproject.
+# Rebuilt when missing or older than the lock or pyproject; the last step compiles the numba kernels
+# into their cache (paper_repro/warmup.py), once per machine.
 $(STAMP): requirements.lock pyproject.toml
 	@test -x $(PY) || $(PYTHON) -m venv $(VENV)
 	$(PY) -m pip install --quiet --upgrade pip
 	$(PY) -m pip install --quiet -r requirements.lock
 	$(PY) -m pip install --quiet --no-deps --no-build-isolation -e .
+	$(PY) -m paper_repro.warmup
 	@touch $(STAMP)
 
 figures: $(STAMP)
 	MPLBACKEND=Agg $(PY) -m paper_repro.cli figures --outdir figures --audit-markdown AUDIT.md --readme README.md
 
 test: $(STAMP)
-	MPLBACKEND=Agg $(PY) -m pytest -q
+	MPLBACKEND=Agg $(PY) -m pytest -q -n auto
 
 audit: $(STAMP)
 	$(PY) -m paper_repro.cli audit --json figures/audit.json --markdown AUDIT.md --readme README.md

@@ -29,9 +29,12 @@ import time
 import timeit
 from pathlib import Path
 
+import llvmlite.binding
+import numba
 import numpy as np
 import scipy.linalg
 
+from paper_repro import kernels
 from paper_repro.hnorm import HomogeneousNorm, hnorm_bisection
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
@@ -64,21 +67,7 @@ def _setup():
     return Gd, P, X
 
 
-_FIRST_USE = """
-import time, numpy as np
-t0 = time.perf_counter()
-from paper_repro.scenarios import rederived_variant
-from paper_repro.sampled import simulate_batch
-from paper_repro.signals import PeriodicSwitching
-v = rederived_variant(1)
-t1 = time.perf_counter()
-x = np.ones(4)
-v.controller(x, 0); v.controller.jacobian(x, 0); v.controller.norms[0].log(np.ones((9000, 4)))
-simulate_batch(v.system, v.controller, x0=np.ones((2, 4)), t_final=0.01, h=1e-3,
-               switching=PeriodicSwitching(period=1.0, n_modes=2))
-v.controller.norms[0].log(np.ones((3, 4)) * 1e-3)
-print(time.perf_counter() - t1)
-"""
+_FIRST_USE = "from paper_repro.warmup import compile_kernels; print(compile_kernels())"
 
 
 def _first_use_seconds(cache: str) -> float:
@@ -114,8 +103,10 @@ def run() -> list[dict]:
     with tempfile.TemporaryDirectory() as cache:
         compile_s, cached_s = _first_use_seconds(cache), _first_use_seconds(cache)
     base = "hnorm_bisection reference throughput"
-    note = (f"{rate / 1e7:.0%} of the target; {rate / limit:.0%} of the arithmetic limit; libm's exp/log are "
-            "scalar calls (numba has no vector math library here)")
+    note = (f"{rate / 1e7:.0%} of the target; {rate / limit:.0%} of the arithmetic limit; one thread, scalar libm "
+            f"exp/log (numba's vector math, Intel SVML, in use: {numba.config.USING_SVML}; it needs an llvmlite built "
+            f"with SVML: {llvmlite.binding.config.has_svml}), and one point's evaluations are a dependent chain "
+            f"(exp -> quadratic forms -> log -> step): latency-bound, {kernels.LANES} points interleaved")
     return [
         dict(name=base, value=ref_rate, unit="1/s", baseline=None, ratio=None, target="baseline", ok=True),
         dict(name="hnorm batch throughput (n=4, 1e5 pts, 20 decades)", value=rate, unit="1/s", baseline=base,

@@ -16,8 +16,10 @@ its module docstring for the bracket and the stopping rule):
 
 - :func:`step`: the rule that takes one step from F, F', F'' at s (the only copy of the rule);
 - :func:`residual` and :func:`solve_row`: F, F', F'' in real modal coordinates and the whole
-  iteration for one point, called by :func:`solve_rows` (one point or a batch: the same
-  loop), the control law and its Jacobian, so all of them take the same steps;
+  iteration for one point (its parts ``_begin``, ``residual`` + :func:`step`, ``_finish``), called
+  by the control law, its Jacobian and the batch integrator; :func:`solve_rows` (one point or a
+  batch) takes the same steps on blocks of LANES points interleaved, so all of them compute the
+  same numbers;
 - :func:`step_many`: :func:`step` on arrays, for the vectorized expm path (defective Gd), whose
   residual is numpy (stacked scipy expm).
 
@@ -37,7 +39,7 @@ and |s| in the thousands neither overflow nor underflow.
 
 The arrays of one norm are a :class:`ModalData` (built by ``hnorm``); the kernels take it whole.
 
-The law (``controller``; :func:`law_rows`, :func:`jacobian_rows`, :func:`sampled_step`). For one
+The law (``controller``; :func:`law_rows`, :func:`jacobian_rows`, :func:`sampled_march`). For one
 mode with K0, K (m, n), mu, s = ln ||x||_d and pi = pi_d(x) = d(-s) x from :func:`solve_row`:
 
     u(x)  = K0 x + e^{(1+mu) s} K pi                                    (u(0) = K0 0 = 0),
@@ -57,8 +59,8 @@ from typing import NamedTuple
 import numba
 import numpy as np
 
-__all__ = ["MAX_ITERATIONS", "ModalData", "StackedLaw", "apply_modal", "jacobian_rows", "law_rows", "residual",
-           "sampled_step", "solve_row", "solve_rows", "step", "step_many"]
+__all__ = ["MAX_ITERATIONS", "MarchSamples", "MarchState", "ModalData", "StackedLaw", "apply_modal", "jacobian_rows",
+           "law_rows", "residual", "sampled_march", "solve_row", "solve_rows", "step", "step_many"]
 
 # The iteration takes 1-3 evaluations here; bisection from the widest bracket a double
 # allows (|s| <= 1e6, width >= tol) needs < 70 halvings. Past this, something is wrong.
@@ -272,19 +274,15 @@ def _advance_modal(s, s_evaluated, work, blocks):
     return top
 
 
-@_jit
-def solve_row(X, k, guess, Vinv, V, blocks, H, consts, projection, work):
-    """(ln ||x||_d, evaluations) for x = X[k]; pi_d(x) into projection[k] if projection has rows.
-
-    (-inf, 0) and pi = 0 at x = 0; (NaN, MAX_ITERATIONS) if the iteration did not end.
-    """
+@_inline
+def _begin(X, k, guess, Vinv, blocks, H, consts, work):
+    """(log_r, s, lo, hi) for x = X[k]: ``_prepare``, the bracket and the first iterate s (``guess``
+    if finite, else the largest root of the modal blocks taken alone); log_r = -inf at x = 0."""
     n = X.shape[1]
-    a, b, tol, cubic_constant = consts[0], consts[1], consts[2], consts[3]
+    a, b = consts[0], consts[1]
     log_r, log_P = _prepare(X, k, Vinv, blocks, H, work)
     if log_r == -math.inf:
-        for i in range(projection.shape[1] if projection.shape[0] else 0):
-            projection[k, i] = 0.0
-        return -math.inf, 0
+        return log_r, 0.0, 0.0, 0.0
     # -F' in [a, b] and F(0) = ln ||x||_P: s* lies between ln ||x||_P / b and ln ||x||_P / a,
     # widened by a rounding allowance (harmless: the bracket only safeguards the steps).
     s_a, s_b = log_P / a, log_P / b
@@ -296,7 +294,38 @@ def solve_row(X, k, guess, Vinv, V, blocks, H, consts, projection, work):
         for i in range(n):
             if blocks[2, i] != PAIR_SECOND:
                 s = max(s, (log_r + work[0, i] + blocks[3, i]) / blocks[0, i])
-    s = min(max(s, lo), hi)
+    return log_r, min(max(s, lo), hi), lo, hi
+
+
+@_inline
+def _finish(projection, k, s, s_evaluated, log_r, V, blocks, work):
+    """pi_d(x) = e^{log_r} V w(s) into projection[k] (0 at x = 0: log_r = -inf), if projection has rows."""
+    n = V.shape[0]
+    if projection.shape[0] == 0:
+        return
+    if log_r == -math.inf:  # not 0 * work: a lane's scratch may hold anything
+        for i in range(n):
+            projection[k, i] = 0.0
+        return
+    scale = math.exp(log_r + _advance_modal(s, s_evaluated, work, blocks))
+    for i in range(n):
+        acc = 0.0
+        for j in range(n):
+            acc += V[i, j] * work[2, j]
+        projection[k, i] = scale * acc
+
+
+@_jit
+def solve_row(X, k, guess, Vinv, V, blocks, H, consts, projection, work):
+    """(ln ||x||_d, evaluations) for x = X[k]; pi_d(x) into projection[k] if projection has rows.
+
+    (-inf, 0) and pi = 0 at x = 0; (NaN, MAX_ITERATIONS) if the iteration did not end.
+    """
+    tol, cubic_constant = consts[2], consts[3]
+    log_r, s, lo, hi = _begin(X, k, guess, Vinv, blocks, H, consts, work)
+    if log_r == -math.inf:
+        _finish(projection, k, 0.0, 0.0, log_r, V, blocks, work)
+        return -math.inf, 0
     last = hi - lo
     evaluations, done = 0, False
     while not done:
@@ -306,29 +335,65 @@ def solve_row(X, k, guess, Vinv, V, blocks, H, consts, projection, work):
         F, dF, d2F = residual(s, log_r, work, blocks, H)
         s, lo, hi, last, done = step(s, F, dF, d2F, lo, hi, last, tol, cubic_constant)
         evaluations += 1
-    if projection.shape[0]:
-        scale = math.exp(log_r + _advance_modal(s, s_evaluated, work, blocks))
-        for i in range(n):
-            acc = 0.0
-            for j in range(n):
-                acc += V[i, j] * work[2, j]
-            projection[k, i] = scale * acc
+    _finish(projection, k, s, s_evaluated, log_r, V, blocks, work)
     return s, evaluations
 
 
+#: Points iterated together by :func:`solve_rows` (interleaved: the dependent chain of one point's
+#: evaluations, exp -> quadratic forms -> log -> step, leaves the core idle; a block's independent
+#: points fill it).
+LANES = 8
+
+
 @_jit
-def solve_rows(X, data, guess, log_norm, evaluations, projection, work):
+def solve_rows(X, data, guess, log_norm, evaluations, projection, work, lanes):
     """ln ||x_k||_d into log_norm (N,) and the evaluation counts into evaluations (N,) for X (N, n)
-    finite; pi_d(x_k) into projection (N, n) unless it is (0, n). ``work``: (3, n) scratch.
+    finite; pi_d(x_k) into projection (N, n) unless it is (0, n). ``work``: (P, 3, n) and
+    ``lanes`` (5, P) scratch for blocks of P points iterated together, each taking the steps of
+    :func:`solve_row` (the same numbers).
 
     ``guess`` (N,), or (0,) for none: first iterates (e.g. the previous time step's ln ||x||_d;
     NaN: the largest root of the modal blocks taken alone). x_k = 0 gives -inf, 0 evaluations and
     pi = 0; a point that did not converge NaN and MAX_ITERATIONS evaluations.
     """
     Vinv, V, blocks, H, consts = data
-    for k in range(X.shape[0]):
-        g = guess[k] if guess.size else math.nan
-        log_norm[k], evaluations[k] = solve_row(X, k, g, Vinv, V, blocks, H, consts, projection, work)
+    tol, cubic_constant = consts[2], consts[3]
+    P = work.shape[0]
+    for start in range(0, X.shape[0], P):
+        count = min(P, X.shape[0] - start)
+        active = 0
+        for p in range(count):
+            k = start + p
+            g = guess[k] if guess.size else math.nan
+            log_r, s, lo, hi = _begin(X, k, g, Vinv, blocks, H, consts, work[p])
+            lanes[0, p], lanes[1, p], lanes[2, p], lanes[3, p], lanes[4, p] = log_r, s, lo, hi, hi - lo
+            log_norm[k], evaluations[k] = s, 0
+            if log_r == -math.inf:
+                log_norm[k] = -math.inf
+            else:
+                active += 1
+        while active:
+            for p in range(count):
+                k = start + p
+                if lanes[0, p] == -math.inf or evaluations[k] < 0:
+                    continue
+                s = lanes[1, p]
+                F, dF, d2F = residual(s, lanes[0, p], work[p], blocks, H)
+                new, lanes[2, p], lanes[3, p], lanes[4, p], done = step(s, F, dF, d2F, lanes[2, p], lanes[3, p],
+                                                                       lanes[4, p], tol, cubic_constant)
+                evaluations[k] += 1
+                log_norm[k], lanes[1, p] = new, s  # lanes[1]: the last point evaluated
+                if done or evaluations[k] == MAX_ITERATIONS:
+                    if not done:
+                        log_norm[k] = math.nan
+                    active -= 1
+                    evaluations[k] = -evaluations[k]  # marks the lane finished
+                else:
+                    lanes[1, p] = new
+        for p in range(count):
+            k = start + p
+            evaluations[k] = -evaluations[k]
+            _finish(projection, k, log_norm[k], lanes[1, p], lanes[0, p], V, blocks, work[p])
 
 
 @_inline
@@ -351,7 +416,7 @@ def apply_modal(rows, r, s, c, blocks):
 
 # ---------------------------------------------------------------------- the control law eq:u / eq:u_M
 class StackedLaw(NamedTuple):
-    """The law of every mode for :func:`sampled_step`: the fields of :class:`ModalData`
+    """The law of every mode for :func:`sampled_march`: the fields of :class:`ModalData`
     stacked over the modes (axis 0), gains (N, 2, m, n) = (K0_j, K_j), and mu as a (1,) array."""
 
     Vinv: np.ndarray
@@ -438,24 +503,99 @@ def jacobian_rows(X, data, gains, KV, GdP, mu, J, log_norm, evaluations, project
                 J[k, i, j] = gains[0, i, j] + acc
 
 
+class MarchState(NamedTuple):
+    """The arrays of :func:`sampled_march` for B trajectories, updated in place. x, x_next (B, n):
+    the states at the current step and the next; u (B, m); log_V, previous (B,): ln V_sigma(x) at
+    the last two steps (NaN before: no first iterate); settled_at (B,) (NaN: not yet); held (B,)
+    bool; projection (B, n) scratch; rec (R,) the steps to record, in order; count (2,) int64: the
+    samples recorded so far and the most evaluations of the norm in one solve."""
+
+    x: np.ndarray
+    x_next: np.ndarray
+    u: np.ndarray
+    log_V: np.ndarray
+    previous: np.ndarray
+    settled_at: np.ndarray
+    held: np.ndarray
+    projection: np.ndarray
+    rec: np.ndarray
+    count: np.ndarray
+
+
+class MarchSamples(NamedTuple):
+    """The recorded samples of :func:`sampled_march`: x (B, R, n), u (B, R, m), ln V (B, R), sigma (B, R)."""
+
+    x: np.ndarray
+    u: np.ndarray
+    log_V: np.ndarray
+    sigma: np.ndarray
+
+
+@_inline
+def _sample_row(b, k, modes, law, Phi, Gamma, state, work):
+    """Step k of trajectory b: ln V_sigma(x) into log_V[b] (first iterate: the linear extrapolation
+    of the last two steps' values, mostly one evaluation), u(x, sigma) (eq:u / eq:u_M) from the same
+    solve into u[b] and x_next[b] = Phi_sigma x + Gamma_sigma u (the zero-order hold). Returns V."""
+    n, m = state.x.shape[1], state.u.shape[1]
+    j = modes[b, k]
+    current = state.log_V[b]
+    guess = 2.0 * current - state.previous[b]
+    if not math.isfinite(guess):  # the first two steps, or x = 0 (-inf)
+        guess = current
+    state.previous[b] = current
+    s, count = solve_row(state.x, b, guess, law.Vinv[j], law.V[j], law.blocks[j], law.H[j], law.consts[j],
+                         state.projection, work)
+    state.log_V[b] = s
+    state.count[1] = max(state.count[1], count)
+    _law_row(state.x, b, law.gains[j, 0], law.gains[j, 1], law.mu[0], s, state.projection, state.u)
+    for i in range(n):
+        acc = 0.0
+        for p in range(n):
+            acc += Phi[j, i, p] * state.x[b, p]
+        for p in range(m):
+            acc += Gamma[j, i, p] * state.u[b, p]
+        state.x_next[b, i] = acc
+    return math.exp(s)
+
+
 @_jit
-def sampled_step(X, sigma, law, Phi, Gamma, log_V, U, X_next, evaluations, projection, work):
-    """One step of the explicit sampled-data scheme for B trajectories X (B, n), modes sigma (B,):
-    log_V (B,) <- ln V_sigma(x) = ln ||x||_{d,sigma} (its input: the first iterates, e.g. the
-    previous step's, NaN for none), U (B, m) <- u(x, sigma) (eq:u / eq:u_M) from the same solve,
-    X_next (B, n) <- Phi_sigma x + Gamma_sigma u (the zero-order hold). Phi (N, n, n), Gamma (N, n, m)."""
-    m, n = U.shape[1], X.shape[1]
-    mu = law.mu[0]
-    for b in range(X.shape[0]):
-        j = sigma[b]
-        s, count = solve_row(X, b, log_V[b], law.Vinv[j], law.V[j], law.blocks[j], law.H[j], law.consts[j],
-                                projection, work)
-        log_V[b], evaluations[b] = s, count
-        _law_row(X, b, law.gains[j, 0], law.gains[j, 1], mu, s, projection, U)
-        for i in range(n):
-            acc = 0.0
-            for p in range(n):
-                acc += Phi[j, i, p] * X[b, p]
-            for p in range(m):
-                acc += Gamma[j, i, p] * U[b, p]
-            X_next[b, i] = acc
+def sampled_march(first, last, n_steps, stop, hold, h, modes, law, Phi, Gamma, disturbance, threshold, state,
+                  samples, work):
+    """Steps k = first, ..., last - 1 of the explicit sampled-data scheme (``sampled.simulate_batch``)
+    for the B trajectories of ``state`` (:class:`MarchState`), modes (B, n_steps + 1) sigma_b(t_k):
+
+    V, u and x_next of every trajectory (``_sample_row``); settled_at[b] = k h at the first step with
+    V <= threshold[b] (and held[b] with ``hold``); the samples of the steps in ``rec`` into
+    ``samples`` (:class:`MarchSamples`), and of the last step; then x <- x_next + disturbance[b]
+    (disturbance (B, n), or (0, n) for none) unless held. Returns the last step when the march ends
+    there (k = n_steps, or every trajectory settled with ``stop``), else -1 (x is then at step ``last``).
+    """
+    B, n = state.x.shape[0], state.x.shape[1]
+    for k in range(first, last):
+        all_settled = True
+        for b in range(B):
+            V = _sample_row(b, k, modes, law, Phi, Gamma, state, work)
+            if math.isnan(state.settled_at[b]):
+                if V <= threshold[b]:
+                    state.settled_at[b] = k * h
+                    state.held[b] = hold
+                else:
+                    all_settled = False
+        ending = k == n_steps or (stop and all_settled)
+        r = state.count[0]
+        if r < state.rec.size and (state.rec[r] == k or ending):
+            for b in range(B):
+                for i in range(n):
+                    samples.x[b, r, i] = state.x[b, i]
+                for i in range(state.u.shape[1]):
+                    samples.u[b, r, i] = state.u[b, i]
+                samples.log_V[b, r] = state.log_V[b]
+                samples.sigma[b, r] = modes[b, k]
+            state.count[0] = r + 1
+        if ending:
+            return k
+        for b in range(B):
+            if not state.held[b]:
+                for i in range(n):
+                    state.x[b, i] = state.x_next[b, i] + (disturbance[b, i] if disturbance.shape[0] else 0.0)
+    return -1
