@@ -11,7 +11,7 @@ Set HYPOTHESIS_PROFILE=thorough for a longer (still deterministic) local run.
 tests/test_audit.py, tests/test_readme.py and tests/test_figures.py. ``make test`` runs the suite in
 two pytest-xdist workers (``-n 2``): the tests that need the audit are moved to the end of the
 collection, so both workers first share the rest of the suite; the first worker to need the audit
-runs it (its simulations in paper_repro.scenarios.WORKERS processes, which keep both cores busy)
+runs it (its simulations in paper_repro.workers.WORKERS processes, which keep both cores busy)
 and pickles it to the session's shared temporary folder while the other waits on a file lock and
 then loads it. One audit per session, whatever the number of workers.
 
