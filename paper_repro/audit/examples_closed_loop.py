@@ -218,7 +218,7 @@ def _bound_method(k: int) -> str:
                    "readings' common verdict; the claim: the signals' common verdict, else ambiguous). The bound is a "
                    "single-Lyapunov-function statement: the printed P_i "
                    + ("differ" if paper.example(k).control_law == "eq:u" else "are mode-dependent in eq:u_M")
-                   + f" ({theorem_name(k)}'s hypotheses fail for the printed design, see exK.common_G0_exists), so V "
+                   + f" ({theorem_name(k)}'s hypotheses fail for the printed design, see ex{k}.common_G0_exists), so V "
                    "may jump at switches; the per-mode part (decay of V_sigma on each constant-mode segment, "
                    "decay.check_decay with sigma) is reported for each. The re-derived design's numbers are "
                    "evidence only, not part of the verdict.")

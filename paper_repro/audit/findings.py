@@ -30,7 +30,7 @@ ROOT_CAUSES: dict[str, str] = {
     "printed_G0_Gd": "The printed G0 = diag(0.6, 0.7, 0.8, 0.9) (the same in both examples) and the printed Gd "
                      "satisfy none of the equations they come from (eq:homogeneous_eq0, eq:homogeneous_eq, "
                      "eq:Gh_def, eq:homogeneous_identities, eq:commutator); both printed Gd equal I + mu (I - G0_2) "
-                     "exactly, G0_2 the diagonal solution of mode 2 alone (exK.published_Gd_explained).",
+                     "exactly, G0_2 the diagonal solution of mode 2 alone (ex1.published_Gd_explained, ex2.published_Gd_explained).",
     "printed_design_lmi": "The printed K_i, P_i do not satisfy the LMIs of their theorem at the stated rho under any "
                           "reading of the print (Example 1 also prints two different P_i for the common-P law eq:u).",
     "printed_closed_loop": "Under every signal of the declared family, every reading of Example 2's printed design "
