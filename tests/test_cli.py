@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import os
 import re
 import subprocess
 import sys
@@ -290,3 +291,17 @@ def test_disturbance_spec_values():
     assert np.allclose(w(0.25, None), [0.5 * np.sin(0.5), 0.4 * np.sin(0.5)], rtol=1e-15, atol=0)
     c = parse_disturbance_spec("const:0.3", p=3)
     assert np.array_equal(c(7.0, None), [0.3, 0.3, 0.3])
+
+
+def test_a_closed_output_pipe_stops_quietly_with_141():
+    """`paper-repro ... | head`: the reader is gone before the command writes; no traceback, no
+    'unexpected error', exit 141 (docs/contracts.md)."""
+    read_end, write_end = os.pipe()
+    os.close(read_end)
+    try:
+        done = subprocess.run([sys.executable, "-m", "paper_repro.cli", "where", "--list"], stdout=write_end,
+                              stderr=subprocess.PIPE, text=True, timeout=60)
+    finally:
+        os.close(write_end)
+    assert done.returncode == 141, done.stderr
+    assert done.stderr == ""

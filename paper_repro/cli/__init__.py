@@ -55,16 +55,33 @@ def build_parser() -> argparse.ArgumentParser:
     return p
 
 
+#: Exit status when the reader of stdout has gone (128 + SIGPIPE, what a shell reports for such a tool).
+EXIT_BROKEN_PIPE = 141
+
+
+def _silence_stdout() -> None:
+    """Point stdout at os.devnull, so that the interpreter's last flush does not fail a second time."""
+    try:
+        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+    except (OSError, ValueError):  # no file descriptor behind stdout: nothing is flushed to a pipe
+        pass
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     parser = build_parser()
     args = parser.parse_args(argv)
     prog = f"paper-repro {args.command}"
     try:
         set_quiet(args.quiet)
-        return args.func(args)
+        status = args.func(args)
+        sys.stdout.flush()  # here, so that a closed pipe is seen below and not at the interpreter's exit
+        return status
     except PaperReproError as exc:
         print(f"{prog}: {type(exc).__name__}: {exc}".replace("\n", " "), file=sys.stderr)
         return exc.exit_code
+    except BrokenPipeError:  # the reader closed our output (e.g. `| head`): stop quietly, as shell tools do
+        _silence_stdout()
+        return EXIT_BROKEN_PIPE
     except ModuleNotFoundError as exc:
         if not (exc.name or "").startswith("paper_repro."):
             raise
@@ -77,4 +94,4 @@ def main(argv: Sequence[str] | None = None) -> int:
         return 1
 
 
-__all__ = ["COMMANDS", "build_parser", "main"]
+__all__ = ["COMMANDS", "EXIT_BROKEN_PIPE", "build_parser", "main"]
