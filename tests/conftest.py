@@ -9,7 +9,7 @@ Set HYPOTHESIS_PROFILE=thorough for a longer (still deterministic) local run.
 
 ``audit_report``: the one full audit of the session (paper_repro.audit.run_audit), shared by
 tests/test_audit.py, tests/test_readme.py and tests/test_figures.py. ``make test`` runs the suite in
-two pytest-xdist workers (``-n 2``): the tests that need the audit are moved to the end of the
+pytest-xdist workers (``-n auto``: two on 2 cores): the tests that need the audit are moved to the end of the
 collection, so both workers first share the rest of the suite; the first worker to need the audit
 runs it (its simulations in paper_repro.workers.WORKERS processes, which keep both cores busy)
 and pickles it to the session's shared temporary folder while the other waits on a file lock and
