@@ -7,18 +7,27 @@ and |d(s)x| -> inf as s -> +inf). The paper uses Gd = I_n + mu G0 (eq:Gh_def).
 Three ways of evaluating d(s), chosen once per generator:
 
 - ``"diagonal"``: Gd is diagonal; d(s) = diag(exp(s g_ii)) is exact up to the rounding of exp.
-- ``"eigen"``: Gd = V L V^{-1} with a well-conditioned eigenvector matrix V; then
-  d(s) x = V diag(exp(s l)) V^{-1} x costs O(n^2) per vector and no matrix exponential. The
-  eigenpairs are computed once at 32 digits (mpmath) and rounded, because the eigenvalue error of
-  LAPACK (a few u ||Gd|| kappa, u = 1.1e-16) is multiplied by s in d(s). What remains is the
-  mixing error of V and V^{-1}, about cond(V) * u relative, so the method is used only when
-  cond_2(V) <= ``EIGEN_COND_MAX`` = 1e3 (LAPACK's unit-column V, within sqrt(n) of the optimal
-  column scaling): the error (~2e-13) then stays below the package's 1e-12 target for the
-  homogeneous norm with a factor 5 margin.
-- ``"expm"``: anything else (Jordan blocks, nearly defective or strongly non-normal Gd):
-  a fixed, correctly rounded step matrix raised to the needed power times scipy.linalg.expm of a
-  short remainder on a stacked (N, n, n) batch (see ``EXPM_RENORMALIZE``). Cost O(|s| ||Gd||)
-  mat-vecs: this is the exact fallback, not the fast path.
+- ``"eigen"``: a real modal form Gd = V L V^{-1} (:class:`ModalForm`): V real, L block diagonal with
+  a 1x1 block l per real eigenvalue and a 2x2 block [[a, b], [-b, a]] per conjugate pair a +- i b
+  (columns Re v, Im v of an eigenvector v of a + i b). Then d(s) x = V exp(s L) V^{-1} x costs
+  O(n^2) per vector and no matrix exponential. The form is computed once at 32 digits (mpmath) and
+  rounded, because the eigenvalue error of LAPACK (a few u ||Gd|| kappa, u = 1.1e-16) is
+  multiplied by s in d(s). Repeated eigenvalues, the normal case of Gd = I + mu G0 for a MIMO
+  system whose chains have equal lengths, leave the basis of their eigenspace free: each group of
+  eigenvalues within ``CLUSTER_RTOL`` of each other whose k smallest singular values of
+  Gd - lambda I vanish (below ``NULL_FACTOR`` n eps ||Gd||_2: semisimple) gets an orthonormal
+  basis of that null space from a 32-digit SVD; any other group keeps one eigenvector per
+  eigenvalue. The form then checks itself: ||V V^{-1} - I||_2 and ||V L V^{-1} - Gd||_2 / ||Gd||_2
+  must be at most ``MODAL_CHECK_FACTOR`` n eps cond_2(V) (the rounding of V, of V^{-1} and of the
+  products, with room), and cond_2(V) at most ``EIGEN_COND_MAX`` = 1e3, so that the mixing error
+  of V and V^{-1} (about cond(V) u relative) stays below the package's 1e-12 target for the
+  homogeneous norm. A form that fails any of these is not used.
+- ``"expm"``: anything else (Jordan blocks, clusters with nearly parallel eigenvectors, strongly
+  non-normal Gd): a fixed, correctly rounded step matrix raised to the needed power times
+  scipy.linalg.expm of a short remainder on a stacked (N, n, n) batch (see ``EXPM_RENORMALIZE``).
+  Cost O(|s| ||Gd||) mat-vecs: this is the exact fallback, not the fast path. Its step matrices
+  are checked too (exp(h S) exp(-h S) = I within the same kind of bound); a failure raises
+  :class:`~paper_repro.errors.DilationError`, so d(s) is never evaluated by an unchecked path.
 
 Every method can return d(s)x in log-scaled form, d(s)x = exp(log_scale) * direction with
 max|direction_i| = 1 (``log_apply``), so that |s| in the hundreds or thousands neither overflows nor
@@ -28,6 +37,7 @@ applies d(s) in short steps and renormalizes after each step.
 
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import dataclass
 
@@ -36,23 +46,50 @@ import numpy as np
 import scipy.linalg
 
 from paper_repro import validation
-from paper_repro.errors import ModelError
+from paper_repro.errors import DilationError, ModelError
 
 __all__ = [
+    "CLUSTER_RTOL",
     "EIGEN_COND_MAX",
     "EXPM_RENORMALIZE",
     "METHODS",
+    "MODAL_CHECK_FACTOR",
+    "NULL_FACTOR",
     "Dilation",
+    "ModalForm",
     "PreparedVectors",
     "ScaledVectors",
     "is_anti_hurwitz",
+    "modal_form",
     "real_square_matrix",
 ]
 
 METHODS = ("diagonal", "eigen", "expm")
 
-# Largest cond_2(V) of the eigenvector matrix for which the eigendecomposition is used (see above).
+#: Coordinate kinds of a :class:`ModalForm` (``kinds``): a real eigenvalue, the first / second
+#: coordinate (Re v, Im v) of a conjugate pair. The same values as ``paper_repro.kernels``.
+REAL, PAIR_FIRST, PAIR_SECOND = 0.0, 1.0, 2.0
+
+#: Largest cond_2(V) of the modal basis for which the modal form is used (see above).
 EIGEN_COND_MAX = 1e3
+
+#: The modal form's self-check: ||V V^{-1} - I||_2 and ||V L V^{-1} - Gd||_2 / ||Gd||_2 must be at
+#: most this times n eps cond_2(V). Rounding V and V^{-1} (each correct to u per entry) and forming
+#: the products in float64 gives at most about (2 sqrt(n) + n) eps cond_2(V) / 2, and a semisimple
+#: group's basis adds its null-space residual (<= NULL_FACTOR n eps ||Gd||, times cond_2(V)): 32
+#: covers both with a factor ~2 of room. A wrong basis (the real parts of a complex one) gives O(1).
+MODAL_CHECK_FACTOR = 32.0
+
+#: Eigenvalues closer than this times max(1, |lambda|) form one group, whose basis is chosen together.
+CLUSTER_RTOL = 1e-8
+
+#: A group of k eigenvalues near lambda is one semisimple eigenspace when the k smallest singular
+#: values of Gd - lambda I (32-digit SVD) are below this times n eps ||Gd||_2: the float64 Gd's own
+#: rounding splits an exactly repeated eigenvalue by about that much, and replacing the split values
+#: by their mean is then an error of the size of Gd's rounding.
+NULL_FACTOR = 16.0
+
+_EPS = float(np.finfo(float).eps)
 
 # The expm method writes d(s) = e^{cs} exp(s S), S = Gd - c I with c the mean real part of the
 # spectrum, and exp(s S) = exp(r S) E^K with a fixed step h = 1 / ||S||_2, E = exp(+-h S) computed
@@ -107,21 +144,21 @@ class ScaledVectors:
 class PreparedVectors:
     """Vectors x_k (N, n) readied for repeated ``Dilation.propagate`` with different s.
 
-    For the modal methods, ``log_modulus`` = ln|z| and ``phase`` = z/|z| of the modal coordinates
-    z = V^{-1} x (phase real +-1 when the spectrum is real); both are None for the expm method.
+    For the modal methods, the modal coordinates z = V^{-1} x as ``log_modulus`` (ln|z_i|, or for a
+    pair ln of the pair's Euclidean length, on both of its coordinates) and ``direction`` (z divided
+    by that length; 0 where it is 0); both are None for the expm method.
     """
 
     x: np.ndarray
     log_modulus: np.ndarray | None
-    phase: np.ndarray | None
+    direction: np.ndarray | None
 
     def subset(self, index) -> PreparedVectors:
         """The prepared vectors at the rows ``index`` (an index array or boolean mask)."""
         if self.log_modulus is None:
-            return PreparedVectors(x=self.x[index], log_modulus=None, phase=None)
-        return PreparedVectors(
-            x=self.x[index], log_modulus=self.log_modulus[index], phase=self.phase[index]
-        )
+            return PreparedVectors(x=self.x[index], log_modulus=None, direction=None)
+        return PreparedVectors(x=self.x[index], log_modulus=self.log_modulus[index],
+                               direction=self.direction[index])
 
 
 def _normalize_rows(y: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -134,40 +171,199 @@ def _normalize_rows(y: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     return log_peak, y / safe[:, None]
 
 
-def _refined_eigenpairs(G: np.ndarray, *, real_spectrum: bool):
-    """(l, V, V^{-1}) of G computed at 32 digits by mpmath and rounded to double.
+@dataclass(frozen=True, eq=False)
+class ModalForm:
+    """A real modal form Gd = V L V^{-1} and its self-check (module docstring, method "eigen").
 
-    LAPACK's eigenvalues carry errors of a few u ||G|| kappa; since d(-s) multiplies them by s,
-    ln ||x||_d would be off by |s| * 4e-15 ~ 1e-12 at |x| ~ 1e+-300. Correctly rounded eigenpairs
-    leave only the rounding of l (relative u/2). Each column of V is scaled to unit 2-norm with
-    its largest entry real and positive, so eigenvectors of real eigenvalues are real; the
-    scaling of the columns cancels in V diag(e^{sl}) V^{-1}. Computed once per generator.
+    V, Vinv: (n, n) float, V^{-1} computed at 32 digits from the float V and rounded. rates (n,):
+    the real part of the eigenvalue on each coordinate (a of a pair on both of its coordinates).
+    frequencies (n,): b > 0 on the first coordinate of a pair a +- i b, 0 elsewhere. kinds (n,):
+    REAL, PAIR_FIRST, PAIR_SECOND. cond: cond_2(V). inverse_residual: ||V V^{-1} - I||_2.
+    similarity_residual: ||V L V^{-1} - Gd||_2 / ||Gd||_2. bound: MODAL_CHECK_FACTOR n eps cond.
     """
-    with mpmath.workdps(32):
-        values, vectors = mpmath.eig(mpmath.matrix(G.tolist()))
+
+    V: np.ndarray
+    Vinv: np.ndarray
+    rates: np.ndarray
+    frequencies: np.ndarray
+    kinds: np.ndarray
+    cond: float
+    inverse_residual: float
+    similarity_residual: float
+    bound: float
+
+    @property
+    def L(self) -> np.ndarray:
+        """The block-diagonal L (n, n): l on the diagonal, [[a, b], [-b, a]] for each pair."""
+        L = np.diag(self.rates)
+        first = np.flatnonzero(self.kinds == PAIR_FIRST)
+        L[first, first + 1] = self.frequencies[first]
+        L[first + 1, first] = -self.frequencies[first]
+        return L
+
+    @property
+    def failure(self) -> str | None:
+        """Why the form may not be used (None when every check of the module docstring passes)."""
+        if not self.cond <= EIGEN_COND_MAX:
+            return f"cond_2(V) = {self.cond:.3g} > {EIGEN_COND_MAX:g}"
+        for name, value in (("||V V^-1 - I||_2", self.inverse_residual),
+                            ("||V L V^-1 - Gd||_2 / ||Gd||_2", self.similarity_residual)):
+            if not value <= self.bound:
+                return f"{name} = {value:.3g} > {self.bound:.3g} ({MODAL_CHECK_FACTOR:g} n eps cond_2(V))"
+        return None
+
+    def exp_blocks(self, s: np.ndarray) -> np.ndarray:
+        """exp(s_k L), (N, n, n), for s (N,): e^{s l} and e^{s a} [[cos sb, sin sb], [-sin sb, cos sb]]."""
+        N, n = s.size, self.rates.size
+        with np.errstate(over="ignore"):
+            weights = np.exp(s[:, None] * self.rates)
+        E = np.zeros((N, n, n))
+        E[:, np.arange(n), np.arange(n)] = weights
+        first = np.flatnonzero(self.kinds == PAIR_FIRST)
+        if first.size:
+            angle = s[:, None] * self.frequencies[first]
+            c, sn, g = np.cos(angle), np.sin(angle), weights[:, first]
+            E[:, first, first], E[:, first, first + 1] = g * c, g * sn
+            E[:, first + 1, first], E[:, first + 1, first + 1] = -g * sn, g * c
+        return E
+
+
+def modal_form(Gd) -> tuple[ModalForm | None, str | None]:
+    """The real modal form of Gd (module docstring) and why it may not be used (None if it may).
+
+    (None, reason) when no real block-diagonal basis could be formed at all (e.g. a complex
+    eigenvalue without its conjugate); (form, reason) when the form fails its self-check; computed
+    once per generator (cached: 32-digit eigen-decompositions cost seconds at n = 30).
+    """
+    G = real_square_matrix(Gd, name="Gd")
+    if not np.any(G - np.diag(np.diag(G))):
         n = G.shape[0]
-        for j in range(n):
-            column = [vectors[i, j] for i in range(n)]
-            lead = max(column, key=abs)
-            scale = (lead / abs(lead)) * mpmath.norm(mpmath.matrix(column))
-            for i in range(n):
-                vectors[i, j] /= scale
-        inverse = mpmath.inverse(vectors)
-        lam = np.array([complex(v) for v in values])
-        V = np.array([[complex(vectors[i, j]) for j in range(n)] for i in range(n)])
-        Vinv = np.array([[complex(inverse[i, j]) for j in range(n)] for i in range(n)])
-    if real_spectrum:
-        return lam.real, V.real, Vinv.real
-    return lam, V, Vinv
+        rates = np.diag(G).copy()
+        form = ModalForm(V=np.eye(n), Vinv=np.eye(n), rates=rates, frequencies=np.zeros(n),
+                         kinds=np.full(n, REAL), cond=1.0, inverse_residual=0.0, similarity_residual=0.0,
+                         bound=MODAL_CHECK_FACTOR * n * _EPS)
+        return form, None
+    return _cached_modal_form(np.ascontiguousarray(G).tobytes(), G.shape[0])
 
 
-def _step_matrices(S: np.ndarray, h: float) -> tuple[np.ndarray, np.ndarray]:
-    """exp(h S) and exp(-h S) at 32 digits (mpmath), rounded to double entrywise."""
+@functools.lru_cache(maxsize=64)
+def _cached_modal_form(key: bytes, n: int) -> tuple[ModalForm | None, str | None]:
+    G = np.frombuffer(key).reshape(n, n)
+    try:
+        columns, rates, frequencies, kinds = _modal_columns(G)
+    except _NoRealForm as exc:
+        return None, str(exc)
+    V = np.array(columns, dtype=float).T
+    cond = float(np.linalg.cond(V))
+    if not cond <= EIGEN_COND_MAX:  # (nearly) parallel eigenvectors: a defective or nearly defective Gd
+        return None, f"cond_2(V) = {cond:.3g} > {EIGEN_COND_MAX:g}"
+    with mpmath.workdps(32):
+        Vinv = np.array(mpmath.inverse(mpmath.matrix(V.tolist())).tolist(), dtype=float)
+    form = ModalForm(V=V, Vinv=Vinv, rates=np.array(rates), frequencies=np.array(frequencies),
+                     kinds=np.array(kinds), cond=cond, inverse_residual=0.0, similarity_residual=0.0, bound=0.0)
+    eye = np.eye(n)
+    norm_G = max(float(np.linalg.norm(G, 2)), np.finfo(float).tiny)
+    checked = ModalForm(
+        **{**form.__dict__, "inverse_residual": float(np.linalg.norm(V @ Vinv - eye, 2)),
+           "similarity_residual": float(np.linalg.norm(V @ form.L @ Vinv - G, 2)) / norm_G,
+           "bound": MODAL_CHECK_FACTOR * n * _EPS * form.cond})
+    for arr in (checked.V, checked.Vinv, checked.rates, checked.frequencies, checked.kinds):
+        arr.setflags(write=False)
+    return checked, checked.failure
+
+
+class _NoRealForm(Exception):
+    """No real block-diagonal basis could be formed (the message says why)."""
+
+
+def _modal_columns(G: np.ndarray) -> tuple[list, list, list, list]:
+    """The columns of V and per coordinate the rate, frequency and kind (module docstring), from a
+    32-digit eigen-decomposition, with one orthonormal basis per semisimple group of eigenvalues."""
+    n = G.shape[0]
+    null_tol = NULL_FACTOR * n * _EPS * float(np.linalg.norm(G, 2))
+    columns, rates, frequencies, kinds = [], [], [], []
+    with mpmath.workdps(32):
+        Gm = mpmath.matrix(G.tolist())
+        values, vectors = mpmath.eig(Gm)
+        lam = [complex(v) for v in values]
+        real = [abs(z.imag) <= null_tol for z in lam]
+        upper = [i for i in range(n) if not real[i] and lam[i].imag > 0]
+        if 2 * len(upper) != n - sum(real):
+            raise _NoRealForm("a complex eigenvalue of Gd has no conjugate partner")
+        groups = _groups([i for i in range(n) if real[i]], lam) + _groups(upper, lam)
+        for group in groups:
+            is_real = real[group[0]]
+            for value, vector in _group_basis(Gm, values, vectors, group, is_real=is_real, null_tol=null_tol):
+                if is_real:
+                    columns.append([float(mpmath.re(v)) for v in vector])
+                    rates.append(float(mpmath.re(value)))
+                    frequencies.append(0.0)
+                    kinds.append(REAL)
+                else:
+                    columns += [[float(mpmath.re(v)) for v in vector], [float(mpmath.im(v)) for v in vector]]
+                    rates += [float(mpmath.re(value))] * 2
+                    frequencies += [float(mpmath.im(value)), 0.0]
+                    kinds += [PAIR_FIRST, PAIR_SECOND]
+    return columns, rates, frequencies, kinds
+
+
+def _groups(indices: list[int], lam: list[complex]) -> list[list[int]]:
+    """Indices grouped by |lambda_i - lambda_j| <= CLUSTER_RTOL max(1, |lambda|) (transitively)."""
+    groups: list[list[int]] = []
+    for i in sorted(indices, key=lambda k: (lam[k].real, lam[k].imag)):
+        near = [g for g in groups if any(abs(lam[i] - lam[j]) <= CLUSTER_RTOL * max(1.0, abs(lam[i])) for j in g)]
+        merged = [i] + [j for g in near for j in g]
+        groups = [g for g in groups if g not in near] + [merged]
+    return groups
+
+
+def _group_basis(Gm, values, vectors, group: list[int], *, is_real: bool, null_tol: float):
+    """[(eigenvalue, eigenvector)] of one group (mpmath): for a semisimple group an orthonormal
+    basis of the null space of Gd - (mean eigenvalue) I, each with the mean; otherwise the
+    eigenvectors mpmath found, each with its own eigenvalue. Vectors of real eigenvalues are made
+    real (phase of the largest entry removed); a complex one is rotated so that Re v _|_ Im v."""
+    n, k = Gm.rows, len(group)
+    if k > 1:
+        centre = sum(values[i] for i in group) / k
+        if is_real:
+            centre = mpmath.re(centre)
+        shifted = Gm - centre * mpmath.eye(n)
+        _, S, W = mpmath.svd_r(shifted) if is_real else mpmath.svd_c(shifted)
+        if S[n - k] <= null_tol:
+            rows = range(n - k, n)
+            basis = [[W[r, j] if is_real else mpmath.conj(W[r, j]) for j in range(n)] for r in rows]
+            return [(centre, _oriented(v, is_real=is_real)) for v in basis]
+    return [(values[i], _oriented([vectors[r, i] for r in range(n)], is_real=is_real)) for i in group]
+
+
+def _oriented(v: list, *, is_real: bool) -> list:
+    """v scaled to unit 2-norm: real for a real eigenvalue (largest entry real positive); for a
+    complex one, the phase that makes v^T v real, i.e. Re v orthogonal to Im v."""
+    norm = mpmath.sqrt(sum(abs(c) ** 2 for c in v))
+    if is_real:
+        lead = max(v, key=abs)
+        phase = lead / abs(lead)
+    else:
+        square = sum(c * c for c in v)
+        phase = mpmath.exp(0.5j * mpmath.arg(square)) if abs(square) > 0 else mpmath.mpf(1)
+    return [c / (phase * norm) for c in v]
+
+
+def _checked_step_matrices(S: np.ndarray, h: float) -> tuple[np.ndarray, np.ndarray]:
+    """exp(h S) and exp(-h S) at 32 digits (mpmath), rounded to double entrywise, checked:
+    ||E+ E- - I||_2 <= MODAL_CHECK_FACTOR n eps ||E+||_2 ||E-||_2 (the rounding of both and of
+    the product), else DilationError: the expm path would not be trusted either."""
     with mpmath.workdps(32):
         Sm = mpmath.matrix(S.tolist())
-        plus = mpmath.expm(mpmath.mpf(h) * Sm)
-        minus = mpmath.expm(-mpmath.mpf(h) * Sm)
-        return np.array(plus.tolist(), dtype=float), np.array(minus.tolist(), dtype=float)
+        plus = np.array(mpmath.expm(mpmath.mpf(h) * Sm).tolist(), dtype=float)
+        minus = np.array(mpmath.expm(-mpmath.mpf(h) * Sm).tolist(), dtype=float)
+    n = S.shape[0]
+    residual = float(np.linalg.norm(plus @ minus - np.eye(n), 2))
+    bound = MODAL_CHECK_FACTOR * n * _EPS * float(np.linalg.norm(plus, 2) * np.linalg.norm(minus, 2))
+    if not residual <= bound:
+        raise DilationError(f"no trusted evaluation of d(s) = exp(s Gd): the expm path's step matrices give "
+                            f"||exp(hS) exp(-hS) - I||_2 = {residual:.3g} > {bound:.3g}")
+    return plus, minus
 
 
 class Dilation:
@@ -177,68 +373,54 @@ class Dilation:
     ----------
     Gd : (n, n) real finite array, anti-Hurwitz.
     method : "diagonal", "eigen", "expm" or None (default: "diagonal" if Gd is exactly diagonal,
-        else "eigen" if cond_2(V) <= EIGEN_COND_MAX, else "expm"). Forcing "diagonal" on a
-        non-diagonal Gd, or "eigen" on a Gd whose eigenvector matrix is ill conditioned, raises
-        ModelError.
+        else "eigen" if its modal form passes its self-check, else "expm"; module docstring).
+        Forcing "diagonal" on a non-diagonal Gd, or "eigen" on a Gd whose modal form fails its
+        self-check, raises ModelError.
 
-    Raises ModelError when Gd is not a real finite square matrix or is not anti-Hurwitz.
+    Raises ModelError when Gd is not a real finite square matrix or is not anti-Hurwitz, and
+    DilationError when the expm path's step matrices fail their check (no trusted path).
     """
 
-    __slots__ = (
-        "_Gd", "_method", "_eigenvalues", "_V", "_Vinv", "_cond_V",
-        "_shift", "_S", "_h", "_E_plus", "_E_minus",
-    )
+    __slots__ = ("_Gd", "_method", "_eigenvalues", "_form", "_fallback_reason", "_shift", "_S", "_h", "_E_plus",
+                 "_E_minus")
 
     def __init__(self, Gd, *, method: str | None = None):
         G = real_square_matrix(Gd, name="Gd")
         if method is not None and method not in METHODS:
             raise ModelError(f"method must be one of {METHODS} or None, got {method!r}")
-        eigenvalues, V = np.linalg.eig(G)
+        eigenvalues = np.linalg.eigvals(G)
         if not np.min(eigenvalues.real) > 0.0:
             raise ModelError(
                 "Gd is not anti-Hurwitz (smallest real part of its eigenvalues = "
                 f"{np.min(eigenvalues.real):.6g}), so exp(s Gd) is not a dilation"
             )
         is_diagonal = not np.any(G - np.diag(np.diag(G)))
-        cond_V = float(np.linalg.cond(V))
-        if method is None:
-            method = "diagonal" if is_diagonal else ("eigen" if cond_V <= EIGEN_COND_MAX else "expm")
         if method == "diagonal" and not is_diagonal:
             raise ModelError("method='diagonal' requires a diagonal Gd")
-        if method == "eigen" and not cond_V <= EIGEN_COND_MAX:
-            raise ModelError(
-                f"method='eigen' needs cond(V) <= {EIGEN_COND_MAX:g} for the eigenvector matrix V "
-                f"of Gd, got {cond_V:.3g} (Gd is defective or nearly so); use method='expm'"
-            )
-        real_spectrum = not np.any(eigenvalues.imag)
-        Vinv = None
-        if method == "diagonal":
-            eigenvalues, V, Vinv, cond_V = np.diag(G).copy(), np.eye(G.shape[0]), np.eye(G.shape[0]), 1.0
-        elif method == "eigen":
-            refined = _refined_eigenpairs(G, real_spectrum=real_spectrum)
-            cond_refined = float(np.linalg.cond(refined[1]))
-            # A repeated eigenvalue leaves the basis of its eigenspace free: keep LAPACK's if
-            # mpmath happened to pick a worse one.
-            if cond_refined <= max(cond_V, 1.0) * 10.0:
-                (eigenvalues, V, Vinv), cond_V = refined, cond_refined
-            else:
-                Vinv = np.linalg.inv(V)
-        if real_spectrum:
-            eigenvalues = eigenvalues.real
+        form, failure = (None, "method='expm' was asked for") if method == "expm" else modal_form(G)
+        if method is None:
+            method = "diagonal" if is_diagonal else ("eigen" if failure is None else "expm")
+        if method == "eigen" and failure is not None:
+            raise ModelError(f"method='eigen' needs a modal form of Gd that passes its self-check: {failure} "
+                             "(Gd is defective or nearly so); use method='expm'")
         self._Gd = G
         self._method = method
-        self._eigenvalues = eigenvalues
-        self._V = V if method != "expm" else None
-        self._Vinv = Vinv
-        self._cond_V = cond_V
+        self._form = form if method != "expm" else None
+        self._fallback_reason = failure if method == "expm" else None
+        if self._form is not None:
+            f = self._form
+            eigenvalues = f.rates + 1j * np.where(f.kinds == PAIR_FIRST, f.frequencies, 0.0)
+            second = np.flatnonzero(f.kinds == PAIR_SECOND)
+            eigenvalues[second] = np.conj(eigenvalues[second - 1])
+        self._eigenvalues = eigenvalues.real.copy() if not np.any(eigenvalues.imag) else eigenvalues
         self._shift = float(np.mean(eigenvalues.real))
         self._S = G - self._shift * np.eye(G.shape[0])
         norm_S = float(np.linalg.norm(self._S, 2))
         self._h = 1.0 / norm_S if norm_S > 0.0 else 1.0
         self._E_plus = self._E_minus = None
         if method == "expm":
-            self._E_plus, self._E_minus = _step_matrices(self._S, self._h)
-        for arr in (self._Gd, self._eigenvalues, self._V, self._Vinv, self._S, self._E_plus, self._E_minus):
+            self._E_plus, self._E_minus = _checked_step_matrices(self._S, self._h)
+        for arr in (self._Gd, self._eigenvalues, self._S, self._E_plus, self._E_minus):
             if arr is not None:
                 arr.setflags(write=False)
 
@@ -258,30 +440,33 @@ class Dilation:
 
     @property
     def eigenvalues(self) -> np.ndarray:
-        """Eigenvalues of Gd, (n,); real dtype when the spectrum is real."""
+        """Eigenvalues of Gd, (n,) (the modal form's, correctly rounded; LAPACK's for "expm"); real
+        dtype when the spectrum is real."""
         return self._eigenvalues
 
     @property
-    def eigenvectors(self) -> np.ndarray | None:
-        """V with Gd = V diag(eigenvalues) V^{-1} (modal methods), or None for "expm"."""
-        return self._V
+    def modal_form(self) -> ModalForm | None:
+        """The checked real modal form the "diagonal" and "eigen" methods use, None for "expm"."""
+        return self._form
 
     @property
-    def eigenvectors_inverse(self) -> np.ndarray | None:
-        """V^{-1} (modal methods), or None for "expm"."""
-        return self._Vinv
+    def fallback_reason(self) -> str | None:
+        """Why the modal form is not used ("expm" method), None otherwise."""
+        return self._fallback_reason
 
     @property
     def cond_V(self) -> float:
-        """cond_2 of the (unit-column) eigenvector matrix returned by numpy; inf if singular."""
-        return self._cond_V
+        """cond_2 of the modal basis V (1 for a diagonal Gd), or of the rejected one for "expm"
+        (inf when none was formed or it was beyond EIGEN_COND_MAX)."""
+        form = self._form if self._form is not None else modal_form(self._Gd)[0]
+        return math.inf if form is None else form.cond
 
     @property
     def is_real_spectrum(self) -> bool:
         return not np.iscomplexobj(self._eigenvalues)
 
     def __repr__(self) -> str:
-        return f"Dilation(n={self.n}, method={self._method!r}, cond_V={self._cond_V:.3g})"
+        return f"Dilation(n={self.n}, method={self._method!r})"
 
     # ------------------------------------------------------------------ evaluation
     def matrix(self, s):
@@ -299,11 +484,9 @@ class Dilation:
             cols = self._propagate_expm(np.repeat(s_vec, n), basis).value()
             D = cols.reshape(N, n, n).transpose(0, 2, 1)
         else:
-            with np.errstate(over="ignore"):
-                weights = np.exp(s_vec[:, None] * self._eigenvalues)
-            D = (self._V * weights[:, None, :]) @ self._Vinv
-            if np.iscomplexobj(D):
-                D = D.real
+            f = self._form
+            with np.errstate(over="ignore", invalid="ignore"):
+                D = f.V @ f.exp_blocks(s_vec) @ f.Vinv
         return D[0] if s_arr.ndim == 0 else D
 
     def apply(self, s, x):
@@ -324,38 +507,42 @@ class Dilation:
         """Precompute what ``propagate`` needs from x (N, n), finite: modal coordinates or nothing."""
         X = np.asarray(x, dtype=float)
         if self._method == "expm":
-            return PreparedVectors(x=X, log_modulus=None, phase=None)
-        z = X @ self._Vinv.T
+            return PreparedVectors(x=X, log_modulus=None, direction=None)
+        f = self._form
+        z = X @ f.Vinv.T
         modulus = np.abs(z)
+        first = np.flatnonzero(f.kinds == PAIR_FIRST)
+        modulus[:, first] = modulus[:, first + 1] = np.hypot(z[:, first], z[:, first + 1])
         with np.errstate(divide="ignore"):
             log_modulus = np.log(modulus)
-        phase = np.where(modulus > 0.0, z / np.where(modulus > 0.0, modulus, 1.0), 0.0)
-        return PreparedVectors(x=X, log_modulus=log_modulus, phase=phase)
+        direction = np.where(modulus > 0.0, z / np.where(modulus > 0.0, modulus, 1.0), 0.0)
+        return PreparedVectors(x=X, log_modulus=log_modulus, direction=direction)
 
     def propagate(self, s, prepared: PreparedVectors) -> ScaledVectors:
         """d(s_k) x_k for prepared vectors x (N, n) and s of shape (N,) (or a scalar).
 
-        Modal methods: with z = V^{-1} x, ln|w_i| = ln|z_i| + s Re(l_i) is shifted by its maximum M
-        before exponentiating, so that d(s)x = e^M V w~ with max|w~_i| = 1: no overflow, and
-        |V w~| >= sigma_min(V), so no underflow either. Cost O(n^2) per vector.
+        Modal methods: with z = V^{-1} x, the block magnitudes ln|w_i| = ln|z_i| + s l_i are shifted
+        by their maximum M before exponentiating and each pair is rotated by exp(s [[0, b], [-b, 0]]),
+        so that d(s)x = e^M V w~ with max|w~_i| = 1: no overflow, and |V w~| >= sigma_min(V), so no
+        underflow either. Cost O(n^2) per vector.
         Expm method: K steps of d(s/K) (stacked scipy.linalg.expm), renormalizing after each.
         """
         s_vec = np.broadcast_to(np.asarray(s, dtype=float), prepared.x.shape[:1])
         if self._method == "expm":
             return self._propagate_expm(s_vec, prepared.x)
-        lam = self._eigenvalues
-        log_w = prepared.log_modulus + s_vec[:, None] * lam.real
+        f = self._form
+        log_w = prepared.log_modulus + s_vec[:, None] * f.rates
         peak = np.max(log_w, axis=1)
         nonzero = np.isfinite(peak)
         peak = np.where(nonzero, peak, 0.0)
-        w = np.exp(log_w - peak[:, None]) * prepared.phase
-        if np.iscomplexobj(lam):
-            w = w * np.exp(1j * s_vec[:, None] * lam.imag)
-        y = w @ self._V.T
-        if np.iscomplexobj(y):
-            # Conjugate eigenpairs carry conjugate coordinates: the imaginary part is rounding.
-            y = y.real
-        log_peak, direction = _normalize_rows(y)
+        w = np.exp(log_w - peak[:, None]) * prepared.direction
+        first = np.flatnonzero(f.kinds == PAIR_FIRST)
+        if first.size:
+            angle = s_vec[:, None] * f.frequencies[first]
+            c, sn = np.cos(angle), np.sin(angle)
+            a, b = w[:, first], w[:, first + 1]
+            w[:, first], w[:, first + 1] = c * a + sn * b, c * b - sn * a
+        log_peak, direction = _normalize_rows(w @ f.V.T)
         return ScaledVectors(log_scale=np.where(nonzero, peak + log_peak, -np.inf), direction=direction)
 
     def _propagate_expm(self, s_vec: np.ndarray, X: np.ndarray) -> ScaledVectors:

@@ -9,6 +9,8 @@
 - ``IncompleteRunError``: a run that did not complete (non-finite state, a cap reached before
   t_final without settling) (exit 4); what was computed is still written.
 - ``SolverError``: a numerical solver failed or returned a result that did not verify (exit 1).
+- ``DilationError`` (a ``SolverError``): no evaluation of d(s) = exp(s Gd) passed its self-check
+  (paper_repro.dilation), so neither the norm nor the law can be trusted (exit 1).
 - ``AuditError``: the audit's own machinery failed: a proof script or the paper's source missing
   from the installed package, a claim returning no valid verdict (exit 1).
 """
@@ -65,6 +67,10 @@ class SolverError(PaperReproError):
     """A numerical solver failed, or its answer did not pass verification."""
 
     exit_code = 1
+
+
+class DilationError(SolverError):
+    """No path of paper_repro.dilation evaluates d(s) = exp(s Gd) within its checked bound."""
 
 
 class AuditError(PaperReproError):

@@ -314,45 +314,12 @@ def _check_converged(evaluations: np.ndarray) -> None:
 
 
 def _modal_data(norm: HomogeneousNorm) -> kernels.ModalData:
-    """The kernel's arrays (``kernels.ModalData``) from the refined eigenpairs of ``Dilation``.
-
-    A conjugate pair a +- i b (b > 0, eigenvector v of a + i b) becomes the real columns (Re v, Im v).
-    A real eigenvalue of a spectrum that also has pairs may come with complex eigenvectors (any
-    complex basis of its eigenspace, e.g. for a double eigenvalue split by rounding into a pair with
-    imaginary parts ~1e-16): its real eigenspace is spanned by the real and imaginary parts of those
-    columns (orthonormal basis from an SVD). The coordinates are then V^{-1} of the real columns; for a
-    real spectrum they are the refined V^{-1} of ``Dilation``.
-    """
-    dil = norm.dilation
-    lam, V = np.asarray(dil.eigenvalues), dil.eigenvectors
-    n = norm.n
-    if not np.iscomplexobj(lam):
-        blocks = np.zeros((4, n))
-        blocks[0] = lam
-        return _finish_modal(norm, V, dil.eigenvectors_inverse, np.diag(lam), blocks)
-    real = np.abs(lam.imag) <= 1e-14 * np.abs(lam)  # real eigenvalues (imaginary part: rounding)
-    cols, kinds, L = [], [], np.zeros((n, n))
-    for i in np.flatnonzero(~real & (lam.imag > 0.0)):
-        a, b = lam[i].real, lam[i].imag
-        L[len(cols):len(cols) + 2, len(cols):len(cols) + 2] = [[a, b], [-b, a]]
-        cols += [V[:, i].real, V[:, i].imag]
-        kinds += [(a, b, kernels.PAIR_FIRST), (a, 0.0, kernels.PAIR_SECOND)]
-    remaining = list(np.flatnonzero(real))
-    while remaining:  # one real eigenspace at a time (equal eigenvalues up to rounding)
-        value = lam[remaining[0]].real
-        group = [i for i in remaining if abs(lam[i].real - value) <= 1e-12 * abs(value)]
-        remaining = [i for i in remaining if i not in group]
-        basis = np.linalg.svd(np.hstack([V[:, group].real, V[:, group].imag]), full_matrices=False)[0]
-        for j in range(len(group)):
-            L[len(cols), len(cols)] = value
-            cols.append(basis[:, j])
-            kinds.append((value, 0.0, kernels.REAL))
-    if len(cols) != n:
-        raise ModelError(f"the eigenpairs of Gd do not give {n} real modal columns (got {len(cols)})")
-    Vr = np.array(cols).T
-    blocks = np.zeros((4, n))
-    blocks[:3] = np.array(kinds).T
-    return _finish_modal(norm, Vr, np.linalg.inv(Vr), L, blocks)
+    """The kernel's arrays (``kernels.ModalData``) from the checked real modal form of ``Dilation``
+    (V, V^{-1}, the block-diagonal L with Gd V = V L, and per coordinate the rate, frequency, kind)."""
+    form = norm.dilation.modal_form
+    blocks = np.zeros((4, norm.n))
+    blocks[0], blocks[1], blocks[2] = form.rates, form.frequencies, form.kinds
+    return _finish_modal(norm, form.V, form.Vinv, form.L, blocks)
 
 
 def _finish_modal(norm: HomogeneousNorm, Vr: np.ndarray, Tr: np.ndarray, L: np.ndarray,
