@@ -23,10 +23,12 @@ Three ways of evaluating d(s), chosen once per generator:
   of V and V^{-1} (about cond(V) u relative) stays below the package's 1e-12 target for the
   homogeneous norm. A form that fails any of these is not used.
 - ``"expm"``: anything else (Jordan blocks, clusters with nearly parallel eigenvectors, strongly
-  non-normal Gd): a fixed, correctly rounded step matrix raised to the needed power times
-  scipy.linalg.expm of a short remainder on a stacked (N, n, n) batch (see ``EXPM_RENORMALIZE``).
-  Cost O(|s| ||Gd||) mat-vecs: this is the exact fallback, not the fast path. Its step matrices
-  are checked too (exp(h S) exp(-h S) = I within the same kind of bound); a failure raises
+  non-normal Gd): d(s) = e^{cs} exp(s S), S = Gd - c I, evaluated as the correctly rounded powers
+  exp(+-2^j h S) (``EXPM_POWERS`` of them, h = 1 / ||S||_2) that the binary digits of
+  K = floor(|s| / h) select, times the Taylor series of exp(r S) (|r| < h, ``EXPM_TAYLOR_DEGREE``)
+  applied to the vectors: O(log(|s| ||S||)) mat-vecs per vector and no matrix exponential at run
+  time. This is the exact fallback, not the fast path (numpy per call, not compiled). Its powers
+  are checked (exp(h S) exp(-h S) = I within the same kind of bound); a failure raises
   :class:`~paper_repro.errors.DilationError`, so d(s) is never evaluated by an unchecked path.
 
 Every method can return d(s)x in log-scaled form, d(s)x = exp(log_scale) * direction with
@@ -43,7 +45,6 @@ from dataclasses import dataclass
 
 import mpmath
 import numpy as np
-import scipy.linalg
 
 from paper_repro import validation
 from paper_repro.errors import DilationError, ModelError
@@ -51,7 +52,8 @@ from paper_repro.errors import DilationError, ModelError
 __all__ = [
     "CLUSTER_RTOL",
     "EIGEN_COND_MAX",
-    "EXPM_RENORMALIZE",
+    "EXPM_POWERS",
+    "EXPM_TAYLOR_DEGREE",
     "METHODS",
     "MODAL_CHECK_FACTOR",
     "NULL_FACTOR",
@@ -91,15 +93,19 @@ NULL_FACTOR = 16.0
 
 _EPS = float(np.finfo(float).eps)
 
-# The expm method writes d(s) = e^{cs} exp(s S), S = Gd - c I with c the mean real part of the
-# spectrum, and exp(s S) = exp(r S) E^K with a fixed step h = 1 / ||S||_2, E = exp(+-h S) computed
-# once at 32 digits and rounded, K = floor(|s| / h) and |r| < h. Why: scipy's expm loses accuracy
-# as the norm of its argument grows (measured on a 3x3 Jordan block: relative error 7e-13 at norm
-# 250), and steps of a per-point size carry its rounding bias K times (1e-11 at |s| = 800); a
-# correctly rounded E leaves u/2 per step, and the remainder exp(r S) has norm < 1, where scipy's
-# expm is accurate to a few u. Vectors are renormalized every EXPM_RENORMALIZE steps (growth
-# <= e^64 in between, far from overflow).
-EXPM_RENORMALIZE = 64
+# The expm method: d(s) = e^{cs} exp(s S), S = Gd - c I with c the mean real part of the spectrum,
+# and exp(s S) = E_K exp(r S) with K = floor(|s| / h), h = 1 / ||S||_2, |r| < h, E_K the product of
+# the powers exp(+-2^j h S) for the binary digits of K (the largest power repeated beyond them).
+# The powers are computed once at 32 digits (squaring exp(h S); mpmath's exponent range has no
+# overflow) and stored as a power of two times a rounded matrix of largest entry ~1: each product
+# then costs u/2 per factor, log2(K) factors, where K steps of exp(h S) cost K u/2 (1e-11 at
+# |s| = 800) and scipy's expm of s S loses accuracy as |s| ||S|| grows (7e-13 at norm 250 on a 3x3
+# Jordan block). EXPM_POWERS = 40 covers |s| < 2^40 h, far beyond ln ||x||_d of any double
+# (|ln ||x||_d| <= 710 / (the norm's smallest rate)); vectors are renormalized after every factor.
+# The Taylor series of exp(r S) with ||r S|| < 1 to degree EXPM_TAYLOR_DEGREE = 18 leaves
+# 1 / 19! = 8e-18 < u/10.
+EXPM_POWERS = 40
+EXPM_TAYLOR_DEGREE = 18
 
 
 def real_square_matrix(M, *, name: str) -> np.ndarray:
@@ -349,21 +355,31 @@ def _oriented(v: list, *, is_real: bool) -> list:
     return [c / (phase * norm) for c in v]
 
 
-def _checked_step_matrices(S: np.ndarray, h: float) -> tuple[np.ndarray, np.ndarray]:
-    """exp(h S) and exp(-h S) at 32 digits (mpmath), rounded to double entrywise, checked:
-    ||E+ E- - I||_2 <= MODAL_CHECK_FACTOR n eps ||E+||_2 ||E-||_2 (the rounding of both and of
-    the product), else DilationError: the expm path would not be trusted either."""
+def _checked_powers(S: np.ndarray, h: float) -> tuple[np.ndarray, np.ndarray]:
+    """The powers exp(+-2^j h S) = 2^{e[k, j]} M[k, j], j = 0, ..., EXPM_POWERS - 1 (k = 0: +, 1: -),
+    at 32 digits (mpmath: expm of +-h S, then squaring) with M rounded to double (largest entry in
+    [1, 2)): returns (M (2, EXPM_POWERS, n, n), e (2, EXPM_POWERS) floats). Checked: ||E+ E- - I||_2
+    <= MODAL_CHECK_FACTOR n eps ||E+||_2 ||E-||_2 for j = 0 (the rounding of both and of the
+    product), else DilationError: the expm path would not be trusted either."""
+    n = S.shape[0]
+    M = np.empty((2, EXPM_POWERS, n, n))
+    e = np.empty((2, EXPM_POWERS))
     with mpmath.workdps(32):
         Sm = mpmath.matrix(S.tolist())
-        plus = np.array(mpmath.expm(mpmath.mpf(h) * Sm).tolist(), dtype=float)
-        minus = np.array(mpmath.expm(-mpmath.mpf(h) * Sm).tolist(), dtype=float)
-    n = S.shape[0]
+        for k, sign in enumerate((1, -1)):
+            E = mpmath.expm(sign * mpmath.mpf(h) * Sm)
+            for j in range(EXPM_POWERS):
+                exponent = int(mpmath.floor(mpmath.log(max(abs(v) for v in E), 2)))
+                M[k, j] = np.array((E * mpmath.ldexp(1, -exponent)).tolist(), dtype=float)
+                e[k, j] = exponent
+                E = E * E
+    plus, minus = M[0, 0] * 2.0 ** e[0, 0], M[1, 0] * 2.0 ** e[1, 0]
     residual = float(np.linalg.norm(plus @ minus - np.eye(n), 2))
     bound = MODAL_CHECK_FACTOR * n * _EPS * float(np.linalg.norm(plus, 2) * np.linalg.norm(minus, 2))
     if not residual <= bound:
         raise DilationError(f"no trusted evaluation of d(s) = exp(s Gd): the expm path's step matrices give "
                             f"||exp(hS) exp(-hS) - I||_2 = {residual:.3g} > {bound:.3g}")
-    return plus, minus
+    return M, e
 
 
 class Dilation:
@@ -381,8 +397,7 @@ class Dilation:
     DilationError when the expm path's step matrices fail their check (no trusted path).
     """
 
-    __slots__ = ("_Gd", "_method", "_eigenvalues", "_form", "_fallback_reason", "_shift", "_S", "_h", "_E_plus",
-                 "_E_minus")
+    __slots__ = ("_Gd", "_method", "_eigenvalues", "_form", "_fallback_reason", "_shift", "_S", "_h", "_powers")
 
     def __init__(self, Gd, *, method: str | None = None):
         G = real_square_matrix(Gd, name="Gd")
@@ -417,10 +432,8 @@ class Dilation:
         self._S = G - self._shift * np.eye(G.shape[0])
         norm_S = float(np.linalg.norm(self._S, 2))
         self._h = 1.0 / norm_S if norm_S > 0.0 else 1.0
-        self._E_plus = self._E_minus = None
-        if method == "expm":
-            self._E_plus, self._E_minus = _checked_step_matrices(self._S, self._h)
-        for arr in (self._Gd, self._eigenvalues, self._S, self._E_plus, self._E_minus):
+        self._powers = _checked_powers(self._S, self._h) if method == "expm" else None
+        for arr in (self._Gd, self._eigenvalues, self._S, *(self._powers or ())):
             if arr is not None:
                 arr.setflags(write=False)
 
@@ -525,7 +538,7 @@ class Dilation:
         by their maximum M before exponentiating and each pair is rotated by exp(s [[0, b], [-b, 0]]),
         so that d(s)x = e^M V w~ with max|w~_i| = 1: no overflow, and |V w~| >= sigma_min(V), so no
         underflow either. Cost O(n^2) per vector.
-        Expm method: K steps of d(s/K) (stacked scipy.linalg.expm), renormalizing after each.
+        Expm method: the binary powers and the Taylor remainder (see EXPM_POWERS).
         """
         s_vec = np.broadcast_to(np.asarray(s, dtype=float), prepared.x.shape[:1])
         if self._method == "expm":
@@ -546,26 +559,29 @@ class Dilation:
         return ScaledVectors(log_scale=np.where(nonzero, peak + log_peak, -np.inf), direction=direction)
 
     def _propagate_expm(self, s_vec: np.ndarray, X: np.ndarray) -> ScaledVectors:
-        """d(s) x = e^{cs} E^K exp(r S) x, vectors renormalized as they go (see EXPM_RENORMALIZE)."""
-        steps = np.floor(np.abs(s_vec) / self._h)
+        """d(s) x = e^{cs} E_K exp(r S) x (see EXPM_POWERS), vectors renormalized after each factor."""
+        S = self._S
+        steps = np.floor(np.abs(s_vec) / self._h).astype(np.int64)
         remainder = s_vec - np.copysign(steps * self._h, s_vec)
-        log_scale, y = _normalize_rows(X)
-        R = scipy.linalg.expm(remainder[:, None, None] * self._S)
-        log_step, y = _normalize_rows(np.einsum("kij,kj->ki", R, y))
+        log_scale, y = _normalize_rows(np.asarray(X, dtype=float))
+        z = y.copy()  # Horner: z = y + (r/k) S z, k = degree, ..., 1
+        for k in range(EXPM_TAYLOR_DEGREE, 0, -1):
+            z = y + (remainder / k)[:, None] * (z @ S.T)
+        log_step, y = _normalize_rows(z)
         log_scale = log_scale + log_step + self._shift * s_vec
-        steps = steps.astype(np.int64)
-        for negative, E in ((False, self._E_plus), (True, self._E_minus)):
-            rows = np.flatnonzero(((s_vec < 0) == negative) & (steps > 0))
-            if rows.size == 0:
-                continue
-            k, yr, lr = steps[rows], y[rows], log_scale[rows]
-            for j in range(int(k.max())):
-                yr = np.where((k > j)[:, None], yr @ E.T, yr)
-                if (j + 1) % EXPM_RENORMALIZE == 0:
-                    log_step, yr = _normalize_rows(yr)
-                    lr = lr + log_step
-            log_step, y[rows] = _normalize_rows(yr)
-            log_scale[rows] = lr + log_step
+        M, e = self._powers
+        top = EXPM_POWERS - 1
+        for sign in (0, 1):
+            rows = np.flatnonzero(((s_vec < 0) == bool(sign)) & (steps > 0))
+            k = steps[rows]
+            bits = min(int(k.max(initial=0)).bit_length(), top)
+            factors = [(j, (k >> j) & 1 == 1) for j in range(bits)]
+            factors += [(top, (k >> top) > r) for r in range(int((k >> top).max(initial=0)))]
+            for j, selected in factors:
+                idx = rows[selected]
+                if idx.size:
+                    log_step, y[idx] = _normalize_rows(y[idx] @ M[sign, j].T)
+                    log_scale[idx] += log_step + e[sign, j] * math.log(2.0)
         return ScaledVectors(log_scale=log_scale, direction=y)
 
     def _broadcast(self, s, x) -> tuple[np.ndarray, np.ndarray, bool]:

@@ -160,17 +160,22 @@ def _transform(modes, T: sympy.Matrix, E: str):
 
 
 def homogeneous_system(seed: int, *, n: int = 4, m: int = 1, N: int = 2, coefficients: str = "common",
-                       E: str = "matched") -> Generated:
+                       E: str = "matched", chains: tuple[int, ...] | None = None) -> Generated:
     """N modes of one block-chain structure (n states, m inputs) under a common unimodular T.
 
     ``coefficients``: "common", "perturbed" or "any" (see COEFFICIENT_KINDS above).
     ``E``: "matched" (E_i = B_i) or "identity" (E_i = I_n: a disturbance entering every state,
     the unmatched case of Theorem thm:disturbances).
+    ``chains``: the chain lengths (m of them, summing to n); default a random composition. Equal
+    lengths give Gd = I + mu G0 repeated eigenvalues (the normal MIMO case).
     """
     if coefficients not in COEFFICIENT_KINDS:
         raise ValueError(f"coefficients must be one of {COEFFICIENT_KINDS}, got {coefficients!r}")
     rng = np.random.default_rng(seed)
-    chains = chain_lengths(n, m, rng)
+    if chains is None:
+        chains = chain_lengths(n, m, rng)
+    elif len(chains) != m or sum(chains) != n or min(chains) < 1:
+        raise ValueError(f"chains {chains} is not a composition of n = {n} into m = {m} parts")
     T = unimodular(n, rng)
     shared = [POSITIVE_COEFFICIENTS[int(rng.integers(len(POSITIVE_COEFFICIENTS)))] for _ in range(n - m)]
     if coefficients == "common":
@@ -184,7 +189,7 @@ def homogeneous_system(seed: int, *, n: int = 4, m: int = 1, N: int = 2, coeffic
     system = SwitchedLinearSystem.from_arrays(modes=_transform(modes, T, E), name=f"generated seed {seed}")
     G0 = np.array((T * _canonical_G0(chains) * T.inv()).tolist(), dtype=float)
     return Generated(system=system, chains=chains, T=T, G0_canonical=G0,
-                     args=dict(seed=seed, n=n, m=m, N=N, coefficients=coefficients, E=E))
+                     args=dict(seed=seed, n=n, m=m, N=N, coefficients=coefficients, E=E, chains=chains))
 
 
 def different_structure_system(seed: int, *, n: int = 4) -> Generated:
