@@ -32,8 +32,9 @@ from typing import Any
 
 import control
 import numpy as np
+import scipy.linalg
 
-from . import coverage, validation, verification
+from . import coverage, runtime_checks, validation, verification
 from .controller import HomogeneousController
 from .errors import DesignVerificationError, ModelError, MuNotAdmissibleError
 from .certificate import certify
@@ -108,6 +109,7 @@ class Design:
     certificate_note: str | None = None
     dwell_time: coverage.DwellRequirements | None = None
     reverified: bool | None = None
+    norm_margin_bound: tuple[float, ...] = ()
 
     @property
     def n(self) -> int:
@@ -116,6 +118,16 @@ class Design:
     @property
     def m(self) -> int:
         return self.modes[0].B.shape[1]
+
+    @property
+    def norm_margin(self) -> tuple[float, ...]:
+        """Per mode lambda_min(P Gd + Gd^T P, P), the generalized eigenvalue that bounds the rates of
+        the canonical norm (``hnorm``: -dF/ds >= lambda_min / 2): where it is tiny, errors in d(s)x
+        are amplified ~2 / lambda_min times in ln ||x||_d (:mod:`paper_repro.synthesis`, "The
+        norm's margin"). ``norm_margin_bound``: the beta the synthesis imposed (empty for a file
+        that does not say)."""
+        return tuple(float(scipy.linalg.eigh(md.P @ md.Gd + md.Gd.T @ md.P, md.P, eigvals_only=True)[0])
+                     for md in self.modes)
 
     @property
     def verified(self) -> bool:
@@ -175,6 +187,7 @@ class Design:
             "certified": self.certified,
             "certificate_note": self.certificate_note,
             "notes": list(self.notes),
+            "norm_margin": {"lambda_min": list(self.norm_margin), "bound": list(self.norm_margin_bound) or None},
         }
         if self.dwell_time is not None:
             out["dwell_time"] = self.dwell_time.to_json()
@@ -214,10 +227,22 @@ class Design:
         d = cls(
             name=f["name"], mu=f["mu"], lyapunov=f["lyapunov"], dilation=f["dilation"], modes=tuple(modes),
             rho=tuple(f["rhos"]) if isinstance(f["rho"], list) else float(f["rhos"][0]), **f["extras"],
+            norm_margin_bound=_norm_margin_bound(data, len(modes), source=source),
             dwell_time=None if dwell is None else coverage.DwellRequirements.from_json(dwell, source=source),
             reverified=False,
         )
         return reverify(d, source=source) if verify else d
+
+
+def _norm_margin_bound(data: dict[str, Any], n_modes: int, *, source: str) -> tuple[float, ...]:
+    """The ``norm_margin.bound`` of a design file (per mode; empty when absent or null)."""
+    entry = data.get("norm_margin")
+    bound = entry.get("bound") if isinstance(entry, dict) else None
+    if bound is None:
+        return ()
+    if not isinstance(bound, list) or len(bound) != n_modes:
+        raise ModelError(f"{source}: norm_margin.bound must be null or a list of {n_modes} numbers")
+    return tuple(validation.real_number(v, name=f"{source}: norm_margin.bound", bounded=False) for v in bound)
 
 
 def reverify(d: Design, *, source: str = "design") -> Design:
@@ -246,12 +271,11 @@ def reverify(d: Design, *, source: str = "design") -> Design:
         lmi = verification.verify(A0=[d.modes[i].A0 for i in g], B=[d.modes[i].B for i in g], Gd=d.modes[g[0]].Gd,
                                   K=[d.modes[i].K for i in g], P=[d.modes[i].P for i in g], rho=[rhos[i] for i in g])
         checks.update({(f"mode{g[0] + 1}." if len(groups) > 1 else "") + k: _jsonable(v) for k, v in lmi.items()})
-    failed = next((k for k, c in checks.items() if not c["holds"]), None)
-    if failed is not None:
-        c = checks[failed]
-        raise DesignVerificationError(
-            f"{source}: the design fails re-verification: {failed} = {c['value']:.3g} (tolerance {c['tolerance']:.3g}; "
-            f"{c['description']}); give --no-verify (verify=False) to use it anyway as an unverified design")
+    _raise_failed(checks, f"{source}: the design fails re-verification",
+                  "; give --no-verify (verify=False) to use it anyway as an unverified design")
+    checks.update(_runtime(d))
+    _raise_failed(checks, f"{source}: the design fails re-verification",
+                  "; give --no-verify (verify=False) to use it anyway as an unverified design")
     dwell = d.dwell_time
     if d.lyapunov == "multiple" and d.dilation == "common":
         fresh = _dwell(d)
@@ -261,6 +285,24 @@ def reverify(d: Design, *, source: str = "design") -> Design:
                                           "(verify=False) to use it anyway as an unverified design")
         dwell = fresh
     return replace(d, checks=checks, dwell_time=dwell, reverified=True)
+
+
+def _runtime(d: Design) -> dict[str, dict[str, Any]]:
+    """The checks of :mod:`paper_repro.runtime_checks` on ``d.controller()``, the object simulate runs."""
+    checks = runtime_checks.runtime_checks(controller=d.controller(), modes=[md.plant for md in d.modes], rho=d.rho)
+    return {k: _jsonable(v) for k, v in checks.items()}
+
+
+def _raise_failed(checks: dict[str, dict[str, Any]], what: str, advice: str) -> None:
+    """DesignVerificationError naming the first failing check, its value, tolerance and (runtime
+    checks) the state where it is worst."""
+    failed = next((k for k, c in checks.items() if not c["holds"]), None)
+    if failed is None:
+        return
+    c = checks[failed]
+    where = f" at x = [{', '.join(f'{v:.6g}' for v in c['worst_point'])}]" if c.get("worst_point") else ""
+    raise DesignVerificationError(f"{what}: {failed} = {c['value']:.3g}{where} (tolerance {c['tolerance']:.3g}; "
+                                  f"{c['description']}){advice}")
 
 
 def _rel(residual: np.ndarray, scale: float) -> float:
@@ -295,6 +337,8 @@ def _jsonable(check: Any) -> dict[str, Any]:
     for key in ("tolerance", "description"):
         if hasattr(check, key):
             out[key] = getattr(check, key)
+    if getattr(check, "worst_point", None) is not None:
+        out["worst_point"] = list(check.worst_point)
     return out
 
 
@@ -416,6 +460,8 @@ def _assemble(system: SwitchedLinearSystem, homs: list[Homogenization], lmis: li
         checks.update({tag + k: _jsonable(v) for k, v in lmi.checks.items()})
     modes = tuple(ModeDesign(plant=md, G0=h.G0, Gd=h.Gd, Y0=h.Y0[j], K0=h.K0[j], A0=h.A0[j], K=lmi.K[j], P=lmi.P[j])
                   for md, (h, lmi, j) in zip(system.modes, parts))
+    bounds = tuple(float(lmi.norm_margin_bound[j if lmi.lyapunov == "multiple" else 0])
+                   for (_, lmi, j) in parts) if all(lmi.norm_margin_bound for lmi in lmis) else ()
     certs = [getattr(lmi, "certificate", None) for lmi in lmis]
     if dilation == "common" and certs[0] is not None and not certs[0].certified:
         certs = [_exact_data_certificate(homs[0], lmis[0], mu)]
@@ -432,8 +478,10 @@ def _assemble(system: SwitchedLinearSystem, homs: list[Homogenization], lmis: li
         modes=modes, rho=rho_out, checks=checks, scaling=lmis[0].scaling,
         rho_bracket=tuple(lmis[0].rho_bracket) if len(lmis) == 1 and lmis[0].rho_bracket else None,
         cond_bound=lmis[0].cond_bound, solver=", ".join(sorted({l.solver for l in lmis})), certified=certified,
-        notes=tuple(notes), certificate_note=cert_note,
+        notes=tuple(notes), certificate_note=cert_note, norm_margin_bound=bounds,
     )
     if lyapunov == "multiple" and dilation == "common":
         d = replace(d, dwell_time=_dwell(d))
+    d = replace(d, checks={**d.checks, **_runtime(d)})
+    _raise_failed(d.checks, "design refused: the runtime law or norm fails its check", "")
     return d

@@ -10,7 +10,7 @@ The problems. With ``L_i(X, Y_i) = X A0_i^T + A0_i X + B_i Y_i + Y_i^T B_i^T`` a
 ``G(X) = Gd X + X Gd^T``::
 
     common (Theorem 1):   L_i(X, Y_i) + rho G(X) <= -margin I  for every mode i,
-                          G(X) >= margin I,   I <= X <= t I,   t <= cond_bound;
+                          G(X) - beta X >= margin I,   I <= X <= t I,   t <= cond_bound;
     multiple (Theorem 3): the same for each mode alone, with its own X_i, Y_i, rho_i;
     objective:            minimize t, i.e. the best-conditioned X; then, with t <= GAIN_SLACK t*
                           (t* the optimum), minimize sum_i ||Y_i||_F (smaller gains);
@@ -38,6 +38,20 @@ reaches 1e6 when cond(X) nears 1e4, so an "almost solved" answer may spend a par
 The verification (:func:`verify`) therefore demands a negative block beyond a bound on its float64
 error, not the full margin back, and reports what is left (scale-free: relative to X).
 
+The norm's margin. G(X) > 0 is all Theorem 1 needs, but the canonical norm's rates are the
+eigenvalues of the pencil (P Gd + Gd^T P, P) (``hnorm``: -dF/ds lies in [a, b], a = lambda_min / 2):
+where lambda_min is tiny the dilation orbits are nearly tangent to the P-sphere, any error in
+d(s)x is amplified ~1/a times in ln ||x||_d, and the closed loop is stiff (issue 17's reproducer:
+lambda_min = 5e-5 at the best-conditioned X). So the problems also impose
+``G(X) - beta X >= margin I``, i.e. lambda_min(P Gd + Gd^T P, P) >= beta (congruence by P = X^{-1}),
+with beta from a ladder (:func:`norm_margin_ladder`): a quarter of its largest possible value
+2 min Re lambda(Gd) (for Gd^T w = lambda w, w^* G(X) w = 2 Re lambda w^* X w), then a quarter of
+that, a sixteenth, and 0, the first rung that is feasible at the given rho (while maximizing rho:
+at the first feasible rho, then kept). It is linear in X for fixed beta (cvxpy DPP: beta is a
+Parameter), costs one solve per infeasible rung, and like the other constraints is invariant under
+the dilation congruence X -> d(s) X d(s)^T (d(s) commutes with Gd). The design reports beta and the
+measured lambda_min (the check ``mode{k}.PGd``).
+
 Infeasibility. CLARABEL's "infeasible" is taken as an answer. When it returns nothing usable, a
 necessary condition with Y eliminated (Finsler's lemma: if some Y_i makes the block <= -margin I,
 then B_i^perp^T (A0_i X + X A0_i^T + rho G(X)) B_i^perp <= -margin I for an orthonormal basis
@@ -58,7 +72,7 @@ from __future__ import annotations
 
 import math
 import warnings
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from typing import Sequence
 
 import cvxpy as cp
@@ -94,6 +108,9 @@ DEFAULT_MARGIN = 1e-3
 DEFAULT_COND_BOUND = 1e4
 DEFAULT_RHO_RTOL = 1e-3
 GAIN_SLACK = 1.1  # the conditioning the gain stage may give up (module docstring, "Gains")
+#: The norm's margin asked first, as a fraction of its largest possible value 2 min Re lambda(Gd)
+#: (module docstring, "The norm's margin"), then a quarter of it, a sixteenth, and none.
+NORM_MARGIN_FRACTION = 0.25
 # The bisection's search range for rho: below RHO_FLOOR the design is useless, and above RHO_CEIL
 # the margin-scaled problem is numerically meaningless.
 RHO_FLOOR, RHO_CEIL = 1e-6, 1e6
@@ -120,6 +137,8 @@ class LMIDesign:
     (:func:`verify` plus the identities). ``certificate``: the exact
     :class:`~paper_repro.certificate.Certificate` or None. ``mu``: the degree fitted to
     eq:homogeneous_identities (None when every A0_i = 0). ``notes``: statements to read.
+    ``norm_margin_bound``: per group of modes sharing X (one for common, one per mode for
+    multiple) the beta imposed in Gd X + X Gd^T >= beta X (module docstring, "The norm's margin").
     """
 
     K: tuple[np.ndarray, ...]
@@ -137,6 +156,7 @@ class LMIDesign:
     certificate: _certificate.Certificate | None
     mu: float | None
     notes: tuple[str, ...] = ()
+    norm_margin_bound: tuple[float, ...] = ()
 
 
 @dataclass(frozen=True)
@@ -155,6 +175,13 @@ def _frozen(a: np.ndarray) -> np.ndarray:
     return a
 
 
+def norm_margin_ladder(Gd: np.ndarray) -> tuple[float, ...]:
+    """The rungs of beta tried in turn for Gd X + X Gd^T >= beta X (module docstring, "The norm's
+    margin"): b, b/4, b/16 and 0 with b = NORM_MARGIN_FRACTION * 2 min Re lambda(Gd)."""
+    top = NORM_MARGIN_FRACTION * 2.0 * float(np.min(np.linalg.eigvals(Gd).real))
+    return (top, top / 4.0, top / 16.0, 0.0) if top > 0.0 else (0.0,)
+
+
 class _ModeSet:
     """The cvxpy problem for a set of modes sharing one X, with rho a Parameter (DPP: compiled once)."""
 
@@ -168,7 +195,12 @@ class _ModeSet:
         t = cp.Variable()
         I = np.eye(n)
         GX = Gd @ self.X
-        cons = [self.X >> I, self.X << t * I, t <= cond_bound, GX + GX.T >> margin * I]
+        # beta: the norm's margin Gd X + X Gd^T >= beta X (module docstring, "The norm's margin")
+        self.beta = cp.Parameter(nonneg=True)
+        self.betas = norm_margin_ladder(Gd)
+        self.beta_start = 0  # the ladder's first rung to try (the last one that was feasible)
+        self.ladder = True  # False: beta fixed at betas[beta_start] (rho bisection)
+        cons = [self.X >> I, self.X << t * I, t <= cond_bound, GX + GX.T - self.beta * self.X >> margin * I]
         for A, B, Y in zip(A0s, Bs, self.Y):
             S = A @ self.X + B @ Y + self.rho * GX
             cons.append(S + S.T << -margin * I)
@@ -176,7 +208,7 @@ class _ModeSet:
         self.t_cap = cp.Parameter(nonneg=True)
         self.gain_problem = cp.Problem(cp.Minimize(sum(cp.norm(Y, "fro") for Y in self.Y)), cons + [t <= self.t_cap])
         # The necessary condition with Y eliminated (module docstring), over I <= X <= cond_bound I.
-        elim = [self.X >> I, self.X << cond_bound * I, GX + GX.T >> margin * I]
+        elim = [self.X >> I, self.X << cond_bound * I, GX + GX.T - self.beta * self.X >> margin * I]
         for A, B in zip(A0s, Bs):
             W = scipy.linalg.null_space(B.T)
             if W.shape[1]:
@@ -217,6 +249,7 @@ class _Outcome:
     X: np.ndarray | None = None
     Y: tuple = ()
     checks: dict | None = None
+    beta: float = 0.0
 
 
 def _solve_and_verify(ms: _ModeSet, rho: float, solver: str, reasons: list[str], *,
@@ -245,6 +278,21 @@ def _solve_and_verify(ms: _ModeSet, rho: float, solver: str, reasons: list[str],
 
 
 def _attempt(ms: _ModeSet, rho: float) -> _Outcome:
+    """Solve at rho with the norm's margin beta on its ladder (``norm_margin_ladder``): from the
+    rung ``ms.beta_start`` down to beta = 0 until one is feasible (only the starting rung when
+    ``ms.ladder`` is off); the rung that served becomes the start of the next attempt."""
+    rungs = range(ms.beta_start, len(ms.betas)) if ms.ladder else [ms.beta_start]
+    out = None
+    for i in rungs:
+        ms.beta.value = ms.betas[i]
+        out = _attempt_at_beta(ms, rho)
+        if out.kind == "feasible":
+            ms.beta_start = i
+            return replace(out, beta=ms.betas[i])
+    return out
+
+
+def _attempt_at_beta(ms: _ModeSet, rho: float) -> _Outcome:
     """Solve at rho: CLARABEL; if it gives no verified answer, the necessary condition with Y
     eliminated (its infeasibility proves the problem's), then SCS. Feasible only if verified."""
     reasons: list[str] = []
@@ -267,13 +315,14 @@ def _smaller_gains(ms: _ModeSet, out: _Outcome, notes: list[str], *, slack: floa
     with t <= slack lambda_max(X); the first stage's outcome if that does not verify."""
     t_cap = min(slack * float(np.linalg.eigvalsh(out.X)[-1]), ms.cond_bound)
     reasons: list[str] = []
+    ms.beta.value = out.beta
     refined = _solve_and_verify(ms, out.rho, "CLARABEL", reasons, t_cap=t_cap)
     if refined is None or refined.kind != "feasible":
         why = "; ".join(reasons) if refined is None else refined.reason  # an infeasible outcome carries its own
         notes.append(f"{_fmt_modes(ms.labels)}: the gain stage gave no verified answer ({why}); "
                      "the best-conditioned design is returned")
         return out
-    return refined
+    return replace(refined, beta=out.beta)
 
 
 def _maximize(ms: _ModeSet, *, rtol: float) -> tuple[_Outcome | None, tuple[float, float], list[str]]:
@@ -287,8 +336,18 @@ def _maximize(ms: _ModeSet, *, rtol: float) -> tuple[_Outcome | None, tuple[floa
         out = _attempt(ms, r)
         if out.kind == "failed":
             notes.append(f"rho = {r:.6g} counted as not shown feasible: {out.reason}")
+        if out.kind == "feasible":  # the norm's margin is chosen at the first feasible rho, then kept
+            ms.ladder = False
         return out
 
+    try:
+        return _bisect(ms, run, rtol=rtol, notes=notes)
+    finally:
+        ms.ladder = True
+
+
+def _bisect(ms: _ModeSet, run, *, rtol: float, notes: list[str]):
+    """The bracketing and the bisection of :func:`_maximize`."""
     step = 4.0  # bracket by factors of 4 from rho = 1, then bisect
     best = run(1.0)
     lo, hi = (1.0, None) if best.kind == "feasible" else (None, 1.0)
@@ -516,7 +575,7 @@ def _assemble(problem: _Problem, outcomes, brackets, *, identities, mu, certify:
         K=Ks, P=Ps, X=Xs, Y=Ys, rho=rho_out, rho_bracket=bracket_out, lyapunov=problem.lyapunov,
         scaling=_scaling(gain_slack), margin=problem.margin, cond_bound=problem.cond_bound,
         solver=", ".join(sorted({o.solver for o in outcomes})), checks=checks, certificate=cert, mu=mu,
-        notes=tuple(notes),
+        notes=tuple(notes), norm_margin_bound=tuple(float(o.beta) for o in outcomes),
     )
 
 
