@@ -12,7 +12,7 @@ the P-normalized coordinate axes), and on their images y = d(s) x for e^s = 10^{
 10^{6} (d(s) at 32 digits, mpmath, rounded):
 
 - ``mode{k}.runtime_norm_sphere``: |ln V(x)| through the controller's ``lyapunov`` (batch and
-  single point), V(x) = 1 being exact for ||x||_P = 1 (computed at 32 digits for the rounded x:
+  single point), V(x) = 1 being exact for ||x||_P = 1 (for the rounded x,
   ln V(x) = ln ||x||_P 2 ||x||_P^2 / x^T (P Gd + Gd^T P) x to second order);
 - ``mode{k}.runtime_norm_homogeneity``: |ln V(y) - s - ln V(x)| (||d(s) x||_d = e^s ||x||_d);
 - ``mode{k}.runtime_decay``: eq:lyapunov_decay, dV/dt <= -rho V^{1+mu}, through the controller's
@@ -89,20 +89,15 @@ def runtime_checks(*, controller, modes, rho, seed: int = 0) -> dict[str, Runtim
 
 def _sphere_points(P: np.ndarray, Gd: np.ndarray, *, seed: int) -> tuple[np.ndarray, np.ndarray]:
     """POINTS points with ||x||_P = 1 up to rounding (seeded directions and the normalized axes)
-    and ln V(x) at 32 digits for the rounded x (module docstring)."""
+    and ln V(x) for the rounded x: ln ||x||_P 2 ||x||_P^2 / x^T (P Gd + Gd^T P) x, exact to second
+    order in ||x||_P - 1 = O(eps); formed in float64 (error ~n eps, far below NORM_CHECK_RTOL)."""
     n = P.shape[0]
     rng = np.random.default_rng(seed)
     directions = np.vstack([np.eye(n), -np.eye(n), rng.normal(size=(max(POINTS - 2 * n, 0), n))])
     x = directions / np.sqrt(np.einsum("ki,ij,kj->k", directions, P, directions))[:, None]
-    Q = P @ Gd + Gd.T @ P
-    with mpmath.workdps(32):
-        Pm, Qm = mpmath.matrix(P.tolist()), mpmath.matrix(Q.tolist())
-        ln_V = []
-        for row in x:
-            v = mpmath.matrix(row.tolist())
-            p2, q = (v.T * Pm * v)[0], (v.T * Qm * v)[0]
-            ln_V.append(float(mpmath.log(p2) * p2 / q))  # ln ||x||_P * 2 ||x||_P^2 / x^T Q x
-    return x, np.array(ln_V)
+    p2 = np.einsum("ki,ij,kj->k", x, P, x)
+    q = np.einsum("ki,ij,kj->k", x, P @ Gd + Gd.T @ P, x)
+    return x, np.log(p2) * p2 / q
 
 
 def _dilations(Gd: np.ndarray) -> tuple[tuple[float, np.ndarray, np.ndarray], ...]:

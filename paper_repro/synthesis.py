@@ -185,7 +185,8 @@ def norm_margin_ladder(Gd: np.ndarray) -> tuple[float, ...]:
 class _ModeSet:
     """The cvxpy problem for a set of modes sharing one X, with rho a Parameter (DPP: compiled once)."""
 
-    def __init__(self, A0s, Bs, Gd, *, margin: float, cond_bound: float, labels: Sequence[int]):
+    def __init__(self, A0s, Bs, Gd, *, margin: float, cond_bound: float, labels: Sequence[int],
+                 norm_margin: float | None = None):
         n = len(Gd)
         self.A0s, self.Bs, self.Gd, self.labels, self.margin = A0s, Bs, Gd, tuple(labels), margin
         self.cond_bound = cond_bound
@@ -197,7 +198,7 @@ class _ModeSet:
         GX = Gd @ self.X
         # beta: the norm's margin Gd X + X Gd^T >= beta X (module docstring, "The norm's margin")
         self.beta = cp.Parameter(nonneg=True)
-        self.betas = norm_margin_ladder(Gd)
+        self.betas = norm_margin_ladder(Gd) if norm_margin is None else (float(norm_margin),)
         self.beta_start = 0  # the ladder's first rung to try (the last one that was feasible)
         self.ladder = True  # False: beta fixed at betas[beta_start] (rho bisection)
         cons = [self.X >> I, self.X << t * I, t <= cond_bound, GX + GX.T - self.beta * self.X >> margin * I]
@@ -427,7 +428,8 @@ def _scaling(gain_slack: float | None) -> str:
 
 def synthesize(*, A0, B, Gd, rho=None, lyapunov: str = "common", margin: float = DEFAULT_MARGIN,
                cond_bound: float = DEFAULT_COND_BOUND, maximize_rho: bool = False, certify: bool = True,
-               rho_rtol: float = DEFAULT_RHO_RTOL, gain_slack: float | None = GAIN_SLACK) -> LMIDesign:
+               rho_rtol: float = DEFAULT_RHO_RTOL, gain_slack: float | None = GAIN_SLACK,
+               norm_margin: float | None = None) -> LMIDesign:
     """Solve eq:homogeneous_identitiesf (``lyapunov="common"``, Theorem 1) or eq:MLF_LMI
     (``"multiple"``, Theorem 3) for K_i = Y_i X^{-1} (eq:K_matrices) and P = X^{-1}.
 
@@ -438,6 +440,9 @@ def synthesize(*, A0, B, Gd, rho=None, lyapunov: str = "common", margin: float =
     bisection stops when hi / lo <= 1 + rho_rtol. ``certify``: attach the exact certificate.
     ``gain_slack`` (>= 1, default 1.1): the gain stage may raise cond(X) by this factor to make
     sum ||Y_i||_F smallest (module docstring, "Gains"); None skips it (best-conditioned X only).
+    ``norm_margin``: beta of Gd X + X Gd^T >= beta X (module docstring, "The norm's margin"); None
+    (default) takes the ladder of :func:`norm_margin_ladder`, a number >= 0 that beta alone. With
+    ``maximize_rho`` the rho found is the largest at the beta chosen at the first feasible rho.
 
     Raises ModelError (bad input), HypothesisError (eq:homogeneous_identities fail beyond 1e-9
     relative), LMIInfeasibleError (infeasible: for common, with each mode's feasibility alone and
@@ -467,7 +472,10 @@ def synthesize(*, A0, B, Gd, rho=None, lyapunov: str = "common", margin: float =
         raise HypothesisError(
             "eq:homogeneous_identities fail (" + ", ".join(f"{k} = {identities[k].value:.3g}" for k in broken)
             + f" > {IDENTITY_TOL:g}, mu fitted = {mu}): the LMIs would not give eq:lyapunov_decay")
-    problem = _Problem(A0s=A0s, Bs=Bs, Gd=Gd, lyapunov=lyapunov, margin=margin, cond_bound=cond_bound)
+    if norm_margin is not None:
+        norm_margin = validation.real_option(norm_margin, name="norm_margin", low=0.0, bounded=False)
+    problem = _Problem(A0s=A0s, Bs=Bs, Gd=Gd, lyapunov=lyapunov, margin=margin, cond_bound=cond_bound,
+                       norm_margin=norm_margin)
     notes: list[str] = []
     outcomes, brackets = _solve_groups(problem, rhos=rhos, maximize_rho=maximize_rho, rho_rtol=rho_rtol,
                                        gain_slack=gain_slack, notes=notes)
@@ -485,6 +493,7 @@ class _Problem:
     lyapunov: str
     margin: float
     cond_bound: float
+    norm_margin: float | None = None
 
     def groups(self) -> list[list[int]]:
         """Modes sharing one X: all of them (common) or each alone (multiple)."""
@@ -493,7 +502,7 @@ class _Problem:
 
     def mode_set(self, g: list[int]) -> "_ModeSet":
         return _ModeSet([self.A0s[i] for i in g], [self.Bs[i] for i in g], self.Gd, labels=[i + 1 for i in g],
-                        margin=self.margin, cond_bound=self.cond_bound)
+                        margin=self.margin, cond_bound=self.cond_bound, norm_margin=self.norm_margin)
 
     def common_infeasible(self, rho: float, what: str) -> LMIInfeasibleError:
         return _common_infeasible(self.A0s, self.Bs, self.Gd, rho, what=what, margin=self.margin,

@@ -171,8 +171,9 @@ def test_maximized_rho_bracket(lyapunov):
         assert all(b >= r for b, r in zip(bound.rho, rhos * len(A0s) if lyapunov == "common" else rhos))
         results[c] = min(rhos)
         if lyapunov == "common" and not d.notes:  # no solver failure: hi is infeasible, so is 1.01 hi
-            with pytest.raises(LMIInfeasibleError):
-                synthesize(A0=A0s, B=Bs, Gd=Gd, rho=1.01 * d.rho_bracket[1], cond_bound=c)
+            with pytest.raises(LMIInfeasibleError):  # at the norm's margin the maximization kept
+                synthesize(A0=A0s, B=Bs, Gd=Gd, rho=1.01 * d.rho_bracket[1], cond_bound=c,
+                           norm_margin=d.norm_margin_bound[0])
     assert results[200.0] >= results[20.0] * (1 - synthesis.DEFAULT_RHO_RTOL)
 
 
