@@ -256,3 +256,24 @@ def test_modal_form_checks_itself():
     wrong = ModalForm(**{**form.__dict__, "V": V.real, "Vinv": np.linalg.inv(V).real,
                          "inverse_residual": float(np.linalg.norm(V.real @ np.linalg.inv(V).real - np.eye(4), 2))})
     assert wrong.failure is not None and "V V^-1" in wrong.failure
+
+
+def test_weakened_stopping_rule_is_caught(monkeypatch):
+    """The check is strong enough to see a weakened stopping rule: with the constant C of the rule
+    C |delta|^3 <= tol (kernels.step) taken 1e6 times too small, the iteration stops early and the
+    errors (~1e-10 measured) fail the 1e-12 comparison on the 200 points."""
+    import importlib
+
+    hnorm_module = importlib.import_module("paper_repro.hnorm")
+    original = hnorm_module._finish_modal
+
+    def weakened(norm, Vr, Tr, L, blocks):
+        data = original(norm, Vr, Tr, L, blocks)
+        consts = data.consts.copy()
+        consts[3] *= 1e-6
+        return data._replace(consts=consts)
+
+    monkeypatch.setattr(hnorm_module, "_finish_modal", weakened)
+    Gd = _similar(CORES["repeated"], 0, exact=True)
+    with pytest.raises(AssertionError, match="off by"):
+        check_fast_paths(Gd, _P(Gd, 0), 0, expect_fast=True)
