@@ -21,7 +21,8 @@ the P-normalized coordinate axes), and on their images y = d(s) x for e^s = 10^{
   dV/dt = e^s x^T P d(-s) (A y + B u(y)) / (x^T P Gd x); the value is the largest relative excess
   (dV/dt + rho V^{1+mu}) / (rho V^{1+mu}).
 
-Tolerances. The norm checks allow NORM_CHECK_RTOL plus 16 eps kappa(y) (kappa(y) = |grad ln V(y)|
+Tolerances. The norm checks allow IDENTITY_RTOL (1e-9: far above the norm's 1e-12 contract and
+the expm path's attainable accuracy, far below a structural error) plus 16 eps kappa(y) (kappa(y) = |grad ln V(y)|
 |y|, the condition number of ln ||.||_d at y: what the rounding of y alone can cause, however the
 norm is evaluated). The decay check allows DECAY_RTOL plus the float64 error bound of forming
 dV/dt (16 n eps times the sum of the magnitudes of its terms). A structurally wrong evaluation
@@ -39,15 +40,12 @@ import numpy as np
 
 from .tolerances import DECAY_RTOL, IDENTITY_RTOL
 
-__all__ = ["NORM_CHECK_RTOL", "POINTS", "RuntimeCheck", "runtime_checks"]
+__all__ = ["POINTS", "RuntimeCheck", "runtime_checks"]
 
 #: Points per mode on the unit homogeneous sphere (each also at six other scales).
 POINTS = 200
 #: The images y = d(s) x: s = SCALES * ln(10), i.e. ||y||_d = 10^-6, ..., 10^6.
 SCALES = (-6, -4, -2, 2, 4, 6)
-#: The norm checks' tolerance on ln ||.||_d: the identities' IDENTITY_RTOL, far above the norm's
-#: 1e-12 contract and the expm path's attainable accuracy, far below a structural error.
-NORM_CHECK_RTOL = IDENTITY_RTOL
 #: The single-point path is checked at every point when the mode's law is compiled, else at this
 #: many (the expm path's single point costs ~2 ms).
 SINGLE_POINTS_UNCOMPILED = 20
@@ -90,7 +88,7 @@ def runtime_checks(*, controller, modes, rho, seed: int = 0) -> dict[str, Runtim
 def _sphere_points(P: np.ndarray, Gd: np.ndarray, *, seed: int) -> tuple[np.ndarray, np.ndarray]:
     """POINTS points with ||x||_P = 1 up to rounding (seeded directions and the normalized axes)
     and ln V(x) for the rounded x: ln ||x||_P 2 ||x||_P^2 / x^T (P Gd + Gd^T P) x, exact to second
-    order in ||x||_P - 1 = O(eps); formed in float64 (error ~n eps, far below NORM_CHECK_RTOL)."""
+    order in ||x||_P - 1 = O(eps); formed in float64 (error ~n eps, far below IDENTITY_RTOL)."""
     n = P.shape[0]
     rng = np.random.default_rng(seed)
     directions = np.vstack([np.eye(n), -np.eye(n), rng.normal(size=(max(POINTS - 2 * n, 0), n))])
@@ -131,7 +129,7 @@ def _mode_checks(controller, j: int, plant, rho: float, x: np.ndarray, ln_V_x: n
     kappa = np.linalg.norm(grad, axis=1) * np.linalg.norm(Y, axis=1) / np.exp(S)
     dilation_error = np.concatenate([np.zeros(len(x))] + [
         n * _EPS * (np.abs(x) @ np.abs(D).T).max(axis=1) / np.abs(x @ D.T).max(axis=1) for _, D, _ in images])
-    allowed_norm = NORM_CHECK_RTOL + 16.0 * _EPS * kappa + 4.0 * kappa * dilation_error
+    allowed_norm = IDENTITY_RTOL + 16.0 * _EPS * kappa + 4.0 * kappa * dilation_error
     single = slice(None) if controller.stacked_law is not None else slice(0, SINGLE_POINTS_UNCOMPILED)
     ln_V = _both_paths(lambda Z: np.log(controller.lyapunov(Z, j)), lambda z: math.log(controller.lyapunov(z, j)),
                        Y, single)
@@ -148,10 +146,10 @@ def _mode_checks(controller, j: int, plant, rho: float, x: np.ndarray, ln_V_x: n
     return {
         f"mode{label}.runtime_norm_sphere": _worst(error[:len(x)], allowed_norm[:len(x)], Y[:len(x)], label,
             f"|ln V(x)| through the controller's lyapunov (batch and single point) on ||x||_P = 1 ({what}); "
-            f"allowed {NORM_CHECK_RTOL:g} + 16 eps kappa(x)"),
+            f"allowed {IDENTITY_RTOL:g} + 16 eps kappa(x)"),
         f"mode{label}.runtime_norm_homogeneity": _worst(error, allowed_norm, Y, label,
             f"|ln V(d(s)x) - s - ln V(x)| (||d(s)x||_d = e^s ||x||_d; d(s) at 32 digits) through the controller "
-            f"({what}); allowed {NORM_CHECK_RTOL:g} + 16 eps kappa(y) + the rounding of d(s)x"),
+            f"({what}); allowed {IDENTITY_RTOL:g} + 16 eps kappa(y) + the rounding of d(s)x"),
         f"mode{label}.runtime_decay": _worst(excess, allowed_decay, Y, label,
             f"(dV/dt + rho V^(1+mu)) / (rho V^(1+mu)), dV/dt = grad V . (A y + B u(y)) with u the controller's "
             f"law eq:u / eq:u_M (batch and single point) and grad V from pi_d(y) = x (eq:lyapunov_decay, "
