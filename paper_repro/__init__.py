@@ -1,45 +1,61 @@
 """paper-repro: a reproducible verification of Labbadi, Polyakov & Efimov,
 "Accelerated Stabilization of Switched Linear MIMO Systems using Generalized Homogeneity".
 
-Pipeline (one module per concept):
-model -> homogeneity (dilation) -> hnorm -> synthesis -> controller -> simulate -> analysis -> audit / figures.
+Two layers (docs/architecture.md): the generic library, flat in this package (model ->
+homogeneity -> dilation -> hnorm -> synthesis -> controller -> design -> simulate -> bounds/checks),
+and the paper's application in :mod:`paper_repro.paper` (the published data, our scenarios, the
+corrected examples, the audit, the figures), which the library never imports. The command line
+(:mod:`paper_repro.cli`) sits on both.
 
-The main entry points are importable from the package; they are loaded on first use (PEP 562), so
-that ``import paper_repro`` (and the CLI's ``--help``) stays fast. ``paper_repro.design``,
-``paper_repro.simulate`` and ``paper_repro.hnorm`` are the functions (their modules, of the same
-names, are imported as ``from paper_repro.design import ...``)::
+The public classes and a few functions of the library are importable from the package; they load
+on first use (PEP 562), so that ``import paper_repro`` (and the CLI's ``--help``) stays fast. A
+name that is also a submodule (``design``, ``simulate``, ``hnorm``, ``repair``) is always the
+module: call ``paper_repro.design.design(...)`` or ``from paper_repro.design import design``::
 
     >>> import paper_repro
-    >>> sorted(paper_repro.__all__)[:3]
-    ['Design', 'HomogeneousNorm', 'SwitchedLinearSystem']
+    >>> paper_repro.SwitchedLinearSystem.__module__
+    'paper_repro.model'
+    >>> import paper_repro.simulate as m; m.__name__
+    'paper_repro.simulate'
 """
 
 from __future__ import annotations
 
 import importlib
-import sys
-import types
 from typing import Any
 
 __version__ = "0.1.0"
 
-#: name -> the module that defines it
-_ENTRY_POINTS = {
+#: name -> the library module that defines it (classes, and functions whose names are no submodule's)
+_EXPORTS = {
     "SwitchedLinearSystem": "paper_repro.model",
-    "design": "paper_repro.design",
     "Design": "paper_repro.design",
-    "simulate": "paper_repro.simulate",
-    "hnorm": "paper_repro.hnorm",
     "HomogeneousNorm": "paper_repro.hnorm",
-    "run_audit": "paper_repro.audit",
+    "HomogeneousController": "paper_repro.controller",
+    "SimulationResult": "paper_repro.results",
+    "BatchResult": "paper_repro.results",
+    "simulate_batch": "paper_repro.sampled",
+    "simulate_sampled": "paper_repro.sampled",
+    "check_decay": "paper_repro.decay",
+    "TimeSwitching": "paper_repro.signals",
+    "SwitchingTable": "paper_repro.signals",
+    "PeriodicSwitching": "paper_repro.signals",
+    "RandomDwellSwitching": "paper_repro.signals",
+    "StateDependentDwellSwitching": "paper_repro.signals",
+    "random_switching_signals": "paper_repro.signals",
+    "Disturbance": "paper_repro.signals",
+    "PaperReproError": "paper_repro.errors",
+    "ModelError": "paper_repro.errors",
+    "HypothesisError": "paper_repro.errors",
+    "SolverError": "paper_repro.errors",
 }
 
-__all__ = sorted(_ENTRY_POINTS)
+__all__ = sorted(_EXPORTS)
 
 
 def __getattr__(name: str) -> Any:
-    if name in _ENTRY_POINTS:
-        value = getattr(importlib.import_module(_ENTRY_POINTS[name]), name)
+    if name in _EXPORTS:
+        value = getattr(importlib.import_module(_EXPORTS[name]), name)
         globals()[name] = value
         return value
     raise AttributeError(f"module 'paper_repro' has no attribute {name!r}")
@@ -47,17 +63,3 @@ def __getattr__(name: str) -> Any:
 
 def __dir__() -> list[str]:
     return sorted(set(globals()) | set(__all__))
-
-
-class _Package(types.ModuleType):
-    """The package module: a function that shares its name with its submodule (design, simulate,
-    hnorm) stays the attribute after the import system binds the submodule there."""
-
-    def __getattribute__(self, name: str) -> Any:
-        value = super().__getattribute__(name)
-        if isinstance(value, types.ModuleType) and name in _ENTRY_POINTS and value.__name__ == _ENTRY_POINTS[name]:
-            return getattr(value, name)
-        return value
-
-
-sys.modules[__name__].__class__ = _Package

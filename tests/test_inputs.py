@@ -459,13 +459,24 @@ def test_a_diverging_unverified_design_exits_4_in_a_subprocess(tmp_path, designs
 
 # --- 7. the API users expect ----------------------------------------------------------------------
 def test_package_exposes_the_entry_points_lazily():
+    """``import paper_repro`` loads none of the numerics; every exported name resolves; a submodule's
+    name is the module (no function shadows it), before and after the module is imported."""
     probe = subprocess.run([sys.executable, "-c", "import sys, paper_repro\n"
-                            "print(sorted(paper_repro.__all__), 'cvxpy' in sys.modules)"],
+                            "print(len(paper_repro.__all__), 'numpy' in sys.modules, 'cvxpy' in sys.modules)"],
                            capture_output=True, text=True, timeout=60)
-    assert probe.stdout.strip() == ("['Design', 'HomogeneousNorm', 'SwitchedLinearSystem', 'design', 'hnorm', "
-                                    "'run_audit', 'simulate'] False"), probe.stderr
-    assert paper_repro.design is design and paper_repro.simulate is simulate and callable(paper_repro.hnorm)
-    assert paper_repro.SwitchedLinearSystem is SwitchedLinearSystem and callable(paper_repro.run_audit)
+    assert probe.stdout.split() == [str(len(paper_repro.__all__)), "False", "False"], probe.stderr
+    assert {"SwitchedLinearSystem", "Design", "HomogeneousNorm", "HomogeneousController", "PeriodicSwitching",
+            "simulate_batch"} <= set(paper_repro.__all__)
+    assert all(getattr(paper_repro, name) is not None for name in paper_repro.__all__)
+    import paper_repro.design as design_module
+    import paper_repro.repair as repair_module
+    import paper_repro.simulate as simulate_module
+
+    assert design_module.design is design and simulate_module.simulate is simulate and callable(repair_module.repair)
+    assert simulate_module.DEFAULT_RTOL > 0 and paper_repro.simulate is simulate_module
+    assert paper_repro.SwitchedLinearSystem is SwitchedLinearSystem and paper_repro.Design is Design
+    submodules = {p.stem for p in Path(paper_repro.__file__).parent.iterdir()}
+    assert not submodules & set(paper_repro.__all__), "an exported name shadows a submodule"
 
 
 def test_to_statespace_and_the_sign_convention(designs):
