@@ -8,7 +8,7 @@
 3. the LMIs of Theorem 1 (eq:homogeneous_identitiesf, ``lyapunov="common"``) or Theorem 3
    (eq:MLF_LMI, ``lyapunov="multiple"``) for K_i and P_i (:func:`paper_repro.synthesis.synthesize`),
    verified after the solve and, where possible, certified in exact arithmetic;
-4. for ``lyapunov="multiple"``, the dwell times Theorem 3 requires (:mod:`paper_repro.coverage`).
+4. for ``lyapunov="multiple"``, the dwell times Theorem 3 requires (:mod:`paper_repro.dwell_requirements`).
 
 ``dilation="per-mode"`` goes beyond the paper, for systems with no common G0: each mode gets its
 own G0_i, Gd_i, P_i, K_i. Each mode's closed loop is then homogeneous for its own dilation, but
@@ -33,7 +33,7 @@ from typing import Any
 import control
 import numpy as np
 
-from . import coverage, validation, verification
+from . import dwell_requirements, validation, verification
 from .controller import HomogeneousController
 from .errors import DesignVerificationError, ModelError, MuNotAdmissibleError
 from .certificate import certify
@@ -88,7 +88,7 @@ class Design:
     the exact certificate went through (None when not attempted) and ``certificate_note`` why not;
     ``notes`` are statements a user must read (e.g. that the paper's switching theorems do not cover
     a per-mode dilation); ``dwell_time`` the dwell-time requirements of a multiple-Lyapunov design
-    (:class:`~paper_repro.coverage.DwellRequirements`); ``reverified`` is None for a design made in
+    (:class:`~paper_repro.dwell_requirements.DwellRequirements`); ``reverified`` is None for a design made in
     this process, True for a file re-verified on load, False for one loaded with ``verify=False``
     (an *unverified design*)."""
 
@@ -106,7 +106,7 @@ class Design:
     certified: bool | None = None
     notes: tuple[str, ...] = field(default_factory=tuple)
     certificate_note: str | None = None
-    dwell_time: coverage.DwellRequirements | None = None
+    dwell_time: dwell_requirements.DwellRequirements | None = None
     reverified: bool | None = None
 
     @property
@@ -214,7 +214,7 @@ class Design:
         d = cls(
             name=f["name"], mu=f["mu"], lyapunov=f["lyapunov"], dilation=f["dilation"], modes=tuple(modes),
             rho=tuple(f["rhos"]) if isinstance(f["rho"], list) else float(f["rhos"][0]), **f["extras"],
-            dwell_time=None if dwell is None else coverage.DwellRequirements.from_json(dwell, source=source),
+            dwell_time=None if dwell is None else dwell_requirements.DwellRequirements.from_json(dwell, source=source),
             reverified=False,
         )
         return reverify(d, source=source) if verify else d
@@ -255,7 +255,7 @@ def reverify(d: Design, *, source: str = "design") -> Design:
     dwell = d.dwell_time
     if d.lyapunov == "multiple" and d.dilation == "common":
         fresh = _dwell(d)
-        differs = None if dwell is None else coverage.recomputed_differs(dwell, fresh)
+        differs = None if dwell is None else dwell_requirements.recomputed_differs(dwell, fresh)
         if differs:
             raise DesignVerificationError(f"{source}: the design fails re-verification: {differs}; give --no-verify "
                                           "(verify=False) to use it anyway as an unverified design")
@@ -311,8 +311,8 @@ def _residual_checks(r: IdentityResiduals, mode: int) -> dict[str, dict[str, Any
             for name, v, d in r.rows()}
 
 
-def _dwell(d: Design) -> coverage.DwellRequirements:
-    return coverage.dwell_requirements(Ps=[md.P for md in d.modes], Gd=d.modes[0].Gd, mu=d.mu,
+def _dwell(d: Design) -> dwell_requirements.DwellRequirements:
+    return dwell_requirements.for_design(Ps=[md.P for md in d.modes], Gd=d.modes[0].Gd, mu=d.mu,
                                        rho=np.atleast_1d(np.asarray(d.rho, dtype=float)))
 
 
@@ -359,7 +359,7 @@ def design(
     the gain stage; default: :mod:`paper_repro.synthesis`'s DEFAULT_COND_BOUND).
     ``gain_slack``: the factor on cond(X) the gain stage may spend on smaller gains (None:
     best-conditioned X only; :mod:`paper_repro.synthesis`, "Gains"). A multiple-Lyapunov design with a
-    common dilation carries its dwell-time requirements (``dwell_time``, :mod:`paper_repro.coverage`).
+    common dilation carries its dwell-time requirements (``dwell_time``, :mod:`paper_repro.dwell_requirements`).
 
     Raises ModelError (bad input: names the argument) and UncontrollableModeError (exit 2),
     NoCommonDilationError / MuNotAdmissibleError (also for mu < -1) / LMIInfeasibleError (exit 3)

@@ -1,7 +1,7 @@
 """``paper-repro simulate DESIGN.json --x0 ... --t-final T``: the closed loop of a design file,
 integrated by :func:`paper_repro.simulate.simulate`, with its measured decay and settling printed
 next to the theorem's bounds, whether the theorem covers the run's switching
-(:mod:`paper_repro.coverage`), and optionally written as CSV. A run that did not complete exits 4
+(:mod:`paper_repro.dwell_requirements`), and optionally written as CSV. A run that did not complete exits 4
 after writing what was computed."""
 
 from __future__ import annotations
@@ -116,8 +116,8 @@ def run(args: argparse.Namespace) -> int:
 
 
 def _coverage(d, res, *, disturbed: bool):
-    """Whether the theorem covers this run's switching (:mod:`paper_repro.coverage`)."""
-    from ..coverage import Coverage, common_coverage, signal_coverage
+    """Whether the theorem covers this run's switching (:mod:`paper_repro.dwell_requirements`)."""
+    from ..dwell_requirements import Coverage, common_coverage, signal_coverage
     from ..hnorm import HomogeneousNorm
 
     if d.reverified is False:

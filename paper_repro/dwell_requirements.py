@@ -32,7 +32,7 @@ import numpy as np
 from . import dwell, validation
 from .errors import ModelError
 
-__all__ = ["DwellRequirements", "Coverage", "dwell_requirements", "signal_coverage", "common_coverage"]
+__all__ = ["DwellRequirements", "Coverage", "for_design", "signal_coverage", "common_coverage", "recomputed_differs"]
 
 #: Relative change of a recomputed requirement that a design file's stored value may show (the
 #: sampled suprema are seeded, so a recomputation reproduces them to rounding).
@@ -108,7 +108,7 @@ class DwellRequirements:
         return out
 
 
-def dwell_requirements(*, Ps: Sequence[np.ndarray], Gd: np.ndarray, mu: float, rho: Sequence[float]) -> DwellRequirements:
+def for_design(*, Ps: Sequence[np.ndarray], Gd: np.ndarray, mu: float, rho: Sequence[float]) -> DwellRequirements:
     """The requirements of the module docstring for the norms induced by ``Ps`` (common ``Gd``)."""
     jb = dwell.jump_bound(Ps, Gd=Gd, mu=mu)
     rho_min = float(np.min(rho))
