@@ -1,6 +1,6 @@
 """Speed of the control law eq:u and of the closed loop's Jacobian (paper_repro.controller).
 
-Design: Example 1 of Sec. V re-derived (``paper_repro.scenarios.rederived_variant(1)``: n = 4, m = 2, two
+Design: Example 1 of Sec. V re-derived (``paper_repro.paper.scenarios.rederived_variant(1)``: n = 4, m = 2, two
 modes, mu = -0.1). States: seeded random directions at scales 10^[-3, 3].
 
 Figures:
@@ -26,7 +26,7 @@ import numpy as np
 import scipy.linalg
 
 from paper_repro.hnorm import hnorm_bisection
-from paper_repro.scenarios import rederived_variant
+from paper_repro.paper.scenarios import rederived_variant
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 from _timing import best_seconds  # noqa: E402

@@ -1,6 +1,6 @@
 """Speed of the design procedure end to end (``paper_repro.design.design``).
 
-One design per paper example, exactly as the package re-derives it (``paper_repro.scenarios.rederived``:
+One design per paper example, exactly as the package re-derives it (``paper_repro.paper.scenarios.rederived``:
 per-mode dilation, stated rho, mu moved to 1/4 for Example 2; the cache is bypassed so each is
 timed from scratch), and one generated system at the largest size of the property tests
 (tests/strategies.py: n = 6, m = 3, N = 4 block-chain modes under a common unimodular change of
@@ -18,7 +18,7 @@ from __future__ import annotations
 import sys
 from pathlib import Path
 
-from paper_repro import paper, scenarios
+from paper_repro.paper import published, scenarios
 from paper_repro.design import design
 from paper_repro.homogeneity import homogenize
 
@@ -33,7 +33,7 @@ def run() -> list[dict]:
     rows = []
     for k in (1, 2):
         r = scenarios.rederived.__wrapped__(k)  # bypass functools.cache
-        system = paper.example_system(k, disturbance_reading=paper.example(k).disturbance_readings[0].name)
+        system = published.example_system(k, disturbance_reading=published.example(k).disturbance_readings[0].name)
         t_design = best_seconds(lambda: scenarios.rederived.__wrapped__(k), repeat=3)
         t_hom = best_seconds(lambda: [homogenize(type(system)(modes=(md,)), mu=r.mu) for md in system.modes], repeat=3)
         base = f"Example {k}: homogenization alone"

@@ -3,7 +3,7 @@ with a fresh interpreter (so imports and every simulation are included), into a 
 directory (the committed figures/ is not touched).
 
 No baseline: the figure is the end-to-end cost of regenerating every artifact. Target < 300 s
-(``make figures`` should stay a coffee-break command on 2 cores). When ``paper_repro.figures`` does
+(``make figures`` should stay a coffee-break command on 2 cores). When ``paper_repro.paper.figures`` does
 not exist yet the row says "not built yet" and the target counts as missed, without an exception;
 a non-zero exit reports the last line of stderr.
 """
@@ -28,8 +28,8 @@ def _row(name: str, value, ok: bool, unit: str = "s") -> dict:
 
 
 def run() -> list[dict]:
-    if importlib.util.find_spec("paper_repro.figures") is None:
-        return [_row("paper-repro figures: not built yet (paper_repro.figures missing)", None, False, unit="-")]
+    if importlib.util.find_spec("paper_repro.paper.figures") is None:
+        return [_row("paper-repro figures: not built yet (paper_repro.paper.figures missing)", None, False, unit="-")]
     with tempfile.TemporaryDirectory() as tmp:
         env = dict(os.environ, MPLBACKEND="Agg")
         t0 = time.perf_counter()

@@ -1,7 +1,7 @@
 """Benchmarks of paper_repro.simulate (run by `make bench` through benchmarks/run.py).
 
 Figures:
-- one run of each paper example over its horizon as the figures draw it (``paper_repro.scenarios``:
+- one run of each paper example over its horizon as the figures draw it (``paper_repro.paper.scenarios``:
   primary published reading and re-derived design), at rtol 1e-9 (target: under 1 s each);
 - the Monte Carlo batch (:func:`simulate_batch`) as the figures run it (``figures.MONTE_CARLO``:
   Example 1 re-derived, explicit ZOH at its h, random x0 on the sphere |x0| = |x0_paper|, an
@@ -20,8 +20,8 @@ from pathlib import Path
 
 import numpy as np
 
-from paper_repro import paper, scenarios
-from paper_repro.figures import MONTE_CARLO
+from paper_repro.paper import published, scenarios
+from paper_repro.paper.figures import MONTE_CARLO
 from paper_repro.sampled import simulate_batch
 from paper_repro.signals import PeriodicSwitching, random_switching_signals
 from paper_repro.simulate import simulate
@@ -41,7 +41,7 @@ def _paper_runs() -> list[dict]:
     for k in (1, 2):
         for v in (scenarios.published_variants(k)[0], scenarios.rederived_variant(k)):
             t0 = time.perf_counter()
-            res = simulate(v.system, v.controller, x0=paper.example(k).x0.numerals(), t_final=scenarios.HORIZON[k],
+            res = simulate(v.system, v.controller, x0=published.example(k).x0.numerals(), t_final=scenarios.HORIZON[k],
                            switching=scenarios.switching_signal(k), omega=scenarios.disturbance(k, v.disturbance_reading),
                            rtol=1e-9, max_steps=scenarios.MAX_STEPS)
             seconds = time.perf_counter() - t0
@@ -60,7 +60,7 @@ def _monte_carlo_rows() -> list[dict]:
     setup = MONTE_CARLO
     rng = np.random.default_rng(2024)
     X = rng.normal(size=(max(BATCHES), v.system.n))
-    X *= np.linalg.norm(paper.example(1).x0.numerals()) / np.linalg.norm(X, axis=1, keepdims=True)
+    X *= np.linalg.norm(published.example(1).x0.numerals()) / np.linalg.norm(X, axis=1, keepdims=True)
     signals = random_switching_signals(max(BATCHES), min_dwell=setup.min_dwell, n_modes=v.system.N, seed=7)
 
     def batch(B: int, compiled: bool = True) -> float:
@@ -91,7 +91,7 @@ def _monte_carlo_rows() -> list[dict]:
 
 def run() -> list[dict]:
     v = scenarios.rederived_variant(1)
-    simulate(v.system, v.controller, x0=paper.example(1).x0.numerals(), t_final=0.1,
+    simulate(v.system, v.controller, x0=published.example(1).x0.numerals(), t_final=0.1,
              switching=PeriodicSwitching(period=1.0, n_modes=2))  # warm-up (first-call costs, kernels)
     return _paper_runs() + _monte_carlo_rows()
 

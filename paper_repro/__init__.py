@@ -3,7 +3,7 @@
 
 Two layers (docs/architecture.md): the generic library, flat in this package (model ->
 homogeneity -> dilation -> hnorm -> synthesis -> controller -> design -> simulate -> bounds/checks),
-and the paper's application in :mod:`paper_repro.paper` (the published data, our scenarios, the
+and the paper's application in :mod:`paper_repro.paper.published` (the published data, our scenarios, the
 corrected examples, the audit, the figures), which the library never imports. The command line
 (:mod:`paper_repro.cli`) sits on both.
 

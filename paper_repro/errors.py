@@ -68,6 +68,6 @@ class SolverError(PaperReproError):
 
 
 class AuditError(PaperReproError):
-    """The audit could not run as designed (paper_repro.audit): never a verdict, always loud."""
+    """The audit could not run as designed (paper_repro.paper.audit): never a verdict, always loud."""
 
     exit_code = 1

@@ -17,7 +17,7 @@ import time
 import numpy as np
 
 from .sampled import simulate_batch
-from .scenarios import disturbance, rederived_variant
+from .paper.scenarios import disturbance, rederived_variant
 from .signals import PeriodicSwitching
 from .simulate import simulate
 

@@ -7,11 +7,11 @@ Every property test in tests/ draws its examples from a fixed pseudo-random stre
 number of examples. Tests that set their own ``@settings`` override these fields only.
 Set HYPOTHESIS_PROFILE=thorough for a longer (still deterministic) local run.
 
-``audit_report``: the one full audit of the session (paper_repro.audit.run_audit), shared by
+``audit_report``: the one full audit of the session (paper_repro.paper.audit.run_audit), shared by
 tests/test_audit.py, tests/test_readme.py and tests/test_figures.py. ``make test`` runs the suite in
 pytest-xdist workers (``-n auto``: two on 2 cores): the tests that need the audit are moved to the end of the
 collection, so both workers first share the rest of the suite; the first worker to need the audit
-runs it (its simulations in paper_repro.workers.WORKERS processes, which keep both cores busy)
+runs it (its simulations in paper_repro.paper.pool.WORKERS processes, which keep both cores busy)
 and pickles it to the session's shared temporary folder while the other waits on a file lock and
 then loads it. One audit per session, whatever the number of workers.
 
@@ -58,7 +58,7 @@ def pytest_collection_modifyitems(items):
 @pytest.fixture(scope="session")
 def audit_report(tmp_path_factory):
     """The full audit, run once per session, also across xdist workers (see the module docstring)."""
-    from paper_repro import audit
+    from paper_repro.paper import audit
 
     if "PYTEST_XDIST_WORKER" not in os.environ:
         return audit.run_audit()

@@ -14,8 +14,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from paper_repro import audit, paper, scenarios
-from paper_repro.audit import trajectories
+from paper_repro.paper import audit, published, scenarios
+from paper_repro.paper.audit import trajectories
 from paper_repro.tolerances import DECAY_ATOL
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -275,7 +275,7 @@ def _verdict(claim_id: str) -> str:
     return c.verdict
 
 
-def _printed(like: paper.Printed, rows) -> paper.Printed:
+def _printed(like: published.Printed, rows) -> published.Printed:
     return dataclasses.replace(like, entries=tuple(tuple(str(e) for e in row) for row in rows))
 
 
@@ -284,9 +284,9 @@ def test_published_G0_check_holds_for_a_solution():
     printed-G0 check flips from fails to holds."""
     from paper_repro.homogeneity import solve_per_mode
 
-    ex = paper.example(1)
+    ex = published.example(1)
     assert _verdict("ex1.published_G0_solves_equations") == "fails"
-    G0 = solve_per_mode(paper.example_system(1, disturbance_reading="both_inputs"))[0].exact.G0
+    G0 = solve_per_mode(published.example_system(1, disturbance_reading="both_inputs"))[0].exact.G0
     with _patched(ex, A=(ex.A[0], ex.A[0]), B=(ex.B[0], ex.B[0]), G0=_printed(ex.G0, G0.tolist())):
         assert _verdict("ex1.published_G0_solves_equations") == "holds"
         assert _verdict("ex1.published_G0_B_zero") == "holds"
@@ -294,7 +294,7 @@ def test_published_G0_check_holds_for_a_solution():
 
 
 def test_published_Gd_check_holds_for_I_plus_mu_G0():
-    ex = paper.example(1)
+    ex = published.example(1)
     mu = ex.mu.numerals_exact()
     G0 = ex.G0.numerals_exact()
     Gd = [[(1 if i == j else 0) + mu * G0[i, j] for j in range(ex.n)] for i in range(ex.n)]
@@ -306,7 +306,7 @@ def test_published_Gd_check_holds_for_I_plus_mu_G0():
 def test_published_gains_hold_below_their_largest_rho():
     """The printed Example 1 gains meet the LMI block for rho below both modes' largest rho (0.53 and
     1.21 in the evidence): at rho = 1/2 the verdict flips to holds."""
-    ex = paper.example(1)
+    ex = published.example(1)
     assert _verdict("ex1.published_gains_satisfy_lmi") == "fails"
     with _patched(ex, rho=dataclasses.replace(ex.rho, entries="0.5")):
         assert _verdict("ex1.published_gains_satisfy_lmi") == "holds"
@@ -379,7 +379,7 @@ def test_cli_only(tmp_path):
     assert [c["id"] for c in data["claims"]] == ["ex1.modes_controllable"]
 
 
-HEAVY = ("cvxpy", "sympy", "matplotlib", "scipy", "control", "numba", "paper_repro.audit")
+HEAVY = ("cvxpy", "sympy", "matplotlib", "scipy", "control", "numba", "paper_repro.paper.audit")
 
 
 def test_cli_refuses_bad_input_before_loading_the_audit(tmp_path):
@@ -416,7 +416,7 @@ def test_sim_rounding():
 
 
 # --- coverage of the paper: one entry per label of the source ------------------------------------
-SOURCE = ROOT / "paper_repro" / "data" / paper.SOURCE_NAME
+SOURCE = ROOT / "paper_repro" / "paper" / "data" / published.SOURCE_NAME
 
 
 def test_root_causes_are_shared_and_explained(fresh):
@@ -427,7 +427,7 @@ def test_root_causes_are_shared_and_explained(fresh):
 
 
 def test_audit_md_opens_with_the_ranked_summary(audit_report):
-    from paper_repro.audit import render
+    from paper_repro.paper.audit import render
 
     text = render.render_markdown(audit_report)
     summary = text.index("## Referee's summary")
@@ -470,7 +470,7 @@ def test_every_theorem_lemma_and_corollary_has_claims(fresh):
 
 
 def test_coverage_rejects_an_unknown_label():
-    from paper_repro.audit import coverage
+    from paper_repro.paper.audit import coverage
     from paper_repro.errors import AuditError
 
     with pytest.raises(AuditError, match="eq:no_such_label"):
@@ -485,7 +485,7 @@ SIMULATION_CLAIMS = ("ex1.closed_loop_published", "ex1.closed_loop_rederived", "
 
 
 def test_simulation_claims_have_six_signals_and_follow_the_rule(fresh):
-    from paper_repro.audit import examples_closed_loop, sec4_simulations
+    from paper_repro.paper.audit import examples_closed_loop, sec4_simulations
 
     claims = {c["id"]: c for c in fresh["claims"]}
     with_signals = {i for i, c in claims.items() if "per_signal" in c["evidence"]}
@@ -503,7 +503,7 @@ def test_simulation_claims_have_six_signals_and_follow_the_rule(fresh):
 
 
 def test_signal_family_spans_two_decades():
-    from paper_repro import scenarios
+    from paper_repro.paper import scenarios
 
     family = scenarios.signal_family(2)
     periods = [s.min_dwell for s in family if s.name.startswith("periodic")]
@@ -517,7 +517,7 @@ def test_signal_family_spans_two_decades():
     (["holds", "fails"], "ambiguous", "fails"), (["holds", "not-checkable"], "ambiguous", "ambiguous"),
     (["not-checkable"], "not-checkable", "not-checkable")])
 def test_signal_rules(words, common, universal):
-    from paper_repro.audit import examples_closed_loop, sec4_simulations
+    from paper_repro.paper.audit import examples_closed_loop, sec4_simulations
 
     assert examples_closed_loop.common_verdict(words) == common
     assert sec4_simulations.for_every_signal(words) == universal
@@ -525,7 +525,7 @@ def test_signal_rules(words, common, universal):
 
 # --- errata: one entry per failing formula claim --------------------------------------------------
 def test_errata_cover_every_failing_formula_claim(audit_report):
-    from paper_repro.audit import errata
+    from paper_repro.paper.audit import errata
 
     items = errata.errata(audit_report)
     with_formula = {c.id for c in audit_report.claims if c.verdict == "fails" and errata._latex_items(c.evidence)}

@@ -1,4 +1,4 @@
-"""The corrected examples (paper_repro.corrected, corrected_runs, audit.corrected) and the certified
+"""The corrected examples (paper_repro.paper.corrected, corrected_runs, audit.corrected) and the certified
 bounds of eq:Vssp / eq:ILF_emode (paper_repro.dwell.certified_*).
 
 The batches are cached per process: after tests/test_audit.py (which runs the whole audit) these
@@ -10,7 +10,8 @@ import numpy as np
 import pytest
 import sympy
 
-from paper_repro import audit, corrected, corrected_runs, dwell
+from paper_repro.paper import audit, corrected, corrected_runs
+from paper_repro import dwell
 from paper_repro.errors import ModelError
 
 

@@ -19,7 +19,7 @@ from pathlib import Path
 
 import pytest
 
-from paper_repro import source
+from paper_repro.paper import source
 from paper_repro.cli import COMMANDS, EXIT_BROKEN_PIPE, build_parser
 from paper_repro.design import design
 from paper_repro.model import SwitchedLinearSystem

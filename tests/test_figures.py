@@ -15,8 +15,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from paper_repro import figures, paper
-from paper_repro.figures import montecarlo, style, tables as fig_tables
+from paper_repro.paper import figures, published
+from paper_repro.paper.figures import montecarlo, style, tables as fig_tables
 
 ROOT = Path(__file__).resolve().parent.parent
 FIGURES = ROOT / "figures"
@@ -93,7 +93,7 @@ def test_tables_are_deterministic(tables, audit_rows, tmp_path):
 
 
 def test_audit_summary_lists_every_claim(tables):
-    from paper_repro import audit
+    from paper_repro.paper import audit
 
     out, _ = tables
     rows = (out / "table_audit_summary.csv").read_text().splitlines()
@@ -107,7 +107,7 @@ def test_table_matrices_holds_the_printed_gains(tables):
     for k in (1, 2):
         # the first printed entry of K_1 appears (as printed, without prefactor, for Example 1)
         assert f"| {k} | rederived |" in text
-    assert paper.example(1).K[0].entries[0][0] in text
+    assert published.example(1).K[0].entries[0][0] in text
     assert "published (K0_zero, e3_constant)" in text and "published (K0_zero, matlab_1e3)" in text
 
 
@@ -140,7 +140,7 @@ def test_manifest_structure(manifest):
 def test_manifest_says_what_was_assumed(manifest):
     by_file = {e["file"]: e for e in manifest}
     fig4 = by_file["fig4_published.png"]
-    for reading in paper.example(2).prefactor_readings:
+    for reading in published.example(2).prefactor_readings:
         assert reading.description in fig4["readings"]
     assert "unpublished" in by_file["fig_signal1.png"]["caption"]
     readme = (FIGURES / "README.md").read_text()
@@ -181,8 +181,8 @@ def test_signal_figure_plots_the_documented_switching_signal():
     (mode 0, 1, 0, ... every SWITCHING_PERIOD seconds from t = 0 to the horizon), independently rebuilt."""
     import matplotlib
 
-    from paper_repro import scenarios
-    from paper_repro.figures import signal
+    from paper_repro.paper import scenarios
+    from paper_repro.paper.figures import signal
 
     with matplotlib.rc_context(style.STYLE):
         fig = signal.draw_signal()
@@ -204,8 +204,8 @@ def test_lyapunov_figure_plots_the_runs_and_their_envelopes():
     here from the formula, clipped at 0 where the bracket is negative (mu < 0)."""
     import matplotlib
 
-    from paper_repro import scenarios
-    from paper_repro.figures import lyapunov, variants
+    from paper_repro.paper import scenarios
+    from paper_repro.paper.figures import lyapunov, variants
 
     with matplotlib.rc_context(style.STYLE):
         fig, texts = lyapunov.draw_lyapunov(k=1)

@@ -152,7 +152,7 @@ def test_a_read_only_package_caches_in_the_user_cache_directory(tmp_path):
 _HISTORY = """
 import json, sys
 import numpy as np
-from paper_repro import scenarios
+from paper_repro.paper import scenarios
 
 c = scenarios.published_variants(1)[0].controller
 x0 = np.array([2.0, 0.0, 0.0, 0.0])

@@ -91,7 +91,7 @@ def test_quoted_verdicts_match_the_audit(audit_report):
 def test_findings_list_is_what_a_fresh_audit_renders(audit_report):
     """The README's list "What the audit finds" is render.readme_findings of the session's fresh audit
     (`make audit` rewrites it)."""
-    from paper_repro.audit import render
+    from paper_repro.paper.audit import render
 
     start, end = README.find(render.README_BEGIN), README.find(render.README_END)
     assert 0 <= start < end, "README lacks the generated findings block"

@@ -11,7 +11,7 @@ import numpy as np
 import pytest
 import sympy
 
-from paper_repro import paper
+from paper_repro.paper import published
 from paper_repro.cli import main
 from paper_repro.errors import ModelError, UncontrollableModeError
 from paper_repro.homogeneity import simplest_within, solve_homogeneity
@@ -24,7 +24,7 @@ CHAIN3 = Path(__file__).resolve().parent.parent / "examples" / "chain3.toml"
 @pytest.fixture(scope="module")
 def ex1():
     """The repair of Example 1 as printed, with its design check (one per module, ~2 s)."""
-    return repair(paper.example_system(1, disturbance_reading="both_inputs"))
+    return repair(published.example_system(1, disturbance_reading="both_inputs"))
 
 
 def test_a_system_with_a_common_G0_is_returned_unchanged():

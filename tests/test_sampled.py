@@ -5,7 +5,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from paper_repro import scenarios
+from paper_repro.paper import scenarios
 from paper_repro.sampled import simulate_batch, simulate_sampled
 from paper_repro.signals import PeriodicSwitching, random_switching_signals
 

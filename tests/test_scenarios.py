@@ -1,14 +1,14 @@
-"""The documented choices of paper_repro.scenarios: which variants exist and what the rules pick."""
+"""The documented choices of paper_repro.paper.scenarios: which variants exist and what the rules pick."""
 
 import numpy as np
 import pytest
 
-from paper_repro import paper, scenarios
+from paper_repro.paper import published, scenarios
 
 
 @pytest.mark.parametrize("k", [1, 2])
 def test_published_variants_cover_every_reading_primary_first(k):
-    ex = paper.example(k)
+    ex = published.example(k)
     variants = scenarios.published_variants(k)
     n_pref = max(1, len(ex.prefactor_readings))
     assert len(variants) == len(ex.disturbance_readings) * 2 * n_pref

@@ -1,4 +1,4 @@
-"""paper_repro.source and ``paper-repro where``: the labels the package cites are the paper's, and each
+"""paper_repro.paper.source and ``paper-repro where``: the labels the package cites are the paper's, and each
 names the statement it should (checked against statements read off the source by hand)."""
 
 from __future__ import annotations
@@ -8,7 +8,7 @@ from pathlib import Path
 
 import pytest
 
-from paper_repro import source
+from paper_repro.paper import source
 from paper_repro.cli import main
 from paper_repro.errors import ModelError
 

@@ -27,7 +27,7 @@ from typing import Sequence
 
 # One BLAS thread unless the caller chose (before numpy is first imported, below): the package's
 # matrices are at most ~10 x 10, where OpenBLAS's threads only hand work off and spin, and with the
-# worker processes of `figures` and `audit` (paper_repro.workers) on every core they compete with them.
+# worker processes of `figures` and `audit` (paper_repro.paper.pool) on every core they compete with them.
 os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
 
 from .. import __version__  # noqa: E402

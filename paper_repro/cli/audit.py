@@ -1,4 +1,4 @@
-"""``paper-repro audit``: check the paper's claims and published numbers (:mod:`paper_repro.audit`).
+"""``paper-repro audit``: check the paper's claims and published numbers (:mod:`paper_repro.paper.audit`).
 
 Its options are checked before the audit is imported (its claims load the numerics): the ids of
 ``--only`` against :data:`.claim_ids.CLAIM_IDS`, the output paths, ``--readme`` with ``--only``."""
@@ -51,7 +51,7 @@ def run(args: argparse.Namespace) -> int:
     if args.readme:
         validation.read_text_file(args.readme, what="--readme file")  # it must exist: its list is rewritten
         output(args.readme, option="--readme")
-    from .. import audit
+    from ..paper import audit
 
     report = audit.run_audit(only=only)
     if only:

@@ -1,7 +1,7 @@
 """Every claim id of the audit, in the audit's order, for ``paper-repro audit --only`` and ``--list``
 to check and print without importing the audit (its claim modules load the numerics: ~2 s).
 
-Generated from the registry (:func:`paper_repro.audit.claim_ids`) by
+Generated from the registry (:func:`paper_repro.paper.audit.claim_ids`) by
 ``python -m paper_repro.cli.claim_ids``; tests/test_audit.py checks that it is current.
 """
 
@@ -127,6 +127,6 @@ def module_text(ids: tuple[str, ...]) -> str:
 
 
 if __name__ == "__main__":
-    from paper_repro import audit  # the numerics: only when regenerating
+    from paper_repro.paper import audit  # the numerics: only when regenerating
 
     Path(__file__).write_text(module_text(audit.claim_ids()))

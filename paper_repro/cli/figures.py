@@ -1,4 +1,4 @@
-"""``paper-repro figures``: regenerate every figure and table (:mod:`paper_repro.figures`)."""
+"""``paper-repro figures``: regenerate every figure and table (:mod:`paper_repro.paper.figures`)."""
 
 from __future__ import annotations
 
@@ -35,7 +35,7 @@ def run(args: argparse.Namespace) -> int:
     import matplotlib
 
     matplotlib.use("Agg")  # files only; the library never selects a backend
-    from .. import figures
+    from ..paper import figures
 
     manifest = figures.make_all(outdir=args.outdir, audit_markdown=args.audit_markdown, readme=args.readme)
     print(f"wrote {len(manifest)} artifacts to {args.outdir} (see {args.outdir}/MANIFEST.json)")

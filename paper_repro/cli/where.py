@@ -1,10 +1,10 @@
-"""``paper-repro where LABEL``: the paper's statement a ``\\label`` names (:mod:`paper_repro.source`)."""
+"""``paper-repro where LABEL``: the paper's statement a ``\\label`` names (:mod:`paper_repro.paper.source`)."""
 
 from __future__ import annotations
 
 import argparse
 
-from ..source import labels, where
+from ..paper.source import labels, where
 
 HELP = "print the paper's statement a label names (eq:u, theorem:free_disturbances, ...)"
 

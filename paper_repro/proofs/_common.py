@@ -61,7 +61,7 @@ class PaperComparison:
     """A formula as printed in the paper against the one the script derives.
 
     ``printed_latex`` / ``derived_latex`` (optional): both in LaTeX, the derived one from
-    ``sympy.latex`` where it is a formula; the audit's errata (``paper_repro.audit.errata``) quote them.
+    ``sympy.latex`` where it is a formula; the audit's errata (``paper_repro.paper.audit.errata``) quote them.
     """
 
     key: str

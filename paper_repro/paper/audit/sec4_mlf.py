@@ -1,0 +1,268 @@
+"""Sec. IV-B: mode-dependent Lyapunov functions (Theorem 3, cor:sddt, thm:disturbances2).
+
+Claims ``paper.*`` about Theorem theorem:free_disturbances_MLF (eq:MLF_LMI, eq:u_M, eq:Vssp, the
+dwell-time conditions eq:mdt, eq:cdt_FTS, eq:ADT), eq:ILF_emode, Corollary cor:sddt and
+Theorem thm:disturbances2 (eq:dis_con_MLF, eq:MDT2, eq:ADT2).
+"""
+
+from __future__ import annotations
+
+import functools
+import math
+import re
+from typing import Any
+
+import numpy as np
+import scipy.linalg
+import sympy
+
+from paper_repro.design import design
+from paper_repro.model import SwitchedLinearSystem
+from .common import DECAY_RTOL, decay_violation
+from .coverage import source_text
+from .proofs import proof_claim
+from .registry import Result, claim
+from .testbeds import DEGREES, testbed
+
+__all__ = ["sddt_dwell_time_formula", "adt_gamma_at_mu_zero", "adt2_gamma_at_mu_zero", "mlf_recursions",
+           "mdt_hence_bound", "cdt_FTS_condition", "fixed_time_set", "fixed_time_set_invariance",
+           "sddt_proof_mu_positive_line", "thm_disturbances2_control_law", "thm3_mode_decay", "Vssp_gamma_exists",
+           "ILF_emode_constants"]
+
+
+@claim("paper.sddt_dwell_time_formula", where="cor:sddt (statement and proof)",
+       finding=("sddt_rho_min", "consequential"),
+        statement="The state-dependent dwell time printed in Corollary cor:sddt, tau > ||x(t_k)||_d^{-mu} "
+                  "(c2^{-mu} - gamma^{-1} c1^{-mu})/(-mu) for mu < 0 and ||x(t_k)||_d^{-mu} (gamma c1^{-mu} - "
+                  "c2^{-mu})/(mu rho_min) for mu > 0, is what the corollary's proof derives.",
+        method="sympy (positive symbols c1, c2, gamma, rho_min, v = ||x(t_k)||_d, tau; mu < 0 and mu > 0 "
+               "separately): solve for tau the inequality that the proof states must hold on each interval, "
+               "gamma [c2^{-mu} v^{-mu} + mu rho_min tau] < c1^{-mu} v^{-mu} for mu < 0 and "
+               "gamma / (c2^{-mu} v^{-mu} + mu rho_min tau) < c1^{mu} v^{mu} for mu > 0 (both linear in tau), and "
+               "compare the bound with the printed one (simplified difference). Verdict: holds if both agree, fails "
+               "otherwise. paper_repro.dwell.state_dependent_dwell_time uses the derived bound and reports the "
+               "printed one as tau_printed.")
+def sddt_dwell_time_formula() -> Result:
+    c1, c2, g, rho, v, tau = sympy.symbols("c1 c2 gamma rho_min v tau", positive=True)
+    ev: dict[str, Any] = {}
+    verdicts = []
+    for sign, label in ((-1, "mu_negative"), (1, "mu_positive")):
+        m = sympy.Symbol("m", positive=True)  # |mu|
+        mu = sign * m
+        if sign < 0:
+            lhs, rhs = g * (c2 ** (-mu) * v ** (-mu) + mu * rho * tau), c1 ** (-mu) * v ** (-mu)
+            printed = v ** (-mu) * (c2 ** (-mu) - c1 ** (-mu) / g) / (-mu)
+        else:  # gamma / D < c1^mu v^mu  <=>  D > gamma c1^{-mu} v^{-mu}, D > 0
+            lhs, rhs = g * c1 ** (-mu) * v ** (-mu), c2 ** (-mu) * v ** (-mu) + mu * rho * tau
+            printed = v ** (-mu) * (g * c1 ** (-mu) - c2 ** (-mu)) / (mu * rho)
+        # lhs < rhs is linear in tau with coefficient d(rhs - lhs)/dtau = -gamma mu rho (> 0 for mu < 0)
+        # for mu < 0 and mu rho (> 0) for mu > 0: tau > bound in both cases
+        expr = sympy.expand(rhs - lhs)
+        coeff = sympy.diff(expr, tau)
+        bound = sympy.simplify(-(expr - coeff * tau) / coeff)
+        same = sympy.simplify(bound - printed) == 0
+        ev[label] = {"derived_bound": str(bound), "printed_bound": str(printed), "agree": same,
+                     "derived_over_printed": str(sympy.simplify(bound / printed)),
+                     "tau_coefficient_positive": bool(sympy.ask(sympy.Q.positive(coeff)))}
+        if not same:  # the erratum: the printed bound times the ratio sympy derives (1/rho_min)
+            ratio = sympy.simplify(bound / printed)
+            ev[label]["latex"] = {"printed": _SDDT_PRINTED_LATEX,
+                                  "corrected": _SDDT_PRINTED_LATEX.replace("> ", "> " + sympy.latex(
+                                      ratio, symbol_names={rho: r"\rho_{\min}"}) + r" \, ", 1)}
+        verdicts.append(same)
+    return Result(("holds" if all(verdicts) else "fails"), ev)
+
+
+#: cor:sddt's printed dwell time for mu < 0, as the source prints it.
+_SDDT_PRINTED_LATEX = (r"\tau_{\sigma}(x(t_k)) > \left[\|x(t_k) \|_\mathbf{d}\right]^{-\mu} "
+                       r"\dfrac{c_2^{-\mu}-\gamma^{-1}c_1^{-\mu}}{-\mu}")
+
+
+#: A two-mode system for paper.adt_gamma_at_mu_zero: controllable modes with a common G0, whose
+#: unactuated couplings x1' = x2 and x1' = -2 x2 differ in sign (found by a small search over such pairs).
+ADT_MODES = (([[0, 1], [0, 0]], [[0], [1]]), ([[0, -2], [0, 0]], [[0], [1]]))
+ADT_SWITCHING_PERIOD = 1e-3  # s per mode: tau_d = 1e-3 s in eq:ADT
+
+
+@claim("paper.adt_gamma_at_mu_zero", where="eq:ADT, eq:Vssp (Theorem theorem:free_disturbances_MLF)",
+       finding=("adt_gamma_mu0", "substantive"),
+        statement="For mu = 0, with gamma > 1 from eq:Vssp (V_{sigma'}^{|mu|} <= gamma V_sigma^{|mu|}), a switching "
+                  "signal meeting the average dwell time eq:ADT, tau_d > ln(gamma)/rho_min, makes the origin globally "
+                  "uniformly exponentially stable.",
+        method="At mu = 0, eq:Vssp reads 1 <= gamma, so every gamma > 1 meets it and eq:ADT admits every tau_d > 0. "
+               "Counterexample search: a mode-dependent design (design(lyapunov='multiple'), mu = 0, rho = 1, "
+               "verified) for sec4_mlf.ADT_MODES, whose closed loops are linear (Gd = I, so eq:u_M is u = (K0_i + "
+               f"K_i) x); periodic switching with {ADT_SWITCHING_PERIOD:g} s per mode (tau_d = "
+               f"{ADT_SWITCHING_PERIOD:g} s > ln(gamma)/rho_min for gamma = 1 + 1e-6). The state at the end of each "
+               "period is M^k x0 with M = expm(A_cl2 h) expm(A_cl1 h), so a spectral radius of M above 1 + 1e-9 "
+               "(far above the rounding of a 2x2 expm) means growth, not exponential stability. Verdict: fails if "
+               "it grows. The evidence also gives the usual reading, gamma = sup V_sigma'/V_sigma (exponent 1), and "
+               "the tau_d eq:ADT would then demand.")
+def adt_gamma_at_mu_zero() -> Result:
+    return _adt_counterexample()
+
+
+@functools.cache
+def _adt_counterexample() -> Result:
+    """The evidence of paper.adt_gamma_at_mu_zero (shared with paper.adt2_gamma_at_mu_zero)."""
+    system = SwitchedLinearSystem.from_arrays(modes=[(A, B, B) for A, B in ADT_MODES])
+    d = design(system, mu=0.0, rho=1.0, lyapunov="multiple", certify=True)
+    A_cl = [md.A + md.B @ (md.K0 + md.K) for md in d.modes]
+    h = ADT_SWITCHING_PERIOD
+    M = scipy.linalg.expm(A_cl[1] * h) @ scipy.linalg.expm(A_cl[0] * h)
+    radius = float(np.max(np.abs(np.linalg.eigvals(M))))
+    rho_min = float(np.min(d.rho))
+    gamma_printed = 1 + 1e-6
+    # the usual reading: V_j / V_i <= sqrt(lambda_max(P_i^{-1} P_j)) with V_i = ||x||_{P_i} at mu = 0
+    gamma_usual = max(math.sqrt(float(np.max(np.linalg.eigvals(np.linalg.solve(d.modes[i].P, d.modes[j].P)).real)))
+                      for i in range(2) for j in range(2))
+    ev = {"system": {"A": [A for A, _ in ADT_MODES], "B": [B for _, B in ADT_MODES]},
+          "design_verified": d.verified, "design_certified": d.certified, "rho": list(np.atleast_1d(d.rho)),
+          "closed_loop_eigenvalues": [np.linalg.eigvals(A).tolist() for A in A_cl],
+          "each_mode_hurwitz": [bool(np.max(np.linalg.eigvals(A).real) < 0) for A in A_cl],
+          "gamma_eq_Vssp_at_mu_0": "1 + 1e-6 (eq:Vssp reads 1 <= gamma at mu = 0: any gamma > 1 meets it)",
+          "tau_d_required_printed": math.log(gamma_printed) / rho_min,
+          "tau_d_of_signal": h, "period_map_spectral_radius": radius,
+          "growth_rate_per_s": math.log(radius) / (2 * h),
+          "averaged_closed_loop_max_real_eigenvalue": float(np.max(np.linalg.eigvals(0.5 * (A_cl[0] + A_cl[1])).real)),
+          "gamma_usual_reading": gamma_usual, "tau_d_required_usual_reading": math.log(gamma_usual) / rho_min}
+    grows = radius > 1 + 1e-9
+    ev["consequence"] = ("the switched closed loop grows under a signal that meets eq:ADT as printed; under the usual "
+                         "reading of gamma the signal would violate eq:ADT" if grows else "no growth found")
+    return Result(("fails" if grows and d.verified and all(ev["each_mode_hurwitz"]) else "holds"), ev)
+
+
+@claim("paper.adt2_gamma_at_mu_zero", where="eq:ADT2, thm:disturbances2",
+       finding=("adt_gamma_mu0", "substantive"),
+       statement="For mu = 0, a switching signal meeting the average dwell time eq:ADT2, tau_d > ln(gamma)/eta_min, "
+                 "makes the origin of the disturbed closed loop globally uniformly exponentially stable.",
+       method="omega = 0 meets eq:dis_con_MLF for every kappa_sigma in (0, rho_sigma), so thm:disturbances2 covers "
+              "the undisturbed closed loop with eta_sigma = rho_sigma - kappa_sigma; at mu = 0 eq:Vssp again admits "
+              "every gamma > 1, so eq:ADT2 admits every tau_d > 0, and the counterexample of "
+              "paper.adt_gamma_at_mu_zero (its evidence repeated here) applies unchanged. Verdict: that claim's.")
+def adt2_gamma_at_mu_zero() -> Result:
+    base = _adt_counterexample()
+    return Result(base.verdict, {**base.evidence, "disturbance": "omega = 0 (meets eq:dis_con_MLF for every kappa)"})
+
+
+# --- the proof of Theorem 3 and of cor:sddt, unrolled by sympy ------------------------------------------
+_MLF = "mlf_dwell_time"
+
+
+@proof_claim("paper.mlf_recursions", _MLF, where="theorem:free_disturbances_MLF (proof), eq:mdt",
+             covers=("eq:close_loop_dewelltime", "eq:u_M", "eq:ILF_Dynamics"),
+             statement="The proof's recursions over the switching instants (mu < 0 and mu > 0) follow from "
+                       "eq:ILF_Dynamics and eq:Vssp, and their general lines are valid bounds; the geometric sum "
+                       "is (gamma - gamma^{1-k})/(gamma - 1); eq:close_loop_dewelltime is eq:u_M in "
+                       "eq:switched_linear.",
+             compare=("mu_positive_general_line",))
+def mlf_recursions() -> Result:
+    """The recursions of the proof of Theorem 3."""
+
+
+@proof_claim("paper.mdt_hence_bound", _MLF, where="theorem:free_disturbances_MLF (proof, mu < 0), eq:mdt",
+             finding=("mdt_hence", "consequential"),
+             statement="For mu < 0: V_{sigma_{k-1}}(t_k)^{-mu} <= gamma^{k-1} (V0^{-mu} + mu rho_min tau "
+                       "gamma/(gamma - 1)) (the line after the geometric sum).",
+             compare=("mdt_hence",))
+def mdt_hence_bound() -> Result:
+    """The 'Hence' bound of the mu < 0 case."""
+
+
+@proof_claim("paper.cdt_FTS_condition", _MLF, where="eq:cdt_FTS",
+             finding=("cdt_strict", "minor"),
+             statement="Finite-time convergence is guaranteed if V0^{-mu} + mu rho_min gamma tau/(gamma - 1) <= 0, "
+                       "i.e. tau >= -(gamma - 1) V0^{-mu}/(mu gamma rho_min).",
+             compare=("cdt_FTS_strict",))
+def cdt_FTS_condition() -> Result:
+    """eq:cdt_FTS: its algebra and its boundary case."""
+
+
+@proof_claim("paper.fixed_time_set", _MLF, where="theorem:free_disturbances_MLF (proof, mu > 0)",
+             finding=("fixed_time_set", "consequential"),
+             statement="For mu > 0 and any initial condition, V_{sigma_0}(t_1) <= (mu rho_min tau gamma/(gamma - "
+                       "1))^{-1/mu}: the set the closed loop converges to in fixed time.",
+             compare=("fixed_time_set_t1",))
+def fixed_time_set() -> Result:
+    """The fixed-time set of the mu > 0 case."""
+
+
+@proof_claim("paper.fixed_time_set_invariance", _MLF, where="theorem:free_disturbances_MLF (proof, mu > 0)",
+             finding=("fixed_time_set", "consequential"),
+             statement="For mu > 0 the proof shows that the closed loop is globally fixed-time converging to that set "
+                       "(it reaches the set and stays in it).",
+             compare=("fixed_time_set_invariance",))
+def fixed_time_set_invariance() -> Result:
+    """Whether the mu > 0 argument keeps the state in the set."""
+
+
+@proof_claim("paper.sddt_proof_mu_positive_line", _MLF, where="cor:sddt (proof, mu > 0)",
+             finding=("sddt_proof_line", "minor"),
+             statement="The first inequality chain of the mu > 0 case of cor:sddt's proof holds as printed.",
+             compare=("sddt_mu_positive_line",))
+def sddt_proof_mu_positive_line() -> Result:
+    """A line of the proof of cor:sddt."""
+
+
+@claim("paper.thm_disturbances2_control_law", where="thm:disturbances2", covers=("eq:u", "eq:u_M"),
+       finding=("thm_disturbances2_law", "minor"),
+       statement="thm:disturbances2 states its conclusion for the closed loop of the mode-dependent law eq:u_M, "
+                 "whose norms ||x||_{d,sigma} its condition eq:dis_con_MLF and its proof use.",
+       method="The theorem's text in the LaTeX source (paper_repro.paper.audit.coverage.source_text): the equation it "
+              "cites for the closed loop ('(eq:switched_linear),(eq:u)'), against the mode-dependent norm "
+              "||x||_{d,sigma} of eq:dis_con_MLF and of the proof (eq:u_M's). Verdict: fails if it cites eq:u "
+              "and not eq:u_M.")
+def thm_disturbances2_control_law() -> Result:
+    text = source_text()
+    start = text.index(r"\label{thm:disturbances2}")
+    body = text[start:text.index(r"\end{theorem}", start)]
+    cited = sorted(set(re.findall(r"\\(?:eq)?ref\{(eq:u(?:_M)?)\}", body)))
+    line = text.count("\n", 0, start + body.index("eq:u}")) + 1 if "eq:u}" in body else None
+    mode_norm = r"\|x\|_{\ds,\sigma}" in body
+    ev = {"laws_cited_in_theorem": cited, "line_citing_eq_u": line, "uses_mode_dependent_norm": mode_norm,
+          "consequence": "eq:u is Theorem 1's law (one common P); the theorem needs eq:u_M (P_sigma per mode)"}
+    return Result("fails" if cited == ["eq:u"] and mode_norm else "holds", ev)
+
+
+
+# --- Theorem 3's constants and per-mode decay on the testbed designs ------------------------------------
+@claim("paper.thm3_mode_decay", where="eq:ILF_Dynamics", covers=("theorem:free_disturbances_MLF", "eq:MLF_LMI"),
+       statement="Along the flow of each mode, the mode-dependent design of Theorem 3 gives dV_sigma/dt <= "
+                 "-rho_sigma V_sigma^{1+mu} for all x != 0.",
+       method="On testbeds.THM3_MODES (designs solving eq:MLF_LMI, mu = -1/2 and 1/2, verified and certified): "
+              "common.decay_violation on 2000 seeded states x = d(s) z per mode, s uniform on [-4, 4], for the "
+              "law eq:u_M; relative tolerance common.DECAY_RTOL. Verdict: holds if every mode meets it.")
+def thm3_mode_decay() -> Result:
+    ev, ok = {}, True
+    for mu in DEGREES:
+        bed = testbed("multiple", mu)
+        for j in range(bed.system.N):
+            r = decay_violation(bed.design, j, law="proof")
+            ev[f"mu={mu:g}.mode{j + 1}"] = r
+            ok &= r["holds"]
+    return Result("holds" if ok else "fails", {"tolerance": DECAY_RTOL, **ev})
+
+
+@claim("paper.Vssp_gamma_exists", where="eq:Vssp", covers=("theorem:free_disturbances_MLF",),
+       statement="For mu != 0 there is gamma > 1 (finite) with V_{sigma'}^{|mu|} <= gamma V_sigma^{|mu|} for all x "
+                 "and modes, since every V_sigma is d-homogeneous of degree 1.",
+       method="dwell.jump_bound on the designs of testbeds.THM3_MODES at mu = -1/2 and 1/2 (sup of V_j over the "
+              "unit sphere of V_i, seeded sampling and local refinement: a value attained, a lower estimate of the "
+              "sup). Verdict: holds if finite for both.")
+def Vssp_gamma_exists() -> Result:
+    ev = {f"mu={mu:g}": {"gamma": testbed("multiple", mu).jump.gamma,
+                         "ratio_sup_V_j_over_V_i": testbed("multiple", mu).jump.ratio_sup} for mu in DEGREES}
+    finite = all(np.isfinite(v["gamma"]) and v["gamma"] >= 1 for v in ev.values())
+    return Result("holds" if finite else "fails", ev)
+
+
+@claim("paper.ILF_emode_constants", where="eq:ILF_emode", covers=("cor:sddt",),
+       statement="There are 0 < c1 <= c2 < oo with c1 ||x||_d <= V_sigma(x) <= c2 ||x||_d for all x and modes.",
+       method="dwell.norm_equivalence on the designs of testbeds.THM3_MODES at mu = -1/2 and 1/2, reference "
+              "||.||_d = mode 1's norm (the paper does not say which ||.||_d it means). Verdict: holds if 0 < c1 "
+              "<= c2 < oo for both.")
+def ILF_emode_constants() -> Result:
+    ev = {f"mu={mu:g}": {"c1": testbed("multiple", mu).equivalence.c1, "c2": testbed("multiple", mu).equivalence.c2}
+          for mu in DEGREES}
+    ok = all(0 < v["c1"] <= v["c2"] < np.inf for v in ev.values())
+    return Result("holds" if ok else "fails", {**ev, "reference": "mode 1's norm ||.||_{d,1}"})
