@@ -403,12 +403,15 @@ def test_cli_refuses_bad_input_before_loading_the_audit(tmp_path):
 
 
 def test_light_claim_ids_are_the_registry():
-    """paper_repro/cli/claim_ids.py is generated from the registry: regenerate with
-    `python -m paper_repro.cli.claim_ids` when a claim is added."""
-    from paper_repro.cli import claim_ids
+    """The ids `paper-repro audit --list` reads from the claim modules' source (no import) are the
+    registry's, in its order; a claim the scan would miss (registered by a decorator it does not know)
+    or count twice is caught by the comparison."""
+    from paper_repro.paper import claim_ids
 
-    assert claim_ids.CLAIM_IDS == audit.claim_ids(), "stale: run `python -m paper_repro.cli.claim_ids`"
-    assert claim_ids.module_text(audit.claim_ids()) == Path(claim_ids.__file__).read_text()
+    assert claim_ids.scan() == audit.claim_ids()
+    assert set(claim_ids.DECORATORS) == {"claim", "example_claim", "proof_claim"}
+    assert claim_ids.order(["paper.a", "ex2.b", "ex1.c", "ex2.a", "ex1.d"]) == ["ex1.c", "ex1.d", "ex2.b", "ex2.a",
+                                                                                 "paper.a"]
 
 
 def test_sim_rounding():

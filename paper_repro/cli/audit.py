@@ -1,7 +1,8 @@
 """``paper-repro audit``: check the paper's claims and published numbers (:mod:`paper_repro.paper.audit`).
 
 Its options are checked before the audit is imported (its claims load the numerics): the ids of
-``--only`` against :data:`.claim_ids.CLAIM_IDS`, the output paths, ``--readme`` with ``--only``."""
+``--only`` against :func:`paper_repro.paper.claim_ids.scan` (read from the claim modules' source, not
+imported), the output paths, ``--readme`` with ``--only``."""
 
 from __future__ import annotations
 
@@ -11,7 +12,6 @@ import difflib
 from .. import validation
 from ..errors import ModelError
 from ._common import output
-from .claim_ids import CLAIM_IDS
 
 HELP = "check the paper's claims and published numbers"
 
@@ -20,7 +20,7 @@ def add_parser(subparsers) -> argparse.ArgumentParser:
     a = subparsers.add_parser("audit", help=HELP)
     a.add_argument("--only", nargs="+", metavar="ID", help="check only these claim ids and print each in full "
                    "(statement, method, verdict, severity, root cause, evidence)")
-    a.add_argument("--list", action="store_true", help=f"print the {len(CLAIM_IDS)} claim ids and exit")
+    a.add_argument("--list", action="store_true", help="print the claim ids and exit")
     a.add_argument("--json", metavar="OUT", help="write the audit report (JSON, schema paper-repro/audit/1) to OUT")
     a.add_argument("--markdown", metavar="OUT", help="write the audit report (Markdown) to OUT")
     a.add_argument("--readme", metavar="README", help="rewrite the generated findings list of README (a full run only)")
@@ -30,18 +30,23 @@ def add_parser(subparsers) -> argparse.ArgumentParser:
 
 def checked_ids(ids: list[str]) -> tuple[str, ...]:
     """``ids`` if each is a claim id, else ModelError naming the unknown ones (with the nearest ids)."""
-    unknown = [i for i in dict.fromkeys(ids) if i not in CLAIM_IDS]
+    from ..paper.claim_ids import scan  # the application's, light: no numerics
+
+    known = scan()
+    unknown = [i for i in dict.fromkeys(ids) if i not in known]
     if not unknown:
         return tuple(ids)
-    near = sorted({m for i in unknown for m in difflib.get_close_matches(i, CLAIM_IDS, n=3)})
+    near = sorted({m for i in unknown for m in difflib.get_close_matches(i, known, n=3)})
     hint = f"; nearest: {', '.join(near)}" if near else ""
     raise ModelError(f"unknown claim id(s) {', '.join(unknown)}{hint}; `paper-repro audit --list` prints the "
-                     f"{len(CLAIM_IDS)} ids")
+                     f"{len(known)} ids")
 
 
 def run(args: argparse.Namespace) -> int:
     if args.list:
-        print("\n".join(CLAIM_IDS))
+        from ..paper.claim_ids import scan
+
+        print("\n".join(scan()))
         return 0
     only = checked_ids(args.only) if args.only else None
     if args.readme and only:

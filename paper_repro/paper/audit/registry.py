@@ -31,6 +31,7 @@ from paper_repro.errors import AuditError, ModelError
 from paper_repro.progress import progress
 from paper_repro.tolerances import IDENTITY_RTOL
 from .. import pool
+from ..claim_ids import EXAMPLES, order
 from .coverage import coverage, labels_in
 from .findings import ROOT_CAUSES, SEVERITIES, check_finding
 
@@ -41,7 +42,6 @@ SCHEMA = "paper-repro/audit/1"
 VERDICTS = ("holds", "fails", "ambiguous", "not-checkable")
 #: Equation residuals and identities: relative tolerance (docs/contracts.md, "Conventions").
 TOL = IDENTITY_RTOL
-EXAMPLES = (1, 2)
 
 
 @dataclass(frozen=True)
@@ -207,8 +207,8 @@ def example_claim(name: str, *, where: Text, statement: Text, method: Text, cove
 
 
 def _ordered() -> list[Entry]:
-    group = {f"ex{k}": i for i, k in enumerate(EXAMPLES)}
-    return sorted(_REGISTRY, key=lambda e: group.get(e.id.split(".", 1)[0], len(group)))  # stable
+    by_id = {e.id: e for e in _REGISTRY}
+    return [by_id[i] for i in order(list(by_id))]
 
 
 def claim_ids() -> tuple[str, ...]:
