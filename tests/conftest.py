@@ -64,8 +64,8 @@ def audit_report(tmp_path_factory):
         return audit.run_audit()
     shared = tmp_path_factory.getbasetemp().parent  # the same folder for every worker of the session
     with open(shared / "audit.lock", "w") as lock:
-        # lockf, not flock: a POSIX record lock belongs to this process, so the audit's pool
-        # processes forked while it is held do not keep it held after this worker closes the file
+        # lockf, not flock: a POSIX record lock belongs to this process, never to a child that
+        # inherits the descriptor
         fcntl.lockf(lock, fcntl.LOCK_EX)
         cached = shared / "audit.pickle"
         if cached.exists():

@@ -23,8 +23,9 @@ choices, shared by the figures and the audit (as :mod:`paper_repro.paper.scenari
 
 The Monte Carlo batches of the audit and figures are :mod:`paper_repro.paper.corrected_runs`.
 
-Each of these is computed once, as a task of the worker processes (:mod:`paper_repro.paper.pool`,
-computed here when there are none): the repaired system and its design together
+Each of these is computed once per process (:func:`paper_repro.paper.pool.result`: the task
+:func:`paper_repro.paper.corrected_runs.prefetch` started in the worker processes, else computed
+here): the repaired system and its design together
 (:func:`corrected_system`, :func:`corrected_design`), then :func:`dwell_analysis` and
 :func:`adt_design` from them (their inputs handed over, not recomputed).
 """
@@ -114,7 +115,7 @@ class _Corrected:
 
 
 def _corrected(k: int) -> _Corrected:
-    return pool.value(_compute_corrected, k, priority=pool.PRIORITY_CORRECTED)
+    return pool.result(_compute_corrected, k)
 
 
 def _compute_corrected(k: int) -> _Corrected:
@@ -135,7 +136,7 @@ def adt_design() -> tuple[Design, dwell.CertifiedJumpBound]:
     """eq:ADT is stated for mu = 0: a Theorem 3 design of the corrected Example 2 at mu = 0 (rho = 1 per
     mode as stated) and the certified sup V_j/V_i of its P_i (the gamma of the usual average dwell-time
     argument; the printed eq:Vssp gives gamma = 1 at mu = 0, audit paper.adt_gamma_at_mu_zero)."""
-    return pool.value(_compute_adt_design, corrected_system(2), priority=pool.PRIORITY_CORRECTED)
+    return pool.result(_compute_adt_design, corrected_system(2))
 
 
 def _compute_adt_design(rep: Repair) -> tuple[Design, dwell.CertifiedJumpBound]:
@@ -167,7 +168,7 @@ class DwellAnalysis:
 
 def dwell_analysis() -> DwellAnalysis:
     """gamma, c1, c2 and the cor:sddt coefficient of the corrected Example 2 (certified)."""
-    return pool.value(_compute_dwell_analysis, corrected_design(2), priority=pool.PRIORITY_CORRECTED)
+    return pool.result(_compute_dwell_analysis, corrected_design(2))
 
 
 def _compute_dwell_analysis(cd: CorrectedDesign) -> DwellAnalysis:

@@ -101,8 +101,9 @@ class Ex1Batch:
 
 
 def ex1_batch(setup: Setup = SETUP) -> Ex1Batch:
-    """The Example 1 batch (module docstring); a task of the worker processes."""
-    return pool.value(_ex1_batch, corrected.corrected_design(1), setup, priority=pool.PRIORITY_CORRECTED)
+    """The Example 1 batch (module docstring); computed once (pool.result: started by
+    :func:`prefetch`, else here)."""
+    return pool.result(_ex1_batch, corrected.corrected_design(1), setup)
 
 
 def _ex1_batch(cd: corrected.CorrectedDesign, setup: Setup) -> Ex1Batch:
@@ -228,8 +229,8 @@ def _sddt_steps(x, ref_norm, margin, h, unit, analysis) -> np.ndarray:
 def ex2_adt_batch(name: str, setup: Setup = SETUP) -> Ex2Batch:
     """The corrected Example 2 at mu = 0 (:func:`paper_repro.paper.corrected.adt_design`): ``name`` "adt", periodic
     switching with dwell ``adt_factor`` times tau_d = ln(gamma)/rho_min (eq:ADT, gamma = the certified
-    sup V_j/V_i), or "fast", periodic switching every ex2_fast_period (below tau_d); a task of the workers."""
-    return pool.value(_ex2_adt_batch, name, corrected.adt_design(), setup, priority=pool.PRIORITY_CORRECTED)
+    sup V_j/V_i), or "fast", periodic switching every ex2_fast_period (below tau_d); computed once (pool.result)."""
+    return pool.result(_ex2_adt_batch, name, corrected.adt_design(), setup)
 
 
 def _ex2_adt_batch(name: str, adt, setup: Setup) -> Ex2Batch:
@@ -274,9 +275,8 @@ def _replayed(t, sigma) -> list[SwitchingTable]:
 
 def ex2_batch(name: str, setup: Setup = SETUP) -> Ex2Batch:
     """One Example 2 batch: ``name`` "mdt", "sddt" or "fast" (module docstring), integrated at h/2 with the
-    h run beside it for the integration-error allowance; a task of the worker processes."""
-    return pool.value(_ex2_batch, name, corrected.corrected_design(2), corrected.dwell_analysis(), setup,
-                         priority=pool.PRIORITY_CORRECTED)
+    h run beside it for the integration-error allowance; computed once (pool.result)."""
+    return pool.result(_ex2_batch, name, corrected.corrected_design(2), corrected.dwell_analysis(), setup)
 
 
 def _ex2_batch(name: str, cd: corrected.CorrectedDesign, analysis: corrected.DwellAnalysis, setup: Setup) -> Ex2Batch:
@@ -340,7 +340,7 @@ def prefetch() -> None:
     returns at once): the repaired systems and their designs, then, as their inputs arrive, Example
     1's batch, Example 2's dwell analysis and its batches, the mu = 0 design and its batches (each a
     task that is computed once: :func:`ex1_batch` etc. then wait for it)."""
-    if pool.ready():
+    if pool.parallel():
         threading.Thread(target=_chain, name="corrected-chain", daemon=True).start()
 
 
@@ -348,15 +348,15 @@ def _chain() -> None:
     P = pool.PRIORITY_CORRECTED
     try:
         for k in (1, 2):
-            pool.task(corrected._compute_corrected, k, priority=P)
-        pool.task(_ex1_batch, corrected.corrected_design(1), SETUP, priority=P)
+            pool.start(corrected._compute_corrected, k, priority=P)
+        pool.start(_ex1_batch, corrected.corrected_design(1), SETUP, priority=P)
         cd2 = corrected.corrected_design(2)
-        pool.task(corrected._compute_adt_design, corrected.corrected_system(2), priority=P)
+        pool.start(corrected._compute_adt_design, corrected.corrected_system(2), priority=P)
         a = corrected.dwell_analysis()
         for name in ("mdt", "sddt", "fast"):
-            pool.task(_ex2_batch, name, cd2, a, SETUP, priority=P)
+            pool.start(_ex2_batch, name, cd2, a, SETUP, priority=P)
         adt = corrected.adt_design()
         for name in ("adt", "fast"):
-            pool.task(_ex2_adt_batch, name, adt, SETUP, priority=P)
+            pool.start(_ex2_adt_batch, name, adt, SETUP, priority=P)
     except Exception:  # noqa: BLE001 - whoever needs the failed step meets the same error and reports it
         return

@@ -1,23 +1,34 @@
-"""The package's worker processes: long, independent computations run there while the main process
-does other work (renders figures, evaluates other audit claims).
+"""The application's worker processes: long, independent computations run there while the main
+process does other work (renders figures, evaluates other audit claims).
 
-What runs in them: the reference simulations of :mod:`paper_repro.paper.scenarios`, the sympy proof
-scripts of :mod:`paper_repro.proofs`, the corrected examples' batches
-(:mod:`paper_repro.paper.corrected_runs`) and the audit claims that need nothing the main process
-computes (``claim(..., worker=True)``). A task is a module-level function with picklable
-arguments; it computes the same thing wherever it runs (the workers are the main process's forks:
-the same code, the same inputs), so where it ran never changes a result.
+What runs in them: the reference simulations of :mod:`.scenarios`, the sympy proofs of
+:mod:`paper_repro.proofs`, the corrected examples' chain and batches (:mod:`.corrected`,
+:mod:`.corrected_runs`) and the audit claims that need nothing the main process computes (run by
+:mod:`.audit.runner`). A task is a module-level function with picklable arguments; it computes the
+same thing wherever it runs (the same code, the same inputs), so where it ran never changes a result.
 
-``WORKERS`` processes (the machine has 2 cores), forked from the main process at the first
-:func:`start`: they inherit its imports (sympy, cvxpy, scipy) and its compiled numba kernels, so a
-task pays neither an interpreter start nor an import. Inside a worker, and when ``WORKERS`` is 1,
-every task runs at once in the calling process (no nested pools).
+The machinery is :class:`concurrent.futures.ProcessPoolExecutor` with
 
-Tasks wait in a queue ordered by ``priority`` (lower first; equal priorities in the order they were
-started), and a dispatcher thread keeps ``WORKERS`` of them running: work started later but needed
-sooner (the figures' runs, the corrected examples' batches, whose inputs come from earlier tasks)
-overtakes the long tail of the audit's runs and proofs. The priorities of the package's tasks are
-the ``PRIORITY_*`` constants.
+- a pinned start method, ``forkserver`` (Linux and macOS; ``spawn`` elsewhere): workers are forked
+  from a clean server process that has imported :data:`PRELOAD` once, never from the main process
+  with its threads, locks and numba state (fork is unsafe there, and is no longer the default of
+  Python 3.14 or macOS). A task pays neither an interpreter start nor the imports;
+- ``WORKERS`` processes: the CPUs this process may run on (``os.sched_getaffinity`` where available),
+  at most :data:`MAX_WORKERS`; with one (or inside a worker) every task runs at once in the caller;
+- a death that cannot hang: when a worker dies (killed, out of memory), every task the pool held
+  fails with :class:`WorkerError` naming it, the queued ones are submitted to a fresh pool, and no
+  Future is left unresolved;
+- priorities: tasks wait here ordered by ``priority`` (lower first, then in the order started) and
+  at most ``WORKERS`` are handed to the executor at a time, so work started later but needed sooner
+  (the figures' runs, the corrected examples' chain, whose later steps start when their inputs
+  arrive) overtakes the long tail of the audit's runs and proofs;
+- one memo: :func:`start` and :func:`future` compute each (function, arguments) once per process
+  (arguments that cannot be hashed count by identity, ``key`` replaces the arguments when the
+  caller knows a coarser identity), the same Future to every caller.
+
+A script that starts tasks guards its top level with ``if __name__ == "__main__":`` (forkserver and
+spawn import the main script in every worker); the package's entry points (``paper-repro``,
+``python -m paper_repro.cli``) do.
 """
 
 from __future__ import annotations
@@ -27,30 +38,54 @@ import concurrent.futures
 import functools
 import heapq
 import itertools
+import multiprocessing
 import os
 import threading
 from collections.abc import Callable, Hashable, Iterable
+from concurrent.futures.process import BrokenProcessPool
 from typing import Any
 
-__all__ = ["WORKERS", "PRIORITY_FIGURES", "PRIORITY_CORRECTED", "PRIORITY_RUNS", "PRIORITY_CLAIMS", "PRIORITY_PROOFS",
-           "parallel", "ready", "start", "task", "value", "map_tasks"]
+__all__ = ["WORKERS", "MAX_WORKERS", "START_METHOD", "PRELOAD", "PRIORITY_FIGURES", "PRIORITY_CORRECTED",
+           "PRIORITY_RUNS", "PRIORITY_CLAIMS", "PRIORITY_PROOFS", "WorkerError", "parallel", "start", "future",
+           "result", "map_tasks"]
 
-#: Worker processes (the machine has 2 cores; set to 1 to run everything in this process, e.g. to
-#: profile the simulations).
-WORKERS = max(1, min(2, os.cpu_count() or 1))
+#: At most this many worker processes: the package's ~100 long tasks keep 8 busy, and each worker
+#: holds the numerics' imports (~300 MB resident).
+MAX_WORKERS = 8
+
+
+def _cpus() -> int:
+    """The CPUs this process may run on (its affinity mask where the OS has one, else the count)."""
+    try:
+        return len(os.sched_getaffinity(0))
+    except AttributeError:  # macOS, Windows: no affinity mask
+        return os.cpu_count() or 1
+
+
+#: Worker processes (set to 1 to run everything in this process, e.g. to profile the simulations).
+WORKERS = max(1, min(MAX_WORKERS, _cpus()))
+START_METHOD = "forkserver" if "forkserver" in multiprocessing.get_all_start_methods() else "spawn"
+#: Imported once by the fork server, inherited by every worker: the modules whose tasks run there.
+PRELOAD = ("paper_repro.paper.audit", "paper_repro.paper.corrected_runs", "paper_repro.paper.figures.corrected")
 
 #: Task priorities (lower first): what the figures draw first, the corrected examples' chain (its
 #: later steps are started when their inputs arrive), the audit's reference runs, its self-contained
-#: claims (long ones: the Sec. IV simulations), the proof scripts (short).
+#: claims (long ones: the Sec. IV simulations), the proofs (short).
 PRIORITY_FIGURES, PRIORITY_CORRECTED, PRIORITY_RUNS, PRIORITY_CLAIMS, PRIORITY_PROOFS = range(5)
 
+
+class WorkerError(RuntimeError):
+    """A task could not complete because the worker process running it (or another of its pool) died."""
+
+
 _IN_WORKER = False
-_TASKS: dict[Hashable, concurrent.futures.Future] = {}
-_LOCK = threading.Lock()
+_LOCK = threading.RLock()  # the memo, the queue and the executor
+_READY = threading.Condition(_LOCK)
+_MEMO: dict[Hashable, concurrent.futures.Future] = {}
 _QUEUE: list[tuple[int, int, concurrent.futures.Future, Callable, tuple]] = []
 _ORDER = itertools.count()
-_READY = threading.Condition()
 _RUNNING = 0
+_EXECUTOR: concurrent.futures.ProcessPoolExecutor | None = None
 
 
 def _mark_worker() -> None:
@@ -58,21 +93,42 @@ def _mark_worker() -> None:
     _IN_WORKER = True
 
 
-def _noop() -> None:
-    return None
+def parallel() -> bool:
+    """Whether :func:`start` hands work to worker processes (False inside a worker, or with WORKERS = 1)."""
+    return WORKERS > 1 and not _IN_WORKER
 
 
-@functools.cache
-def _pool() -> concurrent.futures.ProcessPoolExecutor:
-    pool = concurrent.futures.ProcessPoolExecutor(max_workers=WORKERS, initializer=_mark_worker)
-    atexit.register(pool.shutdown)  # before interpreter teardown, so its workers end cleanly
-    pool.submit(_noop).result()  # fork the workers now, from this thread, before the dispatcher exists
-    threading.Thread(target=_dispatch, args=(pool,), name="workers-dispatch", daemon=True).start()
-    return pool
+def _executor(*, fresh: bool = False) -> concurrent.futures.ProcessPoolExecutor:
+    """The executor (created on first use, or anew with ``fresh``: after its pool broke)."""
+    global _EXECUTOR
+    with _LOCK:
+        if _EXECUTOR is None or fresh:
+            context = multiprocessing.get_context(START_METHOD)
+            if START_METHOD == "forkserver":
+                context.set_forkserver_preload(list(PRELOAD))
+            if _EXECUTOR is None:
+                threading.Thread(target=_dispatch, name="pool-dispatch", daemon=True).start()
+            _EXECUTOR = concurrent.futures.ProcessPoolExecutor(max_workers=WORKERS, mp_context=context,
+                                                               initializer=_mark_worker)
+            atexit.register(_EXECUTOR.shutdown, cancel_futures=True)  # before teardown: workers end cleanly
+        return _EXECUTOR
 
 
-def _dispatch(pool: concurrent.futures.ProcessPoolExecutor) -> None:
-    """Keep WORKERS tasks running, the most urgent of the queue first."""
+def _describe(fn: Callable, args: tuple) -> str:
+    shown = ", ".join(repr(a) if isinstance(a, (str, int, float)) else type(a).__name__ for a in args)
+    return f"{fn.__module__}.{fn.__qualname__}({shown})"
+
+
+def _submit(fn: Callable, args: tuple) -> concurrent.futures.Future:
+    """``fn(*args)`` handed to the executor; to a fresh one if the current pool broke."""
+    try:
+        return _executor().submit(fn, *args)
+    except BrokenProcessPool:
+        return _executor(fresh=True).submit(fn, *args)
+
+
+def _dispatch() -> None:
+    """Keep WORKERS tasks in the executor, the most urgent of the queue first; never returns."""
     global _RUNNING
     while True:
         with _READY:
@@ -81,67 +137,35 @@ def _dispatch(pool: concurrent.futures.ProcessPoolExecutor) -> None:
             _, _, outer, fn, args = heapq.heappop(_QUEUE)
             _RUNNING += 1
         try:
-            inner = pool.submit(fn, *args)
-        except RuntimeError as exc:  # the pool is shutting down (interpreter exit)
-            outer.set_exception(exc)
-            return
-        inner.add_done_callback(functools.partial(_finished, outer))
+            inner = _submit(fn, args)
+        except Exception as exc:  # noqa: BLE001 - shutting down (interpreter exit): the task fails, none hangs
+            _finished(outer, exc)
+            continue
+        inner.add_done_callback(functools.partial(_transfer, outer, fn, args))
 
 
-def _finished(outer: concurrent.futures.Future, inner: concurrent.futures.Future) -> None:
+def _transfer(outer: concurrent.futures.Future, fn: Callable, args: tuple, inner: concurrent.futures.Future) -> None:
+    exc = inner.exception()
+    if isinstance(exc, BrokenProcessPool):
+        exc = WorkerError(f"{_describe(fn, args)}: a worker process died (killed by a signal or out of memory) "
+                          f"while this task was running or queued in its pool ({exc})")
+    _finished(outer, exc, None if exc is not None else inner.result())
+
+
+def _finished(outer: concurrent.futures.Future, exc: BaseException | None, value: Any = None) -> None:
     global _RUNNING
     with _READY:
         _RUNNING -= 1
         _READY.notify()
-    if inner.cancelled():
-        outer.cancel()
-    elif inner.exception() is not None:
-        outer.set_exception(inner.exception())
+    if exc is not None:
+        outer.set_exception(exc)
     else:
-        outer.set_result(inner.result())
-
-
-def parallel() -> bool:
-    """Whether :func:`start` hands work to the worker processes (False inside a worker, or with
-    WORKERS = 1)."""
-    return WORKERS > 1 and not _IN_WORKER
-
-
-def ready() -> bool:
-    """Fork the workers now if they are not yet (a caller about to take a lock of its own calls
-    this first: a fork copies the locks held at that moment, and a worker would wait on one
-    forever); returns :func:`parallel`."""
-    if parallel():
-        _pool()
-        return True
-    return False
-
-
-def _done(fn: Callable, args: tuple) -> concurrent.futures.Future:
-    future: concurrent.futures.Future = concurrent.futures.Future()
-    try:
-        future.set_result(fn(*args))
-    except BaseException as exc:  # kept for .result(), which raises it, as the pool's future would
-        future.set_exception(exc)
-    return future
-
-
-def start(fn: Callable, *args: Any, priority: int = PRIORITY_RUNS) -> concurrent.futures.Future:
-    """``fn(*args)`` in a worker process, queued by ``priority`` (or here, at once, when not
-    :func:`parallel`); its Future."""
-    if not parallel():
-        return _done(fn, args)
-    _pool()
-    outer: concurrent.futures.Future = concurrent.futures.Future()
-    with _READY:
-        heapq.heappush(_QUEUE, (priority, next(_ORDER), outer, fn, args))
-        _READY.notify()
-    return outer
+        outer.set_result(value)
 
 
 class _Same:
     """An argument that cannot be hashed (a dataclass holding arrays) keyed by identity; it holds
-    the object, so the identity stays its own while the task is cached."""
+    the object, so the identity stays its own while the task is memoized."""
 
     __slots__ = ("obj",)
 
@@ -163,33 +187,63 @@ def _key_part(a: Any) -> Hashable:
     return a
 
 
-def task(fn: Callable, *args: Any, priority: int = PRIORITY_RUNS) -> concurrent.futures.Future:
-    """:func:`start` ``fn(*args)`` once per (fn, args) in this process (arguments that cannot be
-    hashed count by identity); the same Future on every call."""
-    key = (fn, tuple(_key_part(a) for a in args))
-    with _LOCK:
-        future = _TASKS.get(key)
-    if future is not None:
-        return future
-    if ready():
-        with _LOCK:
-            future = _TASKS.get(key)
-            if future is None:
-                future = _TASKS[key] = start(fn, *args, priority=priority)
-        return future
-    future = _done(fn, args)  # computed here, outside the lock (a task may start others)
-    with _LOCK:
-        return _TASKS.setdefault(key, future)
+def _memo_key(fn: Callable, args: tuple, key: tuple | None) -> Hashable:
+    return fn, tuple(_key_part(a) for a in (args if key is None else key))
 
 
-def value(fn: Callable, *args: Any, priority: int = PRIORITY_RUNS) -> Any:
-    """The result of :func:`task` ``fn(*args)`` (waits for it; computes it here if nobody started it)."""
-    return task(fn, *args, priority=priority).result()
+def _compute(target: concurrent.futures.Future, fn: Callable, args: tuple) -> None:
+    try:
+        target.set_result(fn(*args))
+    except BaseException as exc:  # kept for .result(), which raises it, as the pool's future would
+        target.set_exception(exc)
+
+
+def _enqueue(fn: Callable, args: tuple, priority: int) -> concurrent.futures.Future:
+    """Queue ``fn(*args)`` for the dispatcher; its Future (running from now: it cannot be cancelled)."""
+    outer: concurrent.futures.Future = concurrent.futures.Future()
+    outer.set_running_or_notify_cancel()
+    with _READY:
+        _executor()
+        heapq.heappush(_QUEUE, (priority, next(_ORDER), outer, fn, args))
+        _READY.notify()
+    return outer
+
+
+def start(fn: Callable, *args: Any, priority: int = PRIORITY_RUNS, key: tuple | None = None
+          ) -> concurrent.futures.Future:
+    """``fn(*args)`` in a worker process, once per (fn, args) (or (fn, ``key``)) in this process, queued
+    by ``priority``; computed here at once when not :func:`parallel`. The memoized Future."""
+    if not parallel():
+        return future(fn, *args, key=key)
+    memo = _memo_key(fn, args, key)
+    with _LOCK:
+        if memo not in _MEMO:
+            _MEMO[memo] = _enqueue(fn, args, priority)
+        return _MEMO[memo]
+
+
+def future(fn: Callable, *args: Any, key: tuple | None = None) -> concurrent.futures.Future:
+    """The memoized Future of ``fn(*args)`` (as :func:`start`): the task started earlier, or, when
+    nobody started it, computed here now (in this thread: ``fn`` may start or wait for other tasks)."""
+    memo = _memo_key(fn, args, key)
+    with _LOCK:
+        known = _MEMO.get(memo)
+        if known is not None:
+            return known
+        here = _MEMO[memo] = concurrent.futures.Future()
+    _compute(here, fn, args)
+    return here
+
+
+def result(fn: Callable, *args: Any, key: tuple | None = None) -> Any:
+    """The value of :func:`future` ``fn(*args)`` (waits for a started task; computes it here otherwise)."""
+    return future(fn, *args, key=key).result()
 
 
 def map_tasks(fn: Callable, items: Iterable[Any], *, priority: int = PRIORITY_CLAIMS) -> list[Any]:
-    """``[fn(item) for item in items]``, in the worker processes when :func:`parallel`; in order."""
+    """``[fn(item) for item in items]``, in the worker processes when :func:`parallel` (not memoized); in order."""
     items = list(items)
-    if parallel() and len(items) > 1:
-        return [f.result() for f in [start(fn, item, priority=priority) for item in items]]
-    return [fn(item) for item in items]
+    if not (parallel() and len(items) > 1):
+        return [fn(item) for item in items]
+    return [f.result() for f in [_enqueue(fn, (item,), priority) for item in items]]
+

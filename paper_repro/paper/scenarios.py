@@ -12,8 +12,8 @@ The paper leaves these open, so the package fixes them here, once, and says so w
 - **The runs** (``run``): undisturbed runs stop when V_sigma reaches ``SETTLE_FRACTION`` V0 (the
   smallest of the numerical floors the audit compares, ``FLOOR_FRACTIONS``); disturbed runs have no
   settle event (a disturbance that does not vanish at x = 0 would push a held state away again).
-  Runs are cached by the variant's controller object, the signal and the disturbance reading, and
-  ``prefetch`` starts a batch of them in the worker processes (:mod:`paper_repro.paper.pool`).
+  Runs are memoized (:mod:`.pool`, the package's one memo) by the variant's controller object, the
+  signal and the disturbance reading, and ``prefetch`` starts a batch of them in the worker processes.
 - **Horizons**: ``HORIZON`` (10 s for the finite-time Example 1, 5 s for Example 2).
 - **The published variant** of each example: the printed K_i, P_i and Gd at the stated mu, under
   every reading the print needs (``published_variants``): the linear part K0 (not printed:
@@ -35,7 +35,6 @@ from __future__ import annotations
 
 import concurrent.futures
 import functools
-import threading
 from dataclasses import dataclass
 from typing import Callable
 
@@ -272,17 +271,6 @@ def rederived_variant(k: int) -> Variant:
                    mu=r.mu, rho=r.design.rho, disturbance_reading=dist, assumptions=(r.rule,) + r.design.notes)
 
 
-#: (id(controller), id(signal), disturbance reading or None) -> (controller, signal, future). The
-#: objects are kept with their run, so their ids stay theirs (caching "by the object", not by a name).
-_RUNS: dict[tuple, tuple[object, TimeSwitching, concurrent.futures.Future]] = {}
-_RUNS_LOCK = threading.Lock()  # prefetch may submit from a helper thread while the main thread runs
-
-
-def _key(v: Variant, signal: TimeSwitching, disturbed: bool) -> tuple:
-    # an undisturbed run does not depend on E (the disturbance reading): keyed by the controller alone
-    return (id(v.controller), id(signal), v.disturbance_reading if disturbed else None)
-
-
 def step_cap(signal, horizon: float) -> int:
     """MAX_STEPS + STEPS_PER_SEGMENT x (switching segments of ``signal`` on [0, horizon)).
 
@@ -330,32 +318,19 @@ def _simulate(system, controller, k: int, signal: TimeSwitching, reading: str | 
                     **record_options(controller, x0, signal, HORIZON[k]))
 
 
-def _submit(v: Variant, signal: TimeSwitching, disturbed: bool, *, in_worker: bool,
-            priority: int = pool.PRIORITY_RUNS) -> concurrent.futures.Future:
-    """The run's Future: started in a worker process (``in_worker``) or computed here, once per key."""
-    key = _key(v, signal, disturbed)
-    args = (v.system, v.controller, v.example, signal, v.disturbance_reading if disturbed else None)
-    in_worker = in_worker and pool.ready()  # forked before the lock is taken
-    with _RUNS_LOCK:
-        entry = _RUNS.get(key)
-        if entry is None:
-            future = pool.start(_simulate, *args, priority=priority) if in_worker else concurrent.futures.Future()
-            _RUNS[key] = (v.controller, signal, future)
-    if entry is not None:
-        return entry[2]
-    if not in_worker:  # computed here, outside the lock
-        try:
-            future.set_result(_simulate(*args))
-        except BaseException as exc:
-            future.set_exception(exc)
-    return future
+def _run_task(v: Variant, signal: TimeSwitching, disturbed: bool) -> tuple[Callable, tuple, tuple]:
+    """The run's task (function, arguments) and its memo key: an undisturbed run does not depend on E
+    (the disturbance reading), so it is keyed by the controller and the signal alone."""
+    reading = v.disturbance_reading if disturbed else None
+    return _simulate, (v.system, v.controller, v.example, signal, reading), (v.controller, signal, reading)
 
 
 def prefetch(runs, *, priority: int = pool.PRIORITY_RUNS) -> None:
     """Start the runs ``(variant, signal, disturbed)`` in the worker processes (each once, queued by
-    ``priority``, :mod:`paper_repro.paper.pool`); ``run`` then waits for its result."""
+    ``priority``, :mod:`.pool`); ``run`` then waits for its result."""
     for v, signal, disturbed in runs:
-        _submit(v, signal, disturbed, in_worker=True, priority=priority)
+        fn, args, key = _run_task(v, signal, disturbed)
+        pool.start(fn, *args, priority=priority, key=key)
 
 
 def _simulate_kwargs(kwargs: dict) -> SimulationResult:
@@ -370,7 +345,8 @@ def simulate_many(jobs: list[dict]) -> list[SimulationResult]:
 def future(variant: Variant, *, disturbed: bool = True, signal: TimeSwitching | None = None) -> concurrent.futures.Future:
     """The Future of :func:`run` (the run started by ``prefetch``, or computed here now)."""
     signal = switching_signal(variant.example) if signal is None else signal
-    return _submit(variant, signal, disturbed, in_worker=False)
+    fn, args, key = _run_task(variant, signal, disturbed)
+    return pool.future(fn, *args, key=key)
 
 
 def run(variant: Variant, *, disturbed: bool = True, signal: TimeSwitching | None = None) -> SimulationResult:

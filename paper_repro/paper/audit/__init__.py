@@ -20,8 +20,8 @@ One module per part of the paper, each claim a named module-level function:
 - :mod:`.sec4_simulations`: Sec. IV, the theorems' conclusions simulated on the testbeds of :mod:`.testbeds`;
 - :mod:`.corrected`: the theorems on the corrected examples (``ex1.corrected_*``, ``ex2.corrected_*``).
 
-The machinery: :mod:`.registry` (claims, registration, ``run_audit``), :mod:`.common` (shared
-computations), :mod:`.trajectories` (verdicts on simulated runs), :mod:`.proofs` (the sympy scripts of
+The machinery: :mod:`.registry` (claims, registration), :mod:`.runner` (``prepare``, ``run_audit``:
+where the checks run), :mod:`.common` (shared computations), :mod:`.trajectories` (verdicts on simulated runs), :mod:`.proofs` (the sympy scripts of
 :mod:`paper_repro.proofs`), :mod:`.coverage` (one entry per label of the source), :mod:`.findings`
 (severity and root cause of each failing or ambiguous claim), :mod:`.render`.
 
@@ -37,10 +37,10 @@ from __future__ import annotations
 import importlib
 
 from .common import SIM_DIGITS, over_readings, sim
-from .registry import (SCHEMA, TOL, VERDICTS, AuditError, AuditReport, Claim, Result, claim_ids, clean, entry, prepare,
-                       run_audit)
+from .registry import SCHEMA, TOL, VERDICTS, AuditError, AuditReport, Claim, Result, claim_ids, clean, entry
 from .render import (readme_findings, referee_summary, render_claim, render_markdown, render_table, update_readme,
                      write_json, write_markdown)
+from .runner import prepare, run_audit
 
 __all__ = ["Claim", "AuditReport", "AuditError", "Result", "prepare", "run_audit", "render_table", "render_claim",
            "render_markdown", "referee_summary", "readme_findings", "update_readme", "write_json", "write_markdown", "claim_ids", "entry", "clean", "sim", "over_readings", "SCHEMA", "VERDICTS",

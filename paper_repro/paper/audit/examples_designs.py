@@ -107,7 +107,7 @@ def rederived_design(k: int) -> Result:
     return Result(("holds" if r.covered_by_paper else "fails"), ev)
 
 
-@example_claim("disturbance_condition", worker=True,
+@example_claim("disturbance_condition", self_contained=True,
                finding=("nonvanishing_disturbance", "substantive"),
                where=lambda k: f"{_dis_label(k)}, "
                                + ("thm:disturbances" if _dis_label(k) == "eq:dis_con" else "thm:disturbances2"),

@@ -9,7 +9,7 @@ a missing script is an :class:`~paper_repro.paper.audit.registry.AuditError`, ne
 ``not-checkable``.
 
 The selected proofs start in the worker processes (:mod:`paper_repro.paper.pool`) when
-:func:`~paper_repro.paper.audit.registry.run_audit` prepares its claims, and run while the main process
+:func:`~paper_repro.paper.audit.runner.run_audit` prepares its claims, and run while the main process
 simulates or renders. A worker runs the script's own ``prove`` (what ``python -m ... --json`` runs,
 with the exit code its ``run`` would give): the same computation without an interpreter start and
 a sympy import per script.
@@ -38,7 +38,7 @@ def proof_command(script: str) -> str:
 
 
 def _started(script: str):
-    return pool.task(run_proof, script, priority=pool.PRIORITY_PROOFS)
+    return pool.start(run_proof, script, priority=pool.PRIORITY_PROOFS)
 
 
 def run_proof(script: str) -> dict[str, Any]:

@@ -10,12 +10,10 @@ no verdict is written by hand. :func:`claim` registers a function that takes no 
 Claims are listed in the order ``ex1.*``, ``ex2.*``, ``paper.*``, each group in registration order
 (the order the claim modules are imported in ``paper_repro/paper/audit/__init__.py``).
 
-Where a claim is computed: :func:`prepare` starts, in the worker processes (:mod:`paper_repro.paper.pool`),
-what the selected claims declare (``prepare``: the reference runs, the proof scripts) and the checks of
-the claims registered with ``worker=True`` (self-contained: they need nothing the main process
-computes for other claims); the other checks run in the main process while the workers compute.
-Where a check runs does not change its result (same code, same inputs).
-"""
+The registry only collects: a claim declares what it needs started early (``prepare``: its
+reference runs, its proofs) and whether its check is ``self_contained`` (it needs nothing another
+claim computes, so it may run anywhere); where and when the checks run is decided by whoever runs
+them (:mod:`.runner`)."""
 
 from __future__ import annotations
 
@@ -28,15 +26,13 @@ import numpy as np
 import sympy
 
 from paper_repro.errors import AuditError, ModelError
-from paper_repro.progress import progress
 from paper_repro.tolerances import IDENTITY_RTOL
-from .. import pool
 from ..claim_ids import EXAMPLES, order
-from .coverage import coverage, labels_in
+from .coverage import labels_in
 from .findings import ROOT_CAUSES, SEVERITIES, check_finding
 
-__all__ = ["SCHEMA", "VERDICTS", "TOL", "Result", "Claim", "AuditReport", "AuditError", "claim", "example_claim",
-           "claim_ids", "entry", "prepare", "run_audit", "clean"]
+__all__ = ["SCHEMA", "VERDICTS", "TOL", "Result", "Claim", "AuditReport", "AuditError", "Entry", "claim",
+           "example_claim", "claim_ids", "entries", "entry", "clean"]
 
 SCHEMA = "paper-repro/audit/1"
 VERDICTS = ("holds", "fails", "ambiguous", "not-checkable")
@@ -138,8 +134,8 @@ class Entry:
     ``covers``: the labels of the source the claim checks (those named in ``where`` and any declared
     with ``covers=``); ``finding``: (root cause, severity) of findings.py, attached when the verdict
     is fails or ambiguous. ``prepare`` (optional) is called for every selected claim before any check
-    runs (the proof claims start their scripts in the worker processes with it); ``worker``: the check
-    runs in a worker process (:func:`prepare`)."""
+    runs (the proof claims start their proofs with it); ``self_contained``: the check needs nothing
+    another claim computes (the runner may evaluate it in another process)."""
 
     id: str
     where: str
@@ -149,7 +145,7 @@ class Entry:
     covers: tuple[str, ...] = ()
     prepare: Callable[[], object] | None = None
     finding: tuple[str, str] | None = None
-    worker: bool = False
+    self_contained: bool = False
 
 
 _REGISTRY: list[Entry] = []
@@ -167,13 +163,15 @@ def _covers(where: str, extra: tuple[str, ...]) -> tuple[str, ...]:
 
 
 def claim(id: str, *, where: str, statement: str, method: str, covers: tuple[str, ...] = (),
-          prepare: Callable[[], object] | None = None, finding: tuple[str, str] | None = None, worker: bool = False):
-    """Decorator: register ``fn()`` (returning a :class:`Result`) as the claim ``id``; ``worker``: its
-    check is self-contained and runs in a worker process."""
+          prepare: Callable[[], object] | None = None, finding: tuple[str, str] | None = None,
+          self_contained: bool = False):
+    """Decorator: register ``fn()`` (returning a :class:`Result`) as the claim ``id``; ``self_contained``:
+    its check needs nothing another claim computes (:class:`Entry`)."""
 
     def register(fn):
         _register(Entry(id=id, where=where, statement=statement, method=method, check=fn,
-                        covers=_covers(where, covers), prepare=prepare, finding=finding, worker=worker))
+                        covers=_covers(where, covers), prepare=prepare, finding=finding,
+                        self_contained=self_contained))
         return fn
 
     return register
@@ -185,11 +183,11 @@ Text = str | Callable[[int], str]
 def example_claim(name: str, *, where: Text, statement: Text, method: Text, covers: tuple[str, ...] = (),
                   prepare: Callable[[int], object] | None = None,
                   finding: tuple[str, str] | Callable[[int], tuple[str, str] | None] | None = None,
-                  worker: bool = False):
+                  self_contained: bool = False):
     """Decorator: register ``fn(k)`` as the claims ``ex1.<name>`` and ``ex2.<name>``.
 
     ``where``, ``statement`` and ``method`` are strings or functions of the example number;
-    ``prepare`` and ``finding`` (or a fixed finding) too; ``worker`` as for :func:`claim`."""
+    ``prepare`` and ``finding`` (or a fixed finding) too; ``self_contained`` as for :func:`claim`."""
 
     def text(t: Text, k: int) -> str:
         return t(k) if callable(t) else t
@@ -200,7 +198,8 @@ def example_claim(name: str, *, where: Text, statement: Text, method: Text, cove
                             method=text(method, k), check=functools.partial(fn, k),
                             covers=_covers(text(where, k), covers),
                             prepare=None if prepare is None else functools.partial(prepare, k),
-                            finding=finding(k) if callable(finding) else finding, worker=worker))
+                            finding=finding(k) if callable(finding) else finding,
+                            self_contained=self_contained))
         return fn
 
     return register
@@ -209,6 +208,11 @@ def example_claim(name: str, *, where: Text, statement: Text, method: Text, cove
 def _ordered() -> list[Entry]:
     by_id = {e.id: e for e in _REGISTRY}
     return [by_id[i] for i in order(list(by_id))]
+
+
+def entries() -> list[Entry]:
+    """Every registered claim, in the audit's order (:func:`paper_repro.paper.claim_ids.order`)."""
+    return _ordered()
 
 
 def claim_ids() -> tuple[str, ...]:
@@ -221,63 +225,3 @@ def entry(claim_id: str) -> Entry:
         if e.id == claim_id:
             return e
     raise ModelError(f"unknown claim id {claim_id!r}; `paper-repro audit --list` prints the ids")
-
-
-def _check(claim_id: str) -> Result:
-    """The check of ``claim_id`` (a task of the worker processes for ``worker=True`` claims)."""
-    return entry(claim_id).check()
-
-
-def prepare(only: tuple[str, ...] | None = None) -> None:
-    """Start what the claims (all, or the ids in ``only``) compute in the worker processes: their
-    ``prepare`` (reference runs, proof scripts), then the checks of the ``worker=True`` claims. Called
-    by :func:`run_audit`; ``make figures`` calls it first, so that the workers compute while the
-    figures are drawn. Idempotent: every task starts once."""
-    selected = [e for e in _ordered() if not only or e.id in only]
-    for e in selected:
-        if e.prepare is not None:
-            e.prepare()
-    for e in selected:
-        if e.worker:
-            pool.task(_check, e.id, priority=pool.PRIORITY_CLAIMS)
-
-
-def _evaluate(e: Entry) -> Claim:
-    result = pool.value(_check, e.id) if e.worker else e.check()
-    if not isinstance(result, Result) or result.verdict not in VERDICTS:
-        raise AuditError(f"claim {e.id} returned {result!r}, not a Result with a verdict of {VERDICTS}")
-    proof = result.evidence.get("proof") if isinstance(result.evidence.get("proof"), dict) else None
-    reproduce = proof["command"] if proof else f"paper-repro audit --only {e.id}"
-    finding = None
-    if result.verdict in ("fails", "ambiguous"):
-        if e.finding is None:
-            raise AuditError(f"claim {e.id} {result.verdict} but declares no finding (root cause, severity)")
-        finding = e.finding
-    return Claim(id=e.id, where=e.where, statement=e.statement, method=e.method, verdict=result.verdict,
-                 evidence=result.evidence, reproduce=reproduce, severity=finding and finding[1],
-                 root_cause=finding and finding[0])
-
-
-def run_audit(*, only: tuple[str, ...] | None = None) -> AuditReport:
-    """Run the registered checks (all, or the ids in ``only``) and return their verdicts.
-
-    Raises
-    ------
-    ModelError
-        When ``only`` names an id that is not registered.
-    AuditError
-        When a check returns no valid verdict, or a proof script it needs is missing.
-    """
-    unknown = set(only or ()) - set(claim_ids())
-    if unknown:
-        raise ModelError(f"unknown claim id(s) {sorted(unknown)}; `paper-repro audit --list` prints the ids")
-    prepare(only)
-    selected = [e for e in _ordered() if not only or e.id in only]
-    with progress(total=len(selected), desc="audit", unit="claim") as bar:  # on a terminal's stderr only
-        claims = []
-        for e in selected:
-            claims.append(_evaluate(e))
-            bar.update()
-    if only:
-        return AuditReport(claims=tuple(claims))
-    return AuditReport(claims=tuple(claims), coverage=tuple(coverage({e.id: e.covers for e in _ordered()})))

@@ -93,7 +93,7 @@ def _whole_decay(res, mu: float) -> dict[str, Any]:
     return {"holds": c.holds, "max_excess": sim(c.max_excess), "rtol": c.rtol, "atol": c.atol}
 
 
-@claim("paper.thm1_conclusions", worker=True, where="theorem:free_disturbances, thm:Orlov",
+@claim("paper.thm1_conclusions", self_contained=True, where="theorem:free_disturbances, thm:Orlov",
        covers=("eq:lyapunov_decay", "eq:finite_time_stability", "eq:nearly_fixed_time_stability", "eq:u"),
        statement="Under arbitrary switching, the closed loop of Theorem 1 (common G0 and P) satisfies "
                  "eq:lyapunov_decay, reaches x = 0 within eq:finite_time_stability for mu in [-1, 0) and stays in "
@@ -131,7 +131,7 @@ def _scaled_table(switching, *, horizon: float, c: float) -> tuple[SwitchingTabl
             SwitchingTable(times=sch.times / c, modes=sch.modes, n_modes=n))
 
 
-@claim("paper.switched_homogeneous_scaling", worker=True, where="thm:switched-homogeneous, eq:ds_solutions_switched",
+@claim("paper.switched_homogeneous_scaling", self_contained=True, where="thm:switched-homogeneous, eq:ds_solutions_switched",
        covers=("def:ds-homogeneous", "def:vector_fied", "theorem:free_disturbances_MLF"),
        statement="A switched system whose modes are d-homogeneous of degree mu (here the closed loop of "
                  "Theorem 3, which 'is d-homogeneous of degree mu') satisfies eq:ds_solutions_switched: "
@@ -168,7 +168,7 @@ def _at(res, times: np.ndarray) -> np.ndarray:
     return np.array([res.x[int(np.argmin(np.abs(res.t - v)))] for v in times])
 
 
-@claim("paper.thm3_min_dwell_local_fts", worker=True, where="theorem:free_disturbances_MLF, eq:cdt_FTS",
+@claim("paper.thm3_min_dwell_local_fts", self_contained=True, where="theorem:free_disturbances_MLF, eq:cdt_FTS",
        covers=("eq:mdt", "eq:MDT2", "eq:ILF_Dynamics"),
        statement="For mu in [-1, 0), a switching signal whose dwell times are >= tau of eq:cdt_FTS (for the "
                  "initial V0) brings the state of Theorem 3's closed loop to x = 0 in finite time (locally "
@@ -195,7 +195,7 @@ def thm3_min_dwell_local_fts() -> Result:
     return _result(per, gamma=bed.jump.gamma, tau_eq_cdt_FTS=dwell.tau, tau_used=tau)
 
 
-@claim("paper.thm3_fixed_time_attractive", worker=True, where="theorem:free_disturbances_MLF",
+@claim("paper.thm3_fixed_time_attractive", self_contained=True, where="theorem:free_disturbances_MLF",
        covers=("eq:mdt", "eq:Vssp"),
        statement="For mu > 0 and a minimum dwell time tau, the closed loop of Theorem 3 is globally fixed-time "
                  "stable with respect to a compact set: from every x0 it enters a set that does not depend on x0 "
@@ -229,7 +229,7 @@ def thm3_fixed_time_attractive() -> Result:
     return _result(per, derived_radius=radius, printed_radius=printed, gamma=g, tau=tau)
 
 
-@claim("paper.conclusions_global_dwell", worker=True, where="Sec. VI (Conclusions); Sec. I (contributions)",
+@claim("paper.conclusions_global_dwell", self_contained=True, where="Sec. VI (Conclusions); Sec. I (contributions)",
        finding=("global_vs_local_dwell", "substantive"),
        covers=("theorem:free_disturbances_MLF",),
        statement="Under a minimum (or average) dwell-time condition, the mode-dependent design gives global "
@@ -268,7 +268,7 @@ def conclusions_global_dwell() -> Result:
     return _result(per)
 
 
-@claim("paper.sddt_convergence", worker=True, where="cor:sddt",
+@claim("paper.sddt_convergence", self_contained=True, where="cor:sddt",
        statement="For mu < 0, switching with the state-dependent dwell time of cor:sddt makes the origin "
                  "finite-time stable.",
        method=f"On testbeds.THM3_MODES at mu = {DEGREES[0]:g}: dwell t_(k+1) - t_k = factor x tau(x(t_k)), tau the "

@@ -32,9 +32,9 @@ PAPER_LABELS = {1: "fig:Fig3", 2: "fig:Fig4"}
 
 
 def run(k: int) -> SimulationResult:
-    """The figure run of the corrected Example k (module docstring); a task of the worker processes."""
+    """The figure run of the corrected Example k (module docstring); computed once (pool.result)."""
     analysis = corrected.dwell_analysis() if k == 2 else None
-    return pool.value(_run, k, corrected.corrected_design(k), analysis, priority=pool.PRIORITY_FIGURES)
+    return pool.result(_run, k, corrected.corrected_design(k), analysis)
 
 
 def _run(k: int, cd: corrected.CorrectedDesign, analysis: corrected.DwellAnalysis | None) -> SimulationResult:
