@@ -7,6 +7,12 @@ the Makefile's set-up runs ``python -m paper_repro.warmup`` after installing, so
 and ``make test`` start with a filled cache. Nothing here changes a result: the cached code is the
 code a first use would compile (tests/test_kernels.py checks that results do not depend on the call
 history).
+
+numba compiles one specialization per argument types (dtype, dimensions, layout, writeable or
+read-only), not per size or value, so small synthetic loops reach every specialization the
+package's callers use: no LMI design and nothing of the paper's application is needed, and
+tests/test_kernels.py checks that the examples' designs, as the audit and the figures run them, add
+no specialization to those compiled here.
 """
 
 from __future__ import annotations
@@ -16,38 +22,81 @@ import time
 
 import numpy as np
 
+from .controller import HomogeneousController
+from .model import SwitchedLinearSystem
 from .sampled import simulate_batch
-from .paper.scenarios import disturbance, rederived_variant
 from .signals import PeriodicSwitching
 from .simulate import simulate
 
-__all__ = ["compile_kernels"]
+__all__ = ["GENERATORS", "compile_kernels"]
+
+#: Generators Gd (3 x 3) of every kind the norm distinguishes, each with P = I (P Gd + Gd^T P > 0:
+#: Gd + Gd^T > 0 for all four): real diagonal; diagonalizable, not diagonal (real spectrum 1, 1.5,
+#: 2); a complex pair 1 +- 0.5 i (the 2 x 2 rotation blocks); defective (a Jordan block: the
+#: vectorized matrix-exponential path and its step kernel, exercised by the norm and the law alone:
+#: its simulations take ~45 s of scipy expm and reach no other kernel).
+GENERATORS = {
+    "diagonal": np.diag([1.0, 1.25, 1.5]),
+    "diagonalizable": np.array([[1.0, 0.2, 0.0], [0.0, 1.5, 0.2], [0.0, 0.0, 2.0]]),
+    "complex pair": np.array([[1.0, 0.5, 0.0], [-0.5, 1.0, 0.0], [0.0, 0.0, 1.5]]),
+    "defective": np.array([[1.0, 0.1, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.5]]),
+}
+
+#: A chain of integrators per mode (the kind of plant the theorems need), two modes; the gains are
+#: not a design: the kernels' specializations do not depend on the numbers.
+_N = 3
+_A = np.diag(np.ones(_N - 1), k=1)
+_B = [np.array([[0.0], [0.0], [1.0]]), np.array([[0.0], [1.0], [1.0]])]
+
+
+def _loops(Gd: np.ndarray) -> list[tuple[SwitchedLinearSystem, HomogeneousController]]:
+    """The two laws with ``Gd``: eq:u (one P) and eq:u_M (one P_i per mode), and the eq:u_M loop as a
+    worker process receives it (pickled: its arrays writeable)."""
+    system = SwitchedLinearSystem.from_arrays(modes=[(_A, B) for B in _B])
+    K0 = [np.zeros((1, _N))] * 2
+    K = [-np.ones((1, _N)), -2.0 * np.ones((1, _N))]
+    common = HomogeneousController(K0=K0, K=K, P=[np.eye(_N)] * 2, Gd=Gd, mu=-0.2)
+    per_mode = HomogeneousController(K0=K0, K=K, P=[np.eye(_N), np.diag([1.0, 2.0, 1.0])], Gd=Gd, mu=0.25)
+    loops = [(system, common), (system, per_mode)]
+    return loops + [pickle.loads(pickle.dumps(loops[1]))]
+
+
+def _point_paths(controller: HomogeneousController) -> None:
+    """The law, its Jacobian and V at single points and batches, writeable and read-only; the norm's batch."""
+    for writeable in (True, False):  # numba compiles one specialization per array layout
+        x, points = np.ones(_N), np.ones((3, _N))
+        x.flags.writeable = points.flags.writeable = writeable
+        for sigma in (0, np.zeros(3, dtype=int)):
+            arg = x if np.ndim(sigma) == 0 else points
+            controller(arg, sigma)
+            controller.lyapunov(arg, sigma)
+        controller.jacobian(x, 1)
+        controller.norms[0].log(points)
+        controller.norms[0].evaluate(points)
+
+
+def _loop_paths(system: SwitchedLinearSystem, controller: HomogeneousController) -> None:
+    """The integrators on one closed loop: adaptive with and without a disturbance; the sampled batch
+    march with a disturbance, recording, and a settle threshold (continue and hold)."""
+    signal = PeriodicSwitching(period=0.01, n_modes=system.N)
+    omega = lambda t, x: np.array([np.sin(t)])  # noqa: E731
+    for w in (None, omega):
+        simulate(system, controller, x0=np.ones(system.n), t_final=0.03, switching=signal, omega=w)
+        simulate_batch(system, controller, x0=np.ones((2, system.n)), t_final=0.01, h=1e-3, switching=signal,
+                       omega=w, record_every=2)
+    for on_settle in ("continue", "hold"):
+        simulate_batch(system, controller, x0=np.ones((2, system.n)), t_final=0.01, h=1e-3, switching=signal,
+                       settle_threshold=1e-3, on_settle=on_settle)
 
 
 def compile_kernels() -> float:
-    """Call every kernel path the package uses, for both examples' re-derived designs (eq:u and
-    eq:u_M), with the array layouts its callers pass, and return the seconds it took.
-
-    The paths: the adaptive integrator's right-hand side and Jacobian (a short :func:`simulate`),
-    the batch norm on writeable and read-only arrays, and the sampled-data batch march with and
-    without a disturbance (:func:`simulate_batch`).
-    """
+    """Call every kernel path on the synthetic loops of :data:`GENERATORS` and return the seconds it took."""
     start = time.perf_counter()
-    designs = [rederived_variant(k) for k in (1, 2)]
-    # the audit's worker processes receive the designs pickled, and an unpickled array is writeable
-    for v in designs + pickle.loads(pickle.dumps(designs)):
-        k, n, modes = v.example, v.system.n, v.system.N
-        signal = PeriodicSwitching(period=0.01, n_modes=modes)
-        simulate(v.system, v.controller, x0=np.ones(n), t_final=0.03, switching=signal)
-        for writeable in (True, False):  # numba compiles one specialization per array layout
-            x, points = np.ones(n), np.ones((3, n))
-            x.flags.writeable = points.flags.writeable = writeable
-            v.controller(x, 0)
-            v.controller.jacobian(x, 0)
-            v.controller.norms[0].log(points)
-        for omega in (None, disturbance(k, v.disturbance_reading)):
-            simulate_batch(v.system, v.controller, x0=np.ones((2, n)), t_final=0.01, h=1e-3, switching=signal,
-                           omega=omega)
+    for kind, Gd in GENERATORS.items():
+        for system, controller in _loops(Gd):
+            _point_paths(controller)
+            if kind != "defective":
+                _loop_paths(system, controller)
     return time.perf_counter() - start
 
 

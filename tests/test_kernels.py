@@ -215,3 +215,47 @@ def test_results_do_not_depend_on_the_call_history():
     for out in outputs:
         assert out["writeable"] == out["read_only"]
         assert out["writeable"]["U"] == out["writeable"]["U_single"]
+
+
+# The set-up's warmup (paper_repro.warmup, synthetic loops, no design) against what the application
+# runs: in a fresh process, the examples' printed and re-derived loops (as the audit's worker
+# processes receive them: pickled) through the adaptive integrator, disturbed and not, the sampled
+# batch, and the law and V on a run's (read-only) record add no specialization to those the warmup
+# loaded or compiled.
+_WARMUP_COVERS = """
+import json, pickle
+import numba
+import numpy as np
+from paper_repro import kernels, warmup
+from paper_repro.sampled import simulate_batch
+from paper_repro.simulate import simulate
+
+
+def signatures():
+    return {name: sorted(map(str, f.signatures)) for name, f in vars(kernels).items()
+            if isinstance(f, numba.core.registry.CPUDispatcher)}
+
+
+warmup.compile_kernels()
+before = signatures()
+from paper_repro.paper import published, scenarios
+
+for k in (1, 2):
+    for v in scenarios.published_variants(k)[:2] + (scenarios.rederived_variant(k),):
+        x0, signal = published.example(k).x0.numerals(), scenarios.switching_signal(k)
+        for system, c in ((v.system, v.controller), pickle.loads(pickle.dumps((v.system, v.controller)))):
+            for omega in (None, scenarios.disturbance(k, v.disturbance_reading)):
+                res = simulate(system, c, x0=x0, t_final=0.05, switching=signal, omega=omega)
+                simulate_batch(system, c, x0=np.stack([x0, -x0]), t_final=0.01, h=1e-3, switching=signal,
+                               omega=omega, record_every=2)
+            c.lyapunov(res.x, res.sigma), c(res.x, res.sigma), c(res.x[-1], int(res.sigma[-1]))
+after = signatures()
+print(json.dumps({name: sorted(set(after[name]) - set(before.get(name, ()))) for name in after
+                  if set(after[name]) - set(before.get(name, ()))}))
+"""
+
+
+def test_the_warmup_compiles_what_the_examples_run():
+    out = subprocess.run([sys.executable, "-c", _WARMUP_COVERS], capture_output=True, text=True, timeout=600)
+    assert out.returncode == 0, out.stderr
+    assert json.loads(out.stdout.splitlines()[-1]) == {}, "specializations the warmup misses: " + out.stdout
