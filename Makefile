@@ -28,7 +28,7 @@ audit: $(STAMP)
 	$(PY) -m paper_repro.cli audit --json figures/audit.json --markdown AUDIT.md --readme README.md
 
 proofs: $(STAMP)
-	@set -e; for f in paper_repro/proofs/[!_]*.py; do m=$$(basename $$f .py); echo "== $$m"; \
+	@set -e; for f in proofs/[!_]*.py; do m=$$(basename $$f .py); echo "== $$m"; \
 		$(PY) -m paper_repro.proofs.$$m; done
 
 bench: $(STAMP)

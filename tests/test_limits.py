@@ -1,4 +1,5 @@
-"""Limits that keep the package readable: no module in paper_repro/ over MAX_MODULE_LINES lines, no
+"""Limits that keep the package readable: no module in paper_repro/ (or proofs/, shipped as
+paper_repro.proofs) over MAX_MODULE_LINES lines, no
 function over MAX_FUNCTION_LINES lines of code (docstrings, comments and blank lines not counted),
 no ``assert`` in library code (checks that must survive ``python -O`` raise typed errors), and
 imports at the top of each module: none inside a function or class, except in the CLI (paper_repro/cli/),
@@ -11,7 +12,9 @@ import io
 import tokenize
 from pathlib import Path
 
-PACKAGE = Path(__file__).resolve().parent.parent / "paper_repro"
+ROOT = Path(__file__).resolve().parent.parent
+PACKAGE = ROOT / "paper_repro"
+PROOFS = ROOT / "proofs"  # the package paper_repro.proofs (pyproject.toml's package-dir)
 MAX_MODULE_LINES = 700
 MAX_FUNCTION_LINES = 80
 
@@ -45,7 +48,7 @@ def long_functions(source: str, name: str) -> list[str]:
 
 
 def modules():
-    return sorted(p for p in PACKAGE.rglob("*.py") if "__pycache__" not in p.parts)
+    return sorted(p for root in (PACKAGE, PROOFS) for p in root.rglob("*.py") if "__pycache__" not in p.parts)
 
 
 def test_no_module_is_over_the_limit():
@@ -74,7 +77,7 @@ def nested_imports(source: str, name: str) -> list[str]:
 
 
 def test_imports_at_the_top_of_library_modules():
-    found = [f for p in modules() if "cli" not in p.relative_to(PACKAGE).parts[:-1]
+    found = [f for p in modules() if "cli" not in p.relative_to(ROOT).parts[1:-1]
              for f in nested_imports(p.read_text(encoding="utf-8"), str(p.relative_to(PACKAGE.parent)))]
     assert not found, f"imports inside functions (move them to the top of the module): {found}"
     nested = "import os\nclass C:\n    def f(self):\n        if True:\n            from . import x\n"

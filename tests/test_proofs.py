@@ -1,4 +1,4 @@
-"""Runs every sympy proof script of paper_repro/proofs/ (except _common.py) as a subprocess,
+"""Runs every sympy proof script of proofs/ (the package paper_repro.proofs; except _common.py) as a subprocess,
 ``python -m paper_repro.proofs.<name>``, as the audit and `make proofs` run them.
 
 Each script must exit 0 with --json and print one JSON object with the agreed fields, and must exit
@@ -19,7 +19,7 @@ from pathlib import Path
 
 import pytest
 
-PROOFS = Path(__file__).resolve().parent.parent / "paper_repro" / "proofs"
+PROOFS = Path(__file__).resolve().parent.parent / "proofs"
 SCRIPTS = sorted(p for p in PROOFS.glob("*.py") if not p.name.startswith("_"))
 MODES = {"json": ["--json"], "break": ["--json", "--break"]}
 TIMEOUT_S = 120  # per script; each is designed to take a few seconds

@@ -1,7 +1,7 @@
 """Claims backed by the sympy proof scripts of :mod:`paper_repro.proofs`.
 
-Each script ``paper_repro/proofs/<name>.py`` proves one identity from first principles (it imports
-nothing of the package but its own ``_common``) and runs as ``python -m paper_repro.proofs.<name>
+Each script ``proofs/<name>.py`` (the package ``paper_repro.proofs``) proves one identity from first
+principles (it imports nothing of the package but its own ``_common``) and runs as ``python -m paper_repro.proofs.<name>
 --json``: exit 0 when its checks hold, and a JSON object whose ``details`` carry the comparisons of
 the paper's printed formulas with the derived ones (``printed_<key>``, ``derived_<key>``,
 ``printed_<key>_matches``). The scripts ship inside the package, so an installed wheel runs them too;
@@ -91,7 +91,7 @@ def _verdict(script: str, compare: tuple[str, ...]) -> Result:
 
 def proof_claim(id: str, script: str, *, where: str, statement: str, compare: tuple[str, ...] = (),
                 covers: tuple[str, ...] = (), finding: tuple[str, str] | None = None):
-    """Decorator: register a claim backed by ``paper_repro/proofs/<script>.py``.
+    """Decorator: register a claim backed by ``proofs/<script>.py`` (``paper_repro.proofs.<script>``).
 
     The decorated function takes no argument; its body is replaced by the proof's verdict (the
     function exists so that the claim is a named object of its module, with its docstring)."""

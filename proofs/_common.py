@@ -1,4 +1,4 @@
-"""Shared scaffolding of the proof scripts in ``paper_repro/proofs/``.
+"""Shared scaffolding of the proof scripts in ``proofs/`` (the package ``paper_repro.proofs``).
 
 Every script proves one identity of the paper from first principles (it imports nothing of
 ``paper_repro`` but this module) and ends with ``run(prove)``: ``prove(broken=...)`` returns a :class:`Report`,
