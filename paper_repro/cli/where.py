@@ -4,8 +4,6 @@ from __future__ import annotations
 
 import argparse
 
-from ..paper.source import labels, where
-
 HELP = "print the paper's statement a label names (eq:u, theorem:free_disturbances, ...)"
 
 
@@ -19,6 +17,8 @@ def add_parser(subparsers) -> argparse.ArgumentParser:
 
 
 def run(args: argparse.Namespace) -> int:
+    from ..paper.source import labels, where  # the application, when the command runs (docs/architecture.md)
+
     if args.list:
         for label in labels():
             s = where(label)

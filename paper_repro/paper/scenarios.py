@@ -46,13 +46,13 @@ from paper_repro.errors import HypothesisError
 from paper_repro.homogeneity import solve_per_mode
 from paper_repro.model import SwitchedLinearSystem
 from paper_repro.results import SimulationResult
-from paper_repro.signals import PeriodicSwitching, RandomDwellSwitching, SwitchingTable, TimeSwitching
+from paper_repro.signals import PeriodicSwitching, RandomDwellSwitching, Schedule, SwitchingTable, TimeSwitching
 from paper_repro.simulate import simulate
 from paper_repro.tolerances import EIGENVALUE_ZERO_RTOL
 from . import pool, published
 
 __all__ = ["SWITCHING_PERIOD", "PERIODS", "RANDOM_MIN_DWELL", "RANDOM_SEEDS", "HORIZON", "MIN_GD_EIG",
-           "FLOOR_FRACTIONS", "Signal", "signal_family", "dwell_family", "switching_signal", "Variant",
+           "FLOOR_FRACTIONS", "Signal", "signal_family", "dwell_family", "switching_signal", "figure_schedule", "Variant",
            "published_variants", "Rederived", "rederived", "rederived_variant", "run", "future", "prefetch", "simulate_many",
            "settle_level", "initial_level", "record_options", "NFXTS_LEVELS", "RESIDUAL_WINDOWS", "RECORD_POINTS", "step_cap",
            "disturbance"]
@@ -147,6 +147,11 @@ def switching_signal(k: int) -> PeriodicSwitching:
     """The member of the family the figures draw: periodic, SWITCHING_PERIOD s per mode."""
     return next(s.switching for s in signal_family(published.example(k).N) if s.min_dwell == SWITCHING_PERIOD
                 and isinstance(s.switching, PeriodicSwitching))
+
+
+def figure_schedule(k: int) -> Schedule:
+    """The figures' signal (:func:`switching_signal`) on Example k's horizon: what they shade and draw."""
+    return switching_signal(k).schedule(HORIZON[k])
 
 
 def disturbance(k: int, reading: str | None = None) -> Callable[[float, np.ndarray], np.ndarray]:

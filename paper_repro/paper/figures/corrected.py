@@ -20,10 +20,10 @@ import numpy as np
 from paper_repro import bounds
 from paper_repro.hnorm import HomogeneousNorm
 from paper_repro.results import SimulationResult
-from paper_repro.signals import StateDependentDwellSwitching
+from paper_repro.signals import Schedule, StateDependentDwellSwitching
 from paper_repro.simulate import simulate
 from .. import corrected, corrected_runs, pool, published, scenarios
-from .style import SHADE, Artifact, save
+from .style import Artifact, save, shade_modes
 
 __all__ = ["prefetch", "render", "run"]
 
@@ -55,14 +55,11 @@ def prefetch() -> None:
     corrected_runs.prefetch()
 
 
-def _shade(ax, res: SimulationResult) -> None:
-    edges = np.concatenate(([0.0], res.switch_times, [res.t[-1]]))
-    modes = [int(res.sigma[np.searchsorted(res.t, a, side="right") - 1]) for a in edges[:-1]]
-    first = True
-    for a, b, m in zip(edges[:-1], edges[1:], modes):
-        if m > 0:
-            ax.axvspan(a, b, label="subsystem 2 active" if first else None, **SHADE)
-            first = False
+def _schedule(res: SimulationResult) -> Schedule:
+    """The switching a run took (its switch times, the mode after each), to shade."""
+    starts = np.concatenate(([0.0], res.switch_times))
+    modes = [int(res.sigma[np.searchsorted(res.t, a, side="right") - 1]) for a in starts]
+    return Schedule.from_segments(starts, modes, t_final=float(res.t[-1]))
 
 
 def _envelope(res: SimulationResult, cd, *, restart: bool) -> np.ndarray:
@@ -91,8 +88,9 @@ def _figure(k: int, *, outdir: Path) -> list[Artifact]:
     if k == 1:
         T = bounds.settling_time(float(res.V[0]), mu=cd.mu_float, rho=cd.rho_min)
         ax_v.axvline(T, color="r", lw=0.8, ls=":", label=f"settling bound eq:finite_time_stability ({T:.3g} s)")
+    schedule = _schedule(res)
     for ax in (ax_x, ax_u, ax_v):
-        _shade(ax, res)
+        shade_modes(ax, schedule)
         ax.legend(loc="upper right", fontsize=6)
     ax_x.set_ylabel("states $x_i(t)$")
     ax_u.set_ylabel("control inputs $u_j(t)$")

@@ -105,7 +105,7 @@ def draw_lyapunov(*, k: int) -> tuple:
                          sets_ylim=False)]
         texts.append(f"{name} (mu = {v.mu:g}, rho = {rho:g}): {Outcome.of(res).describe()}; "
                      f"{decay_summary(res, mu=v.mu, rho=rho).describe()}; {rho_text(v)}")
-    fig = log_curves_figure(k=k, curves=curves, ylabel=r"$V(t) = \|x(t)\|_{d,\sigma(t)}$",
+    fig = log_curves_figure(schedule=scenarios.figure_schedule(k), curves=curves, ylabel=r"$V(t) = \|x(t)\|_{d,\sigma(t)}$",
                             title=f"Example {k}: homogeneous norm of the active mode vs eq:lyapunov_decay")
     return fig, texts
 

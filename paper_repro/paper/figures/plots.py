@@ -9,7 +9,7 @@ import matplotlib.pyplot as plt
 import numpy as np
 
 from paper_repro.results import SimulationResult
-from .. import scenarios
+from paper_repro.signals import Schedule
 from .style import shade_modes
 
 __all__ = ["Column", "Curve", "log_curves_figure", "states_inputs_figure"]
@@ -23,13 +23,13 @@ class Column:
     result: SimulationResult
 
 
-def states_inputs_figure(*, k: int, columns: Sequence[Column]):
+def states_inputs_figure(*, schedule: Schedule, columns: Sequence[Column]):
     """x(t) above u(t), one column per simulation, subsystem 2 shaded (the layout of fig:Fig3/fig:Fig4).
 
     Parameters
     ----------
-    k : int
-        The example (its horizon and switching signal).
+    schedule : Schedule
+        The switching signal to shade, on the horizon [0, schedule.t_final] drawn.
     columns : sequence of Column
         A title and a run (``t``, ``x``, ``u``) per column.
 
@@ -42,7 +42,8 @@ def states_inputs_figure(*, k: int, columns: Sequence[Column]):
     >>> from types import SimpleNamespace
     >>> t = np.linspace(0.0, 10.0, 11)
     >>> run = SimpleNamespace(t=t, x=np.exp(-t)[:, None] * [1.0, 2.0], u=-np.exp(-t)[:, None])
-    >>> fig = states_inputs_figure(k=1, columns=[Column(title="demo", result=run)])
+    >>> schedule = Schedule.from_segments([0.0, 5.0], [0, 1], t_final=10.0)
+    >>> fig = states_inputs_figure(schedule=schedule, columns=[Column(title="demo", result=run)])
     >>> [len(ax.get_lines()) for ax in fig.axes]  # x1, x2 above; u1 below
     [2, 1]
     >>> plt.close(fig)
@@ -56,8 +57,8 @@ def states_inputs_figure(*, k: int, columns: Sequence[Column]):
         for i in range(res.u.shape[1]):
             ax_u.plot(res.t, res.u[:, i], label=f"$u_{i + 1}$")
         for ax in (ax_x, ax_u):
-            shade_modes(ax, k)
-            ax.set_xlim(0, scenarios.HORIZON[k])
+            shade_modes(ax, schedule)
+            ax.set_xlim(0, schedule.t_final)
             ax.legend(loc="upper right", ncol=2)
         ax_x.set_title(col.title)
         ax_x.set_ylabel("states $x_i(t)$")
@@ -78,14 +79,14 @@ class Curve:
     sets_ylim: bool = True  # False for bounds that fall to 0: the y range follows the simulated curves
 
 
-def log_curves_figure(*, k: int, curves: Sequence[Curve], ylabel: str, title: str):
+def log_curves_figure(*, schedule: Schedule, curves: Sequence[Curve], ylabel: str, title: str):
     """Positive curves on a log y axis over [0, horizon], subsystem 2 shaded; the y range follows the
     curves with ``sets_ylim`` (bounds that fall to 0 do not set it), zeros are not drawn.
 
     Parameters
     ----------
-    k : int
-        The example (its horizon and switching signal).
+    schedule : Schedule
+        The switching signal to shade, on the horizon [0, schedule.t_final] drawn.
     curves : sequence of Curve
     ylabel, title : str
 
@@ -96,7 +97,9 @@ def log_curves_figure(*, k: int, curves: Sequence[Curve], ylabel: str, title: st
     Examples
     --------
     >>> t = np.linspace(0.0, 10.0, 11)
-    >>> fig = log_curves_figure(k=1, curves=[Curve(label="v", t=t, y=np.maximum(1.0 - t / 5, 0.0))], ylabel="v", title="")
+    >>> schedule = Schedule.from_segments([0.0, 5.0], [0, 1], t_final=10.0)
+    >>> fig = log_curves_figure(schedule=schedule, curves=[Curve(label="v", t=t, y=np.maximum(1.0 - t / 5, 0.0))],
+    ...                         ylabel="v", title="")
     >>> fig.axes[0].get_lines()[0].get_xdata()[-1]  # the zeros from t = 5 on are dropped
     np.float64(4.0)
     >>> plt.close(fig)
@@ -106,8 +109,8 @@ def log_curves_figure(*, k: int, curves: Sequence[Curve], ylabel: str, title: st
         keep = c.y > 0
         ax.semilogy(c.t[keep], c.y[keep], label=c.label, **c.style)
     ax.set_ylim(bottom=0.3 * min(c.y[c.y > 0].min() for c in curves if c.sets_ylim))
-    shade_modes(ax, k)
-    ax.set_xlim(0, scenarios.HORIZON[k])
+    shade_modes(ax, schedule)
+    ax.set_xlim(0, schedule.t_final)
     ax.set_xlabel("t [s]")
     ax.set_ylabel(ylabel)
     ax.set_title(title)

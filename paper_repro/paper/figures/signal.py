@@ -30,7 +30,7 @@ def draw_signal():
     """
     fig, axes = plt.subplots(2, 1, figsize=(6.4, 3.6))
     for ax, k in zip(axes, (1, 2)):
-        sched = scenarios.switching_signal(k).schedule(scenarios.HORIZON[k])
+        sched = scenarios.figure_schedule(k)
         t = np.append(sched.times, sched.t_final)
         ax.step(t, np.append(sched.modes, sched.modes[-1]), where="post", color="k")
         ax.set_yticks(range(published.example(k).N), [f"{j} (subsystem {j + 1})" for j in range(published.example(k).N)])

@@ -67,7 +67,7 @@ def figure_states_inputs(*, k: int, outdir: Path) -> list[Artifact]:
     others = [v for v in published(k) if v not in shown]  # the same objects: published is cached
     out = []
     columns = [Column(title=f"Example {k}, printed gains ({reading_tags(v)})", result=scenarios.run(v)) for v in shown]
-    fig = states_inputs_figure(k=k, columns=columns)
+    fig = states_inputs_figure(schedule=scenarios.figure_schedule(k), columns=columns)
     shown_text = "; ".join(f"[{reading_tags(v)}] {Outcome.of(scenarios.run(v)).describe()}; {rho_text(v)}"
                            for v in shown)
     others_text = "; ".join(f"[{reading_tags(v)}] {Outcome.of(scenarios.run(v)).describe()}" for v in others)
@@ -82,7 +82,7 @@ def figure_states_inputs(*, k: int, outdir: Path) -> list[Artifact]:
 
     rv = scenarios.rederived_variant(k)
     res = scenarios.run(rv)
-    fig = states_inputs_figure(k=k, columns=[Column(title=f"Example {k}, re-derived design (mu = {rv.mu:g})",
+    fig = states_inputs_figure(schedule=scenarios.figure_schedule(k), columns=[Column(title=f"Example {k}, re-derived design (mu = {rv.mu:g})",
                                                     result=res)])
     caption = (f"{ex.figure.caption} ({ex.figure.label}, re-derived variant: {scenarios.rederived(k).rule}.) "
                f"{setup}. Outcome: {Outcome.of(res).describe()}. Shaded: subsystem 2 active.")
@@ -93,7 +93,7 @@ def figure_states_inputs(*, k: int, outdir: Path) -> list[Artifact]:
     curves = [Curve(label=reading_tags(v), t=scenarios.run(v).t, y=np.linalg.norm(scenarios.run(v).x, axis=1),
                     style={"color": "k", "lw": 1.6} if v is rv else {"ls": ("-", "--", ":", "-.")[i % 4]})
               for i, v in enumerate(variants)]
-    fig = log_curves_figure(k=k, curves=curves, ylabel="$|x(t)|$ (Euclidean)",
+    fig = log_curves_figure(schedule=scenarios.figure_schedule(k), curves=curves, ylabel="$|x(t)|$ (Euclidean)",
                             title=f"Example {k}: every reading of the printed design, and the re-derived one")
     caption = (f"Example {k} ({ex.figure.label}), the Euclidean norm |x(t)| for every combination of readings of the "
                f"printed design and for the re-derived design (black). {setup}. Readings: "

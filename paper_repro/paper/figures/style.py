@@ -9,7 +9,7 @@ from pathlib import Path
 import matplotlib.pyplot as plt
 import numpy as np
 
-from .. import scenarios
+from paper_repro.signals import Schedule
 
 __all__ = ["Artifact", "COMMAND", "SAVEFIG_METADATA", "SHADE", "STYLE", "num", "plain", "save", "shade_modes", "tex_power"]
 
@@ -76,19 +76,19 @@ def plain(latex: str) -> str:
     return " ".join(latex.replace("^\\top", "^T").replace("\\left", "").replace("\\right", "").replace("\\", "").split())
 
 
-def shade_modes(ax, k: int) -> None:
-    """Shade the intervals where subsystem 2 (mode index 1, or any mode > 0) is active on Example k's
-    horizon, labelling the first span for the legend.
+def shade_modes(ax, schedule: Schedule) -> None:
+    """Shade the intervals of ``schedule`` where subsystem 2 (mode index 1, or any mode > 0) is active,
+    labelling the first span for the legend.
 
     Examples
     --------
     >>> fig, ax = plt.subplots()
-    >>> shade_modes(ax, 1)
-    >>> len(ax.patches)  # Example 1: 10 s, periods of 0.5 s, subsystem 2 on every second one
+    >>> shade_modes(ax, Schedule.from_segments(np.arange(0.0, 10.0, 0.5), np.arange(20) % 2, t_final=10.0))
+    >>> len(ax.patches)  # 10 s, periods of 0.5 s, subsystem 2 on every second one
     10
     >>> plt.close(fig)
     """
-    sched = scenarios.switching_signal(k).schedule(scenarios.HORIZON[k])
+    sched = schedule
     ends = np.append(sched.times[1:], sched.t_final)
     first = True
     for t0, t1, mode in zip(sched.times, ends, sched.modes):
