@@ -1,6 +1,7 @@
 """The audit registry: the contracted claim ids, the JSON schema, coverage of every label of the
-source, the signal families of the simulation-based claims, freshness of the committed
-figures/audit.json, checks that flip when fed other data, and `paper-repro audit --only`."""
+source, the signal families of the simulation-based claims, the comparison of an audit JSON with a
+fresh one (which tests/test_fresh.py applies to figures/audit.json), checks that flip when fed other
+data, and `paper-repro audit --only`."""
 
 import contextlib
 import dataclasses
@@ -16,7 +17,8 @@ import pytest
 
 from paper_repro.paper import audit, published, scenarios
 from paper_repro.paper.audit import trajectories
-from paper_repro.tolerances import DECAY_ATOL
+
+from compare import RESIDUAL_KEYS, SIMULATED, SOLVER_RTOL, Rule, audit_mismatches, is_number, json_mismatches
 
 ROOT = Path(__file__).resolve().parent.parent
 COMMITTED = ROOT / "figures" / "audit.json"
@@ -30,79 +32,6 @@ REQUIRED_PER_EXAMPLE = (
     "settling_time_bound", "disturbance_condition",
 )
 REQUIRED = tuple(f"ex{k}.{name}" for k in (1, 2) for name in REQUIRED_PER_EXAMPLE)
-
-# Freshness tolerances. audit.clean writes every float to 6 significant digits (a shorter repr only
-# drops trailing zeros: 0.5 = 0.500000): two values that agree to far better than that may still be
-# written one unit of the 6th digit apart, at most WRITTEN_RTOL = 1e-5 relative. ATOL covers
-# round-off-level values (residuals ~1e-17) whose digits are noise.
-WRITTEN_RTOL = 1e-5
-ATOL = 1e-12
-# Simulation-derived evidence (the claims with evidence.per_signal). The runs are integrated at rtol
-# scenarios.RTOL = 1e-8 (LSODA; atol at most 1e-12 max(1, |x0|)) and recorded on a fixed grid of times
-# besides their step ends, with the crossings of the floors located on the dense output
-# (scenarios.record_options), so what the audit reads off a run (V at a time, the largest V over a
-# window, the time a floor is reached) is a value of the state at a time that does not depend on where
-# the steps fell. Two runs of the same loop differ by the difference of their global errors: a modest
-# multiple of rtol for these contracting loops, as long as the steps are nearly the same, which is
-# what another CPU's last bits give. Measured (every right-hand-side evaluation perturbed by one unit
-# of round-off, 32 runs of both examples): V on the grid moves by <= 8e-7 = 80 rtol and the step
-# count by <= 2%; the whole audit under that perturbation reproduces every value at 6 digits except
-# the diagnostics below. So SIM_RTOL = 1000 rtol = 1e-5: above the measured spread and equal to the
-# written precision, 5000 times tighter than a change of the model, the law, the signals, the
-# criteria or the integrator's settings moves these numbers (they move by 1e-3 to 1e-1: compare
-# rtol 1e-8 with 1e-10, or perturb one printed gain). SIM_ATOL = 1e-12 for the values V/V0 (>= 1e-7).
-SIM_RTOL = 1000 * scenarios.RTOL
-SIM_ATOL = 1e-12
-# Residuals of a check that sit at round-off level when it holds (the excess of V over an envelope,
-# ~1e-16 V; the scaling identity's relative error at rtol 1e-10, ~1e-11): noise below 1e-9 (the decay
-# check's own atol, tolerances.DECAY_ATOL).
-RESIDUAL_KEYS, RESIDUAL_ATOL = ("max_excess", "max_relative_error"), DECAY_ATOL
-# The location of a largest excess (at_time, reported where a check fails) is a sample: a grid point or a
-# step end between two of them, so it is compared within one spacing of the examples' grid.
-AT_TIME_ATOL = max(scenarios.HORIZON.values()) / (scenarios.RECORD_POINTS - 1)
-# Diagnostics: a step count, and everything read off a run stopped by a step cap (its record ends
-# after a number of steps, not at a time). Measured: <= 2% under the perturbation above; compared
-# within DIAGNOSTIC_RTOL = 10%: a change of the caps or of the integrator moves them by more.
-DIAGNOSTIC_RTOL = 0.1
-# Solver-derived evidence (LMI solutions, their eigenvalue margins near the solver's tolerance,
-# bisection brackets, local maximizations) moves with the interior point iterations' rounding:
-# 1 % relative, and 1e-5 absolute for margins that sit at the solver's tolerance.
-SOLVER_CLAIMS = ("rederived_design", "published_gains_satisfy_lmi", "disturbance_condition", "adt_gamma_at_mu_zero",
-                 "eq_u_dilation_argument", "control_bound_sampled",  # these two sample the re-derived designs
-                 "corrected_system", "corrected_hypotheses", "corrected_gamma",
-                 # the corrected examples' batches run the solver's designs
-                 "corrected_lyapunov_decay", "corrected_finite_time_stability", "corrected_ilf_dynamics",
-                 "corrected_mdt", "corrected_sddt", "corrected_adt")
-SOLVER_RTOL, SOLVER_ATOL = 1e-2, 1e-5
-
-
-@dataclasses.dataclass(frozen=True)
-class Rule:
-    """How the numbers of one claim are compared: ``rtol`` (at least WRITTEN_RTOL) plus ``atol``; for a
-    simulation-based claim (``simulated``) by what each number is (see the constants above)."""
-
-    rtol: float = WRITTEN_RTOL
-    atol: float = ATOL
-    simulated: bool = False
-
-    def tolerance(self, key: str, capped: bool) -> tuple[float, float]:
-        if not self.simulated:
-            return max(WRITTEN_RTOL, self.rtol), self.atol
-        if capped or key == "n_steps":
-            return DIAGNOSTIC_RTOL, SIM_ATOL
-        if key == "at_time":
-            return WRITTEN_RTOL, AT_TIME_ATOL
-        return SIM_RTOL, RESIDUAL_ATOL if key in RESIDUAL_KEYS else SIM_ATOL
-
-
-SIMULATED = Rule(simulated=True)
-
-
-def _rule(claim: dict) -> Rule:
-    if "per_signal" in claim["evidence"]:
-        return SIMULATED
-    return Rule(SOLVER_RTOL, SOLVER_ATOL) if claim["id"].split(".", 1)[1] in SOLVER_CLAIMS else Rule()
-
 
 @pytest.fixture(scope="module")
 def fresh(audit_report):
@@ -135,66 +64,28 @@ def test_schema(fresh):
         json.dumps(c)  # plain JSON
 
 
-def _is_number(x) -> bool:
-    return isinstance(x, (int, float)) and not isinstance(x, bool)
-
-
-def _mismatches(a, b, path="$", *, rule=Rule(), key="", capped=False):
-    """Where two JSON values differ: structure, strings, bools and ints exactly (but step counts and a
-    capped run's numbers, by the rule); floats within the rule's tolerance for their key."""
-    more = dict(rule=rule)
-    if isinstance(a, dict) and isinstance(b, dict):
-        if a.keys() != b.keys():
-            return [f"{path}: keys {sorted(a.keys() ^ b.keys())}"]
-        capped = capped or a.get("capped") is True
-        return [m for k in a for m in _mismatches(a[k], b[k], f"{path}.{k}", key=k, capped=capped, **more)]
-    if isinstance(a, list) and isinstance(b, list):
-        if len(a) != len(b):
-            return [f"{path}: length {len(a)} != {len(b)}"]
-        return [m for i, (x, y) in enumerate(zip(a, b))
-                for m in _mismatches(x, y, f"{path}[{i}]", key=key, capped=capped, **more)]
-    rtol, atol = rule.tolerance(key, capped)
-    if _is_number(a) and _is_number(b) and (isinstance(a, float) or isinstance(b, float) or rtol >= DIAGNOSTIC_RTOL):
-        ok = abs(a - b) <= rtol * max(abs(a), abs(b)) + atol
-        return [] if ok else [f"{path}: {a} != {b} (rtol {rtol:g}, atol {atol:g})"]
-    return [] if type(a) is type(b) and a == b else [f"{path}: {a!r} != {b!r}"]
-
-
-def _claim_mismatches(committed: dict, fresh: dict) -> list[str]:
-    """The differences of two audit JSONs: ids, coverage and verdicts exactly, evidence by each claim's rule."""
-    ids = [c["id"] for c in committed["claims"]]
-    if ids != [c["id"] for c in fresh["claims"]]:
-        return ["claim ids differ"]
-    problems = [] if committed.get("coverage") == fresh.get("coverage") else ["coverage differs"]
-    problems += [f"{c['id']}: verdict {c['verdict']} != {f['verdict']}" for c, f in zip(committed["claims"], fresh["claims"])
-                 if c["verdict"] != f["verdict"]]
-    for c, f in zip(committed["claims"], fresh["claims"]):
-        problems += _mismatches(c, f, f"$.{c['id']}", rule=_rule(f))
-    return problems
-
-
 def test_comparer_can_fail():
-    assert not _mismatches({"a": [1.23, "x", True, None]}, {"a": [1.23, "x", True, None]})
-    assert _mismatches({"a": 0.5}, {"a": 0.6})  # 0.5 was written as 0.500000
-    assert not _mismatches({"a": 1.23456}, {"a": 1.23457})  # one unit in the 6th digit
-    assert _mismatches({"a": 1.23456}, {"a": 1.23476})
-    assert _mismatches({"a": True}, {"a": 1}) and _mismatches({"a": 1}, {"b": 1})
-    assert _mismatches([1.0, 2.0], [1.0]) and _mismatches("holds", "fails")
-    assert _mismatches({"a": 8.79}, {"a": 9.36}) and not _mismatches({"a": 8.79}, {"a": 8.8}, rule=Rule(SOLVER_RTOL))
+    assert not json_mismatches({"a": [1.23, "x", True, None]}, {"a": [1.23, "x", True, None]})
+    assert json_mismatches({"a": 0.5}, {"a": 0.6})  # 0.5 was written as 0.500000
+    assert not json_mismatches({"a": 1.23456}, {"a": 1.23457})  # one unit in the 6th digit
+    assert json_mismatches({"a": 1.23456}, {"a": 1.23476})
+    assert json_mismatches({"a": True}, {"a": 1}) and json_mismatches({"a": 1}, {"b": 1})
+    assert json_mismatches([1.0, 2.0], [1.0]) and json_mismatches("holds", "fails")
+    assert json_mismatches({"a": 8.79}, {"a": 9.36}) and not json_mismatches({"a": 8.79}, {"a": 8.8}, rule=Rule(SOLVER_RTOL))
     # simulation-derived: a state value at SIM_RTOL, a step count in the band, never an exact int
-    assert not _mismatches({"V": 8.22834}, {"V": 8.22835}, rule=SIMULATED)
-    assert _mismatches({"V": 8.22834}, {"V": 8.22934}, rule=SIMULATED)  # 1.2e-4
-    assert not _mismatches({"n_steps": 1876}, {"n_steps": 1886}, rule=SIMULATED)
-    assert _mismatches({"n_steps": 1876}, {"n_steps": 2300}, rule=SIMULATED)
-    assert _mismatches({"n_steps": 1876}, {"n_steps": 1886})  # elsewhere ints are exact
+    assert not json_mismatches({"V": 8.22834}, {"V": 8.22835}, rule=SIMULATED)
+    assert json_mismatches({"V": 8.22834}, {"V": 8.22934}, rule=SIMULATED)  # 1.2e-4
+    assert not json_mismatches({"n_steps": 1876}, {"n_steps": 1886}, rule=SIMULATED)
+    assert json_mismatches({"n_steps": 1876}, {"n_steps": 2300}, rule=SIMULATED)
+    assert json_mismatches({"n_steps": 1876}, {"n_steps": 1886})  # elsewhere ints are exact
     capped = {"capped": True, "t_end": 1.84661, "max_V_over_envelope": 0.711353}
-    assert not _mismatches(capped, dict(capped, t_end=1.87), rule=SIMULATED)
-    assert _mismatches(capped, dict(capped, t_end=2.3), rule=SIMULATED)
-    assert _mismatches(dict(capped, capped=False), dict(capped, capped=False, t_end=1.87), rule=SIMULATED)
-    assert not _mismatches({"at_time": 0.366}, {"at_time": 0.365585}, rule=SIMULATED)
-    assert _mismatches({"at_time": 0.366}, {"at_time": 0.368}, rule=SIMULATED)
-    assert not _mismatches({"max_excess": 5.55e-17}, {"max_excess": 0.0}, rule=SIMULATED)
-    assert _mismatches({"max_excess": 5.2e-4}, {"max_excess": 5.3e-4}, rule=SIMULATED)
+    assert not json_mismatches(capped, dict(capped, t_end=1.87), rule=SIMULATED)
+    assert json_mismatches(capped, dict(capped, t_end=2.3), rule=SIMULATED)
+    assert json_mismatches(dict(capped, capped=False), dict(capped, capped=False, t_end=1.87), rule=SIMULATED)
+    assert not json_mismatches({"at_time": 0.366}, {"at_time": 0.365585}, rule=SIMULATED)
+    assert json_mismatches({"at_time": 0.366}, {"at_time": 0.368}, rule=SIMULATED)
+    assert not json_mismatches({"max_excess": 5.55e-17}, {"max_excess": 0.0}, rule=SIMULATED)
+    assert json_mismatches({"max_excess": 5.2e-4}, {"max_excess": 5.3e-4}, rule=SIMULATED)
 
 
 def _leaves(obj, path=()):
@@ -205,7 +96,7 @@ def _leaves(obj, path=()):
     elif isinstance(obj, list):
         for i, v in enumerate(obj):
             yield from _leaves(v, path + ((i, False),))
-    elif _is_number(obj):
+    elif is_number(obj):
         yield path, obj
 
 
@@ -219,7 +110,7 @@ def test_comparer_catches_a_change_beyond_the_tolerance():
     """Each kind of simulation-derived number of the committed audit, perturbed beyond its tolerance,
     is caught; within it (a last-bit difference), it is not; a verdict is caught exactly."""
     committed = json.loads(COMMITTED.read_text())
-    assert not _claim_mismatches(committed, committed)
+    assert not audit_mismatches(committed, committed)
     claims = [c for c in committed["claims"] if "per_signal" in c["evidence"]]
     kinds = {}
     for c in claims:
@@ -236,24 +127,11 @@ def test_comparer_catches_a_change_beyond_the_tolerance():
             claim = next(c for c in changed["claims"] if c["id"] == cid)
             step = factor * (rtol * abs(value) + atol)
             _set(claim, path, type(value)(round(value + step)) if isinstance(value, int) else value + step)
-            found = _claim_mismatches(committed, changed)
+            found = audit_mismatches(committed, changed)
             assert bool(found) is caught, (kind, cid, path, value, factor, found)
     changed = json.loads(json.dumps(committed))
     changed["claims"][0]["verdict"] = "holds" if changed["claims"][0]["verdict"] != "holds" else "fails"
-    assert _claim_mismatches(committed, changed)
-
-
-def test_committed_audit_is_fresh(fresh):
-    """figures/audit.json (`make figures`) must show the verdicts and evidence a fresh run gives."""
-    committed = json.loads(COMMITTED.read_text())
-    problems = _claim_mismatches(committed, fresh)
-    assert not problems, "stale evidence (run `make figures`):\n" + "\n".join(problems[:20])
-
-
-def test_committed_markdown_lists_every_claim(fresh):
-    text = (ROOT / "AUDIT.md").read_text()
-    for c in fresh["claims"]:
-        assert f"| `{c['id']}` | **{c['verdict']}** |" in text, c["id"]
+    assert audit_mismatches(committed, changed)
 
 
 # --- the checks can fail: other data, other verdicts ---------------------------------------------
@@ -535,8 +413,6 @@ def test_errata_cover_every_failing_formula_claim(audit_report):
     assert {e.claim_id for e in items} == with_formula and len(items) >= 12
     for e in items:
         assert e.printed != e.corrected and "\\" in e.corrected
-    assert (ROOT / "figures" / "errata.md").read_text() == errata.render_markdown(items), "stale: run `make figures`"
-    assert (ROOT / "figures" / "errata.tex").read_text() == errata.render_latex(items), "stale: run `make figures`"
     tex = errata.render_latex(items)
     assert tex.count("\\item[") == len(items) and tex.count("\\[") == 2 * len(items)
 

@@ -1,15 +1,10 @@
-"""figures/: the committed tables are current, the manifest is true, the runs are deterministic.
-
-The tables are regenerated here (``figures.make_tables``, with one audit run: ~20 s) and compared
-with the committed files, text exactly and numbers to TABLE_RTOL (byte for byte on this machine; the
-slack is for another CPU's rounding): a stale table (a number that changed in the code but not in
-figures/) fails. The figures themselves take ~30 s more to render; their hashes are checked against
-the manifest, and their contents are what ``make figures`` wrote.
+"""figures/: the manifest is true and says what was assumed, the tables are deterministic and list
+what the audit found, the figures plot what they say. That every committed file is what a fresh run
+writes is tests/test_fresh.py (the session's one ``make figures``, tests/conftest.py).
 """
 
 import hashlib
 import json
-import re
 from pathlib import Path
 
 import numpy as np
@@ -23,15 +18,8 @@ FIGURES = ROOT / "figures"
 MANIFEST = FIGURES / "MANIFEST.json"
 
 
-@pytest.fixture(scope="module")
-def audit_rows(audit_report):
-    return fig_tables.audit_summary_rows(audit_report)  # the session's one audit run (tests/conftest.py)
-
-
-@pytest.fixture(scope="module")
-def tables(tmp_path_factory, audit_rows):
-    out = tmp_path_factory.mktemp("tables")
-    return out, figures.make_tables(outdir=out, audit_rows=audit_rows)
+#: The tables (figures.tables.make_tables), as the session's run wrote them.
+TABLES = [f"{s}.{e}" for s in ("table_matrices", "table_audit_summary") for e in ("md", "csv", "tex")]
 
 
 @pytest.fixture(scope="module")
@@ -39,71 +27,24 @@ def manifest():
     return json.loads(MANIFEST.read_text())
 
 
-NUMBER = re.compile(r"([-+]?(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?)")
-
-
-# The tables write matrices to 6 significant digits and checks to 4 (figures.tables.table_matrices): one unit
-# in the 4th digit is 1e-3 relative, the slack allowed for another CPU's rounding.
-TABLE_RTOL = 1e-3
-
-
-def table_differences(fresh: str, committed: str) -> list[str]:
-    """Where two renderings of a table differ: the text between numbers exactly, each number within
-    TABLE_RTOL relative. On this machine the files are byte-identical (the determinism test); the
-    slack is for another CPU, whose solver iterations may round differently and move an entry by one
-    unit in its last written digit."""
-    a, b = NUMBER.split(fresh), NUMBER.split(committed)
-    if len(a) != len(b):
-        return [f"different structure ({len(a)} vs {len(b)} tokens)"]
-    out = []
-    for i, (x, y) in enumerate(zip(a, b)):
-        if i % 2 == 0:  # text between numbers
-            if x != y:
-                out.append(f"text {x!r} != {y!r}")
-        elif x != y and abs(float(x) - float(y)) > TABLE_RTOL * max(abs(float(x)), abs(float(y))):
-            out.append(f"number {x} != {y}")
-    return out
-
-
-def test_table_comparison_can_fail():
-    assert not table_differences("a 1.23456, b", "a 1.23456, b")
-    assert not table_differences("a 1.23456, b", "a 1.23457, b")  # one unit in the last digit
-    assert table_differences("a 1.23456, b", "a 1.236, b")
-    assert table_differences("mu -0.1", "mu -0.2") and table_differences("mode 2", "mode 3")
-    assert table_differences("holds 1", "fails 1") and table_differences("a 1 2", "a 1")
-
-
-def test_committed_tables_are_current(tables):
-    out, artifacts = tables
-    assert {a.file for a in artifacts} == {f"{s}.{e}" for s in ("table_matrices", "table_audit_summary")
-                                          for e in ("md", "csv", "tex")}
-    for a in artifacts:
-        diff = table_differences((out / a.file).read_text(), (FIGURES / a.file).read_text())
-        assert not diff, f"figures/{a.file} is stale (run `make figures`): " + "; ".join(diff[:5])
-
-
-def test_tables_are_deterministic(tables, audit_rows, tmp_path):
-    """A second run in this process (the audit is not re-run: the comparison with the committed files,
-    written by another process, covers it) gives the same bytes."""
-    out, artifacts = tables
-    again = figures.make_tables(outdir=tmp_path, audit_rows=audit_rows)
-    assert [a.file for a in again] == [a.file for a in artifacts]
+def test_tables_are_deterministic(fresh_run, audit_report, tmp_path):
+    """The tables again, in this process, from the session's audit: the same bytes as the session's run."""
+    again = figures.make_tables(outdir=tmp_path, audit_rows=fig_tables.audit_summary_rows(audit_report))
+    assert sorted(a.file for a in again) == sorted(TABLES)
     for a in again:
-        assert (tmp_path / a.file).read_bytes() == (out / a.file).read_bytes()
+        assert (tmp_path / a.file).read_bytes() == (fresh_run.figures / a.file).read_bytes(), a.file
 
 
-def test_audit_summary_lists_every_claim(tables):
+def test_audit_summary_lists_every_claim(fresh_run):
     from paper_repro.paper import audit
 
-    out, _ = tables
-    rows = (out / "table_audit_summary.csv").read_text().splitlines()
+    rows = (fresh_run.figures / "table_audit_summary.csv").read_text().splitlines()
     assert rows[0] == "claim,verdict,where"
     assert [r.split(",")[0] for r in rows[1:]] == list(audit.claim_ids())
 
 
-def test_table_matrices_holds_the_printed_gains(tables):
-    out, _ = tables
-    text = (out / "table_matrices.md").read_text()
+def test_table_matrices_holds_the_printed_gains(fresh_run):
+    text = (fresh_run.figures / "table_matrices.md").read_text()
     for k in (1, 2):
         # the first printed entry of K_1 appears (as printed, without prefactor, for Example 1)
         assert f"| {k} | rederived |" in text

@@ -70,6 +70,11 @@ class Claim:
             out.update(severity=self.severity, root_cause=self.root_cause)
         return out
 
+    @classmethod
+    def from_json(cls, data: dict[str, Any]) -> "Claim":
+        """The claim :meth:`to_json` wrote (its evidence as written: cleaned)."""
+        return cls(**{f: data[f] for f in cls.__dataclass_fields__ if f in data})
+
 
 @dataclass(frozen=True)
 class AuditReport:
@@ -84,6 +89,13 @@ class AuditReport:
         if self.coverage is not None:
             out["coverage"] = [dict(e) for e in self.coverage]
         return out
+
+    @classmethod
+    def from_json(cls, data: dict[str, Any]) -> "AuditReport":
+        """The report :meth:`to_json` wrote (figures/audit.json): what renders AUDIT.md as it was written."""
+        coverage = data.get("coverage")
+        return cls(claims=tuple(Claim.from_json(c) for c in data["claims"]),
+                   coverage=None if coverage is None else tuple(coverage))
 
     def root_causes(self) -> list[str]:
         """The root causes of this report's claims, ranked: by the most serious severity among their
