@@ -102,27 +102,27 @@ def test_audit_md_is_what_the_committed_audit_renders(fresh_run):
     assert (fresh_run.folder / "AUDIT.md").read_text() == render.render_markdown(fresh_run.report)
 
 
-def test_the_comparison_catches_the_plantings(tmp_path):
-    """Each rule fails on a planted stale file: an image replaced by another (however its manifest hash
-    was updated), a number of a caption or table, a gain of a design, a number of the audit's evidence,
-    and an evidence number of AUDIT.md's body (see also the planted checks of tests/test_audit.py)."""
+def test_the_comparison_catches_the_plantings(fresh_run, tmp_path):
+    """Each rule fails on a planted stale file (the fresh run's, changed): an image replaced by another
+    (whatever its manifest hash says), a number of a caption, a gain of a design, a number of the
+    audit's evidence, and so an evidence number of AUDIT.md's body; an unchanged file passes."""
+    fresh = fresh_run.figures
+
     def planted(name: str, change) -> list[str]:
         copy = tmp_path / name
-        data = (FIGURES / name).read_bytes()
-        copy.write_bytes(change(data))
-        return differences(name, copy, FIGURES / name)
+        copy.write_bytes(change((fresh / name).read_bytes()))
+        return differences(name, copy, fresh / name)
 
-    assert planted("fig3_published.png", lambda _: (FIGURES / "fig4_published.png").read_bytes())
-    assert not planted("fig3_published.png", lambda b: b)
-    readme = (FIGURES / "README.md").read_text()
+    assert not planted("fig3_published.png", lambda b: b) and not planted("audit.json", lambda b: b)
+    assert planted("fig3_published.png", lambda _: (fresh / "fig4_published.png").read_bytes())
+    readme = (fresh / "README.md").read_text()
     number = next(w for w in readme.replace(",", " ").split() if w.replace(".", "", 1).isdigit() and "." in w)
     assert planted("README.md", lambda b: b.decode().replace(number, f"{float(number) * 1.01:.6g}", 1).encode())
-    design = json.loads((FIGURES / "ex1_corrected_design.json").read_text())
+    design = json.loads((fresh / "ex1_corrected_design.json").read_text())
     design["modes"][0]["K"][0][0] *= 1.05
     assert planted("ex1_corrected_design.json", lambda _: json.dumps(design).encode())
-    audit = json.loads((FIGURES / "audit.json").read_text())
+    audit = json.loads((fresh / "audit.json").read_text())
     claim, key = next((c, k) for c in audit["claims"] for k, v in c["evidence"].items() if isinstance(v, float) and v)
     claim["evidence"][key] *= 1.5
     assert planted("audit.json", lambda _: json.dumps(audit).encode())
-    body = (ROOT / "AUDIT.md").read_text()
-    assert render.render_markdown(AuditReport.from_json(audit)) != body  # an evidence number of the body moved
+    assert render.render_markdown(AuditReport.from_json(audit)) != (fresh_run.folder / "AUDIT.md").read_text()

@@ -1,4 +1,4 @@
-"""The claim registry: what a claim is, how claims are registered and run, and the report.
+"""The claim registry: what a claim is, how claims are registered, and the report.
 
 A claim is a named module-level function of the claim modules (``examples``, ``examples_closed_loop``,
 ``sec3``, ``sec4``, ...) registered with its id, the paper's label (``where``), the statement in words
