@@ -21,7 +21,10 @@ The machinery is :class:`concurrent.futures.ProcessPoolExecutor` with
 - priorities: tasks wait here ordered by ``priority`` (lower first, then in the order started) and
   at most ``WORKERS`` are handed to the executor at a time, so work started later but needed sooner
   (the figures' runs, the corrected examples' chain, whose later steps start when their inputs
-  arrive) overtakes the long tail of the audit's runs and proofs;
+  arrive) overtakes the long tail of the audit's runs and proofs. Kept for two reasons: holding
+  the queue here is also what limits a broken pool to the tasks it was running (the queued ones go
+  to a fresh pool), and it costs ~20 lines; its speed-up is not measurable on a shared 2-core
+  machine (``make figures`` at load 5-8: 136 and 267 s with priorities, 223 and 200 s first in, first out);
 - one memo: :func:`start` and :func:`future` compute each (function, arguments) once per process
   (arguments that cannot be hashed count by identity, ``key`` replaces the arguments when the
   caller knows a coarser identity), the same Future to every caller.
