@@ -12,6 +12,7 @@ paper_repro.proofs (the top-level proofs/); the **CLI** is paper_repro.cli.
 from __future__ import annotations
 
 import ast
+import functools
 import sys
 from dataclasses import dataclass
 from pathlib import Path
@@ -65,9 +66,10 @@ def _targets(node: ast.AST, module: str, is_package: bool, modules: set[str]) ->
     return found
 
 
-def edges() -> list[Edge]:
+@functools.cache
+def edges() -> tuple[Edge, ...]:
     """Every import edge between the package's modules, sorted; lazy only where every import of the
-    target from that module is inside a function or class body."""
+    target from that module is inside a function or class body (read once per process)."""
     files = _files()
     modules = set(files)
     found: dict[tuple[str, str], bool] = {}
@@ -82,14 +84,14 @@ def edges() -> list[Edge]:
                     if target != module:
                         key = (module, target)
                         found[key] = found.get(key, True) and id(node) in nested
-    return sorted(Edge(s, t, lazy) for (s, t), lazy in found.items())
+    return tuple(sorted(Edge(s, t, lazy) for (s, t), lazy in found.items()))
 
 
 def modules() -> list[str]:
     return sorted(_files())
 
 
-def pipeline_order(names: list[str], graph: list[Edge]) -> list[str]:
+def pipeline_order(names: list[str], graph) -> list[str]:
     """``names`` in an order where every module comes after those it imports (Kahn's algorithm, the
     alphabetically first ready module next); ValueError on a cycle."""
     deps = {n: {e.target for e in graph if e.source == n and e.target in names} for n in names}
@@ -107,7 +109,7 @@ def _short(module: str) -> str:
     return module.removeprefix("paper_repro.") if module != "paper_repro" else "paper_repro (__init__)"
 
 
-def _row(module: str, graph: list[Edge], targets_in: tuple[str, ...]) -> str:
+def _row(module: str, graph, targets_in: tuple[str, ...]) -> str:
     cells = []
     for name in targets_in:
         shown = [_short(e.target) + (" (lazy)" if e.lazy else "") for e in graph
