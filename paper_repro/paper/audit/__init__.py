@@ -21,9 +21,10 @@ One module per part of the paper, each claim a named module-level function:
 - :mod:`.corrected`: the theorems on the corrected examples (``ex1.corrected_*``, ``ex2.corrected_*``).
 
 The machinery: :mod:`.registry` (claims, registration), :mod:`.runner` (``prepare``, ``run_audit``:
-where the checks run), :mod:`.common` (shared computations), :mod:`.trajectories` (verdicts on simulated runs), :mod:`.proofs` (the sympy scripts of
-:mod:`paper_repro.proofs`), :mod:`.coverage` (one entry per label of the source), :mod:`.findings`
-(severity and root cause of each failing or ambiguous claim), :mod:`.render`.
+where the checks run), :mod:`.common` (shared computations), :mod:`.trajectories` (verdicts on
+simulated runs), :mod:`.proofs` (the sympy scripts of :mod:`paper_repro.proofs`), :mod:`.coverage`
+(one entry per label of the source), :mod:`.findings` (severity and root cause of each failing or
+ambiguous claim), :mod:`.render`.
 
 A new claim module registers its claims when imported: add it to ``CLAIM_MODULES`` below.
 
