@@ -74,6 +74,6 @@ class DilationError(SolverError):
 
 
 class AuditError(PaperReproError):
-    """The audit could not run as designed (paper_repro.audit): never a verdict, always loud."""
+    """The audit could not run as designed (paper_repro.paper.audit): never a verdict, always loud."""
 
     exit_code = 1
