@@ -33,12 +33,13 @@ from typing import Any
 import control
 import numpy as np
 
-from . import coverage, validation, verification
+from . import coverage, outputs, validation, verification
 from .controller import HomogeneousController
 from .errors import DesignVerificationError, ModelError, MuNotAdmissibleError
 from .certificate import certify
 from .homogeneity import Homogenization, IdentityResiduals, exact_rational, homogenize, identity_residuals
 from .model import Mode, SwitchedLinearSystem, require_controllable
+from .progress import progress
 from .synthesis import GAIN_SLACK, certificate_reason, synthesize
 from .tolerances import IDENTITY_RTOL
 
@@ -181,10 +182,11 @@ class Design:
         return out
 
     def save(self, path: str | Path) -> None:
-        """Write the design file (JSON, :meth:`to_json`) to ``path``; ModelError naming the path
-        when it cannot be written (missing folder, a directory, no permission)."""
+        """Write the design file (JSON, :meth:`to_json`) to ``path``, atomically (the complete file or
+        none: :mod:`paper_repro.outputs`); ModelError (exit 2) naming the path when it cannot be
+        written (missing folder, a directory, a device, no permission, a read-only file system)."""
         validation.output_path(path, name="design file")
-        Path(path).write_text(json.dumps(self.to_json(), indent=1) + "\n")
+        outputs.write_text(path, json.dumps(self.to_json(), indent=1) + "\n", name="design file")
 
     @classmethod
     def from_json(cls, data: Any, *, source: str = "design", verify: bool = True) -> "Design":
@@ -317,8 +319,13 @@ def _dwell(d: Design) -> coverage.DwellRequirements:
 
 
 def _checked_design_options(mu, rho, maximize_rho, lyapunov, dilation, cond_bound, gain_slack) -> tuple:
-    validation.choice(lyapunov, name="lyapunov", choices=("common", "multiple"))
     validation.choice(dilation, name="dilation", choices=("common", "per-mode"))
+    if lyapunov is None:
+        lyapunov = "multiple" if dilation == "per-mode" else "common"
+    validation.choice(lyapunov, name="lyapunov", choices=("common", "multiple"))
+    if dilation == "per-mode" and lyapunov == "common":
+        raise ModelError("dilation='per-mode' gives every mode its own Gd_i and P_i (mode-dependent Lyapunov "
+                         "functions): lyapunov='common' is not possible with it; give lyapunov='multiple' or None")
     mu = validation.real_number(mu, name="mu")
     if mu < MU_MIN:
         raise MuNotAdmissibleError(f"mu = {mu:g} < {MU_MIN:g}: the theorems cover mu >= -1 only (for mu < -1 the law "
@@ -334,7 +341,7 @@ def _checked_design_options(mu, rho, maximize_rho, lyapunov, dilation, cond_boun
         cond_bound = validation.real_option(cond_bound, name="cond_bound", low=1.0)
     if gain_slack is not None:
         gain_slack = validation.real_option(gain_slack, name="gain_slack", low=1.0)
-    return mu, rho, cond_bound, gain_slack
+    return mu, rho, lyapunov, cond_bound, gain_slack
 
 
 def design(
@@ -343,7 +350,7 @@ def design(
     mu: float,
     rho: float | None = None,
     maximize_rho: bool = False,
-    lyapunov: str = "common",
+    lyapunov: str | None = None,
     dilation: str = "common",
     cond_bound: float | None = None,
     certify: bool = True,
@@ -360,6 +367,9 @@ def design(
     ``gain_slack``: the factor on cond(X) the gain stage may spend on smaller gains (None:
     best-conditioned X only; :mod:`paper_repro.synthesis`, "Gains"). A multiple-Lyapunov design with a
     common dilation carries its dwell-time requirements (``dwell_time``, :mod:`paper_repro.coverage`).
+    ``lyapunov``: "common", "multiple", or None (default): common, except for ``dilation="per-mode"``,
+    which has one P_i per mode and so allows "multiple" only ("common" with it is a ModelError).
+    On a terminal, a progress bar on stderr names the stage (:mod:`paper_repro.progress`).
 
     Raises ModelError (bad input: names the argument) and UncontrollableModeError (exit 2),
     NoCommonDilationError / MuNotAdmissibleError (also for mu < -1) / LMIInfeasibleError (exit 3)
@@ -367,30 +377,40 @@ def design(
     """
     if not isinstance(system, SwitchedLinearSystem):
         raise ModelError(f"system must be a SwitchedLinearSystem, got {type(system).__name__}")
-    mu, rho, cond_bound, gain_slack = _checked_design_options(mu, rho, maximize_rho, lyapunov, dilation, cond_bound,
-                                                              gain_slack)
+    mu, rho, lyapunov, cond_bound, gain_slack = _checked_design_options(mu, rho, maximize_rho, lyapunov, dilation,
+                                                                        cond_bound, gain_slack)
     require_controllable(system)
     kwargs = dict(rho=rho, maximize_rho=bool(maximize_rho), certify=certify, gain_slack=gain_slack)
     if cond_bound is not None:
         kwargs["cond_bound"] = cond_bound
     notes: list[str] = []
-    if dilation == "common":
-        h = homogenize(system, mu=mu)
-        homs = [h]
-        if h.solution.rounding_consistent:
-            notes.append(h.solution.rounding_note())
-        lmis = [synthesize(A0=list(h.A0), B=list(system.B), Gd=h.Gd, lyapunov=lyapunov, **kwargs)]
-    else:
-        homs = [homogenize(SwitchedLinearSystem(modes=(md,)), mu=mu) for md in system.modes]
-        lmis = [synthesize(A0=[h.A0[0]], B=[md.B], Gd=h.Gd, lyapunov="common", **kwargs)
-                for h, md in zip(homs, system.modes)]
-        lyapunov = "multiple"
-        notes.append(
-            "per-mode dilation (beyond the paper): each mode's closed loop is homogeneous for its own Gd_i, "
-            "but Theorems 1 and 3 assume one dilation for all modes, so they do not cover switching between "
-            "these modes; stability under switching is not guaranteed by the paper."
-        )
-    return _assemble(system, homs, lmis, mu=mu, lyapunov=lyapunov, dilation=dilation, certify=certify, notes=notes)
+    with progress(total=3, desc="design", unit="stage") as bar:
+        bar.set_postfix_str("homogenization (exact)")
+        if dilation == "common":
+            h = homogenize(system, mu=mu)
+            homs = [h]
+            if h.solution.rounding_consistent:
+                notes.append(h.solution.rounding_note())
+        else:
+            homs = [homogenize(SwitchedLinearSystem(modes=(md,)), mu=mu) for md in system.modes]
+        bar.update()
+        bar.set_postfix_str("LMIs" + (" (maximizing rho)" if maximize_rho else "") + (", exact certificate" if certify
+                                                                                      else ""))
+        if dilation == "common":
+            lmis = [synthesize(A0=list(homs[0].A0), B=list(system.B), Gd=homs[0].Gd, lyapunov=lyapunov, **kwargs)]
+        else:
+            lmis = [synthesize(A0=[h.A0[0]], B=[md.B], Gd=h.Gd, lyapunov="common", **kwargs)
+                    for h, md in zip(homs, system.modes)]
+            notes.append(
+                "per-mode dilation (beyond the paper): each mode's closed loop is homogeneous for its own Gd_i, "
+                "but Theorems 1 and 3 assume one dilation for all modes, so they do not cover switching between "
+                "these modes; stability under switching is not guaranteed by the paper."
+            )
+        bar.update()
+        bar.set_postfix_str("checks, dwell times")
+        d = _assemble(system, homs, lmis, mu=mu, lyapunov=lyapunov, dilation=dilation, certify=certify, notes=notes)
+        bar.update()
+    return d
 
 
 def _exact_data_certificate(h: Homogenization, lmi, mu: float):

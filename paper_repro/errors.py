@@ -8,6 +8,8 @@
   re-verification on load (exit 3), naming the first failing check.
 - ``IncompleteRunError``: a run that did not complete (non-finite state, a cap reached before
   t_final without settling) (exit 4); what was computed is still written.
+- ``RunInterrupted`` (a ``KeyboardInterrupt``, not a PaperReproError): a simulation stopped by
+  Ctrl-C, carrying the samples computed so far (CLI: written, then exit 130).
 - ``SolverError``: a numerical solver failed or returned a result that did not verify (exit 1).
 - ``AuditError``: the audit's own machinery failed: a proof script or the paper's source missing
   from the installed package, a claim returning no valid verdict (exit 1).
@@ -59,6 +61,17 @@ class IncompleteRunError(PaperReproError):
     non-finite state, the solver); the message says why and where."""
 
     exit_code = 4
+
+
+class RunInterrupted(KeyboardInterrupt):
+    """A simulation stopped by KeyboardInterrupt (Ctrl-C; the CLI raises one for SIGTERM too). ``result``
+    is the :class:`~paper_repro.results.SimulationResult` of the samples computed until then
+    (``stop_reason`` "interrupted", ``completed`` False). A KeyboardInterrupt still, so a program that
+    does not catch it stops as Ctrl-C stops it; one that does keeps what was computed."""
+
+    def __init__(self, result) -> None:
+        super().__init__(result.message)
+        self.result = result
 
 
 class SolverError(PaperReproError):

@@ -92,11 +92,14 @@ class SwitchedLinearSystem:
 
     Build it with :meth:`from_arrays`, :meth:`from_statespace`, :meth:`from_mapping` or
     :meth:`from_toml`; each validates its input and raises :class:`~paper_repro.errors.ModelError`
-    naming the mode and the matrix at fault.
+    naming the mode and the matrix at fault. ``repaired_from``: for a system ``paper-repro repair``
+    made (the system file's key of that name), the file it was made from: a design for this system
+    is certified for it, not for that plant.
     """
 
     modes: tuple[Mode, ...]
     name: str | None = None
+    repaired_from: str | None = None
 
     def __post_init__(self) -> None:
         if not self.modes:
@@ -152,11 +155,13 @@ class SwitchedLinearSystem:
 
     @classmethod
     def from_statespace(
-        cls, systems: Iterable[control.StateSpace], *, E: Sequence[Any] | None = None, name: str | None = None
+        cls, systems: control.StateSpace | Iterable[control.StateSpace], *, E: Sequence[Any] | None = None,
+        name: str | None = None,
     ) -> "SwitchedLinearSystem":
-        """Build from python-control continuous-time ``StateSpace`` objects (their A and B; C and D are
-        ignored). ``E`` optionally gives one disturbance matrix per mode (default E = B)."""
-        systems = list(systems)
+        """Build from python-control continuous-time ``StateSpace`` objects, one per mode, or from one
+        (a system of one mode), as python-control functions take one system or a list (their A and B;
+        C and D are ignored). ``E`` optionally gives one disturbance matrix per mode (default E = B)."""
+        systems = [systems] if isinstance(systems, control.StateSpace) else list(systems)
         if E is not None and len(E) != len(systems):
             raise ModelError(f"E has {len(E)} entries but there are {len(systems)} modes")
         modes = []
@@ -182,11 +187,13 @@ class SwitchedLinearSystem:
 
     @classmethod
     def _from_checked(cls, data: Mapping[str, Any]) -> "SwitchedLinearSystem":
-        return cls(modes=tuple(Mode._from_exact(*m) for m in data["modes"]), name=data["name"])
+        return cls(modes=tuple(Mode._from_exact(*m) for m in data["modes"]), name=data["name"],
+                   repaired_from=data["repaired_from"])
 
     def to_toml(self) -> str:
         """The system as a TOML system file (exact values: integers as TOML integers, other
-        rationals as strings such as ``"1/10"``), written by tomli-w: the inverse of :meth:`from_toml`."""
+        rationals as strings such as ``"1/10"``; ``name`` and ``repaired_from`` when set), written by
+        tomli-w: the inverse of :meth:`from_toml`."""
 
         def rows(M: sympy.Matrix) -> list[list[int | str]]:
             return [[int(v) if v.is_Integer else str(v) for v in M.row(i)] for i in range(M.rows)]
@@ -197,7 +204,9 @@ class SwitchedLinearSystem:
             if mode.E_exact is not mode.B_exact:
                 entry["E"] = rows(mode.E_exact)
             modes.append(entry)
-        return tomli_w.dumps(({"name": self.name} if self.name else {}) | {"modes": modes})
+        head = ({"name": self.name} if self.name else {}) | (
+            {"repaired_from": self.repaired_from} if self.repaired_from is not None else {})
+        return tomli_w.dumps(head | {"modes": modes})
 
     def to_statespace(self) -> tuple[control.StateSpace, ...]:
         """One python-control continuous-time ``StateSpace(A_i, B_i, I_n, 0)`` per mode (the input

@@ -16,7 +16,7 @@ from typing import Any
 
 from tqdm import tqdm
 
-__all__ = ["DELAY", "progress", "set_quiet", "enabled"]
+__all__ = ["DELAY", "REAL_FORMAT", "progress", "set_quiet", "enabled"]
 
 #: Seconds before a bar appears: short work stays silent (tqdm's ``delay``).
 DELAY = 2.0
@@ -36,7 +36,15 @@ def enabled() -> bool:
     return not _quiet and callable(isatty) and bool(isatty())
 
 
+#: The bar of a real-valued count (seconds of simulated time): n and total to 3 significant digits,
+#: not tqdm's repr of the float sum (``3.5826000000000002/10.0``).
+REAL_FORMAT = "{desc}: {percentage:3.0f}%|{bar}| {n:.3g}/{total:.3g} {unit} [{elapsed}<{remaining}{postfix}]"
+
+
 def progress(*, total: float | None, desc: str, unit: str = "it", **kwargs: Any) -> tqdm:
-    """A tqdm bar on stderr (``disable``d when :func:`enabled` is False), appearing after DELAY s."""
+    """A tqdm bar on stderr (``disable``d when :func:`enabled` is False), appearing after DELAY s. A
+    float ``total`` (a time) is shown rounded (:data:`REAL_FORMAT`); an int one (stages) as tqdm does."""
+    if isinstance(total, float):
+        kwargs.setdefault("bar_format", REAL_FORMAT)
     return tqdm(total=total, desc=desc, unit=unit, file=sys.stderr, delay=DELAY, disable=not enabled(),
                 leave=False, dynamic_ncols=True, **kwargs)

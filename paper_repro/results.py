@@ -10,14 +10,22 @@ from typing import Literal
 import numpy as np
 from numpy.typing import NDArray
 
-__all__ = ["StopReason", "COMPLETED", "SimulationResult", "BatchResult"]
+from . import outputs, validation
+
+__all__ = ["StopReason", "COMPLETED", "DIVERGING_GROWTH", "SimulationResult", "BatchResult"]
 
 StopReason = Literal[
     "t_final", "settled", "settled_hold", "max_steps", "max_wall_time", "max_switches", "zeno", "solver_failure",
-    "non_finite", "diverged",
+    "non_finite", "diverged", "interrupted",
 ]
 #: The stop reasons of a run that completed: it reached t_final or settled.
 COMPLETED = ("t_final", "settled", "settled_hold")
+#: A run that reached t_final with |x(t_final)|_inf above this factor times max(1, |x0|_inf) is
+#: reported as diverging (:attr:`SimulationResult.diverging`; the CLI's exit 4) though no cap stopped
+#: it: for a verified design V = ||x||_d does not grow (eq:lyapunov_decay), which keeps |x| within
+#: ~sqrt(cond P) <= 100 of its start for |x0| near 1 (cond(X) <= 1e4), so six decades is divergence,
+#: not a transient; simulate itself stops a run at 1e12 (simulate.DIVERGENCE_FACTOR).
+DIVERGING_GROWTH = 1e6
 
 
 @dataclass(frozen=True, eq=False)
@@ -70,14 +78,28 @@ class SimulationResult:
         the solver, divergence or a non-finite state stopped it (the CLI's exit 4)."""
         return self.stop_reason in COMPLETED
 
+    @property
+    def growth(self) -> float:
+        """|x|_inf at the last sample over max(1, |x0|_inf): how far the run ended from where it began."""
+        return float(np.max(np.abs(self.x[-1])) / max(1.0, float(np.max(np.abs(self.x[0])))))
+
+    @property
+    def diverging(self) -> bool:
+        """Whether the run reached t_final with :attr:`growth` above DIVERGING_GROWTH: divergence that no
+        cap of the simulator stopped (a run it stopped says so in ``stop_reason`` "diverged")."""
+        return self.stop_reason == "t_final" and self.growth > DIVERGING_GROWTH
+
     def to_csv(self, path: str | Path) -> None:
         """Write the CSV of docs/contracts.md: header ``t,sigma,x1,...,xn,u1,...,um,V``, sigma numbered
-        from 1, floats with 17 significant digits (round-trip exact)."""
+        from 1, floats with 17 significant digits (round-trip exact); atomically (the complete file
+        or none, :mod:`paper_repro.outputs`), ModelError naming the path when it cannot be written."""
+        validation.output_path(path, name="CSV file")
         n, m = self.x.shape[1], self.u.shape[1]
         header = ",".join(["t", "sigma"] + [f"x{i + 1}" for i in range(n)] + [f"u{j + 1}" for j in range(m)] + ["V"])
         data = np.column_stack([self.t, self.sigma + 1, self.x, self.u, self.V])
         fmt = ["%.17g", "%d"] + ["%.17g"] * (n + m + 1)
-        np.savetxt(path, data, fmt=fmt, delimiter=",", header=header, comments="")
+        with outputs.atomic_path(path, name="CSV file") as tmp:
+            np.savetxt(tmp, data, fmt=fmt, delimiter=",", header=header, comments="")
 
 
 @dataclass(frozen=True, eq=False)

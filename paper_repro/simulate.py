@@ -32,10 +32,11 @@ from .closed_loop import (
     Controller, as_system, evaluate_along, settle_thresholds, validated_omega, validated_setup,
 )
 from . import validation
-from .errors import ModelError
+from .errors import ModelError, RunInterrupted
 from .model import SwitchedLinearSystem
 from .progress import progress
 from .results import SimulationResult, StopReason
+from .tolerances import SIMULATE_RTOL as DEFAULT_RTOL  # the default rtol of simulate (and of the CLI)
 from .signals import DEFAULT_MAX_STEPS, DEFAULT_MAX_SWITCHES, SwitchingSignal, TimeSwitching, checked_signal
 
 __all__ = ["simulate", "DEFAULT_RTOL", "DIVERGENCE_FACTOR", "MAX_T_EVAL"]
@@ -52,8 +53,6 @@ _IMPLICIT = ("Radau", "BDF", "LSODA")
 #: A run stops as diverged when |x|_inf exceeds this factor times max(1, |x0|_inf): beyond it the
 #: state leaves the magnitudes paper_repro.validation accepts, and overflow is near.
 DIVERGENCE_FACTOR = 1e12
-#: The default relative tolerance of :func:`simulate` (the CLI's default too).
-DEFAULT_RTOL = 1e-9
 #: The most ``t_eval`` times a run records: 10^6 samples of t, x, u, V, sigma (n, m <= 12) are
 #: about 200 MB; more is refused up front rather than filling memory.
 MAX_T_EVAL = 10**6
@@ -117,6 +116,14 @@ class _Recorder:
         self.t.extend(t.tolist())
         self.x.extend(x)
         self.sigma.extend([sigma] * t.size)
+
+    def interrupted(self, x0: NDArray, sigma0: int) -> None:
+        """Make the record whole after a KeyboardInterrupt: one between the appends of a sample leaves
+        the lists of unequal lengths (cut to the shortest); an empty record gets the start (0, x0)."""
+        k = min(len(self.t), len(self.x), len(self.sigma))
+        del self.t[k:], self.x[k:], self.sigma[k:]
+        if k == 0:
+            self.add(0.0, x0, sigma0)
 
     def arrays(self) -> tuple[NDArray, NDArray, NDArray]:
         return np.array(self.t, dtype=float), np.array(self.x, dtype=float), np.array(self.sigma, dtype=np.int64)
@@ -517,7 +524,9 @@ def simulate(
     Caps: ``max_steps`` accepted steps in total, ``max_switches`` segments, ``max_wall_time``
     seconds, |x|_inf <= DIVERGENCE_FACTOR max(1, |x0|_inf) ("diverged"), a finite state
     ("non_finite"): the run then stops early, the stop_reason says which, the samples so far are
-    returned (never silently) and ``SimulationResult.completed`` is False. A run longer than
+    returned (never silently) and ``SimulationResult.completed`` is False. A KeyboardInterrupt
+    (Ctrl-C) raises :class:`~paper_repro.errors.RunInterrupted` carrying the samples so far
+    (stop_reason "interrupted"). A run longer than
     :data:`paper_repro.progress.DELAY` shows a progress bar on a terminal's stderr. ``t_eval``: record these times (within segments, from the dense output) instead
     of every step end (and every step end as well with ``keep_steps``: a fixed grid of times, on
     which what is read off the record does not depend on the step sequence, without thinning the
@@ -536,8 +545,13 @@ def simulate(
                      max_switches=max_switches)
     budget.max_state = DIVERGENCE_FACTOR * max(1.0, float(np.max(np.abs(setup.x0))))
     run, rec = _Run(t=0.0, x=setup.x0), _Recorder()
-    # overflow near divergence is detected and reported (stop_reason "non_finite"), not warned about
-    with progress(total=setup.t_final, desc="simulate", unit="s") as budget.bar, np.errstate(all="ignore"):
-        while run.stop_reason is None:
-            _advance(setup, run, rec, budget)
+    try:
+        # overflow near divergence is detected and reported (stop_reason "non_finite"), not warned about
+        with progress(total=setup.t_final, desc="simulate", unit="s") as budget.bar, np.errstate(all="ignore"):
+            while run.stop_reason is None:
+                _advance(setup, run, rec, budget)
+    except KeyboardInterrupt as exc:  # Ctrl-C: what was integrated goes with the exception
+        rec.interrupted(setup.x0, _segment_bounds(setup, _Run(t=0.0, x=setup.x0))[0])
+        run.stop("interrupted", f"interrupted at t = {rec.t[-1] if rec.t else 0.0:.6g} of t_final = {setup.t_final:g}")
+        raise RunInterrupted(_result(setup, run, rec, budget)) from exc
     return _result(setup, run, rec, budget)

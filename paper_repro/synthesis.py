@@ -68,6 +68,8 @@ import scipy.linalg
 from . import certificate as _certificate
 from . import validation
 from .errors import HypothesisError, LMIInfeasibleError, ModelError, SolverError
+# the defaults the CLI's help shows without importing cvxpy: defined in the light tolerances module
+from .tolerances import DEFAULT_COND_BOUND, GAIN_SLACK
 # verify and largest_rho live in paper_repro.verification (no solver); re-exported for callers of synthesis
 from .verification import (
     IDENTITY_TOL, Check, RhoBound, check_shapes, checked_matrix, mode_checks, per_mode_matrices, per_mode_rates, symmetric_part,
@@ -91,9 +93,7 @@ __all__ = [
 ]
 
 DEFAULT_MARGIN = 1e-3
-DEFAULT_COND_BOUND = 1e4
 DEFAULT_RHO_RTOL = 1e-3
-GAIN_SLACK = 1.1  # the conditioning the gain stage may give up (module docstring, "Gains")
 # The bisection's search range for rho: below RHO_FLOOR the design is useless, and above RHO_CEIL
 # the margin-scaled problem is numerically meaningless.
 RHO_FLOOR, RHO_CEIL = 1e-6, 1e6

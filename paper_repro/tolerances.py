@@ -8,8 +8,8 @@ function that needs another value says why where it uses it.
 (1e-09, 1e-12)
 """
 
-__all__ = ["CERTIFICATE_DATA_RTOL", "DECAY_ATOL", "DECAY_RTOL", "EIGENVALUE_ZERO_RTOL", "HNORM_RTOL",
-           "IDENTITY_RTOL", "ROUNDOFF_DISPLAY", "SETTLE_RTOL"]
+__all__ = ["CERTIFICATE_DATA_RTOL", "DECAY_ATOL", "DECAY_RTOL", "DEFAULT_COND_BOUND", "EIGENVALUE_ZERO_RTOL",
+           "GAIN_SLACK", "HNORM_RTOL", "IDENTITY_RTOL", "ROUNDOFF_DISPLAY", "SETTLE_RTOL", "SIMULATE_RTOL"]
 
 #: Relative residual at which an equation or identity counts as satisfied: eq:homogeneous_eq0,
 #: eq:homogeneous_eq, eq:homogeneous_identities (||A0 Gd - (Gd + mu I) A0|| / (||A0|| ||Gd||),
@@ -48,3 +48,17 @@ ROUNDOFF_DISPLAY = 1e-12
 #: Relative rounding of float data before the exact certificate rationalizes it: a few hundred ulps of
 #: the matrix scale, the round-off of forming T A0 T^{-1} etc. in float64.
 CERTIFICATE_DATA_RTOL = 1e-13
+
+#: The default relative tolerance of the adaptive integrator (paper_repro.simulate.DEFAULT_RTOL, the
+#: CLI's default too): its global error, a modest multiple of it, stays below DECAY_RTOL over the
+#: horizons used, so the decay check sees the dynamics and not the integration.
+SIMULATE_RTOL = 1e-9
+
+#: The default bound on cond(X) (I <= X <= t I, t <= DEFAULT_COND_BOUND) in every LMI solve of
+#: paper_repro.synthesis: the float64 error of the returned blocks, ~cond(X) eps |data|, then stays
+#: far below the 1e-3 margin the LMIs are imposed with (synthesis docstring, "Margins").
+DEFAULT_COND_BOUND = 1e4
+
+#: The conditioning the gain stage of paper_repro.synthesis may give up for smaller gains
+#: (t <= GAIN_SLACK t*; synthesis docstring, "Gains"): 10 % of conditioning for gains about three times smaller.
+GAIN_SLACK = 1.1

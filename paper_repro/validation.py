@@ -400,22 +400,24 @@ def read_system_file(path: str | Path) -> dict[str, Any]:
 
 
 def system_mapping(data: Any, *, source: str) -> dict[str, Any]:
-    """The parsed system file format (keys ``name``, ``modes``) checked as :func:`read_system_file`."""
+    """The parsed system file format (keys ``name``, ``modes``, and ``repaired_from``, the system
+    file ``paper-repro repair`` made it from) checked as :func:`read_system_file`."""
     if not isinstance(data, Mapping):
         raise ModelError(f"{source}: expected a table with keys 'name' and 'modes'")
-    unknown = sorted(set(data) - {"name", "modes"})
+    unknown = sorted(set(data) - {"name", "modes", "repaired_from"})
     if unknown:
-        raise ModelError(f"{source}: unknown key(s) {unknown}; expected 'name' and [[modes]]")
+        raise ModelError(f"{source}: unknown key(s) {unknown}; expected 'name', 'repaired_from' and [[modes]]")
     if "modes" not in data:
         raise ModelError(f"{source}: missing [[modes]] (each with A, B and optionally E)")
-    name = data.get("name")
-    if name is not None and not isinstance(name, str):
-        raise ModelError(f"{source}: 'name' must be a string")
+    name, repaired_from = data.get("name"), data.get("repaired_from")
+    for key, value in (("name", name), ("repaired_from", repaired_from)):
+        if value is not None and not isinstance(value, str):
+            raise ModelError(f"{source}: '{key}' must be a string")
     modes = data["modes"]
     if not isinstance(modes, list) or not all(isinstance(m, Mapping) for m in modes):
         raise ModelError(f"{source}: 'modes' must be an array of tables ([[modes]])")
     try:
-        return {"name": name, "modes": system_modes(modes)}
+        return {"name": name, "repaired_from": repaired_from, "modes": system_modes(modes)}
     except ModelError as exc:
         raise ModelError(f"{source}: {exc}") from None
 
@@ -436,31 +438,67 @@ def read_json_file(path: str | Path, *, what: str) -> Any:
 
 
 # --- output paths ---------------------------------------------------------------------------------
-def output_path(path: str | Path, *, name: str) -> Path:
-    """Check, before any computation, that ``path`` can be written: its folder exists and is
-    writable, and it is not a directory. ModelError naming the option and the path otherwise."""
+def _trial_write(folder: Path, *, what: str) -> None:
+    """Create and remove a file in ``folder``: what the atomic write (:mod:`paper_repro.outputs`) will
+    do there. ``os.access`` is no such trial: it says yes to root on a read-only mount or an
+    immutable folder."""
+    import tempfile  # standard library, only here
+
+    try:
+        fd, name = tempfile.mkstemp(dir=folder, prefix=".paper-repro-trial.", suffix=".tmp")
+    except OSError as exc:
+        raise ModelError(f"{what}: cannot create a file in {folder}: {exc.strerror or exc}") from None
+    os.close(fd)
+    os.unlink(name)
+
+
+def _same_file(a: Path, b: Path) -> bool:
+    try:
+        return os.path.samefile(a, b)
+    except OSError:  # one of them does not exist (yet): compare the paths themselves
+        return a.resolve() == b.resolve()
+
+
+def output_path(path: str | Path, *, name: str, inputs: Sequence[str | Path] = ()) -> Path:
+    """Check, before any computation, that ``path`` can be written by a real trial: a file is created
+    and removed in its folder, and an existing target is opened for appending (nothing written).
+    Refused, with a ModelError naming the option: a directory; an existing target that is not a
+    regular file (a device such as /dev/full, a FIFO: the atomic write would replace it); a missing
+    or unwritable folder; a target that names one of ``inputs`` (the command's input files), which
+    the write would destroy."""
     p = Path(path)
     if str(path) == "" or p.is_dir():
         raise ModelError(f"{name} {str(path)!r}: is a directory, not a file path")
+    for source in inputs:
+        if source is not None and _same_file(p, Path(source)):
+            raise ModelError(f"{name} {p}: names an input of the command ({source}); give another path")
+    if p.exists() and not p.is_file():
+        raise ModelError(f"{name} {p}: not a regular file (a device, FIFO or socket); outputs are written to a "
+                         "temporary file renamed over the path, so give a file path")
     parent = p.parent if str(p.parent) else Path(".")
     if not parent.is_dir():
         raise ModelError(f"{name} {p}: the folder {parent} does not exist")
-    if not os.access(parent, os.W_OK) or (p.exists() and not os.access(p, os.W_OK)):
-        raise ModelError(f"{name} {p}: not writable")
+    _trial_write(parent, what=f"{name} {p}")
+    if p.exists():
+        try:
+            with open(p, "ab"):
+                pass
+        except OSError as exc:
+            raise ModelError(f"{name} {p}: not writable: {exc.strerror or exc}") from None
     return p
 
 
 def output_folder(path: str | Path, *, name: str) -> Path:
-    """Check, before any computation, that ``path`` is a writable folder or can be created as one
-    (its nearest existing ancestor is a writable folder). ModelError naming the option otherwise."""
+    """Check, before any computation, that ``path`` is a folder that can be written, or can be created
+    as one: its nearest existing ancestor is a folder where a trial file can be created and removed.
+    ModelError naming the option otherwise."""
     p = Path(path)
     if str(path) == "":
         raise ModelError(f"{name}: an empty path is not a folder")
     existing = next(q for q in (p, *p.parents) if q.exists() or q == Path(q.anchor or "."))
     if not existing.is_dir():
         raise ModelError(f"{name} {p}: {existing} is a file, not a folder")
-    if not os.access(existing, os.W_OK):
-        raise ModelError(f"{name} {p}: {existing} is not writable")
+    _trial_write(existing, what=f"{name} {p}")
     return p
 
 

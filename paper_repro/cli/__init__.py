@@ -5,15 +5,17 @@ out-of-range numbers, uncontrollable mode, invalid option, unwritable output pat
 of the paper's theorems fails for this input (no common G0, Gd not anti-Hurwitz at this mu,
 mu < -1, LMI infeasible at this rho, a design file that fails re-verification); 4 a run that did
 not complete (non-finite state, divergence, a step or time cap reached before t_final without
-settling), whose results are still written; 1 anything unexpected. Errors are one line on
-stderr, never a traceback for 2-4 (set PAPER_REPRO_DEBUG=1 to see the traceback of an unexpected
-error).
+settling), whose results are still written; 1 anything unexpected; 130 stopped by Ctrl-C (SIGINT) or
+SIGTERM, at any stage (:mod:`.cli._interrupt`; a stopped ``simulate`` still writes the samples
+computed so far); 141 the reader of stdout closed it. Errors are one line on stderr, never a
+traceback for 2-4 or 130 (set PAPER_REPRO_DEBUG=1 to see the traceback of an unexpected error).
 
 One module per command (``design``, ``simulate``, ``repair``, ``audit``, ``figures``, ``where``), each with
 ``add_parser(subparsers)`` and ``run(args)``; a new command is a new module and one entry of
 :data:`COMMANDS`. A command checks its options and input files first, with the light
 :mod:`paper_repro.validation`, and imports the heavy modules (cvxpy, sympy, scipy, matplotlib)
-only then, so that ``--help``, ``--version`` and a bad-input error answer at once.
+only then, so that ``--help``, ``--version`` and a bad-input error answer at once. This module itself
+imports the standard library only, so that the interrupt handlers are set before anything heavy loads.
 """
 
 from __future__ import annotations
@@ -32,17 +34,20 @@ os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
 
 from .. import __version__  # noqa: E402
 from ..errors import PaperReproError  # noqa: E402
-from ..progress import set_quiet  # noqa: E402
-from ._common import Parser  # noqa: E402
+from . import _interrupt  # noqa: E402
+from ._interrupt import EXIT_INTERRUPTED  # noqa: E402
 
 #: The commands, in the order ``--help`` lists them: each is the module ``paper_repro.cli.<name>``.
 COMMANDS = ("design", "simulate", "repair", "audit", "figures", "where")
 
 EPILOG = ("exit codes: 0 success; 2 bad input; 3 a hypothesis of the paper's theorems fails for this input; "
-          "4 a run did not complete (what was computed is still written); 1 unexpected error")
+          "4 a run did not complete or diverges (what was computed is still written); 130 stopped by Ctrl-C or "
+          "SIGTERM; 1 unexpected error")
 
 
 def build_parser() -> argparse.ArgumentParser:
+    from ._common import Parser  # numpy: imported once the interrupt handlers are set (main)
+
     p = Parser(prog="paper-repro", description=__doc__.split("\n")[0], epilog=EPILOG)
     p.add_argument("--version", action="version", version=f"paper-repro {__version__}",
                    help="print the version and exit")
@@ -68,10 +73,23 @@ def _silence_stdout() -> None:
 
 
 def main(argv: Sequence[str] | None = None) -> int:
-    parser = build_parser()
-    args = parser.parse_args(argv)
-    prog = f"paper-repro {args.command}"
+    argv = sys.argv[1:] if argv is None else list(argv)
+    prog = "paper-repro" + (f" {argv[0]}" if argv and argv[0] in COMMANDS else "")
     try:
+        with _interrupt.handling(prog):  # before the heavy imports: Ctrl-C at import is handled too
+            return _run(argv, prog)
+    except KeyboardInterrupt as exc:  # SIGINT or SIGTERM (cli._interrupt): one line, exit 130
+        _interrupt.stop_children()
+        detail = getattr(exc, "detail", "")
+        print(f"{prog}: interrupted ({_interrupt.last_signal()})" + (f"; {detail}" if detail else ""), file=sys.stderr)
+        return EXIT_INTERRUPTED
+
+
+def _run(argv: list[str], prog: str) -> int:
+    args = build_parser().parse_args(argv)
+    try:
+        from ..progress import set_quiet
+
         set_quiet(args.quiet)
         status = args.func(args)
         sys.stdout.flush()  # here, so that a closed pipe is seen below and not at the interpreter's exit
@@ -94,4 +112,4 @@ def main(argv: Sequence[str] | None = None) -> int:
         return 1
 
 
-__all__ = ["COMMANDS", "EXIT_BROKEN_PIPE", "build_parser", "main"]
+__all__ = ["COMMANDS", "EXIT_BROKEN_PIPE", "EXIT_INTERRUPTED", "build_parser", "main"]

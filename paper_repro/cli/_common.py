@@ -6,6 +6,7 @@ numpy, the package's errors, validation and kalman only."""
 from __future__ import annotations
 
 import argparse
+from typing import Sequence
 
 import numpy as np
 
@@ -39,10 +40,11 @@ def number(text: str | None, *, option: str, **bounds) -> float | None:
     return None if text is None else validation.real_option(text, name=option, **bounds)
 
 
-def output(path: str | None, *, option: str) -> None:
-    """Refuse an output path that cannot be written, before any computation."""
+def output(path: str | None, *, option: str, inputs: Sequence[str | None] = ()) -> None:
+    """Refuse, before any computation, an output path that cannot be written (a real trial write) or
+    that names one of the command's ``inputs`` (:func:`paper_repro.validation.output_path`)."""
     if path is not None:
-        validation.output_path(path, name=option)
+        validation.output_path(path, name=option, inputs=[i for i in inputs if i is not None])
 
 
 def require_controllable(system: dict) -> None:

@@ -10,6 +10,7 @@ import difflib
 
 from .. import validation
 from ..errors import ModelError
+from ..outputs import atomic_path
 from ._common import output
 from .claim_ids import CLAIM_IDS
 
@@ -47,21 +48,24 @@ def run(args: argparse.Namespace) -> int:
     if args.readme and only:
         raise ModelError("--readme needs the full audit: drop --only")
     output(args.json, option="--json")
-    output(args.markdown, option="--markdown")
+    output(args.markdown, option="--markdown", inputs=[args.json])
     if args.readme:
         validation.read_text_file(args.readme, what="--readme file")  # it must exist: its list is rewritten
-        output(args.readme, option="--readme")
+        output(args.readme, option="--readme", inputs=[args.json, args.markdown])
     from .. import audit
 
     report = audit.run_audit(only=only)
+    # the files first (each atomically): a closed stdout does not cancel them
+    for path, option, write in ((args.json, "--json", audit.write_json), (args.markdown, "--markdown",
+                                                                          audit.write_markdown)):
+        if path:
+            with atomic_path(path, name=option) as tmp:
+                write(report, tmp)
+    if args.readme:
+        with atomic_path(args.readme, name="--readme", copy=True) as tmp:  # its findings list, rewritten in place
+            audit.update_readme(report, tmp)
     if only:
         print("\n\n".join(audit.render_claim(c) for c in report.claims))
     else:
         print(audit.render_table(report))
-    if args.json:
-        audit.write_json(report, args.json)
-    if args.markdown:
-        audit.write_markdown(report, args.markdown)
-    if args.readme:
-        audit.update_readme(report, args.readme)
     return 0

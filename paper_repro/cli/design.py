@@ -4,19 +4,29 @@
 from __future__ import annotations
 
 import argparse
+from dataclasses import replace
 
-from .. import validation
-from ..errors import MuNotAdmissibleError
+from .. import tolerances, validation
+from ..errors import ModelError, MuNotAdmissibleError
 from ._common import fmt_matrix, number, output, require_controllable
+from ._interrupt import in_child
 
 HELP = "design a homogeneous controller for a switched system file (TOML)"
-SYSTEM_FORMAT = """system file (TOML):
+SYSTEM_FORMAT = f"""system file (TOML):
   name = "my system"                      # optional
   [[modes]]                               # one table per mode, N >= 1
   A = [[0, 1], [0, 0]]                    # n x n
   B = [[0], [1]]                          # n x m
   E = [[0], [1]]                          # n x p, optional (default E = B)
-numbers: integers, decimals or strings holding exact rationals ("1/10"), magnitudes in [1e-12, 1e12] or 0."""
+numbers: integers, decimals or strings holding exact rationals ("1/10"), magnitudes in
+[{validation.MAGNITUDE_MIN:g}, {validation.MAGNITUDE_MAX:g}] or 0.
+limits: at most {validation.MAX_STATES} states and {validation.MAX_MODES} modes, files of at most \
+{validation.MAX_FILE_BYTES // 2**20} MiB (UTF-8, a byte-order mark allowed)."""
+
+#: A note for a design on a system that ``paper-repro repair`` wrote (the file's ``repaired_from``).
+REPAIRED_NOTE = ("{path} is a repaired system (paper-repro repair of {source}): this design and its certificate "
+                 "are for the repaired system only, not for the plant {source}; run it on that plant with "
+                 "`paper-repro simulate DESIGN.json --plant {source}`")
 
 
 def add_parser(subparsers) -> argparse.ArgumentParser:
@@ -24,20 +34,23 @@ def add_parser(subparsers) -> argparse.ArgumentParser:
                               formatter_class=argparse.RawDescriptionHelpFormatter)
     d.add_argument("system", help="system file (TOML; format below)")
     d.add_argument("--mu", required=True, help="homogeneity degree, mu >= -1 (mu < 0 finite-time, 0 exponential, "
-                   "> 0 nearly fixed-time), at most paper_repro.validation.MU_MAX (a float64 limit)")
+                   f"> 0 nearly fixed-time), |mu| <= {validation.MU_MAX:g} (a float64 limit, not the paper's); "
+                   "a decimal or a fraction such as -1/3")
     g = d.add_mutually_exclusive_group(required=True)
     g.add_argument("--rho", help="decay rate rho > 0 of eq:lyapunov_decay")
     g.add_argument("--max-rho", action="store_true", help="maximize rho (subject to cond(X) <= --cond-bound)")
     d.add_argument("--cond-bound", default=None, help="bound >= 1 on cond(X) in every solve: at --rho, "
-                   "with --max-rho, and in the gain stage (default: paper_repro.synthesis.DEFAULT_COND_BOUND)")
-    d.add_argument("--lyapunov", choices=("common", "multiple"), default="common",
+                   f"with --max-rho, and in the gain stage (default: {tolerances.DEFAULT_COND_BOUND:g})")
+    d.add_argument("--lyapunov", choices=("common", "multiple"), default=None,
                    help="common (Theorem 1, eq:u) or mode-dependent (Theorem 3, eq:u_M) Lyapunov functions; "
-                        "multiple also reports the dwell times Theorem 3 requires")
+                        "multiple also reports the dwell times Theorem 3 requires (default: common; with "
+                        "--dilation per-mode, multiple, the only one it allows)")
     d.add_argument("--dilation", choices=("common", "per-mode"), default="common",
-                   help="per-mode: a G0_i per mode, beyond the paper (its switching theorems do not cover it)")
+                   help="per-mode: a G0_i, Gd_i and P_i per mode (so mode-dependent Lyapunov functions), beyond the "
+                        "paper (its switching theorems do not cover it)")
     d.add_argument("--gain-slack", default=None, metavar="S",
                    help="S >= 1: after the best-conditioned X, minimize the gains with cond(X) <= S times its optimum "
-                        "(default: the library's, paper_repro.synthesis.GAIN_SLACK)")
+                        f"(default: {tolerances.GAIN_SLACK:g})")
     d.add_argument("--best-conditioned", action="store_true", help="skip the gain stage: the best-conditioned X")
     d.add_argument("--no-certify", action="store_true", help="skip the exact rational certificate")
     d.add_argument("--json", metavar="OUT", help="write the design file (JSON) to OUT")
@@ -47,13 +60,16 @@ def add_parser(subparsers) -> argparse.ArgumentParser:
 
 def _checked(args: argparse.Namespace) -> dict:
     """Every option and the system file checked before the heavy imports (a bad input answers at once)."""
-    output(args.json, option="--json")
+    output(args.json, option="--json", inputs=[args.system])
     system = validation.read_system_file(args.system)
     mu = validation.real_number(args.mu, name="--mu")
     if mu < -1:
         raise MuNotAdmissibleError(f"--mu {mu:g} < -1: the theorems cover mu >= -1 only (for mu < -1 the law eq:u is "
                                    "unbounded near x = 0); admissible range: mu >= -1")
     mu = validation.degree(mu, name="--mu")
+    if args.dilation == "per-mode" and args.lyapunov == "common":
+        raise ModelError("--dilation per-mode gives every mode its own Gd_i and P_i, i.e. mode-dependent Lyapunov "
+                         "functions: --lyapunov common is not possible with it (drop it, or give --lyapunov multiple)")
     kwargs = dict(mu=mu, rho=number(args.rho, option="--rho", low=0.0, low_open=True), maximize_rho=args.max_rho,
                   lyapunov=args.lyapunov, dilation=args.dilation,
                   cond_bound=number(args.cond_bound, option="--cond-bound", low=1.0), certify=not args.no_certify)
@@ -71,7 +87,11 @@ def run(args: argparse.Namespace) -> int:
     from ..model import SwitchedLinearSystem
 
     system = SwitchedLinearSystem.from_toml(args.system)
-    d = design(system, **kwargs)
+    d = in_child(design, system, **kwargs)  # a child process: Ctrl-C stops even a solver's native loop
+    if system.repaired_from is not None:
+        d = replace(d, notes=d.notes + (REPAIRED_NOTE.format(path=args.system, source=system.repaired_from),))
+    if args.json:  # before printing: a closed stdout does not cancel the file
+        d.save(args.json)
     print(f"design for {system.name or args.system}: n={d.n}, m={d.m}, {len(d.modes)} modes, mu={d.mu}, "
           f"lyapunov={d.lyapunov}, dilation={d.dilation}")
     for i, md in enumerate(d.modes):
@@ -93,7 +113,6 @@ def run(args: argparse.Namespace) -> int:
     for note in d.notes:
         print(f"  NOTE: {note}")
     if args.json:
-        d.save(args.json)
         print(f"  wrote {args.json}")
     return 0
 

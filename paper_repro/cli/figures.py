@@ -3,9 +3,11 @@
 from __future__ import annotations
 
 import argparse
+import contextlib
 
 from .. import validation
 from ..errors import ModelError
+from ..outputs import atomic_path, staging_folder
 from ._common import output
 
 HELP = "regenerate every figure and table"
@@ -26,7 +28,7 @@ def run(args: argparse.Namespace) -> int:
     output(args.audit_markdown, option="--audit-markdown")
     if args.readme:
         validation.read_text_file(args.readme, what="--readme file")  # it must exist: its list is rewritten
-        output(args.readme, option="--readme")
+        output(args.readme, option="--readme", inputs=[args.audit_markdown])
     outdir = validation.output_folder(args.outdir, name="--outdir")
     try:  # created now (make_all would), so that a folder that cannot be made fails before the work
         outdir.mkdir(parents=True, exist_ok=True)
@@ -37,6 +39,11 @@ def run(args: argparse.Namespace) -> int:
     matplotlib.use("Agg")  # files only; the library never selects a backend
     from .. import figures
 
-    manifest = figures.make_all(outdir=args.outdir, audit_markdown=args.audit_markdown, readme=args.readme)
+    with contextlib.ExitStack() as stack:  # every file atomically: a failed or stopped run changes none
+        markdown = stack.enter_context(atomic_path(args.audit_markdown, name="--audit-markdown")) \
+            if args.audit_markdown else None
+        readme = stack.enter_context(atomic_path(args.readme, name="--readme", copy=True)) if args.readme else None
+        staged = stack.enter_context(staging_folder(outdir, name="--outdir"))
+        manifest = figures.make_all(outdir=staged, audit_markdown=markdown, readme=readme)
     print(f"wrote {len(manifest)} artifacts to {args.outdir} (see {args.outdir}/MANIFEST.json)")
     return 0

@@ -6,11 +6,13 @@ system file."""
 from __future__ import annotations
 
 import argparse
+from dataclasses import replace
 
 import numpy as np
 
-from .. import validation
+from .. import outputs, validation
 from ._common import fmt_matrix, output, require_controllable
+from ._interrupt import in_child
 
 HELP = "the nearest system with a common G0 (same B_i, E_i), written as a system file (TOML)"
 
@@ -38,13 +40,16 @@ def _changes(rep) -> list[str]:
 
 
 def run(args: argparse.Namespace) -> int:
-    output(args.out, option="--out")
+    output(args.out, option="--out", inputs=[args.system])
     require_controllable(validation.read_system_file(args.system))  # repair needs it: refused before heavy imports
     from ..model import SwitchedLinearSystem
     from ..repair import repair
 
     system = SwitchedLinearSystem.from_toml(args.system)
-    rep = repair(system, keep_zeros=not args.fill_zeros, check_design=not args.no_design_check)
+    rep = in_child(repair, system, keep_zeros=not args.fill_zeros, check_design=not args.no_design_check)
+    # written first: a closed stdout does not cancel it; a changed system says what it was made from
+    written = replace(rep.system, repaired_from=str(args.system)) if rep.changed else rep.system
+    outputs.write_text(args.out, written.to_toml(), name="--out")
     print(f"repair of {system.name or args.system}: n={system.n}, m={system.m}, {system.N} modes")
     if not rep.changed:
         print("  a common G0 exists already: the system is returned unchanged (distance 0)")
@@ -68,9 +73,18 @@ def run(args: argparse.Namespace) -> int:
     print(f"  exact check: rank of eq:homogeneous_eq0-eq:homogeneous_eq {c.rank_coefficient} = rank augmented "
           f"{c.rank_augmented} (a common G0 exists: {c.common_G0_exists}); Kalman ranks "
           f"{', '.join(map(str, c.kalman_ranks))} of n = {c.n}; {design}")
-    for note in rep.notes:
+    for note in rep.notes + _plant_notes(args, system, changed=rep.changed):
         print(f"  NOTE: {note}")
-    with open(args.out, "w", encoding="utf-8") as f:
-        f.write(rep.system.to_toml())
-    print(f"  wrote {args.out}")
+    print(f"  wrote {args.out}" + (f" (repaired_from = {written.repaired_from!r})" if written.repaired_from else ""))
     return 0
+
+
+def _plant_notes(args: argparse.Namespace, system, *, changed: bool) -> tuple[str, ...]:
+    """What a design on the repaired system covers: the repaired system, not the plant."""
+    notes = (f"a design made on {args.out} is certified for the repaired system only, not for the plant "
+             f"{args.system}; run it on the plant with `paper-repro simulate DESIGN.json --plant {args.system}`",
+             ) if changed else ()
+    if system.repaired_from is not None:
+        notes += (f"{args.system} is itself a repaired system (repaired_from = {system.repaired_from!r}): the plant "
+                  f"is {system.repaired_from}",)
+    return notes

@@ -1,8 +1,11 @@
 """``paper-repro simulate DESIGN.json --x0 ... --t-final T``: the closed loop of a design file,
 integrated by :func:`paper_repro.simulate.simulate`, with its measured decay and settling printed
 next to the theorem's bounds, whether the theorem covers the run's switching
-(:mod:`paper_repro.coverage`), and optionally written as CSV. A run that did not complete exits 4
-after writing what was computed."""
+(:mod:`paper_repro.coverage`), and optionally written as CSV. A run that did not complete, or that
+diverges (:data:`paper_repro.results.DIVERGING_GROWTH`), exits 4 after writing what was computed;
+one stopped by Ctrl-C or SIGTERM writes it too, then exits 130. ``--plant`` runs the design on
+another plant of its shape (e.g. the original of a repaired system): the run is reported, but the
+certificate and the theorem's bounds are the design's own plant's."""
 
 from __future__ import annotations
 
@@ -11,10 +14,12 @@ import argparse
 import numpy as np
 
 from .. import validation
-from ..errors import IncompleteRunError, ModelError
+from ..errors import IncompleteRunError, ModelError, RunInterrupted
+from ..results import DIVERGING_GROWTH
 from ..signals import DEFAULT_MAX_STEPS, DEFAULT_MAX_SWITCHES, parse_disturbance_spec, parse_switching_spec
-from ..tolerances import DECAY_RTOL
+from ..tolerances import DECAY_RTOL, SIMULATE_RTOL
 from ._common import floats, number, output
+from ._interrupt import Interrupted
 
 HELP = "simulate the closed loop of a design file"
 #: The comparison of a measured settling time with its bound allows this many times the
@@ -25,8 +30,9 @@ TOLERANCE_FACTOR = 1e3
 
 def add_parser(subparsers) -> argparse.ArgumentParser:
     s = subparsers.add_parser("simulate", help=HELP, description=HELP)
-    s.add_argument("design", help="design file written by `paper-repro design --json`")
-    s.add_argument("--x0", required=True, help="initial state, comma-separated: X1,X2,... (n entries)")
+    s.add_argument("design", help="design file written by 'paper-repro design --json'")
+    s.add_argument("--x0", required=True, help="initial state, comma-separated: X1,X2,... (n entries; a first entry "
+                   "may be negative: --x0 -1,0,0)")
     s.add_argument("--t-final", required=True, help="final time T > 0 (s)")
     s.add_argument("--switching", default="periodic:1", help="periodic:T (modes 1..N in turn, T s each) | "
                    "random:MIN_DWELL:SEED | table:FILE.csv (rows time,mode; modes from 1) (default periodic:1)")
@@ -34,21 +40,24 @@ def add_parser(subparsers) -> argparse.ArgumentParser:
                    "const:V; A, V one number or p comma-separated ones (default: none)")
     s.add_argument("--law", choices=("proof", "literal"), default="proof",
                    help="proof: d(-ln||x||_d) as the proof of Theorem 1 uses; literal: d(-ln||x||) as eq:u prints")
-    s.add_argument("--rtol", default=None, help="relative tolerance of the integrator (default: the library's, "
-                   "paper_repro.simulate.DEFAULT_RTOL)")
-    s.add_argument("--atol", default=None, help="absolute tolerance (default: the library's automatic per-component "
-                   "rule, which resolves the settle threshold; see paper_repro.simulate.simulate)")
+    s.add_argument("--plant", metavar="SYSTEM.toml", help="run the design's controller on this plant (a system file "
+                   "with the design's n, m, number of modes and E columns, e.g. the original of a repaired system) "
+                   "instead of the design's own; the certificate covers the design's own plant only")
+    s.add_argument("--rtol", default=None, help=f"relative tolerance of the integrator (default: {SIMULATE_RTOL:g})")
+    s.add_argument("--atol", default=None, help="absolute tolerance (default: automatic per component, at most "
+                   "1e-12 max(1, |x0|), small enough to resolve the settle threshold)")
     s.add_argument("--no-verify", action="store_true", help="use the design file without re-verifying it (every "
                    "report then says 'unverified design')")
     s.add_argument("--out", metavar="FILE.csv", help="write t,sigma,x1..xn,u1..um,V (also for a run that did not "
-                   "complete)")
+                   "complete, diverges or is interrupted)")
     s.set_defaults(func=run)
     return s
 
 
 def _checked(args: argparse.Namespace) -> dict:
     """Every option and the design file's fields checked before the heavy imports."""
-    output(args.out, option="--out")
+    table = args.switching[len("table:"):] if args.switching.startswith("table:") else None
+    output(args.out, option="--out", inputs=[args.design, args.plant, table])
     fields = validation.read_design_file(args.design)
     x0 = floats(args.x0, what="--x0")
     if x0.size != fields["n"]:
@@ -61,6 +70,8 @@ def _checked(args: argparse.Namespace) -> dict:
         raise ModelError(f"--switching {args.switching} over --t-final {t_final:g} needs up to {needed:.3g} segments; "
                          f"the simulation allows {DEFAULT_MAX_SWITCHES}")
     p = fields["modes"][0]["E"].shape[1]
+    if args.plant is not None:
+        _check_plant(validation.read_system_file(args.plant), fields, path=args.plant)
     omega = None if args.disturbance is None else parse_disturbance_spec(args.disturbance, p=p)
     if omega is not None and omega.min_steps(t_final) > DEFAULT_MAX_STEPS:
         raise ModelError(f"--disturbance {args.disturbance} over --t-final {t_final:g} has {omega.min_steps(t_final):.3g} "
@@ -74,52 +85,97 @@ def _checked(args: argparse.Namespace) -> dict:
     return dict(x0=x0, t_final=t_final, switching=switching, omega=omega, **tol)
 
 
+def _check_plant(plant: dict, fields: dict, *, path: str) -> None:
+    """--plant must have the design's shape: n, m, the number of modes and the columns of E."""
+    A, B, E = plant["modes"][0]
+    want = {"n": fields["n"], "m": fields["m"], "modes": len(fields["modes"]), "E columns": fields["modes"][0]["E"].shape[1]}
+    got = {"n": len(A), "m": len(B[0]), "modes": len(plant["modes"]), "E columns": len((B if E is None else E)[0])}
+    wrong = [f"{k} = {got[k]} (design: {v})" for k, v in want.items() if got[k] != v]
+    if wrong:
+        raise ModelError(f"--plant {path}: not the design's shape: {', '.join(wrong)}")
+
+
 def run(args: argparse.Namespace) -> int:
     kwargs = _checked(args)
     from ..design import Design
+    from ..model import SwitchedLinearSystem
     from ..simulate import simulate
 
     d = Design.load(args.design, verify=not args.no_verify)
-    system, omega = d.system(), kwargs["omega"]
-    # sin:/const: disturbances do not vanish at x = 0, so the state does not settle there: no settle event
-    # (a held state would hide what omega does; the library keeps settling for vanishing ones)
-    res = simulate(system=system, controller=d.controller(law=args.law),
-                   settle_threshold=None if omega is None else 0.0, **kwargs)
+    system = d.system() if args.plant is None else SwitchedLinearSystem.from_toml(args.plant)
+    omega = kwargs["omega"]
+    try:  # sin:/const: do not vanish at x = 0, so no settle event (a held state would hide what omega does)
+        res, interrupted = simulate(system=system, controller=d.controller(law=args.law),
+                                    settle_threshold=None if omega is None else 0.0, **kwargs), None
+    except RunInterrupted as exc:  # Ctrl-C or SIGTERM: the samples so far are written and reported, then exit 130
+        res, interrupted = exc.result, exc
+    if args.out:  # before printing: a closed stdout does not cancel the file
+        res.to_csv(args.out)
+    _report(args, d, res, plant=system if args.plant else None, disturbed=omega is not None, t_final=kwargs["t_final"])
+    kept = f"; the samples so far are in {args.out}" if args.out else ""
+    if interrupted is not None:
+        raise Interrupted(f"the run stopped at t = {res.t[-1]:.6g} of {kwargs['t_final']:g}{kept} (incomplete)")
+    if res.diverging:
+        raise IncompleteRunError(f"the run diverges: {_diverging(res)}{kept}")
+    if not res.completed:
+        raise IncompleteRunError(f"the run did not complete: {res.message}{kept}")
+    return 0
+
+
+def _diverging(res) -> str:
+    return (f"|x(T)|_inf = {np.max(np.abs(res.x[-1])):.3g} is {res.growth:.3g} times max(1, |x0|_inf), above the "
+            f"threshold {DIVERGING_GROWTH:g} (paper_repro.results.DIVERGING_GROWTH)")
+
+
+def _report(args: argparse.Namespace, d, res, *, plant, disturbed: bool, t_final: float) -> None:
+    """The run's report: what ran, how it ended, its bounds, the theorem's coverage, the summary."""
     atol = res.atol if np.ndim(res.atol) == 0 else float(np.max(res.atol))
     tag = "" if d.reverified is not False else "UNVERIFIED DESIGN (--no-verify): "
-    print(f"{tag}simulated {args.design} from x0 = {kwargs['x0'].tolist()} over [0, {kwargs['t_final']:g}] with "
+    print(f"{tag}simulated {args.design} from x0 = {res.x[0].tolist()} over [0, {t_final:g}] with "
           f"{res.method} (rtol {res.rtol:g}, atol {atol:g}{'' if np.ndim(res.atol) == 0 else ' (automatic, largest)'}): "
           f"{res.t.size} samples, {len(res.switch_times)} switches")
-    if omega is not None:
-        print(f"  disturbance omega(t) = {omega.spec} through E_sigma (p = {system.p})")
+    if plant is not None:
+        print(f"  plant: {args.plant}, not the design's own ({_plant_distance(d, plant)}); the design's certificate "
+              "covers its own plant only")
+    if disturbed:
+        print(f"  disturbance omega(t) = {args.disturbance} through E_sigma (p = {d.modes[0].E.shape[1]})")
     print(f"  stop reason: {res.stop_reason} ({res.message}); settled at: {res.settled_at}")
     print(f"  final |x| = {np.linalg.norm(res.x[-1]):.3e}, final V = {res.V[-1]:.3e}, peak |u| = "
           f"{np.max(np.linalg.norm(res.u, axis=1)):.3e}")
     if not res.completed:
         bounds = ["bounds not checked: the run did not complete (a partial run is no evidence for or against them)"]
-    elif omega is not None:
+    elif plant is not None:
+        bounds = [f"bounds not claimed: eq:lyapunov_decay holds for the design's own plant, not for {args.plant}"]
+    elif disturbed:
         bounds = _residual_report(res)
     else:
         bounds = _bound_report(d, res)
-    cover = _coverage(d, res, disturbed=omega is not None)
+    cover = _coverage(d, res, disturbed=disturbed, plant=args.plant if plant is not None else None)
     for line in bounds + [cover.summary] + list(cover.details):
         print(f"  {tag}{line}")
     if args.out:
-        res.to_csv(args.out)
-        print(f"  wrote {args.out}")
-    print(f"summary: {tag}{'run completed' if res.completed else 'run DID NOT COMPLETE'} ({res.stop_reason}); "
-          f"theorem: {cover.summary}")
-    if not res.completed:
-        raise IncompleteRunError(f"the run did not complete: {res.message}"
-                                 + (f"; the samples so far are in {args.out}" if args.out else ""))
-    return 0
+        print(f"  wrote {args.out}" + ("" if res.completed and not res.diverging else " (an incomplete run)"))
+    state = ("run DIVERGING: " + _diverging(res) if res.diverging else "run completed" if res.completed
+             else "run DID NOT COMPLETE")
+    print(f"summary: {tag}{state} ({res.stop_reason}); theorem: {cover.summary}")
 
 
-def _coverage(d, res, *, disturbed: bool):
-    """Whether the theorem covers this run's switching (:mod:`paper_repro.coverage`)."""
+def _plant_distance(d, plant) -> str:
+    """How far --plant is from the design's plant: the Frobenius norms of the changes of the stacks."""
+    parts = []
+    for key in ("A", "B", "E"):
+        change = np.sqrt(sum(np.sum((getattr(p, key) - getattr(md, key)) ** 2) for p, md in zip(plant.modes, d.modes)))
+        parts.append(f"||{key}' - {key}||_F = {change:.3g}")
+    return ", ".join(parts)
+
+
+def _coverage(d, res, *, disturbed: bool, plant: str | None = None):
+    """Whether the theorem covers this run (:mod:`paper_repro.coverage`): its plant, disturbance, switching."""
     from ..coverage import Coverage, common_coverage, signal_coverage
     from ..hnorm import HomogeneousNorm
 
+    if plant is not None:
+        return Coverage(False, True, f"NOT covered: the design is certified for its own plant, not for {plant}", ())
     if d.reverified is False:
         return Coverage(False, True, "NOT established: unverified design (--no-verify); the theorem's hypotheses "
                                      "were not re-checked", ())
