@@ -1,6 +1,7 @@
 """The closed loop eq:switched_linear as the integrators see it: the modes (A_i, B_i, E_i) stacked,
 the controller protocol (eq:u / eq:u_M), the checked initial state, horizon and disturbance, and
-the settle threshold.
+the settle threshold; and the same loop as python-control systems (:func:`controller_nlsys`,
+:func:`closed_loop_nlsys`), for ``control.input_output_response`` and ``control.interconnect``.
 
     x'(t) = A_sigma x + B_sigma u(x, sigma) + E_sigma omega(t, x),   sigma(t) in {0, ..., N-1}.
 
@@ -12,14 +13,16 @@ from __future__ import annotations
 import math
 from typing import Any, Callable, Protocol, Sequence, runtime_checkable
 
+import control
 import numpy as np
 from numpy.typing import NDArray
 
 from . import tolerances, validation
 from .errors import ModelError
 from .model import SwitchedLinearSystem
+from .signals import TimeSwitching, checked_signal
 
-__all__ = ["Controller", "SETTLE_RTOL"]
+__all__ = ["Controller", "SETTLE_RTOL", "ModeClock", "controller_nlsys", "closed_loop_nlsys"]
 
 #: Default settle threshold, relative to V_{sigma(0)}(x0): the loop counts as settled once
 #: ||x||_{d,sigma} <= SETTLE_RTOL * ||x0||_{d,sigma(0)} (a millionth of the initial size).
@@ -120,6 +123,68 @@ def lyapunov_grouped(controller: Any, X: NDArray, sigma: NDArray, N: int) -> NDA
             V[mask] = controller.lyapunov(X[mask], j)
     return V
 
+
+
+class ModeClock:
+    """sigma(t) of a time-based switching signal at any t >= 0: its schedule is built on [0, horizon)
+    and, for a later t, rebuilt on a horizon twice as long (every time-based signal of
+    :mod:`paper_repro.signals` is the same on [0, t1) whatever horizon >= t1 is asked for)."""
+
+    def __init__(self, signal: Any, *, n_modes: int, horizon: float = 1.0) -> None:
+        signal = checked_signal(signal, n_modes)
+        if not isinstance(signal, TimeSwitching):
+            raise ModelError("a state-dependent switching signal (StateDependentDwellSwitching) is decided by "
+                             "paper_repro.simulate.simulate on the fly; give a time-based signal here")
+        self.signal, self.horizon = signal, float(horizon)
+        self.schedule = signal.schedule(self.horizon)
+
+    def __call__(self, t: float) -> int:
+        if not (math.isfinite(t) and t >= 0):
+            raise ModelError(f"the switching signal is defined for t >= 0, asked at t = {t!r}")
+        while t >= self.horizon:
+            self.horizon *= 2
+            self.schedule = self.signal.schedule(self.horizon)
+        return int(self.schedule.mode_at(t))
+
+
+def _labels(prefix: str, k: int) -> list[str]:
+    return [f"{prefix}[{i}]" for i in range(k)]
+
+
+def controller_nlsys(controller: Any, *, n: int, m: int, n_modes: int, name: str | None = None):
+    """The control law as a static ``control.NonlinearIOSystem``: inputs ``x[0..n-1]`` (the plant's
+    state) and ``sigma`` (the active mode, 0-based as in the library; a float input, so it must be
+    within 1e-9 of an integer in 0..N-1), outputs ``u[0..m-1]`` = controller(x, sigma); no states."""
+    def output(t, _state, inputs, params):
+        s = float(inputs[n])
+        sigma = round(s)
+        if abs(s - sigma) > 1e-9 or not 0 <= sigma < n_modes:
+            raise ModelError(f"input sigma = {s!r} is not a mode index 0..{n_modes - 1}")
+        return np.asarray(controller(np.asarray(inputs[:n], dtype=float), sigma), dtype=float)
+
+    return control.nlsys(None, output, inputs=_labels("x", n) + ["sigma"], outputs=_labels("u", m),
+                         name=name)
+
+
+def closed_loop_nlsys(plant: SwitchedLinearSystem, controller: Any, signal: Any, *, name: str | None = None):
+    """The switched closed loop x' = A_sigma(t) x + B_sigma(t) u(x, sigma(t)) + E_sigma(t) w as a
+    ``control.NonlinearIOSystem``: states ``x[0..n-1]``, inputs ``w[0..p-1]`` (the disturbance
+    omega, through E), outputs ``x[0..n-1]`` and ``u[0..m-1]``; sigma(t) from the time-based
+    ``signal`` (:class:`ModeClock`; None for a one-mode system). An integrator that does not know the
+    switching instants (solve_ivp) steps across them, so its accuracy there is its step control's,
+    not :func:`paper_repro.simulate.simulate`'s, which integrates each segment apart."""
+    clock = ModeClock(signal, n_modes=plant.N)
+    A, B, E = plant.stacked_A, plant.stacked_B, plant.stacked_E
+
+    def update(t, x, w, params):
+        sigma = clock(t)
+        return A[sigma] @ x + B[sigma] @ np.asarray(controller(x, sigma), dtype=float) + E[sigma] @ w
+
+    def output(t, x, w, params):
+        return np.concatenate([x, np.asarray(controller(x, clock(t)), dtype=float)])
+
+    return control.nlsys(update, output, states=_labels("x", plant.n), inputs=_labels("w", plant.p),
+                         outputs=_labels("x", plant.n) + _labels("u", plant.m), name=name)
 
 
 def evaluate_along(controller: Any, x: NDArray, sigma: NDArray, N: int) -> tuple[NDArray, NDArray]:

@@ -33,7 +33,7 @@ from typing import Any
 import control
 import numpy as np
 
-from . import coverage, outputs, validation, verification
+from . import closed_loop, coverage, outputs, validation, verification
 from .controller import HomogeneousController
 from .errors import DesignVerificationError, ModelError, MuNotAdmissibleError
 from .certificate import certify
@@ -142,6 +142,25 @@ class Design:
         the gain of this linear part is -K0_i: ``A_i - B_i (-K0_i) = A0_i``."""
         n = self.n
         return tuple(control.ss(md.A0, md.B, np.eye(n), np.zeros((n, self.m))) for md in self.modes)
+
+    def to_nlsys(self, *, law: str = "proof", name: str | None = None):
+        """The control law eq:u / eq:u_M as a static python-control ``NonlinearIOSystem``: inputs
+        ``x[0..n-1]`` and ``sigma`` (the mode, 0-based), outputs ``u[0..m-1]``
+        (:func:`paper_repro.closed_loop.controller_nlsys`), for ``control.interconnect`` with a plant
+        whose outputs are named ``x[i]`` and inputs ``u[j]``. u is the paper's u = K0 x + ...
+        (no sign change: the law is the system, not a gain of python-control's u = -K x)."""
+        return closed_loop.controller_nlsys(self.controller(law=law), n=self.n, m=self.m, n_modes=len(self.modes),
+                                            name=name)
+
+    def closed_loop_nlsys(self, signal=None, *, law: str = "proof", plant: SwitchedLinearSystem | None = None,
+                          name: str | None = None):
+        """The switched closed loop of this design (on its own plant, or on ``plant`` of the same shape)
+        under the time-based switching ``signal`` as a python-control ``NonlinearIOSystem``: states
+        x (n), inputs ``w`` (the disturbance, p), outputs x and u
+        (:func:`paper_repro.closed_loop.closed_loop_nlsys`), so ``control.input_output_response(sys,
+        T, 0, x0)`` integrates it."""
+        return closed_loop.closed_loop_nlsys(self.system() if plant is None else plant, self.controller(law=law),
+                                             signal, name=name)
 
     # --- JSON -------------------------------------------------------------------------------------
     def to_json(self) -> dict[str, Any]:

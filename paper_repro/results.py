@@ -7,6 +7,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Literal
 
+import control
 import numpy as np
 from numpy.typing import NDArray
 
@@ -88,6 +89,20 @@ class SimulationResult:
         """Whether the run reached t_final with :attr:`growth` above DIVERGING_GROWTH: divergence that no
         cap of the simulator stopped (a run it stopped says so in ``stop_reason`` "diverged")."""
         return self.stop_reason == "t_final" and self.growth > DIVERGING_GROWTH
+
+    def to_time_response(self):
+        """The run as a python-control ``TimeResponseData``: ``time`` (S,), ``states`` x as (n, S) and
+        ``outputs`` [x; u] as (n + m, S) (python-control's and scipy's layout: one row per signal),
+        labelled ``x[i]``, ``u[j]`` as :func:`paper_repro.closed_loop.closed_loop_nlsys` names them;
+        ``success`` is :attr:`completed`, ``message`` the run's. A switching instant appears twice,
+        as in this result (the end of the old segment, then the start of the new one)."""
+        n, m = self.x.shape[1], self.u.shape[1]
+        states = [f"x[{i}]" for i in range(n)]
+        return control.TimeResponseData(
+            self.t, np.vstack([self.x.T, self.u.T]), states=self.x.T, output_labels=states + [f"u[{j}]" for j in range(m)],
+            state_labels=states, issiso=False, plot_inputs=False,
+            title=f"paper-repro simulate ({self.method}, {self.stop_reason})",
+            success=self.completed, message=self.message)
 
     def to_csv(self, path: str | Path) -> None:
         """Write the CSV of docs/contracts.md: header ``t,sigma,x1,...,xn,u1,...,um,V``, sigma numbered

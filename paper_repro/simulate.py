@@ -348,17 +348,21 @@ def _prepare(system, controller, *, x0, t_final, switching, omega, method, rtol,
         max_step=math.inf if max_step == math.inf else validation.real_option(max_step, name="max_step", low=0.0,
                                                                                low_open=True, bounded=False),
         max_switches=validation.integer_option(max_switches, name="max_switches", low=1),
-        t_eval=None if t_eval is None else _checked_t_eval(t_eval), keep_steps=bool(keep_steps),
+        t_eval=None if t_eval is None else _checked_t_eval(t_eval, t_final), keep_steps=bool(keep_steps),
         levels=_checked_levels(levels), method=method, method_reason=reason, jac_kind=jac_kind,
     )
 
 
-def _checked_t_eval(t_eval: Any) -> NDArray:
-    """The recording times, sorted; at most MAX_T_EVAL of them (bounded memory)."""
+def _checked_t_eval(t_eval: Any, t_final: float) -> NDArray:
+    """The recording times, sorted, within [0, t_final] (a time outside is refused, as scipy's
+    solve_ivp refuses t_eval outside t_span); at most MAX_T_EVAL of them (bounded memory)."""
     if np.size(t_eval) > MAX_T_EVAL:
         raise ModelError(f"t_eval has {np.size(t_eval)} times; at most {MAX_T_EVAL} are recorded (each sample keeps "
                          "t, x, u, V and sigma)")
-    return np.sort(validation.real_vector(t_eval, name="t_eval", bounded=False))
+    t = np.sort(validation.real_vector(t_eval, name="t_eval", bounded=False))
+    if t.size and (t[0] < 0 or t[-1] > t_final):
+        raise ModelError(f"t_eval: times from {t[0]:g} to {t[-1]:g} are not all within [0, t_final] = [0, {t_final:g}]")
+    return t
 
 
 def _checked_levels(levels: Any) -> NDArray:

@@ -219,10 +219,16 @@ class _Outcome:
     checks: dict | None = None
 
 
-def _solve_and_verify(ms: _ModeSet, rho: float, solver: str, reasons: list[str], *,
-                      t_cap: float | None = None) -> _Outcome | None:
+#: The statuses by which a solver reports the problem infeasible ("infeasible_inaccurate": reported,
+#: with residuals above the solver's tolerance, so not proved).
+_INFEASIBLE = (cp.INFEASIBLE, cp.INFEASIBLE_INACCURATE)
+
+
+def _solve_and_verify(ms: _ModeSet, rho: float, solver: str, reasons: list[str], *, t_cap: float | None = None,
+                      reports: list[str] | None = None) -> _Outcome | None:
     """One solver on the full problem (the gain problem with ``t_cap``): an outcome if it proves
-    infeasibility (CLARABEL only) or gives an answer that verifies, else None with the reason appended."""
+    infeasibility (CLARABEL only) or gives an answer that verifies, else None with the reason appended
+    (and, in ``reports``, any other report of infeasibility: "infeasible_inaccurate", SCS's)."""
     try:
         status = ms.solve(rho, solver, t_cap=t_cap)
     except cp.error.SolverError as exc:
@@ -232,6 +238,8 @@ def _solve_and_verify(ms: _ModeSet, rho: float, solver: str, reasons: list[str],
         return _Outcome("infeasible", rho, f"CLARABEL: {status}")
     if status not in (cp.OPTIMAL, cp.OPTIMAL_INACCURATE) or ms.X.value is None:
         reasons.append(f"{solver}: status {status}")
+        if status in _INFEASIBLE and reports is not None:
+            reports.append(f"{solver}: {status}")
         return None
     Ks, P, X, Ys = ms.design()
     checks = {}
@@ -246,9 +254,13 @@ def _solve_and_verify(ms: _ModeSet, rho: float, solver: str, reasons: list[str],
 
 def _attempt(ms: _ModeSet, rho: float) -> _Outcome:
     """Solve at rho: CLARABEL; if it gives no verified answer, the necessary condition with Y
-    eliminated (its infeasibility proves the problem's), then SCS. Feasible only if verified."""
+    eliminated (its infeasibility proves the problem's), then SCS. Feasible only if verified.
+    Infeasible when proved (CLARABEL's "infeasible", of the problem or of the necessary condition) or,
+    with no verified answer, when a solver reported it ("infeasible_inaccurate", or SCS): the reason
+    says which. Failed (a solver error, not an outcome of the LMI) otherwise."""
     reasons: list[str] = []
-    out = _solve_and_verify(ms, rho, "CLARABEL", reasons)
+    reports: list[str] = []
+    out = _solve_and_verify(ms, rho, "CLARABEL", reasons, reports=reports)
     if out is not None:
         return out
     try:
@@ -258,8 +270,14 @@ def _attempt(ms: _ModeSet, rho: float) -> _Outcome:
     if status == cp.INFEASIBLE:
         return _Outcome("infeasible", rho, "; ".join(reasons + ["the necessary condition with Y eliminated is infeasible"]))
     reasons.append(f"necessary condition with Y eliminated: {status}")
-    out = _solve_and_verify(ms, rho, "SCS", reasons)
-    return out if out is not None else _Outcome("failed", rho, "; ".join(reasons))
+    if status == cp.INFEASIBLE_INACCURATE:
+        reports.append(f"the necessary condition with Y eliminated: {status}")
+    out = _solve_and_verify(ms, rho, "SCS", reasons, reports=reports)
+    if out is not None:
+        return out
+    if reports:
+        return _Outcome("infeasible", rho, "reported infeasible, not proved: " + "; ".join(reports))
+    return _Outcome("failed", rho, "; ".join(reasons))
 
 
 def _smaller_gains(ms: _ModeSet, out: _Outcome, notes: list[str], *, slack: float) -> _Outcome:
@@ -322,12 +340,19 @@ def _maximize(ms: _ModeSet, *, rtol: float) -> tuple[_Outcome | None, tuple[floa
 
 
 def _largest_rho_hint(ms: _ModeSet) -> str:
-    """What an infeasible-at-rho error adds: the largest rho shown feasible at the same margin and
-    cond(X) bound (bisection to 1 %), or that none >= RHO_FLOOR is."""
+    """What an infeasible-at-rho error adds, with the next step to try: the largest rho shown feasible
+    at the same margin and cond(X) bound (bisection to 1 %), or, when no rho >= RHO_FLOOR is, that a
+    smaller rho does not help (:data:`NO_RHO_ADVICE`)."""
     out, (lo, hi), _ = _maximize(ms, rtol=1e-2)
     if out is None:
-        return f"no rho >= {RHO_FLOOR:g} is feasible at these settings"
-    return f"the largest rho shown feasible at these settings is {lo:.4g} (not shown feasible at {hi:.4g})"
+        return f"no rho >= {RHO_FLOOR:g} is feasible at these settings: {NO_RHO_ADVICE}"
+    return (f"the largest rho shown feasible at these settings is {lo:.4g} (not shown feasible at {hi:.4g}): "
+            f"try rho <= {lo:.4g}")
+
+
+#: The next step when no rho is feasible: for mu != 0 the feasible rho are none or all of (0, inf)
+#: (module docstring, "rho"), so only the conditioning limits them.
+NO_RHO_ADVICE = "a smaller rho does not help; try a larger cond_bound (CLI --cond-bound)"
 
 
 def _fmt_modes(labels: Sequence[int]) -> str:
@@ -338,8 +363,7 @@ def _common_infeasible(A0s, Bs, Gd, rho: float, *, margin, cond_bound, what: str
     """The error for an infeasible common problem, with each mode's feasibility alone at ``rho``."""
     limits = f"(margin {margin:g}, cond(X) <= {cond_bound:g})"
     if len(A0s) == 1:
-        return LMIInfeasibleError(f"eq:homogeneous_identitiesf infeasible {what} {limits}; "
-                                  "try a smaller rho or a larger cond_bound")
+        return LMIInfeasibleError(f"eq:homogeneous_identitiesf infeasible {what} {limits}")
     alone = {}
     for i, (A, B) in enumerate(zip(A0s, Bs), start=1):
         alone[i] = _attempt(_ModeSet([A], [B], Gd, margin=margin, cond_bound=cond_bound, labels=[i]), rho).kind
@@ -351,8 +375,6 @@ def _common_infeasible(A0s, Bs, Gd, rho: float, *, margin, cond_bound, what: str
     if ok and not bad:
         text += ("; a mode-dependent Lyapunov function (Theorem 3, eq:MLF_LMI) may serve: use lyapunov=\"multiple\" "
                  "(CLI --lyapunov multiple)")
-    else:
-        text += "; try a smaller rho or a larger cond_bound"
     return LMIInfeasibleError(text)
 
 
@@ -453,17 +475,19 @@ def _solve_groups(problem: _Problem, *, rhos, maximize_rho: bool, rho_rtol: floa
             notes.extend(f"{_fmt_modes(ms.labels)}: {t}" for t in more)
             if out is None:
                 if common:
-                    raise problem.common_infeasible(RHO_FLOOR, f"for any rho >= {RHO_FLOOR:g}")
+                    err = problem.common_infeasible(RHO_FLOOR, f"for any rho >= {RHO_FLOOR:g}")
+                    raise LMIInfeasibleError(f"{err}; {NO_RHO_ADVICE}")
                 raise LMIInfeasibleError(f"eq:MLF_LMI infeasible for mode {g[0] + 1} at every rho >= {RHO_FLOOR:g} "
-                                         f"(margin {problem.margin:g}, cond(X) <= {problem.cond_bound:g})")
+                                         f"(margin {problem.margin:g}, cond(X) <= {problem.cond_bound:g}); "
+                                         f"{NO_RHO_ADVICE}")
             brackets.append(bracket)
         else:
             out = _attempt(ms, rhos[g[0]])
             if out.kind == "infeasible":
                 if common:
-                    err = problem.common_infeasible(rhos[0], f"at rho = {rhos[0]:g}")
+                    err = problem.common_infeasible(rhos[0], f"at rho = {rhos[0]:g} ({out.reason})")
                     raise LMIInfeasibleError(f"{err}; {_largest_rho_hint(ms)}")
-                hints.append(f"{_fmt_modes(ms.labels)}: {_largest_rho_hint(ms)}")
+                hints.append(f"{_fmt_modes(ms.labels)} ({out.reason}): {_largest_rho_hint(ms)}")
                 outcomes.append(out)
                 continue
             if out.kind == "failed":

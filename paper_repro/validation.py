@@ -26,6 +26,7 @@ import json
 import math
 import numbers
 import os
+import tempfile
 import tomllib
 from decimal import Decimal, InvalidOperation
 from fractions import Fraction
@@ -365,24 +366,30 @@ def system_modes(modes: Any) -> list[tuple[list, list, list | None]]:
 
 
 def _read_bytes(path: str | Path, *, what: str) -> bytes:
+    """At most MAX_FILE_BYTES of ``path``, refused beyond that before anything is parsed. The cap is
+    on what is read, not on the size the file system reports: a device or a pipe (/dev/zero, whose
+    size is 0) is read up to one byte past the cap, then refused."""
     path = Path(path)
     try:
-        size = path.stat().st_size
         if path.is_dir():
             raise ModelError(f"cannot read {what} {path}: it is a directory")
-        if size > MAX_FILE_BYTES:
-            raise ModelError(f"{what} {path} has {size} bytes; at most {MAX_FILE_BYTES} are read")
-        return path.read_bytes()
+        with open(path, "rb") as f:
+            data = f.read(MAX_FILE_BYTES + 1)
     except OSError as exc:
         raise ModelError(f"cannot read {what} {path}: {exc.strerror or exc}") from None
+    if len(data) > MAX_FILE_BYTES:
+        raise ModelError(f"{what} {path} has more than {MAX_FILE_BYTES} bytes; at most {MAX_FILE_BYTES // 2**20} MiB "
+                         "(paper_repro.validation.MAX_FILE_BYTES) are read, a larger input is refused unparsed")
+    return data
 
 
 def read_text_file(path: str | Path, *, what: str) -> str:
-    """The UTF-8 text of an input file (size-capped); ModelError naming ``what`` and the path."""
+    """The UTF-8 text of an input file (size-capped: :data:`MAX_FILE_BYTES`; a leading byte-order mark,
+    which some editors write, is dropped); ModelError naming ``what`` and the path."""
     try:
-        return _read_bytes(path, what=what).decode("utf-8")
+        return _read_bytes(path, what=what).decode("utf-8-sig")
     except UnicodeDecodeError as exc:
-        raise ModelError(f"cannot read {what} {path}: not UTF-8 text ({exc.reason})") from None
+        raise ModelError(f"cannot read {what} {path}: not UTF-8 text ({exc.reason} at byte {exc.start})") from None
 
 
 def read_system_file(path: str | Path) -> dict[str, Any]:
@@ -442,8 +449,6 @@ def _trial_write(folder: Path, *, what: str) -> None:
     """Create and remove a file in ``folder``: what the atomic write (:mod:`paper_repro.outputs`) will
     do there. ``os.access`` is no such trial: it says yes to root on a read-only mount or an
     immutable folder."""
-    import tempfile  # standard library, only here
-
     try:
         fd, name = tempfile.mkstemp(dir=folder, prefix=".paper-repro-trial.", suffix=".tmp")
     except OSError as exc:
@@ -532,6 +537,7 @@ def design_fields(data: Any, *, source: str) -> dict[str, Any]:
     system = field("system")
     n = integer_option(field("n", system, "system."), name=f"{source}: system.n", low=1, high=MAX_STATES)
     m = integer_option(field("m", system, "system."), name=f"{source}: system.m", low=1, high=n)
+    n_modes = integer_option(field("modes", system, "system."), name=f"{source}: system.modes", low=1, high=MAX_MODES)
     name = system.get("name") if isinstance(system, Mapping) else None
     if name is not None and not isinstance(name, str):
         raise ModelError(f"{source}: system.name must be a string or null")
@@ -541,6 +547,8 @@ def design_fields(data: Any, *, source: str) -> dict[str, Any]:
     modes = field("modes")
     if not isinstance(modes, list) or not 1 <= len(modes) <= MAX_MODES:
         raise ModelError(f"{source}: modes must be a list of 1 to {MAX_MODES} mode entries")
+    if len(modes) != n_modes:
+        raise ModelError(f"{source}: system.modes = {n_modes} but the file has {len(modes)} mode entries")
     shapes = {"A": (n, n), "B": (n, m), "E": (n, None), "G0": (n, n), "Gd": (n, n), "Y0": (m, n), "K0": (m, n),
               "A0": (n, n), "K": (m, n), "P": (n, n)}
     out_modes = []

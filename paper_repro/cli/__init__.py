@@ -40,23 +40,25 @@ from ._interrupt import EXIT_INTERRUPTED  # noqa: E402
 #: The commands, in the order ``--help`` lists them: each is the module ``paper_repro.cli.<name>``.
 COMMANDS = ("design", "simulate", "repair", "audit", "figures", "where")
 
+DESCRIPTION = "The command line of paper-repro: design, simulate, repair, audit, figures, where."
 EPILOG = ("exit codes: 0 success; 2 bad input; 3 a hypothesis of the paper's theorems fails for this input; "
           "4 a run did not complete or diverges (what was computed is still written); 130 stopped by Ctrl-C or "
           "SIGTERM; 1 unexpected error")
 
 
 def build_parser() -> argparse.ArgumentParser:
+    from ..progress import DELAY
     from ._common import Parser  # numpy: imported once the interrupt handlers are set (main)
 
-    p = Parser(prog="paper-repro", description=__doc__.split("\n")[0], epilog=EPILOG)
+    p = Parser(prog="paper-repro", description=DESCRIPTION, epilog=EPILOG)
     p.add_argument("--version", action="version", version=f"paper-repro {__version__}",
                    help="print the version and exit")
     sub = p.add_subparsers(dest="command", required=True, parser_class=Parser, metavar="COMMAND")
     for name in COMMANDS:
         cmd = importlib.import_module(f"{__name__}.{name}").add_parser(sub)
-        cmd.epilog = cmd.epilog or EPILOG
+        cmd.epilog = "\n".join(filter(None, (cmd.epilog, EPILOG)))  # a command's own epilog, then the exit codes
         cmd.add_argument("--quiet", action="store_true", help="no progress bars (they show on a terminal's stderr "
-                                                              "only, for work longer than 2 s)")
+                                                              f"only, for work longer than {DELAY:g} s)")
     return p
 
 
@@ -73,6 +75,11 @@ def _silence_stdout() -> None:
 
 
 def main(argv: Sequence[str] | None = None) -> int:
+    """Run one command; its exit status. ``argv`` None: the program's own arguments (the console script,
+    ``python -m paper_repro.cli``), and an interrupted command then ends the process at once
+    (:func:`paper_repro.cli._interrupt.exit_now`: the interpreter's teardown with the solvers loaded
+    takes ~0.6 s); with ``argv`` given (in-process callers), it returns 130."""
+    program = argv is None
     argv = sys.argv[1:] if argv is None else list(argv)
     prog = "paper-repro" + (f" {argv[0]}" if argv and argv[0] in COMMANDS else "")
     try:
@@ -82,6 +89,8 @@ def main(argv: Sequence[str] | None = None) -> int:
         _interrupt.stop_children()
         detail = getattr(exc, "detail", "")
         print(f"{prog}: interrupted ({_interrupt.last_signal()})" + (f"; {detail}" if detail else ""), file=sys.stderr)
+        if program:
+            _interrupt.exit_now()
         return EXIT_INTERRUPTED
 
 

@@ -14,11 +14,48 @@ from .. import kalman, validation
 from ..errors import ModelError
 
 
+#: The limits of an input, stated in the help of the commands that read a system or design file.
+LIMITS = (f"limits: at most {validation.MAX_STATES} states and {validation.MAX_MODES} modes, files of at most "
+          f"{validation.MAX_FILE_BYTES // 2**20} MiB (UTF-8, a byte-order mark allowed)")
+
+
 class Parser(argparse.ArgumentParser):
-    """argparse with a one-line error and exit code 2."""
+    """argparse with a one-line error and exit code 2, and option values that begin with '-'.
+
+    argparse reads a token beginning with '-' as an option unless it looks like a plain negative
+    number, so ``--x0 -1,0,0``, ``--mu -1/3`` and ``--mu -1e-1`` would fail ("expected one
+    argument"). Here a token after an option that takes one value is that option's value when it
+    begins with '-' and is not itself an option of this parser (``--mu --rho 1`` is still an error).
+    """
 
     def error(self, message: str):  # noqa: D401
         self.exit(2, f"{self.prog}: error: {message}\n")
+
+    def parse_known_args(self, args=None, namespace=None):
+        return super().parse_known_args(self._joined(list(args) if args is not None else None), namespace)
+
+    def _joined(self, args: list[str] | None) -> list[str] | None:
+        """``args`` with each ``--option -value`` (an option taking one value) written ``--option=-value``."""
+        if args is None:
+            return None
+        takes_value = {o for a in self._actions if a.nargs is None and a.option_strings for o in a.option_strings}
+        known = {o for a in self._actions for o in a.option_strings}
+        out: list[str] = []
+        for token in args:
+            previous = out[-1] if out else ""
+            if ("--" not in out and token.startswith("-") and token not in known and "=" not in previous
+                    and self._resolve(previous, known) in takes_value):
+                out[-1] = f"{previous}={token}"
+            else:
+                out.append(token)
+        return out
+
+    def _resolve(self, token: str, known: set[str]) -> str | None:
+        """The option a token names: itself, or the one long option it abbreviates (argparse's allow_abbrev)."""
+        if token in known:
+            return token
+        matches = [o for o in known if o.startswith("--") and o.startswith(token)] if token.startswith("--") else []
+        return matches[0] if len(matches) == 1 else None
 
 
 def fmt_matrix(M: np.ndarray, indent: str = "    ") -> str:

@@ -42,7 +42,8 @@ from typing import Any, Callable, Iterator
 
 from ..outputs import discard_pending
 
-__all__ = ["EXIT_INTERRUPTED", "GRACE", "Interrupted", "handling", "in_child", "stop_children", "last_signal"]
+__all__ = ["EXIT_INTERRUPTED", "GRACE", "Interrupted", "handling", "in_child", "stop_children", "last_signal",
+           "exit_now"]
 
 #: Exit status of an interrupted command (128 + SIGINT, what a shell reports for Ctrl-C), for SIGTERM too.
 EXIT_INTERRUPTED = 130
@@ -88,11 +89,9 @@ class _Handling:
             self.signum = signums[-1]
             stop_children()
             discard_pending()  # the temporary files of writes in progress: no unwinding removes them now
-            with contextlib.suppress(Exception):  # the main thread may hold stdout's buffer: best effort
-                sys.stdout.flush()
             os.write(2, f"{self.prog}: interrupted ({signal.Signals(self.signum).name}) during a native computation; "
                         "nothing was written\n".encode())
-            os._exit(EXIT_INTERRUPTED)
+            exit_now(flush=False)
 
 
 _current: _Handling | None = None
@@ -114,6 +113,16 @@ def stop_children() -> None:
             child.kill()
     for child in children:
         child.join(timeout=1.0)
+
+
+def exit_now(*, flush: bool = True) -> None:
+    """End the process with EXIT_INTERRUPTED at once, after flushing stdout and stderr (``flush``): no
+    interpreter teardown (the worker processes are stopped and every file is complete or removed by
+    then). The watchdog does not flush: the main thread, stopped anywhere, may hold a stream's lock."""
+    for stream in (sys.stdout, sys.stderr) if flush else ():
+        with contextlib.suppress(Exception):  # a closed pipe: nothing more can be said there
+            stream.flush()
+    os._exit(EXIT_INTERRUPTED)
 
 
 def _in_child() -> None:

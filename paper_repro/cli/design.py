@@ -8,7 +8,7 @@ from dataclasses import replace
 
 from .. import tolerances, validation
 from ..errors import ModelError, MuNotAdmissibleError
-from ._common import fmt_matrix, number, output, require_controllable
+from ._common import LIMITS, fmt_matrix, number, output, require_controllable
 from ._interrupt import in_child
 
 HELP = "design a homogeneous controller for a switched system file (TOML)"
@@ -20,8 +20,7 @@ SYSTEM_FORMAT = f"""system file (TOML):
   E = [[0], [1]]                          # n x p, optional (default E = B)
 numbers: integers, decimals or strings holding exact rationals ("1/10"), magnitudes in
 [{validation.MAGNITUDE_MIN:g}, {validation.MAGNITUDE_MAX:g}] or 0.
-limits: at most {validation.MAX_STATES} states and {validation.MAX_MODES} modes, files of at most \
-{validation.MAX_FILE_BYTES // 2**20} MiB (UTF-8, a byte-order mark allowed)."""
+{LIMITS}."""
 
 #: A note for a design on a system that ``paper-repro repair`` wrote (the file's ``repaired_from``).
 REPAIRED_NOTE = ("{path} is a repaired system (paper-repro repair of {source}): this design and its certificate "
@@ -33,13 +32,13 @@ def add_parser(subparsers) -> argparse.ArgumentParser:
     d = subparsers.add_parser("design", help=HELP, description=HELP, epilog=SYSTEM_FORMAT,
                               formatter_class=argparse.RawDescriptionHelpFormatter)
     d.add_argument("system", help="system file (TOML; format below)")
-    d.add_argument("--mu", required=True, help="homogeneity degree, mu >= -1 (mu < 0 finite-time, 0 exponential, "
+    d.add_argument("--mu", required=True, metavar="MU", help="homogeneity degree, mu >= -1 (mu < 0 finite-time, 0 exponential, "
                    f"> 0 nearly fixed-time), |mu| <= {validation.MU_MAX:g} (a float64 limit, not the paper's); "
                    "a decimal or a fraction such as -1/3")
     g = d.add_mutually_exclusive_group(required=True)
-    g.add_argument("--rho", help="decay rate rho > 0 of eq:lyapunov_decay")
+    g.add_argument("--rho", metavar="RHO", help="decay rate rho > 0 of eq:lyapunov_decay")
     g.add_argument("--max-rho", action="store_true", help="maximize rho (subject to cond(X) <= --cond-bound)")
-    d.add_argument("--cond-bound", default=None, help="bound >= 1 on cond(X) in every solve: at --rho, "
+    d.add_argument("--cond-bound", default=None, metavar="C", help="bound >= 1 on cond(X) in every solve: at --rho, "
                    f"with --max-rho, and in the gain stage (default: {tolerances.DEFAULT_COND_BOUND:g})")
     d.add_argument("--lyapunov", choices=("common", "multiple"), default=None,
                    help="common (Theorem 1, eq:u) or mode-dependent (Theorem 3, eq:u_M) Lyapunov functions; "

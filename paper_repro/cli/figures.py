@@ -15,7 +15,7 @@ HELP = "regenerate every figure and table"
 
 def add_parser(subparsers) -> argparse.ArgumentParser:
     f = subparsers.add_parser("figures", help=HELP)
-    f.add_argument("--outdir", default="figures", help="folder for the figures, tables and MANIFEST.json "
+    f.add_argument("--outdir", default="figures", metavar="DIR", help="folder for the figures, tables and MANIFEST.json "
                    "(default: figures)")
     f.add_argument("--audit-markdown", metavar="OUT", help="also write the audit report (Markdown), e.g. AUDIT.md")
     f.add_argument("--readme", metavar="README", help="also rewrite the generated findings list of README from the "

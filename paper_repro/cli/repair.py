@@ -11,20 +11,20 @@ from dataclasses import replace
 import numpy as np
 
 from .. import outputs, validation
-from ._common import fmt_matrix, output, require_controllable
+from ._common import LIMITS, fmt_matrix, output, require_controllable
 from ._interrupt import in_child
 
 HELP = "the nearest system with a common G0 (same B_i, E_i), written as a system file (TOML)"
 
 
 def add_parser(subparsers) -> argparse.ArgumentParser:
-    r = subparsers.add_parser("repair", help=HELP, description=HELP)
-    r.add_argument("system", help="system file (TOML, as for `paper-repro design`)")
+    r = subparsers.add_parser("repair", help=HELP, description=HELP, epilog=LIMITS + ".")
+    r.add_argument("system", help="system file (TOML, as for 'paper-repro design')")
     r.add_argument("--out", required=True, metavar="REPAIRED.toml", help="write the repaired system file here")
     r.add_argument("--fill-zeros", action="store_true",
                    help="let entries that are zero in every A_i change too (default: they stay zero)")
     r.add_argument("--no-design-check", action="store_true",
-                   help="skip the check that `paper-repro design` works on the answer")
+                   help="skip the check that 'paper-repro design' works on the answer")
     r.set_defaults(func=run)
     return r
 

@@ -15,10 +15,9 @@ import numpy as np
 
 from .. import validation
 from ..errors import IncompleteRunError, ModelError, RunInterrupted
-from ..results import DIVERGING_GROWTH
 from ..signals import DEFAULT_MAX_STEPS, DEFAULT_MAX_SWITCHES, parse_disturbance_spec, parse_switching_spec
 from ..tolerances import DECAY_RTOL, SIMULATE_RTOL
-from ._common import floats, number, output
+from ._common import LIMITS, floats, number, output
 from ._interrupt import Interrupted
 
 HELP = "simulate the closed loop of a design file"
@@ -29,12 +28,12 @@ TOLERANCE_FACTOR = 1e3
 
 
 def add_parser(subparsers) -> argparse.ArgumentParser:
-    s = subparsers.add_parser("simulate", help=HELP, description=HELP)
+    s = subparsers.add_parser("simulate", help=HELP, description=HELP, epilog=LIMITS + ".")
     s.add_argument("design", help="design file written by 'paper-repro design --json'")
-    s.add_argument("--x0", required=True, help="initial state, comma-separated: X1,X2,... (n entries; a first entry "
+    s.add_argument("--x0", required=True, metavar="X1,X2,...", help="initial state, comma-separated: X1,X2,... (n entries; a first entry "
                    "may be negative: --x0 -1,0,0)")
-    s.add_argument("--t-final", required=True, help="final time T > 0 (s)")
-    s.add_argument("--switching", default="periodic:1", help="periodic:T (modes 1..N in turn, T s each) | "
+    s.add_argument("--t-final", required=True, metavar="T", help="final time T > 0 (s)")
+    s.add_argument("--switching", default="periodic:1", metavar="SPEC", help="periodic:T (modes 1..N in turn, T s each) | "
                    "random:MIN_DWELL:SEED | table:FILE.csv (rows time,mode; modes from 1) (default periodic:1)")
     s.add_argument("--disturbance", metavar="SPEC", help="omega(t) entering through E: sin:A:W (A sin(W t)) or "
                    "const:V; A, V one number or p comma-separated ones (default: none)")
@@ -43,8 +42,8 @@ def add_parser(subparsers) -> argparse.ArgumentParser:
     s.add_argument("--plant", metavar="SYSTEM.toml", help="run the design's controller on this plant (a system file "
                    "with the design's n, m, number of modes and E columns, e.g. the original of a repaired system) "
                    "instead of the design's own; the certificate covers the design's own plant only")
-    s.add_argument("--rtol", default=None, help=f"relative tolerance of the integrator (default: {SIMULATE_RTOL:g})")
-    s.add_argument("--atol", default=None, help="absolute tolerance (default: automatic per component, at most "
+    s.add_argument("--rtol", default=None, metavar="R", help=f"relative tolerance of the integrator (default: {SIMULATE_RTOL:g})")
+    s.add_argument("--atol", default=None, metavar="A", help="absolute tolerance (default: automatic per component, at most "
                    "1e-12 max(1, |x0|), small enough to resolve the settle threshold)")
     s.add_argument("--no-verify", action="store_true", help="use the design file without re-verifying it (every "
                    "report then says 'unverified design')")
@@ -123,6 +122,8 @@ def run(args: argparse.Namespace) -> int:
 
 
 def _diverging(res) -> str:
+    from ..results import DIVERGING_GROWTH
+
     return (f"|x(T)|_inf = {np.max(np.abs(res.x[-1])):.3g} is {res.growth:.3g} times max(1, |x0|_inf), above the "
             f"threshold {DIVERGING_GROWTH:g} (paper_repro.results.DIVERGING_GROWTH)")
 
