@@ -21,12 +21,13 @@ StopReason = Literal[
 ]
 #: The stop reasons of a run that completed: it reached t_final or settled.
 COMPLETED = ("t_final", "settled", "settled_hold")
-#: A run that reached t_final with |x(t_final)|_inf above this factor times max(1, |x0|_inf) is
-#: reported as diverging (:attr:`SimulationResult.diverging`; the CLI's exit 4) though no cap stopped
-#: it: for a verified design V = ||x||_d does not grow (eq:lyapunov_decay), which keeps |x| within
-#: ~sqrt(cond P) <= 100 of its start for |x0| near 1 (cond(X) <= 1e4), so six decades is divergence,
-#: not a transient; simulate itself stops a run at 1e12 (simulate.DIVERGENCE_FACTOR).
-DIVERGING_GROWTH = 1e6
+#: A run that reached t_final with |x(t_final)|_inf above this factor times max(1, |x0|_inf), and with
+#: its Lyapunov function grown (V(t_final) > V(0)), is reported as diverging (:attr:`SimulationResult.diverging`;
+#: the CLI's exit 4) though no cap stopped it. A verified design undisturbed cannot do that: V does not
+#: grow (eq:lyapunov_decay), so only the anisotropy of its level sets separates |x(T)| from |x0|; three
+#: decades of growth with V grown is divergence, not a transient. simulate itself stops a run at 1e12
+#: (simulate.DIVERGENCE_FACTOR).
+DIVERGING_GROWTH = 1e3
 
 
 @dataclass(frozen=True, eq=False)
@@ -86,9 +87,10 @@ class SimulationResult:
 
     @property
     def diverging(self) -> bool:
-        """Whether the run reached t_final with :attr:`growth` above DIVERGING_GROWTH: divergence that no
-        cap of the simulator stopped (a run it stopped says so in ``stop_reason`` "diverged")."""
-        return self.stop_reason == "t_final" and self.growth > DIVERGING_GROWTH
+        """Whether the run reached t_final with :attr:`growth` above DIVERGING_GROWTH and V grown
+        (V[-1] > V[0]): divergence that no cap of the simulator stopped (a run it stopped says so in
+        ``stop_reason`` "diverged")."""
+        return self.stop_reason == "t_final" and self.growth > DIVERGING_GROWTH and self.V[-1] > self.V[0]
 
     def to_time_response(self):
         """The run as a python-control ``TimeResponseData``: ``time`` (S,), ``states`` x as (n, S) and

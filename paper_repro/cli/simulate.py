@@ -86,7 +86,7 @@ def _checked(args: argparse.Namespace) -> dict:
 
 def _check_plant(plant: dict, fields: dict, *, path: str) -> None:
     """--plant must have the design's shape: n, m, the number of modes and the columns of E."""
-    A, B, E = plant["modes"][0]
+    A, B, E = plant["modes"][0][:3]
     want = {"n": fields["n"], "m": fields["m"], "modes": len(fields["modes"]), "E columns": fields["modes"][0]["E"].shape[1]}
     got = {"n": len(A), "m": len(B[0]), "modes": len(plant["modes"]), "E columns": len((B if E is None else E)[0])}
     wrong = [f"{k} = {got[k]} (design: {v})" for k, v in want.items() if got[k] != v]
@@ -125,7 +125,8 @@ def _diverging(res) -> str:
     from ..results import DIVERGING_GROWTH
 
     return (f"|x(T)|_inf = {np.max(np.abs(res.x[-1])):.3g} is {res.growth:.3g} times max(1, |x0|_inf), above the "
-            f"threshold {DIVERGING_GROWTH:g} (paper_repro.results.DIVERGING_GROWTH)")
+            f"threshold {DIVERGING_GROWTH:g} (paper_repro.results.DIVERGING_GROWTH), and V grew from {res.V[0]:.3g} "
+            f"to {res.V[-1]:.3g}")
 
 
 def _report(args: argparse.Namespace, d, res, *, plant, disturbed: bool, t_final: float) -> None:
