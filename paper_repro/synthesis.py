@@ -359,9 +359,10 @@ def _fmt_modes(labels: Sequence[int]) -> str:
     return ("mode " if len(labels) == 1 else "modes ") + ", ".join(map(str, labels))
 
 
-def _common_infeasible(A0s, Bs, Gd, rho: float, *, margin, cond_bound, what: str) -> LMIInfeasibleError:
-    """The error for an infeasible common problem, with each mode's feasibility alone at ``rho``."""
-    limits = f"(margin {margin:g}, cond(X) <= {cond_bound:g})"
+def _common_infeasible(A0s, Bs, Gd, rho: float, *, margin, cond_bound, what: str, how: str = "") -> LMIInfeasibleError:
+    """The error for an infeasible common problem, with each mode's feasibility alone at ``rho``;
+    ``how``: what the solvers said (a proof, or a report that is not one)."""
+    limits = f"(margin {margin:g}, cond(X) <= {cond_bound:g}" + (f"; {how})" if how else ")")
     if len(A0s) == 1:
         return LMIInfeasibleError(f"eq:homogeneous_identitiesf infeasible {what} {limits}")
     alone = {}
@@ -458,8 +459,8 @@ class _Problem:
         return _ModeSet([self.A0s[i] for i in g], [self.Bs[i] for i in g], self.Gd, labels=[i + 1 for i in g],
                         margin=self.margin, cond_bound=self.cond_bound)
 
-    def common_infeasible(self, rho: float, what: str) -> LMIInfeasibleError:
-        return _common_infeasible(self.A0s, self.Bs, self.Gd, rho, what=what, margin=self.margin,
+    def common_infeasible(self, rho: float, what: str, how: str = "") -> LMIInfeasibleError:
+        return _common_infeasible(self.A0s, self.Bs, self.Gd, rho, what=what, how=how, margin=self.margin,
                                   cond_bound=self.cond_bound)
 
 
@@ -485,7 +486,7 @@ def _solve_groups(problem: _Problem, *, rhos, maximize_rho: bool, rho_rtol: floa
             out = _attempt(ms, rhos[g[0]])
             if out.kind == "infeasible":
                 if common:
-                    err = problem.common_infeasible(rhos[0], f"at rho = {rhos[0]:g} ({out.reason})")
+                    err = problem.common_infeasible(rhos[0], f"at rho = {rhos[0]:g}", how=out.reason)
                     raise LMIInfeasibleError(f"{err}; {_largest_rho_hint(ms)}")
                 hints.append(f"{_fmt_modes(ms.labels)} ({out.reason}): {_largest_rho_hint(ms)}")
                 outcomes.append(out)

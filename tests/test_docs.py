@@ -20,7 +20,7 @@ from pathlib import Path
 import pytest
 
 from paper_repro import source
-from paper_repro.cli import COMMANDS, EXIT_BROKEN_PIPE, build_parser
+from paper_repro.cli import COMMANDS, EXIT_BROKEN_PIPE, EXIT_INTERRUPTED, build_parser
 from paper_repro.design import design
 from paper_repro.model import SwitchedLinearSystem
 
@@ -132,7 +132,7 @@ def test_contracts_list_every_command_and_option():
 
 def test_contracts_list_every_exit_code():
     table = dict(re.findall(r"^\| (\d+) \| (.+) \|$", CONTRACTS, flags=re.M))
-    assert sorted(table, key=int) == ["0", "1", "2", "3", "4", str(EXIT_BROKEN_PIPE)]
+    assert sorted(table, key=int) == ["0", "1", "2", "3", "4", str(EXIT_INTERRUPTED), str(EXIT_BROKEN_PIPE)]
 
 
 def test_contracts_layout_lists_every_module():

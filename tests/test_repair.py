@@ -147,4 +147,7 @@ def test_cli_exit_codes(ex1, tmp_path, capsys):
     printed = capsys.readouterr().out
     assert f"{ex1.distance:.6g}" in printed and "G0" in printed and "candidate" in printed
     assert solve_homogeneity(SwitchedLinearSystem.from_toml(out)).exists
+    # the file says what it was made from, and the report that a design on it is for it only
+    assert SwitchedLinearSystem.from_toml(out).repaired_from == str(original)
+    assert f"certified for the repaired system only, not for the plant {original}" in printed
     assert main(["repair", str(original), "--out", str(tmp_path / "no" / "dir" / "x.toml")]) == 2
