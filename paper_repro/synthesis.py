@@ -42,7 +42,10 @@ Infeasibility. CLARABEL's "infeasible" is taken as an answer. When it returns no
 necessary condition with Y eliminated (Finsler's lemma: if some Y_i makes the block <= -margin I,
 then B_i^perp^T (A0_i X + X A0_i^T + rho G(X)) B_i^perp <= -margin I for an orthonormal basis
 B_i^perp of ker B_i^T) is solved over the compact set I <= X <= cond_bound I, where infeasibility
-is detected reliably; its infeasibility proves the full problem's.
+is detected reliably; its infeasibility proves the full problem's. When no solver gives an answer that
+verifies but one reports infeasibility (CLARABEL's "infeasible_inaccurate", SCS's "infeasible"), the
+outcome is infeasible as well, "reported, not shown", and the LMIInfeasibleError says so; only a
+solver that neither answers nor reports infeasibility is a SolverError.
 
 rho. When the identities hold, a solution at one rho maps to a solution at any other rho by the
 dilation (:func:`dilate`: rho -> e^{mu s} rho), with the same control law eq:u and the same
@@ -220,7 +223,7 @@ class _Outcome:
 
 
 #: The statuses by which a solver reports the problem infeasible ("infeasible_inaccurate": reported,
-#: with residuals above the solver's tolerance, so not proved).
+#: with residuals above the solver's tolerance, so not shown).
 _INFEASIBLE = (cp.INFEASIBLE, cp.INFEASIBLE_INACCURATE)
 
 
@@ -235,11 +238,11 @@ def _solve_and_verify(ms: _ModeSet, rho: float, solver: str, reasons: list[str],
         reasons.append(f"{solver} raised {exc}")
         return None
     if solver == "CLARABEL" and status == cp.INFEASIBLE:
-        return _Outcome("infeasible", rho, f"CLARABEL: {status}")
+        return _Outcome("infeasible", rho, f"shown by CLARABEL (status {status})")
     if status not in (cp.OPTIMAL, cp.OPTIMAL_INACCURATE) or ms.X.value is None:
         reasons.append(f"{solver}: status {status}")
         if status in _INFEASIBLE and reports is not None:
-            reports.append(f"{solver}: {status}")
+            reports.append(f"{solver} ({status})")
         return None
     Ks, P, X, Ys = ms.design()
     checks = {}
@@ -255,7 +258,7 @@ def _solve_and_verify(ms: _ModeSet, rho: float, solver: str, reasons: list[str],
 def _attempt(ms: _ModeSet, rho: float) -> _Outcome:
     """Solve at rho: CLARABEL; if it gives no verified answer, the necessary condition with Y
     eliminated (its infeasibility proves the problem's), then SCS. Feasible only if verified.
-    Infeasible when proved (CLARABEL's "infeasible", of the problem or of the necessary condition) or,
+    Infeasible when shown (CLARABEL's "infeasible", of the problem or of the necessary condition) or,
     with no verified answer, when a solver reported it ("infeasible_inaccurate", or SCS): the reason
     says which. Failed (a solver error, not an outcome of the LMI) otherwise."""
     reasons: list[str] = []
@@ -268,15 +271,16 @@ def _attempt(ms: _ModeSet, rho: float) -> _Outcome:
     except cp.error.SolverError as exc:
         status = f"CLARABEL raised {exc}"
     if status == cp.INFEASIBLE:
-        return _Outcome("infeasible", rho, "; ".join(reasons + ["the necessary condition with Y eliminated is infeasible"]))
+        return _Outcome("infeasible", rho, "shown by CLARABEL on the necessary condition with Y eliminated (the full "
+                                           f"problem: {', '.join(reasons)})")
     reasons.append(f"necessary condition with Y eliminated: {status}")
     if status == cp.INFEASIBLE_INACCURATE:
-        reports.append(f"the necessary condition with Y eliminated: {status}")
+        reports.append(f"CLARABEL on the necessary condition with Y eliminated ({status})")
     out = _solve_and_verify(ms, rho, "SCS", reasons, reports=reports)
     if out is not None:
         return out
     if reports:
-        return _Outcome("infeasible", rho, "reported infeasible, not proved: " + "; ".join(reports))
+        return _Outcome("infeasible", rho, "reported, not shown, by " + ", ".join(reports))
     return _Outcome("failed", rho, "; ".join(reasons))
 
 
@@ -361,8 +365,8 @@ def _fmt_modes(labels: Sequence[int]) -> str:
 
 def _common_infeasible(A0s, Bs, Gd, rho: float, *, margin, cond_bound, what: str, how: str = "") -> LMIInfeasibleError:
     """The error for an infeasible common problem, with each mode's feasibility alone at ``rho``;
-    ``how``: what the solvers said (a proof, or a report that is not one)."""
-    limits = f"(margin {margin:g}, cond(X) <= {cond_bound:g}" + (f"; {how})" if how else ")")
+    ``how``: what the solvers said (shown by a certificate of infeasibility, or reported only)."""
+    limits = f"(margin {margin:g}, cond(X) <= {cond_bound:g})" + (f", {how}" if how else "")
     if len(A0s) == 1:
         return LMIInfeasibleError(f"eq:homogeneous_identitiesf infeasible {what} {limits}")
     alone = {}

@@ -227,7 +227,7 @@ def test_an_lmi_reported_infeasible_is_exit_3_with_the_next_step(tmp_path, capsy
     path.write_text(chain(8))
     code, out, err = cli(["design", path, "--mu", "-0.1", "--rho", "1", "--no-certify"], capsys)
     line = one_line(err)
-    assert code == 3 and "LMIInfeasibleError" in line and "reported infeasible, not proved" in line, line
+    assert code == 3 and "LMIInfeasibleError" in line and "infeasible at rho = 1 (margin 0.001, cond(X) <= 10000), reported, not shown, by CLARABEL (infeasible_inaccurate)" in line, line
     rho = re.search(r"try rho <= ([0-9.e+-]+)", line).group(1)
     code, out, err = cli(["design", path, "--mu", "-0.1", "--rho", rho, "--no-certify"], capsys)
     assert code == 0, err
