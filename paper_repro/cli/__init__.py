@@ -82,16 +82,17 @@ def main(argv: Sequence[str] | None = None) -> int:
     program = argv is None
     argv = sys.argv[1:] if argv is None else list(argv)
     prog = "paper-repro" + (f" {argv[0]}" if argv and argv[0] in COMMANDS else "")
-    try:
-        with _interrupt.handling(prog):  # before the heavy imports: Ctrl-C at import is handled too
+    with _interrupt.handling(prog):  # before the heavy imports: Ctrl-C at import is handled too
+        try:
             return _run(argv, prog)
-    except KeyboardInterrupt as exc:  # SIGINT or SIGTERM (cli._interrupt): one line, exit 130
-        _interrupt.stop_children()
-        detail = getattr(exc, "detail", "")
-        print(f"{prog}: interrupted ({_interrupt.last_signal()})" + (f"; {detail}" if detail else ""), file=sys.stderr)
-        if program:
-            _interrupt.exit_now()
-        return EXIT_INTERRUPTED
+        except KeyboardInterrupt as exc:  # SIGINT or SIGTERM (cli._interrupt): one line, exit 130
+            _interrupt.stop_children()
+            detail = getattr(exc, "detail", "")
+            print(f"{prog}: interrupted ({_interrupt.last_signal()})" + (f"; {detail}" if detail else ""),
+                  file=sys.stderr)
+            if program:
+                _interrupt.exit_now()
+            return EXIT_INTERRUPTED
 
 
 def _run(argv: list[str], prog: str) -> int:

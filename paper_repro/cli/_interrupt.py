@@ -73,6 +73,8 @@ class _Handling:
         self.signum: int | None = None
 
     def handler(self, signum: int, frame) -> None:
+        if self.taken.is_set():  # a second Ctrl-C while the first one unwinds: the command is stopping already
+            return
         self.signum = signum
         self.taken.set()
         raise Interrupted()
@@ -99,9 +101,10 @@ _last: int | None = None
 
 
 def last_signal() -> str:
-    """The name of the signal that interrupted the last command (SIGINT if none was recorded: a
-    KeyboardInterrupt raised by other means)."""
-    return signal.Signals(_last).name if _last is not None else "SIGINT"
+    """The name of the signal that interrupted the running (or else the last) command: SIGINT if none
+    was recorded (a KeyboardInterrupt raised by other means)."""
+    signum = _current.signum if _current is not None else _last
+    return signal.Signals(signum).name if signum is not None else "SIGINT"
 
 
 def stop_children() -> None:
