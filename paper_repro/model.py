@@ -176,17 +176,19 @@ class SwitchedLinearSystem:
     @classmethod
     def from_mapping(cls, data: Mapping[str, Any], *, source: str = "input") -> "SwitchedLinearSystem":
         """Build from the parsed system file format (keys ``name``, ``modes``), as :meth:`from_toml`."""
-        return cls._from_checked(validation.system_mapping(data, source=source))
+        return cls.from_checked(validation.system_mapping(data, source=source))
 
     @classmethod
     def from_toml(cls, path: str | Path) -> "SwitchedLinearSystem":
         """Read a system file (TOML: optional ``name``; ``[[modes]]`` tables with ``A``, ``B`` and
         optionally ``E``, default E = B). Decimals are read exactly as written; strings may hold
         rationals (``"1/10"``). ModelError names the file, the mode and the entry at fault."""
-        return cls._from_checked(validation.read_system_file(path))
+        return cls.from_checked(validation.read_system_file(path))
 
     @classmethod
-    def _from_checked(cls, data: Mapping[str, Any]) -> "SwitchedLinearSystem":
+    def from_checked(cls, data: Mapping[str, Any]) -> "SwitchedLinearSystem":
+        """From a system file as :func:`paper_repro.validation.read_system_file` returns it (already read
+        and checked: a file that can be read once only, a pipe, is not read twice)."""
         return cls(modes=tuple(Mode._from_exact(*m) for m in data["modes"]), name=data["name"],
                    repaired_from=data["repaired_from"])
 

@@ -10,6 +10,7 @@ import re
 import stat
 import subprocess
 import sys
+import threading
 from pathlib import Path
 
 import numpy as np
@@ -288,6 +289,14 @@ def test_endless_and_bom_inputs(files, tmp_path, capsys):
     bom_json = tmp_path / "bom.json"
     bom_json.write_bytes(b"\xef\xbb\xbf" + files["design"].read_bytes())
     assert Design.load(bom_json).verified
+    # a pipe (as `paper-repro simulate <(cat d.json)` gives) can be read once only: it is read once
+    fifo = tmp_path / "design.fifo"
+    os.mkfifo(fifo)
+    writer = threading.Thread(target=fifo.write_bytes, args=(files["design"].read_bytes(),))
+    writer.start()
+    code, out, err = cli(["simulate", fifo, "--x0", "1,0,0", "--t-final", "1"], capsys)
+    writer.join()
+    assert code == 0 and "summary: run completed" in out, err
 
 
 def test_the_readme_states_the_limits_of_validation():

@@ -60,7 +60,7 @@ def add_parser(subparsers) -> argparse.ArgumentParser:
 def _checked(args: argparse.Namespace) -> dict:
     """Every option and the system file checked before the heavy imports (a bad input answers at once)."""
     output(args.json, option="--json", inputs=[args.system])
-    system = validation.read_system_file(args.system)
+    system = validation.read_system_file(args.system)  # read once (a pipe such as <(cat f.toml) is read once)
     mu = validation.real_number(args.mu, name="--mu")
     if mu < -1:
         raise MuNotAdmissibleError(f"--mu {mu:g} < -1: the theorems cover mu >= -1 only (for mu < -1 the law eq:u is "
@@ -77,15 +77,15 @@ def _checked(args: argparse.Namespace) -> dict:
     elif args.gain_slack is not None:
         kwargs["gain_slack"] = number(args.gain_slack, option="--gain-slack", low=1.0)
     require_controllable(system)  # after the options, as in the library
-    return kwargs  # no gain_slack: the library's default
+    return system, kwargs  # no gain_slack in kwargs: the library's default
 
 
 def run(args: argparse.Namespace) -> int:
-    kwargs = _checked(args)
+    checked, kwargs = _checked(args)
     from ..design import design
     from ..model import SwitchedLinearSystem
 
-    system = SwitchedLinearSystem.from_toml(args.system)
+    system = SwitchedLinearSystem.from_checked(checked)
     d = in_child(design, system, **kwargs)  # a child process: Ctrl-C stops even a solver's native loop
     if system.repaired_from is not None:
         d = replace(d, notes=d.notes + (REPAIRED_NOTE.format(path=args.system, source=system.repaired_from),))

@@ -41,11 +41,12 @@ def _changes(rep) -> list[str]:
 
 def run(args: argparse.Namespace) -> int:
     output(args.out, option="--out", inputs=[args.system])
-    require_controllable(validation.read_system_file(args.system))  # repair needs it: refused before heavy imports
+    checked = validation.read_system_file(args.system)  # read once (a pipe is read once)
+    require_controllable(checked)  # repair needs it: refused before heavy imports
     from ..model import SwitchedLinearSystem
     from ..repair import repair
 
-    system = SwitchedLinearSystem.from_toml(args.system)
+    system = SwitchedLinearSystem.from_checked(checked)
     rep = in_child(repair, system, keep_zeros=not args.fill_zeros, check_design=not args.no_design_check)
     # written first: a closed stdout does not cancel it; a changed system says what it was made from
     written = replace(rep.system, repaired_from=str(args.system)) if rep.changed else rep.system

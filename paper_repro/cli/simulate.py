@@ -69,8 +69,9 @@ def _checked(args: argparse.Namespace) -> dict:
         raise ModelError(f"--switching {args.switching} over --t-final {t_final:g} needs up to {needed:.3g} segments; "
                          f"the simulation allows {DEFAULT_MAX_SWITCHES}")
     p = fields["modes"][0]["E"].shape[1]
-    if args.plant is not None:
-        _check_plant(validation.read_system_file(args.plant), fields, path=args.plant)
+    plant = None if args.plant is None else validation.read_system_file(args.plant)
+    if plant is not None:
+        _check_plant(plant, fields, path=args.plant)
     omega = None if args.disturbance is None else parse_disturbance_spec(args.disturbance, p=p)
     if omega is not None and omega.min_steps(t_final) > DEFAULT_MAX_STEPS:
         raise ModelError(f"--disturbance {args.disturbance} over --t-final {t_final:g} has {omega.min_steps(t_final):.3g} "
@@ -81,7 +82,8 @@ def _checked(args: argparse.Namespace) -> dict:
         tol["rtol"] = number(args.rtol, option="--rtol", low=100 * eps, high=0.1, bounded=False)
     if args.atol is not None:
         tol["atol"] = number(args.atol, option="--atol", low=0.0, low_open=True, high=1.0, bounded=False)
-    return dict(x0=x0, t_final=t_final, switching=switching, omega=omega, **tol)
+    # the files as read once (a pipe is read once): the design's parsed JSON and the plant
+    return fields["json"], plant, dict(x0=x0, t_final=t_final, switching=switching, omega=omega, **tol)
 
 
 def _check_plant(plant: dict, fields: dict, *, path: str) -> None:
@@ -95,13 +97,13 @@ def _check_plant(plant: dict, fields: dict, *, path: str) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    kwargs = _checked(args)
+    design_json, plant, kwargs = _checked(args)
     from ..design import Design
     from ..model import SwitchedLinearSystem
     from ..simulate import simulate
 
-    d = Design.load(args.design, verify=not args.no_verify)
-    system = d.system() if args.plant is None else SwitchedLinearSystem.from_toml(args.plant)
+    d = Design.from_json(design_json, source=args.design, verify=not args.no_verify)
+    system = d.system() if plant is None else SwitchedLinearSystem.from_checked(plant)
     omega = kwargs["omega"]
     try:  # sin:/const: do not vanish at x = 0, so no settle event (a held state would hide what omega does)
         res, interrupted = simulate(system=system, controller=d.controller(law=args.law),
