@@ -1,7 +1,8 @@
 """Stopping a command (issue 19, item 1) and a closed stdout (item 2), with real signals and pipes sent
 to real processes: Ctrl-C (SIGINT) or SIGTERM at import, during a design's LMI solves and during an
 integration exits 130 within about a second, with one line on stderr and no traceback; a stopped
-``simulate`` writes the samples computed so far; a closed stdout does not cancel a computed file.
+``simulate`` writes the samples computed so far; a closed stdout does not cancel a computed file; a
+main thread held in native code is stopped by the watchdog (``paper_repro.cli._interrupt``).
 
 Each test is one subprocess of the console entry point (``python -m paper_repro.cli``); the stage a
 signal lands in is found from the process itself (``-X importtime`` lines, the design's child
@@ -22,6 +23,7 @@ import numpy as np
 import pytest
 
 from paper_repro.cli import EXIT_BROKEN_PIPE, EXIT_INTERRUPTED, main
+from paper_repro.cli._interrupt import GRACE
 from test_cli import TWO_CHAINS  # the two chains of tests/test_cli.py
 
 
@@ -151,3 +153,22 @@ def test_a_closed_stdout_does_not_cancel_the_file(design_file, tmp_path):
     assert done.returncode == EXIT_BROKEN_PIPE and done.stderr == ""
     assert main(["simulate", str(design_file), "--x0", "1,0,0", "--t-final", "2", "--out", str(tmp_path / "ref.csv")]) == 0
     assert out_csv.read_text() == (tmp_path / "ref.csv").read_text()
+
+
+def test_the_watchdog_stops_a_main_thread_held_in_native_code():
+    """While the main thread is inside one native call that releases the GIL (CLARABEL's solve in
+    audit/figures; here a 4000 x 4000 matmul on one BLAS thread, ~2.5 s), Python's handler cannot
+    run until it returns: the watchdog ends the process after GRACE seconds, with one line."""
+    code = ("import numpy as np\nfrom paper_repro.cli._interrupt import handling\na = np.ones((4000, 4000))\n"
+            "with handling('probe'):\n    print('go', flush=True)\n    a @ a\n    print('returned', flush=True)\n")
+    proc = subprocess.Popen([sys.executable, "-c", code], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+                            env=dict(os.environ, OPENBLAS_NUM_THREADS="1"))
+    assert proc.stdout.readline() == "go\n"
+    time.sleep(0.2)  # inside the matmul
+    t = time.perf_counter()
+    proc.send_signal(signal.SIGINT)
+    out, err = proc.communicate(timeout=60)
+    elapsed = time.perf_counter() - t
+    assert proc.returncode == EXIT_INTERRUPTED and out == ""  # the matmul never returned
+    assert err == "probe: interrupted (SIGINT) during a native computation; nothing was written\n"
+    assert GRACE <= elapsed < GRACE + LATENCY
