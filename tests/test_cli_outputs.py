@@ -22,6 +22,7 @@ from paper_repro.design import Design, design
 from paper_repro.errors import ModelError
 from paper_repro.model import SwitchedLinearSystem
 from paper_repro.signals import PeriodicSwitching
+from paper_repro.simulate import simulate
 from test_cli import TWO_CHAINS  # the two chains of tests/test_cli.py
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -128,8 +129,6 @@ def test_writes_are_atomic_complete_or_none(tmp_path, files, monkeypatch):
         assert target.read_text() == "old\n" and sorted(p.name for p in tmp_path.iterdir()) == ["f.txt"]
     # a CSV interrupted while being written: the old file stays, no temporary file
     res = files["obj"]
-    from paper_repro.simulate import simulate
-
     run = simulate(res.system(), res.controller(), x0=[1, 0, 0], t_final=0.5,
                    switching=PeriodicSwitching(period=0.25, n_modes=2))
     run.to_csv(tmp_path / "r.csv")
@@ -149,35 +148,34 @@ def test_writes_are_atomic_complete_or_none(tmp_path, files, monkeypatch):
     assert stat.S_IMODE((tmp_path / "r.csv").stat().st_mode) == 0o666 & ~umask  # as open(path, "w") would make it
 
 
-def test_a_closed_stdout_still_writes_the_design_file(files, tmp_path, monkeypatch, capsys):
-    class Gone:
-        """A buffered stdout whose reader has gone: writing works until the buffer is flushed."""
+def test_a_closed_stdout_does_not_cancel_the_files(files, tmp_path, monkeypatch):
+    """`... --json d.json | head -1`, the reader gone before the first line (a real pipe, its read end
+    closed): exit 141, and the file is complete (it is written before the report is printed)."""
+    def closed_stdout():
+        read_end, write_end = os.pipe()
+        os.close(read_end)
+        monkeypatch.setattr(sys, "stdout", os.fdopen(write_end, "w"))
 
-        pending = ""
-
-        def write(self, text):
-            self.pending += text
-
-        def flush(self):
-            if self.pending:
-                raise BrokenPipeError(32, "Broken pipe")
-
-        def fileno(self):
-            raise OSError("no descriptor")
-
-    monkeypatch.setattr(sys, "stdout", Gone())
-    out_json = tmp_path / "d.json"
+    out_json, out_csv = tmp_path / "d.json", tmp_path / "run.csv"
+    closed_stdout()
     assert main(["design", str(files["system"]), "--mu", "-0.5", "--rho", "1", "--json", str(out_json)]) == 141
+    closed_stdout()  # the CLI points a closed stdout at os.devnull once it has seen it: a new pipe
+    assert main(["simulate", str(files["design"]), "--x0", "1,0,0", "--t-final", "2", "--out", str(out_csv)]) == 141
+    monkeypatch.undo()
     assert Design.load(out_json).verified
+    d = files["obj"]
+    simulate(d.system(), d.controller(), x0=[1, 0, 0], t_final=2.0,
+             switching=PeriodicSwitching(period=1.0, n_modes=2)).to_csv(tmp_path / "ref.csv")  # the CLI's default signal
+    assert out_csv.read_text() == (tmp_path / "ref.csv").read_text()
 
 
 # --- 3. options -----------------------------------------------------------------------------------
 def test_option_values_may_begin_with_a_minus(files, tmp_path, capsys):
     code, out, err = cli(["simulate", files["design"], "--x0", "-1,0,0", "--t-final", "1"], capsys)
     assert code == 0 and "x0 = [-1.0, 0.0, 0.0]" in out, err
-    for mu, shown in (("-1/3", "mu=-0.333333"), ("-1e-1", "mu=-0.1")):
-        code, out, err = cli(["design", files["system"], "--mu", mu, "--rho", "1", "--no-certify"], capsys)
-        assert code == 0 and shown in out, err
+    code, out, err = cli(["design", files["system"], "--mu", "-1/3", "--rho", "1", "--no-certify"], capsys)
+    assert code == 0 and "mu=-0.333333" in out, err
+    assert build_parser().parse_args(["design", "g.toml", "--mu", "-1e-1", "--max-rho"]).mu == "-1e-1"
     code, out, err = cli(["simulate", files["design"], "--x0", "1,0,0", "--t-final", "-2"], capsys)
     assert code == 2 and "--t-final must be > 0, got -2" in one_line(err)
     with pytest.raises(SystemExit) as exc:  # a missing value is still an error, not the next option taken as one

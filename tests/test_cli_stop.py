@@ -1,8 +1,9 @@
 """Stopping a command (issue 19, item 1) and a closed stdout (item 2), with real signals and pipes sent
 to real processes: Ctrl-C (SIGINT) or SIGTERM at import, during a design's LMI solves and during an
 integration exits 130 within about a second, with one line on stderr and no traceback; a stopped
-``simulate`` writes the samples computed so far; a closed stdout does not cancel a computed file; a
-main thread held in native code is stopped by the watchdog (``paper_repro.cli._interrupt``).
+``simulate`` writes the samples computed so far; a main thread held in native code is stopped by the
+watchdog (``paper_repro.cli._interrupt``). A closed stdout: tests/test_cli_outputs.py (a real pipe,
+in process) and tests/test_cli.py (the console entry).
 
 Each test is one subprocess of the console entry point (``python -m paper_repro.cli``); the stage a
 signal lands in is found from the process itself (``-X importtime`` lines, the design's child
@@ -22,7 +23,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from paper_repro.cli import EXIT_BROKEN_PIPE, EXIT_INTERRUPTED, main
+from paper_repro.cli import EXIT_INTERRUPTED, main
 from paper_repro.cli._interrupt import GRACE
 from test_cli import TWO_CHAINS  # the two chains of tests/test_cli.py
 
@@ -136,23 +137,6 @@ def test_sigterm_during_integration_writes_the_samples_so_far(design_file, tmp_p
     assert data.shape[0] > 2 and 0 < data[-1, 0] == pytest.approx(t_stop, rel=1e-5) and data[-1, 0] < 300
     assert out_csv.read_text().splitlines()[0] == "t,sigma,x1,x2,x3,u1,V"
     assert sorted(p.name for p in tmp_path.iterdir()) == ["run.csv"]
-
-
-def test_a_closed_stdout_does_not_cancel_the_file(design_file, tmp_path):
-    """`paper-repro simulate ... --out run.csv | head -1` with the reader gone before the first line:
-    the CSV is complete (the same as an undisturbed run's), the exit 141, nothing on stderr."""
-    read_end, write_end = os.pipe()
-    os.close(read_end)
-    out_csv = tmp_path / "run.csv"
-    try:
-        done = subprocess.run([sys.executable, "-m", "paper_repro.cli", "simulate", str(design_file), "--x0", "1,0,0",
-                               "--t-final", "2", "--out", str(out_csv)], stdout=write_end, stderr=subprocess.PIPE,
-                              text=True, timeout=120)
-    finally:
-        os.close(write_end)
-    assert done.returncode == EXIT_BROKEN_PIPE and done.stderr == ""
-    assert main(["simulate", str(design_file), "--x0", "1,0,0", "--t-final", "2", "--out", str(tmp_path / "ref.csv")]) == 0
-    assert out_csv.read_text() == (tmp_path / "ref.csv").read_text()
 
 
 def test_the_watchdog_stops_a_main_thread_held_in_native_code():
