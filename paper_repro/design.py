@@ -39,7 +39,7 @@ from .errors import DesignVerificationError, ModelError, MuNotAdmissibleError
 from .certificate import certify
 from .homogeneity import Homogenization, IdentityResiduals, exact_rational, homogenize, identity_residuals
 from .model import Mode, SwitchedLinearSystem, require_controllable
-from .progress import progress
+from .progress import stages
 from .synthesis import GAIN_SLACK, certificate_reason, synthesize
 from .tolerances import IDENTITY_RTOL
 
@@ -403,8 +403,8 @@ def design(
     if cond_bound is not None:
         kwargs["cond_bound"] = cond_bound
     notes: list[str] = []
-    with progress(total=3, desc="design", unit="stage") as bar:
-        bar.set_postfix_str("homogenization (exact)")
+    with stages(total=3, desc="design") as stage:
+        stage("homogenization (exact)")
         if dilation == "common":
             h = homogenize(system, mu=mu)
             homs = [h]
@@ -412,9 +412,7 @@ def design(
                 notes.append(h.solution.rounding_note())
         else:
             homs = [homogenize(SwitchedLinearSystem(modes=(md,)), mu=mu) for md in system.modes]
-        bar.update()
-        bar.set_postfix_str("LMIs" + (" (maximizing rho)" if maximize_rho else "") + (", exact certificate" if certify
-                                                                                      else ""))
+        stage("LMIs" + (" (maximizing rho)" if maximize_rho else "") + (", exact certificate" if certify else ""))
         if dilation == "common":
             lmis = [synthesize(A0=list(homs[0].A0), B=list(system.B), Gd=homs[0].Gd, lyapunov=lyapunov, **kwargs)]
         else:
@@ -425,11 +423,8 @@ def design(
                 "but Theorems 1 and 3 assume one dilation for all modes, so they do not cover switching between "
                 "these modes; stability under switching is not guaranteed by the paper."
             )
-        bar.update()
-        bar.set_postfix_str("checks, dwell times")
-        d = _assemble(system, homs, lmis, mu=mu, lyapunov=lyapunov, dilation=dilation, certify=certify, notes=notes)
-        bar.update()
-    return d
+        stage("checks, dwell times")
+        return _assemble(system, homs, lmis, mu=mu, lyapunov=lyapunov, dilation=dilation, certify=certify, notes=notes)
 
 
 def _exact_data_certificate(h: Homogenization, lmi, mu: float):

@@ -7,16 +7,23 @@ Usage::
     with progress(total=t_final, desc="simulate", unit="s") as bar:
         ...
         bar.update(dt)
+
+    with stages(total=3, desc="design") as stage:   # work in a few long steps (one LMI solve, one
+        stage("homogenization")                     # exact solve), each named as it starts
+        ...
 """
 
 from __future__ import annotations
 
+import contextlib
 import sys
-from typing import Any
+import threading
+import time
+from typing import Any, Callable, Iterator
 
 from tqdm import tqdm
 
-__all__ = ["DELAY", "REAL_FORMAT", "progress", "set_quiet", "enabled"]
+__all__ = ["DELAY", "HEARTBEAT", "REAL_FORMAT", "STAGES_FORMAT", "progress", "stages", "set_quiet", "enabled"]
 
 #: Seconds before a bar appears: short work stays silent (tqdm's ``delay``).
 DELAY = 2.0
@@ -48,3 +55,45 @@ def progress(*, total: float | None, desc: str, unit: str = "it", **kwargs: Any)
         kwargs.setdefault("bar_format", REAL_FORMAT)
     return tqdm(total=total, desc=desc, unit=unit, file=sys.stderr, delay=DELAY, disable=not enabled(),
                 leave=False, dynamic_ncols=True, **kwargs)
+
+
+#: Seconds between redraws of a :func:`stages` bar while one stage runs (its elapsed time moves).
+HEARTBEAT = 1.0
+#: A :func:`stages` bar: stages done, elapsed time, the current stage's name (no rate or time left:
+#: the stages are of unrelated lengths).
+STAGES_FORMAT = "{desc}: {n_fmt}/{total_fmt} stages done [{elapsed}{postfix}]"
+
+
+@contextlib.contextmanager
+def stages(*, total: int, desc: str) -> Iterator[Callable[[str], None]]:
+    """A bar over ``total`` named stages: ``stage(name)`` ends the current stage (if any) and starts
+    ``name``; the block's end ends the last. A stage can be one long call that never returns to the
+    bar (an LMI solve, an exact rank), so a thread redraws the bar every HEARTBEAT seconds once DELAY
+    seconds have passed: the stage's name and the elapsed time show while it runs. Silent off a
+    terminal and when quiet, as :func:`progress`."""
+    with progress(total=total, desc=desc, unit="stage", bar_format=STAGES_FORMAT) as bar:
+        started, done = [False], threading.Event()
+
+        def stage(name: str) -> None:
+            if started[0]:
+                bar.update()
+            started[0] = True
+            bar.set_postfix_str(name, refresh=False)
+
+        def redraw() -> None:
+            start = time.monotonic()
+            while not done.wait(HEARTBEAT):
+                if time.monotonic() - start >= DELAY:
+                    bar.refresh()
+
+        beat = threading.Thread(target=redraw, name=f"{desc}-progress", daemon=True)
+        if not bar.disable:
+            beat.start()
+        try:
+            yield stage
+            if started[0]:
+                bar.update()
+        finally:
+            done.set()
+            if beat.is_alive():
+                beat.join()

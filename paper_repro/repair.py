@@ -59,7 +59,7 @@ from .design import design
 from .errors import HypothesisError, ModelError, SolverError
 from .homogeneity import admissible_mu, solve_homogeneity
 from .model import SwitchedLinearSystem, controllability, require_controllable
-from .progress import progress
+from .progress import stages
 from .nearest import (MAX_DIGITS, MAX_G0_DIGITS, Exact, Problem, exact_at, float_distance, operator_float, problem,
                       snap)
 
@@ -455,11 +455,10 @@ def _repair_inconsistent(system: SwitchedLinearSystem, *, keep_zeros: bool, chec
                          start: float) -> Repair:
     notes: list[str] = []
     data = problem(system, keep_zeros)
-    with progress(total=3, desc="repair", unit="stage") as bar:  # on a terminal's stderr only
-        bar.set_postfix_str(f"search ({system.N} candidate families, local searches)")
+    with stages(total=3, desc="repair") as stage:  # on a terminal's stderr only
+        stage(f"search ({system.N} candidate families, local searches)")
         steps, answers = _search(system, data)
-        bar.update()
-        bar.set_postfix_str("exact finish")
+        stage("exact finish")
         name = f"{system.name or 'system'} (repaired: nearest with a common G0)"
         chosen = None
         for ans in sorted(answers, key=lambda a: a.d2):
@@ -475,10 +474,8 @@ def _repair_inconsistent(system: SwitchedLinearSystem, *, keep_zeros: bool, chec
         if rounding:
             notes.append(rounding)
         repaired = _rebuilt(system, chosen.A, name)
-        bar.update()
-        bar.set_postfix_str("exact check" + (" and design" if check_design else ""))
+        stage("exact check" + (" and design" if check_design else ""))
         cert, G0 = _certificate(repaired, check_design)
-        bar.update()
     if not cert.holds:
         raise SolverError(f"the repaired system failed its exact check: {cert}")
     finite = [s.float_distance for s in steps if np.isfinite(s.float_distance)]

@@ -11,6 +11,7 @@ import stat
 import subprocess
 import sys
 import threading
+import time
 from pathlib import Path
 
 import numpy as np
@@ -309,9 +310,17 @@ def test_the_readme_states_the_limits_of_validation():
 def test_progress_of_design_by_stage_and_times_rounded(files, monkeypatch, capsys):
     monkeypatch.setattr(sys.stderr, "isatty", lambda: True, raising=False)
     monkeypatch.setattr(progress, "DELAY", 0.0)
+    monkeypatch.setattr(progress, "HEARTBEAT", 0.05)
     design(files["obj"].system(), mu=-0.5, rho=1.0, certify=False)
     err = capsys.readouterr().err
-    assert "design" in err and "homogenization (exact)" in err and "LMIs" in err and "checks, dwell times" in err
+    assert "design: " in err and " stages done [" in err and "LMIs" in err
+    with progress.stages(total=2, desc="work") as stage:  # a stage is one long call: the bar is redrawn meanwhile
+        stage("first")
+        time.sleep(0.3)
+        stage("second")
+        time.sleep(0.3)
+    err = capsys.readouterr().err
+    assert "work: 0/2 stages done [00:00, first]" in err and "work: 1/2 stages done [00:00, second]" in err
     with progress.progress(total=10.0, desc="simulate", unit="s") as bar:
         bar.update(3.5826000000000002)
         bar.refresh()
