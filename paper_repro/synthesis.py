@@ -10,7 +10,7 @@ The problems. With ``L_i(X, Y_i) = X A0_i^T + A0_i X + B_i Y_i + Y_i^T B_i^T`` a
 ``G(X) = Gd X + X Gd^T``::
 
     common (Theorem 1):   L_i(X, Y_i) + rho G(X) <= -margin I  for every mode i,
-                          G(X) >= margin I,   I <= X <= t I,   t <= cond_bound;
+                          G(X) - beta X >= margin I,   I <= X <= t I,   t <= cond_bound;
     multiple (Theorem 3): the same for each mode alone, with its own X_i, Y_i, rho_i;
     objective:            minimize t, i.e. the best-conditioned X; then, with t <= GAIN_SLACK t*
                           (t* the optimum), minimize sum_i ||Y_i||_F (smaller gains);
@@ -38,6 +38,20 @@ reaches 1e6 when cond(X) nears 1e4, so an "almost solved" answer may spend a par
 The verification (:func:`verify`) therefore demands a negative block beyond a bound on its float64
 error, not the full margin back, and reports what is left (scale-free: relative to X).
 
+The norm's margin. G(X) > 0 is all Theorem 1 needs, but the canonical norm's rates are the
+eigenvalues of the pencil (P Gd + Gd^T P, P) (``hnorm``: -dF/ds lies in [a, b], a = lambda_min / 2):
+where lambda_min is tiny the dilation orbits are nearly tangent to the P-sphere, any error in
+d(s)x is amplified ~1/a times in ln ||x||_d, and the closed loop is stiff (issue 17's reproducer:
+lambda_min = 5e-5 at the best-conditioned X). So the problems also impose
+``G(X) - beta X >= margin I``, i.e. lambda_min(P Gd + Gd^T P, P) >= beta (congruence by P = X^{-1}),
+with beta from a ladder (:func:`norm_margin_ladder`): a quarter of its largest possible value
+2 min Re lambda(Gd) (for Gd^T w = lambda w, w^* G(X) w = 2 Re lambda w^* X w), then a quarter of
+that, a sixteenth, and 0, the first rung that is feasible at the given rho (while maximizing rho:
+at the first feasible rho, then kept). It is linear in X for fixed beta (cvxpy DPP: beta is a
+Parameter), costs one solve per infeasible rung, and like the other constraints is invariant under
+the dilation congruence X -> d(s) X d(s)^T (d(s) commutes with Gd). The design reports beta and the
+measured lambda_min (the check ``mode{k}.PGd``).
+
 Infeasibility. CLARABEL's "infeasible" is taken as an answer. When it returns nothing usable, a
 necessary condition with Y eliminated (Finsler's lemma: if some Y_i makes the block <= -margin I,
 then B_i^perp^T (A0_i X + X A0_i^T + rho G(X)) B_i^perp <= -margin I for an orthonormal basis
@@ -61,7 +75,7 @@ from __future__ import annotations
 
 import math
 import warnings
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from typing import Sequence
 
 import cvxpy as cp
@@ -97,6 +111,9 @@ __all__ = [
 
 DEFAULT_MARGIN = 1e-3
 DEFAULT_RHO_RTOL = 1e-3
+#: The norm's margin asked first, as a fraction of its largest possible value 2 min Re lambda(Gd)
+#: (module docstring, "The norm's margin"), then a quarter of it, a sixteenth, and none.
+NORM_MARGIN_FRACTION = 0.25
 # The bisection's search range for rho: below RHO_FLOOR the design is useless, and above RHO_CEIL
 # the margin-scaled problem is numerically meaningless.
 RHO_FLOOR, RHO_CEIL = 1e-6, 1e6
@@ -123,6 +140,8 @@ class LMIDesign:
     (:func:`verify` plus the identities). ``certificate``: the exact
     :class:`~paper_repro.certificate.Certificate` or None. ``mu``: the degree fitted to
     eq:homogeneous_identities (None when every A0_i = 0). ``notes``: statements to read.
+    ``norm_margin_bound``: per group of modes sharing X (one for common, one per mode for
+    multiple) the beta imposed in Gd X + X Gd^T >= beta X (module docstring, "The norm's margin").
     """
 
     K: tuple[np.ndarray, ...]
@@ -140,6 +159,7 @@ class LMIDesign:
     certificate: _certificate.Certificate | None
     mu: float | None
     notes: tuple[str, ...] = ()
+    norm_margin_bound: tuple[float, ...] = ()
 
 
 @dataclass(frozen=True)
@@ -158,10 +178,18 @@ def _frozen(a: np.ndarray) -> np.ndarray:
     return a
 
 
+def norm_margin_ladder(Gd: np.ndarray) -> tuple[float, ...]:
+    """The rungs of beta tried in turn for Gd X + X Gd^T >= beta X (module docstring, "The norm's
+    margin"): b, b/4, b/16 and 0 with b = NORM_MARGIN_FRACTION * 2 min Re lambda(Gd)."""
+    top = NORM_MARGIN_FRACTION * 2.0 * float(np.min(np.linalg.eigvals(Gd).real))
+    return (top, top / 4.0, top / 16.0, 0.0) if top > 0.0 else (0.0,)
+
+
 class _ModeSet:
     """The cvxpy problem for a set of modes sharing one X, with rho a Parameter (DPP: compiled once)."""
 
-    def __init__(self, A0s, Bs, Gd, *, margin: float, cond_bound: float, labels: Sequence[int]):
+    def __init__(self, A0s, Bs, Gd, *, margin: float, cond_bound: float, labels: Sequence[int],
+                 norm_margin: float | None = None):
         n = len(Gd)
         self.A0s, self.Bs, self.Gd, self.labels, self.margin = A0s, Bs, Gd, tuple(labels), margin
         self.cond_bound = cond_bound
@@ -171,7 +199,12 @@ class _ModeSet:
         t = cp.Variable()
         I = np.eye(n)
         GX = Gd @ self.X
-        cons = [self.X >> I, self.X << t * I, t <= cond_bound, GX + GX.T >> margin * I]
+        # beta: the norm's margin Gd X + X Gd^T >= beta X (module docstring, "The norm's margin")
+        self.beta = cp.Parameter(nonneg=True)
+        self.betas = norm_margin_ladder(Gd) if norm_margin is None else (float(norm_margin),)
+        self.beta_start = 0  # the ladder's first rung to try (the last one that was feasible)
+        self.ladder = True  # False: beta fixed at betas[beta_start] (rho bisection)
+        cons = [self.X >> I, self.X << t * I, t <= cond_bound, GX + GX.T - self.beta * self.X >> margin * I]
         for A, B, Y in zip(A0s, Bs, self.Y):
             S = A @ self.X + B @ Y + self.rho * GX
             cons.append(S + S.T << -margin * I)
@@ -179,7 +212,7 @@ class _ModeSet:
         self.t_cap = cp.Parameter(nonneg=True)
         self.gain_problem = cp.Problem(cp.Minimize(sum(cp.norm(Y, "fro") for Y in self.Y)), cons + [t <= self.t_cap])
         # The necessary condition with Y eliminated (module docstring), over I <= X <= cond_bound I.
-        elim = [self.X >> I, self.X << cond_bound * I, GX + GX.T >> margin * I]
+        elim = [self.X >> I, self.X << cond_bound * I, GX + GX.T - self.beta * self.X >> margin * I]
         for A, B in zip(A0s, Bs):
             W = scipy.linalg.null_space(B.T)
             if W.shape[1]:
@@ -220,6 +253,7 @@ class _Outcome:
     X: np.ndarray | None = None
     Y: tuple = ()
     checks: dict | None = None
+    beta: float = 0.0
 
 
 #: The statuses by which a solver reports the problem infeasible ("infeasible_inaccurate": reported,
@@ -256,6 +290,21 @@ def _solve_and_verify(ms: _ModeSet, rho: float, solver: str, reasons: list[str],
 
 
 def _attempt(ms: _ModeSet, rho: float) -> _Outcome:
+    """Solve at rho with the norm's margin beta on its ladder (``norm_margin_ladder``): from the
+    rung ``ms.beta_start`` down to beta = 0 until one is feasible (only the starting rung when
+    ``ms.ladder`` is off); the rung that served becomes the start of the next attempt."""
+    rungs = range(ms.beta_start, len(ms.betas)) if ms.ladder else [ms.beta_start]
+    out = None
+    for i in rungs:
+        ms.beta.value = ms.betas[i]
+        out = _attempt_at_beta(ms, rho)
+        if out.kind == "feasible":
+            ms.beta_start = i
+            return replace(out, beta=ms.betas[i])
+    return out
+
+
+def _attempt_at_beta(ms: _ModeSet, rho: float) -> _Outcome:
     """Solve at rho: CLARABEL; if it gives no verified answer, the necessary condition with Y
     eliminated (its infeasibility proves the problem's), then SCS. Feasible only if verified.
     Infeasible when shown (CLARABEL's "infeasible", of the problem or of the necessary condition) or,
@@ -289,13 +338,14 @@ def _smaller_gains(ms: _ModeSet, out: _Outcome, notes: list[str], *, slack: floa
     with t <= slack lambda_max(X); the first stage's outcome if that does not verify."""
     t_cap = min(slack * float(np.linalg.eigvalsh(out.X)[-1]), ms.cond_bound)
     reasons: list[str] = []
+    ms.beta.value = out.beta
     refined = _solve_and_verify(ms, out.rho, "CLARABEL", reasons, t_cap=t_cap)
     if refined is None or refined.kind != "feasible":
         why = "; ".join(reasons) if refined is None else refined.reason  # an infeasible outcome carries its own
         notes.append(f"{_fmt_modes(ms.labels)}: the gain stage gave no verified answer ({why}); "
                      "the best-conditioned design is returned")
         return out
-    return refined
+    return replace(refined, beta=out.beta)
 
 
 def _maximize(ms: _ModeSet, *, rtol: float) -> tuple[_Outcome | None, tuple[float, float], list[str]]:
@@ -309,8 +359,18 @@ def _maximize(ms: _ModeSet, *, rtol: float) -> tuple[_Outcome | None, tuple[floa
         out = _attempt(ms, r)
         if out.kind == "failed":
             notes.append(f"rho = {r:.6g} counted as not shown feasible: {out.reason}")
+        if out.kind == "feasible":  # the norm's margin is chosen at the first feasible rho, then kept
+            ms.ladder = False
         return out
 
+    try:
+        return _bisect(ms, run, rtol=rtol, notes=notes)
+    finally:
+        ms.ladder = True
+
+
+def _bisect(ms: _ModeSet, run, *, rtol: float, notes: list[str]):
+    """The bracketing and the bisection of :func:`_maximize`."""
     step = 4.0  # bracket by factors of 4 from rho = 1, then bisect
     best = run(1.0)
     lo, hi = (1.0, None) if best.kind == "feasible" else (None, 1.0)
@@ -395,7 +455,8 @@ def _scaling(gain_slack: float | None) -> str:
 
 def synthesize(*, A0, B, Gd, rho=None, lyapunov: str = "common", margin: float = DEFAULT_MARGIN,
                cond_bound: float = DEFAULT_COND_BOUND, maximize_rho: bool = False, certify: bool = True,
-               rho_rtol: float = DEFAULT_RHO_RTOL, gain_slack: float | None = GAIN_SLACK) -> LMIDesign:
+               rho_rtol: float = DEFAULT_RHO_RTOL, gain_slack: float | None = GAIN_SLACK,
+               norm_margin: float | None = None) -> LMIDesign:
     """Solve eq:homogeneous_identitiesf (``lyapunov="common"``, Theorem 1) or eq:MLF_LMI
     (``"multiple"``, Theorem 3) for K_i = Y_i X^{-1} (eq:K_matrices) and P = X^{-1}.
 
@@ -406,6 +467,9 @@ def synthesize(*, A0, B, Gd, rho=None, lyapunov: str = "common", margin: float =
     bisection stops when hi / lo <= 1 + rho_rtol. ``certify``: attach the exact certificate.
     ``gain_slack`` (>= 1, default 1.1): the gain stage may raise cond(X) by this factor to make
     sum ||Y_i||_F smallest (module docstring, "Gains"); None skips it (best-conditioned X only).
+    ``norm_margin``: beta of Gd X + X Gd^T >= beta X (module docstring, "The norm's margin"); None
+    (default) takes the ladder of :func:`norm_margin_ladder`, a number >= 0 that beta alone. With
+    ``maximize_rho`` the rho found is the largest at the beta chosen at the first feasible rho.
 
     Raises ModelError (bad input), HypothesisError (eq:homogeneous_identities fail beyond 1e-9
     relative), LMIInfeasibleError (infeasible: for common, with each mode's feasibility alone and
@@ -435,7 +499,10 @@ def synthesize(*, A0, B, Gd, rho=None, lyapunov: str = "common", margin: float =
         raise HypothesisError(
             "eq:homogeneous_identities fail (" + ", ".join(f"{k} = {identities[k].value:.3g}" for k in broken)
             + f" > {IDENTITY_TOL:g}, mu fitted = {mu}): the LMIs would not give eq:lyapunov_decay")
-    problem = _Problem(A0s=A0s, Bs=Bs, Gd=Gd, lyapunov=lyapunov, margin=margin, cond_bound=cond_bound)
+    if norm_margin is not None:
+        norm_margin = validation.real_option(norm_margin, name="norm_margin", low=0.0, bounded=False)
+    problem = _Problem(A0s=A0s, Bs=Bs, Gd=Gd, lyapunov=lyapunov, margin=margin, cond_bound=cond_bound,
+                       norm_margin=norm_margin)
     notes: list[str] = []
     outcomes, brackets = _solve_groups(problem, rhos=rhos, maximize_rho=maximize_rho, rho_rtol=rho_rtol,
                                        gain_slack=gain_slack, notes=notes)
@@ -453,6 +520,7 @@ class _Problem:
     lyapunov: str
     margin: float
     cond_bound: float
+    norm_margin: float | None = None
 
     def groups(self) -> list[list[int]]:
         """Modes sharing one X: all of them (common) or each alone (multiple)."""
@@ -461,7 +529,7 @@ class _Problem:
 
     def mode_set(self, g: list[int]) -> "_ModeSet":
         return _ModeSet([self.A0s[i] for i in g], [self.Bs[i] for i in g], self.Gd, labels=[i + 1 for i in g],
-                        margin=self.margin, cond_bound=self.cond_bound)
+                        margin=self.margin, cond_bound=self.cond_bound, norm_margin=self.norm_margin)
 
     def common_infeasible(self, rho: float, what: str, how: str = "") -> LMIInfeasibleError:
         return _common_infeasible(self.A0s, self.Bs, self.Gd, rho, what=what, how=how, margin=self.margin,
@@ -545,7 +613,7 @@ def _assemble(problem: _Problem, outcomes, brackets, *, identities, mu, certify:
         K=Ks, P=Ps, X=Xs, Y=Ys, rho=rho_out, rho_bracket=bracket_out, lyapunov=problem.lyapunov,
         scaling=_scaling(gain_slack), margin=problem.margin, cond_bound=problem.cond_bound,
         solver=", ".join(sorted({o.solver for o in outcomes})), checks=checks, certificate=cert, mu=mu,
-        notes=tuple(notes),
+        notes=tuple(notes), norm_margin_bound=tuple(float(o.beta) for o in outcomes),
     )
 
 

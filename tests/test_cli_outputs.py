@@ -220,17 +220,41 @@ def chain(n: int) -> str:
     return f"[[modes]]\nA = {A}\nB = {[[0]] * (n - 1) + [[1]]}\n"
 
 
-def test_an_lmi_reported_infeasible_is_exit_3_with_the_next_step(tmp_path, capsys):
-    """An 8-state chain at mu = -0.1, rho = 1: CLARABEL says infeasible_inaccurate, as does the necessary
-    condition, and SCS says infeasible (it was exit 1, "SolverError"). The rho reported designs."""
+def test_an_lmi_infeasible_at_rho_is_exit_3_with_a_rho_that_designs(tmp_path, capsys):
+    """An 8-state chain at mu = -0.1, rho = 1 (it was exit 1, "SolverError", when CLARABEL said
+    infeasible_inaccurate): exit 3, and the rho the message reports designs."""
     path = tmp_path / "chain8.toml"
     path.write_text(chain(8))
     code, out, err = cli(["design", path, "--mu", "-0.1", "--rho", "1", "--no-certify"], capsys)
     line = one_line(err)
-    assert code == 3 and "LMIInfeasibleError" in line and "infeasible at rho = 1 (margin 0.001, cond(X) <= 10000), reported, not shown, by CLARABEL (infeasible_inaccurate)" in line, line
+    assert code == 3 and "LMIInfeasibleError" in line and "infeasible at rho = 1" in line, line
     rho = re.search(r"try rho <= ([0-9.e+-]+)", line).group(1)
     code, out, err = cli(["design", path, "--mu", "-0.1", "--rho", rho, "--no-certify"], capsys)
     assert code == 0, err
+
+
+def test_infeasibility_reported_but_not_shown_is_exit_3_and_says_so(files, monkeypatch, capsys):
+    """The solvers' statuses at rho = 1000 replaced by reports that are no proof (CLARABEL's
+    infeasible_inaccurate on the problem and on the necessary condition, SCS's infeasible): exit 3,
+    the message naming each report as such; the other rho are solved for real (the advice)."""
+    import cvxpy as cp
+
+    from paper_repro import synthesis
+
+    real = synthesis._ModeSet.solve
+
+    def reported(self, rho, solver, **kw):
+        if rho != 1000 or kw.get("t_cap") is not None:
+            return real(self, rho, solver, **kw)
+        self.X.value = None
+        return cp.INFEASIBLE if solver == "SCS" else cp.INFEASIBLE_INACCURATE
+
+    monkeypatch.setattr(synthesis._ModeSet, "solve", reported)  # the design's child process inherits it
+    code, out, err = cli(["design", files["system"], "--mu", "-0.5", "--rho", "1000", "--no-certify"], capsys)
+    line = one_line(err)
+    assert code == 3 and ("reported, not shown, by CLARABEL (infeasible_inaccurate), CLARABEL on the necessary "
+                          "condition with Y eliminated (infeasible_inaccurate), SCS (infeasible)") in line, line
+    assert re.search(r"try rho <= [0-9.]+", line)
 
 
 def test_infeasible_at_every_rho_is_not_advised_a_smaller_rho(tmp_path, capsys):
