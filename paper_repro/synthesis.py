@@ -56,7 +56,10 @@ Infeasibility. CLARABEL's "infeasible" is taken as an answer. When it returns no
 necessary condition with Y eliminated (Finsler's lemma: if some Y_i makes the block <= -margin I,
 then B_i^perp^T (A0_i X + X A0_i^T + rho G(X)) B_i^perp <= -margin I for an orthonormal basis
 B_i^perp of ker B_i^T) is solved over the compact set I <= X <= cond_bound I, where infeasibility
-is detected reliably; its infeasibility proves the full problem's.
+is detected reliably; its infeasibility proves the full problem's. When no solver gives an answer that
+verifies but one reports infeasibility (CLARABEL's "infeasible_inaccurate", SCS's "infeasible"), the
+outcome is infeasible as well, "reported, not shown", and the LMIInfeasibleError says so; only a
+solver that neither answers nor reports infeasibility is a SolverError.
 
 rho. When the identities hold, a solution at one rho maps to a solution at any other rho by the
 dilation (:func:`dilate`: rho -> e^{mu s} rho), with the same control law eq:u and the same
@@ -82,6 +85,8 @@ import scipy.linalg
 from . import certificate as _certificate
 from . import validation
 from .errors import HypothesisError, LMIInfeasibleError, ModelError, SolverError
+# the defaults the CLI's help shows without importing cvxpy: defined in the light tolerances module
+from .tolerances import DEFAULT_COND_BOUND, GAIN_SLACK
 # verify and largest_rho live in paper_repro.verification (no solver); re-exported for callers of synthesis
 from .verification import (
     IDENTITY_TOL, Check, RhoBound, check_shapes, checked_matrix, mode_checks, per_mode_matrices, per_mode_rates, symmetric_part,
@@ -105,9 +110,7 @@ __all__ = [
 ]
 
 DEFAULT_MARGIN = 1e-3
-DEFAULT_COND_BOUND = 1e4
 DEFAULT_RHO_RTOL = 1e-3
-GAIN_SLACK = 1.1  # the conditioning the gain stage may give up (module docstring, "Gains")
 #: The norm's margin asked first, as a fraction of its largest possible value 2 min Re lambda(Gd)
 #: (module docstring, "The norm's margin"), then a quarter of it, a sixteenth, and none.
 NORM_MARGIN_FRACTION = 0.25
@@ -253,19 +256,27 @@ class _Outcome:
     beta: float = 0.0
 
 
-def _solve_and_verify(ms: _ModeSet, rho: float, solver: str, reasons: list[str], *,
-                      t_cap: float | None = None) -> _Outcome | None:
+#: The statuses by which a solver reports the problem infeasible ("infeasible_inaccurate": reported,
+#: with residuals above the solver's tolerance, so not shown).
+_INFEASIBLE = (cp.INFEASIBLE, cp.INFEASIBLE_INACCURATE)
+
+
+def _solve_and_verify(ms: _ModeSet, rho: float, solver: str, reasons: list[str], *, t_cap: float | None = None,
+                      reports: list[str] | None = None) -> _Outcome | None:
     """One solver on the full problem (the gain problem with ``t_cap``): an outcome if it proves
-    infeasibility (CLARABEL only) or gives an answer that verifies, else None with the reason appended."""
+    infeasibility (CLARABEL only) or gives an answer that verifies, else None with the reason appended
+    (and, in ``reports``, any other report of infeasibility: "infeasible_inaccurate", SCS's)."""
     try:
         status = ms.solve(rho, solver, t_cap=t_cap)
     except cp.error.SolverError as exc:
         reasons.append(f"{solver} raised {exc}")
         return None
     if solver == "CLARABEL" and status == cp.INFEASIBLE:
-        return _Outcome("infeasible", rho, f"CLARABEL: {status}")
+        return _Outcome("infeasible", rho, f"shown by CLARABEL (status {status})")
     if status not in (cp.OPTIMAL, cp.OPTIMAL_INACCURATE) or ms.X.value is None:
         reasons.append(f"{solver}: status {status}")
+        if status in _INFEASIBLE and reports is not None:
+            reports.append(f"{solver} ({status})")
         return None
     Ks, P, X, Ys = ms.design()
     checks = {}
@@ -295,9 +306,13 @@ def _attempt(ms: _ModeSet, rho: float) -> _Outcome:
 
 def _attempt_at_beta(ms: _ModeSet, rho: float) -> _Outcome:
     """Solve at rho: CLARABEL; if it gives no verified answer, the necessary condition with Y
-    eliminated (its infeasibility proves the problem's), then SCS. Feasible only if verified."""
+    eliminated (its infeasibility proves the problem's), then SCS. Feasible only if verified.
+    Infeasible when shown (CLARABEL's "infeasible", of the problem or of the necessary condition) or,
+    with no verified answer, when a solver reported it ("infeasible_inaccurate", or SCS): the reason
+    says which. Failed (a solver error, not an outcome of the LMI) otherwise."""
     reasons: list[str] = []
-    out = _solve_and_verify(ms, rho, "CLARABEL", reasons)
+    reports: list[str] = []
+    out = _solve_and_verify(ms, rho, "CLARABEL", reasons, reports=reports)
     if out is not None:
         return out
     try:
@@ -305,10 +320,17 @@ def _attempt_at_beta(ms: _ModeSet, rho: float) -> _Outcome:
     except cp.error.SolverError as exc:
         status = f"CLARABEL raised {exc}"
     if status == cp.INFEASIBLE:
-        return _Outcome("infeasible", rho, "; ".join(reasons + ["the necessary condition with Y eliminated is infeasible"]))
+        return _Outcome("infeasible", rho, "shown by CLARABEL on the necessary condition with Y eliminated (the full "
+                                           f"problem: {', '.join(reasons)})")
     reasons.append(f"necessary condition with Y eliminated: {status}")
-    out = _solve_and_verify(ms, rho, "SCS", reasons)
-    return out if out is not None else _Outcome("failed", rho, "; ".join(reasons))
+    if status == cp.INFEASIBLE_INACCURATE:
+        reports.append(f"CLARABEL on the necessary condition with Y eliminated ({status})")
+    out = _solve_and_verify(ms, rho, "SCS", reasons, reports=reports)
+    if out is not None:
+        return out
+    if reports:
+        return _Outcome("infeasible", rho, "reported, not shown, by " + ", ".join(reports))
+    return _Outcome("failed", rho, "; ".join(reasons))
 
 
 def _smaller_gains(ms: _ModeSet, out: _Outcome, notes: list[str], *, slack: float) -> _Outcome:
@@ -382,24 +404,31 @@ def _bisect(ms: _ModeSet, run, *, rtol: float, notes: list[str]):
 
 
 def _largest_rho_hint(ms: _ModeSet) -> str:
-    """What an infeasible-at-rho error adds: the largest rho shown feasible at the same margin and
-    cond(X) bound (bisection to 1 %), or that none >= RHO_FLOOR is."""
+    """What an infeasible-at-rho error adds, with the next step to try: the largest rho shown feasible
+    at the same margin and cond(X) bound (bisection to 1 %), or, when no rho >= RHO_FLOOR is, that a
+    smaller rho does not help (:data:`NO_RHO_ADVICE`)."""
     out, (lo, hi), _ = _maximize(ms, rtol=1e-2)
     if out is None:
-        return f"no rho >= {RHO_FLOOR:g} is feasible at these settings"
-    return f"the largest rho shown feasible at these settings is {lo:.4g} (not shown feasible at {hi:.4g})"
+        return f"no rho >= {RHO_FLOOR:g} is feasible at these settings: {NO_RHO_ADVICE}"
+    return (f"the largest rho shown feasible at these settings is {lo:.4g} (not shown feasible at {hi:.4g}): "
+            f"try rho <= {lo:.4g}")
+
+
+#: The next step when no rho is feasible: for mu != 0 the feasible rho are none or all of (0, inf)
+#: (module docstring, "rho"), so only the conditioning limits them.
+NO_RHO_ADVICE = "a smaller rho does not help; try a larger cond_bound (CLI --cond-bound)"
 
 
 def _fmt_modes(labels: Sequence[int]) -> str:
     return ("mode " if len(labels) == 1 else "modes ") + ", ".join(map(str, labels))
 
 
-def _common_infeasible(A0s, Bs, Gd, rho: float, *, margin, cond_bound, what: str) -> LMIInfeasibleError:
-    """The error for an infeasible common problem, with each mode's feasibility alone at ``rho``."""
-    limits = f"(margin {margin:g}, cond(X) <= {cond_bound:g})"
+def _common_infeasible(A0s, Bs, Gd, rho: float, *, margin, cond_bound, what: str, how: str = "") -> LMIInfeasibleError:
+    """The error for an infeasible common problem, with each mode's feasibility alone at ``rho``;
+    ``how``: what the solvers said (shown by a certificate of infeasibility, or reported only)."""
+    limits = f"(margin {margin:g}, cond(X) <= {cond_bound:g})" + (f", {how}" if how else "")
     if len(A0s) == 1:
-        return LMIInfeasibleError(f"eq:homogeneous_identitiesf infeasible {what} {limits}; "
-                                  "try a smaller rho or a larger cond_bound")
+        return LMIInfeasibleError(f"eq:homogeneous_identitiesf infeasible {what} {limits}")
     alone = {}
     for i, (A, B) in enumerate(zip(A0s, Bs), start=1):
         alone[i] = _attempt(_ModeSet([A], [B], Gd, margin=margin, cond_bound=cond_bound, labels=[i]), rho).kind
@@ -411,8 +440,6 @@ def _common_infeasible(A0s, Bs, Gd, rho: float, *, margin, cond_bound, what: str
     if ok and not bad:
         text += ("; a mode-dependent Lyapunov function (Theorem 3, eq:MLF_LMI) may serve: use lyapunov=\"multiple\" "
                  "(CLI --lyapunov multiple)")
-    else:
-        text += "; try a smaller rho or a larger cond_bound"
     return LMIInfeasibleError(text)
 
 
@@ -504,8 +531,8 @@ class _Problem:
         return _ModeSet([self.A0s[i] for i in g], [self.Bs[i] for i in g], self.Gd, labels=[i + 1 for i in g],
                         margin=self.margin, cond_bound=self.cond_bound, norm_margin=self.norm_margin)
 
-    def common_infeasible(self, rho: float, what: str) -> LMIInfeasibleError:
-        return _common_infeasible(self.A0s, self.Bs, self.Gd, rho, what=what, margin=self.margin,
+    def common_infeasible(self, rho: float, what: str, how: str = "") -> LMIInfeasibleError:
+        return _common_infeasible(self.A0s, self.Bs, self.Gd, rho, what=what, how=how, margin=self.margin,
                                   cond_bound=self.cond_bound)
 
 
@@ -521,17 +548,19 @@ def _solve_groups(problem: _Problem, *, rhos, maximize_rho: bool, rho_rtol: floa
             notes.extend(f"{_fmt_modes(ms.labels)}: {t}" for t in more)
             if out is None:
                 if common:
-                    raise problem.common_infeasible(RHO_FLOOR, f"for any rho >= {RHO_FLOOR:g}")
+                    err = problem.common_infeasible(RHO_FLOOR, f"for any rho >= {RHO_FLOOR:g}")
+                    raise LMIInfeasibleError(f"{err}; {NO_RHO_ADVICE}")
                 raise LMIInfeasibleError(f"eq:MLF_LMI infeasible for mode {g[0] + 1} at every rho >= {RHO_FLOOR:g} "
-                                         f"(margin {problem.margin:g}, cond(X) <= {problem.cond_bound:g})")
+                                         f"(margin {problem.margin:g}, cond(X) <= {problem.cond_bound:g}); "
+                                         f"{NO_RHO_ADVICE}")
             brackets.append(bracket)
         else:
             out = _attempt(ms, rhos[g[0]])
             if out.kind == "infeasible":
                 if common:
-                    err = problem.common_infeasible(rhos[0], f"at rho = {rhos[0]:g}")
+                    err = problem.common_infeasible(rhos[0], f"at rho = {rhos[0]:g}", how=out.reason)
                     raise LMIInfeasibleError(f"{err}; {_largest_rho_hint(ms)}")
-                hints.append(f"{_fmt_modes(ms.labels)}: {_largest_rho_hint(ms)}")
+                hints.append(f"{_fmt_modes(ms.labels)} ({out.reason}): {_largest_rho_hint(ms)}")
                 outcomes.append(out)
                 continue
             if out.kind == "failed":

@@ -26,6 +26,7 @@ import json
 import math
 import numbers
 import os
+import tempfile
 import tomllib
 from decimal import Decimal, InvalidOperation
 from fractions import Fraction
@@ -365,24 +366,30 @@ def system_modes(modes: Any) -> list[tuple[list, list, list | None]]:
 
 
 def _read_bytes(path: str | Path, *, what: str) -> bytes:
+    """At most MAX_FILE_BYTES of ``path``, refused beyond that before anything is parsed. The cap is
+    on what is read, not on the size the file system reports: a device or a pipe (/dev/zero, whose
+    size is 0) is read up to one byte past the cap, then refused."""
     path = Path(path)
     try:
-        size = path.stat().st_size
         if path.is_dir():
             raise ModelError(f"cannot read {what} {path}: it is a directory")
-        if size > MAX_FILE_BYTES:
-            raise ModelError(f"{what} {path} has {size} bytes; at most {MAX_FILE_BYTES} are read")
-        return path.read_bytes()
+        with open(path, "rb") as f:
+            data = f.read(MAX_FILE_BYTES + 1)
     except OSError as exc:
         raise ModelError(f"cannot read {what} {path}: {exc.strerror or exc}") from None
+    if len(data) > MAX_FILE_BYTES:
+        raise ModelError(f"{what} {path} has more than {MAX_FILE_BYTES} bytes; at most {MAX_FILE_BYTES // 2**20} MiB "
+                         "(paper_repro.validation.MAX_FILE_BYTES) are read, a larger input is refused unparsed")
+    return data
 
 
 def read_text_file(path: str | Path, *, what: str) -> str:
-    """The UTF-8 text of an input file (size-capped); ModelError naming ``what`` and the path."""
+    """The UTF-8 text of an input file (size-capped: :data:`MAX_FILE_BYTES`; a leading byte-order mark,
+    which some editors write, is dropped); ModelError naming ``what`` and the path."""
     try:
-        return _read_bytes(path, what=what).decode("utf-8")
+        return _read_bytes(path, what=what).decode("utf-8-sig")
     except UnicodeDecodeError as exc:
-        raise ModelError(f"cannot read {what} {path}: not UTF-8 text ({exc.reason})") from None
+        raise ModelError(f"cannot read {what} {path}: not UTF-8 text ({exc.reason} at byte {exc.start})") from None
 
 
 def read_system_file(path: str | Path) -> dict[str, Any]:
@@ -400,22 +407,24 @@ def read_system_file(path: str | Path) -> dict[str, Any]:
 
 
 def system_mapping(data: Any, *, source: str) -> dict[str, Any]:
-    """The parsed system file format (keys ``name``, ``modes``) checked as :func:`read_system_file`."""
+    """The parsed system file format (keys ``name``, ``modes``, and ``repaired_from``, the system
+    file ``paper-repro repair`` made it from) checked as :func:`read_system_file`."""
     if not isinstance(data, Mapping):
         raise ModelError(f"{source}: expected a table with keys 'name' and 'modes'")
-    unknown = sorted(set(data) - {"name", "modes"})
+    unknown = sorted(set(data) - {"name", "modes", "repaired_from"})
     if unknown:
-        raise ModelError(f"{source}: unknown key(s) {unknown}; expected 'name' and [[modes]]")
+        raise ModelError(f"{source}: unknown key(s) {unknown}; expected 'name', 'repaired_from' and [[modes]]")
     if "modes" not in data:
         raise ModelError(f"{source}: missing [[modes]] (each with A, B and optionally E)")
-    name = data.get("name")
-    if name is not None and not isinstance(name, str):
-        raise ModelError(f"{source}: 'name' must be a string")
+    name, repaired_from = data.get("name"), data.get("repaired_from")
+    for key, value in (("name", name), ("repaired_from", repaired_from)):
+        if value is not None and not isinstance(value, str):
+            raise ModelError(f"{source}: '{key}' must be a string")
     modes = data["modes"]
     if not isinstance(modes, list) or not all(isinstance(m, Mapping) for m in modes):
         raise ModelError(f"{source}: 'modes' must be an array of tables ([[modes]])")
     try:
-        return {"name": name, "modes": system_modes(modes)}
+        return {"name": name, "repaired_from": repaired_from, "modes": system_modes(modes)}
     except ModelError as exc:
         raise ModelError(f"{source}: {exc}") from None
 
@@ -436,31 +445,65 @@ def read_json_file(path: str | Path, *, what: str) -> Any:
 
 
 # --- output paths ---------------------------------------------------------------------------------
-def output_path(path: str | Path, *, name: str) -> Path:
-    """Check, before any computation, that ``path`` can be written: its folder exists and is
-    writable, and it is not a directory. ModelError naming the option and the path otherwise."""
+def _trial_write(folder: Path, *, what: str) -> None:
+    """Create and remove a file in ``folder``: what the atomic write (:mod:`paper_repro.outputs`) will
+    do there. ``os.access`` is no such trial: it says yes to root on a read-only mount or an
+    immutable folder."""
+    try:
+        fd, name = tempfile.mkstemp(dir=folder, prefix=".paper-repro-trial.", suffix=".tmp")
+    except OSError as exc:
+        raise ModelError(f"{what}: cannot create a file in {folder}: {exc.strerror or exc}") from None
+    os.close(fd)
+    os.unlink(name)
+
+
+def _same_file(a: Path, b: Path) -> bool:
+    try:
+        return os.path.samefile(a, b)
+    except OSError:  # one of them does not exist (yet): compare the paths themselves
+        return a.resolve() == b.resolve()
+
+
+def output_path(path: str | Path, *, name: str, inputs: Sequence[str | Path] = ()) -> Path:
+    """Check, before any computation, that ``path`` can be written by a real trial: a file is created
+    and removed in its folder, and an existing target is opened for appending (nothing written).
+    Refused, with a ModelError naming the option: a directory; an existing target that is not a
+    regular file (a device such as /dev/full, a FIFO: the atomic write would replace it); a missing
+    or unwritable folder; a target that names one of ``inputs`` (the command's input files), which
+    the write would destroy."""
     p = Path(path)
     if str(path) == "" or p.is_dir():
         raise ModelError(f"{name} {str(path)!r}: is a directory, not a file path")
+    for source in inputs:
+        if source is not None and _same_file(p, Path(source)):
+            raise ModelError(f"{name} {p}: names an input of the command ({source}); give another path")
+    if p.exists() and not p.is_file():
+        raise ModelError(f"{name} {p}: not a regular file (a device, FIFO or socket); outputs are written to a "
+                         "temporary file renamed over the path, so give a file path")
     parent = p.parent if str(p.parent) else Path(".")
     if not parent.is_dir():
         raise ModelError(f"{name} {p}: the folder {parent} does not exist")
-    if not os.access(parent, os.W_OK) or (p.exists() and not os.access(p, os.W_OK)):
-        raise ModelError(f"{name} {p}: not writable")
+    _trial_write(parent, what=f"{name} {p}")
+    if p.exists():
+        try:
+            with open(p, "ab"):
+                pass
+        except OSError as exc:
+            raise ModelError(f"{name} {p}: not writable: {exc.strerror or exc}") from None
     return p
 
 
 def output_folder(path: str | Path, *, name: str) -> Path:
-    """Check, before any computation, that ``path`` is a writable folder or can be created as one
-    (its nearest existing ancestor is a writable folder). ModelError naming the option otherwise."""
+    """Check, before any computation, that ``path`` is a folder that can be written, or can be created
+    as one: its nearest existing ancestor is a folder where a trial file can be created and removed.
+    ModelError naming the option otherwise."""
     p = Path(path)
     if str(path) == "":
         raise ModelError(f"{name}: an empty path is not a folder")
     existing = next(q for q in (p, *p.parents) if q.exists() or q == Path(q.anchor or "."))
     if not existing.is_dir():
         raise ModelError(f"{name} {p}: {existing} is a file, not a folder")
-    if not os.access(existing, os.W_OK):
-        raise ModelError(f"{name} {p}: {existing} is not writable")
+    _trial_write(existing, what=f"{name} {p}")
     return p
 
 
@@ -494,6 +537,7 @@ def design_fields(data: Any, *, source: str) -> dict[str, Any]:
     system = field("system")
     n = integer_option(field("n", system, "system."), name=f"{source}: system.n", low=1, high=MAX_STATES)
     m = integer_option(field("m", system, "system."), name=f"{source}: system.m", low=1, high=n)
+    n_modes = integer_option(field("modes", system, "system."), name=f"{source}: system.modes", low=1, high=MAX_MODES)
     name = system.get("name") if isinstance(system, Mapping) else None
     if name is not None and not isinstance(name, str):
         raise ModelError(f"{source}: system.name must be a string or null")
@@ -503,6 +547,8 @@ def design_fields(data: Any, *, source: str) -> dict[str, Any]:
     modes = field("modes")
     if not isinstance(modes, list) or not 1 <= len(modes) <= MAX_MODES:
         raise ModelError(f"{source}: modes must be a list of 1 to {MAX_MODES} mode entries")
+    if len(modes) != n_modes:
+        raise ModelError(f"{source}: system.modes = {n_modes} but the file has {len(modes)} mode entries")
     shapes = {"A": (n, n), "B": (n, m), "E": (n, None), "G0": (n, n), "Gd": (n, n), "Y0": (m, n), "K0": (m, n),
               "A0": (n, n), "K": (m, n), "P": (n, n)}
     out_modes = []

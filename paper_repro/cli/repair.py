@@ -6,23 +6,25 @@ system file."""
 from __future__ import annotations
 
 import argparse
+from dataclasses import replace
 
 import numpy as np
 
-from .. import validation
-from ._common import fmt_matrix, output, require_controllable
+from .. import outputs, validation
+from ._common import LIMITS, fmt_matrix, output, require_controllable
+from ._interrupt import in_child
 
 HELP = "the nearest system with a common G0 (same B_i, E_i), written as a system file (TOML)"
 
 
 def add_parser(subparsers) -> argparse.ArgumentParser:
-    r = subparsers.add_parser("repair", help=HELP, description=HELP)
-    r.add_argument("system", help="system file (TOML, as for `paper-repro design`)")
+    r = subparsers.add_parser("repair", help=HELP, description=HELP, epilog=LIMITS + ".")
+    r.add_argument("system", help="system file (TOML, as for 'paper-repro design')")
     r.add_argument("--out", required=True, metavar="REPAIRED.toml", help="write the repaired system file here")
     r.add_argument("--fill-zeros", action="store_true",
                    help="let entries that are zero in every A_i change too (default: they stay zero)")
     r.add_argument("--no-design-check", action="store_true",
-                   help="skip the check that `paper-repro design` works on the answer")
+                   help="skip the check that 'paper-repro design' works on the answer")
     r.set_defaults(func=run)
     return r
 
@@ -38,13 +40,17 @@ def _changes(rep) -> list[str]:
 
 
 def run(args: argparse.Namespace) -> int:
-    output(args.out, option="--out")
-    require_controllable(validation.read_system_file(args.system))  # repair needs it: refused before heavy imports
+    output(args.out, option="--out", inputs=[args.system])
+    checked = validation.read_system_file(args.system)  # read once (a pipe is read once)
+    require_controllable(checked)  # repair needs it: refused before heavy imports
     from ..model import SwitchedLinearSystem
     from ..repair import repair
 
-    system = SwitchedLinearSystem.from_toml(args.system)
-    rep = repair(system, keep_zeros=not args.fill_zeros, check_design=not args.no_design_check)
+    system = SwitchedLinearSystem.from_checked(checked)
+    rep = in_child(repair, system, keep_zeros=not args.fill_zeros, check_design=not args.no_design_check)
+    # written first: a closed stdout does not cancel it; a changed system says what it was made from
+    written = replace(rep.system, repaired_from=str(args.system)) if rep.changed else rep.system
+    outputs.write_text(args.out, written.to_toml(), name="--out")
     print(f"repair of {system.name or args.system}: n={system.n}, m={system.m}, {system.N} modes")
     if not rep.changed:
         print("  a common G0 exists already: the system is returned unchanged (distance 0)")
@@ -68,9 +74,18 @@ def run(args: argparse.Namespace) -> int:
     print(f"  exact check: rank of eq:homogeneous_eq0-eq:homogeneous_eq {c.rank_coefficient} = rank augmented "
           f"{c.rank_augmented} (a common G0 exists: {c.common_G0_exists}); Kalman ranks "
           f"{', '.join(map(str, c.kalman_ranks))} of n = {c.n}; {design}")
-    for note in rep.notes:
+    for note in rep.notes + _plant_notes(args, system, changed=rep.changed):
         print(f"  NOTE: {note}")
-    with open(args.out, "w", encoding="utf-8") as f:
-        f.write(rep.system.to_toml())
-    print(f"  wrote {args.out}")
+    print(f"  wrote {args.out}" + (f" (repaired_from = {written.repaired_from!r})" if written.repaired_from else ""))
     return 0
+
+
+def _plant_notes(args: argparse.Namespace, system, *, changed: bool) -> tuple[str, ...]:
+    """What a design on the repaired system covers: the repaired system, not the plant."""
+    notes = (f"a design made on {args.out} is certified for the repaired system only, not for the plant "
+             f"{args.system}; run it on the plant with `paper-repro simulate DESIGN.json --plant {args.system}`",
+             ) if changed else ()
+    if system.repaired_from is not None:
+        notes += (f"{args.system} is itself a repaired system (repaired_from = {system.repaired_from!r}): the plant "
+                  f"is {system.repaired_from}",)
+    return notes
