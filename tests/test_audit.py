@@ -16,6 +16,7 @@ import pytest
 
 from paper_repro.paper import audit, published, scenarios
 from paper_repro.paper.audit import trajectories
+from paper_repro.paper.audit.findings import ROOT_CAUSES
 from paper_repro.tolerances import DECAY_ATOL
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -122,12 +123,14 @@ def test_schema(fresh):
     assert fresh["schema"] == audit.SCHEMA == "paper-repro/audit/1"
     assert [c["id"] for c in fresh["claims"]] == list(audit.claim_ids())
     for c in fresh["claims"]:
-        base = {"id", "where", "statement", "method", "verdict", "evidence", "reproduce"}
-        finding = {"severity", "root_cause"} if c["verdict"] in ("fails", "ambiguous") else set()
+        base = {"id", "kind", "where", "statement", "method", "verdict", "evidence", "reproduce"}
+        finding = {"severity", "root_cause", "root_causes"} if c["verdict"] in ("fails", "ambiguous") else set()
         assert set(c) == base | finding, c["id"]
+        assert c["kind"] in ("paper", "diagnostic", "corrected", "package"), c["id"]
         if finding:
             assert c["severity"] in ("substantive", "consequential", "minor"), c["id"]
-            assert c["root_cause"] in fresh["root_causes"], c["id"]
+            assert c["root_causes"] and c["root_cause"] == c["root_causes"][0], c["id"]
+            assert set(c["root_causes"]) <= set(fresh["root_causes"]), c["id"]
         assert c["verdict"] in audit.VERDICTS, c["id"]
         assert all(isinstance(c[k], str) and c[k] for k in ("where", "statement", "method")), c["id"]
         assert isinstance(c["evidence"], dict) and c["evidence"], c["id"]
@@ -253,7 +256,7 @@ def test_committed_audit_is_fresh(fresh):
 def test_committed_markdown_lists_every_claim(fresh):
     text = (ROOT / "AUDIT.md").read_text()
     for c in fresh["claims"]:
-        assert f"| `{c['id']}` | **{c['verdict']}** |" in text, c["id"]
+        assert f"| `{c['id']}` | {c['kind']} | **{c['verdict']}** |" in text, c["id"]
 
 
 # --- the checks can fail: other data, other verdicts ---------------------------------------------
@@ -423,7 +426,7 @@ SOURCE = ROOT / "paper_repro" / "paper" / "data" / published.SOURCE_NAME
 
 
 def test_root_causes_are_shared_and_explained(fresh):
-    used = {c["root_cause"] for c in fresh["claims"] if "root_cause" in c}
+    used = {r for c in fresh["claims"] for r in c.get("root_causes", ())}
     assert used == set(fresh["root_causes"]) and all(isinstance(s, str) and s for s in fresh["root_causes"].values())
     # a root cause explains several claims where they share it (the printed G0/Gd: ten claims)
     assert sum(c.get("root_cause") == "printed_G0_Gd" for c in fresh["claims"]) >= 10
@@ -439,12 +442,61 @@ def test_audit_md_opens_with_the_ranked_summary(audit_report):
     positions = [text.index(f"`{r}`:", summary) for r in ranked]
     assert positions == sorted(positions)
     order = ("substantive", "consequential", "minor")
-    severities = [min((c.severity for c in audit_report.claims if c.root_cause == r), key=order.index) for r in ranked]
+    severities = [ROOT_CAUSES[r].severity for r in ranked]
     assert severities == sorted(severities, key=order.index)
+    # every claim's severity is the most serious of its root causes'
+    for c in audit_report.claims:
+        if c.root_causes:
+            assert c.severity == min((ROOT_CAUSES[r].severity for r in c.root_causes), key=order.index), c.id
     committed = (ROOT / "AUDIT.md").read_text()
     part = slice(text.index("## Referee's summary"), text.index("## Claims"))
     assert committed[committed.index("## Referee's summary"):committed.index("## Claims")] == text[part], \
         "stale AUDIT.md summary: run `make audit`"
+
+
+def test_counts_per_kind_and_root_cause(fresh):
+    """The counts of audit.json, recomputed here from the claims: per kind and verdict; the headline
+    (paper claims only, their root causes each counted once); per root cause (its claims, by kind)."""
+    claims, counts = fresh["claims"], fresh["counts"]
+    kinds = ("paper", "diagnostic", "corrected", "package")
+    for kind in kinds:
+        for verdict in audit.VERDICTS:
+            assert counts["by_kind"][kind][verdict] == sum(c["kind"] == kind and c["verdict"] == verdict
+                                                           for c in claims), (kind, verdict)
+    assert sum(sum(v.values()) for v in counts["by_kind"].values()) == len(claims)
+    paper = [c for c in claims if c["kind"] == "paper"]
+    head = counts["headline"]
+    assert head["claims"] == len(paper) and all(head[v] == sum(c["verdict"] == v for c in paper) for v in audit.VERDICTS)
+    causes = {r for c in paper for r in c.get("root_causes", ())}
+    assert head["root_causes"] == len(causes) == sum(head["by_severity"].values())
+    for s, n in head["by_severity"].items():
+        assert n == sum(ROOT_CAUSES[r].severity == s for r in causes), s
+    assert set(counts["by_root_cause"]) == set(fresh["root_causes"])
+    for r, entry in counts["by_root_cause"].items():
+        listed = [c for c in claims if r in c.get("root_causes", ())]
+        assert entry["claims"] == [c["id"] for c in listed] and entry["severity"] == ROOT_CAUSES[r].severity, r
+        assert entry["by_kind"] == {k: n for k in kinds if (n := sum(c["kind"] == k for c in listed))}, r
+
+
+def test_kinds_follow_what_the_claims_are(fresh):
+    """The corrected examples' claims (and only they) are 'corrected', the package's own designs
+    'package', the explanations of the printed G0 and Gd 'diagnostic'."""
+    kind = {c["id"]: c["kind"] for c in fresh["claims"]}
+    assert all((kind[i] == "corrected") == (".corrected_" in i) for i in kind)
+    assert all(kind[f"ex{k}.{n}"] == "package" for k in (1, 2) for n in ("rederived_design", "closed_loop_rederived"))
+    assert all(kind[f"ex{k}.published_{m}_explained"] == "diagnostic" for k in (1, 2) for m in ("G0", "Gd"))
+    assert sum(v == "paper" for v in kind.values()) > len(kind) / 2
+
+
+def test_kind_and_root_cause_are_checked_when_registered():
+    from paper_repro.paper.audit import findings
+
+    with pytest.raises(ValueError, match="kind"):
+        findings.check_kind("paper.x", "guess")
+    with pytest.raises(ValueError, match="corrected"):
+        findings.check_kind("ex1.corrected_x", "paper")
+    with pytest.raises(ValueError, match="no_such_cause"):
+        findings.check_root_causes("paper.x", ("no_common_G0", "no_such_cause"))
 
 
 def test_coverage_has_every_label_of_the_source(fresh):

@@ -64,13 +64,13 @@ _SYSTEM_METHOD = ("paper_repro.repair.repair: candidates from each mode's soluti
                   "Verdict: holds if every check passes and the distance is <= the best candidate's.")
 
 
-@claim("ex1.corrected_system", prepare=corrected_runs.prefetch, where="eq:homogeneous_eq0, eq:homogeneous_eq", statement=_system_statement(1),
+@claim("ex1.corrected_system", kind="corrected", prepare=corrected_runs.prefetch, where="eq:homogeneous_eq0, eq:homogeneous_eq", statement=_system_statement(1),
        method=_SYSTEM_METHOD)
 def ex1_corrected_system() -> Result:
     return _system_claim(1)
 
 
-@claim("ex2.corrected_system", prepare=corrected_runs.prefetch, where="eq:homogeneous_eq0, eq:homogeneous_eq", statement=_system_statement(2),
+@claim("ex2.corrected_system", kind="corrected", prepare=corrected_runs.prefetch, where="eq:homogeneous_eq0, eq:homogeneous_eq", statement=_system_statement(2),
        method=_SYSTEM_METHOD)
 def ex2_corrected_system() -> Result:
     return _system_claim(2)
@@ -99,7 +99,7 @@ def _hypotheses(k: int) -> Result:
     return Result("holds" if ok else "fails", ev)
 
 
-@claim("ex1.corrected_hypotheses", prepare=corrected_runs.prefetch, where="theorem:free_disturbances (items 1, 2), eq:homogeneous_identitiesf",
+@claim("ex1.corrected_hypotheses", kind="corrected", prepare=corrected_runs.prefetch, where="theorem:free_disturbances (items 1, 2), eq:homogeneous_identitiesf",
        statement="The corrected Example 1 meets the hypotheses of Theorem 1 for its design: a common G0 (exact "
                  "certificate), every mode controllable, Gd = I + mu G0 anti-Hurwitz at the design's mu, and "
                  "eq:homogeneous_identitiesf feasible at the design's rho (verified and certified exactly).",
@@ -111,7 +111,7 @@ def ex1_corrected_hypotheses() -> Result:
     return _hypotheses(1)
 
 
-@claim("ex2.corrected_hypotheses", prepare=corrected_runs.prefetch, where="theorem:free_disturbances_MLF (items 1, 2), eq:MLF_LMI",
+@claim("ex2.corrected_hypotheses", kind="corrected", prepare=corrected_runs.prefetch, where="theorem:free_disturbances_MLF (items 1, 2), eq:MLF_LMI",
        statement="The corrected Example 2 meets the hypotheses of Theorem 3 for its design: a common G0 (exact "
                  "certificate), every mode controllable, Gd = I + mu G0 anti-Hurwitz at the design's mu > 0, and "
                  "eq:MLF_LMI feasible for each mode at the design's rho (verified and certified exactly).",
@@ -136,7 +136,7 @@ def _ex1_result(b, bad: np.ndarray, ev: dict[str, Any]) -> Result:
     return Result(verdict, ev)
 
 
-@claim("ex1.corrected_lyapunov_decay", prepare=corrected_runs.prefetch, where="eq:lyapunov_decay",
+@claim("ex1.corrected_lyapunov_decay", kind="corrected", prepare=corrected_runs.prefetch, where="eq:lyapunov_decay",
        statement="Along every closed-loop trajectory of the corrected Example 1 (any switching signal), "
                  "||x(t)||_d stays below the solution of v' = -rho v^{1+mu} from ||x0||_d.",
        method=(f"{_batch_text()}; random switching signals (min dwell {corrected_runs.SETUP.ex1_min_dwell:g} s, "
@@ -152,7 +152,7 @@ def ex1_corrected_lyapunov_decay() -> Result:
         "V0_range": [b.V0.min(), b.V0.max()], "horizon": b.t_final})
 
 
-@claim("ex1.corrected_finite_time_stability", prepare=corrected_runs.prefetch, where="eq:finite_time_stability",
+@claim("ex1.corrected_finite_time_stability", kind="corrected", prepare=corrected_runs.prefetch, where="eq:finite_time_stability",
        statement="Every closed-loop trajectory of the corrected Example 1 (any switching signal) reaches 0 by "
                  "T(x0) <= ||x0||_d^{-mu} / (-mu rho).",
        method=("The batch of ex1.corrected_lyapunov_decay over 1.1 times the largest bound; measured: the "
@@ -170,7 +170,7 @@ def ex1_corrected_finite_time_stability() -> Result:
 
 
 # --- Example 2: Theorem 3's dwell times ------------------------------------------------------------------
-@claim("ex2.corrected_gamma", prepare=corrected_runs.prefetch, where="eq:Vssp, eq:ILF_emode",
+@claim("ex2.corrected_gamma", kind="corrected", prepare=corrected_runs.prefetch, where="eq:Vssp, eq:ILF_emode",
        statement="For the corrected Example 2's design, gamma of eq:Vssp (V_sigma'^|mu| <= gamma V_sigma^|mu|) and "
                  "c1, c2 of eq:ILF_emode exist, with certified bounds, and the switches of the batches respect gamma.",
        method="dwell.certified_jump_bound / certified_norm_equivalence: sup V_j/V_i as the root of "
@@ -228,7 +228,7 @@ def _jumps(b, ratio: float) -> int:
     return int(np.sum(b.V_new > ratio * b.V_old * (1 + DECAY_RTOL)))
 
 
-@claim("ex2.corrected_ilf_dynamics", prepare=corrected_runs.prefetch, where="eq:ILF_Dynamics, eq:Vssp (theorem:free_disturbances_MLF)",
+@claim("ex2.corrected_ilf_dynamics", kind="corrected", prepare=corrected_runs.prefetch, where="eq:ILF_Dynamics, eq:Vssp (theorem:free_disturbances_MLF)",
        statement="Under signals meeting Theorem 3's dwell time, each V_sigma decreases along its mode as "
                  "V' <= -rho_sigma V^{1+mu} and jumps at a switch by at most gamma (eq:Vssp).",
        method=(f"{_batch_text()}; batches 'mdt' (every dwell >= {corrected_runs.SETUP.ex2_min_dwell:g} s) and "
@@ -284,7 +284,7 @@ def _mdt_bounds(b, a) -> dict[str, Any]:
             "k1_worst": worst}
 
 
-@claim("ex2.corrected_mdt", prepare=corrected_runs.prefetch, where="eq:mdt (theorem:free_disturbances_MLF, mu > 0)",
+@claim("ex2.corrected_mdt", kind="corrected", prepare=corrected_runs.prefetch, where="eq:mdt (theorem:free_disturbances_MLF, mu > 0)",
        statement="Under a minimum dwell time tau (eq:mdt), mu > 0: at the k-th switch V_{sigma_{k-1}}(t_k) <= "
                  "(gamma^{1-k} V0^{-mu} + mu rho_min tau gamma^{1-k} (gamma - gamma^{1-k})/(gamma - 1))^{-1/mu}, and "
                  "'for any initial conditions and k = 1', V_{sigma_0}(t_1) <= (mu rho_min tau gamma/(gamma-1))^{-1/mu} "
@@ -295,7 +295,7 @@ def _mdt_bounds(b, a) -> dict[str, Any]:
                        "integration allowance; a flagged first switch is re-computed with the adaptive integrator "
                        "(corrected_runs.replay). Verdict: holds if neither is violated, fails otherwise (the evidence "
                        "names the worst run)."),
-       finding=("fixed_time_set", "consequential"))
+       root_cause="fixed_time_set")
 def ex2_corrected_mdt() -> Result:
     a = corrected.dwell_analysis()
     ev = _mdt_bounds(corrected_runs.ex2_batch("mdt"), a)
@@ -305,7 +305,7 @@ def ex2_corrected_mdt() -> Result:
     return Result("holds" if ok else "fails", ev)
 
 
-@claim("ex2.corrected_sddt", prepare=corrected_runs.prefetch, where="cor:sddt",
+@claim("ex2.corrected_sddt", kind="corrected", prepare=corrected_runs.prefetch, where="cor:sddt",
        statement="Under cor:sddt's state-dependent dwell time (mu > 0), the reference norm at successive switching "
                  "instants decreases, ||x(t_{k+1})||_d < ||x(t_k)||_d, as the corollary's proof derives.",
        method=("Batch 'sddt' (dwell (1 + margin) times the certified b ||x(t_k)||_d^{-mu}); ||.||_d the "
@@ -325,7 +325,7 @@ def ex2_corrected_sddt() -> Result:
     return Result(rows[0]["verdict"], {"signal_rule": "common", "per_signal": rows[:1], "contrast": rows[1:]})
 
 
-@claim("ex2.corrected_adt", prepare=corrected_runs.prefetch, where="eq:ADT (theorem:free_disturbances_MLF, mu = 0)",
+@claim("ex2.corrected_adt", kind="corrected", prepare=corrected_runs.prefetch, where="eq:ADT (theorem:free_disturbances_MLF, mu = 0)",
        statement="eq:ADT is stated for mu = 0: for a Theorem 3 design of the corrected Example 2 at mu = 0, a signal "
                  "with average dwell tau_d > ln(gamma)/rho_min gives V(t) <= gamma^{N0} e^{-(rho_min - ln(gamma)/tau_d) "
                  "t} V(0) (global uniform exponential stability).",

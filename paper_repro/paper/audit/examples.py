@@ -40,7 +40,7 @@ def modes_controllable(k: int) -> Result:
 
 
 @example_claim("common_G0_exists", where="eq:homogeneous_eq0, eq:homogeneous_eq",
-               finding=("no_common_G0", "substantive"),
+               root_cause="no_common_G0",
         statement=lambda k: f"Example {k}: the linear equations A_i G0 - G0 A_i + B_i Y0_i = A_i, G0 B_i = 0 have a "
                   "solution with G0 common to both modes (hypothesis 1 of Theorems 1 and 3).",
         method="Exact Gauss-Jordan over QQ on the Kronecker form (rank of coefficient vs augmented matrix, "
@@ -66,7 +66,7 @@ def common_G0_exists(k: int) -> Result:
 
 
 @example_claim("published_G0_solves_equations", where="eq:homogeneous_eq0",
-               finding=("printed_G0_Gd", "substantive"),
+               root_cause="printed_G0_Gd",
         statement=lambda k: f"Example {k}: the printed G0 solves A_i G0 - G0 A_i + B_i Y0_i = A_i for some Y0_i, "
                   "for every mode.",
         method="Exact: the right-hand side A_i - A_i G0 + G0 A_i must lie in the column space of B_i "
@@ -89,7 +89,7 @@ def published_G0_solves_equations(k: int) -> Result:
 
 
 @example_claim("published_G0_B_zero", where="eq:homogeneous_eq",
-               finding=("printed_G0_Gd", "substantive"),
+               root_cause="printed_G0_Gd",
         statement=lambda k: f"Example {k}: the printed G0 satisfies G0 B_i = 0 for every mode.",
         method="Exact product with the printed decimals as rationals; relative norm ||G0 B_i|| / ||B_i||.")
 def published_G0_B_zero(k: int) -> Result:
@@ -103,7 +103,7 @@ def published_G0_B_zero(k: int) -> Result:
 
 
 @example_claim("published_Gd_equals_I_plus_mu_G0", where="eq:Gh_def",
-               finding=("printed_G0_Gd", "substantive"),
+               root_cause="printed_G0_Gd",
         statement=lambda k: f"Example {k}: the printed Gd equals I + mu G0 with the printed G0 and the stated mu.",
         method="Exact difference Gd - (I + mu G0) with the printed decimals as rationals.")
 def published_Gd_equals_I_plus_mu_G0(k: int) -> Result:
@@ -122,7 +122,7 @@ def published_Gd_equals_I_plus_mu_G0(k: int) -> Result:
 
 
 @example_claim("published_Gd_B_equals_B", where="eq:homogeneous_identities",
-               finding=("printed_G0_Gd", "substantive"),
+               root_cause="printed_G0_Gd",
         statement=lambda k: f"Example {k}: the printed Gd satisfies Gd B_i = B_i for every mode.",
         method="Exact product with the printed decimals as rationals.")
 def published_Gd_B_equals_B(k: int) -> Result:
@@ -135,7 +135,7 @@ def published_Gd_B_equals_B(k: int) -> Result:
 
 
 @example_claim("published_Gd_degree", where="eq:commutator, eq:homogeneous_identities",
-               finding=("printed_G0_Gd", "substantive"),
+               root_cause="printed_G0_Gd",
         statement=lambda k: f"Example {k}: with the printed Gd, the closed loop A_i + B_i K0_i is homogeneous of the "
                   f"stated degree mu = {mu_stated(k)} (A0 Gd - Gd A0 = mu A0) for some K0_i.",
         method="A nonzero C with C Gd - Gd C = mu' C needs mu' = lambda_c - lambda_r for eigenvalues of Gd; for "
@@ -167,7 +167,7 @@ def published_Gd_degree(k: int) -> Result:
 
 
 @example_claim("published_Gd_anti_hurwitz", where="eq:Gh_def (Notation: d(s) = e^{s Gd} with anti-Hurwitz Gd)",
-               finding=("printed_G0_Gd", "substantive"),
+               root_cause="printed_G0_Gd",
         statement=lambda k: f"Example {k}: the printed Gd is anti-Hurwitz (every eigenvalue has positive real part).",
         method="Exact eigenvalues of the printed Gd.")
 def published_Gd_anti_hurwitz(k: int) -> Result:
@@ -178,7 +178,7 @@ def published_Gd_anti_hurwitz(k: int) -> Result:
 
 
 @example_claim("stated_mu_admissible", where="eq:Gh_def, Theorem 1 item 1",
-               finding=("mu_not_admissible", "substantive"),
+               root_cause="mu_not_admissible",
         statement=lambda k: f"Example {k}: Gd = I + mu G0 is anti-Hurwitz at the stated mu = {mu_stated(k)} for the solutions "
                   "G0 of eq:homogeneous_eq0-eq:homogeneous_eq that exist (common, else per mode).",
         method="Exact admissible interval of mu from the eigenvalues of G0 (1 + mu Re(lambda) > 0); the "
@@ -217,7 +217,7 @@ def stated_mu_admissible(k: int) -> Result:
 
 
 @example_claim("published_P_positive_definite", where="Theorem 1 (P = X^{-1}, X > 0)",
-               finding=("printed_design_lmi", "substantive"),
+               root_cause="printed_design_lmi",
                covers=("theorem:free_disturbances",),
         statement=lambda k: f"Example {k}: the printed P_i are symmetric positive definite.",
         method="Symmetry of the printed entries and the eigenvalues of each printed P_i (the prefactor "
@@ -234,7 +234,7 @@ def published_P_positive_definite(k: int) -> Result:
 
 
 @example_claim("published_P_Gd_monotone", where="eq:homogeneous_identitiesf (Gd X + X Gd^T > 0)",
-               finding=("printed_design_lmi", "substantive"),
+               root_cause="printed_design_lmi",
         statement=lambda k: f"Example {k}: P_i Gd + Gd^T P_i > 0 for the printed P_i and Gd (the dilation is monotone "
                   "in the norm ||x||_{P_i}).",
         method="Smallest eigenvalue of P_i Gd + Gd^T P_i, and of Gd X_i + X_i Gd^T with X_i = P_i^{-1}.")
@@ -252,7 +252,7 @@ def published_P_Gd_monotone(k: int) -> Result:
 
 
 @example_claim("published_P_structure", where=lambda k: published.example(k).control_law,
-               finding=("printed_design_lmi", "substantive"),
+               root_cause="printed_design_lmi",
         statement=lambda k: f"Example {k}: the printed P_i fit the control law the text names ({published.example(k).control_law}: "
                   + ("one common P for all modes, Theorem 1" if published.example(k).control_law == "eq:u" else
                      "mode-dependent P_i, Theorem 3, of which a common P is a special case") + ").",
@@ -270,7 +270,7 @@ def published_P_structure(k: int) -> Result:
 
 
 @example_claim("disturbance_dimensions", where="eq:switched_linear (E_sigma in R^{n x p}, omega in R^p)",
-               finding=("disturbance_dimension", "minor"),
+               root_cause="disturbance_dimension",
         statement=lambda k: f"Example {k}: the printed disturbance {published.example(k).disturbance_text} has the dimension p of the "
                   f"columns of the printed E ({published.example(k).E_text}).",
         method="Shapes of the printed omega and E_i.")

@@ -158,7 +158,7 @@ def _claim_text(k: int) -> str:
 
 
 @example_claim("closed_loop_published", where=lambda k: f"{published.example(k).figure.label}, Sec. V",
-               finding=lambda k: ("nonvanishing_disturbance", "substantive") if k == 1 else ("printed_closed_loop", "substantive"),
+               root_cause=lambda k: "nonvanishing_disturbance" if k == 1 else "printed_closed_loop",
                statement=lambda k: _claim_text(k) + "; with the printed K_i, P_i, Gd and mu.",
                method=lambda k: _criterion(k) + " Every reading of the print (scenarios.published_variants) is run; "
                                                 "per signal, the readings' common verdict (ambiguous if they differ).",
@@ -170,8 +170,8 @@ def closed_loop_published(k: int) -> Result:
                             "assumptions": {n: list(v.assumptions) for n, v in variants.items()}})
 
 
-@example_claim("closed_loop_rederived", where=lambda k: f"{published.example(k).figure.label}, Sec. V",
-               finding=("nonvanishing_disturbance", "substantive"),
+@example_claim("closed_loop_rederived", kind="package", where=lambda k: f"{published.example(k).figure.label}, Sec. V",
+               root_cause="nonvanishing_disturbance",
                statement=lambda k: _claim_text(k) + "; reproduced with the package's re-derived design "
                                                     "(scenarios.rederived; per-mode dilation, beyond the paper's "
                                                     "theorems).",
@@ -225,7 +225,7 @@ def _bound_method(k: int) -> str:
 
 
 @example_claim("settling_time_bound",
-               finding=lambda k: ("unpublished_signal", "consequential") if k == 1 else ("nfxts_time_r1", "consequential"),
+               root_cause=lambda k: "unpublished_signal" if k == 1 else "nfxts_time_r1",
                where=lambda k: "eq:finite_time_stability" if _finite_time(k) else "eq:nearly_fixed_time_stability",
                statement=_bound_statement, method=_bound_method, prepare=lambda k: prefetch())
 def settling_time_bound(k: int) -> Result:

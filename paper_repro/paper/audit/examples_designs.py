@@ -54,7 +54,7 @@ def _lmi_method(k: int) -> str:
 
 # --- the claims --------------------------------------------------------------------------------------
 @example_claim("published_gains_satisfy_lmi", where=lmi_label,
-               finding=("printed_design_lmi", "substantive"),
+               root_cause="printed_design_lmi",
                statement=lambda k: f"Example {k}: the printed K_i, P_i (P_i = X^{{-1}}, K_i = Y_i X^{{-1}}) and the "
                                    f"printed Gd satisfy {lmi_label(k)} ({theorem_name(k)}) at the stated rho = "
                                    f"{published.example(k).rho.entries}, with A0_i = A_i + B_i K0_i.",
@@ -81,8 +81,8 @@ def published_gains_satisfy_lmi(k: int) -> Result:
     return Result(over_readings(results), ev)
 
 
-@example_claim("rederived_design", where=lambda k: f"{theorem_name(k)}, {lmi_label(k)}",
-               finding=("no_common_G0", "substantive"),
+@example_claim("rederived_design", kind="package", where=lambda k: f"{theorem_name(k)}, {lmi_label(k)}",
+               root_cause="no_common_G0",
                statement=lambda k: f"Example {k}: the paper's design procedure ({theorem_name(k)}: common G0, Gd = I + mu "
                                    f"G0, K0_i, then {lmi_label(k)}) can be carried out at the stated mu = "
                                    f"{published.example(k).mu.entries} and rho = {published.example(k).rho.entries}.",
@@ -108,7 +108,7 @@ def rederived_design(k: int) -> Result:
 
 
 @example_claim("disturbance_condition", self_contained=True,
-               finding=("nonvanishing_disturbance", "substantive"),
+               root_cause="nonvanishing_disturbance",
                where=lambda k: f"{_dis_label(k)}, "
                                + ("thm:disturbances" if _dis_label(k) == "eq:dis_con" else "thm:disturbances2"),
                statement=lambda k: f"Example {k}: the printed disturbance {published.example(k).disturbance_text} meets "

@@ -108,7 +108,7 @@ def _copies(k: int, name: str) -> list[str]:
     return out
 
 
-@example_claim("published_Gd_explained", where="eq:Gh_def (Sec. V, printed Gd)", covers=("eq:homogeneous_eq0",),
+@example_claim("published_Gd_explained", kind="diagnostic", where="eq:Gh_def (Sec. V, printed Gd)", covers=("eq:homogeneous_eq0",),
                statement=lambda k: f"Example {k}: the printed Gd arises from the paper's equations by an exact "
                                    "relation (one of a declared list of slips: a sign, a transposition, a scale, "
                                    "another reading of mu, the solution of one mode only, a copy).",
@@ -125,7 +125,7 @@ def published_Gd_explained(k: int) -> Result:
     return Result("holds" if found or copies else "not-checkable", ev)
 
 
-@example_claim("published_G0_explained", where="eq:homogeneous_eq0 (Sec. V, printed G0)",
+@example_claim("published_G0_explained", kind="diagnostic", where="eq:homogeneous_eq0 (Sec. V, printed G0)",
                statement=lambda k: f"Example {k}: the printed G0 is an exact copy of another printed matrix of the "
                                    "paper.",
                method="Exact equality (printed decimals as rationals) with the printed G0 and Gd of both examples. "

@@ -25,7 +25,7 @@ from typing import Any
 
 from paper_repro.errors import AuditError
 from .. import pool
-from .registry import Result, claim
+from .registry import Causes, Result, claim
 
 __all__ = ["PROOF_PACKAGE", "proof_command", "proof_claim", "run_proof"]
 
@@ -90,7 +90,7 @@ def _verdict(script: str, compare: tuple[str, ...]) -> Result:
 
 
 def proof_claim(id: str, script: str, *, where: str, statement: str, compare: tuple[str, ...] = (),
-                covers: tuple[str, ...] = (), finding: tuple[str, str] | None = None):
+                covers: tuple[str, ...] = (), root_cause: Causes = None, kind: str = "paper"):
     """Decorator: register a claim backed by ``paper_repro/proofs/<script>.py``.
 
     The decorated function takes no argument; its body is replaced by the proof's verdict (the
@@ -103,7 +103,7 @@ def proof_claim(id: str, script: str, *, where: str, statement: str, compare: tu
         def check() -> Result:
             return _verdict(script, compare)
 
-        return claim(id, where=where, statement=statement, method=method, covers=covers, finding=finding,
-                     prepare=functools.partial(_started, script))(check)
+        return claim(id, where=where, statement=statement, method=method, kind=kind, covers=covers,
+                     root_cause=root_cause, prepare=functools.partial(_started, script))(check)
 
     return register

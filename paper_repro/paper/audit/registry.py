@@ -1,8 +1,9 @@
 """The claim registry: what a claim is, how claims are registered and run, and the report.
 
 A claim is a named module-level function of the claim modules (``examples``, ``examples_closed_loop``,
-``sec3``, ``sec4``, ...) registered with its id, the paper's label (``where``), the statement in words
-and how it is checked (``method``). The function returns a :class:`Result` (verdict and evidence);
+``sec3``, ``sec4``, ...) registered with its id, its kind (findings.KINDS: ``paper``, ``diagnostic``, ``corrected``,
+``package``), the paper's label (``where``), the statement in words and how it is checked
+(``method``). The function returns a :class:`Result` (verdict and evidence);
 no verdict is written by hand. :func:`claim` registers a function that takes no argument (claims
 ``paper.*``), :func:`example_claim` one that takes the example number ``k`` (claims ``ex1.*`` and
 ``ex2.*`` from one function).
@@ -29,7 +30,7 @@ from paper_repro.errors import AuditError, ModelError
 from paper_repro.tolerances import IDENTITY_RTOL
 from ..claim_ids import EXAMPLES, order
 from .coverage import labels_in
-from .findings import ROOT_CAUSES, SEVERITIES, check_finding
+from .findings import KINDS, ROOT_CAUSES, SEVERITIES, check_kind, check_root_causes
 
 __all__ = ["SCHEMA", "VERDICTS", "TOL", "Result", "Claim", "AuditReport", "AuditError", "Entry", "claim",
            "example_claim", "claim_ids", "entries", "entry", "clean"]
@@ -50,8 +51,8 @@ class Result:
 
 @dataclass(frozen=True)
 class Claim:
-    """One audited claim and its computed verdict; ``severity`` and ``root_cause`` (findings.py) when
-    the verdict is fails or ambiguous, else None."""
+    """One audited claim and its computed verdict; ``kind`` (findings.KINDS) and, when the verdict is
+    fails or ambiguous, its ``root_causes`` (findings.ROOT_CAUSES; the first the principal one), else ()."""
 
     id: str
     where: str
@@ -60,46 +61,81 @@ class Claim:
     verdict: str
     evidence: dict[str, Any]
     reproduce: str
-    severity: str | None = None
-    root_cause: str | None = None
+    kind: str = "paper"
+    root_causes: tuple[str, ...] = ()
+
+    @property
+    def root_cause(self) -> str | None:
+        """The principal root cause (None when the claim holds or is not checkable)."""
+        return self.root_causes[0] if self.root_causes else None
+
+    @property
+    def severity(self) -> str | None:
+        """The most serious severity of its root causes (None without one)."""
+        return min((ROOT_CAUSES[r].severity for r in self.root_causes), key=SEVERITIES.index, default=None)
 
     def to_json(self) -> dict[str, Any]:
-        out = {"id": self.id, "where": self.where, "statement": self.statement, "method": self.method,
-               "verdict": self.verdict, "evidence": clean(self.evidence), "reproduce": self.reproduce}
-        if self.root_cause is not None:
-            out.update(severity=self.severity, root_cause=self.root_cause)
+        out = {"id": self.id, "kind": self.kind, "where": self.where, "statement": self.statement,
+               "method": self.method, "verdict": self.verdict, "evidence": clean(self.evidence),
+               "reproduce": self.reproduce}
+        if self.root_causes:
+            out.update(severity=self.severity, root_cause=self.root_cause, root_causes=list(self.root_causes))
         return out
 
 
 @dataclass(frozen=True)
 class AuditReport:
-    """The verdicts; for a full run also ``coverage`` (one entry per label of the source)."""
+    """The verdicts; for a full run also ``coverage`` (one entry per label of the source).
+
+    Counts: per kind (:meth:`counts`), the headline (:meth:`headline`: the ``paper`` claims, their
+    root causes each counted once by severity) and per root cause (:meth:`by_root_cause`)."""
 
     claims: tuple[Claim, ...]
     coverage: tuple[dict[str, Any], ...] | None = None
 
     def to_json(self) -> dict[str, Any]:
-        out: dict[str, Any] = {"schema": SCHEMA, "claims": [c.to_json() for c in self.claims],
-                               "root_causes": {r: ROOT_CAUSES[r] for r in self.root_causes()}}
+        out: dict[str, Any] = {"schema": SCHEMA, "counts": {"headline": self.headline(),
+                                                            "by_kind": {k: self.counts(k) for k in KINDS},
+                                                            "by_root_cause": self.by_root_cause()},
+                               "claims": [c.to_json() for c in self.claims],
+                               "root_causes": {r: ROOT_CAUSES[r].finding for r in self.root_causes()}}
         if self.coverage is not None:
             out["coverage"] = [dict(e) for e in self.coverage]
         return out
 
-    def root_causes(self) -> list[str]:
-        """The root causes of this report's claims, ranked: by the most serious severity among their
-        claims, then by how many claims they explain, then by first appearance."""
-        order = {s: i for i, s in enumerate(SEVERITIES)}
-        seen: dict[str, list[Claim]] = {}
+    def claims_of(self, cause: str) -> list[Claim]:
+        """The claims that list ``cause`` among their root causes, in the report's order."""
+        return [c for c in self.claims if cause in c.root_causes]
+
+    def root_causes(self, kind: str | None = None) -> list[str]:
+        """The root causes of this report's claims (of ``kind`` only, if given), ranked: by severity,
+        then by how many claims they explain, then by first appearance."""
+        seen: dict[str, int] = {}
         for c in self.claims:
-            if c.root_cause is not None:
-                seen.setdefault(c.root_cause, []).append(c)
-        return sorted(seen, key=lambda r: (min(order[c.severity] for c in seen[r]), -len(seen[r])))
+            for r in c.root_causes if kind in (None, c.kind) else ():
+                seen[r] = seen.get(r, 0) + 1
+        return sorted(seen, key=lambda r: (SEVERITIES.index(ROOT_CAUSES[r].severity), -seen[r]))
 
-    def severity_counts(self) -> dict[str, int]:
-        return {s: sum(c.severity == s for c in self.claims) for s in SEVERITIES}
+    def counts(self, kind: str | None = None) -> dict[str, int]:
+        """Claims per verdict (of ``kind`` only, if given)."""
+        return {v: sum(c.verdict == v and kind in (None, c.kind) for c in self.claims) for v in VERDICTS}
 
-    def counts(self) -> dict[str, int]:
-        return {v: sum(c.verdict == v for c in self.claims) for v in VERDICTS}
+    def headline(self) -> dict[str, Any]:
+        """How much of the paper holds: the ``paper`` claims per verdict, and the root causes of those
+        that fail or are ambiguous, each counted once, per severity."""
+        causes = self.root_causes("paper")
+        return {"kind": "paper", "claims": sum(c.kind == "paper" for c in self.claims), **self.counts("paper"),
+                "root_causes": len(causes),
+                "by_severity": {s: sum(ROOT_CAUSES[r].severity == s for r in causes) for s in SEVERITIES}}
+
+    def by_root_cause(self) -> dict[str, dict[str, Any]]:
+        """Per root cause (ranked): its severity, its claims, and how many of them are of each kind."""
+        out = {}
+        for r in self.root_causes():
+            claims = self.claims_of(r)
+            out[r] = {"severity": ROOT_CAUSES[r].severity, "claims": [c.id for c in claims],
+                      "by_kind": {k: n for k in KINDS if (n := sum(c.kind == k for c in claims))}}
+        return out
 
 
 def clean(obj: Any) -> Any:
@@ -129,30 +165,40 @@ def clean(obj: Any) -> Any:
 # --- registration ---------------------------------------------------------------------------------
 @dataclass(frozen=True)
 class Entry:
-    """A registered claim: its text and the function computing its verdict.
+    """A registered claim: its text, its kind and the function computing its verdict.
 
     ``covers``: the labels of the source the claim checks (those named in ``where`` and any declared
-    with ``covers=``); ``finding``: (root cause, severity) of findings.py, attached when the verdict
-    is fails or ambiguous. ``prepare`` (optional) is called for every selected claim before any check
-    runs (the proof claims start their proofs with it); ``self_contained``: the check needs nothing
-    another claim computes (the runner may evaluate it in another process)."""
+    with ``covers=``); ``kind``: one of findings.KINDS; ``root_causes``: ids of findings.ROOT_CAUSES
+    (the first the principal one), attached when the verdict is fails or ambiguous. ``prepare``
+    (optional) is called for every selected claim before any check runs (the proof claims start
+    their proofs with it); ``self_contained``: the check needs nothing another claim computes (the
+    runner may evaluate it in another process)."""
 
     id: str
     where: str
     statement: str
     method: str
     check: Callable[[], Result]
+    kind: str = "paper"
     covers: tuple[str, ...] = ()
     prepare: Callable[[], object] | None = None
-    finding: tuple[str, str] | None = None
+    root_causes: tuple[str, ...] = ()
     self_contained: bool = False
 
 
 _REGISTRY: list[Entry] = []
 
+#: What ``root_cause=`` takes: one root cause id, or a tuple of them (the first the principal one).
+Causes = str | tuple[str, ...] | None
+
+
+def _causes(causes: Causes) -> tuple[str, ...]:
+    return () if causes is None else (causes,) if isinstance(causes, str) else tuple(causes)
+
 
 def _register(e: Entry) -> None:
-    check_finding(e.id, e.finding)
+    check_kind(e.id, e.kind)
+    check_root_causes(e.id, e.root_causes)
     if any(x.id == e.id for x in _REGISTRY):
         raise AuditError(f"claim id {e.id} registered twice")
     _REGISTRY.append(e)
@@ -162,15 +208,15 @@ def _covers(where: str, extra: tuple[str, ...]) -> tuple[str, ...]:
     return tuple(dict.fromkeys(labels_in(where) + tuple(extra)))
 
 
-def claim(id: str, *, where: str, statement: str, method: str, covers: tuple[str, ...] = (),
-          prepare: Callable[[], object] | None = None, finding: tuple[str, str] | None = None,
-          self_contained: bool = False):
-    """Decorator: register ``fn()`` (returning a :class:`Result`) as the claim ``id``; ``self_contained``:
-    its check needs nothing another claim computes (:class:`Entry`)."""
+def claim(id: str, *, where: str, statement: str, method: str, kind: str = "paper", covers: tuple[str, ...] = (),
+          prepare: Callable[[], object] | None = None, root_cause: Causes = None, self_contained: bool = False):
+    """Decorator: register ``fn()`` (returning a :class:`Result`) as the claim ``id`` of ``kind``, with
+    the ``root_cause`` (an id or a tuple of ids) its failure would have; ``self_contained``: its
+    check needs nothing another claim computes (:class:`Entry`)."""
 
     def register(fn):
-        _register(Entry(id=id, where=where, statement=statement, method=method, check=fn,
-                        covers=_covers(where, covers), prepare=prepare, finding=finding,
+        _register(Entry(id=id, where=where, statement=statement, method=method, check=fn, kind=kind,
+                        covers=_covers(where, covers), prepare=prepare, root_causes=_causes(root_cause),
                         self_contained=self_contained))
         return fn
 
@@ -180,14 +226,14 @@ def claim(id: str, *, where: str, statement: str, method: str, covers: tuple[str
 Text = str | Callable[[int], str]
 
 
-def example_claim(name: str, *, where: Text, statement: Text, method: Text, covers: tuple[str, ...] = (),
-                  prepare: Callable[[int], object] | None = None,
-                  finding: tuple[str, str] | Callable[[int], tuple[str, str] | None] | None = None,
-                  self_contained: bool = False):
+def example_claim(name: str, *, where: Text, statement: Text, method: Text, kind: str = "paper",
+                  covers: tuple[str, ...] = (), prepare: Callable[[int], object] | None = None,
+                  root_cause: Causes | Callable[[int], Causes] = None, self_contained: bool = False):
     """Decorator: register ``fn(k)`` as the claims ``ex1.<name>`` and ``ex2.<name>``.
 
     ``where``, ``statement`` and ``method`` are strings or functions of the example number;
-    ``prepare`` and ``finding`` (or a fixed finding) too; ``self_contained`` as for :func:`claim`."""
+    ``prepare`` and ``root_cause`` (or a fixed root cause) too; ``kind`` and ``self_contained`` as
+    for :func:`claim`."""
 
     def text(t: Text, k: int) -> str:
         return t(k) if callable(t) else t
@@ -195,10 +241,10 @@ def example_claim(name: str, *, where: Text, statement: Text, method: Text, cove
     def register(fn):
         for k in EXAMPLES:
             _register(Entry(id=f"ex{k}.{name}", where=text(where, k), statement=text(statement, k),
-                            method=text(method, k), check=functools.partial(fn, k),
+                            method=text(method, k), check=functools.partial(fn, k), kind=kind,
                             covers=_covers(text(where, k), covers),
                             prepare=None if prepare is None else functools.partial(prepare, k),
-                            finding=finding(k) if callable(finding) else finding,
+                            root_causes=_causes(root_cause(k) if callable(root_cause) else root_cause),
                             self_contained=self_contained))
         return fn
 

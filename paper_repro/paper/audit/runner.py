@@ -46,14 +46,13 @@ def _evaluate(e: Entry) -> Claim:
         raise AuditError(f"claim {e.id} returned {result!r}, not a Result with a verdict of {VERDICTS}")
     proof = result.evidence.get("proof") if isinstance(result.evidence.get("proof"), dict) else None
     reproduce = proof["command"] if proof else f"paper-repro audit --only {e.id}"
-    finding = None
+    causes = ()
     if result.verdict in ("fails", "ambiguous"):
-        if e.finding is None:
-            raise AuditError(f"claim {e.id} {result.verdict} but declares no finding (root cause, severity)")
-        finding = e.finding
+        if not e.root_causes:
+            raise AuditError(f"claim {e.id} {result.verdict} but declares no root cause")
+        causes = e.root_causes
     return Claim(id=e.id, where=e.where, statement=e.statement, method=e.method, verdict=result.verdict,
-                 evidence=result.evidence, reproduce=reproduce, severity=finding and finding[1],
-                 root_cause=finding and finding[0])
+                 evidence=result.evidence, reproduce=reproduce, kind=e.kind, root_causes=causes)
 
 
 def run_audit(*, only: tuple[str, ...] | None = None) -> AuditReport:

@@ -27,7 +27,7 @@ def lemma_nilpotent_solution() -> Result:
 
 
 @proof_claim("paper.stability_notions_constants", "settling_time_formulas",
-             finding=("secIIIA_constants", "consequential"),
+             root_cause="secIIIA_constants",
              where="Sec. III-A (theorem on V' <= -kappa V^alpha)",
              statement="T(x0) <= V0^{1-alpha}/(kappa (1-alpha)) for 0 <= alpha < 1, and T_max = "
                        "iota^{alpha-1}/(rho (alpha-1)) for alpha > 1.",
@@ -46,7 +46,7 @@ def thm2020_conditions() -> Result:
 
 
 @proof_claim("paper.thm2020_generator", "thm2020_conditions", where="thm:2020",
-             finding=("thm2020_generator", "minor"),
+             root_cause="thm2020_generator",
              statement="thm:2020 states the dilation d(s) (its generator G_d) that its norm ||x||_d and its law use.",
              compare=("generator",))
 def thm2020_generator() -> Result:

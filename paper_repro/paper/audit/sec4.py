@@ -49,7 +49,7 @@ def lemma_nilpotent_switched() -> Result:
 
 
 @proof_claim("paper.lemma_nilpotent_generator", "lemma_nilpotent_switched", where="lemma:nilpotent (proof)",
-             finding=("lemma_nilpotent_generator", "minor"),
+             root_cause="lemma_nilpotent_generator",
              statement="The proof's generator G_d := mu L0 + I is anti-Hurwitz (a dilation) for every mu in R.",
              compare=("proof_generator",))
 def lemma_nilpotent_generator() -> Result:
@@ -57,7 +57,7 @@ def lemma_nilpotent_generator() -> Result:
 
 
 @claim("paper.switched_homogeneous_uniqueness", where="thm:switched-homogeneous (proof)",
-       finding=("uniqueness_assumption", "minor"),
+       root_cause="uniqueness_assumption",
        covers=("def:ds-homogeneous", "eq:ds_switched"),
        statement="The hypothesis of thm:switched-homogeneous, f_sigma continuous (eq:ds_switched), gives the "
                  "uniqueness of solutions that its proof invokes to identify y(t) with x(t, d(s) x0, sigma_s).",
@@ -90,7 +90,7 @@ def thm1_identities() -> Result:
 
 
 @proof_claim("paper.thm1_identities_notation", "homogeneity_identities", where="eq:homogeneous_identities",
-             finding=("generator_notation", "minor"),
+             root_cause="generator_notation",
              statement="The second identity of eq:homogeneous_identities holds as printed, G_sigma B_sigma = B_sigma "
                        "(with the generator written G_sigma, a symbol the paper does not define).",
              compare=("statement_Gd_B",))
@@ -127,7 +127,7 @@ def lyapunov_decay_algebra() -> Result:
 
 
 @proof_claim("paper.proof_thm1_euclidean_norm", "lyapunov_decay",
-             finding=("euclidean_for_homogeneous_norm", "minor"),
+             root_cause="euclidean_for_homogeneous_norm",
              where="Proof of Theorem 1 (expression of d/dt ||x||_d)", covers=("theorem:free_disturbances",),
              statement="The proof's intermediate expression of the closed loop, x' = A0 x + ||x||^{1+mu} B K "
                        "d(-ln||x||_d) x with the Euclidean ||x|| in front, is the one its next line differentiates.",
@@ -137,7 +137,7 @@ def proof_thm1_euclidean_norm() -> Result:
 
 
 @proof_claim("paper.eq_u_printed_law", "lyapunov_decay", where="eq:u", covers=("eq:lyapunov_decay",),
-             finding=("euclidean_for_homogeneous_norm", "consequential"),
+             root_cause="euclidean_for_homogeneous_norm",
              statement="eq:u as printed, u = K0 x + ||x||_d^{1+mu} K d(-ln ||x||) x (the Euclidean norm in the "
                        "dilation), is the law whose derivative the proof of Theorem 1 computes.",
              compare=("control_law_eq_u",))
@@ -160,7 +160,7 @@ def exp_formula() -> Result:
 
 
 @proof_claim("paper.nfxts_time_formula", "settling_time_formulas", where="eq:nearly_fixed_time_stability",
-             finding=("nfxts_time_r1", "consequential"),
+             root_cause="nfxts_time_r1",
              covers=("theorem:free_disturbances",),
              statement="For mu > 0 and any r > 0: ||x(t)||_d <= r for all t >= 1/(mu rho), independently of x0.",
              compare=("nfxts",))
@@ -169,7 +169,7 @@ def nfxts_time_formula() -> Result:
 
 
 @proof_claim("paper.proof_thm1_inequality_direction", "settling_time_formulas",
-             finding=("proof_thm1_inequality", "consequential"),
+             root_cause="proof_thm1_inequality",
              where="Proof of Theorem 1 (after eq:lyapunov_decay)", covers=("theorem:free_disturbances",),
              statement="||x(t)||_d^{-mu} <= ||x0||_d^{-mu} + mu rho t for all mu != 0.", compare=("proof_inequality",))
 def proof_thm1_inequality_direction() -> Result:
@@ -177,8 +177,8 @@ def proof_thm1_inequality_direction() -> Result:
 
 
 # --- the control law on sampled states of the re-derived designs ---------------------------------------
-@claim("paper.eq_u_dilation_argument", where="eq:u, eq:lyapunov_decay",
-       finding=("euclidean_for_homogeneous_norm", "consequential"),
+@claim("paper.eq_u_dilation_argument", kind="diagnostic", where="eq:u, eq:lyapunov_decay",
+       root_cause="euclidean_for_homogeneous_norm",
         statement="eq:u as printed, u = K0 x + ||x||_d^{1+mu} K d(-ln ||x||) x with the Euclidean ||x|| inside the "
                   "dilation, gives d/dt ||x||_d <= -rho ||x||_d^{1+mu} (eq:lyapunov_decay) under the hypotheses of "
                   "Theorem 1.",
@@ -203,7 +203,7 @@ def eq_u_dilation_argument() -> Result:
 
 
 @claim("paper.control_bound_sampled", where="eq:control_bound",
-       finding=("euclidean_for_homogeneous_norm", "consequential"),
+       root_cause="euclidean_for_homogeneous_norm",
         statement="The control law satisfies |u(x)| <= |K0 x| + k_tilde ||x||_d^{1+mu}, k_tilde = "
                   "sqrt(lambda_max(X^{1/2} K^T K X^{1/2})), for all x != 0 (eq:control_bound).",
         method=f"On {N_STATES} seeded states per mode of each mode of the re-derived designs (as for "
@@ -241,7 +241,7 @@ SIGN_FLIP_MODES = (([[0, 1], [0, 0]], [[0], [1]]), ([[0, -1], [0, 0]], [[0], [1]
 
 
 @claim("paper.thm1_lmi_feasible_by_controllability", where="Proof of Theorem 1, item 2)",
-       finding=("lmi_feasibility_claim", "substantive"),
+       root_cause="lmi_feasibility_claim",
        covers=("theorem:free_disturbances", "eq:homogeneous_identitiesf"),
         statement="Controllability of each pair (A_sigma, B_sigma) implies the feasibility of the matrix inequalities "
                   "eq:homogeneous_identitiesf (one X for all modes) for any given K_{0,sigma}.",

@@ -33,7 +33,7 @@ def thm_disturbances_fts_time() -> Result:
 
 
 @proof_claim("paper.thm_disturbances_nfxts_time", _SCRIPT, where="thm:disturbances",
-             finding=("nfxts_time_r1", "consequential"),
+             root_cause="nfxts_time_r1",
              statement="For mu > 0: ||x(t)||_d <= r for t >= t0 + 1/(mu eta), for all r > 0 and x0.",
              compare=("nfxts_eta",))
 def thm_disturbances_nfxts_time() -> Result:
@@ -41,7 +41,7 @@ def thm_disturbances_nfxts_time() -> Result:
 
 
 @proof_claim("paper.thm_disturbances_exp_norm", _SCRIPT, where="thm:disturbances",
-             finding=("euclidean_for_homogeneous_norm", "consequential"),
+             root_cause="euclidean_for_homogeneous_norm",
              statement="For mu = 0: ||x(t)|| <= e^{-eta (t - t0)} ||x0|| (the Euclidean norm, as printed).",
              compare=("exp_norm",))
 def thm_disturbances_exp_norm() -> Result:
@@ -49,7 +49,7 @@ def thm_disturbances_exp_norm() -> Result:
 
 
 @proof_claim("paper.dis_con_nonvanishing", _SCRIPT, where="eq:dis_con, eq:dis_con_MLF (Remark after thm:disturbances)",
-             finding=("nonvanishing_disturbance", "substantive"),
+             root_cause="nonvanishing_disturbance",
              covers=("thm:disturbances", "thm:disturbances2"),
              statement="eq:dis_con admits bounded disturbances that do not vanish at x = 0, as those Sec. V applies "
                        "the controllers to ('the control law (eq:u) can effectively reject disturbances', and the "

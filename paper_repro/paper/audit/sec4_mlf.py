@@ -31,7 +31,7 @@ __all__ = ["sddt_dwell_time_formula", "adt_gamma_at_mu_zero", "adt2_gamma_at_mu_
 
 
 @claim("paper.sddt_dwell_time_formula", where="cor:sddt (statement and proof)",
-       finding=("sddt_rho_min", "consequential"),
+       root_cause="sddt_rho_min",
         statement="The state-dependent dwell time printed in Corollary cor:sddt, tau > ||x(t_k)||_d^{-mu} "
                   "(c2^{-mu} - gamma^{-1} c1^{-mu})/(-mu) for mu < 0 and ||x(t_k)||_d^{-mu} (gamma c1^{-mu} - "
                   "c2^{-mu})/(mu rho_min) for mu > 0, is what the corollary's proof derives.",
@@ -85,7 +85,7 @@ ADT_SWITCHING_PERIOD = 1e-3  # s per mode: tau_d = 1e-3 s in eq:ADT
 
 
 @claim("paper.adt_gamma_at_mu_zero", where="eq:ADT, eq:Vssp (Theorem theorem:free_disturbances_MLF)",
-       finding=("adt_gamma_mu0", "substantive"),
+       root_cause="adt_gamma_mu0",
         statement="For mu = 0, with gamma > 1 from eq:Vssp (V_{sigma'}^{|mu|} <= gamma V_sigma^{|mu|}), a switching "
                   "signal meeting the average dwell time eq:ADT, tau_d > ln(gamma)/rho_min, makes the origin globally "
                   "uniformly exponentially stable.",
@@ -133,7 +133,7 @@ def _adt_counterexample() -> Result:
 
 
 @claim("paper.adt2_gamma_at_mu_zero", where="eq:ADT2, thm:disturbances2",
-       finding=("adt_gamma_mu0", "substantive"),
+       root_cause="adt_gamma_mu0",
        statement="For mu = 0, a switching signal meeting the average dwell time eq:ADT2, tau_d > ln(gamma)/eta_min, "
                  "makes the origin of the disturbed closed loop globally uniformly exponentially stable.",
        method="omega = 0 meets eq:dis_con_MLF for every kappa_sigma in (0, rho_sigma), so thm:disturbances2 covers "
@@ -161,7 +161,7 @@ def mlf_recursions() -> Result:
 
 
 @proof_claim("paper.mdt_hence_bound", _MLF, where="theorem:free_disturbances_MLF (proof, mu < 0), eq:mdt",
-             finding=("mdt_hence", "consequential"),
+             root_cause="mdt_hence",
              statement="For mu < 0: V_{sigma_{k-1}}(t_k)^{-mu} <= gamma^{k-1} (V0^{-mu} + mu rho_min tau "
                        "gamma/(gamma - 1)) (the line after the geometric sum).",
              compare=("mdt_hence",))
@@ -170,7 +170,7 @@ def mdt_hence_bound() -> Result:
 
 
 @proof_claim("paper.cdt_FTS_condition", _MLF, where="eq:cdt_FTS",
-             finding=("cdt_strict", "minor"),
+             root_cause="cdt_strict",
              statement="Finite-time convergence is guaranteed if V0^{-mu} + mu rho_min gamma tau/(gamma - 1) <= 0, "
                        "i.e. tau >= -(gamma - 1) V0^{-mu}/(mu gamma rho_min).",
              compare=("cdt_FTS_strict",))
@@ -179,7 +179,7 @@ def cdt_FTS_condition() -> Result:
 
 
 @proof_claim("paper.fixed_time_set", _MLF, where="theorem:free_disturbances_MLF (proof, mu > 0)",
-             finding=("fixed_time_set", "consequential"),
+             root_cause="fixed_time_set",
              statement="For mu > 0 and any initial condition, V_{sigma_0}(t_1) <= (mu rho_min tau gamma/(gamma - "
                        "1))^{-1/mu}: the set the closed loop converges to in fixed time.",
              compare=("fixed_time_set_t1",))
@@ -188,7 +188,7 @@ def fixed_time_set() -> Result:
 
 
 @proof_claim("paper.fixed_time_set_invariance", _MLF, where="theorem:free_disturbances_MLF (proof, mu > 0)",
-             finding=("fixed_time_set", "consequential"),
+             root_cause="fixed_time_set",
              statement="For mu > 0 the proof shows that the closed loop is globally fixed-time converging to that set "
                        "(it reaches the set and stays in it).",
              compare=("fixed_time_set_invariance",))
@@ -197,7 +197,7 @@ def fixed_time_set_invariance() -> Result:
 
 
 @proof_claim("paper.sddt_proof_mu_positive_line", _MLF, where="cor:sddt (proof, mu > 0)",
-             finding=("sddt_proof_line", "minor"),
+             root_cause="sddt_proof_line",
              statement="The first inequality chain of the mu > 0 case of cor:sddt's proof holds as printed.",
              compare=("sddt_mu_positive_line",))
 def sddt_proof_mu_positive_line() -> Result:
@@ -205,7 +205,7 @@ def sddt_proof_mu_positive_line() -> Result:
 
 
 @claim("paper.thm_disturbances2_control_law", where="thm:disturbances2", covers=("eq:u", "eq:u_M"),
-       finding=("thm_disturbances2_law", "minor"),
+       root_cause="thm_disturbances2_law",
        statement="thm:disturbances2 states its conclusion for the closed loop of the mode-dependent law eq:u_M, "
                  "whose norms ||x||_{d,sigma} its condition eq:dis_con_MLF and its proof use.",
        method="The theorem's text in the LaTeX source (paper_repro.paper.audit.coverage.source_text): the equation it "

@@ -230,7 +230,7 @@ def thm3_fixed_time_attractive() -> Result:
 
 
 @claim("paper.conclusions_global_dwell", self_contained=True, where="Sec. VI (Conclusions); Sec. I (contributions)",
-       finding=("global_vs_local_dwell", "substantive"),
+       root_cause="global_vs_local_dwell",
        covers=("theorem:free_disturbances_MLF",),
        statement="Under a minimum (or average) dwell-time condition, the mode-dependent design gives global "
                  "uniform finite-time stability (Conclusions: 'global uniform finite-time, exponential, or nearly "
