@@ -69,6 +69,8 @@ DIAGNOSTIC_RTOL = 0.1
 # bisection brackets, local maximizations) moves with the interior point iterations' rounding:
 # 1 % relative, and 1e-5 absolute for margins that sit at the solver's tolerance.
 SOLVER_CLAIMS = ("rederived_design", "published_gains_satisfy_lmi", "disturbance_condition", "adt_gamma_at_mu_zero",
+                 "adt2_gamma_at_mu_zero", "thm2020_any_degree", "thm2020_L_condition", "dis_con_uncertainty",
+                 "law_continuous_at_mu_minus_one",  # the testbed designs and cvxpy's answers
                  "eq_u_dilation_argument", "control_bound_sampled",  # these two sample the re-derived designs
                  "corrected_system", "corrected_hypotheses", "corrected_gamma",
                  # the corrected examples' batches run the solver's designs
@@ -536,7 +538,8 @@ def test_coverage_rejects_an_unknown_label():
 SIMULATION_CLAIMS = ("ex1.closed_loop_published", "ex1.closed_loop_rederived", "ex1.settling_time_bound",
                      "ex2.closed_loop_published", "ex2.closed_loop_rederived", "ex2.settling_time_bound",
                      "paper.thm1_conclusions", "paper.switched_homogeneous_scaling", "paper.thm3_min_dwell_local_fts",
-                     "paper.thm3_fixed_time_attractive", "paper.conclusions_global_dwell", "paper.sddt_convergence")
+                     "paper.thm3_fixed_time_attractive", "paper.conclusions_global_dwell", "paper.sddt_convergence",
+                     "paper.mdt2_disturbed")
 
 
 def test_simulation_claims_have_six_signals_and_follow_the_rule(fresh):
@@ -600,3 +603,126 @@ def test_cli_only_prints_the_claim_in_full():
                  "sddt_rho_min)", "finding:", "evidence:", "derived_bound:"):
         assert part in out.stdout, part
     assert not out.stdout.lstrip().startswith("{")  # readable, not raw JSON
+
+
+# --- the findings as calibrated: severities, attributions, folds -----------------------------------
+def _claims(fresh) -> dict:
+    return {c["id"]: c for c in fresh["claims"]}
+
+
+def test_adt_counterexample_and_the_standard_average_dwell_time(fresh):
+    """At mu = 0 the printed eq:ADT admits the 1 ms signal under which the verified design grows; with
+    the standard gamma (V_j <= gamma V_i) and tau_d > ln(gamma)/rho, every tested periodic signal is
+    stable, and shorter dwells can grow (the bound matters): the finding is consequential."""
+    ev = _claims(fresh)["paper.adt_gamma_at_mu_zero"]["evidence"]
+    assert ev["lmi_eq_MLF_LMI_at_rho"]["holds"] and all(ev["each_mode_hurwitz"])
+    assert all(abs(e[0] + 1.5) < 1e-9 and abs(abs(e[1]) - 1) < 1e-9 for eig in ev["closed_loop_eigenvalues"] for e in eig)
+    assert ev["period_map_spectral_radius"] > 1 + 1e-9 and ev["tau_d_of_signal"] > ev["tau_d_required_printed"]
+    std = ev["standard_reading"]
+    assert std["gamma_least"] > 1 and abs(std["tau_d_required"] - math.log(std["gamma_least"])) < 1e-4
+    assert std["stable_at_every_dwell_above_tau_d"] and all(r < 1 for r in std["period_map_spectral_radius_at_dwell"].values())
+    assert any(r > 1 for r in std["period_map_spectral_radius_below_tau_d"].values())
+    assert ROOT_CAUSES["adt_gamma_mu0"].severity == "consequential"
+
+
+def test_calibrated_severities():
+    """The referee's calibration: the eq:u typo is one minor finding, apart from thm:disturbances' mu = 0
+    bound (consequential); two P_i printed for eq:u a labelling mismatch; Theorem 1 stands although a
+    sentence of its proof fails."""
+    expected = {"euclidean_for_homogeneous_norm": "minor", "thm_disturbances_exp_constant": "consequential",
+                "printed_law_label": "minor", "lmi_feasibility_claim": "consequential",
+                "adt_gamma_mu0": "consequential", "printed_design_lmi": "substantive"}
+    assert {r: ROOT_CAUSES[r].severity for r in expected} == expected
+
+
+def test_folded_root_causes_keep_their_ids(fresh):
+    from paper_repro.paper.audit.findings import FOLDED
+
+    assert fresh["folded_root_causes"] == {r: list(into) for r, into in FOLDED.items()}
+    for old, into in FOLDED.items():
+        assert old not in ROOT_CAUSES and set(into) <= set(ROOT_CAUSES), old
+    claims = _claims(fresh)
+    c = claims["ex2.closed_loop_published"]
+    assert c["root_causes"] == ["printed_design_lmi", "nonvanishing_disturbance"]
+    failures = c["evidence"]["failures"]
+    assert failures["every_failing_pair_explained"] and failures["undisturbed_fails (printed_design_lmi)"] > 0
+    assert failures["disturbed_fails (nonvanishing_disturbance)"] > 0
+    assert not any("unpublished_signal" in x.get("root_causes", ()) or "printed_closed_loop" in x.get("root_causes", ())
+                   for x in fresh["claims"])
+
+
+def test_example1_settling_miss_is_the_printed_lmis(fresh):
+    """Under mode 1 alone (no switching) the printed Example 1 misses eq:finite_time_stability at the
+    stated rho and meets it at the largest rho its gains certify in mode 1 (< the stated rho)."""
+    c = _claims(fresh)["ex1.settling_time_bound"]
+    assert c["verdict"] == "fails" and c["root_cause"] == "printed_design_lmi"
+    assert c["evidence"]["signal_rule"] == "for_every_signal"
+    mode1 = next(p for p in c["evidence"]["per_signal"] if p["signal"] == "mode 1 only")
+    run = mode1["readings"]["K0_zero"]
+    assert run["verdict"] == "fails" and run["t_end"] > run["bound_to_zero"]
+    cert = run["at_largest_certified_rho"]
+    assert cert["verdict"] == "holds" and cert["rho"] < 2 and run["t_end"] <= cert["bound_to_zero"]
+    att = c["evidence"]["attribution"]
+    assert att["explained_by_the_certified_rho"] and "mode 1 only" in att["signals_within_the_bound_at_the_certified_rho"]
+
+
+# --- the findings the review found missing, each a claim with computed evidence --------------------
+def test_missing_findings_are_claims_with_evidence(fresh):
+    claims = _claims(fresh)
+    verdicts = {i: c["verdict"] for i, c in claims.items()}
+    assert {i: verdicts[i] for i in ("paper.dis_con_uncertainty", "ex1.origin_held_under_disturbance",
+                                     "ex2.origin_held_under_disturbance", "ex2.K0_printed", "ex2.regime_named",
+                                     "paper.thm_disturbances_mu_range", "paper.law_continuous_at_mu_minus_one",
+                                     "paper.conclusions_global_dwell")} == dict.fromkeys(
+        ("paper.dis_con_uncertainty", "ex1.origin_held_under_disturbance", "ex2.origin_held_under_disturbance",
+         "ex2.K0_printed", "ex2.regime_named", "paper.thm_disturbances_mu_range",
+         "paper.law_continuous_at_mu_minus_one", "paper.conclusions_global_dwell"), "fails")
+    assert verdicts["ex1.K0_printed"] == verdicts["ex1.regime_named"] == "holds"
+    # the uncertainty: the ratio over ||x||_d^mu scales as e^{-mu s} along d(s) z, bounded only at mu = 0
+    unc = claims["paper.dis_con_uncertainty"]["evidence"]
+    assert unc["mu=0"]["bounded_over_R"] and not unc["mu=0.5"]["bounded_over_R"]
+    assert all(abs(unc[f"mu={m:g}"]["log_slope_in_s"] + m) < 1e-6 for m in (-0.5, 0.5))
+    # the printed Gd gives mode 2 the degree -mu (+1/10 in Example 1, -1 in Example 2)
+    for k, degree in ((1, "1/10"), (2, "-1")):
+        ev = claims[f"ex{k}.published_Gd_mode2_degree"]
+        assert ev["verdict"] == "holds" and ev["kind"] == "diagnostic"
+        assert ev["evidence"]["mode2"]["degrees_with_some_K0"] == [degree] and ev["evidence"]["commutator_equals_minus_mu_A0"]
+    # Example 2 needs K0 != 0 in some mode; the law at mu = -1 jumps across x = 0, at mu = -1/2 it does not
+    assert not all(claims["ex2.K0_printed"]["evidence"][f"mode{i}"]["K0_zero_possible"] for i in (1, 2))
+    jumps = claims["paper.law_continuous_at_mu_minus_one"]["evidence"]
+    assert min(jumps["mu=-1"]["jump_of_u_across_0"].values()) >= 0.5 * jumps["mu=-1"]["twice_K_pi_z"]
+    # the disturbance argument's premises: u decreases to 0 near x = 0 and E omega(t) != 0 but at isolated times
+    for k in (1, 2):
+        ev = claims[f"ex{k}.origin_held_under_disturbance"]["evidence"]
+        readings = [v for v in ev.values() if isinstance(v, dict)]
+        assert readings and all(r["u_decreases_to_0"] and r["E_omega_nonzero_except_isolated_times"] for r in readings)
+    # the Conclusions: for both signs a run with every dwell >= 1 s ends larger than it started
+    per = claims["paper.conclusions_global_dwell"]["evidence"]["per_signal"]
+    for sign in ("mu = -0.5", "mu = 0.5"):
+        grown = [p for p in per if p["signal"].startswith(sign) and p["verdict"] == "fails"]
+        assert grown and all(p["min_V_last_20pct_over_V0"] > 1 for p in grown), sign
+
+
+def test_theorems_at_the_strength_they_state(fresh):
+    claims = _claims(fresh)
+    # cor:sddt: both conclusions; for mu > 0 the time to a level, scaled by eps^mu, stays bounded
+    per = claims["paper.sddt_convergence"]["evidence"]["per_signal"]
+    assert claims["paper.sddt_convergence"]["verdict"] == "holds"
+    positive = [p for p in per if p["signal"].startswith("mu = 0.5")]
+    assert len(positive) == 8 and all(p["q_growth"] <= 2.0 and None not in p["time_to_level"].values() for p in positive)
+    # thm:2020: degrees beyond Theorem 1's admissible interval (mu < 1 for the double integrator) included
+    any_degree = claims["paper.thm2020_any_degree"]
+    assert any_degree["verdict"] == "holds" and {"mu=2", "mu=4", "mu=-2"} <= set(any_degree["evidence"])
+    assert all(v["rate_delta_over_eta"] > 0 for k, v in any_degree["evidence"].items() if k.startswith("mu="))
+    cond = claims["paper.thm2020_L_condition"]["evidence"]
+    assert not cond["L_symmetric"] and cond["a_symmetric_part"]["lambda_max_at_min_norm_G0"] > 0
+    assert cond["a_symmetric_part"]["min_over_family"] < 0 and cond["b_hurwitz"]["met_by_every_L"]
+    # eq:MDT2: the disturbed runs, both signs, with the decay at eta on every segment
+    mdt2 = claims["paper.mdt2_disturbed"]
+    assert mdt2["verdict"] == "holds"
+    rows = mdt2["evidence"]["per_signal"]
+    assert {p["signal"].split(":")[0] for p in rows} == {"mu = -0.5", "mu = 0.5"}
+    assert all(p["decay_eq_ILF_Dynamics"]["holds_on_every_segment"] for p in rows)
+    for m in (-0.5, 0.5):  # kappa used = 2 x the sampled supremum, and eta = rho - kappa > 0
+        ev = mdt2["evidence"][f"mu={m:g}"]
+        assert math.isclose(ev["kappa_used"], 2 * ev["kappa_sampled"], rel_tol=1e-5) and ev["rate"] > 0

@@ -108,12 +108,13 @@ def A0_of(v: scenarios.Variant) -> list[np.ndarray]:
     return [md.A + md.B @ K0 for md, K0 in zip(v.system.modes, v.controller.K0)]
 
 
-def sample_states(norm, *, n: int = N_STATES, seed: int = SAMPLE_SEED) -> np.ndarray:
-    """(n, dim) states x = d(s) z with ||z||_P = 1 and s uniform on [-S_SPAN, S_SPAN] (||x||_d = e^s)."""
+def sample_states(norm, *, n: int = N_STATES, seed: int = SAMPLE_SEED, s: float | None = None) -> np.ndarray:
+    """(n, dim) states x = d(s) z with ||z||_P = 1 and s uniform on [-S_SPAN, S_SPAN] (||x||_d = e^s), or
+    the given ``s`` for all (the sphere ||x||_d = e^s)."""
     rng = np.random.default_rng(seed)
     Y = rng.standard_normal((n, norm.n))
     Z = Y / np.sqrt(np.einsum("ki,ij,kj->k", Y, norm.P, Y))[:, None]
-    return norm.dilation.apply(rng.uniform(-S_SPAN, S_SPAN, n), Z)
+    return norm.dilation.apply(rng.uniform(-S_SPAN, S_SPAN, n) if s is None else np.full(n, float(s)), Z)
 
 
 def sampled_modes():

@@ -285,7 +285,9 @@ def _mdt_bounds(b, a) -> dict[str, Any]:
 
 
 @claim("ex2.corrected_mdt", kind="corrected", prepare=corrected_runs.prefetch, where="eq:mdt (theorem:free_disturbances_MLF, mu > 0)",
-       statement="Under a minimum dwell time tau (eq:mdt), mu > 0: at the k-th switch V_{sigma_{k-1}}(t_k) <= "
+       statement="The paper's statement in the proof of Theorem 3 (mu > 0), checked on the corrected Example 2, a "
+                 "system that meets its hypotheses: under a minimum dwell time tau (eq:mdt), at the k-th switch "
+                 "V_{sigma_{k-1}}(t_k) <= "
                  "(gamma^{1-k} V0^{-mu} + mu rho_min tau gamma^{1-k} (gamma - gamma^{1-k})/(gamma - 1))^{-1/mu}, and "
                  "'for any initial conditions and k = 1', V_{sigma_0}(t_1) <= (mu rho_min tau gamma/(gamma-1))^{-1/mu} "
                  "(the compact set the system converges to in fixed time).",

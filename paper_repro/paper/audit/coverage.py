@@ -89,14 +89,17 @@ NOTES: dict[str, str] = {
     "lem:Matrix": "proved symbolically (nilpotency of every solution)",
     "lem:nilpotent_solution": "proved symbolically (a solution A for every nilpotent X)",
     "eq:linear": "definition of the single-mode plant of thm:2020 (nothing to check)",
-    "thm:2020": "its conditions checked symbolically; the generator of its dilation is not stated",
+    "thm:2020": "its conditions checked symbolically; its headline (any degree, stability from its LMIs) on a double "
+                "integrator at seven degrees; its condition on L for a non-symmetric L under two readings; the "
+                "generator of its dilation is not stated",
     "def:ds-homogeneous": "definition; the scaling identity it states is checked on a switched closed loop",
     "eq:ds_switched": "definition of the switched system of def:ds-homogeneous (nothing to check)",
     "eq:ds_solutions_switched": "the scaling identity of solutions, checked by simulation",
-    "thm:switched-homogeneous": "checked by simulation (scaled solutions) and its proof's uniqueness step by a "
-                                "counterexample",
+    "thm:switched-homogeneous": "checked by simulation (scaled solutions), its proof's uniqueness step by a "
+                                "counterexample, its continuity hypothesis at mu = -1 (the law is discontinuous)",
     "cor:linearswitching": "proved symbolically (eq:commutator iff C d(s) = e^{mu s} d(s) C)",
-    "eq:commutator": "proved symbolically; the printed Gd of both examples checked against it",
+    "eq:commutator": "proved symbolically; the printed Gd of both examples checked against it (mode 2 gets the "
+                     "degree -mu)",
     "lemma:nilpotent": "proved symbolically; the proof's generator checked for anti-Hurwitzness",
     "eq:sylvester_conditions": "proved symbolically (both directions of lemma:nilpotent)",
     "eq:hom_cond_proof": "the proof's homogeneity condition, proved symbolically",
@@ -106,7 +109,7 @@ NOTES: dict[str, str] = {
     "eq:homogeneous_eq0": "solved exactly for both examples (common G0) and for the printed G0",
     "eq:homogeneous_eq": "solved exactly for both examples and checked for the printed G0",
     "eq:Gh_def": "the printed Gd against I + mu G0, and the admissible mu",
-    "eq:A0_def": "the identities it leads to, proved symbolically",
+    "eq:A0_def": "the identities it leads to, proved symbolically; the K0 neither example prints",
     "eq:homogeneous_identities": "proved symbolically; the printed Gd checked against Gd B = B",
     "eq:homogeneous_identitiesf": "the printed gains of Example 1 checked against it; feasibility from controllability "
                                   "refuted by a counterexample",
@@ -118,9 +121,9 @@ NOTES: dict[str, str] = {
     "eq:exp_stability": "derived symbolically",
     "eq:nearly_fixed_time_stability": "derived symbolically (the printed time is the r = 1 case); checked on Example 2",
     "thm:disturbances": "its decay step and estimates derived symbolically; the mu = 0 bound refuted on an exact "
-                        "instance; its hypothesis eq:dis_con checked on the examples",
-    "eq:dis_con": "for which degrees and channels it can hold for non-vanishing disturbances (symbolic), and on "
-                  "Example 1",
+                        "instance; its mu range; its hypothesis eq:dis_con checked on the examples",
+    "eq:dis_con": "for which degrees and channels it can hold for non-vanishing disturbances (symbolic), on "
+                  "Example 1, and for a vanishing linear perturbation (a system uncertainty)",
     "theorem:free_disturbances_MLF": "Theorem 3: its proof's recursions unrolled symbolically, its conclusions checked "
                                      "by simulation, the average dwell time refuted at mu = 0",
     "eq:MLF_LMI": "the printed gains of Example 2 checked against it; designs solving it used for Theorem 3's checks",
@@ -132,11 +135,13 @@ NOTES: dict[str, str] = {
     "eq:mdt": "the minimum dwell-time recursion, unrolled symbolically",
     "eq:cdt_FTS": "derived symbolically (the boundary case needs a strict inequality); checked by simulation",
     "eq:ILF_emode": "c1, c2 computed for a Theorem 3 design",
-    "cor:sddt": "its printed dwell times against its proof (symbolic), and convergence by simulation",
+    "cor:sddt": "its printed dwell times against its proof (symbolic), and its conclusions (global finite time for "
+                "mu < 0, global nearly fixed time for mu > 0) by simulation",
     "thm:disturbances2": "its decay step derived symbolically, its law reference checked, eq:ADT2 refuted at mu = 0, "
                          "its hypothesis on Example 2",
     "eq:dis_con_MLF": "checked on Example 2; the degree/channel condition as for eq:dis_con",
-    "eq:MDT2": "eq:mdt with eta_sigma = rho_sigma - kappa_sigma: the decay step checked symbolically, the rest as eq:mdt",
+    "eq:MDT2": "eq:mdt with eta_sigma = rho_sigma - kappa_sigma: the decay step checked symbolically, the "
+               "conclusions simulated with a vanishing disturbance meeting eq:dis_con_MLF",
     "eq:ADT2": "refuted at mu = 0 by the counterexample of eq:ADT (omega = 0 meets eq:dis_con_MLF)",
     "fig:signal1": "no image in the source: not checkable; the package declares a family of signals instead",
     "fig:Fig3": "no image in the source: not checkable; Example 1's closed loops are simulated instead",

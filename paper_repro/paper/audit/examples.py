@@ -9,6 +9,8 @@ Each claim is one function of the example number ``k``; the published numbers co
 
 from __future__ import annotations
 
+import functools
+import re
 from typing import Any
 
 import numpy as np
@@ -18,12 +20,14 @@ from paper_repro.homogeneity import admissible_mu
 from paper_repro.model import controllability
 from .. import published
 from .common import common_solution, min_eig_sym, mu_stated, per_mode_solutions, rel, system
+from .coverage import source_text
 from .registry import TOL, Result, example_claim
 
 __all__ = ["modes_controllable", "common_G0_exists", "published_G0_solves_equations", "published_G0_B_zero",
            "published_Gd_equals_I_plus_mu_G0", "published_Gd_B_equals_B", "published_Gd_degree",
            "published_Gd_anti_hurwitz", "stated_mu_admissible", "published_P_positive_definite",
-           "published_P_Gd_monotone", "published_P_structure", "disturbance_dimensions"]
+           "published_P_Gd_monotone", "published_P_structure", "disturbance_dimensions", "published_Gd_mode2_degree",
+           "K0_printed", "regime_named"]
 
 
 @example_claim("modes_controllable", where="eq:switched_linear",
@@ -143,13 +147,22 @@ def published_Gd_B_equals_B(k: int) -> Result:
                "solved exactly over QQ. Reported: the degrees mu' reachable by some K0 for each mode, and "
                "those reachable with K0 = 0.")
 def published_Gd_degree(k: int) -> Result:
+    mu_p = mu_stated(k)
+    ev: dict[str, Any] = {"mu_stated": str(mu_p), **_printed_Gd_degrees(k)}
+    all_ok = all(str(mu_p) in ev[f"mode{i + 1}"]["degrees_with_some_K0"] for i in range(published.example(k).N))
+    return Result(("holds" if all_ok else "fails"), ev)
+
+
+@functools.cache
+def _printed_Gd_degrees(k: int) -> dict[str, Any]:
+    """The degrees mu' for which A_i + B_i K0 is homogeneous w.r.t. the printed Gd (C Gd - Gd C = mu' C)
+    for some K0 and for K0 = 0, per mode, exactly (sympy.linsolve over QQ); the candidates are the
+    differences of eigenvalues of Gd (a nonzero C needs one)."""
     ex = published.example(k)
-    mu_p = ex.mu.numerals_exact()
     Gd = ex.Gd.numerals_exact()
     eig = sorted(set(Gd.eigenvals()))
     cands = sorted({b - a for a in eig for b in eig})
-    ev: dict[str, Any] = {"mu_stated": str(mu_p), "candidate_degrees": [str(c) for c in cands]}
-    all_ok = True
+    ev: dict[str, Any] = {"candidate_degrees": [str(c) for c in cands]}
     for i, (A, B) in enumerate(zip(ex.A, ex.B)):
         Ax, Bx = A.numerals_exact(), B.numerals_exact()
         reach, reach0 = [], []
@@ -162,8 +175,87 @@ def published_Gd_degree(k: int) -> Result:
             if (Ax * Gd - (Gd + c * sympy.eye(ex.n)) * Ax).is_zero_matrix:
                 reach0.append(str(c))
         ev[f"mode{i + 1}"] = {"degrees_with_some_K0": reach, "degrees_with_K0_zero": reach0}
-        all_ok &= str(mu_p) in reach
-    return Result(("holds" if all_ok else "fails"), ev)
+    return ev
+
+
+@example_claim("published_Gd_mode2_degree", kind="diagnostic", where="eq:commutator (Sec. V, printed Gd)",
+               covers=("eq:Gh_def",),
+               statement=lambda k: f"Example {k}: the printed Gd = I + mu (I - G0_2) (ex{k}.published_Gd_explained) "
+                                   f"makes mode 2 homogeneous of degree -mu = {-mu_stated(k)}, the opposite sign of the "
+                                   f"stated mu = {mu_stated(k)}: adding a multiple of I does not change the commutator, "
+                                   "so A0 Gd - Gd A0 = -mu (A0 G0_2 - G0_2 A0) = -mu A0.",
+               method="The degrees reachable with the printed Gd per mode (as for published_Gd_degree, exactly); and "
+                      "the identity itself: G0_2 and Y0_2 of mode 2 alone solving eq:homogeneous_eq0-eq:homogeneous_eq "
+                      "with I + mu (I - G0_2) = printed Gd (sympy.linsolve over QQ), K0_2 = Y0_2 (G0_2 - I)^{-1}, "
+                      "A0 = A_2 + B_2 K0_2: A0 Gd - Gd A0 + mu A0 = 0 exactly. Verdict: holds if mode 2's only "
+                      "reachable degree is -mu and the identity is exact.")
+def published_Gd_mode2_degree(k: int) -> Result:
+    ex, mu = published.example(k), mu_stated(k)
+    A, B, Gd = ex.A[1].numerals_exact(), ex.B[1].numerals_exact(), ex.Gd.numerals_exact()
+    n, I = ex.n, sympy.eye(ex.n)
+    G0 = I - (Gd - I) / mu  # Gd = I + mu (I - G0)
+    Y0 = sympy.Matrix(B.cols, n, sympy.symbols(f"y0:{B.cols * n}"))
+    sol = sympy.linsolve(list(A * G0 - G0 * A + B * Y0 - A) + list(G0 * B), list(Y0))
+    ev: dict[str, Any] = {"mu_stated": str(mu), "G0_2": G0.tolist(), **_printed_Gd_degrees(k)}
+    identity = False
+    if sol != sympy.EmptySet:
+        values = next(iter(sol))
+        Y = Y0.subs({s: v.subs({f: 0 for f in v.free_symbols}) for s, v in zip(Y0, values)})
+        A0 = A + B * Y * (G0 - I).inv()
+        identity = (A0 * Gd - Gd * A0 + mu * A0).is_zero_matrix and not A0.is_zero_matrix
+        ev["K0_2"] = (Y * (G0 - I).inv()).tolist()
+    ev["G0_2_solves_mode_2"], ev["commutator_equals_minus_mu_A0"] = sol != sympy.EmptySet, identity
+    mode2 = ev["mode2"]["degrees_with_some_K0"]
+    return Result("holds" if mode2 == [str(-mu)] and identity else "fails", ev)
+
+
+@example_claim("K0_printed", where=lambda k: f"eq:A0_def (Sec. V, Example {k})",
+               root_cause="K0_not_printed", covers=("eq:homogeneous_eq0",),
+               statement=lambda k: f"Example {k}: the printed design determines its law {published.example(k).control_law}: "
+                                   "the linear part K0_i = Y0_i (G0 - I)^{-1} is printed, or K0_i = 0 is what the "
+                                   "equations give (a solution with Y0_i = 0 in every mode).",
+               method="Whether the print has a K0_i (paper_repro.paper.published: neither example prints one); and, "
+                      "exactly over QQ for each mode alone, whether A_i G0 - G0 A_i = A_i, G0 B_i = 0 "
+                      "(eq:homogeneous_eq0-eq:homogeneous_eq with Y0_i = 0) has a solution G0 (sympy.linsolve). Since "
+                      "G0 - I is invertible (proof of Theorem 1), K0_i = 0 iff Y0_i = 0. Verdict: holds if K0 is "
+                      "printed or Y0_i = 0 is possible in every mode, fails otherwise.")
+def K0_printed(k: int) -> Result:
+    ex = published.example(k)
+    ev: dict[str, Any] = {"K0_printed": False, "readings_the_package_runs": [r.name for r in ex.K0_readings]}
+    possible = []
+    for i, (A, B) in enumerate(zip(ex.A, ex.B)):
+        Ax, Bx = A.numerals_exact(), B.numerals_exact()
+        G0 = sympy.Matrix(ex.n, ex.n, sympy.symbols(f"g0:{ex.n * ex.n}"))
+        sol = sympy.linsolve(list(Ax * G0 - G0 * Ax - Ax) + list(G0 * Bx), list(G0))
+        possible.append(sol != sympy.EmptySet)
+        ev[f"mode{i + 1}"] = {"K0_zero_possible": possible[-1]}
+    ev["consequence"] = ("K0_i = 0 is consistent with the equations: the print is complete if read so" if all(possible)
+                         else "some mode needs K0_i != 0, which the print does not give: its law is undetermined")
+    return Result("holds" if all(possible) else "fails", ev)
+
+
+#: The regime each sign of the degree gives (Theorem 1): the words Sec. V uses for its laws.
+_REGIMES = {-1: "finite-time", 0: "exponential", 1: "nearly fixed-time"}
+
+
+@example_claim("regime_named", where=lambda k: f"Sec. V, Example {k} (the law's parameters)",
+               root_cause="regime_label_ex2", covers=("theorem:free_disturbances",),
+               statement=lambda k: f"Example {k}: the sentence stating the parameters names the law by the regime of "
+                                   f"its degree mu = {mu_stated(k)} (Theorem 1: finite-time for mu < 0, exponential "
+                                   "for mu = 0, nearly fixed-time for mu > 0).",
+               method="The source line of the printed mu (paper_repro.paper.published): the regime word before 'control "
+                      "law' (finite-time, exponential, nearly fixed-time) against the sign of the stated mu. Verdict: "
+                      "holds if they agree.")
+def regime_named(k: int) -> Result:
+    ex = published.example(k)
+    line = source_text().splitlines()[ex.mu.where.line - 1]
+    match = re.search(r"The (nearly fixed-time|finite-time|exponential) control law", line)
+    named = match.group(1) if match else None
+    expected = _REGIMES[int(sympy.sign(mu_stated(k)))]
+    ev = {"source_line": ex.mu.where.line, "named": named, "mu_stated": str(mu_stated(k)), "regime_of_mu": expected}
+    if named is None:
+        return Result("not-checkable", ev)
+    return Result("holds" if named == expected else "fails", ev)
 
 
 @example_claim("published_Gd_anti_hurwitz", where="eq:Gh_def (Notation: d(s) = e^{s Gd} with anti-Hurwitz Gd)",
@@ -252,11 +344,12 @@ def published_P_Gd_monotone(k: int) -> Result:
 
 
 @example_claim("published_P_structure", where=lambda k: published.example(k).control_law,
-               root_cause="printed_design_lmi",
+               root_cause="printed_law_label",
         statement=lambda k: f"Example {k}: the printed P_i fit the control law the text names ({published.example(k).control_law}: "
                   + ("one common P for all modes, Theorem 1" if published.example(k).control_law == "eq:u" else
                      "mode-dependent P_i, Theorem 3, of which a common P is a special case") + ").",
-        method="Compare the printed P_1 and P_2 entrywise.")
+        method="Compare the printed P_1 and P_2 entrywise. Two different P_i are the mode-dependent law eq:u_M "
+               "(Theorem 3); whether they satisfy that law's LMIs is the claim published_gains_satisfy_lmi.")
 def published_P_structure(k: int) -> Result:
     ex = published.example(k)
     P1, P2 = (P.numerals() for P in ex.P)

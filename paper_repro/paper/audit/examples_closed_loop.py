@@ -19,9 +19,10 @@ from typing import Any
 
 import numpy as np
 
+from paper_repro.verification import largest_rho
 from .. import pool, published, scenarios
 from . import trajectories as tr
-from .common import lmi_variants, reading
+from .common import A0_of, lmi_variants, reading
 from .examples_designs import theorem_name
 from .registry import Result, example_claim
 
@@ -158,15 +159,26 @@ def _claim_text(k: int) -> str:
 
 
 @example_claim("closed_loop_published", where=lambda k: f"{published.example(k).figure.label}, Sec. V",
-               root_cause=lambda k: "nonvanishing_disturbance" if k == 1 else "printed_closed_loop",
+               root_cause=lambda k: (("nonvanishing_disturbance", "printed_design_lmi") if k == 1 else
+                                     ("printed_design_lmi", "nonvanishing_disturbance")),
                statement=lambda k: _claim_text(k) + "; with the printed K_i, P_i, Gd and mu.",
                method=lambda k: _criterion(k) + " Every reading of the print (scenarios.published_variants) is run; "
-                                                "per signal, the readings' common verdict (ambiguous if they differ).",
+                                                "per signal, the readings' common verdict (ambiguous if they differ). "
+                                                "The evidence counts the (signal, reading) pairs whose undisturbed run "
+                                                "fails (the printed design: ex" + str(k) + ".published_gains_satisfy_lmi "
+                                                "fails under every reading) and those whose disturbed run fails (the "
+                                                "disturbance does not vanish at x = 0).",
                prepare=lambda k: prefetch())
 def closed_loop_published(k: int) -> Result:
     variants = {reading(v): v for v in scenarios.published_variants(k)}
     verdict, per = _per_signal(variants, _closed_loop)
-    return Result(verdict, {"per_signal": per, "signal_rule": SIGNAL_RULE,
+    runs = [r for p in per for r in p["readings"].values()]
+    failures = {"signal_reading_pairs": len(runs),
+                "undisturbed_fails (printed_design_lmi)": sum(r["undisturbed"]["verdict"] == "fails" for r in runs),
+                "disturbed_fails (nonvanishing_disturbance)": sum(r["disturbed"]["verdict"] == "fails" for r in runs)}
+    failures["every_failing_pair_explained"] = all("fails" in (r["undisturbed"]["verdict"], r["disturbed"]["verdict"])
+                                                   for r in runs if r["verdict"] == "fails")
+    return Result(verdict, {"per_signal": per, "signal_rule": SIGNAL_RULE, "failures": failures,
                             "assumptions": {n: list(v.assumptions) for n, v in variants.items()}})
 
 
@@ -186,19 +198,35 @@ def closed_loop_rederived(k: int) -> Result:
                             "assumptions": list(v.assumptions)})
 
 
+@functools.cache
+def _largest_rho(v: scenarios.Variant) -> tuple[float, ...]:
+    """Per mode, the largest rho the printed K_i, P_i satisfy the LMI block at (verification.largest_rho,
+    with the reading's K0)."""
+    c = v.controller
+    return tuple(largest_rho(A0=A0_of(v), B=[md.B for md in v.system.modes], Gd=c.Gd[0], K=list(c.K),
+                             P=list(c.P)).rho)
+
+
 def _settling(v: scenarios.Variant, signal: scenarios.Signal) -> tuple[Any, dict[str, Any]]:
     res = scenarios.run(v, disturbed=False, signal=signal.switching)
     rho_min = float(np.min(v.rho))
     check = (tr.settling_bound if v.mu < 0 else tr.printed_nfxts)(res, mu=v.mu, rho=rho_min)
-    return check.holds, {"verdict": tr.verdict_word(check.holds), **check.evidence,
-                         "decay_per_segment": tr.segment_decay(res, mu=v.mu, rho=rho_min)}
+    ev = {"verdict": tr.verdict_word(check.holds), **check.evidence,
+          "decay_per_segment": tr.segment_decay(res, mu=v.mu, rho=rho_min)}
+    if v.mu < 0 and v.kind == "published":  # the rho the printed gains do certify, for the modes of the run
+        rho = min(_largest_rho(v)[int(m)] for m in np.unique(res.sigma))
+        at = tr.settling_bound(res, mu=v.mu, rho=rho) if rho > 0 else None
+        ev["at_largest_certified_rho"] = {"rho": rho, "verdict": tr.verdict_word(at.holds) if at else "not-checkable",
+                                          "bound_to_zero": at.evidence["bound_to_zero"] if at else None}
+    return check.holds, ev
 
 
 def _bound_statement(k: int) -> str:
     fig = published.example(k).figure.label
     if _finite_time(k):
-        return (f"Example {k}: the closed loop of {fig} reaches x = 0 by T(x0) <= ||x0||_d^{{-mu}}/(-mu rho) "
-                "(eq:finite_time_stability, t0 = 0); fig:signal1 is unpublished, so the verdict is per signal.")
+        return (f"Example {k}: with the printed design, the closed loop of {fig} reaches x = 0 by T(x0) <= "
+                "||x0||_d^{-mu}/(-mu rho) (eq:finite_time_stability, t0 = 0: Theorem 1's bound, stated for every "
+                "switching signal).")
     return (f"Example {k}: on the closed loop of {fig}, ||x(t)||_d <= r for all t >= 1/(mu rho), for any r > 0 "
             "(eq:nearly_fixed_time_stability, as printed); fig:signal1 is unpublished, so the verdict is per signal.")
 
@@ -214,8 +242,13 @@ def _bound_method(k: int) -> str:
                 "<= r on the record of the undisturbed run from the printed time 1/(mu rho) on "
                 "(bounds.printed_nfxts_time), with the derived uniform time r^{-mu}/(mu rho); not decided when the "
                 "record ends before 1/(mu rho). The claim is for any r: one level that fails fails it.")
+    rule = ("the claim: fails if one signal fails (Theorem 1's bound is stated for every signal, and the family's "
+            "constant signals are signals), holds if all hold, else ambiguous. For each run that misses the bound, "
+            "the bound at the largest rho the printed gains satisfy the LMI block at in the run's modes "
+            "(verification.largest_rho) is evaluated too (evidence 'attribution')" if _bound_rule(k) != SIGNAL_RULE
+            else "the claim: the signals' common verdict, else ambiguous")
     return text + (" For every signal of scenarios.signal_family and every published reading (per signal: the "
-                   "readings' common verdict; the claim: the signals' common verdict, else ambiguous). The bound is a "
+                   f"readings' common verdict; {rule}). The bound is a "
                    "single-Lyapunov-function statement: the printed P_i "
                    + ("differ" if published.example(k).control_law == "eq:u" else "are mode-dependent in eq:u_M")
                    + f" ({theorem_name(k)}'s hypotheses fail for the printed design, see ex{k}.common_G0_exists), so V "
@@ -224,14 +257,42 @@ def _bound_method(k: int) -> str:
                    "evidence only, not part of the verdict.")
 
 
+def _bound_rule(k: int) -> str:
+    """Theorem 1's bounds (eq:u, arbitrary switching) hold for every signal; for eq:u_M (Theorem 3, dwell
+    times) the signals of the declared family are Sec. V's unpublished one: their common verdict."""
+    return "for_every_signal" if published.example(k).control_law == "eq:u" else SIGNAL_RULE
+
+
+def _attribution(per: list[dict[str, Any]]) -> dict[str, Any]:
+    """The runs that miss the bound at the stated rho, against the bound at the largest rho the printed
+    gains certify for their modes: within it, not decided on the record (the bound lies past its end),
+    or beyond it. None beyond it: the misses are the printed LMIs' (rho too large), not the signal's."""
+    missed = [(p["signal"], r["at_largest_certified_rho"]["verdict"]) for p in per for r in p["readings"].values()
+              if r["verdict"] == "fails"]
+    at = {word: sorted({s for s, v in missed if v in words}) for word, words in
+          (("holds", ("holds",)), ("not-checkable", ("not-checkable", "ambiguous")), ("fails", ("fails",)))}
+    return {"runs_missing_the_bound": len(missed),
+            "signals_within_the_bound_at_the_certified_rho": at["holds"],
+            "signals_undecided_at_the_certified_rho": at["not-checkable"],
+            "signals_beyond_the_bound_at_the_certified_rho": at["fails"],
+            "explained_by_the_certified_rho": len(missed) > 0 and not at["fails"]}
+
+
 @example_claim("settling_time_bound",
-               root_cause=lambda k: "unpublished_signal" if k == 1 else "nfxts_time_r1",
+               root_cause=lambda k: "printed_design_lmi" if k == 1 else "nfxts_time_r1",
                where=lambda k: "eq:finite_time_stability" if _finite_time(k) else "eq:nearly_fixed_time_stability",
                statement=_bound_statement, method=_bound_method, prepare=lambda k: prefetch())
 def settling_time_bound(k: int) -> Result:
     variants = {reading(v, disturbance=False): v for v in lmi_variants(k)}
-    verdict, per = _per_signal(variants, _settling)
+    _, per = _per_signal(variants, _settling)
+    rule = _bound_rule(k)
+    words = [p["verdict"] for p in per]
+    verdict = tr.for_every_signal(words) if rule == "for_every_signal" else common_verdict(words)
     _, rederived = _per_signal({"rederived": scenarios.rederived_variant(k)}, _settling)
-    return Result(verdict, {"per_signal": per, "signal_rule": SIGNAL_RULE, "rederived_per_signal": rederived,
-                            "rederived_note": "per-mode dilation and Lyapunov functions with switching: the "
-                                              "single-function bound does not apply across switches"})
+    ev = {"per_signal": per, "signal_rule": rule, "rederived_per_signal": rederived,
+          "rederived_note": "per-mode dilation and Lyapunov functions with switching: the single-function bound "
+                            "does not apply across switches"}
+    if _finite_time(k):
+        ev["largest_rho_printed_lmi_per_mode"] = {name: _largest_rho(v) for name, v in variants.items()}
+        ev["attribution"] = _attribution(per)
+    return Result(verdict, ev)

@@ -15,10 +15,11 @@ import numpy as np
 from paper_repro.disturbance import DisturbanceClass, kappa_everywhere, kappa_outside, ultimate_bound
 from paper_repro.synthesis import largest_rho, verify
 from .. import published, scenarios
-from .common import A0_of, common_solution, lmi_variants, over_readings, reading, readings
+from .common import A0_of, common_solution, lmi_variants, over_readings, reading, readings, sample_states
 from .registry import Result, claim, example_claim
 
-__all__ = ["published_gains_satisfy_lmi", "rederived_design", "disturbance_condition", "fig_signal1_switching_signal",
+__all__ = ["published_gains_satisfy_lmi", "rederived_design", "disturbance_condition", "origin_held_under_disturbance",
+           "fig_signal1_switching_signal",
            "published_figure_curves", "theorem_name", "lmi_label"]
 
 #: The practical disturbance condition is evaluated for the decay rate eta = ETA_FRACTION rho.
@@ -157,6 +158,61 @@ def disturbance_condition(k: int) -> Result:
         ev[name] = {"disturbance_class": {"kind": W.kind, "bound": list(W.bound)}, **modes,
                     "condition_holds": results[name]}
     ev["rho"] = rho
+    return Result(over_readings(results), ev)
+
+
+#: The spheres ||x||_{d,i} = r on which the printed laws are sampled near x = 0, and the time grid of omega(t).
+ORIGIN_LEVELS, OMEGA_GRID = (1e-2, 1e-4, 1e-6), 100_001
+
+
+def _near_origin(v: scenarios.Variant) -> dict[str, Any]:
+    """The printed law near x = 0 (the largest |u| on the spheres ORIGIN_LEVELS of each mode's norm) and
+    E_i omega(t) on a grid of the horizon (its largest and smallest norm)."""
+    c, ex = v.controller, published.example(v.example)
+    t = np.linspace(0.0, scenarios.HORIZON[v.example], OMEGA_GRID)
+    w = np.atleast_2d(ex.disturbance(v.disturbance_reading).omega(t)).reshape(t.size, -1)
+    out: dict[str, Any] = {}
+    for i, md in enumerate(v.system.modes):
+        u = {f"r={r:g}": float(np.max(np.linalg.norm(c(sample_states(c.norms[i], n=256, s=np.log(r)), i), axis=1)))
+             for r in ORIGIN_LEVELS}
+        Ew = np.linalg.norm(w @ md.E.T, axis=1)
+        out[f"mode{i + 1}"] = {"max_abs_u_on_sphere": u, "max_abs_E_omega": float(Ew.max()),
+                               "fraction_of_grid_with_E_omega_zero": float(np.mean(Ew <= 1e-12 * Ew.max()))}
+    return out
+
+
+@example_claim("origin_held_under_disturbance", root_cause="nonvanishing_disturbance",
+               where=lambda k: f"{published.example(k).figure.label}, {_dis_label(k)}",
+               statement=lambda k: f"Example {k}: under the printed disturbance {published.example(k).disturbance_text} "
+                                   "the closed loop can be stabilized at the origin (x = 0 held from some time on, or "
+                                   "x(t) -> 0), as Sec. V shows its figure for.",
+               method=lambda k: "The one-line argument: for mu > -1 the law is continuous with u(0) = 0 (eq:control_bound: "
+                                "|u| <= |K0 x| + k_tilde ||x||_d^{1+mu}), so on an interval where x = 0 the equation "
+                                "gives 0 = x' = E_i omega(t), which fails wherever E_i omega(t) != 0; and if x(t) -> 0 "
+                                "then x' - E_sigma omega(t) -> 0, so the integral of E_sigma omega over every window "
+                                "[t, t + h] would tend to 0, which a non-zero almost periodic E_sigma(t) omega(t) (one "
+                                "mode, or periodic switching) does not do. Computed for every "
+                                "reading of the print: the largest |u| on 256 seeded states of each sphere ||x||_{d,i} = "
+                                f"r, r in {list(ORIGIN_LEVELS)} (it must decrease towards 0), and |E_i omega(t)| on "
+                                f"{OMEGA_GRID} times of the horizon (zero only at isolated times: a fraction of the grid "
+                                "<= 1e-3). The simulations agree: ex" + str(k) + ".closed_loop_published (no disturbed "
+                                "run at x = 0 late in the run). Verdict per reading: fails when mu > -1, u decreases "
+                                "to 0 and E omega vanishes only at isolated times; not-checkable at mu = -1 (the law is "
+                                "discontinuous there); over readings as for the other claims.")
+def origin_held_under_disturbance(k: int) -> Result:
+    mu = float(published.example(k).mu.numerals_exact())
+    results, ev = {}, {"mu": mu}
+    for v in scenarios.published_variants(k):
+        near = _near_origin(v)
+        continuous = all(list(m["max_abs_u_on_sphere"].values()) == sorted(m["max_abs_u_on_sphere"].values(),
+                                                                            reverse=True) for m in near.values())
+        pushes = all(m["max_abs_E_omega"] > 0 and m["fraction_of_grid_with_E_omega_zero"] <= 1e-3
+                     for m in near.values())
+        held = None if mu <= -1 else not (continuous and pushes)
+        results[reading(v)] = held
+        ev[reading(v)] = {**near, "u_decreases_to_0": continuous, "E_omega_nonzero_except_isolated_times": pushes,
+                          "origin_can_be_held": held}
+    ev["simulations"] = f"ex{k}.closed_loop_published: no disturbed run is at x = 0 late in the run"
     return Result(over_readings(results), ev)
 
 

@@ -30,7 +30,7 @@ from paper_repro.errors import AuditError, ModelError
 from paper_repro.tolerances import IDENTITY_RTOL
 from ..claim_ids import EXAMPLES, order
 from .coverage import labels_in
-from .findings import KINDS, ROOT_CAUSES, SEVERITIES, check_kind, check_root_causes
+from .findings import FOLDED, KINDS, ROOT_CAUSES, SEVERITIES, check_kind, check_root_causes
 
 __all__ = ["SCHEMA", "VERDICTS", "TOL", "Result", "Claim", "AuditReport", "AuditError", "Entry", "claim",
            "example_claim", "claim_ids", "entries", "entry", "clean"]
@@ -98,7 +98,8 @@ class AuditReport:
                                                             "by_kind": {k: self.counts(k) for k in KINDS},
                                                             "by_root_cause": self.by_root_cause()},
                                "claims": [c.to_json() for c in self.claims],
-                               "root_causes": {r: ROOT_CAUSES[r].finding for r in self.root_causes()}}
+                               "root_causes": {r: ROOT_CAUSES[r].finding for r in self.root_causes()},
+                               "folded_root_causes": {r: list(into) for r, into in FOLDED.items()}}
         if self.coverage is not None:
             out["coverage"] = [dict(e) for e in self.coverage]
         return out

@@ -23,12 +23,14 @@ from paper_repro.tolerances import DECAY_RTOL
 from .common import N_STATES, S_SPAN, decay_violation, over_readings, sample_states, sampled_modes
 from .proofs import proof_claim
 from .registry import TOL, Result, claim
+from .testbeds import testbed, unit_state
 
 __all__ = ["corollary_commutator", "lemma_nilpotent_switched", "lemma_nilpotent_generator", "eq_u_printed_law",
            "switched_homogeneous_uniqueness", "thm1_identities", "thm1_identities_notation", "I_minus_G0_invertible",
            "control_bound", "hnorm_gradient", "lyapunov_decay_algebra", "proof_thm1_euclidean_norm",
            "fts_settling_formula", "exp_formula", "nfxts_time_formula", "proof_thm1_inequality_direction",
-           "eq_u_dilation_argument", "control_bound_sampled", "thm1_lmi_feasible_by_controllability"]
+           "eq_u_dilation_argument", "control_bound_sampled", "thm1_lmi_feasible_by_controllability",
+           "law_continuous_at_mu_minus_one"]
 
 
 
@@ -243,8 +245,9 @@ SIGN_FLIP_MODES = (([[0, 1], [0, 0]], [[0], [1]]), ([[0, -1], [0, 0]], [[0], [1]
 @claim("paper.thm1_lmi_feasible_by_controllability", where="Proof of Theorem 1, item 2)",
        root_cause="lmi_feasibility_claim",
        covers=("theorem:free_disturbances", "eq:homogeneous_identitiesf"),
-        statement="Controllability of each pair (A_sigma, B_sigma) implies the feasibility of the matrix inequalities "
-                  "eq:homogeneous_identitiesf (one X for all modes) for any given K_{0,sigma}.",
+        statement="A sentence of the proof of Theorem 1 (item 2): controllability of each pair (A_sigma, B_sigma) "
+                  "implies the feasibility of the matrix inequalities eq:homogeneous_identitiesf (one X for all modes) "
+                  "for any given K_{0,sigma}. (Theorem 1 itself assumes them feasible: its hypothesis 2.)",
         method="Counterexample search on a two-mode system with x1' = +x2 in mode 1 and x1' = -x2 in mode 2, "
                "B = e2 (sec4.SIGN_FLIP_MODES): controllability per mode (python-control + PBH), a common G0 (exact), at mu = -1/2 "
                "each mode's LMI alone and the common LMI (synthesis.synthesize, clarabel), and an exact argument: "
@@ -291,4 +294,37 @@ def thm1_lmi_feasible_by_controllability() -> Result:
         except LMIInfeasibleError as exc:
             ev["common_lmi_at_rho_1"] = f"infeasible: {exc}"
     counterexample = identity and all(ev["controllable"]) and sol.exists
+    ev["consequence"] = ("the proof's sentence fails; Theorem 1 stands, since its hypothesis 2 assumes "
+                         "eq:homogeneous_identitiesf feasible" if counterexample else "no counterexample")
     return Result(("fails" if counterexample else "holds"), ev)
+
+
+# --- the continuity hypothesis of thm:switched-homogeneous at the end point mu = -1 ------------------------
+#: Radii of the states x = +-r z at which the law is compared across x = 0.
+CONTINUITY_RADII = (1e-2, 1e-4, 1e-6)
+
+
+@claim("paper.law_continuous_at_mu_minus_one", where="thm:switched-homogeneous, eq:ds_switched, eq:u",
+       root_cause="mu_minus_one_discontinuous", covers=("theorem:free_disturbances", "theorem:free_disturbances_MLF"),
+       statement="The closed loops of Theorems 1 and 3 meet the hypothesis of thm:switched-homogeneous, f_sigma "
+                 "continuous (eq:ds_switched), over the range mu in [-1, 0) the theorems state finite time for.",
+       method="On the verified common design of testbeds.THM1_MODES at mu = -1 and, for contrast, mu = -1/2: the law "
+              f"eq:u at x = +r z and x = -r z, r in {list(CONTINUITY_RADII)}, z = d(0) e1/||e1||_P. At mu = -1 the "
+              "homogeneous part is K d(-ln ||x||_d) x = K pi(x), homogeneous of degree 0, so u(r z) - u(-r z) -> "
+              "2 K pi(z) as r -> 0: non-zero means u has no limit at x = 0. Verdict: fails if at the smallest r the "
+              "jump across x = 0 is still at least half of 2 |K pi(z)| for mu = -1, while for mu = -1/2 it has "
+              "fallen by 10x from the largest r (it scales as ||x||_d^{1 + mu}).")
+def law_continuous_at_mu_minus_one() -> Result:
+    ev: dict[str, Any] = {}
+    for mu in (-1.0, -0.5):
+        bed = testbed("common", mu)
+        c, z = bed.controller, unit_state(bed)
+        jumps = {f"r={r:g}": float(np.linalg.norm(c(r * z, 0) - c(-r * z, 0))) for r in CONTINUITY_RADII}
+        ev[f"mu={mu:g}"] = {"jump_of_u_across_0": jumps, "twice_K_pi_z": float(2 * np.linalg.norm(c.K[0] @ z))}
+    first, last = f"r={CONTINUITY_RADII[0]:g}", f"r={CONTINUITY_RADII[-1]:g}"
+    at, other = ev["mu=-1"]["jump_of_u_across_0"], ev["mu=-0.5"]["jump_of_u_across_0"]
+    discontinuous = at[last] >= 0.5 * ev["mu=-1"]["twice_K_pi_z"]
+    continuous_else = other[last] <= 0.1 * other[first]
+    ev["consequence"] = ("at mu = -1 the law is discontinuous at x = 0: thm:switched-homogeneous (f_sigma in C) does "
+                         "not apply there; solutions must be understood in Filippov's sense, as Sec. II says for omega")
+    return Result("fails" if discontinuous and continuous_else else "holds", ev)

@@ -12,12 +12,13 @@ import math
 import re
 from typing import Any
 
+import cvxpy as cp
 import numpy as np
 import scipy.linalg
 import sympy
 
-from paper_repro.design import design
-from paper_repro.model import SwitchedLinearSystem
+from paper_repro.errors import AuditError
+from paper_repro.synthesis import verify
 from .common import DECAY_RTOL, decay_violation
 from .coverage import source_text
 from .proofs import proof_claim
@@ -78,10 +79,21 @@ _SDDT_PRINTED_LATEX = (r"\tau_{\sigma}(x(t_k)) > \left[\|x(t_k) \|_\mathbf{d}\ri
                        r"\dfrac{c_2^{-\mu}-\gamma^{-1}c_1^{-\mu}}{-\mu}")
 
 
-#: A two-mode system for paper.adt_gamma_at_mu_zero: controllable modes with a common G0, whose
-#: unactuated couplings x1' = x2 and x1' = -2 x2 differ in sign (found by a small search over such pairs).
+#: The counterexample of paper.adt_gamma_at_mu_zero (from the review): two controllable modes with a
+#: common G0 whose unactuated couplings x1' = x2 and x1' = -2 x2 differ in sign, and gains u = K_i x
+#: that give both closed loops the characteristic polynomial s^2 + 3 s + 3.25 (K0 = 0: at mu = 0,
+#: Gd = I and every K0 meets eq:homogeneous_identities).
 ADT_MODES = (([[0, 1], [0, 0]], [[0], [1]]), ([[0, -2], [0, 0]], [[0], [1]]))
+ADT_GAINS = ([[-3.25, -3.0]], [[1.625, -3.0]])
+ADT_RHO = 1.0
 ADT_SWITCHING_PERIOD = 1e-3  # s per mode: tau_d = 1e-3 s in eq:ADT
+#: The standard average dwell time is checked on periodic signals with these multiples of its bound.
+ADT_DWELL_FACTORS = (1.01, 1.5, 2.0, 4.0)
+#: Dwell times below that bound, for contrast (the condition is sufficient, not necessary).
+ADT_SHORT_DWELLS = (0.1, 0.2)
+#: Bisection of the least gamma: relative width, and the strictness of the LMIs (A^T P + P A + 2 rho P
+#: <= -ADT_LMI_MARGIN I with P >= I), so that synthesis.verify accepts the P_i beyond round-off.
+ADT_GAMMA_RTOL, ADT_LMI_MARGIN = 1e-4, 1e-6
 
 
 @claim("paper.adt_gamma_at_mu_zero", where="eq:ADT, eq:Vssp (Theorem theorem:free_disturbances_MLF)",
@@ -90,46 +102,82 @@ ADT_SWITCHING_PERIOD = 1e-3  # s per mode: tau_d = 1e-3 s in eq:ADT
                   "signal meeting the average dwell time eq:ADT, tau_d > ln(gamma)/rho_min, makes the origin globally "
                   "uniformly exponentially stable.",
         method="At mu = 0, eq:Vssp reads 1 <= gamma, so every gamma > 1 meets it and eq:ADT admits every tau_d > 0. "
-               "Counterexample search: a mode-dependent design (design(lyapunov='multiple'), mu = 0, rho = 1, "
-               "verified) for sec4_mlf.ADT_MODES, whose closed loops are linear (Gd = I, so eq:u_M is u = (K0_i + "
-               f"K_i) x); periodic switching with {ADT_SWITCHING_PERIOD:g} s per mode (tau_d = "
-               f"{ADT_SWITCHING_PERIOD:g} s > ln(gamma)/rho_min for gamma = 1 + 1e-6). The state at the end of each "
-               "period is M^k x0 with M = expm(A_cl2 h) expm(A_cl1 h), so a spectral radius of M above 1 + 1e-9 "
-               "(far above the rounding of a 2x2 expm) means growth, not exponential stability. Verdict: fails if "
-               "it grows. The evidence also gives the usual reading, gamma = sup V_sigma'/V_sigma (exponent 1), and "
-               "the tau_d eq:ADT would then demand.")
+               f"Counterexample: sec4_mlf.ADT_MODES with the gains ADT_GAINS (eigenvalues of both closed loops; "
+               f"eq:MLF_LMI at mu = 0, Gd = I, rho = {ADT_RHO:g} verified by synthesis.verify with P_i from the "
+               "bisection below); the closed loops are linear (eq:u_M is u = K_i x at mu = 0), so under periodic "
+               f"switching with {ADT_SWITCHING_PERIOD:g} s per mode (tau_d = {ADT_SWITCHING_PERIOD:g} s > "
+               "ln(gamma)/rho_min for gamma = 1 + 1e-6) the state after k periods is M^k x0, M = expm(A_cl2 h) "
+               "expm(A_cl1 h): a spectral radius of M above 1 + 1e-9 (far above the rounding of a 2x2 expm) means "
+               "growth. Verdict: fails if it grows. The standard reading, for the severity: V_i = ||x||_{P_i} at "
+               "mu = 0 and gamma = max sup V_j/V_i = max sqrt(lambda_max(P_i^{-1} P_j)); the least such gamma over "
+               "the P_i meeting eq:MLF_LMI at rho (bisection on gamma^2 of the LMIs P_j <= gamma^2 P_i, cvxpy/"
+               f"clarabel, relative width {ADT_GAMMA_RTOL:g}), its tau_d = ln(gamma)/rho_min, and the period-map "
+               f"spectral radius for dwell times {list(ADT_DWELL_FACTORS)} x tau_d (all < 1: stable) and, for "
+               f"contrast, {list(ADT_SHORT_DWELLS)} s.")
 def adt_gamma_at_mu_zero() -> Result:
     return _adt_counterexample()
+
+
+def _period_radius(A_cl: list[np.ndarray], h: float) -> float:
+    """Spectral radius of the period map expm(A_cl2 h) expm(A_cl1 h) of periodic switching, h s per mode."""
+    M = scipy.linalg.expm(A_cl[1] * h) @ scipy.linalg.expm(A_cl[0] * h)
+    return float(np.max(np.abs(np.linalg.eigvals(M))))
+
+
+def _lyapunov_pair(A_cl: list[np.ndarray], g2: float):
+    """P_1, P_2 >= I with A_i^T P_i + P_i A_i + 2 rho P_i <= -margin I and P_j <= g2 P_i, or None."""
+    P = [cp.Variable((2, 2), symmetric=True) for _ in A_cl]
+    cons = [P[0] >> np.eye(2), P[1] >> np.eye(2), P[1] << g2 * P[0], P[0] << g2 * P[1]]
+    cons += [A.T @ Pi + Pi @ A + 2 * ADT_RHO * Pi << -ADT_LMI_MARGIN * np.eye(2) for A, Pi in zip(A_cl, P)]
+    problem = cp.Problem(cp.Minimize(0), cons)
+    problem.solve(solver="CLARABEL")
+    return [Pi.value for Pi in P] if problem.status == cp.OPTIMAL else None
+
+
+def _least_gamma(A_cl: list[np.ndarray]) -> tuple[float, list[np.ndarray]]:
+    """The least gamma = max sup V_j/V_i over the P_i of eq:MLF_LMI at mu = 0 (V_i = ||x||_{P_i}), by
+    bisection on gamma^2 (quasi-convex: a generalized eigenvalue problem); the gamma the P_i found attain."""
+    lo, hi, best = 1.0, 1e4, None
+    while hi / lo > 1 + ADT_GAMMA_RTOL:
+        mid = math.sqrt(lo * hi)
+        found = _lyapunov_pair(A_cl, mid)
+        lo, hi, best = (lo, mid, found) if found is not None else (mid, hi, best)
+    if best is None:
+        raise AuditError("no P_1, P_2 meet eq:MLF_LMI with gamma^2 <= 1e4 for the ADT counterexample")
+    ratio = max(math.sqrt(float(np.max(np.linalg.eigvals(np.linalg.solve(best[i], best[j])).real)))
+                for i in range(2) for j in range(2))
+    return ratio, best
 
 
 @functools.cache
 def _adt_counterexample() -> Result:
     """The evidence of paper.adt_gamma_at_mu_zero (shared with paper.adt2_gamma_at_mu_zero)."""
-    system = SwitchedLinearSystem.from_arrays(modes=[(A, B, B) for A, B in ADT_MODES])
-    d = design(system, mu=0.0, rho=1.0, lyapunov="multiple", certify=True)
-    A_cl = [md.A + md.B @ (md.K0 + md.K) for md in d.modes]
-    h = ADT_SWITCHING_PERIOD
-    M = scipy.linalg.expm(A_cl[1] * h) @ scipy.linalg.expm(A_cl[0] * h)
-    radius = float(np.max(np.abs(np.linalg.eigvals(M))))
-    rho_min = float(np.min(d.rho))
-    gamma_printed = 1 + 1e-6
-    # the usual reading: V_j / V_i <= sqrt(lambda_max(P_i^{-1} P_j)) with V_i = ||x||_{P_i} at mu = 0
-    gamma_usual = max(math.sqrt(float(np.max(np.linalg.eigvals(np.linalg.solve(d.modes[i].P, d.modes[j].P)).real)))
-                      for i in range(2) for j in range(2))
-    ev = {"system": {"A": [A for A, _ in ADT_MODES], "B": [B for _, B in ADT_MODES]},
-          "design_verified": d.verified, "design_certified": d.certified, "rho": list(np.atleast_1d(d.rho)),
+    A_cl = [np.array(A, float) + np.array(B, float) @ np.array(K) for (A, B), K in zip(ADT_MODES, ADT_GAINS)]
+    gamma, P = _least_gamma(A_cl)
+    checks = verify(A0=[np.array(A, float) for A, _ in ADT_MODES], B=[np.array(B, float) for _, B in ADT_MODES],
+                    Gd=np.eye(2), K=[np.array(K) for K in ADT_GAINS], P=P, rho=ADT_RHO)
+    lmi_ok = all(c.holds for c in checks.values())
+    radius = _period_radius(A_cl, ADT_SWITCHING_PERIOD)
+    tau_d = math.log(gamma) / ADT_RHO
+    standard = {f"{f:g} tau_d": _period_radius(A_cl, f * tau_d) for f in ADT_DWELL_FACTORS}
+    ev = {"system": {"A": [A for A, _ in ADT_MODES], "B": [B for _, B in ADT_MODES]}, "gains_K": list(ADT_GAINS),
           "closed_loop_eigenvalues": [np.linalg.eigvals(A).tolist() for A in A_cl],
           "each_mode_hurwitz": [bool(np.max(np.linalg.eigvals(A).real) < 0) for A in A_cl],
+          "lmi_eq_MLF_LMI_at_rho": {"rho": ADT_RHO, "holds": lmi_ok,
+                                    **{k: {"value": c.value, "tolerance": c.tolerance} for k, c in checks.items()}},
           "gamma_eq_Vssp_at_mu_0": "1 + 1e-6 (eq:Vssp reads 1 <= gamma at mu = 0: any gamma > 1 meets it)",
-          "tau_d_required_printed": math.log(gamma_printed) / rho_min,
-          "tau_d_of_signal": h, "period_map_spectral_radius": radius,
-          "growth_rate_per_s": math.log(radius) / (2 * h),
-          "averaged_closed_loop_max_real_eigenvalue": float(np.max(np.linalg.eigvals(0.5 * (A_cl[0] + A_cl[1])).real)),
-          "gamma_usual_reading": gamma_usual, "tau_d_required_usual_reading": math.log(gamma_usual) / rho_min}
+          "tau_d_required_printed": math.log(1 + 1e-6) / ADT_RHO, "tau_d_of_signal": ADT_SWITCHING_PERIOD,
+          "period_map_spectral_radius": radius, "growth_rate_per_s": math.log(radius) / (2 * ADT_SWITCHING_PERIOD),
+          "standard_reading": {
+              "gamma_least": gamma, "tau_d_required": tau_d,
+              "period_map_spectral_radius_at_dwell": standard,
+              "stable_at_every_dwell_above_tau_d": all(r < 1 for r in standard.values()),
+              "period_map_spectral_radius_below_tau_d": {f"{h:g} s": _period_radius(A_cl, h) for h in ADT_SHORT_DWELLS}}}
     grows = radius > 1 + 1e-9
-    ev["consequence"] = ("the switched closed loop grows under a signal that meets eq:ADT as printed; under the usual "
-                         "reading of gamma the signal would violate eq:ADT" if grows else "no growth found")
-    return Result(("fails" if grows and d.verified and all(ev["each_mode_hurwitz"]) else "holds"), ev)
+    ev["consequence"] = ("the switched closed loop grows under a signal that meets eq:ADT as printed; with the standard "
+                         "gamma the signal violates eq:ADT, and every periodic signal tested above its tau_d is stable"
+                         if grows else "no growth found")
+    return Result(("fails" if grows and lmi_ok and all(ev["each_mode_hurwitz"]) else "holds"), ev)
 
 
 @claim("paper.adt2_gamma_at_mu_zero", where="eq:ADT2, thm:disturbances2",

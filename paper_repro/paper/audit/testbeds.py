@@ -9,8 +9,8 @@ two small switched systems of our own, both double integrators x1' = c_i x2, x2'
   blocks sum to 3 rho (Gd X + X Gd^T)_{11} > 0, cf. paper.thm1_lmi_feasible_by_controllability), so
   the mode-dependent design of Theorem 3.
 
-Designs are the package's (paper_repro.design: verified, with exact certificates) at rho = 1 and
-mu = +-1/2; gamma of eq:Vssp and c1, c2 of eq:ILF_emode (reference: mode 1's norm) are computed by
+Designs are the package's (paper_repro.design: verified, with exact certificates) at rho = 1 (or
+the rate a claim names) and mu = +-1/2; gamma of eq:Vssp and c1, c2 of eq:ILF_emode (reference: mode 1's norm) are computed by
 paper_repro.dwell.
 """
 
@@ -55,16 +55,17 @@ class Testbed:
 
 
 @functools.cache
-def testbed(lyapunov: str, mu: float) -> Testbed:
-    """The design of THM1_MODES (lyapunov="common") or THM3_MODES ("multiple") at degree mu, rho = RHO."""
+def testbed(lyapunov: str, mu: float, rho: float = RHO) -> Testbed:
+    """The design of THM1_MODES (lyapunov="common") or THM3_MODES ("multiple") at degree mu and rate rho."""
     modes = THM1_MODES if lyapunov == "common" else THM3_MODES
     system = SwitchedLinearSystem.from_arrays(modes=[(A, B, B) for A, B in modes])
-    d = design(system, mu=mu, rho=RHO, lyapunov=lyapunov, certify=True)
+    d = design(system, mu=mu, rho=rho, lyapunov=lyapunov, certify=True)
     c = d.controller()
     Ps = list(c.P)
     jb = jump_bound(Ps, Gd=c.Gd[0], mu=mu, n_samples=2048, n_starts=2)
     ne = norm_equivalence(Ps, Gd=c.Gd[0], P_ref=Ps[0], n_samples=2048, n_starts=2)
-    name = ("THM1_MODES (common P)" if lyapunov == "common" else "THM3_MODES (mode-dependent P_i)") + f", mu = {mu:g}"
+    name = (("THM1_MODES (common P)" if lyapunov == "common" else "THM3_MODES (mode-dependent P_i)")
+            + f", mu = {mu:g}, rho = {rho:g}")
     return Testbed(name=name, system=system, design=d, controller=c, jump=jb, equivalence=ne)
 
 

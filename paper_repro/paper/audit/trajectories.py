@@ -17,7 +17,8 @@ decided on this record, with its evidence):
   to that level (decay.check_settling); :func:`printed_nfxts` (mu > 0): V <= r on the record from
   t = 1/(mu rho) on, for the levels r of ``scenarios.NFXTS_LEVELS``.
 
-A run stopped by a cap (steps, wall time) is never judged past its end, and says so.
+A run stopped by a cap (steps, wall time) is never judged past its end, and says so. A statement for
+every admissible signal combines its signals by :func:`for_every_signal` (one that fails refutes it).
 """
 
 from __future__ import annotations
@@ -32,7 +33,7 @@ from paper_repro.decay import check_decay, check_settling, merge_switch_instants
 from .. import scenarios
 from .common import sim
 
-__all__ = ["ENVELOPE_RTOL", "RunVerdict", "facts", "finite_time",
+__all__ = ["ENVELOPE_RTOL", "RunVerdict", "for_every_signal", "facts", "finite_time",
            "fixed_time_envelope", "at_origin_under_disturbance", "settling_bound", "printed_nfxts",
            "segment_decay", "record", "record_right_continuous", "verdict_word"]
 
@@ -68,6 +69,22 @@ def verdict_word(holds: bool | None | str) -> str:
 def _common(values: list[bool | None]) -> bool | None | str:
     """The common value of the per-threshold verdicts, or 'ambiguous' when they differ."""
     return values[0] if len(set(values)) == 1 else "ambiguous"
+
+
+def for_every_signal(words: list[str]) -> str:
+    """A universal statement over signals: fails if one fails, holds if all hold, not-checkable if
+    none was decided, else ambiguous.
+
+    Examples
+    --------
+    >>> for_every_signal(["holds", "fails", "not-checkable"]), for_every_signal(["holds", "not-checkable"])
+    ('fails', 'ambiguous')
+    """
+    if "fails" in words:
+        return "fails"
+    if words and all(w == "holds" for w in words):
+        return "holds"
+    return "not-checkable" if all(w == "not-checkable" for w in words) else "ambiguous"
 
 
 def record(res) -> tuple[np.ndarray, np.ndarray]:
