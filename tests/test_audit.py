@@ -726,3 +726,13 @@ def test_theorems_at_the_strength_they_state(fresh):
     for m in (-0.5, 0.5):  # kappa used = 2 x the sampled supremum, and eta = rho - kappa > 0
         ev = mdt2["evidence"][f"mu={m:g}"]
         assert math.isclose(ev["kappa_used"], 2 * ev["kappa_sampled"], rel_tol=1e-5) and ev["rate"] > 0
+
+
+def test_audit_md_leaves_every_runs_numbers_to_the_json(fresh):
+    """AUDIT.md shows each signal's verdict of a simulation-based claim and says where the rest is."""
+    text = (ROOT / "AUDIT.md").read_text()
+    assert '"readings"' not in text and "n_steps" not in text
+    for c in fresh["claims"]:
+        if "per_signal" in c["evidence"]:
+            n = len(c["evidence"]["per_signal"])
+            assert f"`per_signal` ({n}; in full in `figures/audit.json`, evidence.per_signal of this claim)" in text, c["id"]

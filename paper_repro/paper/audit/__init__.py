@@ -23,7 +23,8 @@ One module per part of the paper, each claim a named module-level function:
 The machinery: :mod:`.registry` (claims, registration), :mod:`.runner` (``prepare``, ``run_audit``:
 where the checks run), :mod:`.common` (shared computations), :mod:`.trajectories` (verdicts on simulated runs), :mod:`.proofs` (the sympy scripts of
 :mod:`paper_repro.proofs`), :mod:`.coverage` (one entry per label of the source), :mod:`.findings`
-(severity and root cause of each failing or ambiguous claim), :mod:`.render`.
+(the kind of a claim; severity and root cause of each failing or ambiguous claim), :mod:`.render`
+(AUDIT.md, the README's list, the JSON), :mod:`.letter` (the referee's report), :mod:`.errata`.
 
 A new claim module registers its claims when imported: add it to ``CLAIM_MODULES`` below.
 

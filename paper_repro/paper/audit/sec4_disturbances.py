@@ -114,7 +114,7 @@ def _uncertainty_ratios(mu: float) -> dict[str, Any]:
               "slope of its logarithm (must be -mu within 1e-6). Verdict: fails if the quotient is unbounded for "
               "every mu != 0 tested.")
 def dis_con_uncertainty() -> Result:
-    ev: dict[str, Any] = {f"mu={mu:g}": _uncertainty_ratios(mu) for mu in UNCERTAINTY_DEGREES}
+    ev: dict[str, Any] = {"delta": DELTA, **{f"mu={mu:g}": _uncertainty_ratios(mu) for mu in UNCERTAINTY_DEGREES}}
     nonzero = [ev[f"mu={mu:g}"] for mu in UNCERTAINTY_DEGREES if mu != 0]
     unbounded = [not e["bounded_over_R"] and abs(e["log_slope_in_s"] - e["slope_expected_minus_mu"]) < 1e-6
                  for e in nonzero]

@@ -49,7 +49,7 @@ import matplotlib
 
 from paper_repro.progress import progress
 from .. import audit
-from ..audit import errata
+from ..audit import errata, letter
 from . import corrected, lyapunov, montecarlo, signal, states
 from .manifest import manifest_entries, readme_text
 from .montecarlo import MONTE_CARLO
@@ -92,19 +92,26 @@ def make_figures(*, outdir: str | Path) -> list[Artifact]:
 
 def _write_audit(report: audit.AuditReport, *, outdir: Path, audit_markdown: str | Path | None) -> list[Artifact]:
     """``outdir/audit.json`` (the JSON of ``paper-repro audit --json``), the errata (errata.md, errata.tex:
-    printed vs corrected formulas, paper_label the equations' labels) and, when asked, the Markdown report."""
+    printed vs corrected formulas, paper_label the equations' labels), the referee's report
+    (referee_report.md, .tex: :mod:`..audit.letter`) and, when asked, the Markdown report."""
     audit.write_json(report, outdir / "audit.json")
     if audit_markdown is not None:
         audit.write_markdown(report, audit_markdown)
     files, items = errata.write_errata(report, outdir)
     labels = tuple(dict.fromkeys(e.label for e in items if e.label))
+    words = letter.word_count(letter.render_markdown(report))
     return [Artifact(file="audit.json", paper_label=None, variant=None,
                      caption="Every audited claim with its verdict, evidence and reproducing command "
                              "(paper-repro audit --json).")] + [
         Artifact(file=f, paper_label=labels, variant=None,
                  caption=f"Errata: {len(items)} formulas as printed and as derived (sympy), one per failing "
                          "formula claim of the audit" + (" (LaTeX fragment)" if f.endswith(".tex") else ""))
-        for f in files]
+        for f in files] + [
+        Artifact(file=f, paper_label=None, variant=None,
+                 caption=f"The referee's report ({words} words), generated from the audit: summary, major comments "
+                         "(the substantive root causes, each with its evidence and command), minor comments, errata"
+                         + (" (LaTeX document)" if f.endswith(".tex") else ""))
+        for f in letter.write_letter(report, outdir)]
 
 
 def make_all(*, outdir: str | Path = "figures", audit_markdown: str | Path | None = None,
