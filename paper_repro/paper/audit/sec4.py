@@ -23,12 +23,14 @@ from paper_repro.tolerances import DECAY_RTOL
 from .common import N_STATES, S_SPAN, decay_violation, over_readings, sample_states, sampled_modes
 from .proofs import proof_claim
 from .registry import TOL, Result, claim
+from .testbeds import testbed, unit_state
 
 __all__ = ["corollary_commutator", "lemma_nilpotent_switched", "lemma_nilpotent_generator", "eq_u_printed_law",
            "switched_homogeneous_uniqueness", "thm1_identities", "thm1_identities_notation", "I_minus_G0_invertible",
            "control_bound", "hnorm_gradient", "lyapunov_decay_algebra", "proof_thm1_euclidean_norm",
            "fts_settling_formula", "exp_formula", "nfxts_time_formula", "proof_thm1_inequality_direction",
-           "eq_u_dilation_argument", "control_bound_sampled", "thm1_lmi_feasible_by_controllability"]
+           "eq_u_dilation_argument", "control_bound_sampled", "thm1_lmi_feasible_by_controllability",
+           "law_continuous_at_mu_minus_one"]
 
 
 
@@ -49,7 +51,7 @@ def lemma_nilpotent_switched() -> Result:
 
 
 @proof_claim("paper.lemma_nilpotent_generator", "lemma_nilpotent_switched", where="lemma:nilpotent (proof)",
-             finding=("lemma_nilpotent_generator", "minor"),
+             root_cause="lemma_nilpotent_generator",
              statement="The proof's generator G_d := mu L0 + I is anti-Hurwitz (a dilation) for every mu in R.",
              compare=("proof_generator",))
 def lemma_nilpotent_generator() -> Result:
@@ -57,7 +59,7 @@ def lemma_nilpotent_generator() -> Result:
 
 
 @claim("paper.switched_homogeneous_uniqueness", where="thm:switched-homogeneous (proof)",
-       finding=("uniqueness_assumption", "minor"),
+       root_cause="uniqueness_assumption",
        covers=("def:ds-homogeneous", "eq:ds_switched"),
        statement="The hypothesis of thm:switched-homogeneous, f_sigma continuous (eq:ds_switched), gives the "
                  "uniqueness of solutions that its proof invokes to identify y(t) with x(t, d(s) x0, sigma_s).",
@@ -90,7 +92,7 @@ def thm1_identities() -> Result:
 
 
 @proof_claim("paper.thm1_identities_notation", "homogeneity_identities", where="eq:homogeneous_identities",
-             finding=("generator_notation", "minor"),
+             root_cause="generator_notation",
              statement="The second identity of eq:homogeneous_identities holds as printed, G_sigma B_sigma = B_sigma "
                        "(with the generator written G_sigma, a symbol the paper does not define).",
              compare=("statement_Gd_B",))
@@ -127,7 +129,7 @@ def lyapunov_decay_algebra() -> Result:
 
 
 @proof_claim("paper.proof_thm1_euclidean_norm", "lyapunov_decay",
-             finding=("euclidean_for_homogeneous_norm", "minor"),
+             root_cause="euclidean_for_homogeneous_norm",
              where="Proof of Theorem 1 (expression of d/dt ||x||_d)", covers=("theorem:free_disturbances",),
              statement="The proof's intermediate expression of the closed loop, x' = A0 x + ||x||^{1+mu} B K "
                        "d(-ln||x||_d) x with the Euclidean ||x|| in front, is the one its next line differentiates.",
@@ -137,7 +139,7 @@ def proof_thm1_euclidean_norm() -> Result:
 
 
 @proof_claim("paper.eq_u_printed_law", "lyapunov_decay", where="eq:u", covers=("eq:lyapunov_decay",),
-             finding=("euclidean_for_homogeneous_norm", "consequential"),
+             root_cause="euclidean_for_homogeneous_norm",
              statement="eq:u as printed, u = K0 x + ||x||_d^{1+mu} K d(-ln ||x||) x (the Euclidean norm in the "
                        "dilation), is the law whose derivative the proof of Theorem 1 computes.",
              compare=("control_law_eq_u",))
@@ -160,7 +162,7 @@ def exp_formula() -> Result:
 
 
 @proof_claim("paper.nfxts_time_formula", "settling_time_formulas", where="eq:nearly_fixed_time_stability",
-             finding=("nfxts_time_r1", "consequential"),
+             root_cause="nfxts_time_r1",
              covers=("theorem:free_disturbances",),
              statement="For mu > 0 and any r > 0: ||x(t)||_d <= r for all t >= 1/(mu rho), independently of x0.",
              compare=("nfxts",))
@@ -169,7 +171,7 @@ def nfxts_time_formula() -> Result:
 
 
 @proof_claim("paper.proof_thm1_inequality_direction", "settling_time_formulas",
-             finding=("proof_thm1_inequality", "consequential"),
+             root_cause="proof_thm1_inequality",
              where="Proof of Theorem 1 (after eq:lyapunov_decay)", covers=("theorem:free_disturbances",),
              statement="||x(t)||_d^{-mu} <= ||x0||_d^{-mu} + mu rho t for all mu != 0.", compare=("proof_inequality",))
 def proof_thm1_inequality_direction() -> Result:
@@ -177,8 +179,8 @@ def proof_thm1_inequality_direction() -> Result:
 
 
 # --- the control law on sampled states of the re-derived designs ---------------------------------------
-@claim("paper.eq_u_dilation_argument", where="eq:u, eq:lyapunov_decay",
-       finding=("euclidean_for_homogeneous_norm", "consequential"),
+@claim("paper.eq_u_dilation_argument", kind="diagnostic", where="eq:u, eq:lyapunov_decay",
+       root_cause="euclidean_for_homogeneous_norm",
         statement="eq:u as printed, u = K0 x + ||x||_d^{1+mu} K d(-ln ||x||) x with the Euclidean ||x|| inside the "
                   "dilation, gives d/dt ||x||_d <= -rho ||x||_d^{1+mu} (eq:lyapunov_decay) under the hypotheses of "
                   "Theorem 1.",
@@ -203,7 +205,7 @@ def eq_u_dilation_argument() -> Result:
 
 
 @claim("paper.control_bound_sampled", where="eq:control_bound",
-       finding=("euclidean_for_homogeneous_norm", "consequential"),
+       root_cause="euclidean_for_homogeneous_norm",
         statement="The control law satisfies |u(x)| <= |K0 x| + k_tilde ||x||_d^{1+mu}, k_tilde = "
                   "sqrt(lambda_max(X^{1/2} K^T K X^{1/2})), for all x != 0 (eq:control_bound).",
         method=f"On {N_STATES} seeded states per mode of each mode of the re-derived designs (as for "
@@ -241,10 +243,11 @@ SIGN_FLIP_MODES = (([[0, 1], [0, 0]], [[0], [1]]), ([[0, -1], [0, 0]], [[0], [1]
 
 
 @claim("paper.thm1_lmi_feasible_by_controllability", where="Proof of Theorem 1, item 2)",
-       finding=("lmi_feasibility_claim", "substantive"),
+       root_cause="lmi_feasibility_claim",
        covers=("theorem:free_disturbances", "eq:homogeneous_identitiesf"),
-        statement="Controllability of each pair (A_sigma, B_sigma) implies the feasibility of the matrix inequalities "
-                  "eq:homogeneous_identitiesf (one X for all modes) for any given K_{0,sigma}.",
+        statement="A sentence of the proof of Theorem 1 (item 2): controllability of each pair (A_sigma, B_sigma) "
+                  "implies the feasibility of the matrix inequalities eq:homogeneous_identitiesf (one X for all modes) "
+                  "for any given K_{0,sigma}. (Theorem 1 itself assumes them feasible: its hypothesis 2.)",
         method="Counterexample search on a two-mode system with x1' = +x2 in mode 1 and x1' = -x2 in mode 2, "
                "B = e2 (sec4.SIGN_FLIP_MODES): controllability per mode (python-control + PBH), a common G0 (exact), at mu = -1/2 "
                "each mode's LMI alone and the common LMI (synthesis.synthesize, clarabel), and an exact argument: "
@@ -291,4 +294,37 @@ def thm1_lmi_feasible_by_controllability() -> Result:
         except LMIInfeasibleError as exc:
             ev["common_lmi_at_rho_1"] = f"infeasible: {exc}"
     counterexample = identity and all(ev["controllable"]) and sol.exists
+    ev["consequence"] = ("the proof's sentence fails; Theorem 1 stands, since its hypothesis 2 assumes "
+                         "eq:homogeneous_identitiesf feasible" if counterexample else "no counterexample")
     return Result(("fails" if counterexample else "holds"), ev)
+
+
+# --- the continuity hypothesis of thm:switched-homogeneous at the end point mu = -1 ------------------------
+#: Radii of the states x = +-r z at which the law is compared across x = 0.
+CONTINUITY_RADII = (1e-2, 1e-4, 1e-6)
+
+
+@claim("paper.law_continuous_at_mu_minus_one", where="thm:switched-homogeneous, eq:ds_switched, eq:u",
+       root_cause="mu_minus_one_discontinuous", covers=("theorem:free_disturbances", "theorem:free_disturbances_MLF"),
+       statement="The closed loops of Theorems 1 and 3 meet the hypothesis of thm:switched-homogeneous, f_sigma "
+                 "continuous (eq:ds_switched), over the range mu in [-1, 0) the theorems state finite time for.",
+       method="On the verified common design of testbeds.THM1_MODES at mu = -1 and, for contrast, mu = -1/2: the law "
+              f"eq:u at x = +r z and x = -r z, r in {list(CONTINUITY_RADII)}, z = d(0) e1/||e1||_P. At mu = -1 the "
+              "homogeneous part is K d(-ln ||x||_d) x = K pi(x), homogeneous of degree 0, so u(r z) - u(-r z) -> "
+              "2 K pi(z) as r -> 0: non-zero means u has no limit at x = 0. Verdict: fails if at the smallest r the "
+              "jump across x = 0 is still at least half of 2 |K pi(z)| for mu = -1, while for mu = -1/2 it has "
+              "fallen by 10x from the largest r (it scales as ||x||_d^{1 + mu}).")
+def law_continuous_at_mu_minus_one() -> Result:
+    ev: dict[str, Any] = {}
+    for mu in (-1.0, -0.5):
+        bed = testbed("common", mu)
+        c, z = bed.controller, unit_state(bed)
+        jumps = {f"r={r:g}": float(np.linalg.norm(c(r * z, 0) - c(-r * z, 0))) for r in CONTINUITY_RADII}
+        ev[f"mu={mu:g}"] = {"jump_of_u_across_0": jumps, "twice_K_pi_z": float(2 * np.linalg.norm(c.K[0] @ z))}
+    first, last = f"r={CONTINUITY_RADII[0]:g}", f"r={CONTINUITY_RADII[-1]:g}"
+    at, other = ev["mu=-1"]["jump_of_u_across_0"], ev["mu=-0.5"]["jump_of_u_across_0"]
+    discontinuous = at[last] >= 0.5 * ev["mu=-1"]["twice_K_pi_z"]
+    continuous_else = other[last] <= 0.1 * other[first]
+    ev["consequence"] = ("at mu = -1 the law is discontinuous at x = 0: thm:switched-homogeneous (f_sigma in C) does "
+                         "not apply there; solutions must be understood in Filippov's sense, as Sec. II says for omega")
+    return Result("fails" if discontinuous and continuous_else else "holds", ev)
