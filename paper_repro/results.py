@@ -7,6 +7,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Literal
 
+import control
 import numpy as np
 from numpy.typing import NDArray
 
@@ -97,8 +98,6 @@ class SimulationResult:
         labelled ``x[i]``, ``u[j]`` as :func:`paper_repro.closed_loop.closed_loop_nlsys` names them;
         ``success`` is :attr:`completed`, ``message`` the run's. A switching instant appears twice,
         as in this result (the end of the old segment, then the start of the new one)."""
-        import control  # python-control loads scipy: only for interop, not for drawing a saved run
-
         n, m = self.x.shape[1], self.u.shape[1]
         states = [f"x[{i}]" for i in range(n)]
         return control.TimeResponseData(

@@ -82,6 +82,8 @@ DIAGNOSTIC_RTOL = 0.1
 # bisection brackets, local maximizations) moves with the interior point iterations' rounding:
 # 1 % relative, and 1e-5 absolute for margins that sit at the solver's tolerance.
 SOLVER_CLAIMS = ("rederived_design", "published_gains_satisfy_lmi", "disturbance_condition", "adt_gamma_at_mu_zero",
+                 "adt2_gamma_at_mu_zero", "thm2020_any_degree", "thm2020_L_condition", "dis_con_uncertainty",
+                 "law_continuous_at_mu_minus_one",  # the testbed designs and cvxpy's answers
                  "eq_u_dilation_argument", "control_bound_sampled",  # these two sample the re-derived designs
                  "corrected_system", "corrected_hypotheses", "corrected_gamma",
                  # the corrected examples' batches run the solver's designs

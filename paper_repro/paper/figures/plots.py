@@ -4,13 +4,16 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 from dataclasses import dataclass, field
+from typing import TYPE_CHECKING
 
 import matplotlib.pyplot as plt
 import numpy as np
 
-from paper_repro.results import SimulationResult
 from paper_repro.signals import Schedule
 from .style import shade_modes
+
+if TYPE_CHECKING:  # a hint only: drawing a given run loads no simulator (nor python-control, scipy)
+    from paper_repro.results import SimulationResult
 
 __all__ = ["Column", "Curve", "log_curves_figure", "states_inputs_figure"]
 
