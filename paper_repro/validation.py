@@ -74,8 +74,8 @@ MAX_FILE_BYTES = 16 * 2**20
 #: Largest state dimension and number of modes a design accepts: the exact (sympy) path solves
 #: eq:homogeneous_eq0 with n^2 + N m n unknowns and the exact certificate runs a rational LDL^T of
 #: size n; at n = 12 these already take tens of seconds, and the LMIs of size N n^2.
-MAX_STATES = 12
-MAX_MODES = 16
+MAX_STATES = 30
+MAX_MODES = 50
 #: Largest |mu| a design accepts: a numerical limit, not the paper's (Theorem 1 admits every mu >= -1
 #: with Gd = I + mu G0 anti-Hurwitz, unbounded when G0 = 0, e.g. m = n). The law eq:u and the bounds
 #: of eq:lyapunov_decay raise V to the powers +-mu and 1 + mu; for V in [1e-18, 1e18] (states within

@@ -1,0 +1,74 @@
+"""Generated systems for the sizes the package supports (tests and ``make bench``): chains of
+integrators, random controllable MIMO systems, and switched systems of feedback-equivalent modes.
+
+Every matrix has small integer entries (exact data: the homogenization and the certificate read
+them exactly), and every generator is seeded.
+
+- :func:`chain`: x_1' = x_2, ..., x_n' = u (one input), the hardest case of its size for
+  conditioning (a single chain of length n: the Lyapunov matrices of eq:homogeneous_identitiesf
+  grow like 1e2 per state in cond, :mod:`paper_repro.coordinates`).
+- :func:`random_mimo`: (A, B) = S (Brunovsky chains of lengths ~n/m, plus B F) S^{-1}, S a random
+  unimodular integer matrix (so S^{-1} is integer too), F random: controllable by construction, with
+  a common G0 (one mode).
+- :func:`feedback_equivalent`: N modes (A_i, B) = S (A_c + B_c F_i) S^{-1}, S B_c: every mode is
+  feedback-equivalent to the same Brunovsky (A_c, B_c), so a common G0 exists
+  (A_i G0 - G0 A_i + B Y_i = A_i with Y_i = Y_c + F_i - F_i G0, since G0 B = 0) and Theorem 1's LMIs
+  are feasible for every rho > 0 (one X serves every mode: B Y_i absorbs B F_i).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .model import SwitchedLinearSystem
+
+__all__ = ["chain", "random_mimo", "feedback_equivalent", "brunovsky"]
+
+
+def brunovsky(n: int, m: int) -> tuple[np.ndarray, np.ndarray]:
+    """(A_c, B_c) (n, n), (n, m): m chains of integrators of lengths differing by at most one."""
+    lengths = [n // m + (1 if k < n % m else 0) for k in range(m)]
+    A, B = np.zeros((n, n), dtype=int), np.zeros((n, m), dtype=int)
+    start = 0
+    for k, length in enumerate(lengths):
+        for i in range(start, start + length - 1):
+            A[i, i + 1] = 1
+        B[start + length - 1, k] = 1
+        start += length
+    return A, B
+
+
+def _unimodular(n: int, rng: np.random.Generator) -> tuple[np.ndarray, np.ndarray]:
+    """S and S^{-1}, both integer: a product of a unit lower and a unit upper triangular matrix with
+    entries in {-1, 0, 1} (det 1), inverted exactly by integer back substitution."""
+    L = np.tril(rng.integers(-1, 2, size=(n, n)), -1) + np.eye(n, dtype=int)
+    U = np.triu(rng.integers(-1, 2, size=(n, n)), 1) + np.eye(n, dtype=int)
+    inv = lambda M: np.rint(np.linalg.inv(M)).astype(np.int64)  # noqa: E731 (unit triangular: exact)
+    S, S_inv = L @ U, inv(U) @ inv(L)
+    if not np.array_equal(S @ S_inv, np.eye(n, dtype=int)):
+        raise ArithmeticError("unimodular inverse not exact")  # entries beyond 2^53: never at these sizes
+    return S, S_inv
+
+
+def _modes(As, B, name: str) -> SwitchedLinearSystem:
+    return SwitchedLinearSystem.from_arrays(modes=[{"A": A.tolist(), "B": B.tolist()} for A in As], name=name)
+
+
+def chain(n: int) -> SwitchedLinearSystem:
+    """The chain of n integrators (one mode, one input)."""
+    A, B = brunovsky(n, 1)
+    return _modes([A], B, f"chain of {n} integrators")
+
+
+def random_mimo(n: int, m: int, *, seed: int) -> SwitchedLinearSystem:
+    """One random controllable mode with n states and m inputs (module docstring)."""
+    return feedback_equivalent(n, m, 1, seed=seed, name=f"random MIMO n={n} m={m} seed={seed}")
+
+
+def feedback_equivalent(n: int, m: int, N: int, *, seed: int, name: str | None = None) -> SwitchedLinearSystem:
+    """N modes feedback-equivalent to one Brunovsky pair, in random integer coordinates (module docstring)."""
+    rng = np.random.default_rng(seed)
+    Ac, Bc = brunovsky(n, m)
+    S, S_inv = _unimodular(n, rng)
+    As = [S @ (Ac + Bc @ rng.integers(-2, 3, size=(m, n))) @ S_inv for _ in range(N)]
+    return _modes(As, S @ Bc, name or f"{N} feedback-equivalent modes n={n} m={m} seed={seed}")
