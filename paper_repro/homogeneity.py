@@ -215,7 +215,9 @@ def _solve_numeric(rows, rhs, n_unknowns, n, m, N) -> NumericSolution:
         for c, v in row.items():
             M[r, c] = float(v)
     b = np.array([float(v) for v in rhs])
-    U, s, Vt = np.linalg.svd(M, full_matrices=True)
+    # the thin SVD (U only as U[:, :rank]); Vt stays square when there are at least as many equations as
+    # unknowns (always, N (n^2 + n m) >= n^2 + N n m), else the full one keeps every free direction
+    U, s, Vt = np.linalg.svd(M, full_matrices=M.shape[0] < M.shape[1])
     tol = max(M.shape) * np.finfo(float).eps * (s[0] if s.size else 0.0)
     rank = int(np.sum(s > tol))
     z = Vt[:rank].T @ ((U[:, :rank].T @ b) / s[:rank])
@@ -238,7 +240,9 @@ def _solve_exact(rows, rhs, labels, n_unknowns, n, m, N) -> ExactSolution:
         dense[r][n_unknowns] = QQ(int(sympy.Rational(rhs[r]).p), int(sympy.Rational(rhs[r]).q))
     aug = DomainMatrix(dense, (n_eq, n_unknowns + 1), QQ).to_sparse()  # the equations are sparse
     M = aug[:, :n_unknowns]
-    rank_M, rank_aug = M.rank(), aug.rank()
+    # one elimination gives both ranks: rref([M | b]) restricted to M's columns is rref(M)
+    R_aug, pivots = aug.rref()
+    rank_aug, rank_M = len(pivots), sum(1 for j in pivots if j < n_unknowns)
     as_sym = lambda v, r, c: sympy.Matrix(r, c, [QQ.to_sympy(x) for x in v])  # noqa: E731
     kernel_dm = M.nullspace().to_dense() if rank_M < n_unknowns else None
     kernel = kernel_dm.to_Matrix() if kernel_dm is not None else sympy.zeros(0, n_unknowns)
@@ -266,7 +270,6 @@ def _solve_exact(rows, rhs, labels, n_unknowns, n, m, N) -> ExactSolution:
     # point is z_p - Kn^T (Kn Kn^T)^{-1} Kn z_p. All over QQ with sparse DomainMatrix: only the small
     # nullity x nullity Gram matrix is dense (sympy's Matrix.columnspace / dense normal equations
     # took minutes at n = 5 on transformed data).
-    R_aug, pivots = aug.rref()
     rows_rref = R_aug.to_sdm()
     zp = [QQ(0)] * n_unknowns
     for r, j in enumerate(pivots):
