@@ -50,7 +50,8 @@ import mpmath
 import numpy as np
 import scipy.linalg
 
-from .errors import HypothesisError, ModelError, SolverError
+from . import validation
+from .errors import HypothesisError, LMIInfeasibleError, ModelError, SolverError
 
 __all__ = ["DIGITS_BASE", "DIGITS_PER_STATE", "SolverCoordinates", "PrecisionLimitError", "solver_coordinates",
            "krylov_basis"]
@@ -201,3 +202,148 @@ def solver_coordinates(*, A0: Sequence, B: Sequence, Gd, rho: float) -> SolverCo
             Gd=_to_numpy(L_inv * Gdw * L), cond_T=float(mpmath.mnorm(T, "F") * mpmath.mnorm(T_inv, "F")),
             digits=digits, _T=T, _T_inv=T_inv)
     return out
+
+
+# --- the synthesis in solver coordinates ---------------------------------------------------------
+#: ``coordinates`` choices of :func:`synthesize_common` (and ``design``, ``--coordinates``).
+CHOICES = ("auto", "user", "solver")
+
+
+@dataclass(frozen=True, eq=False)
+class Record:
+    """What a design solved in solver coordinates carries (the design file's ``coordinates``):
+    ``T`` (n, n) with x_s = T x; the solver-coordinate data ``A0``, ``B`` (per mode), ``Gd`` and
+    answer ``K`` (per mode), ``P`` (one, Theorem 1); ``cond_X_user`` and ``cond_X_solver``: cond(P^{-1})
+    in each (the first from the user's doubles, float64, a lower bound when beyond ~1e16)."""
+
+    T: np.ndarray
+    A0: tuple[np.ndarray, ...]
+    B: tuple[np.ndarray, ...]
+    Gd: np.ndarray
+    K: tuple[np.ndarray, ...]
+    P: np.ndarray
+    cond_X_user: float
+    cond_X_solver: float
+
+    def to_json(self) -> dict:
+        lst = lambda M: np.asarray(M, dtype=float).tolist()  # noqa: E731
+        return {"T": lst(self.T), "Gd": lst(self.Gd), "P": lst(self.P), "cond_X_user": self.cond_X_user,
+                "cond_X_solver": self.cond_X_solver,
+                "modes": [{"A0": lst(A), "B": lst(B), "K": lst(K)} for A, B, K in zip(self.A0, self.B, self.K)]}
+
+    @classmethod
+    def from_json(cls, data, *, n: int, m: int, N: int, source: str) -> "Record | None":
+        """The ``coordinates`` entry of a design file (None when null or absent); ModelError naming
+        the field when malformed."""
+        if data is None:
+            return None
+        if not isinstance(data, dict) or not isinstance(data.get("modes"), list) or len(data["modes"]) != N:
+            raise ModelError(f"{source}: coordinates must be null or an object with T, Gd, P and {N} modes")
+        mat = lambda v, name, shape: validation.real_matrix(v, name=f"{source}: coordinates.{name}", shape=shape, bounded=False)  # noqa: E731
+        try:
+            modes = [(mat(md["A0"], "A0", (n, n)), mat(md["B"], "B", (n, m)), mat(md["K"], "K", (m, n)))
+                     for md in data["modes"]]
+            return cls(T=mat(data["T"], "T", (n, n)), Gd=mat(data["Gd"], "Gd", (n, n)), P=mat(data["P"], "P", (n, n)),
+                       A0=tuple(a for a, _, _ in modes), B=tuple(b for _, b, _ in modes), K=tuple(k for _, _, k in modes),
+                       cond_X_user=validation.real_number(data["cond_X_user"], name=f"{source}: coordinates.cond_X_user", bounded=False),
+                       cond_X_solver=validation.real_number(data["cond_X_solver"], name=f"{source}: coordinates.cond_X_solver",
+                                                 bounded=False))
+        except (KeyError, TypeError) as exc:
+            raise ModelError(f"{source}: coordinates: missing or malformed entry {exc}") from None
+
+
+def _exact_objects(M) -> np.ndarray:
+    return np.array(M.tolist(), dtype=object)
+
+
+def _cond(P: np.ndarray) -> float:
+    w = np.linalg.eigvalsh(P)
+    return float(w[-1] / w[0]) if w[0] > 0 else float("inf")
+
+
+def solve_in_solver_coordinates(h, *, rho, certify: bool, coords: SolverCoordinates | None = None, **options):
+    """Theorem 1 (common Lyapunov function) for the homogenization ``h``
+    (:class:`~paper_repro.homogeneity.Homogenization`, its exact A0_i, B_i, Gd) in the solver
+    coordinates of :func:`solver_coordinates`, built for ``rho`` (1 when ``rho`` is None and
+    ``options`` asks ``maximize_rho``); ``options`` go to :func:`paper_repro.synthesis.synthesize`.
+
+    Returns the :class:`~paper_repro.synthesis.LMIDesign` in the user's coordinates: K_i, P the
+    user's doubles (K_s T, T^T P_s T rounded once), X, Y the solver's (solver coordinates), the
+    float checks those of the solver coordinates (where they are meaningful: module docstring), the
+    exact certificate in the user's coordinates, and ``coordinates`` the :class:`Record`. Raises
+    PrecisionLimitError when the certificate fails on the user's doubles (double precision gives
+    out there), besides the errors of ``synthesize``."""
+    from dataclasses import replace
+    from . import certificate as _certificate
+    from .synthesis import certificate_reason, synthesize
+    coords = coords or coordinates_for(h, rho=rho)
+    lmi = synthesize(A0=list(coords.A0), B=list(coords.B), Gd=coords.Gd, rho=rho, lyapunov="common", certify=False,
+                     **options)
+    user = [coords.to_user(K=K, P=lmi.P[0]) for K in lmi.K]
+    Ks, P = tuple(k for k, _ in user), user[0][1]
+    cert = None
+    if certify:
+        cert = _certificate.certify(A0=[_exact_objects(M) for M in h.A0_exact],
+                                    B=[_exact_objects(M) for M in h.solution.B_exact], Gd=_exact_objects(h.Gd_exact),
+                                    K=list(Ks), P=[P] * len(Ks), rho=lmi.rho, mu=_exact_mu(h.mu))
+        if not cert.certified:
+            raise PrecisionLimitError(
+                f"eq:homogeneous_identitiesf is solved in solver coordinates x_s = T x (cond(X_s) = {_cond(lmi.X[0]):.3g}, "
+                f"cond(T) ~ {coords.cond_T:.3g}), but the user-coordinate doubles K = K_s T, P = T^T P_s T do not satisfy "
+                f"it exactly ({certificate_reason(cert)}): double precision gives out in the user's coordinates for "
+                "this system (cond(X) there ~ cond(T)^2)")
+    checks = {k: replace(c, description="in the solver coordinates x_s = T x: " + c.description)
+              for k, c in lmi.checks.items()}
+    record = Record(T=coords.T, A0=coords.A0, B=coords.B, Gd=coords.Gd, K=tuple(lmi.K), P=lmi.P[0],
+                    cond_X_user=_cond(P), cond_X_solver=_cond(lmi.P[0]))
+    note = (f"solved in solver coordinates x_s = T x (paper_repro.coordinates): cond(X) = {record.cond_X_solver:.3g} "
+            f"there, {record.cond_X_user:.3g} in the user's coordinates; the cond bound applies in the solver's")
+    return replace(lmi, K=Ks, P=(P,) * len(Ks), checks=checks, certificate=cert, notes=lmi.notes + (note,),
+                   coordinates=record)
+
+
+def _exact_mu(mu: float):
+    from .homogeneity import exact_rational
+    return exact_rational(mu)
+
+
+def coordinates_for(h, *, rho) -> SolverCoordinates:
+    """:func:`solver_coordinates` of the homogenization ``h`` (built for rho, or 1 when None)."""
+    return solver_coordinates(A0=h.A0_exact, B=h.solution.B_exact, Gd=h.Gd_exact, rho=1.0 if rho is None else rho)
+
+
+def synthesize_common(h, *, B, lyapunov: str, choice: str, rho, maximize_rho: bool, certify: bool, **options):
+    """The LMIs for the homogenization ``h`` in the coordinates ``choice`` (one of CHOICES):
+
+    - ``"user"``: :func:`paper_repro.synthesis.synthesize` on the user's A0_i, B_i, Gd (as before);
+    - ``"solver"``: :func:`solve_in_solver_coordinates` (Theorem 1, common Lyapunov function only);
+    - ``"auto"`` (default): the user's coordinates for ``maximize_rho`` (its bracket is the largest rho
+      at cond(X) <= cond_bound there: in solver coordinates every rho > 0 is feasible for mu != 0,
+      synthesis.dilate) and for ``lyapunov="multiple"``; at a given rho with a common Lyapunov function,
+      the user's coordinates when the rough solution meets the cond bound there (cond(T)^2 <= cond_bound:
+      a moderately conditioned problem, solved as before), else, or when they give no verified answer
+      (LMIInfeasibleError, SolverError), the solver coordinates (the first error is raised if those fail too).
+    """
+    from .synthesis import DEFAULT_COND_BOUND, synthesize
+    validation.choice(choice, name="coordinates", choices=CHOICES)
+
+    def in_user():
+        return synthesize(A0=list(h.A0), B=list(B), Gd=h.Gd, lyapunov=lyapunov, rho=rho, maximize_rho=maximize_rho,
+                          certify=certify, **options)
+
+    if choice == "solver":
+        if lyapunov != "common":
+            raise ModelError("coordinates='solver' serves Theorem 1 (lyapunov='common') only")
+        return solve_in_solver_coordinates(h, rho=rho, maximize_rho=maximize_rho, certify=certify, **options)
+    if choice == "user" or maximize_rho or lyapunov != "common":
+        return in_user()
+    coords = coordinates_for(h, rho=rho)
+    if coords.cond_T ** 2 > options.get("cond_bound", DEFAULT_COND_BOUND):
+        return solve_in_solver_coordinates(h, rho=rho, certify=certify, coords=coords, **options)
+    try:
+        return in_user()
+    except (LMIInfeasibleError, SolverError) as first:
+        try:
+            return solve_in_solver_coordinates(h, rho=rho, certify=certify, coords=coords, **options)
+        except (LMIInfeasibleError, SolverError, PrecisionLimitError):
+            raise first from None

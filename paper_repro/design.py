@@ -34,6 +34,7 @@ import control
 import numpy as np
 import scipy.linalg
 
+from . import coordinates as _coordinates
 from . import coverage, runtime_checks, validation, verification
 from .controller import HomogeneousController
 from .errors import DesignVerificationError, ModelError, MuNotAdmissibleError
@@ -91,7 +92,8 @@ class Design:
     a per-mode dilation); ``dwell_time`` the dwell-time requirements of a multiple-Lyapunov design
     (:class:`~paper_repro.coverage.DwellRequirements`); ``reverified`` is None for a design made in
     this process, True for a file re-verified on load, False for one loaded with ``verify=False``
-    (an *unverified design*)."""
+    (an *unverified design*); ``coordinates`` the solver coordinates x_s = T x a design was solved
+    and is float-verified in (:mod:`paper_repro.coordinates`), None for the user's."""
 
     name: str | None
     mu: float
@@ -110,6 +112,7 @@ class Design:
     dwell_time: coverage.DwellRequirements | None = None
     reverified: bool | None = None
     norm_margin_bound: tuple[float, ...] = ()
+    coordinates: _coordinates.Record | None = None
 
     @property
     def n(self) -> int:
@@ -126,8 +129,9 @@ class Design:
         are amplified ~2 / lambda_min times in ln ||x||_d (:mod:`paper_repro.synthesis`, "The
         norm's margin"). ``norm_margin_bound``: the beta the synthesis imposed (empty for a file
         that does not say)."""
-        return tuple(float(scipy.linalg.eigh(md.P @ md.Gd + md.Gd.T @ md.P, md.P, eigvals_only=True)[0])
-                     for md in self.modes)
+        c = self.coordinates  # congruence-invariant: computed where P is well conditioned
+        pairs = [(md.P, md.Gd) for md in self.modes] if c is None else [(c.P, c.Gd)] * len(self.modes)
+        return tuple(float(scipy.linalg.eigh(P @ G + G.T @ P, P, eigvals_only=True)[0]) for P, G in pairs)
 
     @property
     def verified(self) -> bool:
@@ -188,6 +192,7 @@ class Design:
             "certificate_note": self.certificate_note,
             "notes": list(self.notes),
             "norm_margin": {"lambda_min": list(self.norm_margin), "bound": list(self.norm_margin_bound) or None},
+            "coordinates": None if self.coordinates is None else self.coordinates.to_json(),
         }
         if self.dwell_time is not None:
             out["dwell_time"] = self.dwell_time.to_json()
@@ -228,6 +233,8 @@ class Design:
             name=f["name"], mu=f["mu"], lyapunov=f["lyapunov"], dilation=f["dilation"], modes=tuple(modes),
             rho=tuple(f["rhos"]) if isinstance(f["rho"], list) else float(f["rhos"][0]), **f["extras"],
             norm_margin_bound=_norm_margin_bound(data, len(modes), source=source),
+            coordinates=_coordinates.Record.from_json(data.get("coordinates"), n=f["n"], m=f["m"], N=len(modes),
+                                                      source=source),
             dwell_time=None if dwell is None else coverage.DwellRequirements.from_json(dwell, source=source),
             reverified=False,
         )
@@ -268,9 +275,10 @@ def reverify(d: Design, *, source: str = "design") -> Design:
     rhos = np.broadcast_to(np.asarray(d.rho, dtype=float), (len(d.modes),))
     groups = [list(range(len(d.modes)))] if d.dilation == "common" else [[i] for i in range(len(d.modes))]
     for g in groups:
-        lmi = verification.verify(A0=[d.modes[i].A0 for i in g], B=[d.modes[i].B for i in g], Gd=d.modes[g[0]].Gd,
-                                  K=[d.modes[i].K for i in g], P=[d.modes[i].P for i in g], rho=[rhos[i] for i in g])
+        lmi = _lmi_checks(d, g, rhos)
         checks.update({(f"mode{g[0] + 1}." if len(groups) > 1 else "") + k: _jsonable(v) for k, v in lmi.items()})
+    if d.coordinates is not None:
+        checks.update(_coordinate_checks(d))
     _raise_failed(checks, f"{source}: the design fails re-verification",
                   "; give --no-verify (verify=False) to use it anyway as an unverified design")
     checks.update(_runtime(d))
@@ -285,6 +293,36 @@ def reverify(d: Design, *, source: str = "design") -> Design:
                                           "(verify=False) to use it anyway as an unverified design")
         dwell = fresh
     return replace(d, checks=checks, dwell_time=dwell, reverified=True)
+
+
+def _lmi_checks(d: Design, g: list[int], rhos: np.ndarray) -> dict:
+    """The float LMI checks of the modes g: in the solver coordinates when the design has them (where
+    float64 means something: paper_repro.coordinates), else in the user's."""
+    c = d.coordinates
+    if c is None:
+        return verification.verify(A0=[d.modes[i].A0 for i in g], B=[d.modes[i].B for i in g], Gd=d.modes[g[0]].Gd,
+                                   K=[d.modes[i].K for i in g], P=[d.modes[i].P for i in g], rho=[rhos[i] for i in g])
+    return verification.verify(A0=[c.A0[i] for i in g], B=[c.B[i] for i in g], Gd=c.Gd, K=[c.K[i] for i in g],
+                               P=[c.P] * len(g), rho=[rhos[i] for i in g])
+
+
+def _coordinate_checks(d: Design) -> dict[str, dict[str, Any]]:
+    """The solver-coordinate data are the images of the user's under x_s = T x, normwise in float64
+    (relative to ||T|| ||M|| and ||T||^2 ||P_s||: RELATION_RTOL; the exact link between the two is the
+    user-coordinate certificate): T A0 = A0_s T, T B = B_s, T Gd = Gd_s T, K = K_s T, P = T^T P_s T."""
+    c = d.coordinates
+    T, nT = c.T, float(np.linalg.norm(c.T))
+    rows = [("coordinates_Gd", _rel(T @ d.modes[0].Gd - c.Gd @ T, nT * (np.linalg.norm(d.modes[0].Gd) + np.linalg.norm(c.Gd))),
+             "||T Gd - Gd_s T|| / (||T|| (||Gd|| + ||Gd_s||))"),
+            ("coordinates_P", _rel(d.modes[0].P - T.T @ c.P @ T, nT ** 2 * np.linalg.norm(c.P)),
+             "||P - T^T P_s T|| / (||T||^2 ||P_s||)")]
+    for i, md in enumerate(d.modes):
+        rows += [(f"coordinates_A0_mode{i + 1}", _rel(T @ md.A0 - c.A0[i] @ T, nT * (np.linalg.norm(md.A0) + np.linalg.norm(c.A0[i]))),
+                  "||T A0 - A0_s T|| / (||T|| (||A0|| + ||A0_s||))"),
+                 (f"coordinates_B_mode{i + 1}", _rel(T @ md.B - c.B[i], nT * np.linalg.norm(md.B)), "||T B - B_s|| / (||T|| ||B||)"),
+                 (f"coordinates_K_mode{i + 1}", _rel(md.K - c.K[i] @ T, nT * np.linalg.norm(c.K[i])), "||K - K_s T|| / (||K_s|| ||T||)")]
+    return {name: {"value": v, "holds": v <= RELATION_RTOL, "tolerance": RELATION_RTOL,
+                   "description": f"solver coordinates x_s = T x: {text} (float64, normwise)"} for name, v, text in rows}
 
 
 def _runtime(d: Design) -> dict[str, dict[str, Any]]:
@@ -392,6 +430,7 @@ def design(
     cond_bound: float | None = None,
     certify: bool = True,
     gain_slack: float | None = GAIN_SLACK,
+    coordinates: str = "auto",
 ) -> Design:
     """Design the homogeneous controller eq:u (``lyapunov="common"``, Theorem 1) or eq:u_M
     (``lyapunov="multiple"``, Theorem 3) for ``system`` at degree ``mu``.
@@ -402,7 +441,9 @@ def design(
     given; ``cond_bound`` bounds cond(X) in every solve (at a given rho, while maximizing rho, and in
     the gain stage; default: :mod:`paper_repro.synthesis`'s DEFAULT_COND_BOUND).
     ``gain_slack``: the factor on cond(X) the gain stage may spend on smaller gains (None:
-    best-conditioned X only; :mod:`paper_repro.synthesis`, "Gains"). A multiple-Lyapunov design with a
+    best-conditioned X only; :mod:`paper_repro.synthesis`, "Gains"). ``coordinates``: where the LMIs
+    are solved, "auto" (default), "user" or "solver" (:func:`paper_repro.coordinates.synthesize_common`;
+    a common dilation only, per-mode dilations are solved in the user's). A multiple-Lyapunov design with a
     common dilation carries its dwell-time requirements (``dwell_time``, :mod:`paper_repro.coverage`).
 
     Raises ModelError (bad input: names the argument) and UncontrollableModeError (exit 2),
@@ -413,6 +454,7 @@ def design(
         raise ModelError(f"system must be a SwitchedLinearSystem, got {type(system).__name__}")
     mu, rho, cond_bound, gain_slack = _checked_design_options(mu, rho, maximize_rho, lyapunov, dilation, cond_bound,
                                                               gain_slack)
+    validation.choice(coordinates, name="coordinates", choices=_coordinates.CHOICES)
     require_controllable(system)
     kwargs = dict(rho=rho, maximize_rho=bool(maximize_rho), certify=certify, gain_slack=gain_slack)
     if cond_bound is not None:
@@ -423,7 +465,7 @@ def design(
         homs = [h]
         if h.solution.rounding_consistent:
             notes.append(h.solution.rounding_note())
-        lmis = [synthesize(A0=list(h.A0), B=list(system.B), Gd=h.Gd, lyapunov=lyapunov, **kwargs)]
+        lmis = [_coordinates.synthesize_common(h, B=system.B, lyapunov=lyapunov, choice=coordinates, **kwargs)]
     else:
         homs = [homogenize(SwitchedLinearSystem(modes=(md,)), mu=mu) for md in system.modes]
         lmis = [synthesize(A0=[h.A0[0]], B=[md.B], Gd=h.Gd, lyapunov="common", **kwargs)
@@ -479,6 +521,7 @@ def _assemble(system: SwitchedLinearSystem, homs: list[Homogenization], lmis: li
         rho_bracket=tuple(lmis[0].rho_bracket) if len(lmis) == 1 and lmis[0].rho_bracket else None,
         cond_bound=lmis[0].cond_bound, solver=", ".join(sorted({l.solver for l in lmis})), certified=certified,
         notes=tuple(notes), certificate_note=cert_note, norm_margin_bound=bounds,
+        coordinates=lmis[0].coordinates if dilation == "common" else None,
     )
     if lyapunov == "multiple" and dilation == "common":
         d = replace(d, dwell_time=_dwell(d))

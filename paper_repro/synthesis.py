@@ -139,6 +139,8 @@ class LMIDesign:
     eq:homogeneous_identities (None when every A0_i = 0). ``notes``: statements to read.
     ``norm_margin_bound``: per group of modes sharing X (one for common, one per mode for
     multiple) the beta imposed in Gd X + X Gd^T >= beta X (module docstring, "The norm's margin").
+    ``coordinates``: :class:`paper_repro.coordinates.Record` when solved in solver coordinates
+    (then X, Y are the solver's and K, P the user's), else None.
     """
 
     K: tuple[np.ndarray, ...]
@@ -157,6 +159,8 @@ class LMIDesign:
     mu: float | None
     notes: tuple[str, ...] = ()
     norm_margin_bound: tuple[float, ...] = ()
+    #: solved in solver coordinates (:mod:`paper_repro.coordinates`): its Record; None in the user's
+    coordinates: object | None = None
 
 
 @dataclass(frozen=True)

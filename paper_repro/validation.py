@@ -515,7 +515,10 @@ def design_fields(data: Any, *, source: str) -> dict[str, Any]:
             label = where if key not in ("G0", "Gd") or dilation != "common" else f"{source}: {key}"
             # computed matrices hold rounding-level entries (1e-17 for an exact 0): only the upper magnitude bound
             mode[key] = real_matrix(value, name=label, shape=shape, bounded=False)
-            if mode[key].size and np.max(np.abs(mode[key])) > MAGNITUDE_MAX:
+            # a design solved in solver coordinates keeps its float work there (paper_repro.coordinates): the
+            # user's K, P are then as large as the problem makes them (1e27 for a 16-chain), used in exact arithmetic
+            graded = key in ("K", "P") and data.get("coordinates") is not None
+            if mode[key].size and not graded and np.max(np.abs(mode[key])) > MAGNITUDE_MAX:
                 raise ModelError(f"{label}: an entry of magnitude {np.max(np.abs(mode[key])):.3g} > {MAGNITUDE_MAX:g}: "
                                  "more than a design's computations can hold without overflow")
         out_modes.append(mode)
