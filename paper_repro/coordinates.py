@@ -42,7 +42,7 @@ user's doubles do not satisfy the LMIs, and the design says so (:class:`Precisio
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from fractions import Fraction
 from typing import Sequence
 
@@ -50,8 +50,11 @@ import mpmath
 import numpy as np
 import scipy.linalg
 
+from . import certificate as _certificate
 from . import validation
 from .errors import HypothesisError, LMIInfeasibleError, ModelError, SolverError
+from .homogeneity import exact_rational
+from .synthesis import DEFAULT_COND_BOUND, certificate_reason, synthesize
 
 __all__ = ["DIGITS_BASE", "DIGITS_PER_STATE", "SolverCoordinates", "PrecisionLimitError", "solver_coordinates",
            "krylov_basis"]
@@ -273,25 +276,18 @@ def solve_in_solver_coordinates(h, *, rho, certify: bool, coords: SolverCoordina
     exact certificate in the user's coordinates, and ``coordinates`` the :class:`Record`. Raises
     PrecisionLimitError when the certificate fails on the user's doubles (double precision gives
     out there), besides the errors of ``synthesize``."""
-    from dataclasses import replace
-    from . import certificate as _certificate
-    from .synthesis import certificate_reason, synthesize
     coords = coords or coordinates_for(h, rho=rho)
     lmi = synthesize(A0=list(coords.A0), B=list(coords.B), Gd=coords.Gd, rho=rho, lyapunov="common", certify=False,
                      **options)
     user = [coords.to_user(K=K, P=lmi.P[0]) for K in lmi.K]
     Ks, P = tuple(k for k, _ in user), user[0][1]
-    cert = None
-    if certify:
-        cert = _certificate.certify(A0=[_exact_objects(M) for M in h.A0_exact],
-                                    B=[_exact_objects(M) for M in h.solution.B_exact], Gd=_exact_objects(h.Gd_exact),
-                                    K=list(Ks), P=[P] * len(Ks), rho=lmi.rho, mu=_exact_mu(h.mu))
-        if not cert.certified:
-            raise PrecisionLimitError(
-                f"eq:homogeneous_identitiesf is solved in solver coordinates x_s = T x (cond(X_s) = {_cond(lmi.X[0]):.3g}, "
-                f"cond(T) ~ {coords.cond_T:.3g}), but the user-coordinate doubles K = K_s T, P = T^T P_s T do not satisfy "
-                f"it exactly ({certificate_reason(cert)}): double precision gives out in the user's coordinates for "
-                "this system (cond(X) there ~ cond(T)^2)")
+    cert = certify_user(h, K=Ks, P=P, rho=lmi.rho) if certify else None
+    if cert is not None and not cert.certified:
+        raise PrecisionLimitError(
+            f"eq:homogeneous_identitiesf is solved in solver coordinates x_s = T x (cond(X_s) = {_cond(lmi.X[0]):.3g}, "
+            f"cond(T) ~ {coords.cond_T:.3g}), but the user-coordinate doubles K = K_s T, P = T^T P_s T do not satisfy "
+            f"it exactly ({certificate_reason(cert)}): double precision gives out in the user's coordinates for "
+            "this system (cond(X) there ~ cond(T)^2)")
     checks = {k: replace(c, description="in the solver coordinates x_s = T x: " + c.description)
               for k, c in lmi.checks.items()}
     record = Record(T=coords.T, A0=coords.A0, B=coords.B, Gd=coords.Gd, K=tuple(lmi.K), P=lmi.P[0],
@@ -302,9 +298,11 @@ def solve_in_solver_coordinates(h, *, rho, certify: bool, coords: SolverCoordina
                    coordinates=record)
 
 
-def _exact_mu(mu: float):
-    from .homogeneity import exact_rational
-    return exact_rational(mu)
+def certify_user(h, *, K, P, rho) -> _certificate.Certificate:
+    """The exact certificate of the user-coordinate doubles K_i (per mode), P (common) against the exact
+    data of the homogenization ``h`` (A0_i, B_i, Gd, mu): Theorem 1's LMIs in the user's coordinates."""
+    return _certificate.certify(A0=[_exact_objects(M) for M in h.A0_exact], B=[_exact_objects(M) for M in h.solution.B_exact],
+                                Gd=_exact_objects(h.Gd_exact), K=list(K), P=[P] * len(K), rho=rho, mu=exact_rational(h.mu))
 
 
 def coordinates_for(h, *, rho) -> SolverCoordinates:
@@ -324,7 +322,6 @@ def synthesize_common(h, *, B, lyapunov: str, choice: str, rho, maximize_rho: bo
       a moderately conditioned problem, solved as before), else, or when they give no verified answer
       (LMIInfeasibleError, SolverError), the solver coordinates (the first error is raised if those fail too).
     """
-    from .synthesis import DEFAULT_COND_BOUND, synthesize
     validation.choice(choice, name="coordinates", choices=CHOICES)
 
     def in_user():

@@ -39,6 +39,10 @@ def add_parser(subparsers) -> argparse.ArgumentParser:
                    help="S >= 1: after the best-conditioned X, minimize the gains with cond(X) <= S times its optimum "
                         "(default: the library's, paper_repro.synthesis.GAIN_SLACK)")
     d.add_argument("--best-conditioned", action="store_true", help="skip the gain stage: the best-conditioned X")
+    d.add_argument("--coordinates", choices=("auto", "user", "solver"), default="auto",
+                   help="where the LMIs are solved: auto (default: the user's coordinates unless they are too "
+                        "ill-conditioned for --cond-bound at --rho, then solver coordinates x_s = T x, "
+                        "paper_repro.coordinates), user, or solver (Theorem 1, common Lyapunov function)")
     d.add_argument("--no-certify", action="store_true", help="skip the exact rational certificate")
     d.add_argument("--json", metavar="OUT", help="write the design file (JSON) to OUT")
     d.set_defaults(func=run)
@@ -56,7 +60,8 @@ def _checked(args: argparse.Namespace) -> dict:
     mu = validation.degree(mu, name="--mu")
     kwargs = dict(mu=mu, rho=number(args.rho, option="--rho", low=0.0, low_open=True), maximize_rho=args.max_rho,
                   lyapunov=args.lyapunov, dilation=args.dilation,
-                  cond_bound=number(args.cond_bound, option="--cond-bound", low=1.0), certify=not args.no_certify)
+                  cond_bound=number(args.cond_bound, option="--cond-bound", low=1.0), certify=not args.no_certify,
+                  coordinates=args.coordinates)
     if args.best_conditioned:
         kwargs["gain_slack"] = None
     elif args.gain_slack is not None:
@@ -84,6 +89,10 @@ def run(args: argparse.Namespace) -> int:
     rho = d.rho if not isinstance(d.rho, tuple) else ", ".join(f"{r:.6g}" for r in d.rho)
     print(f"  rho: {rho}" + (f"  (bracket {d.rho_bracket}, cond(X) <= {d.cond_bound:g})" if d.rho_bracket else ""))
     print(f"  scaling: {d.scaling}; solver: {d.solver}")
+    if d.coordinates is not None:
+        print(f"  solved in solver coordinates x_s = T x: cond(X) = {d.coordinates.cond_X_solver:.3g} there, "
+              f"{d.coordinates.cond_X_user:.3g} in the user's; norm margin lambda_min(P Gd + Gd^T P, P) = "
+              + ", ".join(f"{v:.3g}" for v in d.norm_margin))
     for line in check_lines(d.checks):
         print(f"  {line}")
     print(f"  exact certificate: {certificate_line(d)}")

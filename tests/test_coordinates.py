@@ -1,0 +1,130 @@
+"""Tests of paper_repro.coordinates: the solver coordinates x_s = T x in which eq:homogeneous_identitiesf
+is well conditioned, the map back to the user's coordinates, and designs there (issue 21).
+
+The independent check: the user-coordinate K, P of a design are tested against Theorem 1's LMI in
+the X form of eq:homogeneous_identitiesf (X = P^{-1}, Y = K X, at 80 digits, mpmath), which shares
+no code with paper_repro.certificate (rational LDL^T of the P form) nor with verification (float64).
+"""
+
+from __future__ import annotations
+
+from fractions import Fraction
+from pathlib import Path
+
+import json
+import mpmath
+import numpy as np
+import pytest
+import sympy
+
+from paper_repro import coordinates, generated, validation
+from paper_repro.design import Design, design
+from paper_repro.errors import DesignVerificationError, ModelError
+from paper_repro.homogeneity import homogenize
+from paper_repro.model import SwitchedLinearSystem
+from paper_repro.synthesis import DEFAULT_COND_BOUND, synthesize
+
+ROOT = Path(__file__).resolve().parent.parent
+
+
+def lmi_in_x_form(d, *, digits: int = 80) -> tuple[float, float]:
+    """(max over modes of lambda_max(X^{-1/2} (A0 X + X A0^T + B Y + Y^T B^T + rho G(X)) X^{-1/2}),
+    lambda_min(X^{-1/2} G(X) X^{-1/2})) with X = P^{-1}, Y = K X, G(X) = Gd X + X Gd^T, at ``digits``
+    (the blocks relative to X: scale-free)."""
+    worst, g_min = -mpmath.inf, mpmath.inf
+    with mpmath.workdps(digits):
+        mp = lambda M: mpmath.matrix(np.asarray(M, dtype=float).tolist())  # noqa: E731
+        P = mp(d.modes[0].P)
+        X = mpmath.inverse(P)
+        E, Q = mpmath.eigsy(X)
+        R = Q * mpmath.diag([e ** -0.5 for e in E]) * Q.T  # X^{-1/2}
+        Gd = mp(d.modes[0].Gd)
+        G = Gd * X + X * Gd.T
+        g_min = min(mpmath.eigsy(R * G * R)[0])
+        for md in d.modes:
+            A0, B, K = mp(md.A0), mp(md.B), mp(md.K)
+            Y = K * X
+            L = A0 * X + X * A0.T + B * Y + Y.T * B.T + d.rho * G
+            worst = max(worst, max(mpmath.eigsy(R * ((L + L.T) / 2) * R)[0]))
+    return float(worst), float(g_min)
+
+
+def test_the_krylov_basis_diagonalizes_gd_and_triangularizes_a0():
+    """W^{-1} Gd W = diag(1 - k mu) exactly, k the Krylov level of each column, and W^{-1} A0 W is strictly
+    lower triangular (A0 maps level k into level k + 1: eq:homogeneous_identities)."""
+    h = homogenize(generated.random_mimo(7, 2, seed=3), mu=-0.25)
+    W, levels = coordinates.krylov_basis(h.A0_exact[0], h.solution.B_exact[0])
+    Wx = np.array(W, dtype=object)
+    to = lambda M: np.array([[Fraction(int(v.p), int(v.q)) for v in r] for r in M.tolist()], dtype=object)  # noqa: E731
+    inv = to(sympy.Matrix(W).inv())
+    Gw = inv @ to(h.Gd_exact) @ Wx
+    Aw = inv @ to(h.A0_exact[0]) @ Wx
+    assert all(Gw[i, j] == (1 + Fraction(1, 4) * levels[i] if i == j else 0) for i in range(7) for j in range(7))
+    assert all(Aw[i, j] == 0 for i in range(7) for j in range(i, 7))
+
+
+def test_the_chain_of_8_designs_at_rho_1_in_solver_coordinates():
+    """The 8-chain at mu = -0.2, rho = 1: infeasible for the solver in the user's coordinates at the
+    default cond bound (issue 21), designed in solver coordinates with cond(X_s) <= 10 there, the user's
+    doubles certified exactly, and the LMI holding in X form at 80 digits (independent of the
+    certificate) with a margin: the block <= -1e-6 relative to X (the margin 1e-3 of the synthesis,
+    less what the solver spends), G(X) >= the norm's margin bound."""
+    d = design(generated.chain(8), mu=-0.2, rho=1.0)
+    assert d.coordinates is not None and d.certified is True
+    assert d.coordinates.cond_X_solver <= 10.0 < DEFAULT_COND_BOUND < d.coordinates.cond_X_user
+    worst, g_min = lmi_in_x_form(d)
+    assert worst <= -1e-6
+    assert g_min >= d.norm_margin_bound[0] > 0
+
+
+def test_user_coordinates_alone_are_not_enough_for_the_chain_of_8():
+    """What the solver coordinates are for: in the user's coordinates the same LMI at rho = 1 gives no
+    verified answer within the cond bound (LMIInfeasibleError or SolverError), as issue 21 reports."""
+    h = homogenize(generated.chain(8), mu=-0.2)
+    with pytest.raises((coordinates.LMIInfeasibleError, coordinates.SolverError)):
+        synthesize(A0=list(h.A0), B=list(generated.chain(8).B), Gd=h.Gd, rho=1.0, certify=False)
+
+
+def test_corrected_example_1_at_the_papers_rho_2():
+    """figures/ex1_corrected.toml at the paper's mu = -1/10, rho = 2 (the default cond bound excludes it
+    in the user's coordinates, issue 21): verified and certified, independently checked in X form."""
+    system = SwitchedLinearSystem.from_toml(ROOT / "figures" / "ex1_corrected.toml")
+    d = design(system, mu="-1/10", rho=2)
+    assert d.certified is True and d.verified and d.coordinates is not None
+    worst, g_min = lmi_in_x_form(d)
+    assert worst < 0 and g_min > 0
+
+
+def test_feedback_equivalent_modes_share_one_x():
+    """Six modes feedback-equivalent to one Brunovsky pair (generated.feedback_equivalent): one common X
+    in solver coordinates, every mode's LMI certified and holding in X form."""
+    d = design(generated.feedback_equivalent(5, 2, 6, seed=1), mu=-0.3, rho=1.0, coordinates="solver")
+    assert d.certified is True and len(d.modes) == 6
+    assert lmi_in_x_form(d)[0] < 0
+
+
+def test_a_design_file_in_solver_coordinates_round_trips_and_a_tampered_transform_is_refused(tmp_path):
+    """The design file carries its coordinates (T, the solver-coordinate data and answer) and is
+    re-verified from them on load; a changed entry of T breaks the relations x_s = T x and is refused
+    (exit 3) naming a coordinates check."""
+    d = design(generated.chain(6), mu=-0.5, rho=1.0, coordinates="solver")
+    path = tmp_path / "d.json"
+    d.save(path)
+    loaded = Design.load(path)
+    assert loaded.coordinates is not None and loaded.verified
+    np.testing.assert_array_equal(loaded.coordinates.T, d.coordinates.T)
+    data = json.loads(path.read_text())
+    T = np.array(data["coordinates"]["T"])
+    i, j = np.unravel_index(np.argmax(np.abs(T)), T.shape)  # the largest entry: a normwise change of ~1e-6
+    data["coordinates"]["T"][i][j] *= 1 + 1e-6
+    path.write_text(json.dumps(data))
+    with pytest.raises(DesignVerificationError, match="coordinates_"):
+        Design.load(path)
+
+
+def test_sizes_beyond_the_limits_are_refused_naming_the_limit():
+    """n > MAX_STATES and N > MAX_MODES: ModelError (exit 2) with the limit in the message."""
+    with pytest.raises(ModelError, match=f"at most {validation.MAX_STATES}"):
+        generated.chain(validation.MAX_STATES + 1)
+    with pytest.raises(ModelError, match=f"at most {validation.MAX_MODES}"):
+        generated.feedback_equivalent(3, 1, validation.MAX_MODES + 1, seed=0)
