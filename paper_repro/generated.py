@@ -8,8 +8,8 @@ them exactly), and every generator is seeded.
   conditioning (a single chain of length n: the Lyapunov matrices of eq:homogeneous_identitiesf
   grow like 1e2 per state in cond, :mod:`paper_repro.coordinates`).
 - :func:`random_mimo`: (A, B) = S (Brunovsky chains of lengths ~n/m, plus B F) S^{-1}, S a random
-  unimodular integer matrix (so S^{-1} is integer too), F random: controllable by construction, with
-  a common G0 (one mode).
+  unimodular integer matrix (so S^{-1} is integer too, :func:`_unimodular`), F random in {-2..2}:
+  controllable by construction, with a common G0 (one mode).
 - :func:`feedback_equivalent`: N modes (A_i, B) = S (A_c + B_c F_i) S^{-1}, S B_c: every mode is
   feedback-equivalent to the same Brunovsky (A_c, B_c), so a common G0 exists
   (A_i G0 - G0 A_i + B Y_i = A_i with Y_i = Y_c + F_i - F_i G0, since G0 B = 0) and Theorem 1's LMIs
@@ -39,14 +39,17 @@ def brunovsky(n: int, m: int) -> tuple[np.ndarray, np.ndarray]:
 
 
 def _unimodular(n: int, rng: np.random.Generator) -> tuple[np.ndarray, np.ndarray]:
-    """S and S^{-1}, both integer: a product of a unit lower and a unit upper triangular matrix with
-    entries in {-1, 0, 1} (det 1), inverted exactly by integer back substitution."""
-    L = np.tril(rng.integers(-1, 2, size=(n, n)), -1) + np.eye(n, dtype=int)
-    U = np.triu(rng.integers(-1, 2, size=(n, n)), 1) + np.eye(n, dtype=int)
+    """S and S^{-1}, both integer: a permutation times unit lower and unit upper bidiagonal factors
+    with off-diagonal entries in {-1, 0, 1} (det +-1). The inverse of such a bidiagonal factor has entries
+    in {-1, 0, 1} (products of consecutive off-diagonals), so S^{-1} has entries <= n in magnitude:
+    user data of moderate size at every n (dense random triangular factors reach 1e7 at n = 30)."""
+    L = np.eye(n, dtype=np.int64) + np.diag(rng.integers(-1, 2, size=n - 1), -1)
+    U = np.eye(n, dtype=np.int64) + np.diag(rng.integers(-1, 2, size=n - 1), 1)
+    Pm = np.eye(n, dtype=np.int64)[rng.permutation(n)]
     inv = lambda M: np.rint(np.linalg.inv(M)).astype(np.int64)  # noqa: E731 (unit triangular: exact)
-    S, S_inv = L @ U, inv(U) @ inv(L)
-    if not np.array_equal(S @ S_inv, np.eye(n, dtype=int)):
-        raise ArithmeticError("unimodular inverse not exact")  # entries beyond 2^53: never at these sizes
+    S, S_inv = Pm @ L @ U, inv(U) @ inv(L) @ Pm.T
+    if not np.array_equal(S @ S_inv, np.eye(n, dtype=np.int64)):
+        raise ArithmeticError("unimodular inverse not exact")
     return S, S_inv
 
 

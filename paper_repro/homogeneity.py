@@ -33,6 +33,7 @@ import sympy
 from sympy.polys.domains import QQ
 from sympy.polys.matrices import DomainMatrix
 
+from . import padic
 from .errors import ModelError, MuNotAdmissibleError, NoCommonDilationError
 from .decimals import RoundedEntry, rounded_data, rounding_text, simplest_within
 from .model import SwitchedLinearSystem
@@ -285,6 +286,19 @@ def _solve_exact(rows, rhs, labels, n_unknowns, n, m, N) -> ExactSolution:
                          free_directions=free)
 
 
+def _solve_unique(rows, rhs, n_unknowns, n, m, N) -> ExactSolution | None:
+    """The exact solution when it is unique, by p-adic lifting (:mod:`paper_repro.padic`: the rank and
+    the solution proven exactly, the same answer as the elimination over QQ, far faster at n >= 12);
+    None when that does not apply (then :func:`_solve_exact`)."""
+    z = padic.unique_solution(rows, rhs, n_unknowns)
+    if z is None:
+        return None
+    G0, Y0 = _split([sympy.Rational(v.numerator, v.denominator) for v in z], n, m, N,
+                    lambda v, r, c_: sympy.Matrix(r, c_, v))
+    return ExactSolution(exists=True, rank_coefficient=n_unknowns, rank_augmented=n_unknowns, G0=G0, Y0=Y0,
+                         free_directions=())
+
+
 def solve_homogeneity(system: SwitchedLinearSystem, *, modes: Sequence[int] | None = None) -> HomogeneitySolution:
     """Solve eq:homogeneous_eq0-eq:homogeneous_eq for a G0 common to ``modes`` (default: all).
 
@@ -328,7 +342,8 @@ def solve_homogeneity(system: SwitchedLinearSystem, *, modes: Sequence[int] | No
     rows, rhs, labels, n_unknowns = _equations(As, Bs, n, m)
     labels = [Equation(e.kind, modes[e.mode], e.entry) for e in labels]
     numeric = _solve_numeric(rows, rhs, n_unknowns, n, m, N)
-    exact = _solve_exact(rows, rhs, labels, n_unknowns, n, m, N)
+    exact = _solve_unique(rows, rhs, n_unknowns, n, m, N) if numeric.nullity == 0 else None
+    exact = exact or _solve_exact(rows, rhs, labels, n_unknowns, n, m, N)
     rounding, consistent = (), None
     if not exact.exists:
         # a decimal is a rounded number: decide again on its simplest reading within its precision
