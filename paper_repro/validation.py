@@ -71,9 +71,14 @@ MAGNITUDE_MIN = 1e-12
 #: Input files larger than this are refused before they are read (a system or design file of the
 #: sizes below is a few kB; a switching table of MAX_TABLE_ROWS rows is about 2 MB).
 MAX_FILE_BYTES = 16 * 2**20
-#: Largest state dimension and number of modes a design accepts: the exact (sympy) path solves
-#: eq:homogeneous_eq0 with n^2 + N m n unknowns and the exact certificate runs a rational LDL^T of
-#: size n; at n = 12 these already take tens of seconds, and the LMIs of size N n^2.
+#: Largest state dimension and number of modes a design accepts: the largest sizes `make bench`
+#: (benchmarks/bench_sizes.py) designs, verifies and certifies, each stage timed. Beyond them the cost
+#: grows past what a design should take: the exact homogenization solves eq:homogeneous_eq0 with
+#: n^2 + N m n unknowns (p-adic lifting when its solution is unique, paper_repro.padic; an elimination
+#: over QQ otherwise, minutes at 300 unknowns), the exact certificate runs a rational LDL^T of size n
+#: per mode, and the SDP has N blocks of size n. Conditioning is not a limit of n as such: the LMIs are
+#: solved in solver coordinates (paper_repro.coordinates), and where the user's coordinates cannot hold
+#: the answer in double precision (a single chain of 20 integrators) the design says so (exit 3).
 MAX_STATES = 30
 MAX_MODES = 50
 #: Largest |mu| a design accepts: a numerical limit, not the paper's (Theorem 1 admits every mu >= -1
@@ -349,12 +354,13 @@ def system_modes(modes: Any) -> list[tuple[list, list, list | None]]:
     if len(modes) == 0:
         raise ModelError("the system has no modes")
     if len(modes) > MAX_MODES:
-        raise ModelError(f"the system has {len(modes)} modes; at most {MAX_MODES} are supported")
+        raise ModelError(f"the system has {len(modes)} modes; at most {MAX_MODES} are supported (the largest N make "
+                         "bench designs and certifies; the exact homogenization grows with N n (n + m) equations)")
     out = [system_mode(entry, index=i) for i, entry in enumerate(modes)]
     n = len(out[0][0])
     if n > MAX_STATES:
-        raise ModelError(f"the system has n = {n} states; at most {MAX_STATES} are supported (the exact "
-                         "homogeneity solve and certificate grow as n^4 and beyond)")
+        raise ModelError(f"the system has n = {n} states; at most {MAX_STATES} are supported (the largest n make bench "
+                         "designs and certifies; the exact homogenization and certificate grow as n^4 and beyond)")
     first = out[0]
     for i, mode in enumerate(out[1:], start=2):
         for key, a, b in zip(_MODE_KEYS, first, mode):

@@ -241,8 +241,13 @@ def test_simulate_unreadable_design_exit_2(tmp_path, capsys):
 
 
 def test_infeasible_rho_reports_the_largest_feasible_rho(tmp_path, capsys):
+    """In the user's coordinates rho = 1000 is beyond the cond bound and the error names the largest rho
+    shown feasible there; by default (--coordinates auto) the same design goes through in solver
+    coordinates (for mu != 0 every rho > 0 is feasible: synthesis.dilate), certified."""
     system = write(tmp_path, TWO_CHAINS)
-    for extra in ([], ["--lyapunov", "multiple"]):
+    code, out, err = run(["design", system, "--mu", "-0.5", "--rho", "1000"], capsys)
+    assert code == 0 and "exact certificate: certified" in out and "solver coordinates" in out, err
+    for extra in (["--coordinates", "user"], ["--lyapunov", "multiple"]):
         code, out, err = run(["design", system, "--mu", "-0.5", "--rho", "1000", *extra], capsys)
         assert code == 3 and len(err.strip().splitlines()) == 1, err
         found = re.findall(r"largest rho shown feasible at these settings is ([0-9.e+-]+)", err)

@@ -298,9 +298,13 @@ def test_schedules_refuse_more_segments_than_supported():
 
 
 def test_oversized_inputs_are_refused_up_front(tmp_path, capsys):
-    big = "\n".join(["[[modes]]", "A = " + str([[0] * 13 for _ in range(13)]), "B = " + str([[0]] * 13)])
+    n = validation.MAX_STATES + 1
+    big = "\n".join(["[[modes]]", "A = " + str([[0] * n for _ in range(n)]), "B = " + str([[0]] * n)])
     code, out, err = cli(["design", write(tmp_path, big), "--mu", "-0.5", "--rho", "1"], capsys)
-    assert code == 2 and "n = 13 states; at most 12" in one_line_error(err)
+    assert code == 2 and f"n = {n} states; at most {validation.MAX_STATES}" in one_line_error(err)
+    many = "\n".join(["[[modes]]\nA = [[0]]\nB = [[1]]"] * (validation.MAX_MODES + 1))
+    code, out, err = cli(["design", write(tmp_path, many), "--mu", "-0.5", "--rho", "1"], capsys)
+    assert code == 2 and f"at most {validation.MAX_MODES} are supported" in one_line_error(err)
     (tmp_path / "huge.toml").write_bytes(b"#" * (validation.MAX_FILE_BYTES + 1))
     code, out, err = cli(["design", tmp_path / "huge.toml", "--mu", "-0.5", "--rho", "1"], capsys)
     assert code == 2 and "at most" in one_line_error(err)

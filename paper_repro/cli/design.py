@@ -16,7 +16,11 @@ SYSTEM_FORMAT = """system file (TOML):
   A = [[0, 1], [0, 0]]                    # n x n
   B = [[0], [1]]                          # n x m
   E = [[0], [1]]                          # n x p, optional (default E = B)
-numbers: integers, decimals or strings holding exact rationals ("1/10"), magnitudes in [1e-12, 1e12] or 0."""
+numbers: integers, decimals or strings holding exact rationals ("1/10"), magnitudes in [1e-12, 1e12] or 0.
+sizes: n <= {n} states, N <= {N} modes (exit 2 beyond): the largest sizes `make bench` designs and
+certifies; beyond them the exact homogenization and certificate grow past a design's time (n^4 and
+beyond). A design whose answer cannot be held in double precision in the system's coordinates (a single
+chain of 20 integrators) exits 3 saying so.""".format(n=validation.MAX_STATES, N=validation.MAX_MODES)
 
 
 def add_parser(subparsers) -> argparse.ArgumentParser:
