@@ -71,8 +71,7 @@ def stages(system) -> dict:
     d, out["verification"] = _timed(lambda: _assemble(system, [h], [lmi], mu=MU, lyapunov="common",
                                                        dilation="common", certify=False, notes=[]))
     out.update(design=d, cond_user=float(np.linalg.cond(d.modes[0].P)) if rec is None else rec.cond_X_user,
-               cond_solver=float(np.linalg.cond(d.modes[0].P)) if rec is None else rec.cond_X_solver,
-               margin=min(d.norm_margin))
+               cond_solver=None if rec is None else rec.cond_X_solver, margin=min(d.norm_margin))
     return out
 
 
@@ -108,8 +107,9 @@ def _family(label: str, var: str, cases) -> tuple[list[dict], list[tuple[int, di
         done.append((size, r))
         for s in STAGES:
             rows.append(_row(f"{what}: {s}", r[s], "s"))
-        rows.append(_row(f"{what}: cond(X) user / solver", r["cond_user"], "",
-                         f"solver coordinates {r['cond_solver']:.3g}; norm margin {r['margin']:.3g}; certified"))
+        where = "user coordinates" if r["cond_solver"] is None else f"solver coordinates: {r['cond_solver']:.3g}"
+        rows.append(_row(f"{what}: cond(X) user", r["cond_user"], "",
+                         f"solved in {where}; norm margin {r['margin']:.3g}; certified"))
     for s in STAGES:
         b = _exponent([k for k, _ in done], [r[s] for _, r in done])
         rows.append(_row(f"{label}: growth exponent of {s} (t ~ {var}^b)", b, ""))

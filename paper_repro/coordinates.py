@@ -318,9 +318,12 @@ def synthesize_common(h, *, B, lyapunov: str, choice: str, rho, maximize_rho: bo
     - ``"auto"`` (default): the user's coordinates for ``maximize_rho`` (its bracket is the largest rho
       at cond(X) <= cond_bound there: in solver coordinates every rho > 0 is feasible for mu != 0,
       synthesis.dilate) and for ``lyapunov="multiple"``; at a given rho with a common Lyapunov function,
-      the user's coordinates when the rough solution meets the cond bound there (cond(T)^2 <= cond_bound:
-      a moderately conditioned problem, solved as before), else, or when they give no verified answer
-      (LMIInfeasibleError, SolverError), the solver coordinates (the first error is raised if those fail too).
+      the user's coordinates first (as before) when the rough solution's cond(X) there, ~cond(T)^2, is
+      within cond_bound^2 (the rough solution is not the best-conditioned one: issue 17's mimo4 has a
+      rough 1.6e4 and an answer within 1e4 in its own coordinates), and the solver coordinates when they
+      give no verified answer (LMIInfeasibleError, SolverError; the first error is raised if those fail
+      too); beyond cond_bound^2 (the 8-chain: 4e10) the solver coordinates directly, sparing the user
+      coordinates' failed solves and their bisection for a feasible rho.
     """
     validation.choice(choice, name="coordinates", choices=CHOICES)
 
@@ -335,7 +338,7 @@ def synthesize_common(h, *, B, lyapunov: str, choice: str, rho, maximize_rho: bo
     if choice == "user" or maximize_rho or lyapunov != "common":
         return in_user()
     coords = coordinates_for(h, rho=rho)
-    if coords.cond_T ** 2 > options.get("cond_bound", DEFAULT_COND_BOUND):
+    if coords.cond_T ** 2 > options.get("cond_bound", DEFAULT_COND_BOUND) ** 2:
         return solve_in_solver_coordinates(h, rho=rho, certify=certify, coords=coords, **options)
     try:
         return in_user()
