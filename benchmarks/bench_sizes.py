@@ -16,7 +16,8 @@ user-coordinate one design uses). Also per n: one simulated second of the closed
 from a unit state, wall time) and the norm per point (``controller.lyapunov`` on 2000 states). The
 exponent b of each is the least-squares slope of ln t against ln n (or ln N). Every figure is printed,
 none has a speed target (the rows' targets say "printed"); the largest n certified within 60 s is
-the largest n of the first family whose four stages took <= 60 s together, certified.
+the largest n of the first family whose four stages took <= 60 s together, certified. One ratio: the
+exact homogenization by p-adic lifting against the elimination over QQ it replaces (n = 12, same run).
 """
 
 from __future__ import annotations
@@ -31,7 +32,7 @@ import numpy as np
 from paper_repro import coordinates, generated
 from paper_repro.design import _assemble, _exact_data_certificate
 from paper_repro.errors import PaperReproError
-from paper_repro.homogeneity import homogenize
+from paper_repro.homogeneity import _equations, _solve_exact, _solve_unique, homogenize
 from paper_repro.simulate import simulate
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
@@ -116,6 +117,21 @@ def _family(label: str, var: str, cases) -> tuple[list[dict], list[tuple[int, di
     return rows, done
 
 
+def _padic_against_elimination(n: int = 12) -> dict:
+    """The exact homogenization of the n-state MIMO case by p-adic lifting against the elimination over
+    QQ it replaces (homogeneity._solve_unique / _solve_exact on the same equations): the ratio, and the
+    two answers equal."""
+    s = generated.random_mimo(n, math.ceil(n / 5), seed=n)
+    rows, rhs, labels, nu = _equations([md.A_exact for md in s.modes], [md.B_exact for md in s.modes], s.n, s.m)
+    args = (rows, rhs, nu, s.n, s.m, s.N)
+    fast, t_fast = _timed(lambda: _solve_unique(*args))
+    slow, t_slow = _timed(lambda: _solve_exact(rows, rhs, labels, *args[2:]))
+    same = fast is not None and fast.G0 == slow.G0 and all(a == b for a, b in zip(fast.Y0, slow.Y0))
+    return {"name": f"random MIMO n={n}: exact homogenization, p-adic", "value": t_fast, "unit": "s",
+            "baseline": "elimination over QQ", "ratio": t_fast / t_slow, "target": "< 0.5 and the same G0, Y0",
+            "ok": bool(same and t_fast < 0.5 * t_slow), "note": f"elimination {t_slow:.3g} s; same answer: {same}"}
+
+
 def run() -> list[dict]:
     mimo = [(n, generated.random_mimo(n, math.ceil(n / 5), seed=n)) for n in SIZES_N]
     rows, done = _family("random MIMO", "n", mimo)
@@ -135,6 +151,7 @@ def run() -> list[dict]:
     rows += more + chains
     rows.append(_row("largest chain of integrators certified", max((n for n, _ in ok), default=None), "states",
                      "the next is refused: its user-coordinate doubles do not satisfy the LMI exactly"))
+    rows.append(_padic_against_elimination())
     return rows
 
 

@@ -48,10 +48,12 @@ def test_design_section_toml_is_the_example_file():
 
 def test_design_section_commands_run_as_printed(tmp_path):
     shutil.copytree(ROOT / "examples", tmp_path / "examples")
+    (tmp_path / "figures").mkdir()
+    shutil.copy(ROOT / "figures" / "ex1_corrected.toml", tmp_path / "figures")
     env = dict(os.environ, PATH=f"{Path(sys.executable).parent}{os.pathsep}{os.environ['PATH']}",
                MPLBACKEND="Agg")
     blocks = _blocks(_section("Design a controller for your own switched system"), "sh")
-    assert len(blocks) == 5
+    assert len(blocks) == 6
     outputs = []
     for block in blocks:
         out = subprocess.run(["bash", "-e", "-c", block], cwd=tmp_path, env=env, capture_output=True, text=True,
@@ -74,6 +76,8 @@ def test_design_section_commands_run_as_printed(tmp_path):
     assert "exit status 3" in outputs[4].stdout and "paper-repro repair" in outputs[4].stderr
     assert "distance ||(A_1' - A_1, ..., A_N' - A_N)||_F = 1.33434" in outputs[4].stdout
     assert "exact certificate: certified" in outputs[4].stdout.split("wrote example1_repaired.toml")[1]
+    # the corrected Example 1 at the paper's rho = 2: solved in solver coordinates, certified
+    assert "solved in solver coordinates" in outputs[5].stdout and "exact certificate: certified" in outputs[5].stdout
     data = np.genfromtxt(tmp_path / "run.csv", delimiter=",", names=True)
     assert data.dtype.names == ("t", "sigma", "x1", "x2", "x3", "u1", "V")
     assert set(np.unique(data["sigma"]).astype(int)) <= {1, 2}
