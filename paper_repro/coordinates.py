@@ -38,6 +38,13 @@ of P (its diagonal scaling) carries its ill-conditioning: rounding is relative p
 diagonal scaling costs nothing, and what remains is cond of the scaled P (the Jacobi-scaled cond):
 certified for the chain up to n = 16 (scaled cond 1e17), not at n = 20 (1.5e22). Beyond that the
 user's doubles do not satisfy the LMIs, and the design says so (:class:`PrecisionLimitError`).
+
+Where the norm and the law run: in the user's coordinates, with the user's K, P; only the float LMI
+checks use the solver's. In X_s = I coordinates Gd_s = T Gd T^{-1} is far from normal (its eigenvector
+matrix is T itself) and a dilated state d(s) x_s loses ~cond(T) digits for large |s|: measured on the
+chain of 12 (cond(T) 2e9), the runtime checks' norm homogeneity error is 0.24 there, 3e-14 in the
+user's coordinates, where Gd is diagonal (d(s) exact scalings) and the rounding of P is relative per
+entry (the grading above). The runtime checks are the gate either way.
 """
 
 from __future__ import annotations
@@ -56,8 +63,9 @@ from .errors import HypothesisError, LMIInfeasibleError, ModelError, SolverError
 from .homogeneity import exact_rational
 from .synthesis import DEFAULT_COND_BOUND, certificate_reason, synthesize
 
-__all__ = ["DIGITS_BASE", "DIGITS_PER_STATE", "SolverCoordinates", "PrecisionLimitError", "solver_coordinates",
-           "krylov_basis"]
+__all__ = ["CHOICES", "DIGITS_BASE", "DIGITS_PER_STATE", "PrecisionLimitError", "Record", "SolverCoordinates",
+           "certify_user", "coordinates_for", "krylov_basis", "solve_in_solver_coordinates", "solver_coordinates",
+           "synthesize_common"]
 
 #: mpmath digits for the transform: DIGITS_PER_STATE n + DIGITS_BASE. cond(T) = cond(X)^{1/2} and
 #: cond(X) of the rough solution grows ~1e2.1 n (measured on chains, the worst case of a size: 1e63
@@ -145,7 +153,8 @@ def krylov_basis(A0, B) -> tuple[list[list[Fraction]], list[int]]:
         if len(columns) == n or not frontier:
             break
     if len(columns) != n:
-        raise ModelError(f"the Krylov vectors A0^k B span {len(columns)} < n = {n} dimensions: (A0, B) is not controllable")
+        raise ModelError(f"the Krylov vectors A0^k B span {len(columns)} < n = {n} dimensions: (A0, B) is not "
+                         "controllable")
     return [[columns[c][i] for c in range(n)] for i in range(n)], levels
 
 
@@ -242,15 +251,19 @@ class Record:
             return None
         if not isinstance(data, dict) or not isinstance(data.get("modes"), list) or len(data["modes"]) != N:
             raise ModelError(f"{source}: coordinates must be null or an object with T, Gd, P and {N} modes")
-        mat = lambda v, name, shape: validation.real_matrix(v, name=f"{source}: coordinates.{name}", shape=shape, bounded=False)  # noqa: E731
+        def mat(v, name, shape):
+            return validation.real_matrix(v, name=f"{source}: coordinates.{name}", shape=shape, bounded=False)
+
+        def num(key):
+            return validation.real_number(data[key], name=f"{source}: coordinates.{key}", bounded=False)
+
         try:
             modes = [(mat(md["A0"], "A0", (n, n)), mat(md["B"], "B", (n, m)), mat(md["K"], "K", (m, n)))
                      for md in data["modes"]]
             return cls(T=mat(data["T"], "T", (n, n)), Gd=mat(data["Gd"], "Gd", (n, n)), P=mat(data["P"], "P", (n, n)),
-                       A0=tuple(a for a, _, _ in modes), B=tuple(b for _, b, _ in modes), K=tuple(k for _, _, k in modes),
-                       cond_X_user=validation.real_number(data["cond_X_user"], name=f"{source}: coordinates.cond_X_user", bounded=False),
-                       cond_X_solver=validation.real_number(data["cond_X_solver"], name=f"{source}: coordinates.cond_X_solver",
-                                                 bounded=False))
+                       A0=tuple(a for a, _, _ in modes), B=tuple(b for _, b, _ in modes),
+                       K=tuple(k for _, _, k in modes), cond_X_user=num("cond_X_user"),
+                       cond_X_solver=num("cond_X_solver"))
         except (KeyError, TypeError) as exc:
             raise ModelError(f"{source}: coordinates: missing or malformed entry {exc}") from None
 
@@ -301,8 +314,9 @@ def solve_in_solver_coordinates(h, *, rho, certify: bool, coords: SolverCoordina
 def certify_user(h, *, K, P, rho) -> _certificate.Certificate:
     """The exact certificate of the user-coordinate doubles K_i (per mode), P (common) against the exact
     data of the homogenization ``h`` (A0_i, B_i, Gd, mu): Theorem 1's LMIs in the user's coordinates."""
-    return _certificate.certify(A0=[_exact_objects(M) for M in h.A0_exact], B=[_exact_objects(M) for M in h.solution.B_exact],
-                                Gd=_exact_objects(h.Gd_exact), K=list(K), P=[P] * len(K), rho=rho, mu=exact_rational(h.mu))
+    return _certificate.certify(A0=[_exact_objects(M) for M in h.A0_exact],
+                                B=[_exact_objects(M) for M in h.solution.B_exact], Gd=_exact_objects(h.Gd_exact),
+                                K=list(K), P=[P] * len(K), rho=rho, mu=exact_rational(h.mu))
 
 
 def coordinates_for(h, *, rho) -> SolverCoordinates:

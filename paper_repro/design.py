@@ -312,15 +312,15 @@ def _coordinate_checks(d: Design) -> dict[str, dict[str, Any]]:
     user-coordinate certificate): T A0 = A0_s T, T B = B_s, T Gd = Gd_s T, K = K_s T, P = T^T P_s T."""
     c = d.coordinates
     T, nT = c.T, float(np.linalg.norm(c.T))
-    rows = [("coordinates_Gd", _rel(T @ d.modes[0].Gd - c.Gd @ T, nT * (np.linalg.norm(d.modes[0].Gd) + np.linalg.norm(c.Gd))),
+    nrm = np.linalg.norm
+    rows = [("coordinates_Gd", _rel(T @ d.modes[0].Gd - c.Gd @ T, nT * (nrm(d.modes[0].Gd) + nrm(c.Gd))),
              "||T Gd - Gd_s T|| / (||T|| (||Gd|| + ||Gd_s||))"),
-            ("coordinates_P", _rel(d.modes[0].P - T.T @ c.P @ T, nT ** 2 * np.linalg.norm(c.P)),
-             "||P - T^T P_s T|| / (||T||^2 ||P_s||)")]
+            ("coordinates_P", _rel(d.modes[0].P - T.T @ c.P @ T, nT ** 2 * nrm(c.P)), "||P - T^T P_s T|| / (||T||^2 ||P_s||)")]
     for i, md in enumerate(d.modes):
-        rows += [(f"coordinates_A0_mode{i + 1}", _rel(T @ md.A0 - c.A0[i] @ T, nT * (np.linalg.norm(md.A0) + np.linalg.norm(c.A0[i]))),
+        rows += [(f"coordinates_A0_mode{i + 1}", _rel(T @ md.A0 - c.A0[i] @ T, nT * (nrm(md.A0) + nrm(c.A0[i]))),
                   "||T A0 - A0_s T|| / (||T|| (||A0|| + ||A0_s||))"),
-                 (f"coordinates_B_mode{i + 1}", _rel(T @ md.B - c.B[i], nT * np.linalg.norm(md.B)), "||T B - B_s|| / (||T|| ||B||)"),
-                 (f"coordinates_K_mode{i + 1}", _rel(md.K - c.K[i] @ T, nT * np.linalg.norm(c.K[i])), "||K - K_s T|| / (||K_s|| ||T||)")]
+                 (f"coordinates_B_mode{i + 1}", _rel(T @ md.B - c.B[i], nT * nrm(md.B)), "||T B - B_s|| / (||T|| ||B||)"),
+                 (f"coordinates_K_mode{i + 1}", _rel(md.K - c.K[i] @ T, nT * nrm(c.K[i])), "||K - K_s T|| / (||K_s|| ||T||)")]
     return {name: {"value": v, "holds": v <= RELATION_RTOL, "tolerance": RELATION_RTOL,
                    "description": f"solver coordinates x_s = T x: {text} (float64, normwise)"} for name, v, text in rows}
 
