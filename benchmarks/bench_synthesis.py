@@ -44,6 +44,7 @@ def run() -> list[dict]:
     rho = 0.3
     ms = synthesis._ModeSet(A0s, Bs, Gd, margin=synthesis.DEFAULT_MARGIN, cond_bound=synthesis.DEFAULT_COND_BOUND,
                             labels=[1, 2])
+    ms.beta.value = ms.betas[0]  # the norm's margin a synthesis asks first (synthesis.norm_margin_ladder)
     ms.solve(rho, "CLARABEL")  # compile once: the baseline is the solve itself
     t_solve = _median_time(lambda: ms.solve(rho, "CLARABEL"), 9)
     design = synthesis.synthesize(A0=A0s, B=Bs, Gd=Gd, rho=rho)
