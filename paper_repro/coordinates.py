@@ -219,6 +219,9 @@ def solver_coordinates(*, A0: Sequence, B: Sequence, Gd, rho: float) -> SolverCo
 # --- the synthesis in solver coordinates ---------------------------------------------------------
 #: ``coordinates`` choices of :func:`synthesize_common` (and ``design``, ``--coordinates``).
 CHOICES = ("auto", "user", "solver")
+#: "auto" tries the user's coordinates first while the rough solution's cond(X) there is within this
+#: factor of the cond bound (:func:`synthesize_common`).
+AUTO_USER_FACTOR = 10.0
 
 
 @dataclass(frozen=True, eq=False)
@@ -333,11 +336,13 @@ def synthesize_common(h, *, B, lyapunov: str, choice: str, rho, maximize_rho: bo
       at cond(X) <= cond_bound there: in solver coordinates every rho > 0 is feasible for mu != 0,
       synthesis.dilate) and for ``lyapunov="multiple"``; at a given rho with a common Lyapunov function,
       the user's coordinates first (as before) when the rough solution's cond(X) there, ~cond(T)^2, is
-      within cond_bound^2 (the rough solution is not the best-conditioned one: issue 17's mimo4 has a
-      rough 1.6e4 and an answer within 1e4 in its own coordinates), and the solver coordinates when they
-      give no verified answer (LMIInfeasibleError, SolverError; the first error is raised if those fail
-      too); beyond cond_bound^2 (the 8-chain: 4e10) the solver coordinates directly, sparing the user
-      coordinates' failed solves and their bisection for a feasible rho.
+      within AUTO_USER_FACTOR cond_bound (the rough solution is not the best-conditioned one: issue 17's
+      mimo4 has a rough 1.7e4 and an answer within 1e4 in its own coordinates), and the solver
+      coordinates when they give no verified answer (LMIInfeasibleError, SolverError; the first error is
+      raised if those fail too); beyond (a random MIMO n = 8: 3e5, the 8-chain: 4e10) the solver
+      coordinates directly, sparing the user coordinates' failed solves and their bisection for a
+      feasible rho (at n = 20: 9.5 s of 10 s, measured by make bench). Either way the answer is
+      verified and certified; the rule only decides where to look first.
     """
     validation.choice(choice, name="coordinates", choices=CHOICES)
 
@@ -352,7 +357,7 @@ def synthesize_common(h, *, B, lyapunov: str, choice: str, rho, maximize_rho: bo
     if choice == "user" or maximize_rho or lyapunov != "common":
         return in_user()
     coords = coordinates_for(h, rho=rho)
-    if coords.cond_T ** 2 > options.get("cond_bound", DEFAULT_COND_BOUND) ** 2:
+    if coords.cond_T ** 2 > AUTO_USER_FACTOR * options.get("cond_bound", DEFAULT_COND_BOUND):
         return solve_in_solver_coordinates(h, rho=rho, certify=certify, coords=coords, **options)
     try:
         return in_user()
