@@ -33,6 +33,7 @@ import sympy
 from sympy.polys.domains import QQ
 from sympy.polys.matrices import DomainMatrix
 
+from . import padic
 from .errors import ModelError, MuNotAdmissibleError, NoCommonDilationError
 from .decimals import RoundedEntry, rounded_data, rounding_text, simplest_within
 from .model import SwitchedLinearSystem
@@ -215,7 +216,9 @@ def _solve_numeric(rows, rhs, n_unknowns, n, m, N) -> NumericSolution:
         for c, v in row.items():
             M[r, c] = float(v)
     b = np.array([float(v) for v in rhs])
-    U, s, Vt = np.linalg.svd(M, full_matrices=True)
+    # the thin SVD (U only as U[:, :rank]); Vt stays square when there are at least as many equations as
+    # unknowns (always, N (n^2 + n m) >= n^2 + N n m), else the full one keeps every free direction
+    U, s, Vt = np.linalg.svd(M, full_matrices=M.shape[0] < M.shape[1])
     tol = max(M.shape) * np.finfo(float).eps * (s[0] if s.size else 0.0)
     rank = int(np.sum(s > tol))
     z = Vt[:rank].T @ ((U[:, :rank].T @ b) / s[:rank])
@@ -238,7 +241,9 @@ def _solve_exact(rows, rhs, labels, n_unknowns, n, m, N) -> ExactSolution:
         dense[r][n_unknowns] = QQ(int(sympy.Rational(rhs[r]).p), int(sympy.Rational(rhs[r]).q))
     aug = DomainMatrix(dense, (n_eq, n_unknowns + 1), QQ).to_sparse()  # the equations are sparse
     M = aug[:, :n_unknowns]
-    rank_M, rank_aug = M.rank(), aug.rank()
+    # one elimination gives both ranks: rref([M | b]) restricted to M's columns is rref(M)
+    R_aug, pivots = aug.rref()
+    rank_aug, rank_M = len(pivots), sum(1 for j in pivots if j < n_unknowns)
     as_sym = lambda v, r, c: sympy.Matrix(r, c, [QQ.to_sympy(x) for x in v])  # noqa: E731
     kernel_dm = M.nullspace().to_dense() if rank_M < n_unknowns else None
     kernel = kernel_dm.to_Matrix() if kernel_dm is not None else sympy.zeros(0, n_unknowns)
@@ -266,7 +271,6 @@ def _solve_exact(rows, rhs, labels, n_unknowns, n, m, N) -> ExactSolution:
     # point is z_p - Kn^T (Kn Kn^T)^{-1} Kn z_p. All over QQ with sparse DomainMatrix: only the small
     # nullity x nullity Gram matrix is dense (sympy's Matrix.columnspace / dense normal equations
     # took minutes at n = 5 on transformed data).
-    R_aug, pivots = aug.rref()
     rows_rref = R_aug.to_sdm()
     zp = [QQ(0)] * n_unknowns
     for r, j in enumerate(pivots):
@@ -280,6 +284,19 @@ def _solve_exact(rows, rhs, labels, n_unknowns, n, m, N) -> ExactSolution:
     G0, Y0 = _split(z, n, m, N, lambda v, r, c_: sympy.Matrix(r, c_, v))
     return ExactSolution(exists=True, rank_coefficient=rank_M, rank_augmented=rank_aug, G0=G0, Y0=Y0,
                          free_directions=free)
+
+
+def _solve_unique(rows, rhs, n_unknowns, n, m, N) -> ExactSolution | None:
+    """The exact solution when it is unique, by p-adic lifting (:mod:`paper_repro.padic`: the rank and
+    the solution proven exactly, the same answer as the elimination over QQ, far faster at n >= 12);
+    None when that does not apply (then :func:`_solve_exact`)."""
+    z = padic.unique_solution(rows, rhs, n_unknowns)
+    if z is None:
+        return None
+    G0, Y0 = _split([sympy.Rational(v.numerator, v.denominator) for v in z], n, m, N,
+                    lambda v, r, c_: sympy.Matrix(r, c_, v))
+    return ExactSolution(exists=True, rank_coefficient=n_unknowns, rank_augmented=n_unknowns, G0=G0, Y0=Y0,
+                         free_directions=())
 
 
 def solve_homogeneity(system: SwitchedLinearSystem, *, modes: Sequence[int] | None = None) -> HomogeneitySolution:
@@ -325,7 +342,8 @@ def solve_homogeneity(system: SwitchedLinearSystem, *, modes: Sequence[int] | No
     rows, rhs, labels, n_unknowns = _equations(As, Bs, n, m)
     labels = [Equation(e.kind, modes[e.mode], e.entry) for e in labels]
     numeric = _solve_numeric(rows, rhs, n_unknowns, n, m, N)
-    exact = _solve_exact(rows, rhs, labels, n_unknowns, n, m, N)
+    exact = _solve_unique(rows, rhs, n_unknowns, n, m, N) if numeric.nullity == 0 else None
+    exact = exact or _solve_exact(rows, rhs, labels, n_unknowns, n, m, N)
     rounding, consistent = (), None
     if not exact.exists:
         # a decimal is a rounded number: decide again on its simplest reading within its precision
