@@ -20,7 +20,10 @@ SYSTEM_FORMAT = f"""system file (TOML):
   E = [[0], [1]]                          # n x p, optional (default E = B)
 numbers: integers, decimals or strings holding exact rationals ("1/10"), magnitudes in
 [{validation.MAGNITUDE_MIN:g}, {validation.MAGNITUDE_MAX:g}] or 0.
-{LIMITS}."""
+{LIMITS} (exit 2 beyond): the largest sizes `make bench` designs and certifies; beyond them the exact
+homogenization and certificate grow past a design's time (n^4 and beyond). A design whose answer cannot
+be held in double precision in the system's coordinates (a single chain of 20 integrators) exits 3
+saying so."""
 
 #: A note for a design on a system that ``paper-repro repair`` wrote (the file's ``repaired_from``).
 REPAIRED_NOTE = ("{path} is a repaired system (paper-repro repair of {source}): this design and its certificate "
@@ -51,6 +54,10 @@ def add_parser(subparsers) -> argparse.ArgumentParser:
                    help="S >= 1: after the best-conditioned X, minimize the gains with cond(X) <= S times its optimum "
                         f"(default: {tolerances.GAIN_SLACK:g})")
     d.add_argument("--best-conditioned", action="store_true", help="skip the gain stage: the best-conditioned X")
+    d.add_argument("--coordinates", choices=("auto", "user", "solver"), default="auto",
+                   help="where the LMIs are solved: auto (default: the user's coordinates unless they are too "
+                        "ill-conditioned for --cond-bound at --rho, then solver coordinates x_s = T x, "
+                        "paper_repro.coordinates), user, or solver (Theorem 1, common Lyapunov function)")
     d.add_argument("--no-certify", action="store_true", help="skip the exact rational certificate")
     d.add_argument("--json", metavar="OUT", help="write the design file (JSON) to OUT")
     d.set_defaults(func=run)
@@ -71,7 +78,8 @@ def _checked(args: argparse.Namespace) -> dict:
                          "functions: --lyapunov common is not possible with it (drop it, or give --lyapunov multiple)")
     kwargs = dict(mu=mu, rho=number(args.rho, option="--rho", low=0.0, low_open=True), maximize_rho=args.max_rho,
                   lyapunov=args.lyapunov, dilation=args.dilation,
-                  cond_bound=number(args.cond_bound, option="--cond-bound", low=1.0), certify=not args.no_certify)
+                  cond_bound=number(args.cond_bound, option="--cond-bound", low=1.0), certify=not args.no_certify,
+                  coordinates=args.coordinates)
     if args.best_conditioned:
         kwargs["gain_slack"] = None
     elif args.gain_slack is not None:
@@ -103,6 +111,10 @@ def run(args: argparse.Namespace) -> int:
     rho = d.rho if not isinstance(d.rho, tuple) else ", ".join(f"{r:.6g}" for r in d.rho)
     print(f"  rho: {rho}" + (f"  (bracket {d.rho_bracket}, cond(X) <= {d.cond_bound:g})" if d.rho_bracket else ""))
     print(f"  scaling: {d.scaling}; solver: {d.solver}")
+    if d.coordinates is not None:
+        print(f"  solved in solver coordinates x_s = T x: cond(X) = {d.coordinates.cond_X_solver:.3g} there, "
+              f"{d.coordinates.cond_X_user:.3g} in the user's; norm margin lambda_min(P Gd + Gd^T P, P) = "
+              + ", ".join(f"{v:.3g}" for v in d.norm_margin))
     for line in check_lines(d.checks):
         print(f"  {line}")
     print(f"  exact certificate: {certificate_line(d)}")
