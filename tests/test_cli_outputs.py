@@ -221,16 +221,20 @@ def chain(n: int) -> str:
 
 
 def test_an_lmi_infeasible_at_rho_is_exit_3_with_a_rho_that_designs(tmp_path, capsys):
-    """An 8-state chain at mu = -0.1, rho = 1 (it was exit 1, "SolverError", when CLARABEL said
-    infeasible_inaccurate): exit 3, and the rho the message reports designs."""
+    """An 8-state chain at mu = -0.1, rho = 1 solved in its own coordinates (it was exit 1,
+    "SolverError", when CLARABEL said infeasible_inaccurate): exit 3, and the rho the message reports
+    designs there. By default (--coordinates auto: solver coordinates, issue 21) rho = 1 designs."""
     path = tmp_path / "chain8.toml"
     path.write_text(chain(8))
-    code, out, err = cli(["design", path, "--mu", "-0.1", "--rho", "1", "--no-certify"], capsys)
+    user = ["--coordinates", "user", "--no-certify"]
+    code, out, err = cli(["design", path, "--mu", "-0.1", "--rho", "1", *user], capsys)
     line = one_line(err)
     assert code == 3 and "LMIInfeasibleError" in line and "infeasible at rho = 1" in line, line
     rho = re.search(r"try rho <= ([0-9.e+-]+)", line).group(1)
-    code, out, err = cli(["design", path, "--mu", "-0.1", "--rho", rho, "--no-certify"], capsys)
+    code, out, err = cli(["design", path, "--mu", "-0.1", "--rho", rho, *user], capsys)
     assert code == 0, err
+    code, out, err = cli(["design", path, "--mu", "-0.1", "--rho", "1"], capsys)
+    assert code == 0 and "certified" in out, err
 
 
 def test_infeasibility_reported_but_not_shown_is_exit_3_and_says_so(files, monkeypatch, capsys):
