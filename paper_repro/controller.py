@@ -40,6 +40,7 @@ from paper_repro import kernels, validation
 from paper_repro.errors import ModelError, SolverError
 from paper_repro.hnorm import HomogeneousNorm, as_states
 from paper_repro.kernels import MAX_ITERATIONS, ModalData
+from paper_repro.solver_norm import SolverNorm
 from paper_repro.tolerances import HNORM_RTOL
 
 __all__ = ["LAWS", "HomogeneousController", "gain_from_python_control"]
@@ -87,11 +88,16 @@ class HomogeneousController:
     law : "proof" (default) or "literal", see the module docstring.
     tol : tolerance of the homogeneous norm (relative, default 1e-12).
 
+    solver : None, or (form, K_s): a :class:`paper_repro.solver_norm.SolverForm` and per mode the
+        solver-coordinate gain K_s (a design solved in solver coordinates x_s = T x): the norm and the
+        law then run there (:mod:`paper_repro.solver_norm`), x in and u out in the user's coordinates;
+        K and P are then the user's doubles, for information (``K``, ``P``).
+
     Raises ModelError for inconsistent shapes, non-finite numbers, an unknown law, and (through
     ``HomogeneousNorm``) when P_sigma or P_sigma Gd + Gd^T P_sigma is not positive definite.
     """
 
-    def __init__(self, *, K0, K, P, Gd, mu: float, law: str = "proof", tol: float = HNORM_RTOL):
+    def __init__(self, *, K0, K, P, Gd, mu: float, law: str = "proof", tol: float = HNORM_RTOL, solver=None):
         if law not in LAWS:
             raise ModelError(f"law must be one of {LAWS}, got {law!r}")
         real = isinstance(mu, (int, float, np.integer, np.floating)) and not isinstance(mu, bool)
@@ -118,18 +124,26 @@ class HomogeneousController:
         self._mu = float(mu)
         self._law = law
         self._n, self._m = n, m
-        distinct: dict[bytes, HomogeneousNorm] = {}  # one norm per distinct (Gd, P)
-        norms = []
-        for Gi, Pi in zip(Gds, Ps):
-            key = Gi.tobytes() + Pi.tobytes()
-            if key not in distinct:
-                distinct[key] = HomogeneousNorm(Gd=Gi, P=Pi, tol=tol)
-            norms.append(distinct[key])
+        self._solver = None if solver is None else _solver_parts(solver, n_modes=n_modes, shape=(m, n), Gd=Gds)
+        if self._solver is not None:  # solver coordinates (paper_repro.solver_norm): K_s acts on y_s
+            form, Kh = self._solver
+            norms = [SolverNorm(form=form, Gd=Gds[0], tol=tol)] * n_modes
+            self._Kh = Kh
+            self._k_tilde = np.array([_k_tilde(K=Kh[i], P=form.P) for i in range(n_modes)])
+        else:
+            distinct: dict[bytes, HomogeneousNorm] = {}  # one norm per distinct (Gd, P)
+            norms = []
+            for Gi, Pi in zip(Gds, Ps):
+                key = Gi.tobytes() + Pi.tobytes()
+                if key not in distinct:
+                    distinct[key] = HomogeneousNorm(Gd=Gi, P=Pi, tol=tol)
+                norms.append(distinct[key])
+            self._Kh = Ks
+            self._k_tilde = np.array([_k_tilde(K=Ks[i], P=Ps[i]) for i in range(n_modes)])
         self._norms = tuple(norms)
-        self._k_tilde = np.array([_k_tilde(K=Ks[i], P=Ps[i]) for i in range(n_modes)])
         # the compiled "proof" law of each mode whose Gd is diagonalizable (kernels.law_rows), else None
-        self._kernels = tuple(_ModeKernel.build(K0=K0s[i], K=Ks[i], norm=norms[i]) if law == "proof" else None
-                              for i in range(n_modes))
+        self._kernels = tuple(_ModeKernel.build(K0=K0s[i], K=Ks[i], norm=norms[i])
+                              if law == "proof" and self._solver is None else None for i in range(n_modes))
         self._buffers = _Buffers.for_sizes(n=n, m=m)
         self._stacked = _stacked_law(self._kernels, mu=self._mu)
         for arr in (self._K0, self._K, self._P, self._Gd, self._k_tilde):
@@ -259,9 +273,14 @@ class HomogeneousController:
             log_norm = self._norms[j].log(Xj)
             s = log_norm if self._law == "proof" else _log_euclidean(Xj)
             finite = np.isfinite(s)
-            D = self._norms[j].dilation.matrix(-np.where(finite, s, 0.0))
             with np.errstate(over="ignore", invalid="ignore"):
-                scaled = self._scale(log_norm)[:, None, None] * (self._K[j] @ D)
+                if self._solver is not None:  # K_s T d(-s) = K_s M D(-s) W^{-1}
+                    f = self._solver[0]
+                    KD = (self._Kh[j] @ f.M)[None] * np.exp(-np.where(finite, s, 0.0)[:, None] * f.rates)[:, None, :]
+                    scaled = self._scale(log_norm)[:, None, None] * (KD @ f.W_inv)
+                else:
+                    D = self._norms[j].dilation.matrix(-np.where(finite, s, 0.0))
+                    scaled = self._scale(log_norm)[:, None, None] * (self._K[j] @ D)
             G[idx] = self._K0[j] + np.where(finite[:, None, None], scaled, 0.0)
         return G[0] if single else G
 
@@ -287,6 +306,9 @@ class HomogeneousController:
             Xj, norm, Gd, P = np.ascontiguousarray(X[idx]), self._norms[j], self._Gd[j], self._norms[j].P
             if self._kernels[j] is not None:
                 J[idx] = self._kernels[j].jacobian(Xj, mu=self._mu)
+                continue
+            if self._solver is not None and self._law == "proof":
+                J[idx] = self._solver_jacobian(Xj, j)
                 continue
             ev = norm.evaluate(Xj)
             s, pi = ev.log_norm, ev.projection
@@ -327,6 +349,20 @@ class HomogeneousController:
             _check_converged(b.evaluations)
         return J[0]
 
+    def _solver_jacobian(self, X: np.ndarray, j: int) -> np.ndarray:
+        """du/dx in solver coordinates: the "proof" formula of :meth:`jacobian` with (K_s, P_s, Gd_s) and
+        y_s = pi in solver coordinates, times T (d_s(-s) T = M D(-s) W^{-1}; paper_repro.solver_norm)."""
+        f, Ks = self._solver[0], self._Kh[j]
+        s, pi, gpi, _ = self._norms[j].solve(X)
+        E = np.exp(-s[:, None] * f.rates)
+        base = ((Ks @ f.M)[None] * E[:, None, :]) @ f.W_inv
+        piP = pi @ f.P
+        row = ((piP @ f.M) * E) @ f.W_inv
+        col = ((1.0 + self._mu) * pi - gpi) @ Ks.T
+        den = np.einsum("ki,ki->k", piP, gpi)
+        inner = base + col[:, :, None] * row[:, None, :] / den[:, None, None]
+        return self._K0[j] + self._scale(s)[:, None, None] * inner
+
     def _scale(self, log_norm: np.ndarray) -> np.ndarray:
         """||x||_d^{1+mu} from ln ||x||_d, with the convention 0 at x = 0 (u(0) = 0) for every mu."""
         with np.errstate(over="ignore", invalid="ignore"):
@@ -338,10 +374,15 @@ class HomogeneousController:
         norm = self._norms[mode]
         if self._law == "proof":
             ev = norm.evaluate(X)
-            return self._scale(ev.log_norm)[:, None] * (ev.projection @ self._K[mode].T)
+            return self._scale(ev.log_norm)[:, None] * (ev.projection @ self._Kh[mode].T)
         log_norm = norm.log(X)
         s_e = _log_euclidean(X)
         nonzero = np.isfinite(s_e)
+        if self._solver is not None:  # d(-ln|x|) x in solver coordinates, T d(-s) x = M D(-s) W^{-1} x
+            y = self._solver[0].dilated(-np.where(nonzero, s_e, 0.0), X)
+            with np.errstate(over="ignore", invalid="ignore"):
+                factor = np.exp((1.0 + self._mu) * log_norm)
+            return np.where(nonzero, factor, 0.0)[:, None] * (y @ self._Kh[mode].T)
         scaled = norm.dilation.log_apply(-np.where(nonzero, s_e, 0.0), X)  # d(-ln|x|) x, log-scaled
         with np.errstate(over="ignore", invalid="ignore"):
             factor = np.exp((1.0 + self._mu) * log_norm + scaled.log_scale)
@@ -378,6 +419,17 @@ class HomogeneousController:
             return
         for j in np.unique(modes):
             yield int(j), np.flatnonzero(modes == j)
+
+
+def _solver_parts(solver, *, n_modes: int, shape: tuple[int, int], Gd: np.ndarray):
+    """(SolverForm, K_s (N, m, n)) from ``solver`` = (form, per-mode K_s), checked: one dilation."""
+    form, K_s = solver
+    Ks = _stack(K_s, name="solver K")
+    if Ks.shape != (n_modes, *shape):
+        raise ModelError(f"solver K must be {n_modes} matrices of shape {shape}, got {Ks.shape}")
+    if any(np.any(G != Gd[0]) for G in Gd):
+        raise ModelError("solver coordinates serve a common dilation only")
+    return form, Ks
 
 
 def _is_single(x, n: int) -> bool:

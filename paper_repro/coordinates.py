@@ -61,6 +61,7 @@ from . import certificate as _certificate
 from . import validation
 from .errors import HypothesisError, LMIInfeasibleError, ModelError, SolverError
 from .homogeneity import exact_rational
+from .solver_norm import SolverForm
 from .synthesis import DEFAULT_COND_BOUND, certificate_reason, synthesize
 
 __all__ = ["CHOICES", "DIGITS_BASE", "DIGITS_PER_STATE", "PrecisionLimitError", "Record", "SolverCoordinates",
@@ -92,6 +93,7 @@ class SolverCoordinates:
     Gd: np.ndarray
     cond_T: float
     digits: int
+    W: np.ndarray
     _T: mpmath.matrix
     _T_inv: mpmath.matrix
 
@@ -104,12 +106,23 @@ class SolverCoordinates:
             Pu = (Pu + Pu.T) / 2
             return _to_numpy(Ku), _to_numpy(Pu)
 
+    def exact_user(self, *, K: np.ndarray, P: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """(K_s T, T^T P_s T) exactly (object arrays of Fractions) for the doubles K_s, P_s and the
+        doubles of T: the matrices the certificate certifies in the user's coordinates."""
+        T = _exact_array(self.T)
+        return _exact_array(K) @ T, T.T @ _exact_array(P) @ T
+
     def to_solver(self, *, K: np.ndarray, P: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """The inverse map (K T^{-1}, T^{-T} P T^{-1}), for a design given in the user's coordinates."""
         with mpmath.workdps(self.digits):
             Ks = mpmath.matrix(np.asarray(K, dtype=float).tolist()) * self._T_inv
             Ps = self._T_inv.T * mpmath.matrix(np.asarray(P, dtype=float).tolist()) * self._T_inv
             return _to_numpy(Ks), _to_numpy((Ps + Ps.T) / 2)
+
+
+def _exact_array(M) -> np.ndarray:
+    """The exact values of a float array, as an object array of Fractions."""
+    return np.array([[Fraction(float(v)) for v in row] for row in np.asarray(M, dtype=float)], dtype=object)
 
 
 def _to_numpy(M: mpmath.matrix) -> np.ndarray:
@@ -207,12 +220,16 @@ def solver_coordinates(*, A0: Sequence, B: Sequence, Gd, rho: float) -> SolverCo
         H = A0w[0] + mpmath.mpf(rho) * Gdw + eps * mpmath.eye(n)
         C = sum((b * b.T for b in Bw[1:]), Bw[0] * Bw[0].T)
         L = mpmath.cholesky(_rough_solution(H, C, digits=digits))
-        L_inv = mpmath.inverse(L)
-        T, T_inv = L_inv * W_inv, Wm * L
+        # the transform is the matrix of doubles nearest to L^{-1} W^{-1}, taken exactly: the data are its
+        # exact images, so the solver's answer maps back exactly (K_s T, T^T P_s T; module docstring)
+        T_double = _to_numpy(mpmath.inverse(L) * W_inv)
+        T = mpmath.matrix(T_double.tolist())
+        T_inv = mpmath.inverse(T)
         out = SolverCoordinates(
-            T=_to_numpy(T), A0=tuple(_to_numpy(L_inv * A * L) for A in A0w), B=tuple(_to_numpy(L_inv * b) for b in Bw),
-            Gd=_to_numpy(L_inv * Gdw * L), cond_T=float(mpmath.mnorm(T, "F") * mpmath.mnorm(T_inv, "F")),
-            digits=digits, _T=T, _T_inv=T_inv)
+            T=T_double, A0=tuple(_to_numpy(T * mp(_fractions(A)) * T_inv) for A in A0),
+            B=tuple(_to_numpy(T * mp(_fractions(b))) for b in B), Gd=_to_numpy(T * mp(_fractions(Gd)) * T_inv),
+            cond_T=float(mpmath.mnorm(T, "F") * mpmath.mnorm(T_inv, "F")), digits=digits, W=_to_numpy(Wm),
+            _T=T, _T_inv=T_inv)
     return out
 
 
@@ -239,11 +256,19 @@ class Record:
     P: np.ndarray
     cond_X_user: float
     cond_X_solver: float
+    W: np.ndarray | None = None
+
+    def form(self, *, Gd_user) -> "SolverForm | None":
+        """The factored transform the norm and the law run on (:mod:`paper_repro.solver_norm`), None for
+        a record without the Krylov basis ``W`` (older files: the user's doubles K, P run)."""
+        if self.W is None:
+            return None
+        return SolverForm.build(T=self.T, W=self.W, Gd_user=Gd_user, P=self.P, Gd=self.Gd)
 
     def to_json(self) -> dict:
         lst = lambda M: np.asarray(M, dtype=float).tolist()  # noqa: E731
-        return {"T": lst(self.T), "Gd": lst(self.Gd), "P": lst(self.P), "cond_X_user": self.cond_X_user,
-                "cond_X_solver": self.cond_X_solver,
+        return {"T": lst(self.T), "W": None if self.W is None else lst(self.W), "Gd": lst(self.Gd), "P": lst(self.P),
+                "cond_X_user": self.cond_X_user, "cond_X_solver": self.cond_X_solver,
                 "modes": [{"A0": lst(A), "B": lst(B), "K": lst(K)} for A, B, K in zip(self.A0, self.B, self.K)]}
 
     @classmethod
@@ -266,7 +291,8 @@ class Record:
             return cls(T=mat(data["T"], "T", (n, n)), Gd=mat(data["Gd"], "Gd", (n, n)), P=mat(data["P"], "P", (n, n)),
                        A0=tuple(a for a, _, _ in modes), B=tuple(b for _, b, _ in modes),
                        K=tuple(k for _, _, k in modes), cond_X_user=num("cond_X_user"),
-                       cond_X_solver=num("cond_X_solver"))
+                       cond_X_solver=num("cond_X_solver"),
+                       W=None if data.get("W") is None else mat(data["W"], "W", (n, n)))
         except (KeyError, TypeError) as exc:
             raise ModelError(f"{source}: coordinates: missing or malformed entry {exc}") from None
 
@@ -297,17 +323,18 @@ def solve_in_solver_coordinates(h, *, rho, certify: bool, coords: SolverCoordina
                      **options)
     user = [coords.to_user(K=K, P=lmi.P[0]) for K in lmi.K]
     Ks, P = tuple(k for k, _ in user), user[0][1]
-    cert = certify_user(h, K=Ks, P=P, rho=lmi.rho) if certify else None
+    exact = [coords.exact_user(K=K, P=lmi.P[0]) for K in lmi.K]
+    cert = certify_user(h, K=[k for k, _ in exact], P=exact[0][1], rho=lmi.rho) if certify else None
     if cert is not None and not cert.certified:
         raise PrecisionLimitError(
             f"eq:homogeneous_identitiesf is solved in solver coordinates x_s = T x (cond(X_s) = {_cond(lmi.X[0]):.3g}, "
-            f"cond(T) ~ {coords.cond_T:.3g}), but the user-coordinate doubles K = K_s T, P = T^T P_s T do not satisfy "
-            f"it exactly ({certificate_reason(cert)}): double precision gives out in the user's coordinates for "
-            "this system (cond(X) there ~ cond(T)^2)")
+            f"cond(T) ~ {coords.cond_T:.3g}), but the exact K = K_s T, P = T^T P_s T (the doubles of K_s, P_s, T "
+            f"taken exactly) do not satisfy it ({certificate_reason(cert)}): the solver's answer in float64 does "
+            "not survive the exact check for this system")
     checks = {k: replace(c, description="in the solver coordinates x_s = T x: " + c.description)
               for k, c in lmi.checks.items()}
     record = Record(T=coords.T, A0=coords.A0, B=coords.B, Gd=coords.Gd, K=tuple(lmi.K), P=lmi.P[0],
-                    cond_X_user=_cond(P), cond_X_solver=_cond(lmi.P[0]))
+                    cond_X_user=_cond(P), cond_X_solver=_cond(lmi.P[0]), W=coords.W)
     note = (f"solved in solver coordinates x_s = T x (paper_repro.coordinates): cond(X) = {record.cond_X_solver:.3g} "
             f"there, {record.cond_X_user:.3g} in the user's coordinates; the cond bound applies in the solver's")
     return replace(lmi, K=Ks, P=(P,) * len(Ks), checks=checks, certificate=cert, notes=lmi.notes + (note,),

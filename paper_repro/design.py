@@ -145,9 +145,12 @@ class Design:
     def controller(self, *, law: str = "proof"):
         """The control law eq:u / eq:u_M of this design (:class:`paper_repro.controller.HomogeneousController`)."""
         common = self.dilation == "common"
+        c = self.coordinates
+        form = None if c is None else c.form(Gd_user=self.modes[0].Gd)
         return HomogeneousController(
             K0=[md.K0 for md in self.modes], K=[md.K for md in self.modes], P=[md.P for md in self.modes],
             Gd=self.modes[0].Gd if common else [md.Gd for md in self.modes], mu=self.mu, law=law,
+            solver=None if form is None else (form, list(c.K)),
         )
 
     def to_statespace(self) -> tuple[control.StateSpace, ...]:
@@ -316,6 +319,12 @@ def _coordinate_checks(d: Design) -> dict[str, dict[str, Any]]:
     rows = [("coordinates_Gd", _rel(T @ d.modes[0].Gd - c.Gd @ T, nT * (nrm(d.modes[0].Gd) + nrm(c.Gd))),
              "||T Gd - Gd_s T|| / (||T|| (||Gd|| + ||Gd_s||))"),
             ("coordinates_P", _rel(d.modes[0].P - T.T @ c.P @ T, nT ** 2 * nrm(c.P)), "||P - T^T P_s T|| / (||T||^2 ||P_s||)")]
+    if c.W is not None:  # the Krylov basis the norm runs in: Gd W = W diag(rates) (paper_repro.solver_norm)
+        W = c.W
+        GW = d.modes[0].Gd @ W
+        rates = np.diag(np.linalg.solve(W, GW))
+        rows.append(("coordinates_W", _rel(GW - W * rates, nrm(d.modes[0].Gd) * nrm(W)),
+                     "||Gd W - W diag(W^{-1} Gd W)|| / (||Gd|| ||W||): Gd diagonal in the Krylov basis W"))
     for i, md in enumerate(d.modes):
         rows += [(f"coordinates_A0_mode{i + 1}", _rel(T @ md.A0 - c.A0[i] @ T, nT * (nrm(md.A0) + nrm(c.A0[i]))),
                   "||T A0 - A0_s T|| / (||T|| (||A0|| + ||A0_s||))"),

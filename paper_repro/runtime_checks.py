@@ -82,22 +82,32 @@ def runtime_checks(*, controller, modes, rho, seed: int = 0) -> dict[str, Runtim
         key = norm.Gd.tobytes()
         if key not in images:
             images[key] = _dilations(norm.Gd)
-        x, ln_V_x = _sphere_points(norm.P, norm.Gd, seed=seed + j)
-        out.update(_mode_checks(controller, j, modes[j], float(rhos[j]), x, ln_V_x, images[key]))
+        x, ln_V_x, forms = _sphere_points(norm, seed=seed + j)
+        out.update(_mode_checks(controller, j, modes[j], float(rhos[j]), x, ln_V_x, forms, images[key]))
     return out
 
 
-def _sphere_points(P: np.ndarray, Gd: np.ndarray, *, seed: int) -> tuple[np.ndarray, np.ndarray]:
-    """POINTS points with ||x||_P = 1 up to rounding (seeded directions and the normalized axes)
-    and ln V(x) for the rounded x: ln ||x||_P 2 ||x||_P^2 / x^T (P Gd + Gd^T P) x, exact to second
-    order in ||x||_P - 1 = O(eps); formed in float64 (error ~n eps, far below NORM_CHECK_RTOL)."""
-    n = P.shape[0]
+def _forms(norm, X: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """(P x, x^T P x, x^T P Gd x) per row: exact and rounded once for a norm in solver coordinates
+    (``reference_forms``, paper_repro.solver_norm: its P = T^T P_s T has no accurate double), else in
+    float64 from the norm's P (error ~n eps relative, far below NORM_CHECK_RTOL)."""
+    if hasattr(norm, "reference_forms"):
+        return norm.reference_forms(X)
+    PX = X @ norm.P
+    return PX, np.einsum("ki,ki->k", PX, X), np.einsum("ki,ki->k", PX, X @ norm.Gd.T)
+
+
+def _sphere_points(norm, *, seed: int) -> tuple[np.ndarray, np.ndarray, tuple]:
+    """POINTS points with ||x||_P = 1 up to rounding (seeded directions and the normalized axes),
+    ln V(x) for the rounded x: ln ||x||_P 2 ||x||_P^2 / x^T (P Gd + Gd^T P) x, exact to second
+    order in ||x||_P - 1 = O(eps), and the forms of :func:`_forms` at x."""
+    n = norm.n
     rng = np.random.default_rng(seed)
     directions = np.vstack([np.eye(n), -np.eye(n), rng.normal(size=(max(POINTS - 2 * n, 0), n))])
-    x = directions / np.sqrt(np.einsum("ki,ij,kj->k", directions, P, directions))[:, None]
-    p2 = np.einsum("ki,ij,kj->k", x, P, x)
-    q = np.einsum("ki,ij,kj->k", x, P @ Gd + Gd.T @ P, x)
-    return x, np.log(p2) * p2 / q
+    x = directions / np.sqrt(_forms(norm, directions)[1])[:, None]
+    forms = _forms(norm, x)
+    _, p2, xPGx = forms
+    return x, np.log(p2) * p2 / (2.0 * xPGx), forms
 
 
 def _dilations(Gd: np.ndarray) -> tuple[tuple[float, np.ndarray, np.ndarray], ...]:
@@ -114,18 +124,17 @@ def _dilations(Gd: np.ndarray) -> tuple[tuple[float, np.ndarray, np.ndarray], ..
     return tuple(out)
 
 
-def _mode_checks(controller, j: int, plant, rho: float, x: np.ndarray, ln_V_x: np.ndarray, images) -> dict:
-    """The three checks of mode j (0-based) on the sphere points x and their images."""
+def _mode_checks(controller, j: int, plant, rho: float, x: np.ndarray, ln_V_x: np.ndarray, forms, images) -> dict:
+    """The three checks of mode j (0-based) on the sphere points x (with their forms) and their images."""
     norm, mu = controller.norms[j], controller.mu
-    P, Gd = norm.P, norm.Gd
-    n = P.shape[0]
-    xPGx = np.einsum("ki,ij,kj->k", x, P @ Gd, x)
+    n = norm.n
+    xP, _, xPGx = forms
     # the states: the sphere (s = 0) and every image, with s, ln V(x), d(-s) per row
     Y = [x] + [x @ D.T for _, D, _ in images]
     S = np.concatenate([np.zeros(len(x))] + [np.full(len(x), s) for s, _, _ in images])
     Dinv = [np.eye(n)] + [Di for _, _, Di in images]
     Y = np.vstack(Y)
-    rows = np.vstack([(x @ P) @ Di for Di in Dinv])  # x^T P d(-s), (rows of the gradient / e^s)
+    rows = np.vstack([xP @ Di for Di in Dinv])  # x^T P d(-s), (rows of the gradient / e^s)
     base = np.tile(np.arange(len(x)), len(Dinv))
     grad = np.exp(S)[:, None] * rows / xPGx[base][:, None]  # grad V(y) (V(x) = 1)
     kappa = np.linalg.norm(grad, axis=1) * np.linalg.norm(Y, axis=1) / np.exp(S)

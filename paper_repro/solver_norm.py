@@ -1,0 +1,247 @@
+"""The canonical homogeneous norm and the law eq:u evaluated in solver coordinates x_s = T x
+(:mod:`paper_repro.coordinates`), with the user's state in and the user's input out.
+
+Why. A design solved in solver coordinates is certified for the exact user-coordinate matrices
+K = K_s T, P = T^T P_s T (T the design's transform, a matrix of doubles taken exactly), but their
+doubles cannot carry it where P is too ill-conditioned (the chain of 20 integrators: Jacobi-scaled
+cond 1e22): rounding them breaks the certificate. So the norm and the law run on (T, P_s, K_s)
+themselves, in the factored form
+
+    d_s(-s) x_s = T d(-s) x = M D(-s) W^{-1} x,     M = T W,
+
+W the Krylov basis in which Gd is diagonal (Gd W = W D, D = diag(rates), eq:homogeneous_identities),
+so that d(-s) is an exact diagonal scaling there and the only ill-conditioned operation is one
+product with M (for the chain W is a permutation and M = T up to it). The norm of eq:u is the root
+s* of F(s) = ln ||M D(-s) W^{-1} x||_{P_s} = 0 (``hnorm``), F' and F'' from the vectors
+M D' D(-s) W^{-1} x, with the safeguarded step of ``kernels.step_many`` (the rule of every norm
+path), vectorized over the points: per step three stacked products, no expm, no loop over points.
+pi_d(x) is returned in solver coordinates (y_s = d_s(-s*) T x, ||y_s||_{P_s} = 1), where K_s acts:
+u = K0 x + ||x||_d^{1+mu} K_s y_s.
+
+Accuracy, measured (not assumed): multiplying by the doubles of T is accurate to ~5e-15 relative on
+the chain of 20 for every dilation e^s = 1e-6..1e6 (T is graded by rows), where a triangular solve
+with the Cholesky factor of the rough solution instead loses 6e-8 at e^s = 1e6. The runtime checks
+(:mod:`paper_repro.runtime_checks`) are the gate; their references (:meth:`SolverNorm.reference_forms`)
+are computed exactly (integer arithmetic on the doubles of x, T, P_s), sharing nothing with this path.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+import scipy.linalg
+
+from paper_repro import kernels
+from paper_repro.errors import ModelError, SolverError
+from paper_repro.hnorm import NormEvaluation, as_states
+from paper_repro.tolerances import HNORM_RTOL
+
+__all__ = ["SolverForm", "SolverNorm", "exact_products"]
+
+
+@dataclass(frozen=True, eq=False)
+class SolverForm:
+    """The factored transform: ``T`` (x_s = T x, doubles taken exactly), ``W`` the Krylov basis
+    (Gd W = W diag(rates)), ``W_inv``, ``M`` = T W (float), ``rates`` (n,), the solver-coordinate
+    ``P`` (P_s) and ``Gd`` (Gd_s), ``R`` with P_s = R^T R (upper Cholesky factor)."""
+
+    T: np.ndarray
+    W: np.ndarray
+    W_inv: np.ndarray
+    M: np.ndarray
+    rates: np.ndarray
+    P: np.ndarray
+    Gd: np.ndarray
+    R: np.ndarray
+
+    @classmethod
+    def build(cls, *, T, W, Gd_user, P, Gd) -> "SolverForm":
+        """From the transform T, the Krylov basis W (doubles), the user's Gd and the solver's P_s,
+        Gd_s; the rates are diag(W^{-1} Gd W)."""
+        T, W, P, Gd = (np.array(a, dtype=float) for a in (T, W, P, Gd))
+        W_inv = np.linalg.inv(W)
+        rates = np.diag(W_inv @ np.asarray(Gd_user, dtype=float) @ W).copy()
+        P = 0.5 * (P + P.T)
+        R = np.linalg.cholesky(P).T
+        form = cls(T=T, W=W, W_inv=W_inv, M=T @ W, rates=rates, P=P, Gd=Gd, R=R)
+        for arr in (form.T, form.W, form.W_inv, form.M, form.rates, form.P, form.Gd, form.R):
+            arr.setflags(write=False)
+        return form
+
+    def dilated(self, s, X: np.ndarray) -> np.ndarray:
+        """T d(s) x = M D(s) W^{-1} x for rows X (N, n) (solver coordinates), s scalar or (N,)."""
+        s = np.broadcast_to(np.asarray(s, dtype=float), (X.shape[0],))
+        with np.errstate(over="ignore"):
+            return (np.exp(s[:, None] * self.rates) * (X @ self.W_inv.T)) @ self.M.T
+
+    def solver_row(self, s, rows: np.ndarray) -> np.ndarray:
+        """r T d(s) for row vectors r (N, n) of solver coordinates: the user-coordinate rows."""
+        s = np.broadcast_to(np.asarray(s, dtype=float), (rows.shape[0],))
+        with np.errstate(over="ignore"):
+            return ((rows @ self.M) * np.exp(s[:, None] * self.rates)) @ self.W_inv
+
+
+class SolverNorm:
+    """||x||_d of the design (user coordinates x), evaluated through a :class:`SolverForm` (module
+    docstring). The interface of :class:`~paper_repro.hnorm.HomogeneousNorm` that the controller,
+    ``simulate`` and the runtime checks use: ``__call__``, ``log``, ``evaluate`` (its projection in
+    solver coordinates), ``Gd`` (the user's), ``P`` (the user's, float64, for information only),
+    ``n``, ``tol``, ``rate_bounds``, ``modal_data`` (None: no compiled path), and
+    :meth:`reference_forms` for the checks."""
+
+    def __init__(self, *, form: SolverForm, Gd, tol: float = HNORM_RTOL):
+        self._form = form
+        self._Gd = np.array(Gd, dtype=float)
+        self._Gd.setflags(write=False)
+        Q = form.P @ form.Gd + form.Gd.T @ form.P
+        rates = scipy.linalg.eigh(0.5 * (Q + Q.T), form.P, eigvals_only=True)
+        if not rates[0] > 0:
+            raise ModelError(f"P_s Gd_s + Gd_s^T P_s is not positive definite relative to P_s: rate {rates[0]:.3g}")
+        # the pencil's rates in float64 from the solver's well-conditioned data, widened by 1e-8 relative
+        self._a, self._b = 0.5 * float(rates[0]) * (1 - 1e-8), 0.5 * float(rates[-1]) * (1 + 1e-8)
+        g = float(np.linalg.norm(form.R @ form.Gd @ np.linalg.inv(form.R), 2))
+        self._cubic = 4.0 * self._b * (g + self._b) * (g + 2.0 * self._b) / (6.0 * self._a)
+        self._tol = float(tol)
+        self._P_user = form.T.T @ form.P @ form.T
+
+    form = property(lambda self: self._form)
+    Gd = property(lambda self: self._Gd)
+    P = property(lambda self: self._P_user)
+    n = property(lambda self: self._Gd.shape[0])
+    tol = property(lambda self: self._tol)
+    rate_bounds = property(lambda self: (self._a, self._b))
+    modal_data = None
+
+    def __repr__(self) -> str:
+        return f"SolverNorm(n={self.n}, tol={self._tol:g})"
+
+    def __call__(self, x):
+        log_norm = self.log(x)
+        with np.errstate(over="ignore"):
+            out = np.exp(log_norm)
+        return float(out) if np.ndim(out) == 0 else out
+
+    def log(self, x):
+        """ln ||x||_d: a float for x (n,), (N,) for x (N, n); -inf at 0."""
+        ev = self.evaluate(x)
+        return ev.log_norm
+
+    def evaluate(self, x, *, guess=None) -> NormEvaluation:
+        """ln ||x||_d and y_s = d_s(-ln ||x||_d) T x (pi_d(x) in solver coordinates, ||y_s||_{P_s} = 1)."""
+        X, single = as_states(x, n=self.n)
+        log_norm, proj, _, count = self.solve(X, guess=guess)
+        if single:
+            return NormEvaluation(log_norm=float(log_norm[0]), projection=proj[0], evaluations=int(count[0]))
+        return NormEvaluation(log_norm=log_norm, projection=proj, evaluations=count)
+
+    def solve(self, X: np.ndarray, *, guess=None):
+        """(ln ||x_k||_d (N,), y_s (N, n), Gd_s y_s (N, n), evaluations (N,)) for rows X (N, n)."""
+        N, f = X.shape[0], self._form
+        log_norm, evaluations = np.full(N, -np.inf), np.zeros(N, dtype=np.int64)
+        proj, gproj = np.zeros((N, self.n)), np.zeros((N, self.n))
+        Z = X @ f.W_inv.T
+        nonzero = np.flatnonzero(np.any(Z != 0.0, axis=1))
+        if nonzero.size == 0:
+            return log_norm, proj, gproj, evaluations
+        Z = Z[nonzero]
+        with np.errstate(divide="ignore"):
+            lz = np.log(np.abs(Z))
+        sign = np.sign(Z)
+        F0, dF0, _ = self._residual(np.zeros(nonzero.size), lz, sign)
+        s_a, s_b = F0 / self._a, F0 / self._b
+        pad = 1e-12 + 1e-9 * np.abs(s_a)
+        lo, hi = np.minimum(s_a, s_b) - pad, np.maximum(s_a, s_b) + pad
+        s = F0 / -dF0
+        if guess is not None and np.size(guess):
+            g = np.broadcast_to(np.asarray(guess, dtype=float), (N,))[nonzero]
+            s = np.where(np.isfinite(g), g, s)
+        s = np.clip(s, lo, hi)
+        last, active = hi - lo, np.arange(nonzero.size)
+        count = np.zeros(nonzero.size, dtype=np.int64)
+        for _ in range(kernels.MAX_ITERATIONS):
+            F, dF, d2F = self._residual(s[active], lz[active], sign[active])
+            sa, la, ha, lasta = s[active], lo[active], hi[active], last[active]
+            done = np.zeros(active.size, dtype=bool)
+            kernels.step_many(sa, F, dF, d2F, la, ha, lasta, self._tol, self._cubic, done)
+            s[active], lo[active], hi[active], last[active] = sa, la, ha, lasta
+            count[active] += 1
+            if done.all():
+                break
+            active = active[~done]
+        else:
+            raise SolverError(f"homogeneous norm (solver coordinates): no convergence for {active.size} points in "
+                              f"{kernels.MAX_ITERATIONS} iterations")
+        e = lz - s[:, None] * f.rates
+        with np.errstate(over="ignore"):
+            v = sign * np.exp(e)
+        log_norm[nonzero], evaluations[nonzero] = s, count
+        proj[nonzero], gproj[nonzero] = v @ f.M.T, (v * f.rates) @ f.M.T
+        return log_norm, proj, gproj, evaluations
+
+    def _residual(self, s: np.ndarray, lz: np.ndarray, sign: np.ndarray):
+        """F, F', F'' at s for the prepared rows (log |W^{-1} x|, its signs), log-scaled."""
+        f = self._form
+        e = lz - s[:, None] * f.rates
+        top = e.max(axis=1)
+        v = sign * np.exp(e - top[:, None])
+        k = v.shape[0]
+        stacked = (np.vstack([v, v * f.rates, v * f.rates ** 2]) @ f.M.T) @ f.R.T
+        ry, rg, rh = stacked[:k], stacked[k:2 * k], stacked[2 * k:]
+        q0 = np.einsum("ki,ki->k", ry, ry)
+        ypg = np.einsum("ki,ki->k", ry, rg) / q0
+        d2 = (np.einsum("ki,ki->k", rg, rg) + np.einsum("ki,ki->k", ry, rh)) / q0 - 2.0 * ypg * ypg
+        return top + 0.5 * np.log(q0), -ypg, d2
+
+    def reference_forms(self, X: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """(P x (N, n), x^T P x (N,), x^T P Gd x (N,)) for the exact P = T^T P_s T and the user's Gd,
+        computed exactly from the doubles of X, T, P_s, Gd (integer arithmetic) and rounded once: the
+        runtime checks' references, independent of the float path."""
+        f = self._form
+        Z = exact_products(X, f.T.T)
+        PZ = exact_products(Z, f.P)
+        PX = exact_products(PZ, f.T)
+        GX = exact_products(X, self._Gd.T)
+        return PX.to_float(), PX.row_dots(X).to_float(), PX.row_dots(GX).to_float()
+
+
+@dataclass(frozen=True, eq=False)
+class _Exact:
+    """An exact dyadic matrix: ``ints`` (object array of Python ints) times 2^``exponent``."""
+
+    ints: np.ndarray
+    exponent: int
+
+    def to_float(self) -> np.ndarray:
+        out = np.empty(self.ints.shape)
+        for idx, v in np.ndenumerate(self.ints):
+            shift = max(abs(v).bit_length() - 64, 0)
+            out[idx] = math.ldexp(float(v >> shift), shift + self.exponent)
+        return out
+
+    def row_dots(self, other) -> "_Exact":
+        o = other if isinstance(other, _Exact) else _dyadic(other)
+        return _Exact(ints=np.array([sum(a * b for a, b in zip(r, q)) for r, q in zip(self.ints, o.ints)],
+                                    dtype=object), exponent=self.exponent + o.exponent)
+
+
+def _dyadic(A) -> _Exact:
+    if isinstance(A, _Exact):
+        return A
+    A = np.asarray(A, dtype=float)
+    mant, exp = np.frexp(A)
+    ints = (mant * 2.0 ** 53).astype(np.int64)
+    exp = exp.astype(np.int64) - 53
+    nz = ints != 0
+    k = int(exp[nz].min()) if nz.any() else 0
+    out = np.empty(A.shape, dtype=object)
+    for idx in np.ndindex(A.shape):
+        out[idx] = int(ints[idx]) << int(exp[idx] - k) if nz[idx] else 0
+    return _Exact(ints=out, exponent=k)
+
+
+def exact_products(A, B) -> _Exact:
+    """A @ B exactly, for doubles or exact dyadic matrices (:class:`_Exact`)."""
+    a, b = _dyadic(A), _dyadic(B)
+    return _Exact(ints=a.ints @ b.ints, exponent=a.exponent + b.exponent)
