@@ -246,7 +246,9 @@ class Record:
     """What a design solved in solver coordinates carries (the design file's ``coordinates``):
     ``T`` (n, n) with x_s = T x; the solver-coordinate data ``A0``, ``B`` (per mode), ``Gd`` and
     answer ``K`` (per mode), ``P`` (one, Theorem 1); ``cond_X_user`` and ``cond_X_solver``: cond(P^{-1})
-    in each (the first from the user's doubles, float64, a lower bound when beyond ~1e16)."""
+    in each (the first of the exact T^T P_s T, at the transform's precision); ``W`` the Krylov basis
+    (Gd W = W diag), with which the norm and the law run in solver coordinates (:meth:`form`), None in
+    older files."""
 
     T: np.ndarray
     A0: tuple[np.ndarray, ...]
@@ -306,6 +308,15 @@ def _cond(P: np.ndarray) -> float:
     return float(w[-1] / w[0]) if w[0] > 0 else float("inf")
 
 
+def _cond_user(coords: SolverCoordinates, P_s: np.ndarray) -> float:
+    """cond(X) = cond(P) in the user's coordinates for the exact P = T^T P_s T: cond(R T)^2 with
+    P_s = R^T R, singular values at the transform's precision (float64 cannot hold it: 1e63 at n = 30)."""
+    R = np.linalg.cholesky(0.5 * (P_s + P_s.T)).T
+    with mpmath.workdps(coords.digits):
+        S = mpmath.svd_r(mpmath.matrix(R.tolist()) * coords._T, compute_uv=False)
+        return float((max(S) / min(S)) ** 2)
+
+
 def solve_in_solver_coordinates(h, *, rho, certify: bool, coords: SolverCoordinates | None = None, **options):
     """Theorem 1 (common Lyapunov function) for the homogenization ``h``
     (:class:`~paper_repro.homogeneity.Homogenization`, its exact A0_i, B_i, Gd) in the solver
@@ -334,7 +345,7 @@ def solve_in_solver_coordinates(h, *, rho, certify: bool, coords: SolverCoordina
     checks = {k: replace(c, description="in the solver coordinates x_s = T x: " + c.description)
               for k, c in lmi.checks.items()}
     record = Record(T=coords.T, A0=coords.A0, B=coords.B, Gd=coords.Gd, K=tuple(lmi.K), P=lmi.P[0],
-                    cond_X_user=_cond(P), cond_X_solver=_cond(lmi.P[0]), W=coords.W)
+                    cond_X_user=_cond_user(coords, lmi.P[0]), cond_X_solver=_cond(lmi.P[0]), W=coords.W)
     note = (f"solved in solver coordinates x_s = T x (paper_repro.coordinates): cond(X) = {record.cond_X_solver:.3g} "
             f"there, {record.cond_X_user:.3g} in the user's coordinates; the cond bound applies in the solver's")
     return replace(lmi, K=Ks, P=(P,) * len(Ks), checks=checks, certificate=cert, notes=lmi.notes + (note,),

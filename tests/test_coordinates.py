@@ -128,3 +128,68 @@ def test_sizes_beyond_the_limits_are_refused_naming_the_limit():
         generated.chain(validation.MAX_STATES + 1)
     with pytest.raises(ModelError, match=f"at most {validation.MAX_MODES}"):
         generated.feedback_equivalent(3, 1, validation.MAX_MODES + 1, seed=0)
+
+
+@pytest.fixture(scope="module")
+def chain20():
+    """The 20-chain at mu = -0.2, rho = 1 (issue 21): refused before, since the rounded user-coordinate
+    doubles K, P fail the exact certificate (P's Jacobi-scaled cond ~1e22)."""
+    return design(generated.chain(20), mu=-0.2, rho=1.0)
+
+
+def test_the_chain_of_20_is_certified_and_its_runtime_law_checked_in_solver_coordinates(chain20):
+    """Certified exactly (the exact K_s T, T^T P_s T against the exact data), and the runtime checks
+    (norm on the sphere, homogeneity over e^s = 1e-6..1e6, eq:lyapunov_decay through the law) pass
+    through the controller object simulate runs, which works in solver coordinates. Beyond the checks'
+    gate (1e-9 on ln ||x||_d), the norm errors are asserted within 1e-12, the norm's own contract
+    HNORM_RTOL (measured 4.5e-14)."""
+    d = chain20
+    assert d.certified is True and d.coordinates is not None and d.coordinates.W is not None
+    assert d.coordinates.cond_X_user > 1e30  # far beyond what float64 can hold
+    for name in ("runtime_norm_sphere", "runtime_norm_homogeneity"):
+        check = d.checks[f"mode1.{name}"]
+        assert check["holds"] and check["value"] <= 1e-12, (name, check["value"])
+    assert d.checks["mode1.runtime_decay"]["holds"]
+    assert d.controller().norms[0].__class__.__name__ == "SolverNorm"
+
+
+def test_the_rounded_user_doubles_of_the_chain_of_20_would_not_be_certified(chain20):
+    """Why the law runs in solver coordinates: the user-coordinate doubles of the same design, K and P
+    rounded once, fail the exact certificate."""
+    h = homogenize(generated.chain(20), mu=-0.2)
+    cert = coordinates.certify_user(h, K=[chain20.modes[0].K], P=chain20.modes[0].P, rho=chain20.rho)
+    assert not cert.certified
+
+
+def test_a_simulated_run_of_the_chain_of_20_decays_at_the_rate_of_eq_lyapunov_decay(chain20):
+    """simulate from a user state (random, seeded) over 1 s: V(t) within the envelope of
+    eq:lyapunov_decay at every sample (check_decay, DECAY_RTOL), so in particular
+    V(1)^{-mu} <= V(0)^{-mu} - rho |mu| (mu = -0.2: the integrated bound)."""
+    from paper_repro.decay import check_decay
+    from paper_repro.simulate import simulate
+    ctrl = chain20.controller()
+    x0 = np.random.default_rng(1).normal(size=20)
+    res = simulate(chain20.system(), ctrl, x0=x0, t_final=1.0)
+    assert res.completed and res.t[-1] == 1.0
+    check = check_decay(res.t, res.V, mu=chain20.mu, rho=chain20.rho, sigma=res.sigma)
+    assert check.holds, check
+    assert res.V[-1] ** 0.2 <= res.V[0] ** 0.2 - chain20.rho * 0.2 * res.t[-1] + 1e-6
+
+
+def test_the_chain_of_20_design_file_round_trips_and_a_tampered_transform_is_refused(chain20, tmp_path):
+    """The file carries T, W, P_s, K_s; loaded, it is re-verified from them (float checks in solver
+    coordinates, the relations x_s = T x, the runtime checks), and its controller gives the same input
+    as the design's; a changed entry of T is refused naming a coordinates check."""
+    path = tmp_path / "chain20.json"
+    chain20.save(path)
+    loaded = Design.load(path)
+    assert loaded.verified and loaded.coordinates.W is not None
+    X = np.random.default_rng(2).normal(size=(5, 20))
+    np.testing.assert_array_equal(loaded.controller()(X, 0), chain20.controller()(X, 0))
+    data = json.loads(path.read_text())
+    T = np.array(data["coordinates"]["T"])
+    i, j = np.unravel_index(np.argmax(np.abs(T)), T.shape)
+    data["coordinates"]["T"][i][j] *= 1 + 1e-6
+    path.write_text(json.dumps(data))
+    with pytest.raises(DesignVerificationError, match="coordinates_"):
+        Design.load(path)
