@@ -6,8 +6,9 @@ Families (``paper_repro.generated``, Theorem 1 at mu = -0.2, rho = 1, coordinate
   length 4 or 5 in random unimodular integer coordinates: a unique G0, so the homogenization's exact
   solve is the p-adic one, paper_repro.padic);
 - N = 2, 10, 50: modes feedback-equivalent to one Brunovsky pair, n = 6, m = 2;
-- the chain of n integrators (one input, the worst conditioned of its size), n = 8, 12, 16, 20: the
-  largest certified and the first refused (double precision gives out in the user's coordinates).
+- the chain of n integrators (one input, the worst conditioned of its size), n = 8, 12, 16, 20, 30:
+  certified on the exact K_s T, T^T P_s T, the norm and law run in solver coordinates
+  (paper_repro.solver_norm), with the runtime checks' measured norm errors.
 
 Stages: homogenization (``homogenize``, exact and float), LMI solve (``coordinates.synthesize_common``:
 the solver coordinates, the SDP, its float checks), verification (the design's checks and the
@@ -41,7 +42,7 @@ from _timing import best_seconds  # noqa: E402
 MU, RHO = -0.2, 1.0
 SIZES_N = (4, 8, 12, 20, 30)
 SIZES_MODES = (2, 10, 50)
-CHAINS = (8, 12, 16, 20)
+CHAINS = (8, 12, 16, 20, 30)
 STAGES = ("homogenization", "LMI solve", "verification", "certificate")
 BUDGET = 60.0
 
@@ -63,12 +64,13 @@ def stages(system) -> dict:
         return {**out, "error": f"{type(exc).__name__}: {str(exc)[:160]}"}
     rec = lmi.coordinates
     if rec is not None:
-        cert, out["certificate"] = _timed(lambda: coordinates.certify_user(h, K=lmi.K, P=lmi.P[0], rho=lmi.rho))
+        K, P = rec.exact_user()
+        cert, out["certificate"] = _timed(lambda: coordinates.certify_user(h, K=K, P=P, rho=lmi.rho))
     else:
         cert, out["certificate"] = _timed(lambda: _exact_data_certificate(h, lmi, MU))
     out["certified"] = bool(cert.certified)
     if not cert.certified:
-        return {**out, "error": "user-coordinate doubles not certified (double precision gives out there)"}
+        return {**out, "error": "the exact K_s T, T^T P_s T not certified"}
     d, out["verification"] = _timed(lambda: _assemble(system, [h], [lmi], mu=MU, lyapunov="common",
                                                        dilation="common", certify=False, notes=[]))
     out.update(design=d, cond_user=float(np.linalg.cond(d.modes[0].P)) if rec is None else rec.cond_X_user,
@@ -150,7 +152,13 @@ def run() -> list[dict]:
     chains, ok = _family("chain", "n", [(n, generated.chain(n)) for n in CHAINS])
     rows += more + chains
     rows.append(_row("largest chain of integrators certified", max((n for n, _ in ok), default=None), "states",
-                     "the next is refused: its user-coordinate doubles do not satisfy the LMI exactly"))
+                     f"of n = {', '.join(map(str, CHAINS))} (the norm and law in solver coordinates)"))
+    for n, r in ok:
+        d = r["design"]
+        errs = [d.checks[f"mode1.runtime_{k}"]["value"] for k in ("norm_sphere", "norm_homogeneity")]
+        rows.append(_row(f"chain n={n}: runtime norm error (sphere, homogeneity)", max(errs), "",
+                         f"sphere {errs[0]:.2g}, homogeneity {errs[1]:.2g}; decay excess "
+                         f"{d.checks['mode1.runtime_decay']['value']:.3g} (gate 1e-9 / 1e-6)"))
     rows.append(_padic_against_elimination())
     return rows
 

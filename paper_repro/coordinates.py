@@ -22,29 +22,37 @@ The coordinates (:func:`solver_coordinates`), per common Lyapunov function:
    matrix of A0 + B K + rho Gd for K = -B^T X^{-1} (the block is -B B^T - 2 eps X < 0);
 3. T = L^{-1} W^{-1} with X_w = L L^T (Cholesky), so that the rough X is the identity: X_s = T X T^T = I.
 
-Steps 2-3 and every product with T run in mpmath at DIGITS_PER_STATE n + DIGITS_BASE digits
-(cond(T)^2 = cond(X) reaches 1e63 at n = 30), from the exact data; the solver-coordinate data
-(A0_s, B_s, Gd_s) are the doubles nearest to their exact values, so eq:homogeneous_identities hold
-there to rounding (relative ~1e-16, checked again by the synthesis at 1e-9). The answer (K_s, P_s)
-maps back as K = K_s T, P = T^T P_s T, formed at the same precision and rounded once.
+Steps 2-3 run in mpmath at DIGITS_PER_STATE n + DIGITS_BASE digits (cond(T)^2 = cond(X) reaches 1e63
+at n = 30), from the exact data. The transform is then the matrix of doubles nearest to L^{-1} W^{-1},
+taken exactly (``T``: a rational matrix), and the solver-coordinate data (A0_s, B_s, Gd_s) are the
+doubles nearest to its exact images T A0 T^{-1}, T B, T Gd T^{-1} (T^{-1} at the same precision), so
+eq:homogeneous_identities hold there to rounding (relative ~1e-16, checked again by the synthesis at
+1e-9). Rounding T matters: at n = 30 the images under the rounded T differ from those under the
+unrounded one by 37 in A0_s, and an answer solved for the latter failed the exact check.
 
 What the cond bound means there: cond(X_s) <= cond_bound bounds the conditioning the solver and the
 float verification work with (both measure blocks relative to X_s), which is what the bound is for;
 cond(X) in the user's coordinates is reported, not bounded (it is a property of the problem).
 
-What is certified: the exact certificate (:mod:`paper_repro.certificate`) runs on the user's
-doubles K, P against the exact user data. It survives the rounding of K and P as long as the grading
-of P (its diagonal scaling) carries its ill-conditioning: rounding is relative per entry, so a
-diagonal scaling costs nothing, and what remains is cond of the scaled P (the Jacobi-scaled cond):
-certified for the chain up to n = 16 (scaled cond 1e17), not at n = 20 (1.5e22). Beyond that the
-user's doubles do not satisfy the LMIs, and the design says so (:class:`PrecisionLimitError`).
+What is certified: the exact certificate (:mod:`paper_repro.certificate`) runs on the exact
+user-coordinate matrices K = K_s T, P = T^T P_s T (products of the doubles K_s, P_s, T: exact
+rationals, never rounded) against the exact user data. By congruence with the exact T this is the
+certificate of (K_s, P_s) against the exact T-coordinate data, so an ill-conditioned X is no obstacle:
+the chain of integrators at mu = -0.2, rho = 1 is certified at n = 8, 12, 16, 20, 30 (cond(X) 1e63 at
+n = 30). The user's doubles of K, P (rounded once, kept in the design for information) do not carry
+it beyond n = 16: rounding is relative per entry, so a diagonal scaling costs nothing, but the
+Jacobi-scaled cond of P is 1e17 at n = 16 and 1.5e22 at n = 20, where the rounded K, P fail the
+exact certificate. :class:`PrecisionLimitError` remains for an answer whose exact matrices fail.
 
-Where the norm and the law run: in the user's coordinates, with the user's K, P; only the float LMI
-checks use the solver's. In X_s = I coordinates Gd_s = T Gd T^{-1} is far from normal (its eigenvector
-matrix is T itself) and a dilated state d(s) x_s loses ~cond(T) digits for large |s|: measured on the
-chain of 12 (cond(T) 2e9), the runtime checks' norm homogeneity error is 0.24 there, 3e-14 in the
-user's coordinates, where Gd is diagonal (d(s) exact scalings) and the rounding of P is relative per
-entry (the grading above). The runtime checks are the gate either way.
+Where the norm and the law run: on (T, W, P_s, K_s) themselves (:mod:`paper_repro.solver_norm`), with
+the user's state in and the user's input out: d_s(-s) T x = (T W) D(-s) W^{-1} x, D(-s) an exact
+diagonal scaling in the Krylov basis, the norm in P_s, u = K0 x + ||x||_d^{1+mu} K_s y_s. Not
+d_s(-s) x_s with the float Gd_s: in X_s = I coordinates Gd_s is far from normal (its eigenvector
+matrix is T itself) and a dilated state loses ~cond(T) digits (measured on the chain of 12, cond(T)
+2e9: norm homogeneity error 0.24). Nor a triangular solve with the Cholesky factor of the rough
+solution in place of the product with T: measured on the chain of 20, the product is accurate to
+5e-15 relative for e^s = 1e-6..1e6, the solve loses 6e-8 at e^s = 1e6. The runtime checks are the
+gate, with exact references (measured worst norm errors: 3.6e-14 at n = 20, 2.9e-13 at n = 30).
 """
 
 from __future__ import annotations
@@ -266,6 +274,11 @@ class Record:
         if self.W is None:
             return None
         return SolverForm.build(T=self.T, W=self.W, Gd_user=Gd_user, P=self.P, Gd=self.Gd)
+
+    def exact_user(self) -> tuple[list[np.ndarray], np.ndarray]:
+        """([K_s T per mode], T^T P_s T) exactly (Fractions): what the certificate certifies."""
+        T = _exact_array(self.T)
+        return [_exact_array(K) @ T for K in self.K], T.T @ _exact_array(self.P) @ T
 
     def to_json(self) -> dict:
         lst = lambda M: np.asarray(M, dtype=float).tolist()  # noqa: E731

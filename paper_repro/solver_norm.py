@@ -34,6 +34,7 @@ import numpy as np
 import scipy.linalg
 
 from paper_repro import kernels
+from paper_repro.dilation import Dilation
 from paper_repro.errors import ModelError, SolverError
 from paper_repro.hnorm import NormEvaluation, as_states
 from paper_repro.tolerances import HNORM_RTOL
@@ -105,6 +106,7 @@ class SolverNorm:
         self._cubic = 4.0 * self._b * (g + self._b) * (g + 2.0 * self._b) / (6.0 * self._a)
         self._tol = float(tol)
         self._P_user = form.T.T @ form.P @ form.T
+        self._dilation = None
 
     form = property(lambda self: self._form)
     Gd = property(lambda self: self._Gd)
@@ -114,8 +116,26 @@ class SolverNorm:
     rate_bounds = property(lambda self: (self._a, self._b))
     modal_data = None
 
+    @property
+    def dilation(self) -> Dilation:
+        """d(s) = exp(s Gd) of the user's Gd (:class:`~paper_repro.dilation.Dilation`), for user states."""
+        if self._dilation is None:
+            self._dilation = Dilation(self._Gd)
+        return self._dilation
+
     def __repr__(self) -> str:
         return f"SolverNorm(n={self.n}, tol={self._tol:g})"
+
+    def gradient(self, x) -> np.ndarray:
+        """d||x||_d/dx = ||x||_d y_s^T P_s d_s(-s) T / (y_s^T P_s Gd_s y_s) (hnorm's formula in solver
+        coordinates, times T: d_s(-s) T = M D(-s) W^{-1}); same shape as x; ModelError at x = 0."""
+        X, single = as_states(x, n=self.n)
+        if np.any(~np.any(X, axis=1)):
+            raise ModelError("the gradient of ||x||_d is undefined at x = 0")
+        s, pi, gpi, _ = self.solve(X)
+        piP = pi @ self._form.P
+        grad = (np.exp(s) / np.einsum("ki,ki->k", piP, gpi))[:, None] * self._form.solver_row(-s, piP)
+        return grad[0] if single else grad
 
     def __call__(self, x):
         log_norm = self.log(x)
