@@ -44,7 +44,10 @@ it beyond n = 16: rounding is relative per entry, so a diagonal scaling costs no
 Jacobi-scaled cond of P is 1e17 at n = 16 and 1.5e22 at n = 20, where the rounded K, P fail the
 exact certificate. :class:`PrecisionLimitError` remains for an answer whose exact matrices fail.
 
-Where the norm and the law run: on (T, W, P_s, K_s) themselves (:mod:`paper_repro.solver_norm`), with
+Where the norm and the law run: where the rounded user doubles K, P are themselves certified (tried
+first: the chains up to n = 16, the corrected Example 1), on those, with the compiled kernels, which
+are accurate there (the grading above; 1e-14 on the chains); else (the record carries the Krylov
+basis W) on (T, W, P_s, K_s) themselves (:mod:`paper_repro.solver_norm`, numpy, slower), with
 the user's state in and the user's input out: d_s(-s) T x = (T W) D(-s) W^{-1} x, D(-s) an exact
 diagonal scaling in the Krylov basis, the norm in P_s, u = K0 x + ||x||_d^{1+mu} K_s y_s. Not
 d_s(-s) x_s with the float Gd_s: in X_s = I coordinates Gd_s is far from normal (its eigenvector
@@ -339,16 +342,25 @@ def solve_in_solver_coordinates(h, *, rho, certify: bool, coords: SolverCoordina
     Returns the :class:`~paper_repro.synthesis.LMIDesign` in the user's coordinates: K_i, P the
     user's doubles (K_s T, T^T P_s T rounded once), X, Y the solver's (solver coordinates), the
     float checks those of the solver coordinates (where they are meaningful: module docstring), the
-    exact certificate in the user's coordinates, and ``coordinates`` the :class:`Record`. Raises
-    PrecisionLimitError when the certificate fails on the user's doubles (double precision gives
-    out there), besides the errors of ``synthesize``."""
+    exact certificate in the user's coordinates, and ``coordinates`` the :class:`Record`. The
+    certificate is tried on the user's doubles first: where they pass, they run the norm and the law
+    (the record's ``W`` is None: the compiled kernels); else it is on the exact K_s T, T^T P_s T and
+    the record carries ``W``, so that the norm and the law run in solver coordinates (also without
+    ``certify``: nothing then says the doubles would do). Raises PrecisionLimitError when the exact
+    matrices fail, besides the errors of ``synthesize``."""
     coords = coords or coordinates_for(h, rho=rho)
     lmi = synthesize(A0=list(coords.A0), B=list(coords.B), Gd=coords.Gd, rho=rho, lyapunov="common", certify=False,
                      **options)
     user = [coords.to_user(K=K, P=lmi.P[0]) for K in lmi.K]
     Ks, P = tuple(k for k, _ in user), user[0][1]
-    exact = [coords.exact_user(K=K, P=lmi.P[0]) for K in lmi.K]
-    cert = certify_user(h, K=[k for k, _ in exact], P=exact[0][1], rho=lmi.rho) if certify else None
+    # where the rounded user doubles are certified, they run (the compiled kernels: hnorm, controller);
+    # else the exact K_s T, T^T P_s T are certified and the norm and law run in solver coordinates
+    rounded = certify_user(h, K=list(Ks), P=P, rho=lmi.rho) if certify else None
+    in_user = rounded is not None and bool(rounded.certified)
+    cert = rounded
+    if certify and not in_user:
+        exact = [coords.exact_user(K=K, P=lmi.P[0]) for K in lmi.K]
+        cert = certify_user(h, K=[k for k, _ in exact], P=exact[0][1], rho=lmi.rho)
     if cert is not None and not cert.certified:
         raise PrecisionLimitError(
             f"eq:homogeneous_identitiesf is solved in solver coordinates x_s = T x (cond(X_s) = {_cond(lmi.X[0]):.3g}, "
@@ -358,9 +370,13 @@ def solve_in_solver_coordinates(h, *, rho, certify: bool, coords: SolverCoordina
     checks = {k: replace(c, description="in the solver coordinates x_s = T x: " + c.description)
               for k, c in lmi.checks.items()}
     record = Record(T=coords.T, A0=coords.A0, B=coords.B, Gd=coords.Gd, K=tuple(lmi.K), P=lmi.P[0],
-                    cond_X_user=_cond_user(coords, lmi.P[0]), cond_X_solver=_cond(lmi.P[0]), W=coords.W)
+                    cond_X_user=_cond_user(coords, lmi.P[0]), cond_X_solver=_cond(lmi.P[0]),
+                    W=None if in_user else coords.W)
     note = (f"solved in solver coordinates x_s = T x (paper_repro.coordinates): cond(X) = {record.cond_X_solver:.3g} "
-            f"there, {record.cond_X_user:.3g} in the user's coordinates; the cond bound applies in the solver's")
+            f"there, {record.cond_X_user:.3g} in the user's coordinates; the cond bound applies in the solver's; "
+            + ("the user's doubles K, P are certified and run the norm and the law" if in_user else
+               "the exact K_s T, T^T P_s T are certified (their doubles are not) and the norm and the law run in "
+               "solver coordinates (paper_repro.solver_norm)"))
     return replace(lmi, K=Ks, P=(P,) * len(Ks), checks=checks, certificate=cert, notes=lmi.notes + (note,),
                    coordinates=record)
 

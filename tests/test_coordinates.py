@@ -71,6 +71,7 @@ def test_the_chain_of_8_designs_at_rho_1_in_solver_coordinates():
     less what the solver spends), G(X) >= the norm's margin bound."""
     d = design(generated.chain(8), mu=-0.2, rho=1.0)
     assert d.coordinates is not None and d.certified is True
+    assert d.coordinates.W is None  # its rounded user doubles are certified: they run (compiled kernels)
     assert d.coordinates.cond_X_solver <= 10.0 < DEFAULT_COND_BOUND < d.coordinates.cond_X_user
     worst, g_min = lmi_in_x_form(d)
     assert worst <= -1e-6
