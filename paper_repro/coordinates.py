@@ -22,29 +22,40 @@ The coordinates (:func:`solver_coordinates`), per common Lyapunov function:
    matrix of A0 + B K + rho Gd for K = -B^T X^{-1} (the block is -B B^T - 2 eps X < 0);
 3. T = L^{-1} W^{-1} with X_w = L L^T (Cholesky), so that the rough X is the identity: X_s = T X T^T = I.
 
-Steps 2-3 and every product with T run in mpmath at DIGITS_PER_STATE n + DIGITS_BASE digits
-(cond(T)^2 = cond(X) reaches 1e63 at n = 30), from the exact data; the solver-coordinate data
-(A0_s, B_s, Gd_s) are the doubles nearest to their exact values, so eq:homogeneous_identities hold
-there to rounding (relative ~1e-16, checked again by the synthesis at 1e-9). The answer (K_s, P_s)
-maps back as K = K_s T, P = T^T P_s T, formed at the same precision and rounded once.
+Steps 2-3 run in mpmath at DIGITS_PER_STATE n + DIGITS_BASE digits (cond(T)^2 = cond(X) reaches 1e63
+at n = 30), from the exact data. The transform is then the matrix of doubles nearest to L^{-1} W^{-1},
+taken exactly (``T``: a rational matrix), and the solver-coordinate data (A0_s, B_s, Gd_s) are the
+doubles nearest to its exact images T A0 T^{-1}, T B, T Gd T^{-1} (T^{-1} at the same precision), so
+eq:homogeneous_identities hold there to rounding (relative ~1e-16, checked again by the synthesis at
+1e-9). Rounding T matters: at n = 30 the images under the rounded T differ from those under the
+unrounded one by 37 in A0_s, and an answer solved for the latter failed the exact check.
 
 What the cond bound means there: cond(X_s) <= cond_bound bounds the conditioning the solver and the
 float verification work with (both measure blocks relative to X_s), which is what the bound is for;
 cond(X) in the user's coordinates is reported, not bounded (it is a property of the problem).
 
-What is certified: the exact certificate (:mod:`paper_repro.certificate`) runs on the user's
-doubles K, P against the exact user data. It survives the rounding of K and P as long as the grading
-of P (its diagonal scaling) carries its ill-conditioning: rounding is relative per entry, so a
-diagonal scaling costs nothing, and what remains is cond of the scaled P (the Jacobi-scaled cond):
-certified for the chain up to n = 16 (scaled cond 1e17), not at n = 20 (1.5e22). Beyond that the
-user's doubles do not satisfy the LMIs, and the design says so (:class:`PrecisionLimitError`).
+What is certified: the exact certificate (:mod:`paper_repro.certificate`) runs on the exact
+user-coordinate matrices K = K_s T, P = T^T P_s T (products of the doubles K_s, P_s, T: exact
+rationals, never rounded) against the exact user data. By congruence with the exact T this is the
+certificate of (K_s, P_s) against the exact T-coordinate data, so an ill-conditioned X is no obstacle:
+the chain of integrators at mu = -0.2, rho = 1 is certified at n = 8, 12, 16, 20, 30 (cond(X) 1e63 at
+n = 30). The user's doubles of K, P (rounded once, kept in the design for information) do not carry
+it beyond n = 16: rounding is relative per entry, so a diagonal scaling costs nothing, but the
+Jacobi-scaled cond of P is 1e17 at n = 16 and 1.5e22 at n = 20, where the rounded K, P fail the
+exact certificate. :class:`PrecisionLimitError` remains for an answer whose exact matrices fail.
 
-Where the norm and the law run: in the user's coordinates, with the user's K, P; only the float LMI
-checks use the solver's. In X_s = I coordinates Gd_s = T Gd T^{-1} is far from normal (its eigenvector
-matrix is T itself) and a dilated state d(s) x_s loses ~cond(T) digits for large |s|: measured on the
-chain of 12 (cond(T) 2e9), the runtime checks' norm homogeneity error is 0.24 there, 3e-14 in the
-user's coordinates, where Gd is diagonal (d(s) exact scalings) and the rounding of P is relative per
-entry (the grading above). The runtime checks are the gate either way.
+Where the norm and the law run: where the rounded user doubles K, P are themselves certified (tried
+first: the chains up to n = 16, the corrected Example 1), on those, with the compiled kernels, which
+are accurate there (the grading above; 1e-14 on the chains); else (the record carries the Krylov
+basis W) on (T, W, P_s, K_s) themselves (:mod:`paper_repro.solver_norm`, numpy, slower), with
+the user's state in and the user's input out: d_s(-s) T x = (T W) D(-s) W^{-1} x, D(-s) an exact
+diagonal scaling in the Krylov basis, the norm in P_s, u = K0 x + ||x||_d^{1+mu} K_s y_s. Not
+d_s(-s) x_s with the float Gd_s: in X_s = I coordinates Gd_s is far from normal (its eigenvector
+matrix is T itself) and a dilated state loses ~cond(T) digits (measured on the chain of 12, cond(T)
+2e9: norm homogeneity error 0.24). Nor a triangular solve with the Cholesky factor of the rough
+solution in place of the product with T: measured on the chain of 20, the product is accurate to
+5e-15 relative for e^s = 1e-6..1e6, the solve loses 6e-8 at e^s = 1e6. The runtime checks are the
+gate, with exact references (measured worst norm errors: 3.6e-14 at n = 20, 2.9e-13 at n = 30).
 """
 
 from __future__ import annotations
@@ -61,6 +72,7 @@ from . import certificate as _certificate
 from . import validation
 from .errors import HypothesisError, LMIInfeasibleError, ModelError, SolverError
 from .homogeneity import exact_rational
+from .solver_norm import SolverForm
 from .synthesis import DEFAULT_COND_BOUND, certificate_reason, synthesize
 
 __all__ = ["CHOICES", "DIGITS_BASE", "DIGITS_PER_STATE", "PrecisionLimitError", "Record", "SolverCoordinates",
@@ -92,6 +104,7 @@ class SolverCoordinates:
     Gd: np.ndarray
     cond_T: float
     digits: int
+    W: np.ndarray
     _T: mpmath.matrix
     _T_inv: mpmath.matrix
 
@@ -104,12 +117,23 @@ class SolverCoordinates:
             Pu = (Pu + Pu.T) / 2
             return _to_numpy(Ku), _to_numpy(Pu)
 
+    def exact_user(self, *, K: np.ndarray, P: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """(K_s T, T^T P_s T) exactly (object arrays of Fractions) for the doubles K_s, P_s and the
+        doubles of T: the matrices the certificate certifies in the user's coordinates."""
+        T = _exact_array(self.T)
+        return _exact_array(K) @ T, T.T @ _exact_array(P) @ T
+
     def to_solver(self, *, K: np.ndarray, P: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """The inverse map (K T^{-1}, T^{-T} P T^{-1}), for a design given in the user's coordinates."""
         with mpmath.workdps(self.digits):
             Ks = mpmath.matrix(np.asarray(K, dtype=float).tolist()) * self._T_inv
             Ps = self._T_inv.T * mpmath.matrix(np.asarray(P, dtype=float).tolist()) * self._T_inv
             return _to_numpy(Ks), _to_numpy((Ps + Ps.T) / 2)
+
+
+def _exact_array(M) -> np.ndarray:
+    """The exact values of a float array, as an object array of Fractions."""
+    return np.array([[Fraction(float(v)) for v in row] for row in np.asarray(M, dtype=float)], dtype=object)
 
 
 def _to_numpy(M: mpmath.matrix) -> np.ndarray:
@@ -207,12 +231,16 @@ def solver_coordinates(*, A0: Sequence, B: Sequence, Gd, rho: float) -> SolverCo
         H = A0w[0] + mpmath.mpf(rho) * Gdw + eps * mpmath.eye(n)
         C = sum((b * b.T for b in Bw[1:]), Bw[0] * Bw[0].T)
         L = mpmath.cholesky(_rough_solution(H, C, digits=digits))
-        L_inv = mpmath.inverse(L)
-        T, T_inv = L_inv * W_inv, Wm * L
+        # the transform is the matrix of doubles nearest to L^{-1} W^{-1}, taken exactly: the data are its
+        # exact images, so the solver's answer maps back exactly (K_s T, T^T P_s T; module docstring)
+        T_double = _to_numpy(mpmath.inverse(L) * W_inv)
+        T = mpmath.matrix(T_double.tolist())
+        T_inv = mpmath.inverse(T)
         out = SolverCoordinates(
-            T=_to_numpy(T), A0=tuple(_to_numpy(L_inv * A * L) for A in A0w), B=tuple(_to_numpy(L_inv * b) for b in Bw),
-            Gd=_to_numpy(L_inv * Gdw * L), cond_T=float(mpmath.mnorm(T, "F") * mpmath.mnorm(T_inv, "F")),
-            digits=digits, _T=T, _T_inv=T_inv)
+            T=T_double, A0=tuple(_to_numpy(T * mp(_fractions(A)) * T_inv) for A in A0),
+            B=tuple(_to_numpy(T * mp(_fractions(b))) for b in B), Gd=_to_numpy(T * mp(_fractions(Gd)) * T_inv),
+            cond_T=float(mpmath.mnorm(T, "F") * mpmath.mnorm(T_inv, "F")), digits=digits, W=_to_numpy(Wm),
+            _T=T, _T_inv=T_inv)
     return out
 
 
@@ -229,7 +257,9 @@ class Record:
     """What a design solved in solver coordinates carries (the design file's ``coordinates``):
     ``T`` (n, n) with x_s = T x; the solver-coordinate data ``A0``, ``B`` (per mode), ``Gd`` and
     answer ``K`` (per mode), ``P`` (one, Theorem 1); ``cond_X_user`` and ``cond_X_solver``: cond(P^{-1})
-    in each (the first from the user's doubles, float64, a lower bound when beyond ~1e16)."""
+    in each (the first of the exact T^T P_s T, at the transform's precision); ``W`` the Krylov basis
+    (Gd W = W diag), with which the norm and the law run in solver coordinates (:meth:`form`), None in
+    older files."""
 
     T: np.ndarray
     A0: tuple[np.ndarray, ...]
@@ -239,11 +269,24 @@ class Record:
     P: np.ndarray
     cond_X_user: float
     cond_X_solver: float
+    W: np.ndarray | None = None
+
+    def form(self, *, Gd_user) -> "SolverForm | None":
+        """The factored transform the norm and the law run on (:mod:`paper_repro.solver_norm`), None for
+        a record without the Krylov basis ``W`` (older files: the user's doubles K, P run)."""
+        if self.W is None:
+            return None
+        return SolverForm.build(T=self.T, W=self.W, Gd_user=Gd_user, P=self.P, Gd=self.Gd)
+
+    def exact_user(self) -> tuple[list[np.ndarray], np.ndarray]:
+        """([K_s T per mode], T^T P_s T) exactly (Fractions): what the certificate certifies."""
+        T = _exact_array(self.T)
+        return [_exact_array(K) @ T for K in self.K], T.T @ _exact_array(self.P) @ T
 
     def to_json(self) -> dict:
         lst = lambda M: np.asarray(M, dtype=float).tolist()  # noqa: E731
-        return {"T": lst(self.T), "Gd": lst(self.Gd), "P": lst(self.P), "cond_X_user": self.cond_X_user,
-                "cond_X_solver": self.cond_X_solver,
+        return {"T": lst(self.T), "W": None if self.W is None else lst(self.W), "Gd": lst(self.Gd), "P": lst(self.P),
+                "cond_X_user": self.cond_X_user, "cond_X_solver": self.cond_X_solver,
                 "modes": [{"A0": lst(A), "B": lst(B), "K": lst(K)} for A, B, K in zip(self.A0, self.B, self.K)]}
 
     @classmethod
@@ -266,7 +309,8 @@ class Record:
             return cls(T=mat(data["T"], "T", (n, n)), Gd=mat(data["Gd"], "Gd", (n, n)), P=mat(data["P"], "P", (n, n)),
                        A0=tuple(a for a, _, _ in modes), B=tuple(b for _, b, _ in modes),
                        K=tuple(k for _, _, k in modes), cond_X_user=num("cond_X_user"),
-                       cond_X_solver=num("cond_X_solver"))
+                       cond_X_solver=num("cond_X_solver"),
+                       W=None if data.get("W") is None else mat(data["W"], "W", (n, n)))
         except (KeyError, TypeError) as exc:
             raise ModelError(f"{source}: coordinates: missing or malformed entry {exc}") from None
 
@@ -280,6 +324,15 @@ def _cond(P: np.ndarray) -> float:
     return float(w[-1] / w[0]) if w[0] > 0 else float("inf")
 
 
+def _cond_user(coords: SolverCoordinates, P_s: np.ndarray) -> float:
+    """cond(X) = cond(P) in the user's coordinates for the exact P = T^T P_s T: cond(R T)^2 with
+    P_s = R^T R, singular values at the transform's precision (float64 cannot hold it: 1e63 at n = 30)."""
+    R = np.linalg.cholesky(0.5 * (P_s + P_s.T)).T
+    with mpmath.workdps(coords.digits):
+        S = mpmath.svd_r(mpmath.matrix(R.tolist()) * coords._T, compute_uv=False)
+        return float((max(S) / min(S)) ** 2)
+
+
 def solve_in_solver_coordinates(h, *, rho, certify: bool, coords: SolverCoordinates | None = None, **options):
     """Theorem 1 (common Lyapunov function) for the homogenization ``h``
     (:class:`~paper_repro.homogeneity.Homogenization`, its exact A0_i, B_i, Gd) in the solver
@@ -289,27 +342,41 @@ def solve_in_solver_coordinates(h, *, rho, certify: bool, coords: SolverCoordina
     Returns the :class:`~paper_repro.synthesis.LMIDesign` in the user's coordinates: K_i, P the
     user's doubles (K_s T, T^T P_s T rounded once), X, Y the solver's (solver coordinates), the
     float checks those of the solver coordinates (where they are meaningful: module docstring), the
-    exact certificate in the user's coordinates, and ``coordinates`` the :class:`Record`. Raises
-    PrecisionLimitError when the certificate fails on the user's doubles (double precision gives
-    out there), besides the errors of ``synthesize``."""
+    exact certificate in the user's coordinates, and ``coordinates`` the :class:`Record`. The
+    certificate is tried on the user's doubles first: where they pass, they run the norm and the law
+    (the record's ``W`` is None: the compiled kernels); else it is on the exact K_s T, T^T P_s T and
+    the record carries ``W``, so that the norm and the law run in solver coordinates (also without
+    ``certify``: nothing then says the doubles would do). Raises PrecisionLimitError when the exact
+    matrices fail, besides the errors of ``synthesize``."""
     coords = coords or coordinates_for(h, rho=rho)
     lmi = synthesize(A0=list(coords.A0), B=list(coords.B), Gd=coords.Gd, rho=rho, lyapunov="common", certify=False,
                      **options)
     user = [coords.to_user(K=K, P=lmi.P[0]) for K in lmi.K]
     Ks, P = tuple(k for k, _ in user), user[0][1]
-    cert = certify_user(h, K=Ks, P=P, rho=lmi.rho) if certify else None
+    # where the rounded user doubles are certified, they run (the compiled kernels: hnorm, controller);
+    # else the exact K_s T, T^T P_s T are certified and the norm and law run in solver coordinates
+    rounded = certify_user(h, K=list(Ks), P=P, rho=lmi.rho) if certify else None
+    in_user = rounded is not None and bool(rounded.certified)
+    cert = rounded
+    if certify and not in_user:
+        exact = [coords.exact_user(K=K, P=lmi.P[0]) for K in lmi.K]
+        cert = certify_user(h, K=[k for k, _ in exact], P=exact[0][1], rho=lmi.rho)
     if cert is not None and not cert.certified:
         raise PrecisionLimitError(
             f"eq:homogeneous_identitiesf is solved in solver coordinates x_s = T x (cond(X_s) = {_cond(lmi.X[0]):.3g}, "
-            f"cond(T) ~ {coords.cond_T:.3g}), but the user-coordinate doubles K = K_s T, P = T^T P_s T do not satisfy "
-            f"it exactly ({certificate_reason(cert)}): double precision gives out in the user's coordinates for "
-            "this system (cond(X) there ~ cond(T)^2)")
+            f"cond(T) ~ {coords.cond_T:.3g}), but the exact K = K_s T, P = T^T P_s T (the doubles of K_s, P_s, T "
+            f"taken exactly) do not satisfy it ({certificate_reason(cert)}): the solver's answer in float64 does "
+            "not survive the exact check for this system")
     checks = {k: replace(c, description="in the solver coordinates x_s = T x: " + c.description)
               for k, c in lmi.checks.items()}
     record = Record(T=coords.T, A0=coords.A0, B=coords.B, Gd=coords.Gd, K=tuple(lmi.K), P=lmi.P[0],
-                    cond_X_user=_cond(P), cond_X_solver=_cond(lmi.P[0]))
+                    cond_X_user=_cond_user(coords, lmi.P[0]), cond_X_solver=_cond(lmi.P[0]),
+                    W=None if in_user else coords.W)
     note = (f"solved in solver coordinates x_s = T x (paper_repro.coordinates): cond(X) = {record.cond_X_solver:.3g} "
-            f"there, {record.cond_X_user:.3g} in the user's coordinates; the cond bound applies in the solver's")
+            f"there, {record.cond_X_user:.3g} in the user's coordinates; the cond bound applies in the solver's; "
+            + ("the user's doubles K, P are certified and run the norm and the law" if in_user else
+               "the exact K_s T, T^T P_s T are certified (their doubles are not) and the norm and the law run in "
+               "solver coordinates (paper_repro.solver_norm)"))
     return replace(lmi, K=Ks, P=(P,) * len(Ks), checks=checks, certificate=cert, notes=lmi.notes + (note,),
                    coordinates=record)
 

@@ -72,16 +72,16 @@ def stages(*, total: int, desc: str) -> Iterator[Callable[[str], None]]:
     seconds have passed: the stage's name and the elapsed time show while it runs. Silent off a
     terminal and when quiet, as :func:`progress`."""
     with progress(total=total, desc=desc, unit="stage", bar_format=STAGES_FORMAT) as bar:
-        started, done = [False], threading.Event()
+        started, done, start = [False], threading.Event(), time.monotonic()
 
         def stage(name: str) -> None:
             if started[0]:
                 bar.update()
             started[0] = True
-            bar.set_postfix_str(name, refresh=False)
+            # drawn at once past DELAY, so that a stage shorter than HEARTBEAT still shows its name
+            bar.set_postfix_str(name, refresh=time.monotonic() - start >= DELAY)
 
         def redraw() -> None:
-            start = time.monotonic()
             while not done.wait(HEARTBEAT):
                 if time.monotonic() - start >= DELAY:
                     bar.refresh()
