@@ -196,24 +196,6 @@ def exact_definiteness(M: np.ndarray) -> Definiteness:
     return Definiteness(psd=True, pd=True, pivots=tuple(pivots))
 
 
-def _matrices(x, N: int | None, *, where: str) -> list:
-    """Per-mode matrices: a sequence of matrices (or a 3-D array), or one matrix shared by all N modes."""
-    items = [x] * (N or 1) if np.ndim(x) == 2 else list(x)
-    if any(np.ndim(v) != 2 for v in items):
-        raise ModelError(f"{where}: expected a matrix or a sequence of matrices")
-    if N is not None and len(items) != N:
-        raise ModelError(f"{where}: expected {N} per-mode matrices, got {len(items)}")
-    return items
-
-
-def _scalars(x, N: int, *, where: str) -> list:
-    """Per-mode numbers: one number for every mode, or a sequence of N."""
-    items = [x] * N if np.ndim(x) == 0 else list(x)
-    if len(items) != N or any(np.ndim(v) != 0 for v in items):
-        raise ModelError(f"{where}: expected a number or {N} per-mode numbers")
-    return items
-
-
 def _pivot_text(res: Definiteness) -> str:
     lo = min(res.pivots) if res.pivots else Fraction(0)
     return f"{len(res.pivots)} LDL^T pivots computed, smallest {float(lo):.6g}"
@@ -231,12 +213,12 @@ def certify(*, A0: Sequence, B: Sequence, Gd, K: Sequence, P, rho, mu=None,
     may be doubles or exact rationals (see the module docstring for how doubles are read).
     Nothing is loosened: a statement holds only if it holds exactly.
     """
-    A0s = _matrices(A0, None, where="A0")
+    A0s = validation.per_mode_matrices(A0, name="A0")
     N = len(A0s)
     if N == 0:
         raise ModelError("certify needs at least one mode")
-    Bs, Ks, Ps = _matrices(B, N, where="B"), _matrices(K, N, where="K"), _matrices(P, N, where="P")
-    rhos = _scalars(rho, N, where="rho")
+    Bs, Ks, Ps = (validation.per_mode_matrices(x, N, name=k) for k, x in (("B", B), ("K", K), ("P", P)))
+    rhos = validation.per_mode_numbers(rho, N, name="rho")
     read = dict(recover=True, max_denominator=max_denominator, data_rtol=data_rtol)
     data = {"Gd": rationalize(Gd, where="Gd", **read)}
     for i in range(N):

@@ -53,6 +53,8 @@ __all__ = [
     "exact_matrix",
     "real_matrix",
     "real_vector",
+    "per_mode_matrices",
+    "per_mode_numbers",
     "system_mode",
     "written_half_unit",
     "system_modes",
@@ -287,6 +289,79 @@ def real_vector(value: Any, *, name: str, size: int | None = None, bounded: bool
     if size is not None and v.shape != (size,):
         raise ModelError(f"{name} has shape {v.shape}; expected ({size},) (n = {size} states)")
     return v
+
+
+def _ndim(value: Any) -> int | None:
+    """``np.ndim``, or None for a ragged nesting (whose converter then names the bad row)."""
+    try:
+        return np.ndim(value)
+    except ValueError:
+        return None
+
+
+def per_mode_matrices(value: Any, N: int | None = None, *, name: str) -> list:
+    """The per-mode matrices of an argument, as given (entries unconverted: floats or exact rationals).
+
+    Parameters
+    ----------
+    value : matrix, sequence of matrices, or 3-D array
+        One matrix (shared by every mode, or the only mode when ``N`` is None) or one per mode.
+    N : int or None
+        The number of modes, or None to take it from ``value``.
+    name : str
+        The argument's name in error messages.
+
+    Returns
+    -------
+    list
+        ``N`` (or ``len(value)``) items, each with ``np.ndim == 2``; the caller converts them
+        (:func:`real_matrix` for float64, ``paper_repro.certificate.rationalize`` for exact).
+
+    Raises
+    ------
+    ModelError
+        When an item is not a matrix or their number is not ``N``.
+
+    >>> len(per_mode_matrices([[1, 0], [0, 1]], 3, name="P"))
+    3
+    """
+    items = [value] * (N or 1) if _ndim(value) == 2 else list(value)
+    if any(_ndim(v) not in (2, None) for v in items):
+        raise ModelError(f"{name}: expected a matrix or a sequence of matrices")
+    if N is not None and len(items) != N:
+        raise ModelError(f"{name}: expected {N} per-mode matrices, got {len(items)}")
+    return items
+
+
+def per_mode_numbers(value: Any, N: int, *, name: str) -> list:
+    """The per-mode numbers of an argument (a rate rho of Theorems 1 and 3), as given.
+
+    Parameters
+    ----------
+    value : number or sequence of N numbers
+        One number for every mode, or one per mode.
+    N : int
+        The number of modes.
+    name : str
+        The argument's name in error messages.
+
+    Returns
+    -------
+    list
+        ``N`` items, each with ``np.ndim == 0`` (the caller checks their range).
+
+    Raises
+    ------
+    ModelError
+        When an item is not a number or their number is not ``N``.
+
+    >>> per_mode_numbers(2.0, 2, name="rho")
+    [2.0, 2.0]
+    """
+    items = [value] * N if _ndim(value) == 0 else list(value)
+    if len(items) != N or any(_ndim(v) != 0 for v in items):
+        raise ModelError(f"{name}: expected a number or {N} per-mode numbers, got {len(items)}")
+    return items
 
 
 # --- system files ---------------------------------------------------------------------------------

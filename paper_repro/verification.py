@@ -56,18 +56,15 @@ def checked_matrix(a, where: str) -> np.ndarray:
 
 
 def per_mode_matrices(a, where: str, N: int | None = None) -> list[np.ndarray]:
-    """A sequence of matrices (or a 3-D array); a single matrix is one mode (or shared by N modes)."""
-    items = [a] * (N or 1) if np.ndim(a) == 2 else list(a)
-    if N is not None and len(items) != N:
-        raise ModelError(f"{where}: expected {N} per-mode matrices, got {len(items)}")
+    """:func:`paper_repro.validation.per_mode_matrices` (a single matrix is one mode, or shared by N
+    modes), each as float64 (:func:`checked_matrix`)."""
+    items = validation.per_mode_matrices(a, N, name=where)
     return [checked_matrix(x, f"{where}[{i + 1}]") for i, x in enumerate(items)]
 
 
 def per_mode_rates(rho, N: int) -> list[float]:
     """rho: one number for every mode or N of them, each > 0 (Theorems 1 and 3)."""
-    items = [rho] * N if np.ndim(rho) == 0 else list(rho)
-    if len(items) != N:
-        raise ModelError(f"rho: expected a number or {N} per-mode numbers, got {len(items)}")
+    items = validation.per_mode_numbers(rho, N, name="rho")
     return [validation.real_option(r, name="rho", low=0.0, low_open=True, bounded=False) for r in items]
 
 
