@@ -39,7 +39,7 @@ import numpy as np
 
 from . import validation
 from .errors import ModelError
-from .homogeneity import identity_defects
+from .homogeneity import fit_degree, identity_defects
 from .tolerances import CERTIFICATE_DATA_RTOL
 
 __all__ = [
@@ -209,7 +209,8 @@ def certify(*, A0: Sequence, B: Sequence, Gd, K: Sequence, P, rho, mu=None,
     ``A0``: sequence of N matrices (n, n) (eq:A0_def); ``B``: N matrices (n, m); ``Gd`` (n, n)
     (eq:Gh_def); ``K``: N matrices (m, n); ``P``: one (n, n) matrix or N of them; ``mu``: the degree
     of eq:homogeneous_identities, or None to infer it exactly as the least-squares value
-    sum_i <A0_i, A0_i Gd - Gd A0_i> / sum_i ||A0_i||_F^2 (exact when the identities hold). Entries
+    sum_i <A0_i, A0_i Gd - Gd A0_i> / sum_i ||A0_i||_F^2 (exact when the identities hold;
+    :func:`paper_repro.homogeneity.fit_degree`). Entries
     may be doubles or exact rationals (see the module docstring for how doubles are read).
     Nothing is loosened: a statement holds only if it holds exactly.
     """
@@ -246,10 +247,8 @@ def certify(*, A0: Sequence, B: Sequence, Gd, K: Sequence, P, rho, mu=None,
     if mu is not None:
         mux = data["mu"].value[()]
     else:
-        num = sum(((A * (A @ G - G @ A)).sum() for A in A0x), Fraction(0))
-        den = sum(((A * A).sum() for A in A0x), Fraction(0))
-        mux = num / den if den else None
-        notes.append("mu inferred exactly from the data" if den else "every A0_i = 0: the identities hold for any mu")
+        mux = fit_degree(A0x, G)
+        notes.append("every A0_i = 0: the identities hold for any mu" if mux is None else "mu inferred exactly from the data")
     data_error = max(r.max_error for r in data.values())
     changed = {k: r.max_error for k, r in data.items() if r.recovered}
     if changed:

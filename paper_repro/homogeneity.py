@@ -39,29 +39,10 @@ from .decimals import RoundedEntry, rounded_data, rounding_text, simplest_within
 from .model import SwitchedLinearSystem
 from .tolerances import EIGENVALUE_ZERO_RTOL, IDENTITY_RTOL
 
-__all__ = [
-    "Equation",
-    "NumericSolution",
-    "ExactSolution",
-    "HomogeneitySolution",
-    "RoundedEntry",
-    "simplest_within",
-    "MuInterval",
-    "IdentityResiduals",
-    "Homogenization",
-    "solve_homogeneity",
-    "solve_per_mode",
-    "generator",
-    "admissible_mu",
-    "identity_defects",
-    "identity_residuals",
-    "RESIDUAL_FORMULAS",
-    "homogenize",
-]
-
-#: Relative residual below which the numeric least-squares solution counts as a solution.
-RESIDUAL_TOL = IDENTITY_RTOL
-
+__all__ = ["Equation", "NumericSolution", "ExactSolution", "HomogeneitySolution", "RoundedEntry",
+           "simplest_within", "MuInterval", "IdentityResiduals", "Homogenization",
+           "solve_homogeneity", "solve_per_mode", "generator", "admissible_mu", "identity_defects",
+           "identity_residuals", "fit_degree", "RESIDUAL_FORMULAS", "homogenize"]
 
 @dataclass(frozen=True)
 class Equation:
@@ -127,7 +108,7 @@ class NumericSolution:
     n_equations: int
     nullity: int
     free_directions: tuple[tuple[np.ndarray, tuple[np.ndarray, ...]], ...]
-    tol: float = RESIDUAL_TOL
+    tol: float = IDENTITY_RTOL
 
 
 @dataclass(frozen=True)
@@ -153,7 +134,7 @@ class ExactSolution:
 class HomogeneitySolution:
     """Both answers for the modes ``modes`` (0-based) of a system; ``agree`` says whether they agree
     on existence, on the dimension of the solution set and (when a solution exists) on the
-    minimum-norm point to ``RESIDUAL_TOL`` relative.
+    minimum-norm point to ``IDENTITY_RTOL`` relative.
 
     ``A_exact``, ``B_exact``: the exact data (one per entry of ``modes``) the exact answer is about.
     They are the system's own unless its decimal entries had to be read as rounded numbers:
@@ -227,7 +208,7 @@ def _solve_numeric(rows, rhs, n_unknowns, n, m, N) -> NumericSolution:
     G0, Y0 = _split(z, n, m, N, as_np)
     free = tuple(_split(v, n, m, N, as_np) for v in Vt[rank:])
     return NumericSolution(
-        exists=residual < RESIDUAL_TOL, G0=G0, Y0=Y0, residual=residual, rank=rank,
+        exists=residual < IDENTITY_RTOL, G0=G0, Y0=Y0, residual=residual, rank=rank,
         n_unknowns=n_unknowns, n_equations=len(rows), nullity=n_unknowns - rank, free_directions=free,
     )
 
@@ -358,7 +339,7 @@ def solve_homogeneity(system: SwitchedLinearSystem, *, modes: Sequence[int] | No
     if agree and exact.exists:
         ref = np.array([float(v) for v in exact.G0] + [float(v) for Y in exact.Y0 for v in Y])
         num = np.concatenate([numeric.G0.ravel()] + [Y.ravel() for Y in numeric.Y0])
-        agree = bool(np.linalg.norm(num - ref) <= RESIDUAL_TOL * max(1.0, np.linalg.norm(ref)))
+        agree = bool(np.linalg.norm(num - ref) <= IDENTITY_RTOL * max(1.0, np.linalg.norm(ref)))
     return HomogeneitySolution(modes=modes, numeric=numeric, exact=exact, agree=agree, A_exact=tuple(As),
                                B_exact=tuple(Bs), rounding=rounding, rounding_consistent=consistent)
 
@@ -493,8 +474,8 @@ class IdentityResiduals:
     exact_Gd_B: bool | None = None
     exact_nilpotent: bool | None = None
 
-    def holds(self, tol: float = RESIDUAL_TOL) -> bool:
-        """Whether every residual is <= ``tol`` (default RESIDUAL_TOL, tolerances.IDENTITY_RTOL)."""
+    def holds(self, tol: float = IDENTITY_RTOL) -> bool:
+        """Whether every residual is <= ``tol`` (default tolerances.IDENTITY_RTOL)."""
         return max(self.commutator, self.Gd_B, self.nilpotency) <= tol
 
     def rows(self) -> tuple[tuple[str, float, str], ...]:
@@ -538,6 +519,32 @@ def identity_defects(*, A0, B, Gd, mu) -> tuple[np.ndarray, np.ndarray]:
     True
     """
     return A0 @ Gd - (Gd + mu * np.eye(len(Gd), dtype=Gd.dtype)) @ A0, Gd @ B - B
+
+
+def fit_degree(A0s: Sequence[np.ndarray], Gd: np.ndarray) -> float | Fraction | None:
+    """The least-squares degree mu of eq:homogeneous_identities over all modes,
+    mu = sum_i <A0_i, A0_i Gd - Gd A0_i> / sum_i ||A0_i||_F^2 (exact when the identities hold).
+
+    Parameters
+    ----------
+    A0s : sequence of N ndarrays, shape (n, n)
+        The A0_i of eq:A0_def: float64, or object arrays of Fractions (the exact certificate).
+    Gd : ndarray, shape (n, n)
+        The generator of eq:Gh_def, in the same arithmetic.
+
+    Returns
+    -------
+    float, Fraction or None
+        A float for float input, a Fraction for exact input; None when every A0_i = 0 (any mu fits).
+
+    >>> fit_degree([np.array([[0.0, 1.0], [0.0, 0.0]])], np.diag([1.5, 1.0]))
+    -0.5
+    """
+    den = sum((A * A).sum() for A in A0s)
+    if den == 0:
+        return None
+    mu = sum((A * (A @ Gd - Gd @ A)).sum() for A in A0s) / den
+    return mu if isinstance(mu, Fraction) else float(mu)
 
 
 def identity_residuals(*, A0: np.ndarray, B: np.ndarray, Gd: np.ndarray, mu: float) -> IdentityResiduals:

@@ -84,13 +84,14 @@ import scipy.linalg
 
 from . import certificate as _certificate
 from . import validation
+from .homogeneity import fit_degree
 from .errors import HypothesisError, LMIInfeasibleError, ModelError, SolverError
 # the defaults the CLI's help shows without importing cvxpy: defined in the light tolerances module
 from .tolerances import DEFAULT_COND_BOUND, GAIN_SLACK
 # verify and largest_rho live in paper_repro.verification (no solver); re-exported for callers of synthesis
 from .verification import (
     IDENTITY_TOL, Check, RhoBound, check_shapes, checked_matrix, mode_checks, per_mode_matrices, per_mode_rates, symmetric_part,
-    fit_degree, identity_checks, largest_rho, verify,
+    identity_checks, largest_rho, verify,
 )
 
 __all__ = [

@@ -18,10 +18,10 @@ import scipy.linalg
 
 from . import validation
 from .errors import ModelError
-from .homogeneity import identity_residuals
+from .homogeneity import fit_degree, identity_residuals
 from .tolerances import IDENTITY_RTOL
 
-__all__ = ["IDENTITY_TOL", "Check", "RhoBound", "verify", "largest_rho", "fit_degree", "identity_checks",
+__all__ = ["IDENTITY_TOL", "Check", "RhoBound", "verify", "largest_rho", "identity_checks",
            "mode_checks", "checked_matrix", "per_mode_matrices", "per_mode_rates", "check_shapes", "symmetric_part"]
 
 IDENTITY_TOL = IDENTITY_RTOL
@@ -87,14 +87,6 @@ def symmetric_part(M: np.ndarray) -> np.ndarray:
 def _roundoff(n: int, *norms: float) -> float:
     """Float64 error bound of eigenvalues of a symmetric matrix formed from terms of these 2-norms."""
     return _ROUNDOFF_FACTOR * n * np.finfo(float).eps * sum(norms)
-
-
-def fit_degree(A0s: Sequence[np.ndarray], Gd: np.ndarray) -> float | None:
-    """Least-squares mu in A0_i Gd - Gd A0_i = mu A0_i over all modes (exact when the identities hold)."""
-    den = sum(float(np.sum(A * A)) for A in A0s)
-    if den == 0:
-        return None
-    return sum(float(np.sum(A * (A @ Gd - Gd @ A))) for A in A0s) / den
 
 
 def identity_checks(A0s, Bs, Gd, mu: float | None, labels: Sequence[int]) -> dict[str, Check]:

@@ -15,8 +15,8 @@ from pathlib import Path
 import numpy as np
 
 from paper_repro import synthesis
-from paper_repro.homogeneity import RESIDUAL_TOL, identity_residuals
-from paper_repro.tolerances import ROUNDOFF_DISPLAY
+from paper_repro.homogeneity import identity_residuals
+from paper_repro.tolerances import IDENTITY_RTOL, ROUNDOFF_DISPLAY
 from .. import audit, scenarios
 from ..published import example
 from .style import COMMAND, Artifact, num
@@ -114,8 +114,8 @@ def _design_rows(*, k: int, name: str, v: scenarios.Variant, G0s: Sequence[np.nd
         mode = f"{i + 1}"
         rows += [(k, name, mode, "G0", G0s[i], None), (k, name, mode, "Gd", Gd, None),
                  (k, name, mode, "K0", K0, None), (k, name, mode, "K", K, None), (k, name, mode, "P", P, None)]
-        rows += [(k, name, mode, f"{label} <= {RESIDUAL_TOL:g}", value if value >= _ROUNDOFF else
-                  f"< {_ROUNDOFF:g} (round-off)", value <= RESIDUAL_TOL)
+        rows += [(k, name, mode, f"{label} <= {IDENTITY_RTOL:g}", value if value >= _ROUNDOFF else
+                  f"< {_ROUNDOFF:g} (round-off)", value <= IDENTITY_RTOL)
                  for label, value in (("||A0 Gd - (Gd + mu I) A0|| / (||A0|| ||Gd||)", ident.commutator),
                                       ("||Gd B - B|| / ||B||", ident.Gd_B))]
         rows += [(k, name, mode, _LMI_CHECKS[key.split(".")[-1]], c.value, c.holds) for key, c in checks.items()]
