@@ -36,13 +36,13 @@ import scipy.linalg
 
 from paper_repro import kernels
 from paper_repro.hnorm import HomogeneousNorm, hnorm_bisection
+from paper_repro.tolerances import HNORM_RTOL
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 from _timing import best_seconds  # noqa: E402
 
 N_POINTS = 100_000
 N_REFERENCE = 200
-TOL = 1e-12
 #: Flop counts of the kernel for n states (kernels), a transcendental (exp, log, sqrt with its
 #: reduction and polynomial) counted as FLOPS_TRANSCENDENTAL: per point z = V^{-1} x and q0 (3 n^2),
 #: n + 2 logs; per evaluation the exponents and n exps, three quadratic forms (3 (n^2 + 2n)), one log
@@ -84,13 +84,13 @@ def _dense_rate() -> float:
 
 def run() -> list[dict]:
     Gd, P, X = _setup()
-    norm = HomogeneousNorm(Gd=Gd, P=P, tol=TOL)
+    norm = HomogeneousNorm(Gd=Gd, P=P, tol=HNORM_RTOL)
     norm(X[:10])
     norm(X)  # the first calls load the compiled kernels from numba's cache (or compile them)
 
     sub = X[:: N_POINTS // N_REFERENCE][:N_REFERENCE]
     t0 = time.perf_counter()
-    reference = np.log(hnorm_bisection(sub, Gd, P, tol=TOL))
+    reference = np.log(hnorm_bisection(sub, Gd, P, tol=HNORM_RTOL))
     ref_rate = N_REFERENCE / (time.perf_counter() - t0)
     agreement = float(np.max(np.abs(reference - norm.log(sub))))
 

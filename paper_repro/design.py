@@ -51,9 +51,6 @@ SCHEMA = validation.DESIGN_SCHEMA
 #: The theorems cover mu >= -1 (Theorem 1: finite time for mu in [-1, 0)); for mu < -1 the law
 #: eq:u grows like ||x||_d^{1+mu} -> inf as x -> 0.
 MU_MIN = -1.0
-#: Relations between a design file's matrices (Gd = I + mu G0, K0 (G0 - I) = Y0, A0 = A + B K0,
-#: eq:homogeneous_eq0) are re-checked at this relative residual, as the identities are.
-RELATION_RTOL = IDENTITY_RTOL
 
 
 @dataclass(frozen=True, eq=False)
@@ -329,7 +326,7 @@ def _lmi_checks(d: Design, g: list[int], rhos: np.ndarray) -> dict:
 
 def _coordinate_checks(d: Design) -> dict[str, dict[str, Any]]:
     """The solver-coordinate data are the images of the user's under x_s = T x, normwise in float64
-    (relative to ||T|| ||M|| and ||T||^2 ||P_s||: RELATION_RTOL; the exact link between the two is the
+    (relative to ||T|| ||M|| and ||T||^2 ||P_s||: IDENTITY_RTOL; the exact link between the two is the
     user-coordinate certificate): T A0 = A0_s T, T B = B_s, T Gd = Gd_s T, K = K_s T, P = T^T P_s T."""
     c = d.coordinates
     T, nT = c.T, float(np.linalg.norm(c.T))
@@ -342,7 +339,7 @@ def _coordinate_checks(d: Design) -> dict[str, dict[str, Any]]:
                   "||T A0 - A0_s T|| / (||T|| (||A0|| + ||A0_s||))"),
                  (f"coordinates_B_mode{i + 1}", _rel(T @ md.B - c.B[i], nT * nrm(md.B)), "||T B - B_s|| / (||T|| ||B||)"),
                  (f"coordinates_K_mode{i + 1}", _rel(md.K - c.K[i] @ T, nT * nrm(c.K[i])), "||K - K_s T|| / (||K_s|| ||T||)")]
-    return {name: {"value": v, "holds": v <= RELATION_RTOL, "tolerance": RELATION_RTOL,
+    return {name: {"value": v, "holds": v <= IDENTITY_RTOL, "tolerance": IDENTITY_RTOL,
                    "description": f"solver coordinates x_s = T x: {text} (float64, normwise)"} for name, v, text in rows}
 
 
@@ -384,7 +381,7 @@ def _relation_checks(md: ModeDesign, mu: float, i: int) -> dict[str, dict[str, A
         ("A0_def", _rel(md.A0 - md.A - md.B @ md.K0, 1 + np.linalg.norm(md.A0)), "||A0 - (A + B K0)||_F relative "
          "(eq:A0_def)"),
     ]
-    return {f"{name}_mode{i + 1}": {"value": v, "holds": v <= RELATION_RTOL, "tolerance": RELATION_RTOL, "description": d}
+    return {f"{name}_mode{i + 1}": {"value": v, "holds": v <= IDENTITY_RTOL, "tolerance": IDENTITY_RTOL, "description": d}
             for name, v, d in rows}
 
 

@@ -31,8 +31,6 @@ from paper_repro.validation import real_number
 __all__ = ["DisturbanceClass", "KappaEverywhere", "KappaResult", "UltimateBound", "disturbance_ratio",
            "kappa_everywhere", "kappa_outside", "ultimate_bound"]
 
-# G_d E = lambda E is accepted at the package's identity tolerance.
-SCALING_RTOL = IDENTITY_RTOL
 
 
 @dataclass(frozen=True)
@@ -122,7 +120,7 @@ class _Ratio:
         normE = np.linalg.norm(E)
         lam = float(np.sum(E * (self.Gd @ E)) / normE**2) if normE > 0 else 1.0
         resid = np.linalg.norm(self.Gd @ E - lam * E) / max(np.linalg.norm(self.Gd) * normE, np.finfo(float).tiny)
-        self.scaling_exponent = lam + self.mu if resid <= SCALING_RTOL else None
+        self.scaling_exponent = lam + self.mu if resid <= IDENTITY_RTOL else None
         # ratio at s = 0; with the exact scaling, ratio(s, z) = e^{-c s} on_sphere(z).
         self.on_sphere = self.level(0.0)
 

@@ -66,8 +66,6 @@ __all__ = [
     "projection",
 ]
 
-# Symmetry of P is checked at the package's identity tolerance; P is then replaced by (P + P^T)/2.
-SYMMETRY_RTOL = IDENTITY_RTOL
 
 _EPS = float(np.finfo(float).eps)
 _LOG_MAX = math.log(float(np.finfo(float).max))
@@ -287,8 +285,8 @@ def _validated(Gd, P, tol) -> tuple[np.ndarray, np.ndarray, float]:
         raise ModelError(f"P has shape {Pm.shape} but Gd has shape {G.shape}")
     tol = _positive_tolerance(tol)
     asym = float(np.linalg.norm(Pm - Pm.T)) / max(float(np.linalg.norm(Pm)), np.finfo(float).tiny)
-    if asym > SYMMETRY_RTOL:
-        raise ModelError(f"P is not symmetric: ||P - P^T|| / ||P|| = {asym:.3g} > {SYMMETRY_RTOL:g}")
+    if asym > IDENTITY_RTOL:
+        raise ModelError(f"P is not symmetric: ||P - P^T|| / ||P|| = {asym:.3g} > {IDENTITY_RTOL:g}")
     Pm = 0.5 * (Pm + Pm.T)
     lam_P = float(np.linalg.eigvalsh(Pm)[0])
     if not lam_P > 0.0:

@@ -87,10 +87,10 @@ from . import validation
 from .homogeneity import fit_degree
 from .errors import HypothesisError, LMIInfeasibleError, ModelError, SolverError
 # the defaults the CLI's help shows without importing cvxpy: defined in the light tolerances module
-from .tolerances import DEFAULT_COND_BOUND, GAIN_SLACK
+from .tolerances import DEFAULT_COND_BOUND, GAIN_SLACK, IDENTITY_RTOL
 # verify and largest_rho live in paper_repro.verification (no solver); re-exported for callers of synthesis
 from .verification import (
-    IDENTITY_TOL, Check, RhoBound, check_shapes, checked_matrix, mode_checks, per_mode_matrices, per_mode_rates, symmetric_part,
+    Check, RhoBound, check_shapes, checked_matrix, mode_checks, per_mode_matrices, per_mode_rates, symmetric_part,
     identity_checks, largest_rho, verify,
 )
 
@@ -98,7 +98,6 @@ __all__ = [
     "DEFAULT_MARGIN",
     "DEFAULT_COND_BOUND",
     "DEFAULT_RHO_RTOL",
-    "IDENTITY_TOL",
     "Check",
     "LMIDesign",
     "RhoBound",
@@ -503,7 +502,7 @@ def synthesize(*, A0, B, Gd, rho=None, lyapunov: str = "common", margin: float =
     if broken:
         raise HypothesisError(
             "eq:homogeneous_identities fail (" + ", ".join(f"{k} = {identities[k].value:.3g}" for k in broken)
-            + f" > {IDENTITY_TOL:g}, mu fitted = {mu}): the LMIs would not give eq:lyapunov_decay")
+            + f" > {IDENTITY_RTOL:g}, mu fitted = {mu}): the LMIs would not give eq:lyapunov_decay")
     if norm_margin is not None:
         norm_margin = validation.real_option(norm_margin, name="norm_margin", low=0.0, bounded=False)
     problem = _Problem(A0s=A0s, Bs=Bs, Gd=Gd, lyapunov=lyapunov, margin=margin, cond_bound=cond_bound,

@@ -13,7 +13,10 @@ __all__ = ["CERTIFICATE_DATA_RTOL", "DECAY_ATOL", "DECAY_RTOL", "DEFAULT_COND_BO
 
 #: Relative residual at which an equation or identity counts as satisfied: eq:homogeneous_eq0,
 #: eq:homogeneous_eq, eq:homogeneous_identities (||A0 Gd - (Gd + mu I) A0|| / (||A0|| ||Gd||),
-#: ||Gd B - B|| / ||B||), the symmetry of P, and G_d E = lambda E (the exact scaling of eq:dis_con).
+#: ||Gd B - B|| / ||B||), the symmetry of P (which is then replaced by (P + P^T)/2), G_d E = lambda E
+#: (the exact scaling of eq:dis_con), and the relations between a design file's matrices (Gd = I + mu G0,
+#: K0 (G0 - I) = Y0, A0 = A + B K0, eq:homogeneous_eq0, re-checked on load). One name for all of them:
+#: a module that needs this value imports it, never an alias.
 #: The equations have O(1) integer-like coefficients for the systems at hand, so float64 residuals
 #: are ~1e-15; 1e-9 leaves six digits of room above rounding and is far below any real violation
 #: (the paper's printed data violate them at 1e-2 and above).

@@ -18,13 +18,12 @@ import scipy.linalg
 
 from . import validation
 from .errors import ModelError
-from .homogeneity import fit_degree, identity_residuals
+from .homogeneity import identity_residuals
 from .tolerances import IDENTITY_RTOL
 
-__all__ = ["IDENTITY_TOL", "Check", "RhoBound", "verify", "largest_rho", "identity_checks",
+__all__ = ["Check", "RhoBound", "verify", "largest_rho", "identity_checks",
            "mode_checks", "checked_matrix", "per_mode_matrices", "per_mode_rates", "check_shapes", "symmetric_part"]
 
-IDENTITY_TOL = IDENTITY_RTOL
 # Safety factor on the float64 error bound n * eps * ||M|| of a symmetric eigenvalue computation.
 _ROUNDOFF_FACTOR = 32.0
 
@@ -97,7 +96,7 @@ def identity_checks(A0s, Bs, Gd, mu: float | None, labels: Sequence[int]) -> dic
         r = identity_residuals(A0=A, B=B, Gd=Gd, mu=0.0 if mu is None else mu)
         value = float(max(r.commutator, r.Gd_B))
         out[f"mode{i}.homogeneity"] = Check(
-            value, value <= IDENTITY_TOL, IDENTITY_TOL,
+            value, value <= IDENTITY_RTOL, IDENTITY_RTOL,
             "max(||A0 Gd - (Gd + mu I) A0||_F / (||A0||_F ||Gd||_F), ||Gd B - B||_F / ||B||_F) <= tolerance, "
             "mu fitted by least squares over all modes (eq:homogeneous_identities)")
     return out

@@ -28,9 +28,9 @@ where the checks run), :mod:`.common` (shared computations), :mod:`.trajectories
 
 A new claim module registers its claims when imported: add it to ``CLAIM_MODULES`` below.
 
-Tolerances: equation residuals and identities at ``TOL = 1e-9`` relative. Printed numbers carry 4
-decimals, so a claim about printed matrices that should hold exactly is judged against the printing
-precision where that is the fair test (stated per claim).
+Tolerances: equation residuals and identities at ``paper_repro.tolerances.IDENTITY_RTOL = 1e-9``
+relative. Printed numbers carry 4 decimals, so a claim about printed matrices that should hold exactly
+is judged against the printing precision where that is the fair test (stated per claim).
 """
 
 from __future__ import annotations
@@ -38,14 +38,13 @@ from __future__ import annotations
 import importlib
 
 from .common import SIM_DIGITS, over_readings, sim
-from .registry import SCHEMA, TOL, VERDICTS, AuditError, AuditReport, Claim, Result, claim_ids, clean, entry
+from .registry import SCHEMA, VERDICTS, AuditError, AuditReport, Claim, Result, claim_ids, clean, entry
 from .render import (readme_findings, referee_summary, render_claim, render_markdown, render_table, update_readme,
                      write_json, write_markdown)
 from .runner import prepare, run_audit
 
 __all__ = ["Claim", "AuditReport", "AuditError", "Result", "prepare", "run_audit", "render_table", "render_claim",
-           "render_markdown", "referee_summary", "readme_findings", "update_readme", "write_json", "write_markdown", "claim_ids", "entry", "clean", "sim", "over_readings", "SCHEMA", "VERDICTS",
-           "TOL", "SIM_DIGITS", "CLAIM_MODULES"]
+           "render_markdown", "referee_summary", "readme_findings", "update_readme", "write_json", "write_markdown", "claim_ids", "entry", "clean", "sim", "over_readings", "SCHEMA", "VERDICTS", "SIM_DIGITS", "CLAIM_MODULES"]
 
 #: The claim modules, imported (and so registered) in this order.
 CLAIM_MODULES = ("examples", "examples_explained", "examples_designs", "examples_closed_loop", "sec3", "sec4",

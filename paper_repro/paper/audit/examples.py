@@ -18,10 +18,11 @@ import sympy
 
 from paper_repro.homogeneity import admissible_mu
 from paper_repro.model import controllability
+from paper_repro.tolerances import IDENTITY_RTOL
 from .. import published
 from .common import common_solution, min_eig_sym, mu_stated, per_mode_solutions, rel, system
 from .coverage import source_text
-from .registry import TOL, Result, example_claim
+from .registry import Result, example_claim
 
 __all__ = ["modes_controllable", "common_G0_exists", "published_G0_solves_equations", "published_G0_B_zero",
            "published_Gd_equals_I_plus_mu_G0", "published_Gd_B_equals_B", "published_Gd_degree",
@@ -55,7 +56,7 @@ def common_G0_exists(k: int) -> Result:
     ev: dict[str, Any] = {
         "exact_rank_coefficient": sol.exact.rank_coefficient,
         "exact_rank_augmented": sol.exact.rank_augmented,
-        "numeric_relative_residual": sol.numeric.residual, "residual_tolerance": TOL,
+        "numeric_relative_residual": sol.numeric.residual, "residual_tolerance": IDENTITY_RTOL,
         "numeric_and_exact_agree": sol.agree,
     }
     if not sol.exists:

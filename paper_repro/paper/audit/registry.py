@@ -27,18 +27,15 @@ import numpy as np
 import sympy
 
 from paper_repro.errors import AuditError, ModelError
-from paper_repro.tolerances import IDENTITY_RTOL
 from ..claim_ids import EXAMPLES, order
 from .coverage import labels_in
 from .findings import FOLDED, KINDS, ROOT_CAUSES, SEVERITIES, check_kind, check_root_causes
 
-__all__ = ["SCHEMA", "VERDICTS", "TOL", "Result", "Claim", "AuditReport", "AuditError", "Entry", "claim",
+__all__ = ["SCHEMA", "VERDICTS", "Result", "Claim", "AuditReport", "AuditError", "Entry", "claim",
            "example_claim", "claim_ids", "entries", "entry", "clean"]
 
 SCHEMA = "paper-repro/audit/1"
 VERDICTS = ("holds", "fails", "ambiguous", "not-checkable")
-#: Equation residuals and identities: relative tolerance (docs/contracts.md, "Conventions").
-TOL = IDENTITY_RTOL
 
 
 @dataclass(frozen=True)

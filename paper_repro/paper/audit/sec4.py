@@ -19,10 +19,10 @@ from paper_repro.errors import LMIInfeasibleError
 from paper_repro.homogeneity import homogenize, solve_homogeneity
 from paper_repro.model import SwitchedLinearSystem, controllability
 from paper_repro.synthesis import synthesize
-from paper_repro.tolerances import DECAY_RTOL
+from paper_repro.tolerances import DECAY_RTOL, IDENTITY_RTOL
 from .common import N_STATES, S_SPAN, decay_violation, over_readings, sample_states, sampled_modes
 from .proofs import proof_claim
-from .registry import TOL, Result, claim
+from .registry import Result, claim
 from .testbeds import testbed, unit_state
 
 __all__ = ["corollary_commutator", "lemma_nilpotent_switched", "lemma_nilpotent_generator", "eq_u_printed_law",
@@ -211,11 +211,11 @@ def eq_u_dilation_argument() -> Result:
         method=f"On {N_STATES} seeded states per mode of each mode of the re-derived designs (as for "
                "paper.eq_u_dilation_argument): the ratios |u_h(x)| / (k_tilde ||x||_d^{1+mu}) (u_h = u - K0 x) and "
                "|u(x)| / (|K0 x| + k_tilde ||x||_d^{1+mu}) (controller.control_bound), for both readings of eq:u "
-               f"(law 'proof': d(-ln ||x||_d); 'literal': d(-ln ||x||) as printed), must be <= 1 + {TOL:g}. "
+               f"(law 'proof': d(-ln ||x||_d); 'literal': d(-ln ||x||) as printed), must be <= 1 + {IDENTITY_RTOL:g}. "
                "Verdict: holds if both readings meet the bound, fails if neither does, ambiguous if they disagree "
                "(paper.control_bound is the symbolic proof for the 'proof' reading).")
 def control_bound_sampled() -> Result:
-    ev: dict[str, Any] = {"tolerance": TOL}
+    ev: dict[str, Any] = {"tolerance": IDENTITY_RTOL}
     results = {}
     for law in ("proof", "literal"):
         per, worst = {}, 0.0
@@ -229,7 +229,7 @@ def control_bound_sampled() -> Result:
             per[label] = {"max_ratio_homogeneous_part": float(uh[w]), "max_ratio_total": float(u.max()),
                           "worst_state": X[w], "k_tilde": float(c.k_tilde[j])}
             worst = max(worst, float(uh.max()), float(u.max()))
-        results[law] = worst <= 1 + TOL
+        results[law] = worst <= 1 + IDENTITY_RTOL
         ev[f"{law}_law"] = {"holds": results[law], "max_ratio": worst, **per}
     return Result(over_readings(results), ev)
 

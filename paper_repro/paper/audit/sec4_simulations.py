@@ -34,11 +34,14 @@ __all__ = ["SIGNAL_RULE", "for_every_signal", "thm1_conclusions", "switched_homo
            "thm3_min_dwell_local_fts", "thm3_fixed_time_attractive", "VanishingDisturbance", "mdt2_disturbed",
            "conclusions_global_dwell", "sddt_convergence"]
 
-#: Integration tolerance of the scaling check (2-state systems: cheap); the identity is compared at
-#: SCALING_RTOL, far above the accumulated error of two runs at that rtol (~1e-8). The other runs use
+#: Integration tolerance of the scaling check (2-state systems: cheap). The other runs use
 #: scenarios.RTOL, as the examples' runs, with the criteria's tolerances of .trajectories.
 SCALING_INTEGRATION_RTOL = 1e-10
-SCALING_RTOL = 1e-6
+#: Relative error at which two simulated runs, x(t) from d(s) x0 against d(s) x(e^{mu s} t) from x0,
+#: count as equal (the scaling identity of Theorem 1's proof): far above the accumulated error of two
+#: runs at SCALING_INTEGRATION_RTOL (~1e-8), far below a real violation. A simulation tolerance, not
+#: an identity's residual (tolerances.IDENTITY_RTOL = 1e-9 would be at the integrators' own error).
+SIMULATED_SCALING_RTOL = 1e-6
 RTOL = scenarios.RTOL
 #: The dilation exponent s of the scaling check (||d(s) x0||_d = e^s ||x0||_d).
 SCALING_S = 0.7
@@ -139,7 +142,7 @@ def _scaled_table(switching, *, horizon: float, c: float) -> tuple[SwitchingTabl
        method=f"On testbeds.THM3_MODES (mode-dependent design) at mu = {', '.join(f'{m:g}' for m in DEGREES)}, "
               f"s = {SCALING_S:g}, for every signal of scenarios.signal_family (as a table sigma and its rescaled "
               f"sigma_s): two runs at rtol {SCALING_INTEGRATION_RTOL:g} with settle threshold 0, compared at 25 times in the scaled "
-              f"solution's time; relative error must be <= {SCALING_RTOL:g}. Verdict: for_every_signal.")
+              f"solution's time; relative error must be <= {SIMULATED_SCALING_RTOL:g}. Verdict: for_every_signal.")
 def switched_homogeneous_scaling() -> Result:
     per = []
     for mu in DEGREES:
@@ -158,8 +161,8 @@ def switched_homogeneous_scaling() -> Result:
                 dict(common, x0=dil.apply(SCALING_S, x0), t_final=ts[-1] * 1.001, switching=sigma_s, t_eval=ts)])
             lhs, rhs = _at(scaled, ts), np.array([dil.apply(SCALING_S, x) for x in _at(ref, c * ts)])
             err = float(np.max(np.linalg.norm(lhs - rhs, axis=1) / np.linalg.norm(rhs, axis=1)))
-            per.append({"signal": f"{s.name}; mu = {mu:g}", "verdict": tr.verdict_word(err <= SCALING_RTOL),
-                        "max_relative_error": sim(err), "tolerance": SCALING_RTOL})
+            per.append({"signal": f"{s.name}; mu = {mu:g}", "verdict": tr.verdict_word(err <= SIMULATED_SCALING_RTOL),
+                        "max_relative_error": sim(err), "tolerance": SIMULATED_SCALING_RTOL})
     return _result(per)
 
 
