@@ -44,7 +44,6 @@ from .tolerances import CERTIFICATE_DATA_RTOL
 
 __all__ = [
     "DEFAULT_MAX_DENOMINATOR",
-    "DEFAULT_DATA_RTOL",
     "ExactCheck",
     "Definiteness",
     "Rationalized",
@@ -58,7 +57,6 @@ __all__ = [
 # coordinates; with data_rtol = 1e-13 the chance that a generic (irrational) double falls that close
 # to such a rational is about (number of rationals ~ 0.3e8 per unit) x (window 2e-13) ~ 1e-5.
 DEFAULT_MAX_DENOMINATOR = 10**4
-DEFAULT_DATA_RTOL = CERTIFICATE_DATA_RTOL
 
 METHOD = (
     "exact rational arithmetic (fractions.Fraction); K_i, P_i taken as the exact values of their doubles; "
@@ -138,7 +136,7 @@ def _is_float(x) -> bool:
 
 
 def rationalize(a, *, where: str, recover: bool = True, max_denominator: int = DEFAULT_MAX_DENOMINATOR,
-                data_rtol: float = DEFAULT_DATA_RTOL) -> Rationalized:
+                data_rtol: float = CERTIFICATE_DATA_RTOL) -> Rationalized:
     """Read a matrix (or scalar, as shape ()) as exact rationals.
 
     Exact inputs (ints, Fractions, sympy Rationals, strings "13/10") are kept exactly. Doubles are
@@ -202,7 +200,7 @@ def _pivot_text(res: Definiteness) -> str:
 
 
 def certify(*, A0: Sequence, B: Sequence, Gd, K: Sequence, P, rho, mu=None,
-            max_denominator: int = DEFAULT_MAX_DENOMINATOR, data_rtol: float = DEFAULT_DATA_RTOL) -> Certificate:
+            max_denominator: int = DEFAULT_MAX_DENOMINATOR, data_rtol: float = CERTIFICATE_DATA_RTOL) -> Certificate:
     """Certify in exact arithmetic that (K_i, P_i) solve eq:homogeneous_identitiesf (one P for all
     modes) or eq:MLF_LMI (one P_i per mode) at rate ``rho`` (a number, or one per mode).
 

@@ -22,11 +22,7 @@ from .errors import ModelError
 from .model import SwitchedLinearSystem
 from .signals import TimeSwitching, checked_signal
 
-__all__ = ["Controller", "SETTLE_RTOL", "ModeClock", "controller_nlsys", "closed_loop_nlsys"]
-
-#: Default settle threshold, relative to V_{sigma(0)}(x0): the loop counts as settled once
-#: ||x||_{d,sigma} <= SETTLE_RTOL * ||x0||_{d,sigma(0)} (a millionth of the initial size).
-SETTLE_RTOL = tolerances.SETTLE_RTOL
+__all__ = ["Controller", "ModeClock", "controller_nlsys", "closed_loop_nlsys"]
 
 
 # --- the controller protocol ----------------------------------------------------------------------
@@ -105,9 +101,9 @@ def validated_omega(omega: Callable | None, plant: SwitchedLinearSystem, x0: NDA
 
 
 def settle_thresholds(value: float | None, controller: Any, X0: NDArray, sigma0: NDArray, N: int) -> NDArray:
-    """(B,) thresholds: ``value`` for every trajectory, or SETTLE_RTOL * V_{sigma_0}(x0) by default."""
+    """(B,) thresholds: ``value`` for every trajectory, or tolerances.SETTLE_RTOL * V_{sigma_0}(x0) by default."""
     if value is None:
-        return SETTLE_RTOL * lyapunov_grouped(controller, X0, sigma0, N)
+        return tolerances.SETTLE_RTOL * lyapunov_grouped(controller, X0, sigma0, N)
     value = float(value)
     if not (math.isfinite(value) and value >= 0):
         raise ModelError(f"settle_threshold must be finite and >= 0, got {value}")

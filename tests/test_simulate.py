@@ -18,7 +18,7 @@ from scipy import optimize
 
 from paper_repro.errors import ModelError
 from paper_repro.model import SwitchedLinearSystem
-from paper_repro.closed_loop import SETTLE_RTOL
+from paper_repro.tolerances import SETTLE_RTOL
 from paper_repro.sampled import simulate_batch, simulate_sampled, zoh_matrices
 from paper_repro.signals import (
     PeriodicSwitching,

@@ -14,7 +14,7 @@ import matplotlib.pyplot as plt
 import numpy as np
 
 from paper_repro import bounds
-from paper_repro.closed_loop import SETTLE_RTOL
+from paper_repro.tolerances import SETTLE_RTOL
 from paper_repro.sampled import simulate_batch
 from paper_repro.signals import SwitchingTable, random_switching_signals
 from .. import published, scenarios

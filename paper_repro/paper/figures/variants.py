@@ -7,7 +7,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from paper_repro import synthesis
-from paper_repro.closed_loop import SETTLE_RTOL
+from paper_repro.tolerances import SETTLE_RTOL
 from paper_repro.results import SimulationResult
 from .. import scenarios
 from ..published import example
