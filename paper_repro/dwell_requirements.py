@@ -32,7 +32,7 @@ import numpy as np
 from . import dwell, validation
 from .errors import ModelError
 
-__all__ = ["DwellRequirements", "Coverage", "for_design", "signal_coverage", "common_coverage", "recomputed_differs"]
+__all__ = ["DwellRequirements", "Coverage", "for_design", "signal_coverage", "common_coverage"]
 
 #: Relative change of a recomputed requirement that a design file's stored value may show (the
 #: sampled suprema are seeded, so a recomputation reproduces them to rounding).

@@ -55,16 +55,7 @@ from paper_repro.dilation import Dilation, ScaledVectors, real_square_matrix
 from paper_repro.errors import ModelError, SolverError
 from paper_repro.tolerances import HNORM_RTOL, IDENTITY_RTOL
 
-__all__ = [
-    "HomogeneousNorm",
-    "as_states",
-    "NormEvaluation",
-    "gradient",
-    "hnorm",
-    "hnorm_bisection",
-    "log_hnorm",
-    "projection",
-]
+__all__ = ["HomogeneousNorm", "NormEvaluation", "gradient", "hnorm", "log_hnorm", "projection"]
 
 
 _EPS = float(np.finfo(float).eps)

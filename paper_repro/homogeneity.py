@@ -39,10 +39,10 @@ from .decimals import RoundedEntry, rounded_data, rounding_text, simplest_within
 from .model import SwitchedLinearSystem
 from .tolerances import EIGENVALUE_ZERO_RTOL, IDENTITY_RTOL
 
-__all__ = ["Equation", "NumericSolution", "ExactSolution", "HomogeneitySolution", "RoundedEntry",
-           "simplest_within", "MuInterval", "IdentityResiduals", "Homogenization",
-           "solve_homogeneity", "solve_per_mode", "generator", "admissible_mu", "identity_defects",
-           "identity_residuals", "fit_degree", "RESIDUAL_FORMULAS", "homogenize"]
+__all__ = ["Equation", "NumericSolution", "ExactSolution", "HomogeneitySolution", "MuInterval",
+           "IdentityResiduals", "Homogenization", "solve_homogeneity", "solve_per_mode",
+           "generator", "admissible_mu", "identity_defects", "identity_residuals", "fit_degree",
+           "RESIDUAL_FORMULAS", "homogenize"]
 
 @dataclass(frozen=True)
 class Equation:

@@ -23,7 +23,7 @@ from typing import Any, Callable, Iterator
 
 from tqdm import tqdm
 
-__all__ = ["DELAY", "HEARTBEAT", "REAL_FORMAT", "STAGES_FORMAT", "progress", "stages", "set_quiet", "enabled"]
+__all__ = ["progress", "stages", "set_quiet", "enabled"]
 
 #: Seconds before a bar appears: short work stays silent (tqdm's ``delay``).
 DELAY = 2.0

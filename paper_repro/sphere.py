@@ -17,7 +17,8 @@ import scipy.optimize
 
 from paper_repro.errors import ModelError
 
-__all__ = ["Refined", "SearchReport", "SphereSup", "on_sphere", "refine", "sphere_samples", "sphere_sup", "top_indices"]
+__all__ = ["Refined", "SearchReport", "SphereSup", "on_sphere", "refine", "sphere_samples",
+           "sphere_sup"]
 
 # Powell's stopping tolerances of the local refinement: far below the 1e-6 relative agreement the
 # tests ask of a supremum, and well above rounding of the objective (~1e-15 relative).

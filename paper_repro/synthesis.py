@@ -88,26 +88,14 @@ from .homogeneity import fit_degree
 from .errors import HypothesisError, LMIInfeasibleError, ModelError, SolverError
 # the defaults the CLI's help shows without importing cvxpy: defined in the light tolerances module
 from .tolerances import DEFAULT_COND_BOUND, GAIN_SLACK, IDENTITY_RTOL
-# verify and largest_rho live in paper_repro.verification (no solver); re-exported for callers of synthesis
+# verify and largest_rho live in paper_repro.verification (no solver); still importable from here
 from .verification import (
     Check, RhoBound, check_shapes, checked_matrix, mode_checks, per_mode_matrices, per_mode_rates, symmetric_part,
     identity_checks, largest_rho, verify,
 )
 
-__all__ = [
-    "DEFAULT_MARGIN",
-    "DEFAULT_COND_BOUND",
-    "DEFAULT_RHO_RTOL",
-    "Check",
-    "LMIDesign",
-    "RhoBound",
-    "DilatedSolution",
-    "synthesize",
-    "verify",
-    "largest_rho",
-    "dilate",
-    "certificate_reason",
-]
+__all__ = ["DEFAULT_MARGIN", "DEFAULT_RHO_RTOL", "LMIDesign", "DilatedSolution", "synthesize",
+           "dilate"]
 
 DEFAULT_MARGIN = 1e-3
 DEFAULT_RHO_RTOL = 1e-3

@@ -40,9 +40,8 @@ from .errors import ModelError
 __all__ = ["MAGNITUDE_MAX", "MAGNITUDE_MIN", "MAX_FILE_BYTES", "MAX_STATES", "MAX_MODES", "MU_MAX",
            "exact_number", "real_number", "real_option", "degree", "integer_option", "choice",
            "exact_matrix", "real_matrix", "real_vector", "per_mode_matrices", "per_mode_numbers",
-           "system_mode", "written_half_unit", "system_modes", "system_mapping", "read_text_file",
-           "read_system_file", "read_json_file", "output_path", "output_folder", "DESIGN_SCHEMA",
-           "design_fields", "read_design_file"]
+           "read_text_file", "read_system_file", "read_json_file", "output_path", "output_folder",
+           "DESIGN_SCHEMA", "read_design_file"]
 
 MAGNITUDE_MAX = 1e12
 MAGNITUDE_MIN = 1e-12

@@ -21,8 +21,7 @@ from .errors import ModelError
 from .homogeneity import identity_residuals
 from .tolerances import IDENTITY_RTOL
 
-__all__ = ["Check", "RhoBound", "verify", "largest_rho", "identity_checks",
-           "mode_checks", "checked_matrix", "per_mode_matrices", "per_mode_rates", "check_shapes", "symmetric_part"]
+__all__ = ["Check", "RhoBound", "verify", "largest_rho"]
 
 # Safety factor on the float64 error bound n * eps * ||M|| of a symmetric eigenvalue computation.
 _ROUNDOFF_FACTOR = 32.0

@@ -43,8 +43,10 @@ from .render import (readme_findings, referee_summary, render_claim, render_mark
                      write_json, write_markdown)
 from .runner import prepare, run_audit
 
-__all__ = ["Claim", "AuditReport", "AuditError", "Result", "prepare", "run_audit", "render_table", "render_claim",
-           "render_markdown", "referee_summary", "readme_findings", "update_readme", "write_json", "write_markdown", "claim_ids", "entry", "clean", "sim", "over_readings", "SCHEMA", "VERDICTS", "SIM_DIGITS", "CLAIM_MODULES"]
+__all__ = ["Claim", "AuditReport", "AuditError", "Result", "prepare", "run_audit", "render_table",
+           "render_claim", "render_markdown", "referee_summary", "readme_findings", "update_readme",
+           "write_json", "write_markdown", "claim_ids", "entry", "clean", "SCHEMA", "VERDICTS",
+           "SIM_DIGITS", "CLAIM_MODULES"]
 
 #: The claim modules, imported (and so registered) in this order.
 CLAIM_MODULES = ("examples", "examples_explained", "examples_designs", "examples_closed_loop", "sec3", "sec4",

@@ -21,9 +21,9 @@ from paper_repro.tolerances import DECAY_ATOL, DECAY_RTOL
 from .. import corrected, corrected_runs
 from .registry import Result, claim
 
-__all__ = ["ex1_corrected_system", "ex2_corrected_system", "ex1_corrected_hypotheses", "ex2_corrected_hypotheses",
-           "ex1_corrected_lyapunov_decay", "ex1_corrected_finite_time_stability", "ex2_corrected_gamma",
-           "ex2_corrected_ilf_dynamics", "ex2_corrected_mdt", "ex2_corrected_sddt", "ex2_corrected_adt"]
+# Nothing to import: the module registers its claims when imported; they are reached through the
+# registry (paper_repro.paper.audit.registry.entries), not by name.
+__all__: list[str] = []
 
 _BATCH_TEXT = ("{n} runs (paper_repro.paper.corrected_runs.SETUP: x0 = r u, u uniform on the unit sphere, log10 r uniform on "
                "[{lo:g}, {hi:g}], seed {seed}), sampled-data zero-order hold at h = {h:g} s, no disturbance")

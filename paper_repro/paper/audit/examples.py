@@ -24,11 +24,9 @@ from .common import common_solution, min_eig_sym, mu_stated, per_mode_solutions,
 from .coverage import source_text
 from .registry import Result, example_claim
 
-__all__ = ["modes_controllable", "common_G0_exists", "published_G0_solves_equations", "published_G0_B_zero",
-           "published_Gd_equals_I_plus_mu_G0", "published_Gd_B_equals_B", "published_Gd_degree",
-           "published_Gd_anti_hurwitz", "stated_mu_admissible", "published_P_positive_definite",
-           "published_P_Gd_monotone", "published_P_structure", "disturbance_dimensions", "published_Gd_mode2_degree",
-           "K0_printed", "regime_named"]
+# Nothing to import: the module registers its claims when imported; they are reached through the
+# registry (paper_repro.paper.audit.registry.entries), not by name.
+__all__: list[str] = []
 
 
 @example_claim("modes_controllable", where="eq:switched_linear",

@@ -26,8 +26,7 @@ from .common import A0_of, lmi_variants, reading
 from .examples_designs import theorem_name
 from .registry import Result, example_claim
 
-__all__ = ["closed_loop_published", "closed_loop_rederived", "settling_time_bound", "common_verdict", "prefetch",
-           "SIGNAL_RULE"]
+__all__ = ["common_verdict", "prefetch", "SIGNAL_RULE"]
 
 #: How a claim about Sec. V combines its signals (its evidence says so: ``signal_rule``).
 SIGNAL_RULE = "common"

@@ -18,9 +18,7 @@ from .. import published, scenarios
 from .common import A0_of, common_solution, lmi_variants, over_readings, reading, readings, sample_states
 from .registry import Result, claim, example_claim
 
-__all__ = ["published_gains_satisfy_lmi", "rederived_design", "disturbance_condition", "origin_held_under_disturbance",
-           "fig_signal1_switching_signal",
-           "published_figure_curves", "theorem_name", "lmi_label"]
+__all__ = ["theorem_name", "lmi_label"]
 
 #: The practical disturbance condition is evaluated for the decay rate eta = ETA_FRACTION rho.
 ETA_FRACTION = 0.5

@@ -26,7 +26,7 @@ from .. import published
 from .common import mu_stated
 from .registry import Result, example_claim
 
-__all__ = ["published_Gd_explained", "published_G0_explained", "gd_relations"]
+__all__ = ["gd_relations"]
 
 
 def _solves(A: sympy.Matrix, B: sympy.Matrix, M0: sympy.Matrix, M1: sympy.Matrix | None):

@@ -21,8 +21,9 @@ from .proofs import proof_claim
 from .registry import Result, claim
 from .testbeds import THM1_MODES
 
-__all__ = ["lemma_nilpotent", "lemma_nilpotent_solution", "stability_notions_constants", "thm2020_conditions",
-           "thm2020_generator", "thm2020_any_degree", "thm2020_L_condition"]
+# Nothing to import: the module registers its claims when imported; they are reached through the
+# registry (paper_repro.paper.audit.registry.entries), not by name.
+__all__: list[str] = []
 
 
 @proof_claim("paper.lemma_nilpotent", "lemma_nilpotent", where="lem:Matrix", covers=("eq:matrix_equation",),

@@ -25,12 +25,9 @@ from .proofs import proof_claim
 from .registry import Result, claim
 from .testbeds import testbed, unit_state
 
-__all__ = ["corollary_commutator", "lemma_nilpotent_switched", "lemma_nilpotent_generator", "eq_u_printed_law",
-           "switched_homogeneous_uniqueness", "thm1_identities", "thm1_identities_notation", "I_minus_G0_invertible",
-           "control_bound", "hnorm_gradient", "lyapunov_decay_algebra", "proof_thm1_euclidean_norm",
-           "fts_settling_formula", "exp_formula", "nfxts_time_formula", "proof_thm1_inequality_direction",
-           "eq_u_dilation_argument", "control_bound_sampled", "thm1_lmi_feasible_by_controllability",
-           "law_continuous_at_mu_minus_one"]
+# Nothing to import: the module registers its claims when imported; they are reached through the
+# registry (paper_repro.paper.audit.registry.entries), not by name.
+__all__: list[str] = []
 
 
 

@@ -19,8 +19,9 @@ from .proofs import proof_claim
 from .registry import Result, claim
 from .testbeds import testbed
 
-__all__ = ["thm_disturbances_decay", "thm_disturbances_fts_time", "thm_disturbances_nfxts_time",
-           "thm_disturbances_exp_norm", "dis_con_nonvanishing", "dis_con_uncertainty", "thm_disturbances_mu_range"]
+# Nothing to import: the module registers its claims when imported; they are reached through the
+# registry (paper_repro.paper.audit.registry.entries), not by name.
+__all__: list[str] = []
 
 _SCRIPT = "disturbance_bounds"
 

@@ -25,10 +25,9 @@ from .proofs import proof_claim
 from .registry import Result, claim
 from .testbeds import DEGREES, testbed
 
-__all__ = ["sddt_dwell_time_formula", "adt_gamma_at_mu_zero", "adt2_gamma_at_mu_zero", "mlf_recursions",
-           "mdt_hence_bound", "cdt_FTS_condition", "fixed_time_set", "fixed_time_set_invariance",
-           "sddt_proof_mu_positive_line", "thm_disturbances2_control_law", "thm3_mode_decay", "Vssp_gamma_exists",
-           "ILF_emode_constants"]
+# Nothing to import: the module registers its claims when imported; they are reached through the
+# registry (paper_repro.paper.audit.registry.entries), not by name.
+__all__: list[str] = []
 
 
 @claim("paper.sddt_dwell_time_formula", where="cor:sddt (statement and proof)",

@@ -30,9 +30,7 @@ from .registry import Result, claim
 from .testbeds import DEGREES, RHO, testbed, unit_state
 from .trajectories import for_every_signal
 
-__all__ = ["SIGNAL_RULE", "for_every_signal", "thm1_conclusions", "switched_homogeneous_scaling",
-           "thm3_min_dwell_local_fts", "thm3_fixed_time_attractive", "VanishingDisturbance", "mdt2_disturbed",
-           "conclusions_global_dwell", "sddt_convergence"]
+__all__ = ["SIGNAL_RULE", "VanishingDisturbance"]
 
 #: Integration tolerance of the scaling check (2-state systems: cheap). The other runs use
 #: scenarios.RTOL, as the examples' runs, with the criteria's tolerances of .trajectories.
