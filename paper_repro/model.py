@@ -71,8 +71,30 @@ class Mode:
 
     @classmethod
     def from_matrices(cls, *, A: Any, B: Any, E: Any = None, index: int = 0) -> "Mode":
-        """Validate (:func:`paper_repro.validation.system_modes`) and build mode ``index`` (0-based;
-        messages say ``mode index+1``)."""
+        """Validate and build mode ``index`` of eq:switched_linear (0-based; messages say ``mode index+1``).
+
+        Parameters
+        ----------
+        A : array_like, shape (n, n)
+            The state matrix A_i; entries as :mod:`paper_repro.validation` reads them (numbers, exact
+            rationals, strings such as ``"1/10"``).
+        B : array_like, shape (n, m)
+            The input matrix B_i.
+        E : array_like, shape (n, p), optional
+            The disturbance matrix E_i; default E = B (matched).
+        index : int
+            The mode's 0-based index, for the messages.
+
+        Returns
+        -------
+        Mode
+            Float64 and exact (sympy) copies of A, B, E.
+
+        Raises
+        ------
+        ModelError
+            A malformed, non-finite or out-of-range entry, or shapes that do not fit.
+        """
         return cls._from_exact(*validation.system_mode((A, B, E), index=index))
 
     @classmethod
@@ -146,9 +168,25 @@ class SwitchedLinearSystem:
     # --- constructors -------------------------------------------------------------------------
     @classmethod
     def from_arrays(cls, *, modes: Sequence[Any], name: str | None = None) -> "SwitchedLinearSystem":
-        """Build from ``modes``: a sequence of mappings ``{"A": ..., "B": ..., "E": ...}`` (E optional,
-        default E = B) or of tuples ``(A, B)`` / ``(A, B, E)``, entries as
-        :mod:`paper_repro.validation` reads them (ModelError naming the mode, matrix and entry)."""
+        """Build from per-mode matrices.
+
+        Parameters
+        ----------
+        modes : sequence
+            Mappings ``{"A": ..., "B": ..., "E": ...}`` (E optional, default E = B) or tuples ``(A, B)`` /
+            ``(A, B, E)``; A (n, n), B (n, m), E (n, p), entries as :mod:`paper_repro.validation` reads them.
+        name : str, optional
+            The system's name.
+
+        Returns
+        -------
+        SwitchedLinearSystem
+
+        Raises
+        ------
+        ModelError
+            Naming the mode, matrix and entry at fault (also for unequal sizes across modes).
+        """
         if name is not None and not isinstance(name, str):
             raise ModelError(f"name must be a string or None, got {type(name).__name__}")
         return cls(modes=tuple(Mode._from_exact(*m) for m in validation.system_modes(modes)), name=name)
@@ -158,9 +196,27 @@ class SwitchedLinearSystem:
         cls, systems: control.StateSpace | Iterable[control.StateSpace], *, E: Sequence[Any] | None = None,
         name: str | None = None,
     ) -> "SwitchedLinearSystem":
-        """Build from python-control continuous-time ``StateSpace`` objects, one per mode, or from one
-        (a system of one mode), as python-control functions take one system or a list (their A and B;
-        C and D are ignored). ``E`` optionally gives one disturbance matrix per mode (default E = B)."""
+        """Build from python-control continuous-time ``StateSpace`` objects, one per mode, or from one (a
+        system of one mode), as python-control functions take one system or a list.
+
+        Parameters
+        ----------
+        systems : control.StateSpace or iterable of control.StateSpace
+            Their A (n, n) and B (n, m) are the modes' A_i, B_i; C and D are ignored.
+        E : sequence of array_like, shape (n, p) each, optional
+            One disturbance matrix per mode (default E = B).
+        name : str, optional
+            The system's name.
+
+        Returns
+        -------
+        SwitchedLinearSystem
+
+        Raises
+        ------
+        ModelError
+            A discrete-time system, an object that is not a ``StateSpace``, or ``E`` of another length.
+        """
         systems = [systems] if isinstance(systems, control.StateSpace) else list(systems)
         if E is not None and len(E) != len(systems):
             raise ModelError(f"E has {len(E)} entries but there are {len(systems)} modes")
@@ -175,27 +231,76 @@ class SwitchedLinearSystem:
 
     @classmethod
     def from_mapping(cls, data: Mapping[str, Any], *, source: str = "input") -> "SwitchedLinearSystem":
-        """Build from the parsed system file format (keys ``name``, ``modes``), as :meth:`from_toml`."""
+        """Build from the parsed system file format, as :meth:`from_toml`.
+
+        Parameters
+        ----------
+        data : mapping
+            Keys ``name`` (optional), ``modes`` (a list of ``{"A", "B", "E"}`` tables) and ``repaired_from``
+            (optional); docs/contracts.md, "System file".
+        source : str
+            Where the data came from, for the messages.
+
+        Returns
+        -------
+        SwitchedLinearSystem
+
+        Raises
+        ------
+        ModelError
+            A malformed mapping or matrix (naming the mode and entry).
+        """
         return cls.from_checked(validation.system_mapping(data, source=source))
 
     @classmethod
     def from_toml(cls, path: str | Path) -> "SwitchedLinearSystem":
         """Read a system file (TOML: optional ``name``; ``[[modes]]`` tables with ``A``, ``B`` and
-        optionally ``E``, default E = B). Decimals are read exactly as written; strings may hold
-        rationals (``"1/10"``). ModelError names the file, the mode and the entry at fault."""
+        optionally ``E``, default E = B).
+
+        Decimals are read exactly as written; strings may hold rationals (``"1/10"``).
+
+        Parameters
+        ----------
+        path : str or Path
+            The file; at most ``validation.MAX_FILE_BYTES``, ``MAX_STATES`` states, ``MAX_MODES`` modes.
+
+        Returns
+        -------
+        SwitchedLinearSystem
+
+        Raises
+        ------
+        ModelError
+            Naming the file, the mode and the entry at fault (unreadable, malformed, too large).
+        """
         return cls.from_checked(validation.read_system_file(path))
 
     @classmethod
     def from_checked(cls, data: Mapping[str, Any]) -> "SwitchedLinearSystem":
         """From a system file as :func:`paper_repro.validation.read_system_file` returns it (already read
-        and checked: a file that can be read once only, a pipe, is not read twice)."""
+        and checked: a file that can be read once only, a pipe, is not read twice).
+
+        Parameters
+        ----------
+        data : mapping
+            Keys ``modes`` (checked rows of Fractions per mode), ``name``, ``repaired_from``.
+
+        Returns
+        -------
+        SwitchedLinearSystem
+        """
         return cls(modes=tuple(Mode._from_exact(*m) for m in data["modes"]), name=data["name"],
                    repaired_from=data["repaired_from"])
 
     def to_toml(self) -> str:
-        """The system as a TOML system file (exact values: integers as TOML integers, other
-        rationals as strings such as ``"1/10"``; ``name`` and ``repaired_from`` when set), written by
-        tomli-w: the inverse of :meth:`from_toml`."""
+        """The system as a TOML system file, written by tomli-w: the inverse of :meth:`from_toml`.
+
+        Returns
+        -------
+        str
+            Exact values (integers as TOML integers, other rationals as strings such as ``"1/10"``);
+            ``name`` and ``repaired_from`` when set; ``E`` only where it is not B.
+        """
 
         def rows(M: sympy.Matrix) -> list[list[int | str]]:
             return [[int(v) if v.is_Integer else str(v) for v in M.row(i)] for i in range(M.rows)]
@@ -211,11 +316,17 @@ class SwitchedLinearSystem:
         return tomli_w.dumps(head | {"modes": modes})
 
     def to_statespace(self) -> tuple[control.StateSpace, ...]:
-        """One python-control continuous-time ``StateSpace(A_i, B_i, I_n, 0)`` per mode (the input
-        is u; E_i is not included), the inverse of :meth:`from_statespace` for E = B.
+        """One python-control continuous-time ``StateSpace(A_i, B_i, I_n, 0)`` per mode, the inverse of
+        :meth:`from_statespace` for E = B.
 
         A gain K from python-control (``control.lqr``/``control.place``, u = -K x) is -K in this
-        package's convention u = +K x (:func:`paper_repro.controller.gain_from_python_control`)."""
+        package's convention u = +K x (:func:`paper_repro.controller.gain_from_python_control`).
+
+        Returns
+        -------
+        tuple of control.StateSpace
+            N systems with n states, m inputs (u; E_i not included) and the n states as outputs.
+        """
         n = self.n
         return tuple(control.ss(mode.A, mode.B, np.eye(n), np.zeros((n, self.m))) for mode in self.modes)
 
@@ -283,7 +394,18 @@ class ControllabilityReport:
 
 
 def controllability(system: SwitchedLinearSystem) -> tuple[ControllabilityReport, ...]:
-    """Controllability of every mode (see :class:`ControllabilityReport`)."""
+    """Controllability of every mode: the exact Kalman rank, cross-checked by python-control's ``ctrb``
+    (numeric rank) and the PBH test (see :class:`ControllabilityReport`).
+
+    Parameters
+    ----------
+    system : SwitchedLinearSystem
+
+    Returns
+    -------
+    tuple of ControllabilityReport
+        One per mode, in order.
+    """
     reports = []
     for i, mode in enumerate(system.modes):
         A, B, n = mode.A, mode.B, system.n
@@ -307,8 +429,23 @@ def controllability(system: SwitchedLinearSystem) -> tuple[ControllabilityReport
 
 
 def require_controllable(system: SwitchedLinearSystem) -> tuple[ControllabilityReport, ...]:
-    """Raise :class:`~paper_repro.errors.UncontrollableModeError` naming the first uncontrollable mode and eigenvalue
-    (:func:`paper_repro.kalman.require_controllable`); otherwise return the reports."""
+    """Check that every mode is controllable (the hypothesis of Theorems 1 and 3).
+
+    Parameters
+    ----------
+    system : SwitchedLinearSystem
+
+    Returns
+    -------
+    tuple of ControllabilityReport
+        The reports of :func:`controllability`, when every mode is controllable.
+
+    Raises
+    ------
+    UncontrollableModeError
+        Naming the first uncontrollable mode and its uncontrollable eigenvalues
+        (:func:`paper_repro.kalman.require_controllable`).
+    """
     reports = controllability(system)
     kalman.require_controllable([r.kalman for r in reports])
     return reports
