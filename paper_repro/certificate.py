@@ -143,6 +143,30 @@ def rationalize(a, *, where: str, recover: bool = True, max_denominator: int = D
     taken as their exact binary value, except that with ``recover`` a double within
     ``data_rtol * max(1, max|entry|)`` of a rational with denominator <= ``max_denominator``
     (``Fraction.limit_denominator``) is read as that rational; ``max_error`` records the change.
+
+    Parameters
+    ----------
+    a : array_like, shape (r, c), (r,) or ()
+        Entries: ints, floats, Fractions, sympy Rationals or strings of rationals.
+    where : str
+        The argument's name in error messages.
+    recover : bool
+        Read doubles near a small-denominator rational as that rational.
+    max_denominator : int
+        The largest denominator recovered (DEFAULT_MAX_DENOMINATOR).
+    data_rtol : float
+        The relative window of the recovery (tolerances.CERTIFICATE_DATA_RTOL).
+
+    Returns
+    -------
+    Rationalized
+        ``value`` (object array of Fractions, the shape of ``a``), ``max_error`` (the largest
+        |double - rational| recovered), ``recovered`` (how many entries).
+
+    Raises
+    ------
+    ModelError
+        More than two dimensions, or an entry that is not a finite real number.
     """
     arr = np.array(a, dtype=object)
     if arr.ndim > 2:
@@ -172,6 +196,16 @@ def exact_definiteness(M: np.ndarray) -> Definiteness:
     d > 0 is eliminated (Schur complement M_rest - m m^T / d, which is >= 0 iff M is, given d > 0);
     d = 0 means every remaining diagonal entry is <= 0, so M >= 0 iff the remaining block is zero.
     M > 0 iff all n pivots are > 0 (equivalent to Sylvester's criterion on the pivoted order).
+
+    Parameters
+    ----------
+    M : ndarray, shape (n, n)
+        A symmetric object array of Fractions.
+
+    Returns
+    -------
+    Definiteness
+        ``psd`` (M >= 0), ``pd`` (M > 0) and the pivots computed.
     """
     S = np.array(M, dtype=object)
     if S.ndim != 2 or S.shape[0] != S.shape[1]:
@@ -204,13 +238,40 @@ def certify(*, A0: Sequence, B: Sequence, Gd, K: Sequence, P, rho, mu=None,
     """Certify in exact arithmetic that (K_i, P_i) solve eq:homogeneous_identitiesf (one P for all
     modes) or eq:MLF_LMI (one P_i per mode) at rate ``rho`` (a number, or one per mode).
 
-    ``A0``: sequence of N matrices (n, n) (eq:A0_def); ``B``: N matrices (n, m); ``Gd`` (n, n)
-    (eq:Gh_def); ``K``: N matrices (m, n); ``P``: one (n, n) matrix or N of them; ``mu``: the degree
-    of eq:homogeneous_identities, or None to infer it exactly as the least-squares value
-    sum_i <A0_i, A0_i Gd - Gd A0_i> / sum_i ||A0_i||_F^2 (exact when the identities hold;
-    :func:`paper_repro.homogeneity.fit_degree`). Entries
-    may be doubles or exact rationals (see the module docstring for how doubles are read).
+    Entries may be doubles or exact rationals (see the module docstring for how doubles are read).
     Nothing is loosened: a statement holds only if it holds exactly.
+
+    Parameters
+    ----------
+    A0 : sequence of N matrices, shape (n, n)
+        The A0_i of eq:A0_def.
+    B : sequence of N matrices, shape (n, m), or one (n, m) shared
+        The input matrices B_i.
+    Gd : matrix, shape (n, n)
+        The generator of eq:Gh_def.
+    K : sequence of N matrices, shape (m, n), or one shared
+        The gains K_i.
+    P : one matrix (n, n) or N of them
+        The Lyapunov matrices (one: eq:homogeneous_identitiesf; N: eq:MLF_LMI).
+    rho : number or sequence of N numbers
+        The rates, > 0.
+    mu : number, optional
+        The degree of eq:homogeneous_identities, or None to infer it exactly as the least-squares
+        value sum_i <A0_i, A0_i Gd - Gd A0_i> / sum_i ||A0_i||_F^2 (exact when the identities hold;
+        :func:`paper_repro.homogeneity.fit_degree`).
+    max_denominator, data_rtol
+        How doubles are read (:func:`rationalize`).
+
+    Returns
+    -------
+    Certificate
+        ``certified``, ``lmi_certified``, ``identities_exact``, the exact checks ``blocks`` (per mode
+        ``homogeneity``, ``P_symmetric``, ``P``, ``PGd``, ``decay``), ``mu``, ``data_error``, ``notes``.
+
+    Raises
+    ------
+    ModelError
+        Malformed data, shapes that do not fit, or a rate that is not > 0.
     """
     A0s = validation.per_mode_matrices(A0, name="A0")
     N = len(A0s)

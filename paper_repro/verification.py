@@ -159,6 +159,31 @@ def verify(*, A0, B, Gd, K, P, rho) -> dict[str, Check]:
     The design margin is not demanded back: the solver may spend part of it within its tolerance,
     which is harmless as long as the block stays negative beyond round-off (``value`` shows what
     is left). The exact certificate (:mod:`paper_repro.certificate`) removes the float caveat.
+
+    Parameters
+    ----------
+    A0 : array_like, shape (N, n, n), or sequence of N (n, n) matrices
+        The A0_i = A_i + B_i K0_i of eq:A0_def.
+    B : array_like, shape (n, m) (shared) or N matrices (n, m)
+        The input matrices B_i.
+    Gd : array_like, shape (n, n)
+        The generator of eq:Gh_def.
+    K : array_like, shape (m, n) (shared) or N matrices (m, n)
+        The gains K_i of eq:u / eq:u_M.
+    P : array_like, shape (n, n) (one P, eq:homogeneous_identitiesf) or N matrices (n, n) (eq:MLF_LMI)
+    rho : float or sequence of N floats
+        The rate(s) of eq:lyapunov_decay, > 0 (1/s: V decays as in eq:lyapunov_decay at this rate).
+
+    Returns
+    -------
+    dict of str to Check
+        ``mode{i}.lmi``, ``mode{i}.PGd``, ``mode{i}.P`` per mode, each with its ``value``, whether it
+        ``holds``, its ``tolerance`` (the float64 error bound) and a description.
+
+    Raises
+    ------
+    ModelError
+        Malformed matrices, shapes that do not fit, or a rate that is not > 0.
     """
     A0s = per_mode_matrices(A0, "A0")
     N = len(A0s)
@@ -186,6 +211,29 @@ def largest_rho(*, A0, B, Gd, K, P) -> RhoBound:
     rho_max may be negative (the block fails at every rho > 0). When G is not positive definite
     (Theorem 1's hypothesis fails), the value is the largest real generalized eigenvalue c with
     lambda_max(L_P + c G_P) <= 1e-9 ||.|| (nan if none), with a note. ``P``: one or one per mode.
+
+    Parameters
+    ----------
+    A0 : array_like, shape (N, n, n), or sequence of N (n, n) matrices
+        The A0_i = A_i + B_i K0_i of eq:A0_def.
+    B : array_like, shape (n, m) (shared) or N matrices (n, m)
+        The input matrices B_i.
+    Gd : array_like, shape (n, n)
+        The generator of eq:Gh_def.
+    K : array_like, shape (m, n) (shared) or N matrices (m, n)
+        The gains K_i of eq:u / eq:u_M.
+    P : array_like, shape (n, n) (one P, eq:homogeneous_identitiesf) or N matrices (n, n) (eq:MLF_LMI)
+
+    Returns
+    -------
+    RhoBound
+        Per mode ``rho`` (1/s; nan when no rho works), ``G_min_eig`` = lambda_min(P Gd + Gd^T P), and
+        the ``notes``.
+
+    Raises
+    ------
+    ModelError
+        Malformed matrices or shapes that do not fit.
     """
     A0s = per_mode_matrices(A0, "A0")
     N = len(A0s)
