@@ -452,21 +452,54 @@ def synthesize(*, A0, B, Gd, rho=None, lyapunov: str = "common", margin: float =
     """Solve eq:homogeneous_identitiesf (``lyapunov="common"``, Theorem 1) or eq:MLF_LMI
     (``"multiple"``, Theorem 3) for K_i = Y_i X^{-1} (eq:K_matrices) and P = X^{-1}.
 
-    ``A0``: per mode (n, n) (eq:A0_def); ``B``: per mode (n, m); ``Gd`` (n, n) (eq:Gh_def).
-    Exactly one of ``rho`` (> 0; for multiple also one per mode) and ``maximize_rho=True``.
-    ``margin`` (default 1e-3) and ``cond_bound`` (default 1e4): see the module docstring; the
-    condition-number bound I <= X <= cond_bound I applies at a given rho too. ``rho_rtol``: the
-    bisection stops when hi / lo <= 1 + rho_rtol. ``certify``: attach the exact certificate.
-    ``gain_slack`` (>= 1, default 1.1): the gain stage may raise cond(X) by this factor to make
-    sum ||Y_i||_F smallest (module docstring, "Gains"); None skips it (best-conditioned X only).
-    ``norm_margin``: beta of Gd X + X Gd^T >= beta X (module docstring, "The norm's margin"); None
-    (default) takes the ladder of :func:`norm_margin_ladder`, a number >= 0 that beta alone. With
-    ``maximize_rho`` the rho found is the largest at the beta chosen at the first feasible rho.
+    Parameters
+    ----------
+    A0 : sequence of N matrices, shape (n, n)
+        The A0_i of eq:A0_def.
+    B : sequence of N matrices, shape (n, m)
+        The input matrices B_i.
+    Gd : array_like, shape (n, n)
+        The generator of eq:Gh_def.
+    rho : float or sequence of N floats, optional
+        The rate (1/s, > 0; for multiple also one per mode). Exactly one of ``rho`` and
+        ``maximize_rho=True``.
+    lyapunov : {"common", "multiple"}
+        One P for all modes (Theorem 1) or one P_i per mode (Theorem 3).
+    margin : float
+        The LMIs' margin (default 1e-3; module docstring, "Margins").
+    cond_bound : float
+        The bound I <= X <= cond_bound I, at a given rho too (default tolerances.DEFAULT_COND_BOUND).
+    maximize_rho : bool
+        Bisect for the largest feasible rho; it stops when hi / lo <= 1 + ``rho_rtol``.
+    certify : bool
+        Attach the exact certificate (:func:`paper_repro.certificate.certify`).
+    rho_rtol : float
+        The bisection's relative stopping width.
+    gain_slack : float or None
+        >= 1 (default 1.1): the gain stage may raise cond(X) by this factor to make sum ||Y_i||_F
+        smallest (module docstring, "Gains"); None skips it (best-conditioned X only).
+    norm_margin : float or None
+        beta of Gd X + X Gd^T >= beta X (module docstring, "The norm's margin"); None (default) takes
+        the ladder of :func:`norm_margin_ladder`, a number >= 0 that beta alone. With ``maximize_rho``
+        the rho found is the largest at the beta chosen at the first feasible rho.
 
-    Raises ModelError (bad input), HypothesisError (eq:homogeneous_identities fail beyond 1e-9
-    relative), LMIInfeasibleError (infeasible: for common, with each mode's feasibility alone and
-    a pointer to ``lyapunov="multiple"``), SolverError (CLARABEL and the SCS fallback gave no
-    answer that verifies). A returned design has passed every check.
+    Returns
+    -------
+    LMIDesign
+        K_i (m, n), P_i and X_i (n, n), Y_i (m, n), rho, the checks and the certificate; a returned
+        design has passed every check.
+
+    Raises
+    ------
+    ModelError
+        Bad input.
+    HypothesisError
+        eq:homogeneous_identities fail beyond tolerances.IDENTITY_RTOL relative.
+    LMIInfeasibleError
+        Infeasible: for common, with each mode's feasibility alone and a pointer to
+        ``lyapunov="multiple"``.
+    SolverError
+        CLARABEL and the SCS fallback gave no answer that verifies.
     """
     validation.choice(lyapunov, name="lyapunov", choices=("common", "multiple"))
     if (rho is None) == (not maximize_rho):
@@ -624,6 +657,26 @@ def dilate(*, K, P, rho: float, Gd, mu: float, s: float) -> DilatedSolution:
     unchanged, and so is the settling-time bound eq:finite_time_stability
     (||x0||'^{-mu} / (-mu rho') = ||x0||^{-mu} / (-mu rho)): rho alone does not measure speed.
     ``K`` (m, n), ``P`` (n, n) for one mode (apply per mode with the same s for a common P).
+
+    Parameters
+    ----------
+    K : array_like, shape (m, n)
+        One mode's gain (apply per mode with the same s for a common P).
+    P : array_like, shape (n, n)
+        Its Lyapunov matrix.
+    rho : float
+        The rate the solution holds at (1/s).
+    Gd : array_like, shape (n, n)
+        The generator of eq:Gh_def.
+    mu : float
+        The degree of eq:homogeneous_identities.
+    s : float
+        The dilation parameter.
+
+    Returns
+    -------
+    DilatedSolution
+        K' (m, n), P' (n, n) and rho' = e^{mu s} rho.
     """
     K, P, Gd = checked_matrix(K, "K"), checked_matrix(P, "P"), checked_matrix(Gd, "Gd")
     rho, mu, s = (validation.real_number(v, name=name, bounded=False) for name, v in (("rho", rho), ("mu", mu), ("s", s)))
