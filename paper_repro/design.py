@@ -137,11 +137,26 @@ class Design:
 
     def system(self) -> SwitchedLinearSystem:
         """The plant eq:switched_linear this design is for: a :class:`SwitchedLinearSystem` with the
-        design's (A_i, B_i, E_i) and name."""
+        design's (A_i, B_i, E_i) and name.
+
+        Returns
+        -------
+        SwitchedLinearSystem
+        """
         return SwitchedLinearSystem(modes=tuple(md.plant for md in self.modes), name=self.name)
 
     def controller(self, *, law: str = "proof"):
-        """The control law eq:u / eq:u_M of this design (:class:`paper_repro.controller.HomogeneousController`)."""
+        """The control law eq:u / eq:u_M of this design (:class:`paper_repro.controller.HomogeneousController`).
+
+        Parameters
+        ----------
+        law : {"proof", "literal"}
+            d(-ln ||x||_d) as the proof needs (default) or d(-ln ||x||) as printed.
+
+        Returns
+        -------
+        HomogeneousController
+        """
         common = self.dilation == "common"
         return HomogeneousController(
             K0=[md.K0 for md in self.modes], K=[md.K for md in self.modes], P=[md.P for md in self.modes],
@@ -152,7 +167,13 @@ class Design:
         """Per mode the closed loop of the linear part of the law, ``StateSpace(A0_i, B_i, I, 0)``
         with A0_i = A_i + B_i K0_i (eq:A0_def): python-control objects (e.g. ``control.poles``; A0_i
         is nilpotent, Lemma lem:Matrix, so its poles are 0). In python-control's convention u = -K x
-        the gain of this linear part is -K0_i: ``A_i - B_i (-K0_i) = A0_i``."""
+        the gain of this linear part is -K0_i: ``A_i - B_i (-K0_i) = A0_i``.
+
+        Returns
+        -------
+        tuple of control.StateSpace
+            N systems with n states, m inputs and the n states as outputs.
+        """
         n = self.n
         return tuple(control.ss(md.A0, md.B, np.eye(n), np.zeros((n, self.m))) for md in self.modes)
 
@@ -161,7 +182,19 @@ class Design:
         ``x[0..n-1]`` and ``sigma`` (the mode, 0-based), outputs ``u[0..m-1]``
         (:func:`paper_repro.closed_loop.controller_nlsys`), for ``control.interconnect`` with a plant
         whose outputs are named ``x[i]`` and inputs ``u[j]``. u is the paper's u = K0 x + ...
-        (no sign change: the law is the system, not a gain of python-control's u = -K x)."""
+        (no sign change: the law is the system, not a gain of python-control's u = -K x).
+
+        Parameters
+        ----------
+        law : {"proof", "literal"}
+            As for :meth:`controller`.
+        name : str, optional
+            The system's name.
+
+        Returns
+        -------
+        control.NonlinearIOSystem
+        """
         return closed_loop.controller_nlsys(self.controller(law=law), n=self.n, m=self.m, n_modes=len(self.modes),
                                             name=name)
 
@@ -171,7 +204,23 @@ class Design:
         under the time-based switching ``signal`` as a python-control ``NonlinearIOSystem``: states
         x (n), inputs ``w`` (the disturbance, p), outputs x and u
         (:func:`paper_repro.closed_loop.closed_loop_nlsys`), so ``control.input_output_response(sys,
-        T, 0, x0)`` integrates it."""
+        T, 0, x0)`` integrates it.
+
+        Parameters
+        ----------
+        signal : TimeSwitching, optional
+            The switching signal (:mod:`paper_repro.signals`).
+        law : {"proof", "literal"}
+            As for :meth:`controller`.
+        plant : SwitchedLinearSystem, optional
+            Another plant of the same n, m, N and p (default: the design's own).
+        name : str, optional
+            The system's name.
+
+        Returns
+        -------
+        control.NonlinearIOSystem
+        """
         return closed_loop.closed_loop_nlsys(self.system() if plant is None else plant, self.controller(law=law),
                                              signal, name=name)
 
@@ -180,7 +229,13 @@ class Design:
         """The design file (schema paper-repro/design/1), extended with the plant matrices per mode
         (so that ``paper-repro simulate`` needs nothing else), the provenance fields ``dilation``,
         ``scaling``, ``rho_bracket``, ``cond_bound``, ``solver``, ``certified``, ``certificate_note``,
-        ``notes``, and for a multiple-Lyapunov design ``dwell_time``."""
+        ``notes``, and for a multiple-Lyapunov design ``dwell_time``.
+
+        Returns
+        -------
+        dict
+            JSON-serializable (docs/contracts.md, "Design file").
+        """
         lst = lambda M: np.asarray(M, dtype=float).tolist()  # noqa: E731
         common = self.dilation == "common"
         modes = []
@@ -218,7 +273,18 @@ class Design:
     def save(self, path: str | Path) -> None:
         """Write the design file (JSON, :meth:`to_json`) to ``path``, atomically (the complete file or
         none: :mod:`paper_repro.outputs`); ModelError (exit 2) naming the path when it cannot be
-        written (missing folder, a directory, a device, no permission, a read-only file system)."""
+        written (missing folder, a directory, a device, no permission, a read-only file system).
+
+        Parameters
+        ----------
+        path : str or Path
+            The file to write.
+
+        Raises
+        ------
+        ModelError
+            The path cannot be written.
+        """
         validation.output_path(path, name="design file")
         outputs.write_text(path, json.dumps(self.to_json(), indent=1) + "\n", name="design file")
 
@@ -227,7 +293,28 @@ class Design:
         """A design from its JSON form. The fields are checked (:func:`paper_repro.validation.design_fields`:
         ModelError, exit 2, naming the field) and, with ``verify`` (default), the design is
         re-verified from its matrices (:func:`reverify`: DesignVerificationError, exit 3, naming the
-        first failing check); ``verify=False`` gives an *unverified design* (``reverified`` False)."""
+        first failing check); ``verify=False`` gives an *unverified design* (``reverified`` False).
+
+        Parameters
+        ----------
+        data : mapping
+            The parsed design file.
+        source : str
+            Where it came from, for the messages.
+        verify : bool
+            Re-verify the design (default).
+
+        Returns
+        -------
+        Design
+
+        Raises
+        ------
+        ModelError
+            A missing or malformed field (exit 2).
+        DesignVerificationError
+            With ``verify``, a failing check (exit 3).
+        """
         f = validation.design_fields(data, source=source)
         return cls._from_fields(f, data, source=source, verify=verify)
 
@@ -236,7 +323,26 @@ class Design:
         """Read a design file written by :meth:`save` (or ``paper-repro design --json``) and, with
         ``verify`` (default), re-verify it (:meth:`from_json`). Raises ModelError (unreadable or
         malformed file, a schema version other than paper-repro/design/1) or
-        DesignVerificationError (the file's matrices do not form a valid design)."""
+        DesignVerificationError (the file's matrices do not form a valid design).
+
+        Parameters
+        ----------
+        path : str or Path
+            The design file.
+        verify : bool
+            Re-verify the design (default).
+
+        Returns
+        -------
+        Design
+
+        Raises
+        ------
+        ModelError
+            An unreadable or malformed file, or another schema version (exit 2).
+        DesignVerificationError
+            With ``verify``, the file's matrices do not form a valid design (exit 3).
+        """
         f = validation.read_design_file(path)
         return cls._from_fields(f, f["json"], source=str(path), verify=verify)
 
@@ -458,23 +564,52 @@ def design(
     """Design the homogeneous controller eq:u (``lyapunov="common"``, Theorem 1) or eq:u_M
     (``lyapunov="multiple"``, Theorem 3) for ``system`` at degree ``mu``.
 
-    ``mu``, ``rho``, ``cond_bound``, ``gain_slack``: any real number type (int, float, numpy
-    scalars, Fraction, Decimal, exact strings such as ``"-1/10"``; :mod:`paper_repro.validation`).
-    ``mu >= -1`` (the theorems' range). Exactly one of ``rho`` (> 0) and ``maximize_rho=True`` is
-    given; ``cond_bound`` bounds cond(X) in every solve (at a given rho, while maximizing rho, and in
-    the gain stage; default: :mod:`paper_repro.synthesis`'s DEFAULT_COND_BOUND).
-    ``gain_slack``: the factor on cond(X) the gain stage may spend on smaller gains (None:
-    best-conditioned X only; :mod:`paper_repro.synthesis`, "Gains"). ``coordinates``: where the LMIs
-    are solved, "auto" (default), "user" or "solver" (:func:`paper_repro.coordinates.synthesize_common`;
-    a common dilation only, per-mode dilations are solved in the user's). A multiple-Lyapunov design with a
-    common dilation carries its dwell-time requirements (``dwell_time``, :mod:`paper_repro.dwell_requirements`).
-    ``lyapunov``: "common", "multiple", or None (default): common, except for ``dilation="per-mode"``,
-    which has one P_i per mode and so allows "multiple" only ("common" with it is a ModelError).
-    On a terminal, a progress bar on stderr names the stage (:mod:`paper_repro.progress`).
+    Numbers may be of any real number type (int, float, numpy scalars, Fraction, Decimal, exact
+    strings such as ``"-1/10"``; :mod:`paper_repro.validation`). A multiple-Lyapunov design with a
+    common dilation carries its dwell-time requirements (``dwell_time``,
+    :mod:`paper_repro.dwell_requirements`). On a terminal, a progress bar on stderr names the stage
+    (:mod:`paper_repro.progress`).
 
-    Raises ModelError (bad input: names the argument) and UncontrollableModeError (exit 2),
-    NoCommonDilationError / MuNotAdmissibleError (also for mu < -1) / LMIInfeasibleError (exit 3)
-    or SolverError; a returned design has passed verification.
+    Parameters
+    ----------
+    system : SwitchedLinearSystem
+        The plant eq:switched_linear, every mode controllable.
+    mu : real number
+        The degree, ``mu >= -1`` (the theorems' range).
+    rho : real number, optional
+        The rate of eq:lyapunov_decay (1/s, > 0). Exactly one of ``rho`` and ``maximize_rho=True``.
+    maximize_rho : bool
+        Take the largest rho shown feasible.
+    lyapunov : {"common", "multiple"} or None
+        None (default): common, except for ``dilation="per-mode"``, which has one P_i per mode and so
+        allows "multiple" only ("common" with it is a ModelError).
+    dilation : {"common", "per-mode"}
+        One G0 for every mode (the paper's), or one per mode (beyond the paper).
+    cond_bound : real number, optional
+        Bounds cond(X) in every solve (at a given rho, while maximizing rho, and in the gain stage;
+        default tolerances.DEFAULT_COND_BOUND).
+    certify : bool
+        Certify the design exactly (:func:`paper_repro.certificate.certify`).
+    gain_slack : real number or None
+        The factor on cond(X) the gain stage may spend on smaller gains (None: best-conditioned X only;
+        :mod:`paper_repro.synthesis`, "Gains").
+    coordinates : {"auto", "user", "solver"}
+        Where the LMIs are solved (:func:`paper_repro.coordinates.synthesize_common`; a common dilation
+        only, per-mode dilations are solved in the user's).
+
+    Returns
+    -------
+    Design
+        G0, Gd and per mode Y0_i, K0_i, A0_i, K_i, P_i, with the checks; it has passed verification.
+
+    Raises
+    ------
+    ModelError, UncontrollableModeError
+        Bad input (naming the argument), an uncontrollable mode (exit 2).
+    NoCommonDilationError, MuNotAdmissibleError, LMIInfeasibleError
+        The theorems' hypotheses fail (also mu < -1; exit 3).
+    SolverError
+        No solver answer that verifies.
     """
     if not isinstance(system, SwitchedLinearSystem):
         raise ModelError(f"system must be a SwitchedLinearSystem, got {type(system).__name__}")
