@@ -97,7 +97,12 @@ class SimulationResult:
         ``outputs`` [x; u] as (n + m, S) (python-control's and scipy's layout: one row per signal),
         labelled ``x[i]``, ``u[j]`` as :func:`paper_repro.closed_loop.closed_loop_nlsys` names them;
         ``success`` is :attr:`completed`, ``message`` the run's. A switching instant appears twice,
-        as in this result (the end of the old segment, then the start of the new one)."""
+        as in this result (the end of the old segment, then the start of the new one).
+
+        Returns
+        -------
+        control.TimeResponseData
+        """
         n, m = self.x.shape[1], self.u.shape[1]
         states = [f"x[{i}]" for i in range(n)]
         return control.TimeResponseData(
@@ -109,7 +114,18 @@ class SimulationResult:
     def to_csv(self, path: str | Path) -> None:
         """Write the CSV of docs/contracts.md: header ``t,sigma,x1,...,xn,u1,...,um,V``, sigma numbered
         from 1, floats with 17 significant digits (round-trip exact); atomically (the complete file
-        or none, :mod:`paper_repro.outputs`), ModelError naming the path when it cannot be written."""
+        or none, :mod:`paper_repro.outputs`), ModelError naming the path when it cannot be written.
+
+        Parameters
+        ----------
+        path : str or Path
+            The CSV file to write.
+
+        Raises
+        ------
+        ModelError
+            The path cannot be written.
+        """
         validation.output_path(path, name="CSV file")
         n, m = self.x.shape[1], self.u.shape[1]
         header = ",".join(["t", "sigma"] + [f"x{i + 1}" for i in range(n)] + [f"u{j + 1}" for j in range(m)] + ["V"])

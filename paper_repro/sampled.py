@@ -47,7 +47,26 @@ class ZeroOrderHold:
 
 
 def zoh_matrices(system: SwitchedLinearSystem | Sequence[Any], *, h: float) -> ZeroOrderHold:
-    """The :class:`ZeroOrderHold` of every mode at step h: one stacked matrix exponential."""
+    """The :class:`ZeroOrderHold` of every mode at step h: one stacked matrix exponential.
+
+    Parameters
+    ----------
+    system : SwitchedLinearSystem or sequence of modes
+        The plant eq:switched_linear.
+    h : float
+        The step (s), > 0.
+
+    Returns
+    -------
+    ZeroOrderHold
+        ``Phi`` (N, n, n) = exp(h A_i), ``Gamma_u`` (N, n, m) and ``Gamma_w`` (N, n, p), the integrals
+        of exp(t A_i) B_i and exp(t A_i) E_i over [0, h].
+
+    Raises
+    ------
+    ModelError
+        Malformed plant or a step that is not > 0.
+    """
     plant = as_system(system)
     h = positive_time(h, name="the step h")
     N, n, m, p = plant.N, plant.n, plant.m, plant.p
@@ -254,6 +273,41 @@ def simulate_sampled(
     Both are first-order approximations of the continuous loop (error O(h)). ``on_settle``:
     "continue" (default: the map goes on, showing the chattering or not at this h), "hold" (freeze
     the state from the first sample with V <= threshold) or "stop" (end there).
+
+    Parameters
+    ----------
+    system : SwitchedLinearSystem or sequence of modes
+        The plant eq:switched_linear (modes as :meth:`SwitchedLinearSystem.from_arrays` takes them).
+    controller : Controller
+        The law (eq:u / eq:u_M), e.g. :meth:`paper_repro.design.Design.controller`: u = controller(x, sigma).
+    x0 : array_like, shape (n,)
+        The initial state.
+    t_final : float
+        The horizon (s), > 0, rounded up to whole steps.
+    h : float
+        The sampling step (s), > 0.
+    switching : TimeSwitching, optional
+        A time-based signal (:mod:`paper_repro.signals`); required for N > 1 (None: the one mode of a
+        one-mode system).
+    scheme : {"explicit", "semi-implicit"}
+        Above.
+    omega : callable, optional
+        The disturbance omega(t, x) -> (p,), held over each step.
+    settle_threshold : float, optional
+        In units of V; default tolerances.SETTLE_RTOL V_sigma(0)(x0).
+    on_settle : {"continue", "stop", "hold"}
+        Above.
+
+    Returns
+    -------
+    SimulationResult
+        The sampling instants ``t`` (S,), ``x`` (S, n), ``u`` (S, m) (u[k] held on [t_k, t_k + h)),
+        ``sigma``, ``V`` (S,).
+
+    Raises
+    ------
+    ModelError
+        Bad input, or "semi-implicit" with a controller that has no ``gain`` method.
     """
     start = time.perf_counter()
     plant = as_system(system)
@@ -319,6 +373,44 @@ def simulate_batch(
     ``compiled_step``: with a controller that has a compiled law (``HomogeneousController.stacked_law``)
     the explicit scheme marches in compiled blocks of steps (``kernels.sampled_march``); False
     makes it use the controller's batch calls instead, the reference that step is tested against.
+
+    Parameters
+    ----------
+    system : SwitchedLinearSystem or sequence of modes
+        The plant eq:switched_linear (modes as :meth:`SwitchedLinearSystem.from_arrays` takes them).
+    controller : Controller
+        The law (eq:u / eq:u_M), e.g. :meth:`paper_repro.design.Design.controller`: u = controller(x, sigma).
+    x0 : array_like, shape (B, n)
+        The initial states, one row per trajectory.
+    t_final : float
+        The horizon (s), > 0, rounded up to whole steps.
+    h : float
+        The sampling step (s), > 0.
+    switching : TimeSwitching or sequence of B of them
+        One signal per trajectory, or one shared by all.
+    scheme : {"explicit", "semi-implicit"}
+        As in :func:`simulate_sampled`.
+    omega : callable, optional
+        Vectorized: omega(t, X), X (B, n) -> (B, p) or (p,).
+    settle_threshold : float, optional
+        In units of V (default above).
+    on_settle : {"continue", "hold"}
+        As in :func:`simulate_sampled`.
+    record_every : int, optional
+        Steps between recorded samples (default: about 1000 samples in all).
+    compiled_step : bool
+        Above.
+
+    Returns
+    -------
+    BatchResult
+        ``t`` (R,), ``x`` (B, R, n), ``u`` (B, R, m), ``sigma`` and ``V`` (B, R), ``x_final`` (B, n),
+        ``V_final`` and ``settled_at`` (B,).
+
+    Raises
+    ------
+    ModelError
+        Bad input, or a run whose samples would exceed MAX_SAMPLED_BYTES.
     """
     start = time.perf_counter()
     plant = as_system(system)

@@ -539,6 +539,59 @@ def simulate(
     output, as the settle event is, and recorded as samples: the time a level is reached is then a
     sample to the integration's accuracy, not the next step end. ``omega``: the disturbance
     omega(t, x) -> (p,), or None.
+
+    Parameters
+    ----------
+    system : SwitchedLinearSystem or sequence of modes
+        The plant eq:switched_linear (modes as :meth:`SwitchedLinearSystem.from_arrays` takes them).
+    controller : Controller
+        The law (eq:u / eq:u_M), e.g. :meth:`paper_repro.design.Design.controller`: u = controller(x, sigma).
+    x0 : array_like, shape (n,)
+        The initial state.
+    t_final : float
+        The horizon (s), > 0.
+    switching : SwitchingSignal, optional
+        :mod:`paper_repro.signals` (time-based or state-dependent); required for N > 1 (None: the one
+        mode of a one-mode system).
+    omega : callable, optional
+        The disturbance omega(t, x) -> (p,).
+    method : {"auto", "RK45", "DOP853", "Radau", "BDF", "LSODA"}
+        Above, "Method".
+    rtol : float
+        Relative tolerance (default tolerances.SIMULATE_RTOL = 1e-9).
+    atol : float or array_like, shape (n,), optional
+        Absolute tolerance; None: the automatic rule above.
+    jacobian : {"auto", "exact", "solver"}
+        The implicit methods' Jacobian (above).
+    settle_threshold : float, optional
+        In units of V; default tolerances.SETTLE_RTOL V_sigma(0)(x0).
+    on_settle : {"stop", "hold"}
+        Above, "Settling".
+    t_eval : sequence of float, optional
+        Times in [0, t_final] to record instead of every step end.
+    keep_steps : bool
+        With ``t_eval``, record every step end as well.
+    levels : sequence of float
+        Values of V whose crossings are located and recorded.
+    max_step : float
+        The solver's largest step (s).
+    max_steps, max_switches : int
+        Caps on accepted steps and segments.
+    max_wall_time : float
+        Cap on the run's wall time (s).
+
+    Returns
+    -------
+    SimulationResult
+        Samples ``t`` (S,), ``x`` (S, n), ``u`` (S, m), ``sigma`` (S,), ``V`` (S,), the stop reason and
+        the solver's statistics.
+
+    Raises
+    ------
+    ModelError
+        Bad input (shapes, a non-positive horizon, ``t_eval`` outside [0, t_final]).
+    RunInterrupted
+        On Ctrl-C, with ``.result`` the samples so far.
     """
     budget = _Budget(max_steps=validation.integer_option(max_steps, name="max_steps", low=0),
                      max_wall_time=validation.real_option(max_wall_time, name="max_wall_time", low=0.0, bounded=False),
