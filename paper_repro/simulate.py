@@ -36,10 +36,10 @@ from .errors import ModelError, RunInterrupted
 from .model import SwitchedLinearSystem
 from .progress import progress
 from .results import SimulationResult, StopReason
-from .tolerances import SIMULATE_RTOL as DEFAULT_RTOL  # the default rtol of simulate (and of the CLI)
+from .tolerances import SIMULATE_RTOL  # the default rtol of simulate (and of the CLI)
 from .signals import DEFAULT_MAX_STEPS, DEFAULT_MAX_SWITCHES, SwitchingSignal, TimeSwitching, checked_signal
 
-__all__ = ["simulate", "DEFAULT_RTOL", "DIVERGENCE_FACTOR", "MAX_T_EVAL"]
+__all__ = ["simulate", "DIVERGENCE_FACTOR", "MAX_T_EVAL"]
 
 
 _METHODS = {
@@ -479,7 +479,7 @@ def simulate(
     switching: SwitchingSignal | None = None,
     omega: Callable[[float, NDArray], NDArray] | None = None,
     method: str = "auto",
-    rtol: float = DEFAULT_RTOL,
+    rtol: float = SIMULATE_RTOL,
     atol: float | Sequence[float] | None = None,
     jacobian: Literal["auto", "exact", "solver"] = "auto",
     settle_threshold: float | None = None,

@@ -52,7 +52,7 @@ ROUNDOFF_DISPLAY = 1e-12
 #: the matrix scale, the round-off of forming T A0 T^{-1} etc. in float64.
 CERTIFICATE_DATA_RTOL = 1e-13
 
-#: The default relative tolerance of the adaptive integrator (paper_repro.simulate.DEFAULT_RTOL, the
+#: The default relative tolerance of the adaptive integrator (paper_repro.simulate's, the
 #: CLI's default too): its global error, a modest multiple of it, stays below DECAY_RTOL over the
 #: horizons used, so the decay check sees the dynamics and not the integration.
 SIMULATE_RTOL = 1e-9

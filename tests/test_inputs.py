@@ -200,11 +200,11 @@ def test_unwritable_output_exit_2_before_computing(tmp_path, capsys, designs, co
 
 def test_cli_defaults_are_the_librarys_and_the_tiny_x0_is_within_its_bound(capsys, designs):
     """The false 'EXCEEDS the bound' of a small x0 came from the CLI's own atol 1e-10."""
-    from paper_repro.simulate import DEFAULT_RTOL
+    from paper_repro.tolerances import SIMULATE_RTOL
 
     code, out, err = cli(["simulate", designs["common"], "--x0", "1e-6,0,0", "--t-final", "1"], capsys)
     assert code == 0, err
-    assert f"rtol {DEFAULT_RTOL:g}" in out and "(automatic, largest)" in out
+    assert f"rtol {SIMULATE_RTOL:g}" in out and "(automatic, largest)" in out
     assert "within the bound" in out and "EXCEEDS" not in out and "relative for the integration tolerance" in out
 
 
@@ -477,7 +477,7 @@ def test_package_exposes_the_entry_points_lazily():
     import paper_repro.simulate as simulate_module
 
     assert design_module.design is design and simulate_module.simulate is simulate and callable(repair_module.repair)
-    assert simulate_module.DEFAULT_RTOL > 0 and paper_repro.simulate is simulate_module
+    assert simulate_module.MAX_T_EVAL > 0 and paper_repro.simulate is simulate_module
     assert paper_repro.SwitchedLinearSystem is SwitchedLinearSystem and paper_repro.Design is Design
     submodules = {p.stem for p in Path(paper_repro.__file__).parent.iterdir()}
     assert not submodules & set(paper_repro.__all__), "an exported name shadows a submodule"

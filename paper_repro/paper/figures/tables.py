@@ -31,9 +31,6 @@ _DIGITS_MATRIX = 6
 _DIGITS_CHECK = 4
 
 
-_ROUNDOFF = ROUNDOFF_DISPLAY
-
-
 #: Row labels of the checks of synthesis.verify (keyed by the suffix of its check names).
 _LMI_CHECKS = {"lmi": "LMI block at rho: lambda_max of the pencil (< 0 needed)",
                "PGd": "lambda_min of the pencil (P Gd + Gd^T P, P) (> 0 needed)",
@@ -114,8 +111,8 @@ def _design_rows(*, k: int, name: str, v: scenarios.Variant, G0s: Sequence[np.nd
         mode = f"{i + 1}"
         rows += [(k, name, mode, "G0", G0s[i], None), (k, name, mode, "Gd", Gd, None),
                  (k, name, mode, "K0", K0, None), (k, name, mode, "K", K, None), (k, name, mode, "P", P, None)]
-        rows += [(k, name, mode, f"{label} <= {IDENTITY_RTOL:g}", value if value >= _ROUNDOFF else
-                  f"< {_ROUNDOFF:g} (round-off)", value <= IDENTITY_RTOL)
+        rows += [(k, name, mode, f"{label} <= {IDENTITY_RTOL:g}", value if value >= ROUNDOFF_DISPLAY else
+                  f"< {ROUNDOFF_DISPLAY:g} (round-off)", value <= IDENTITY_RTOL)
                  for label, value in (("||A0 Gd - (Gd + mu I) A0|| / (||A0|| ||Gd||)", ident.commutator),
                                       ("||Gd B - B|| / ||B||", ident.Gd_B))]
         rows += [(k, name, mode, _LMI_CHECKS[key.split(".")[-1]], c.value, c.holds) for key, c in checks.items()]
