@@ -49,7 +49,21 @@ class Schedule:
 
     @classmethod
     def from_segments(cls, times: Any, modes: Any, *, t_final: float) -> "Schedule":
-        """Keep the segments starting before t_final and merge repeats of the same mode."""
+        """Keep the segments starting before t_final and merge repeats of the same mode.
+
+        Parameters
+        ----------
+        times : array_like, shape (K,)
+            The segments' start times (s), increasing, the first 0.
+        modes : array_like, shape (K,)
+            Their modes, 0-based.
+        t_final : float
+            The horizon (s).
+
+        Returns
+        -------
+        Schedule
+        """
         times, modes = np.asarray(times, dtype=float), np.asarray(modes, dtype=np.int64)
         keep = times < t_final
         times, modes = times[keep], modes[keep]
@@ -65,7 +79,17 @@ class Schedule:
         return self.times[1:]
 
     def mode_at(self, t: Any) -> NDArray:
-        """sigma(t) (0-based) for an array of times, right-continuous: the new mode at a switch."""
+        """sigma(t) (0-based) for an array of times, right-continuous: the new mode at a switch.
+
+        Parameters
+        ----------
+        t : array_like, shape (T,)
+            Times (s).
+
+        Returns
+        -------
+        ndarray of int, shape (T,)
+        """
         idx = np.searchsorted(self.times, np.asarray(t, dtype=float), side="right") - 1
         return self.modes[np.clip(idx, 0, None)]
 
@@ -78,11 +102,31 @@ class TimeSwitching(ABC):
 
     @abstractmethod
     def schedule(self, t_final: float) -> Schedule:
-        """The signal on [0, t_final)."""
+        """The signal on [0, t_final).
+
+        Parameters
+        ----------
+        t_final : float
+            The horizon (s).
+
+        Returns
+        -------
+        Schedule
+        """
 
     @abstractmethod
     def max_segments(self, t_final: float) -> float:
-        """An upper bound on the number of segments on [0, t_final), computed without laying them out."""
+        """An upper bound on the number of segments on [0, t_final), computed without laying them out.
+
+        Parameters
+        ----------
+        t_final : float
+            The horizon (s).
+
+        Returns
+        -------
+        float
+        """
 
 
 #: The most segments a time-based signal lays out on [0, t_final) (about 16 MB of times and modes):
@@ -172,7 +216,25 @@ class SwitchingTable(TimeSwitching):
     @classmethod
     def from_csv(cls, path: str | Path, *, n_modes: int) -> "SwitchingTable":
         """Read rows ``time,mode`` (modes numbered from 1, as in the paper; an optional header line
-        ``time,mode``; blank lines ignored). ModelError names the file and line of any bad row."""
+        ``time,mode``; blank lines ignored). ModelError names the file and line of any bad row.
+
+        Parameters
+        ----------
+        path : str or Path
+            The CSV file.
+        n_modes : int
+            The system's number of modes N (modes in the file are 1..N).
+
+        Returns
+        -------
+        SwitchingTable
+
+        Raises
+        ------
+        ModelError
+            An unreadable file, a bad row (naming the file and line), times not increasing from 0 or a
+            mode outside 1..N.
+        """
         path = Path(path)
         text = validation.read_text_file(path, what="switching table")
         times, modes, rows = [], [], []
@@ -284,7 +346,25 @@ def random_switching_signals(
     count: int, *, min_dwell: float, n_modes: int, seed: int, mean_extra: float | None = None
 ) -> tuple[RandomDwellSwitching, ...]:
     """``count`` independent :class:`RandomDwellSwitching` signals, their seeds drawn from
-    ``numpy.random.SeedSequence(seed)`` (reproducible, statistically independent streams)."""
+    ``numpy.random.SeedSequence(seed)`` (reproducible, statistically independent streams).
+
+    Parameters
+    ----------
+    count : int
+        The number of signals.
+    min_dwell : float
+        The minimum dwell time (s), > 0.
+    n_modes : int
+        N.
+    seed : int
+        The seed of the SeedSequence.
+    mean_extra : float, optional
+        The mean of the random dwell beyond ``min_dwell`` (s; :class:`RandomDwellSwitching`).
+
+    Returns
+    -------
+    tuple of RandomDwellSwitching
+    """
     seeds = np.random.SeedSequence(seed).generate_state(count, dtype=np.uint64)
     return tuple(
         RandomDwellSwitching(min_dwell=min_dwell, n_modes=n_modes, seed=int(s), mean_extra=mean_extra) for s in seeds
@@ -316,11 +396,40 @@ class StateDependentDwellSwitching:
         object.__setattr__(self, "sequence", seq)
 
     def mode(self, k: int) -> int:
-        """sigma_k, the mode of the k-th segment [t_k, t_{k+1})."""
+        """sigma_k, the mode of the k-th segment [t_k, t_{k+1}).
+
+        Parameters
+        ----------
+        k : int
+            The segment's index, from 0.
+
+        Returns
+        -------
+        int
+            The mode, 0-based.
+        """
         return self.sequence[k % len(self.sequence)]
 
     def dwell(self, x: NDArray, k: int) -> float:
-        """t_{k+1} - t_k = tau(x(t_k), sigma_k)."""
+        """t_{k+1} - t_k = tau(x(t_k), sigma_k).
+
+        Parameters
+        ----------
+        x : ndarray, shape (n,)
+            The state x(t_k).
+        k : int
+            The segment's index.
+
+        Returns
+        -------
+        float
+            The dwell (s), > 0.
+
+        Raises
+        ------
+        ModelError
+            When tau is not finite and > 0 there.
+        """
         value = float(self.tau(x, self.mode(k)))
         if not (math.isfinite(value) and value > 0):
             raise ModelError(f"tau(x, sigma={self.mode(k)}) = {value} at x = {x.tolist()}: it must be finite and > 0")
@@ -333,7 +442,24 @@ SwitchingSignal = TimeSwitching | StateDependentDwellSwitching
 def parse_switching_spec(spec: str, *, n_modes: int) -> TimeSwitching:
     """The CLI's ``--switching SPEC``: ``periodic:T`` (modes 1, ..., N in turn, T seconds each),
     ``random:MIN_DWELL:SEED`` (:class:`RandomDwellSwitching`) or ``table:FILE.csv``
-    (:meth:`SwitchingTable.from_csv`). ModelError for anything else."""
+    (:meth:`SwitchingTable.from_csv`). ModelError for anything else.
+
+    Parameters
+    ----------
+    spec : str
+        The spec.
+    n_modes : int
+        N.
+
+    Returns
+    -------
+    TimeSwitching
+
+    Raises
+    ------
+    ModelError
+        An unknown or malformed spec.
+    """
     usage = "expected periodic:T, random:MIN_DWELL:SEED or table:FILE.csv"
     if not isinstance(spec, str):
         raise ModelError(f"switching spec {spec!r}: {usage}")
@@ -370,7 +496,17 @@ class Disturbance:
 
     def min_steps(self, t_final: float) -> float:
         """A lower bound on the solver steps an honest integration over [0, t_final] takes: one per
-        half-period of the sine (frequency t_final / pi), each of whose sign changes a step must see."""
+        half-period of the sine (frequency t_final / pi), each of whose sign changes a step must see.
+
+        Parameters
+        ----------
+        t_final : float
+            The horizon (s).
+
+        Returns
+        -------
+        float
+        """
         return self.frequency * t_final / math.pi if np.any(self.amplitude) else 0.0
 
 
@@ -378,7 +514,19 @@ def parse_disturbance_spec(spec: str, *, p: int) -> Disturbance:
     """The CLI's ``--disturbance SPEC``: ``sin:A:W`` (omega_j = A_j sin(W t)), ``const:V`` (omega_j =
     V_j); A and V one number (every component) or p comma-separated ones, W in rad/s, each a real
     number under :mod:`paper_repro.validation`'s rules (finite, magnitude in [1e-12, 1e12] or 0).
-    ModelError (naming the spec and the entry) for anything else and for the wrong number of components."""
+    ModelError (naming the spec and the entry) for anything else and for the wrong number of components.
+
+    Parameters
+    ----------
+    spec : str
+        The spec.
+    p : int
+        The number of disturbance components (columns of E).
+
+    Returns
+    -------
+    Disturbance
+    """
     usage = f"expected sin:A:W or const:V, A and V one number or {p} comma-separated ones"
     kind, _, rest = str(spec).strip().partition(":")
     args = rest.split(":") if rest else []
@@ -400,7 +548,23 @@ def parse_disturbance_spec(spec: str, *, p: int) -> Disturbance:
 
 
 def checked_signal(switching: SwitchingSignal | None, n_modes: int) -> SwitchingSignal:
-    """``switching`` checked against a system of ``n_modes`` modes (None: the one mode of a one-mode system)."""
+    """``switching`` checked against a system of ``n_modes`` modes (None: the one mode of a one-mode system).
+
+    Parameters
+    ----------
+    switching : SwitchingSignal or None
+    n_modes : int
+        N.
+
+    Returns
+    -------
+    SwitchingSignal
+
+    Raises
+    ------
+    ModelError
+        None for N > 1, not a switching signal, or a signal for another number of modes.
+    """
     if switching is None:
         if n_modes != 1:
             raise ModelError(f"the system has {n_modes} modes: give a switching signal")
