@@ -232,8 +232,7 @@ class SwitchingTable(TimeSwitching):
         Raises
         ------
         ModelError
-            An unreadable file, a bad row (naming the file and line), times not increasing from 0 or a
-            mode outside 1..N.
+            An unreadable file, or a bad row or table (naming the file and line; modes are 1..N).
         """
         path = Path(path)
         text = validation.read_text_file(path, what="switching table")
