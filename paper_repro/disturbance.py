@@ -45,6 +45,20 @@ class DisturbanceClass:
     def ball(cls, radius: float) -> DisturbanceClass:
         """The ball ||omega||_2 <= radius.
 
+        Parameters
+        ----------
+        radius : float
+            w >= 0, in the units of omega.
+
+        Returns
+        -------
+        DisturbanceClass
+
+        Raises
+        ------
+        ModelError
+            A negative or non-numeric radius.
+
         Examples
         --------
         >>> DisturbanceClass.ball(0.5).support(np.array([3.0, 4.0]))
@@ -59,6 +73,20 @@ class DisturbanceClass:
     def box(cls, amplitudes: Sequence[float]) -> DisturbanceClass:
         """The box |omega_j| <= amplitudes[j] (the printed amplitudes of sinusoidal disturbances).
 
+        Parameters
+        ----------
+        amplitudes : sequence of p floats
+            w_j >= 0, in the units of omega_j.
+
+        Returns
+        -------
+        DisturbanceClass
+
+        Raises
+        ------
+        ModelError
+            An empty sequence or a negative amplitude.
+
         Examples
         --------
         >>> DisturbanceClass.box([1.0, 2.0]).support(np.array([3.0, -4.0]))
@@ -70,12 +98,32 @@ class DisturbanceClass:
         return cls(kind="box", bound=w)
 
     def check_p(self, p: int) -> None:
-        """ModelError unless the class fits omega with p entries (a box needs p amplitudes)."""
+        """ModelError unless the class fits omega with p entries (a box needs p amplitudes).
+
+        Parameters
+        ----------
+        p : int
+            The number of disturbance components (columns of E).
+
+        Raises
+        ------
+        ModelError
+            A box with another number of amplitudes.
+        """
         if self.kind == "box" and len(self.bound) != p:
             raise ModelError(f"the box has {len(self.bound)} amplitudes but omega has p = {p} entries")
 
     def support(self, a: np.ndarray) -> np.ndarray:
-        """sup_{omega in W} a^T omega along the last axis: w ||a||_2 (ball), sum_j w_j |a_j| (box)."""
+        """sup_{omega in W} a^T omega along the last axis: w ||a||_2 (ball), sum_j w_j |a_j| (box).
+
+        Parameters
+        ----------
+        a : ndarray, shape (..., p)
+
+        Returns
+        -------
+        ndarray, shape (...)
+        """
         if self.kind == "ball":
             return self.bound[0] * np.linalg.norm(a, axis=-1)
         return np.abs(a) @ np.asarray(self.bound)
@@ -85,6 +133,20 @@ class DisturbanceClass:
 
         Ball: the top singular pair. Box: the best vertex (a convex function peaks at a vertex);
         enumerated for p <= 16.
+
+        Parameters
+        ----------
+        M : ndarray, shape (k, p)
+
+        Returns
+        -------
+        value : float
+        omega : ndarray, shape (p,)
+
+        Raises
+        ------
+        ModelError
+            A box with p > 16.
         """
         if self.kind == "ball":
             _, sv, Vt = np.linalg.svd(M)

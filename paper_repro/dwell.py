@@ -349,7 +349,23 @@ class CertifiedJumpBound:
 
 
 def certified_jump_bound(Ps: Sequence, *, Gd_exact, mu: float) -> CertifiedJumpBound:
-    """gamma of eq:Vssp bracketed: every ordered pair (i, j) by :func:`certified_ratio`."""
+    """gamma of eq:Vssp bracketed: every ordered pair (i, j) by :func:`certified_ratio`.
+
+    Parameters
+    ----------
+    Ps : sequence of N arrays, shape (n, n)
+        The P_i of eq:MLF_LMI.
+    Gd_exact : sympy.Matrix or array_like, shape (n, n)
+        The dilation generator, exact (:func:`certified_ratio`).
+    mu : float
+        The degree (the power |mu| of eq:Vssp).
+
+    Returns
+    -------
+    CertifiedJumpBound
+        The N x N ratio bounds (upper, attained), gamma_upper >= gamma >= gamma_attained and the pair
+        where the bound is largest.
+    """
     mu = real_number(mu, name="mu")
     N = len(Ps)
     up, at = np.ones((N, N)), np.ones((N, N))
@@ -377,7 +393,22 @@ class CertifiedNormEquivalence:
 
 def certified_norm_equivalence(Ps: Sequence, *, Gd_exact, P_ref=None) -> CertifiedNormEquivalence:
     """c1 and c2 of eq:ILF_emode bracketed (reference ||.||_d induced by P_ref, default I as in
-    :func:`norm_equivalence`): c2 = max_i sup V_i/||.||_d, c1 = min_i 1 / sup ||.||_d / V_i."""
+    :func:`norm_equivalence`): c2 = max_i sup V_i/||.||_d, c1 = min_i 1 / sup ||.||_d / V_i.
+
+    Parameters
+    ----------
+    Ps : sequence of N arrays, shape (n, n)
+        The P_i.
+    Gd_exact : sympy.Matrix or array_like, shape (n, n)
+        The dilation generator, exact.
+    P_ref : array_like, shape (n, n), optional
+        The reference norm's P (default I).
+
+    Returns
+    -------
+    CertifiedNormEquivalence
+        c1_lower <= c1, c2_upper >= c2 (certified) and the values attained.
+    """
     n = np.shape(Ps[0])[0]
     P_ref = np.eye(n) if P_ref is None else np.asarray(P_ref, dtype=float)
     up = [certified_ratio(P_ref, P, Gd_exact=Gd_exact) for P in Ps]
