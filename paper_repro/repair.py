@@ -153,7 +153,13 @@ class Repair:
         return np.array(self.G0.tolist(), dtype=float)
 
     def summary(self) -> str:
-        """What was searched, one line per kind of step."""
+        """What was searched, one entry per kind of step.
+
+        Returns
+        -------
+        str
+            "K KIND step(s), best D" per kind of search step, joined by "; ".
+        """
         kinds: dict[str, list[SearchStep]] = {}
         for s in self.searched:
             kinds.setdefault(s.kind, []).append(s)
