@@ -20,7 +20,7 @@ SYSTEM_FORMAT = f"""system file (TOML):
   E = [[0], [1]]                          # n x p, optional (default E = B)
 numbers: integers, decimals or strings holding exact rationals ("1/10"), magnitudes in
 [{validation.MAGNITUDE_MIN:g}, {validation.MAGNITUDE_MAX:g}] or 0.
-{LIMITS} (exit 2 beyond): the largest sizes `make bench` designs and certifies; beyond them the exact
+{LIMITS} (exit 2 beyond): the largest sizes that make bench designs and certifies; beyond them the exact
 homogenization and certificate grow past a design's time (n^4 and beyond). A design whose answer cannot
 be held in double precision in the system's coordinates (a single chain of 20 integrators) exits 3
 saying so."""
