@@ -222,14 +222,15 @@ def chain(n: int) -> str:
 
 def test_an_lmi_infeasible_at_rho_is_exit_3_with_a_rho_that_designs(tmp_path, capsys):
     """An 8-state chain at mu = -0.1, rho = 1 (it was exit 1, "SolverError", when CLARABEL said
-    infeasible_inaccurate): exit 3, and the rho the message reports designs."""
+    infeasible_inaccurate): exit 3, and the rho the message reports designs. In the user's
+    coordinates: in solver coordinates (the default's choice here) rho = 1 is feasible."""
     path = tmp_path / "chain8.toml"
     path.write_text(chain(8))
-    code, out, err = cli(["design", path, "--mu", "-0.1", "--rho", "1", "--no-certify"], capsys)
+    code, out, err = cli(["design", path, "--mu", "-0.1", "--rho", "1", "--no-certify", "--coordinates", "user"], capsys)
     line = one_line(err)
     assert code == 3 and "LMIInfeasibleError" in line and "infeasible at rho = 1" in line, line
     rho = re.search(r"try rho <= ([0-9.e+-]+)", line).group(1)
-    code, out, err = cli(["design", path, "--mu", "-0.1", "--rho", rho, "--no-certify"], capsys)
+    code, out, err = cli(["design", path, "--mu", "-0.1", "--rho", rho, "--no-certify", "--coordinates", "user"], capsys)
     assert code == 0, err
 
 
