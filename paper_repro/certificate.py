@@ -39,12 +39,11 @@ import numpy as np
 
 from . import validation
 from .errors import ModelError
-from .homogeneity import identity_defects
+from .homogeneity import fit_degree, identity_defects
 from .tolerances import CERTIFICATE_DATA_RTOL
 
 __all__ = [
     "DEFAULT_MAX_DENOMINATOR",
-    "DEFAULT_DATA_RTOL",
     "ExactCheck",
     "Definiteness",
     "Rationalized",
@@ -58,7 +57,6 @@ __all__ = [
 # coordinates; with data_rtol = 1e-13 the chance that a generic (irrational) double falls that close
 # to such a rational is about (number of rationals ~ 0.3e8 per unit) x (window 2e-13) ~ 1e-5.
 DEFAULT_MAX_DENOMINATOR = 10**4
-DEFAULT_DATA_RTOL = CERTIFICATE_DATA_RTOL
 
 METHOD = (
     "exact rational arithmetic (fractions.Fraction); K_i, P_i taken as the exact values of their doubles; "
@@ -138,13 +136,37 @@ def _is_float(x) -> bool:
 
 
 def rationalize(a, *, where: str, recover: bool = True, max_denominator: int = DEFAULT_MAX_DENOMINATOR,
-                data_rtol: float = DEFAULT_DATA_RTOL) -> Rationalized:
+                data_rtol: float = CERTIFICATE_DATA_RTOL) -> Rationalized:
     """Read a matrix (or scalar, as shape ()) as exact rationals.
 
     Exact inputs (ints, Fractions, sympy Rationals, strings "13/10") are kept exactly. Doubles are
     taken as their exact binary value, except that with ``recover`` a double within
     ``data_rtol * max(1, max|entry|)`` of a rational with denominator <= ``max_denominator``
     (``Fraction.limit_denominator``) is read as that rational; ``max_error`` records the change.
+
+    Parameters
+    ----------
+    a : array_like, shape (r, c), (r,) or ()
+        Entries: ints, floats, Fractions, sympy Rationals or strings of rationals.
+    where : str
+        The argument's name in error messages.
+    recover : bool
+        Read doubles near a small-denominator rational as that rational.
+    max_denominator : int
+        The largest denominator recovered (DEFAULT_MAX_DENOMINATOR).
+    data_rtol : float
+        The relative window of the recovery (tolerances.CERTIFICATE_DATA_RTOL).
+
+    Returns
+    -------
+    Rationalized
+        ``value`` (object array of Fractions, the shape of ``a``), ``max_error`` (the largest
+        |double - rational| recovered), ``recovered`` (how many entries).
+
+    Raises
+    ------
+    ModelError
+        More than two dimensions, or an entry that is not a finite real number.
     """
     arr = np.array(a, dtype=object)
     if arr.ndim > 2:
@@ -174,6 +196,16 @@ def exact_definiteness(M: np.ndarray) -> Definiteness:
     d > 0 is eliminated (Schur complement M_rest - m m^T / d, which is >= 0 iff M is, given d > 0);
     d = 0 means every remaining diagonal entry is <= 0, so M >= 0 iff the remaining block is zero.
     M > 0 iff all n pivots are > 0 (equivalent to Sylvester's criterion on the pivoted order).
+
+    Parameters
+    ----------
+    M : ndarray, shape (n, n)
+        A symmetric object array of Fractions.
+
+    Returns
+    -------
+    Definiteness
+        ``psd`` (M >= 0), ``pd`` (M > 0) and the pivots computed.
     """
     S = np.array(M, dtype=object)
     if S.ndim != 2 or S.shape[0] != S.shape[1]:
@@ -196,47 +228,57 @@ def exact_definiteness(M: np.ndarray) -> Definiteness:
     return Definiteness(psd=True, pd=True, pivots=tuple(pivots))
 
 
-def _matrices(x, N: int | None, *, where: str) -> list:
-    """Per-mode matrices: a sequence of matrices (or a 3-D array), or one matrix shared by all N modes."""
-    items = [x] * (N or 1) if np.ndim(x) == 2 else list(x)
-    if any(np.ndim(v) != 2 for v in items):
-        raise ModelError(f"{where}: expected a matrix or a sequence of matrices")
-    if N is not None and len(items) != N:
-        raise ModelError(f"{where}: expected {N} per-mode matrices, got {len(items)}")
-    return items
-
-
-def _scalars(x, N: int, *, where: str) -> list:
-    """Per-mode numbers: one number for every mode, or a sequence of N."""
-    items = [x] * N if np.ndim(x) == 0 else list(x)
-    if len(items) != N or any(np.ndim(v) != 0 for v in items):
-        raise ModelError(f"{where}: expected a number or {N} per-mode numbers")
-    return items
-
-
 def _pivot_text(res: Definiteness) -> str:
     lo = min(res.pivots) if res.pivots else Fraction(0)
     return f"{len(res.pivots)} LDL^T pivots computed, smallest {float(lo):.6g}"
 
 
 def certify(*, A0: Sequence, B: Sequence, Gd, K: Sequence, P, rho, mu=None,
-            max_denominator: int = DEFAULT_MAX_DENOMINATOR, data_rtol: float = DEFAULT_DATA_RTOL) -> Certificate:
+            max_denominator: int = DEFAULT_MAX_DENOMINATOR, data_rtol: float = CERTIFICATE_DATA_RTOL) -> Certificate:
     """Certify in exact arithmetic that (K_i, P_i) solve eq:homogeneous_identitiesf (one P for all
     modes) or eq:MLF_LMI (one P_i per mode) at rate ``rho`` (a number, or one per mode).
 
-    ``A0``: sequence of N matrices (n, n) (eq:A0_def); ``B``: N matrices (n, m); ``Gd`` (n, n)
-    (eq:Gh_def); ``K``: N matrices (m, n); ``P``: one (n, n) matrix or N of them; ``mu``: the degree
-    of eq:homogeneous_identities, or None to infer it exactly as the least-squares value
-    sum_i <A0_i, A0_i Gd - Gd A0_i> / sum_i ||A0_i||_F^2 (exact when the identities hold). Entries
-    may be doubles or exact rationals (see the module docstring for how doubles are read).
+    Entries may be doubles or exact rationals (see the module docstring for how doubles are read).
     Nothing is loosened: a statement holds only if it holds exactly.
+
+    Parameters
+    ----------
+    A0 : sequence of N matrices, shape (n, n)
+        The A0_i of eq:A0_def.
+    B : sequence of N matrices, shape (n, m), or one (n, m) shared
+        The input matrices B_i.
+    Gd : matrix, shape (n, n)
+        The generator of eq:Gh_def.
+    K : sequence of N matrices, shape (m, n), or one shared
+        The gains K_i.
+    P : one matrix (n, n) or N of them
+        The Lyapunov matrices (one: eq:homogeneous_identitiesf; N: eq:MLF_LMI).
+    rho : number or sequence of N numbers
+        The rates, > 0.
+    mu : number, optional
+        The degree of eq:homogeneous_identities, or None to infer it exactly as the least-squares
+        value sum_i <A0_i, A0_i Gd - Gd A0_i> / sum_i ||A0_i||_F^2 (exact when the identities hold;
+        :func:`paper_repro.homogeneity.fit_degree`).
+    max_denominator, data_rtol
+        How doubles are read (:func:`rationalize`).
+
+    Returns
+    -------
+    Certificate
+        ``certified``, ``lmi_certified``, ``identities_exact``, the exact checks ``blocks`` (per mode
+        ``homogeneity``, ``P_symmetric``, ``P``, ``PGd``, ``decay``), ``mu``, ``data_error``, ``notes``.
+
+    Raises
+    ------
+    ModelError
+        Malformed data, shapes that do not fit, or a rate that is not > 0.
     """
-    A0s = _matrices(A0, None, where="A0")
+    A0s = validation.per_mode_matrices(A0, name="A0")
     N = len(A0s)
     if N == 0:
         raise ModelError("certify needs at least one mode")
-    Bs, Ks, Ps = _matrices(B, N, where="B"), _matrices(K, N, where="K"), _matrices(P, N, where="P")
-    rhos = _scalars(rho, N, where="rho")
+    Bs, Ks, Ps = (validation.per_mode_matrices(x, N, name=k) for k, x in (("B", B), ("K", K), ("P", P)))
+    rhos = validation.per_mode_numbers(rho, N, name="rho")
     read = dict(recover=True, max_denominator=max_denominator, data_rtol=data_rtol)
     data = {"Gd": rationalize(Gd, where="Gd", **read)}
     for i in range(N):
@@ -264,10 +306,8 @@ def certify(*, A0: Sequence, B: Sequence, Gd, K: Sequence, P, rho, mu=None,
     if mu is not None:
         mux = data["mu"].value[()]
     else:
-        num = sum(((A * (A @ G - G @ A)).sum() for A in A0x), Fraction(0))
-        den = sum(((A * A).sum() for A in A0x), Fraction(0))
-        mux = num / den if den else None
-        notes.append("mu inferred exactly from the data" if den else "every A0_i = 0: the identities hold for any mu")
+        mux = fit_degree(A0x, G)
+        notes.append("every A0_i = 0: the identities hold for any mu" if mux is None else "mu inferred exactly from the data")
     data_error = max(r.max_error for r in data.values())
     changed = {k: r.max_error for k, r in data.items() if r.recovered}
     if changed:

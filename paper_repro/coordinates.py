@@ -74,6 +74,7 @@ from .errors import HypothesisError, LMIInfeasibleError, ModelError, SolverError
 from .homogeneity import exact_rational
 from .solver_norm import SolverForm
 from .synthesis import DEFAULT_COND_BOUND, certificate_reason, synthesize
+from .tolerances import IDENTITY_RTOL
 
 __all__ = ["CHOICES", "DIGITS_BASE", "DIGITS_PER_STATE", "PrecisionLimitError", "Record", "SolverCoordinates",
            "certify_user", "coordinates_for", "krylov_basis", "solve_in_solver_coordinates", "solver_coordinates",
@@ -134,6 +135,10 @@ class SolverCoordinates:
 def _exact_array(M) -> np.ndarray:
     """The exact values of a float array, as an object array of Fractions."""
     return np.array([[Fraction(float(v)) for v in row] for row in np.asarray(M, dtype=float)], dtype=object)
+
+
+def _rel(residual: np.ndarray, scale: float) -> float:
+    return float(np.linalg.norm(residual)) / max(scale, np.finfo(float).tiny)
 
 
 def _to_numpy(M: mpmath.matrix) -> np.ndarray:
@@ -282,6 +287,36 @@ class Record:
         """([K_s T per mode], T^T P_s T) exactly (Fractions): what the certificate certifies."""
         T = _exact_array(self.T)
         return [_exact_array(K) @ T for K in self.K], T.T @ _exact_array(self.P) @ T
+
+    def checks(self, *, Gd: np.ndarray, P: np.ndarray, A0: Sequence[np.ndarray], B: Sequence[np.ndarray],
+               K: Sequence[np.ndarray]) -> dict[str, dict]:
+        """The solver-coordinate data are the images of the user's ``Gd``, ``P`` and per mode ``A0``,
+        ``B``, ``K`` under x_s = T x, normwise in float64 (relative to ||T|| ||M|| and ||T||^2 ||P_s||:
+        IDENTITY_RTOL; the exact link between the two is the user-coordinate certificate):
+        T A0 = A0_s T, T B = B_s, T Gd = Gd_s T, K = K_s T, P = T^T P_s T, and Gd diagonal in ``W``.
+
+        Returns
+        -------
+        dict
+            check name -> {"value", "holds", "tolerance", "description"} (the design file's checks).
+        """
+        T, nT, nrm = self.T, float(np.linalg.norm(self.T)), np.linalg.norm
+        rows = [("coordinates_Gd", _rel(T @ Gd - self.Gd @ T, nT * (nrm(Gd) + nrm(self.Gd))),
+                 "||T Gd - Gd_s T|| / (||T|| (||Gd|| + ||Gd_s||))"),
+                ("coordinates_P", _rel(P - T.T @ self.P @ T, nT ** 2 * nrm(self.P)), "||P - T^T P_s T|| / (||T||^2 ||P_s||)")]
+        if self.W is not None:  # the Krylov basis the norm runs in: Gd W = W diag(rates) (paper_repro.solver_norm)
+            GW = Gd @ self.W
+            rates = np.diag(np.linalg.solve(self.W, GW))
+            rows.append(("coordinates_W", _rel(GW - self.W * rates, nrm(Gd) * nrm(self.W)),
+                         "||Gd W - W diag(W^{-1} Gd W)|| / (||Gd|| ||W||): Gd diagonal in the Krylov basis W"))
+        for i, (a, b, k) in enumerate(zip(A0, B, K)):
+            rows += [(f"coordinates_A0_mode{i + 1}", _rel(T @ a - self.A0[i] @ T, nT * (nrm(a) + nrm(self.A0[i]))),
+                      "||T A0 - A0_s T|| / (||T|| (||A0|| + ||A0_s||))"),
+                     (f"coordinates_B_mode{i + 1}", _rel(T @ b - self.B[i], nT * nrm(b)), "||T B - B_s|| / (||T|| ||B||)"),
+                     (f"coordinates_K_mode{i + 1}", _rel(k - self.K[i] @ T, nT * nrm(self.K[i])),
+                      "||K - K_s T|| / (||K_s|| ||T||)")]
+        return {name: {"value": v, "holds": v <= IDENTITY_RTOL, "tolerance": IDENTITY_RTOL,
+                       "description": f"solver coordinates x_s = T x: {text} (float64, normwise)"} for name, v, text in rows}
 
     def to_json(self) -> dict:
         lst = lambda M: np.asarray(M, dtype=float).tolist()  # noqa: E731

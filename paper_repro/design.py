@@ -51,9 +51,6 @@ SCHEMA = validation.DESIGN_SCHEMA
 #: The theorems cover mu >= -1 (Theorem 1: finite time for mu in [-1, 0)); for mu < -1 the law
 #: eq:u grows like ||x||_d^{1+mu} -> inf as x -> 0.
 MU_MIN = -1.0
-#: Relations between a design file's matrices (Gd = I + mu G0, K0 (G0 - I) = Y0, A0 = A + B K0,
-#: eq:homogeneous_eq0) are re-checked at this relative residual, as the identities are.
-RELATION_RTOL = IDENTITY_RTOL
 
 
 @dataclass(frozen=True, eq=False)
@@ -140,11 +137,26 @@ class Design:
 
     def system(self) -> SwitchedLinearSystem:
         """The plant eq:switched_linear this design is for: a :class:`SwitchedLinearSystem` with the
-        design's (A_i, B_i, E_i) and name."""
+        design's (A_i, B_i, E_i) and name.
+
+        Returns
+        -------
+        SwitchedLinearSystem
+        """
         return SwitchedLinearSystem(modes=tuple(md.plant for md in self.modes), name=self.name)
 
     def controller(self, *, law: str = "proof"):
-        """The control law eq:u / eq:u_M of this design (:class:`paper_repro.controller.HomogeneousController`)."""
+        """The control law eq:u / eq:u_M of this design (:class:`paper_repro.controller.HomogeneousController`).
+
+        Parameters
+        ----------
+        law : {"proof", "literal"}
+            d(-ln ||x||_d) as the proof needs (default) or d(-ln ||x||) as printed.
+
+        Returns
+        -------
+        HomogeneousController
+        """
         common = self.dilation == "common"
         c = self.coordinates
         form = None if c is None else c.form(Gd_user=self.modes[0].Gd)
@@ -158,7 +170,13 @@ class Design:
         """Per mode the closed loop of the linear part of the law, ``StateSpace(A0_i, B_i, I, 0)``
         with A0_i = A_i + B_i K0_i (eq:A0_def): python-control objects (e.g. ``control.poles``; A0_i
         is nilpotent, Lemma lem:Matrix, so its poles are 0). In python-control's convention u = -K x
-        the gain of this linear part is -K0_i: ``A_i - B_i (-K0_i) = A0_i``."""
+        the gain of this linear part is -K0_i: ``A_i - B_i (-K0_i) = A0_i``.
+
+        Returns
+        -------
+        tuple of control.StateSpace
+            N systems with n states, m inputs and the n states as outputs.
+        """
         n = self.n
         return tuple(control.ss(md.A0, md.B, np.eye(n), np.zeros((n, self.m))) for md in self.modes)
 
@@ -167,7 +185,19 @@ class Design:
         ``x[0..n-1]`` and ``sigma`` (the mode, 0-based), outputs ``u[0..m-1]``
         (:func:`paper_repro.closed_loop.controller_nlsys`), for ``control.interconnect`` with a plant
         whose outputs are named ``x[i]`` and inputs ``u[j]``. u is the paper's u = K0 x + ...
-        (no sign change: the law is the system, not a gain of python-control's u = -K x)."""
+        (no sign change: the law is the system, not a gain of python-control's u = -K x).
+
+        Parameters
+        ----------
+        law : {"proof", "literal"}
+            As for :meth:`controller`.
+        name : str, optional
+            The system's name.
+
+        Returns
+        -------
+        control.NonlinearIOSystem
+        """
         return closed_loop.controller_nlsys(self.controller(law=law), n=self.n, m=self.m, n_modes=len(self.modes),
                                             name=name)
 
@@ -177,7 +207,23 @@ class Design:
         under the time-based switching ``signal`` as a python-control ``NonlinearIOSystem``: states
         x (n), inputs ``w`` (the disturbance, p), outputs x and u
         (:func:`paper_repro.closed_loop.closed_loop_nlsys`), so ``control.input_output_response(sys,
-        T, 0, x0)`` integrates it."""
+        T, 0, x0)`` integrates it.
+
+        Parameters
+        ----------
+        signal : TimeSwitching, optional
+            The switching signal (:mod:`paper_repro.signals`).
+        law : {"proof", "literal"}
+            As for :meth:`controller`.
+        plant : SwitchedLinearSystem, optional
+            Another plant of the same n, m, N and p (default: the design's own).
+        name : str, optional
+            The system's name.
+
+        Returns
+        -------
+        control.NonlinearIOSystem
+        """
         return closed_loop.closed_loop_nlsys(self.system() if plant is None else plant, self.controller(law=law),
                                              signal, name=name)
 
@@ -186,7 +232,13 @@ class Design:
         """The design file (schema paper-repro/design/1), extended with the plant matrices per mode
         (so that ``paper-repro simulate`` needs nothing else), the provenance fields ``dilation``,
         ``scaling``, ``rho_bracket``, ``cond_bound``, ``solver``, ``certified``, ``certificate_note``,
-        ``notes``, and for a multiple-Lyapunov design ``dwell_time``."""
+        ``notes``, and for a multiple-Lyapunov design ``dwell_time``.
+
+        Returns
+        -------
+        dict
+            JSON-serializable (docs/contracts.md, "Design file").
+        """
         lst = lambda M: np.asarray(M, dtype=float).tolist()  # noqa: E731
         common = self.dilation == "common"
         modes = []
@@ -224,7 +276,18 @@ class Design:
     def save(self, path: str | Path) -> None:
         """Write the design file (JSON, :meth:`to_json`) to ``path``, atomically (the complete file or
         none: :mod:`paper_repro.outputs`); ModelError (exit 2) naming the path when it cannot be
-        written (missing folder, a directory, a device, no permission, a read-only file system)."""
+        written (missing folder, a directory, a device, no permission, a read-only file system).
+
+        Parameters
+        ----------
+        path : str or Path
+            The file to write.
+
+        Raises
+        ------
+        ModelError
+            The path cannot be written.
+        """
         validation.output_path(path, name="design file")
         outputs.write_text(path, json.dumps(self.to_json(), indent=1) + "\n", name="design file")
 
@@ -233,7 +296,28 @@ class Design:
         """A design from its JSON form. The fields are checked (:func:`paper_repro.validation.design_fields`:
         ModelError, exit 2, naming the field) and, with ``verify`` (default), the design is
         re-verified from its matrices (:func:`reverify`: DesignVerificationError, exit 3, naming the
-        first failing check); ``verify=False`` gives an *unverified design* (``reverified`` False)."""
+        first failing check); ``verify=False`` gives an *unverified design* (``reverified`` False).
+
+        Parameters
+        ----------
+        data : mapping
+            The parsed design file.
+        source : str
+            Where it came from, for the messages.
+        verify : bool
+            Re-verify the design (default).
+
+        Returns
+        -------
+        Design
+
+        Raises
+        ------
+        ModelError
+            A missing or malformed field (exit 2).
+        DesignVerificationError
+            With ``verify``, a failing check (exit 3).
+        """
         f = validation.design_fields(data, source=source)
         return cls._from_fields(f, data, source=source, verify=verify)
 
@@ -242,7 +326,26 @@ class Design:
         """Read a design file written by :meth:`save` (or ``paper-repro design --json``) and, with
         ``verify`` (default), re-verify it (:meth:`from_json`). Raises ModelError (unreadable or
         malformed file, a schema version other than paper-repro/design/1) or
-        DesignVerificationError (the file's matrices do not form a valid design)."""
+        DesignVerificationError (the file's matrices do not form a valid design).
+
+        Parameters
+        ----------
+        path : str or Path
+            The design file.
+        verify : bool
+            Re-verify the design (default).
+
+        Returns
+        -------
+        Design
+
+        Raises
+        ------
+        ModelError
+            An unreadable or malformed file, or another schema version (exit 2).
+        DesignVerificationError
+            With ``verify``, the file's matrices do not form a valid design (exit 3).
+        """
         f = validation.read_design_file(path)
         return cls._from_fields(f, f["json"], source=str(path), verify=verify)
 
@@ -302,7 +405,8 @@ def reverify(d: Design, *, source: str = "design") -> Design:
         lmi = _lmi_checks(d, g, rhos)
         checks.update({(f"mode{g[0] + 1}." if len(groups) > 1 else "") + k: _jsonable(v) for k, v in lmi.items()})
     if d.coordinates is not None:
-        checks.update(_coordinate_checks(d))
+        checks.update(d.coordinates.checks(Gd=d.modes[0].Gd, P=d.modes[0].P, A0=[md.A0 for md in d.modes],
+                                           B=[md.B for md in d.modes], K=[md.K for md in d.modes]))
     _raise_failed(checks, f"{source}: the design fails re-verification",
                   "; give --no-verify (verify=False) to use it anyway as an unverified design")
     checks.update(_runtime(d))
@@ -328,31 +432,6 @@ def _lmi_checks(d: Design, g: list[int], rhos: np.ndarray) -> dict:
                                    K=[d.modes[i].K for i in g], P=[d.modes[i].P for i in g], rho=[rhos[i] for i in g])
     return verification.verify(A0=[c.A0[i] for i in g], B=[c.B[i] for i in g], Gd=c.Gd, K=[c.K[i] for i in g],
                                P=[c.P] * len(g), rho=[rhos[i] for i in g])
-
-
-def _coordinate_checks(d: Design) -> dict[str, dict[str, Any]]:
-    """The solver-coordinate data are the images of the user's under x_s = T x, normwise in float64
-    (relative to ||T|| ||M|| and ||T||^2 ||P_s||: RELATION_RTOL; the exact link between the two is the
-    user-coordinate certificate): T A0 = A0_s T, T B = B_s, T Gd = Gd_s T, K = K_s T, P = T^T P_s T."""
-    c = d.coordinates
-    T, nT = c.T, float(np.linalg.norm(c.T))
-    nrm = np.linalg.norm
-    rows = [("coordinates_Gd", _rel(T @ d.modes[0].Gd - c.Gd @ T, nT * (nrm(d.modes[0].Gd) + nrm(c.Gd))),
-             "||T Gd - Gd_s T|| / (||T|| (||Gd|| + ||Gd_s||))"),
-            ("coordinates_P", _rel(d.modes[0].P - T.T @ c.P @ T, nT ** 2 * nrm(c.P)), "||P - T^T P_s T|| / (||T||^2 ||P_s||)")]
-    if c.W is not None:  # the Krylov basis the norm runs in: Gd W = W diag(rates) (paper_repro.solver_norm)
-        W = c.W
-        GW = d.modes[0].Gd @ W
-        rates = np.diag(np.linalg.solve(W, GW))
-        rows.append(("coordinates_W", _rel(GW - W * rates, nrm(d.modes[0].Gd) * nrm(W)),
-                     "||Gd W - W diag(W^{-1} Gd W)|| / (||Gd|| ||W||): Gd diagonal in the Krylov basis W"))
-    for i, md in enumerate(d.modes):
-        rows += [(f"coordinates_A0_mode{i + 1}", _rel(T @ md.A0 - c.A0[i] @ T, nT * (nrm(md.A0) + nrm(c.A0[i]))),
-                  "||T A0 - A0_s T|| / (||T|| (||A0|| + ||A0_s||))"),
-                 (f"coordinates_B_mode{i + 1}", _rel(T @ md.B - c.B[i], nT * nrm(md.B)), "||T B - B_s|| / (||T|| ||B||)"),
-                 (f"coordinates_K_mode{i + 1}", _rel(md.K - c.K[i] @ T, nT * nrm(c.K[i])), "||K - K_s T|| / (||K_s|| ||T||)")]
-    return {name: {"value": v, "holds": v <= RELATION_RTOL, "tolerance": RELATION_RTOL,
-                   "description": f"solver coordinates x_s = T x: {text} (float64, normwise)"} for name, v, text in rows}
 
 
 def _runtime(d: Design) -> dict[str, dict[str, Any]]:
@@ -393,7 +472,7 @@ def _relation_checks(md: ModeDesign, mu: float, i: int) -> dict[str, dict[str, A
         ("A0_def", _rel(md.A0 - md.A - md.B @ md.K0, 1 + np.linalg.norm(md.A0)), "||A0 - (A + B K0)||_F relative "
          "(eq:A0_def)"),
     ]
-    return {f"{name}_mode{i + 1}": {"value": v, "holds": v <= RELATION_RTOL, "tolerance": RELATION_RTOL, "description": d}
+    return {f"{name}_mode{i + 1}": {"value": v, "holds": v <= IDENTITY_RTOL, "tolerance": IDENTITY_RTOL, "description": d}
             for name, v, d in rows}
 
 
@@ -470,23 +549,52 @@ def design(
     """Design the homogeneous controller eq:u (``lyapunov="common"``, Theorem 1) or eq:u_M
     (``lyapunov="multiple"``, Theorem 3) for ``system`` at degree ``mu``.
 
-    ``mu``, ``rho``, ``cond_bound``, ``gain_slack``: any real number type (int, float, numpy
-    scalars, Fraction, Decimal, exact strings such as ``"-1/10"``; :mod:`paper_repro.validation`).
-    ``mu >= -1`` (the theorems' range). Exactly one of ``rho`` (> 0) and ``maximize_rho=True`` is
-    given; ``cond_bound`` bounds cond(X) in every solve (at a given rho, while maximizing rho, and in
-    the gain stage; default: :mod:`paper_repro.synthesis`'s DEFAULT_COND_BOUND).
-    ``gain_slack``: the factor on cond(X) the gain stage may spend on smaller gains (None:
-    best-conditioned X only; :mod:`paper_repro.synthesis`, "Gains"). ``coordinates``: where the LMIs
-    are solved, "auto" (default), "user" or "solver" (:func:`paper_repro.coordinates.synthesize_common`;
-    a common dilation only, per-mode dilations are solved in the user's). A multiple-Lyapunov design with a
-    common dilation carries its dwell-time requirements (``dwell_time``, :mod:`paper_repro.dwell_requirements`).
-    ``lyapunov``: "common", "multiple", or None (default): common, except for ``dilation="per-mode"``,
-    which has one P_i per mode and so allows "multiple" only ("common" with it is a ModelError).
-    On a terminal, a progress bar on stderr names the stage (:mod:`paper_repro.progress`).
+    Numbers may be of any real number type (int, float, numpy scalars, Fraction, Decimal, exact
+    strings such as ``"-1/10"``; :mod:`paper_repro.validation`). A multiple-Lyapunov design with a
+    common dilation carries its dwell-time requirements (``dwell_time``,
+    :mod:`paper_repro.dwell_requirements`). On a terminal, a progress bar on stderr names the stage
+    (:mod:`paper_repro.progress`).
 
-    Raises ModelError (bad input: names the argument) and UncontrollableModeError (exit 2),
-    NoCommonDilationError / MuNotAdmissibleError (also for mu < -1) / LMIInfeasibleError (exit 3)
-    or SolverError; a returned design has passed verification.
+    Parameters
+    ----------
+    system : SwitchedLinearSystem
+        The plant eq:switched_linear, every mode controllable.
+    mu : real number
+        The degree, ``mu >= -1`` (the theorems' range).
+    rho : real number, optional
+        The rate of eq:lyapunov_decay (1/s, > 0). Exactly one of ``rho`` and ``maximize_rho=True``.
+    maximize_rho : bool
+        Take the largest rho shown feasible.
+    lyapunov : {"common", "multiple"} or None
+        None (default): common, except for ``dilation="per-mode"``, which has one P_i per mode and so
+        allows "multiple" only ("common" with it is a ModelError).
+    dilation : {"common", "per-mode"}
+        One G0 for every mode (the paper's), or one per mode (beyond the paper).
+    cond_bound : real number, optional
+        Bounds cond(X) in every solve (at a given rho, while maximizing rho, and in the gain stage;
+        default tolerances.DEFAULT_COND_BOUND).
+    certify : bool
+        Certify the design exactly (:func:`paper_repro.certificate.certify`).
+    gain_slack : real number or None
+        The factor on cond(X) the gain stage may spend on smaller gains (None: best-conditioned X only;
+        :mod:`paper_repro.synthesis`, "Gains").
+    coordinates : {"auto", "user", "solver"}
+        Where the LMIs are solved (:func:`paper_repro.coordinates.synthesize_common`; a common dilation
+        only, per-mode dilations are solved in the user's).
+
+    Returns
+    -------
+    Design
+        G0, Gd and per mode Y0_i, K0_i, A0_i, K_i, P_i, with the checks; it has passed verification.
+
+    Raises
+    ------
+    ModelError, UncontrollableModeError
+        Bad input (naming the argument), an uncontrollable mode (exit 2).
+    NoCommonDilationError, MuNotAdmissibleError, LMIInfeasibleError
+        The theorems' hypotheses fail (also mu < -1; exit 3).
+    SolverError
+        No solver answer that verifies.
     """
     if not isinstance(system, SwitchedLinearSystem):
         raise ModelError(f"system must be a SwitchedLinearSystem, got {type(system).__name__}")

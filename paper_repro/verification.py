@@ -21,10 +21,8 @@ from .errors import ModelError
 from .homogeneity import identity_residuals
 from .tolerances import IDENTITY_RTOL
 
-__all__ = ["IDENTITY_TOL", "Check", "RhoBound", "verify", "largest_rho", "fit_degree", "identity_checks",
-           "mode_checks", "checked_matrix", "per_mode_matrices", "per_mode_rates", "check_shapes", "symmetric_part"]
+__all__ = ["Check", "RhoBound", "verify", "largest_rho"]
 
-IDENTITY_TOL = IDENTITY_RTOL
 # Safety factor on the float64 error bound n * eps * ||M|| of a symmetric eigenvalue computation.
 _ROUNDOFF_FACTOR = 32.0
 
@@ -56,18 +54,15 @@ def checked_matrix(a, where: str) -> np.ndarray:
 
 
 def per_mode_matrices(a, where: str, N: int | None = None) -> list[np.ndarray]:
-    """A sequence of matrices (or a 3-D array); a single matrix is one mode (or shared by N modes)."""
-    items = [a] * (N or 1) if np.ndim(a) == 2 else list(a)
-    if N is not None and len(items) != N:
-        raise ModelError(f"{where}: expected {N} per-mode matrices, got {len(items)}")
+    """:func:`paper_repro.validation.per_mode_matrices` (a single matrix is one mode, or shared by N
+    modes), each as float64 (:func:`checked_matrix`)."""
+    items = validation.per_mode_matrices(a, N, name=where)
     return [checked_matrix(x, f"{where}[{i + 1}]") for i, x in enumerate(items)]
 
 
 def per_mode_rates(rho, N: int) -> list[float]:
     """rho: one number for every mode or N of them, each > 0 (Theorems 1 and 3)."""
-    items = [rho] * N if np.ndim(rho) == 0 else list(rho)
-    if len(items) != N:
-        raise ModelError(f"rho: expected a number or {N} per-mode numbers, got {len(items)}")
+    items = validation.per_mode_numbers(rho, N, name="rho")
     return [validation.real_option(r, name="rho", low=0.0, low_open=True, bounded=False) for r in items]
 
 
@@ -92,14 +87,6 @@ def _roundoff(n: int, *norms: float) -> float:
     return _ROUNDOFF_FACTOR * n * np.finfo(float).eps * sum(norms)
 
 
-def fit_degree(A0s: Sequence[np.ndarray], Gd: np.ndarray) -> float | None:
-    """Least-squares mu in A0_i Gd - Gd A0_i = mu A0_i over all modes (exact when the identities hold)."""
-    den = sum(float(np.sum(A * A)) for A in A0s)
-    if den == 0:
-        return None
-    return sum(float(np.sum(A * (A @ Gd - Gd @ A))) for A in A0s) / den
-
-
 def identity_checks(A0s, Bs, Gd, mu: float | None, labels: Sequence[int]) -> dict[str, Check]:
     """Per mode, the larger residual of eq:homogeneous_identities (homogeneity.identity_residuals);
     mu None (every A0_i = 0) leaves only Gd B = B to check."""
@@ -108,7 +95,7 @@ def identity_checks(A0s, Bs, Gd, mu: float | None, labels: Sequence[int]) -> dic
         r = identity_residuals(A0=A, B=B, Gd=Gd, mu=0.0 if mu is None else mu)
         value = float(max(r.commutator, r.Gd_B))
         out[f"mode{i}.homogeneity"] = Check(
-            value, value <= IDENTITY_TOL, IDENTITY_TOL,
+            value, value <= IDENTITY_RTOL, IDENTITY_RTOL,
             "max(||A0 Gd - (Gd + mu I) A0||_F / (||A0||_F ||Gd||_F), ||Gd B - B||_F / ||B||_F) <= tolerance, "
             "mu fitted by least squares over all modes (eq:homogeneous_identities)")
     return out
@@ -172,6 +159,31 @@ def verify(*, A0, B, Gd, K, P, rho) -> dict[str, Check]:
     The design margin is not demanded back: the solver may spend part of it within its tolerance,
     which is harmless as long as the block stays negative beyond round-off (``value`` shows what
     is left). The exact certificate (:mod:`paper_repro.certificate`) removes the float caveat.
+
+    Parameters
+    ----------
+    A0 : array_like, shape (N, n, n), or sequence of N (n, n) matrices
+        The A0_i = A_i + B_i K0_i of eq:A0_def.
+    B : array_like, shape (n, m) (shared) or N matrices (n, m)
+        The input matrices B_i.
+    Gd : array_like, shape (n, n)
+        The generator of eq:Gh_def.
+    K : array_like, shape (m, n) (shared) or N matrices (m, n)
+        The gains K_i of eq:u / eq:u_M.
+    P : array_like, shape (n, n) (one P, eq:homogeneous_identitiesf) or N matrices (n, n) (eq:MLF_LMI)
+    rho : float or sequence of N floats
+        The rate(s) of eq:lyapunov_decay, > 0 (1/s: V decays as in eq:lyapunov_decay at this rate).
+
+    Returns
+    -------
+    dict of str to Check
+        ``mode{i}.lmi``, ``mode{i}.PGd``, ``mode{i}.P`` per mode, each with its ``value``, whether it
+        ``holds``, its ``tolerance`` (the float64 error bound) and a description.
+
+    Raises
+    ------
+    ModelError
+        Malformed matrices, shapes that do not fit, or a rate that is not > 0.
     """
     A0s = per_mode_matrices(A0, "A0")
     N = len(A0s)
@@ -199,6 +211,29 @@ def largest_rho(*, A0, B, Gd, K, P) -> RhoBound:
     rho_max may be negative (the block fails at every rho > 0). When G is not positive definite
     (Theorem 1's hypothesis fails), the value is the largest real generalized eigenvalue c with
     lambda_max(L_P + c G_P) <= 1e-9 ||.|| (nan if none), with a note. ``P``: one or one per mode.
+
+    Parameters
+    ----------
+    A0 : array_like, shape (N, n, n), or sequence of N (n, n) matrices
+        The A0_i = A_i + B_i K0_i of eq:A0_def.
+    B : array_like, shape (n, m) (shared) or N matrices (n, m)
+        The input matrices B_i.
+    Gd : array_like, shape (n, n)
+        The generator of eq:Gh_def.
+    K : array_like, shape (m, n) (shared) or N matrices (m, n)
+        The gains K_i of eq:u / eq:u_M.
+    P : array_like, shape (n, n) (one P, eq:homogeneous_identitiesf) or N matrices (n, n) (eq:MLF_LMI)
+
+    Returns
+    -------
+    RhoBound
+        Per mode ``rho`` (1/s; nan when no rho works), ``G_min_eig`` = lambda_min(P Gd + Gd^T P), and
+        the ``notes``.
+
+    Raises
+    ------
+    ModelError
+        Malformed matrices or shapes that do not fit.
     """
     A0s = per_mode_matrices(A0, "A0")
     N = len(A0s)
