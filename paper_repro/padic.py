@@ -13,8 +13,12 @@ What is proven, and how. (1) Rank: C rows S whose square block M_S is nonsingula
 the elimination; nonsingular mod p implies nonsingular over QQ, so M has full column rank C (exact).
 (2) Solution: the reconstructed rational z is checked exactly against every equation, M z = b over the
 integers (rows scaled to integers); so the system is consistent, rank [M | b] = C, and z is its only
-solution. Anything else (a singular block mod p: a rank-deficient M or an unlucky prime; no
-reconstruction that checks within MAX_STEPS lifts) returns None and the caller eliminates over QQ.
+solution. Anything else returns None and the caller eliminates over QQ (which certifies the
+answer): a singular block mod p (a rank-deficient M or an unlucky prime); a reconstruction that
+solves M_S z = b_S but not every equation (z is then the square system's unique solution, so the
+whole system is inconsistent: no lifting can help, and returning at once spares MAX_STEPS lifts, 30 s
+at n = 5); no reconstruction that checks within MAX_STEPS lifts. Reconstruction stops at the first
+component not yet reconstructible, with the bound sqrt(p^k / 2) computed once per attempt.
 """
 
 from __future__ import annotations
@@ -105,9 +109,9 @@ def _times(M: np.ndarray, x: np.ndarray) -> np.ndarray:
     return (M @ hi).astype(object) * _SPLIT + (M @ lo).astype(object)
 
 
-def _reconstruct(value: int, modulus: int) -> Fraction | None:
-    """The fraction a/b with |a|, b <= sqrt(modulus / 2) and a = b value mod modulus (Wang), or None."""
-    bound = isqrt(modulus // 2)
+def _reconstruct(value: int, modulus: int, bound: int) -> Fraction | None:
+    """The fraction a/b with |a|, b <= ``bound`` = isqrt(modulus / 2) and a = b value mod modulus (Wang),
+    or None."""
     r0, r1, s0, s1 = modulus, value % modulus, 0, 1
     while r1 > bound:
         q = r0 // r1
@@ -117,13 +121,24 @@ def _reconstruct(value: int, modulus: int) -> Fraction | None:
     return Fraction(r1, s1)
 
 
-def _checks(M: np.ndarray, b: np.ndarray, z: list[Fraction]) -> bool:
-    """M z == b exactly (every equation)."""
+def _checks(M: np.ndarray, b: np.ndarray, z: list[Fraction], rows: Sequence[int]) -> bool:
+    """(M z)_r == b_r exactly for every r in ``rows``."""
     den = 1
     for v in z:
         den = den * v.denominator // gcd(den, v.denominator)
     Z = np.array([int(v * den) for v in z], dtype=object)
-    return all(sum(int(M[r, c]) * Z[c] for c in np.flatnonzero(M[r])) == den * b[r] for r in range(len(M)))
+    return all(sum(int(M[r, c]) * Z[c] for c in np.flatnonzero(M[r])) == den * b[r] for r in rows)
+
+
+def _reconstructed(X: list[int], modulus: int) -> list[Fraction] | None:
+    """Every entry of X reconstructed (:func:`_reconstruct`), or None at the first that is not yet."""
+    bound, out = isqrt(modulus // 2), []
+    for v in X:
+        f = _reconstruct(v, modulus, bound)
+        if f is None:
+            return None
+        out.append(f)
+    return out
 
 
 def unique_solution(rows: Sequence[dict], rhs: Sequence, n_unknowns: int) -> list[Fraction] | None:
@@ -147,7 +162,9 @@ def unique_solution(rows: Sequence[dict], rhs: Sequence, n_unknowns: int) -> lis
         pk *= PRIME
         r = (r - _times(MS, x)) // PRIME  # exact: r - M_S x = 0 mod p
         if step % CHECK_EVERY == 0 or not any(r):
-            z = [_reconstruct(v, pk) for v in X]
-            if all(v is not None for v in z) and _checks(M, b, z):
-                return z
+            z = _reconstructed(X, pk)
+            if z is not None and _checks(M, b, z, S):
+                # z is the square system's unique solution (M_S is nonsingular mod p, so over QQ): it
+                # solves M z = b or nothing does (an inconsistent system, left to the elimination's certificate)
+                return z if _checks(M, b, z, range(len(M))) else None
     return None
