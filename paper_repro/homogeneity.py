@@ -197,8 +197,7 @@ def _solve_numeric(rows, rhs, n_unknowns, n, m, N) -> NumericSolution:
         for c, v in row.items():
             M[r, c] = float(v)
     b = np.array([float(v) for v in rhs])
-    # the thin SVD (U only as U[:, :rank]); Vt stays square when there are at least as many equations as
-    # unknowns (always, N (n^2 + n m) >= n^2 + N n m), else the full one keeps every free direction
+    # thin SVD; Vt stays square when equations >= unknowns (always: N (n^2 + n m) >= n^2 + N n m), else full
     U, s, Vt = np.linalg.svd(M, full_matrices=M.shape[0] < M.shape[1])
     tol = max(M.shape) * np.finfo(float).eps * (s[0] if s.size else 0.0)
     rank = int(np.sum(s > tol))
@@ -207,10 +206,18 @@ def _solve_numeric(rows, rhs, n_unknowns, n, m, N) -> NumericSolution:
     as_np = lambda v, r, c: np.asarray(v, dtype=float).reshape(r, c)  # noqa: E731
     G0, Y0 = _split(z, n, m, N, as_np)
     free = tuple(_split(v, n, m, N, as_np) for v in Vt[rank:])
-    return NumericSolution(
-        exists=residual < IDENTITY_RTOL, G0=G0, Y0=Y0, residual=residual, rank=rank,
-        n_unknowns=n_unknowns, n_equations=len(rows), nullity=n_unknowns - rank, free_directions=free,
-    )
+    return NumericSolution(exists=residual < IDENTITY_RTOL, G0=G0, Y0=Y0, residual=residual, rank=rank,
+                           n_unknowns=n_unknowns, n_equations=len(rows), nullity=n_unknowns - rank, free_directions=free)
+
+
+def _kernel(R_aug: DomainMatrix, pivots, C: int) -> DomainMatrix | None:
+    """ker M (rows) from rref([M | b]), whose first C columns are rref(M): per free column f, e_f minus
+    the pivot columns' entries in column f (M.nullspace()'s basis, without a second elimination)."""
+    R, row_of = R_aug.to_sdm(), {j: r for r, j in enumerate(pivots) if j < C}
+    free = [f for f in range(C) if f not in row_of]
+    rows = [[QQ(1) if j == f else -R.get(row_of[j], {}).get(f, QQ(0)) if j in row_of else QQ(0) for j in range(C)]
+            for f in free]
+    return DomainMatrix(rows, (len(free), C), QQ) if free else None
 
 
 def _solve_exact(rows, rhs, labels, n_unknowns, n, m, N) -> ExactSolution:
@@ -226,7 +233,7 @@ def _solve_exact(rows, rhs, labels, n_unknowns, n, m, N) -> ExactSolution:
     R_aug, pivots = aug.rref()
     rank_aug, rank_M = len(pivots), sum(1 for j in pivots if j < n_unknowns)
     as_sym = lambda v, r, c: sympy.Matrix(r, c, [QQ.to_sympy(x) for x in v])  # noqa: E731
-    kernel_dm = M.nullspace().to_dense() if rank_M < n_unknowns else None
+    kernel_dm = _kernel(R_aug, pivots, n_unknowns)
     kernel = kernel_dm.to_Matrix() if kernel_dm is not None else sympy.zeros(0, n_unknowns)
     free = tuple(_split(list(kernel.row(k)), n, m, N, lambda v, r, c: sympy.Matrix(r, c, v))
                  for k in range(kernel.rows))
@@ -234,24 +241,16 @@ def _solve_exact(rows, rhs, labels, n_unknowns, n, m, N) -> ExactSolution:
         # left null vector of M not orthogonal to b: y^T M = 0, y^T b != 0
         left = M.transpose().nullspace().to_Matrix()
         bvec = sympy.Matrix(n_eq, 1, [QQ.to_sympy(dense[r][n_unknowns]) for r in range(n_eq)])
-        best = None
-        for k in range(left.rows):
-            y = left.row(k)
-            val = (y * bvec)[0]
-            if val != 0 and (best is None or sum(1 for w in y if w != 0) < sum(1 for w in best[0] if w != 0)):
-                best = (y, val)
-        y, val = best
+        candidates = [(left.row(k), (left.row(k) * bvec)[0]) for k in range(left.rows)]
+        y, val = min(((y, v) for y, v in candidates if v != 0), key=lambda c: sum(1 for w in c[0] if w != 0))  # sparsest
         support = [r for r in range(n_eq) if y[r] != 0]
         return ExactSolution(
             exists=False, rank_coefficient=rank_M, rank_augmented=rank_aug, G0=None, Y0=None,
             free_directions=free, conflict=tuple(labels[r] for r in support),
             conflict_weights=tuple(y[r] for r in support), conflict_value=val,
         )
-    # minimum-norm solution: the unique solution orthogonal to ker M. A particular solution z_p comes
-    # from rref([M | b]) (free unknowns 0); with the kernel basis as the rows of Kn, the minimum-norm
-    # point is z_p - Kn^T (Kn Kn^T)^{-1} Kn z_p. All over QQ with sparse DomainMatrix: only the small
-    # nullity x nullity Gram matrix is dense (sympy's Matrix.columnspace / dense normal equations
-    # took minutes at n = 5 on transformed data).
+    # minimum-norm solution z_p - Kn^T (Kn Kn^T)^{-1} Kn z_p (z_p from the rref, free unknowns 0; Kn the
+    # kernel basis as rows): over QQ, only the nullity x nullity Gram matrix dense
     rows_rref = R_aug.to_sdm()
     zp = [QQ(0)] * n_unknowns
     for r, j in enumerate(pivots):

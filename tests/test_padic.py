@@ -1,5 +1,6 @@
 """paper_repro.padic: the exact unique solution by p-adic lifting, against sympy's exact solve, and
-its refusals (a rank-deficient M, an inconsistent system) without the lifting running to MAX_STEPS."""
+its refusals (a rank-deficient M, an inconsistent system) without the lifting running to MAX_STEPS;
+and the kernel basis the exact elimination of paper_repro.homogeneity reads off its one rref."""
 
 from __future__ import annotations
 
@@ -8,6 +9,8 @@ from fractions import Fraction
 import numpy as np
 import pytest
 import sympy
+from sympy import QQ
+from sympy.polys.matrices import DomainMatrix
 
 from paper_repro import padic
 
@@ -57,3 +60,27 @@ def test_an_inconsistent_system_is_refused_at_its_first_reconstruction(monkeypat
     monkeypatch.setattr(padic, "_solve_lu_mod_p", lambda *a: lifts.append(1) or solve(*a))
     assert padic.unique_solution(_sparse(M), b, 9) is None
     assert 0 < len(lifts) < padic.MAX_STEPS / 10, len(lifts)
+
+
+def test_the_homogenization_kernel_is_a_basis_of_the_solutions_of_the_homogeneous_equations():
+    """A non-unique homogenization (three inputs: a family of G0): the free directions that the
+    elimination reads off its one rref solve the homogeneous equations exactly, are independent, and
+    are as many as the nullity sympy's own rank gives (the minimum-norm point and repair use them)."""
+    from paper_repro import generated
+    from paper_repro.homogeneity import solve_homogeneity
+
+    system = generated.feedback_equivalent(10, 3, 3, seed=1)
+    sol = solve_homogeneity(system)
+    ex, (n, m, N), Ms = sol.exact, (system.n, system.m, system.N), []
+    for i, (A, B) in enumerate(zip(sol.A_exact, sol.B_exact)):
+        Y = sympy.zeros(n * n, N * m * n)
+        Y[:, i * m * n:(i + 1) * m * n] = sympy.kronecker_product(B, sympy.eye(n))
+        Ms.append(sympy.Matrix.hstack(sympy.kronecker_product(A, sympy.eye(n)) - sympy.kronecker_product(sympy.eye(n), A.T), Y))
+        Ms.append(sympy.Matrix.hstack(sympy.kronecker_product(sympy.eye(n), B.T), sympy.zeros(n * m, N * m * n)))
+    # unknowns (vec G0, vec Y0_1, ..., vec Y0_N), row-major; sympy's DomainMatrix over QQ for the ranks
+    M = DomainMatrix.from_Matrix(sympy.Matrix.vstack(*Ms)).convert_to(QQ)
+    nullity = M.shape[1] - M.rank()
+    assert nullity > 0 and len(ex.free_directions) == nullity
+    K = DomainMatrix.from_Matrix(sympy.Matrix([[*G0, *[v for Y in Y0 for v in Y]] for G0, Y0 in ex.free_directions]))
+    K = K.convert_to(QQ)
+    assert (M * K.transpose()).is_zero_matrix and K.rank() == nullity
