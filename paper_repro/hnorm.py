@@ -413,32 +413,43 @@ def _solve_expm(norm: HomogeneousNorm, X: np.ndarray, *, with_projection: bool, 
     s_a, s_b = log_P / norm._a, log_P / norm._b
     pad = 1e-12 + 1e-9 * np.abs(s_a)  # as in kernels.solve_row
     lo, hi = np.minimum(s_a, s_b) - pad, np.maximum(s_a, s_b) + pad
-    full = residual = _PropagateResidual(norm, XhT, log_r)
-    s = residual.initial_guess(log_P)
+    full = _PropagateResidual(norm, XhT, log_r)
+    s = full.initial_guess(log_P)
     if guess.size:
         s = np.where(np.isfinite(guess[nonzero]), guess[nonzero], s)
-    s = np.clip(s, lo, hi)
-    last = hi - lo
-    active = np.arange(nonzero.size)
-    count = np.zeros(nonzero.size, dtype=np.int64)
-    for _ in range(kernels.MAX_ITERATIONS):
-        F, dF, d2F = residual(s[active])
-        sa, la, ha, lasta = s[active], lo[active], hi[active], last[active]
-        done = np.zeros(active.size, dtype=bool)
-        kernels.step_many(sa, F, dF, d2F, la, ha, lasta, norm.tol, norm._cubic_constant, done)
-        s[active], lo[active], hi[active], last[active] = sa, la, ha, lasta
-        count[active] += 1
-        if done.all():
-            break
-        active = active[~done]
-        residual = residual.restrict(~done)
-    else:
-        raise SolverError(f"homogeneous norm: the safeguarded iteration did not converge for {active.size} points "
-                          f"in {kernels.MAX_ITERATIONS} iterations")
+    s, count = iterate_in_lockstep(full, s=np.clip(s, lo, hi), lo=lo, hi=hi, tol=norm.tol,
+                                   cubic=norm._cubic_constant, what="homogeneous norm")
     log_norm[nonzero], evaluations[nonzero] = s, count
     if with_projection:
         proj[nonzero] = full.projection(s)
     return NormEvaluation(log_norm=log_norm, projection=proj, evaluations=evaluations)
+
+
+def iterate_in_lockstep(residual, *, s: np.ndarray, lo: np.ndarray, hi: np.ndarray, tol: float, cubic: float,
+                        what: str) -> tuple[np.ndarray, np.ndarray]:
+    """The safeguarded iteration of ``kernels.step`` (in lockstep, ``kernels.step_many``) for the
+    vectorized paths, on the working set of points not yet done.
+
+    ``residual(s)`` gives F, F', F'' (each (k,)) at the k active points and ``residual.restrict(keep)``
+    the residual of the points ``keep`` (a boolean mask of them) keeps. ``s``, ``lo``, ``hi`` (N,):
+    the starting point and bracket of each point's ln ||x||_d, updated in place; ``tol``, ``cubic``:
+    the stopping rule's constants. Returns (s, evaluations per point); SolverError naming ``what``
+    when some point has not converged in kernels.MAX_ITERATIONS iterations."""
+    last, active = hi - lo, np.arange(s.size)
+    count = np.zeros(s.size, dtype=np.int64)
+    for _ in range(kernels.MAX_ITERATIONS):
+        F, dF, d2F = residual(s[active])
+        sa, la, ha, lasta = s[active], lo[active], hi[active], last[active]
+        done = np.zeros(active.size, dtype=bool)
+        kernels.step_many(sa, F, dF, d2F, la, ha, lasta, tol, cubic, done)
+        s[active], lo[active], hi[active], last[active] = sa, la, ha, lasta
+        count[active] += 1
+        if done.all():
+            return s, count
+        active = active[~done]
+        residual = residual.restrict(~done)
+    raise SolverError(f"{what}: the safeguarded iteration did not converge for {active.size} points "
+                      f"in {kernels.MAX_ITERATIONS} iterations")
 
 
 class _PropagateResidual:

@@ -33,10 +33,9 @@ from dataclasses import dataclass
 import numpy as np
 import scipy.linalg
 
-from paper_repro import kernels
 from paper_repro.dilation import Dilation
-from paper_repro.errors import ModelError, SolverError
-from paper_repro.hnorm import NormEvaluation, as_states
+from paper_repro.errors import ModelError
+from paper_repro.hnorm import NormEvaluation, as_states, iterate_in_lockstep
 from paper_repro.tolerances import HNORM_RTOL
 
 __all__ = ["SolverForm", "SolverNorm", "exact_products"]
@@ -177,22 +176,8 @@ class SolverNorm:
         if guess is not None and np.size(guess):
             g = np.broadcast_to(np.asarray(guess, dtype=float), (N,))[nonzero]
             s = np.where(np.isfinite(g), g, s)
-        s = np.clip(s, lo, hi)
-        last, active = hi - lo, np.arange(nonzero.size)
-        count = np.zeros(nonzero.size, dtype=np.int64)
-        for _ in range(kernels.MAX_ITERATIONS):
-            F, dF, d2F = self._residual(s[active], lz[active], sign[active])
-            sa, la, ha, lasta = s[active], lo[active], hi[active], last[active]
-            done = np.zeros(active.size, dtype=bool)
-            kernels.step_many(sa, F, dF, d2F, la, ha, lasta, self._tol, self._cubic, done)
-            s[active], lo[active], hi[active], last[active] = sa, la, ha, lasta
-            count[active] += 1
-            if done.all():
-                break
-            active = active[~done]
-        else:
-            raise SolverError(f"homogeneous norm (solver coordinates): no convergence for {active.size} points in "
-                              f"{kernels.MAX_ITERATIONS} iterations")
+        s, count = iterate_in_lockstep(_Rows(self, lz, sign), s=np.clip(s, lo, hi), lo=lo, hi=hi, tol=self._tol,
+                                       cubic=self._cubic, what="homogeneous norm (solver coordinates)")
         e = lz - s[:, None] * f.rates
         with np.errstate(over="ignore"):
             v = sign * np.exp(e)
@@ -265,3 +250,19 @@ def exact_products(A, B) -> _Exact:
     """A @ B exactly, for doubles or exact dyadic matrices (:class:`_Exact`)."""
     a, b = _dyadic(A), _dyadic(B)
     return _Exact(ints=a.ints @ b.ints, exponent=a.exponent + b.exponent)
+
+
+class _Rows:
+    """The residual of :meth:`SolverNorm._residual` on a working set of rows (log |W^{-1} x|, signs),
+    in the protocol of :func:`paper_repro.hnorm.iterate_in_lockstep`."""
+
+    __slots__ = ("_norm", "_lz", "_sign")
+
+    def __init__(self, norm, lz: np.ndarray, sign: np.ndarray):
+        self._norm, self._lz, self._sign = norm, lz, sign
+
+    def __call__(self, s: np.ndarray):
+        return self._norm._residual(s, self._lz, self._sign)
+
+    def restrict(self, keep: np.ndarray) -> "_Rows":
+        return _Rows(self._norm, self._lz[keep], self._sign[keep])
