@@ -10,12 +10,15 @@ Set HYPOTHESIS_PROFILE=thorough for a longer (still deterministic) local run.
 ``fresh_run``: one ``make figures`` of the session (paper_repro.paper.figures.make_all into a temporary
 folder, with AUDIT.md and a copy of README.md beside it), whose files tests/test_fresh.py compares
 with the committed ones, and ``audit_report``: its audit, shared by tests/test_audit.py,
-tests/test_readme.py and tests/test_figures.py. ``make test`` runs the suite in pytest-xdist workers
-(``-n auto``: two on 2 cores): the tests that need the run are moved to the end of the collection, so
-both workers first share the rest of the suite; the first worker to need it runs it (its simulations
-in paper_repro.paper.pool.WORKERS processes, which keep both cores busy) into the session's shared
-temporary folder, while the other waits on a file lock; both read the audit back from the run's
-audit.json (the report as written). One run per session, whatever the number of workers.
+tests/test_readme.py and tests/test_figures.py. It is the longest single piece of the suite (about
+70 s on 2 idle cores, its simulations in paper_repro.paper.pool.WORKERS processes), so it starts at
+the session's first test, as a process of its own (tests/session_run.py), and runs while the rest
+of the suite does; the tests that need it are moved to the end of the collection and wait for it.
+``make test`` runs the suite in pytest-xdist workers (``-n auto``: two on 2 cores); the first worker
+to reach a test starts the run, under an exclusive ``flock`` that the run's process inherits and
+holds until it exits (killed or not), and every worker reads it back once it can take that lock:
+one run per session, whatever the number of workers, and a run that dies is reported, never waited
+for past its end. A session that stops early (Ctrl-C, ``-x``) kills it.
 
 BLAS threads: one (``OPENBLAS_NUM_THREADS=1`` unless the caller set it), before numpy is first
 imported, inherited by the tests' subprocesses. The package's matrices are at most ~10 x 10, where
@@ -30,10 +33,14 @@ bit for bit (tests/test_kernels.py runs one of its call histories with OpenBLAS'
 
 from __future__ import annotations
 
+import contextlib
 import fcntl
 import json
 import os
-import shutil
+import signal
+import subprocess
+import sys
+import time
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -60,11 +67,17 @@ ROOT = Path(__file__).resolve().parent.parent
 
 #: The fixtures that need the session's run (their tests go last).
 SESSION_RUN = ("fresh_run", "audit_report")
+#: The longest the session's run may take (it takes about 70 s on 2 idle cores; minutes under load).
+SESSION_RUN_TIMEOUT_S = 1800
+
+
+def _needs_run(item) -> bool:
+    return any(f in getattr(item, "fixturenames", ()) for f in SESSION_RUN)
 
 
 def pytest_collection_modifyitems(items):
     """Run the tests that need the session's run last (stable order otherwise): see the docstring."""
-    items.sort(key=lambda item: any(f in getattr(item, "fixturenames", ()) for f in SESSION_RUN))
+    items.sort(key=_needs_run)
 
 
 @dataclass(frozen=True)
@@ -80,38 +93,76 @@ class FreshRun:
         return self.folder / "figures"
 
 
-def _make_figures(folder: Path) -> None:
-    """``make figures`` into ``folder`` (the figures in folder/figures, AUDIT.md, README.md beside)."""
-    from paper_repro.paper import figures
+def _run_folder(tmp_path_factory) -> Path:
+    """The session's run folder: the same for every xdist worker of the session (their base
+    temporaries are siblings)."""
+    base = tmp_path_factory.getbasetemp()
+    return (base.parent if "PYTEST_XDIST_WORKER" in os.environ else base) / "fresh"
 
+
+_RUN: list[subprocess.Popen] = []  # the run this process started, if it did
+
+
+@pytest.fixture(scope="session", autouse=True)
+def _start_session_run(request, tmp_path_factory):
+    """Start the session's run in the background at the first test, if a collected test needs it."""
+    if not any(_needs_run(item) for item in request.session.items):
+        return
+    folder = _run_folder(tmp_path_factory)
     folder.mkdir(parents=True, exist_ok=True)
-    shutil.copy(ROOT / "README.md", folder / "README.md")
-    figures.make_all(outdir=folder / "figures", audit_markdown=folder / "AUDIT.md", readme=folder / "README.md")
-    (folder / "done").touch()
+    with open(folder / "lock", "w") as lock:
+        try:
+            fcntl.flock(lock, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except BlockingIOError:  # another worker is starting it, or it runs
+            return
+        if (folder / "started").exists():  # it ran already
+            return
+        (folder / "started").touch()
+        with open(folder / "log.txt", "w") as log:
+            # the run's process inherits the locked descriptor: the lock is held until it exits
+            _RUN.append(subprocess.Popen([sys.executable, str(ROOT / "tests" / "session_run.py"), str(folder)],
+                                         cwd=ROOT, stdin=subprocess.DEVNULL, stdout=log, stderr=subprocess.STDOUT,
+                                         pass_fds=(lock.fileno(),), start_new_session=True))
 
 
-def _read(folder: Path) -> FreshRun:
-    from paper_repro.paper.audit import AuditReport
+def pytest_sessionfinish(session, exitstatus):
+    """A session that stops early kills the run it started; otherwise it waits for it (another
+    worker may be reading it)."""
+    for proc in _RUN:
+        if exitstatus == pytest.ExitCode.INTERRUPTED or session.shouldstop or session.shouldfail:
+            with contextlib.suppress(ProcessLookupError):
+                os.killpg(proc.pid, signal.SIGKILL)  # its pool's processes too
+        proc.wait()
 
-    report = AuditReport.from_json(json.loads((folder / "figures" / "audit.json").read_text(encoding="utf-8")))
-    return FreshRun(folder=folder, report=report)
+
+def _wait_for_run(folder: Path) -> None:
+    """Return once the run has exited: its lock is free. Fail with its log if it did not finish."""
+    deadline = time.monotonic() + SESSION_RUN_TIMEOUT_S
+    with open(folder / "lock", "w") as lock:
+        while True:
+            try:
+                fcntl.flock(lock, fcntl.LOCK_EX | fcntl.LOCK_NB)
+                break
+            except BlockingIOError:
+                if time.monotonic() > deadline:
+                    pytest.fail(f"the session's make figures run took over {SESSION_RUN_TIMEOUT_S} s ({folder})")
+                time.sleep(0.2)
+    if (folder / "failed").exists():
+        pytest.fail("the session's make figures run failed:\n" + (folder / "failed").read_text(encoding="utf-8"))
+    if not (folder / "done").exists():
+        log = (folder / "log.txt").read_text(encoding="utf-8", errors="replace")[-4000:]
+        pytest.fail(f"the session's make figures run ended without finishing (killed?); its log ends:\n{log}")
 
 
 @pytest.fixture(scope="session")
-def fresh_run(tmp_path_factory) -> FreshRun:
+def fresh_run(tmp_path_factory, _start_session_run) -> FreshRun:
     """One ``make figures`` per session, also across xdist workers (see the module docstring)."""
-    if "PYTEST_XDIST_WORKER" not in os.environ:
-        folder = tmp_path_factory.getbasetemp() / "fresh"
-        _make_figures(folder)
-        return _read(folder)
-    shared = tmp_path_factory.getbasetemp().parent  # the same folder for every worker of the session
-    with open(shared / "fresh.lock", "w") as lock:
-        # lockf, not flock: a POSIX record lock belongs to this process, never to a child that
-        # inherits the descriptor
-        fcntl.lockf(lock, fcntl.LOCK_EX)
-        if not (shared / "fresh" / "done").exists():
-            _make_figures(shared / "fresh")
-    return _read(shared / "fresh")
+    from paper_repro.paper.audit import AuditReport
+
+    folder = _run_folder(tmp_path_factory)
+    _wait_for_run(folder)
+    report = AuditReport.from_json(json.loads((folder / "figures" / "audit.json").read_text(encoding="utf-8")))
+    return FreshRun(folder=folder, report=report)
 
 
 @pytest.fixture(scope="session")

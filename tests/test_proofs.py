@@ -1,20 +1,26 @@
-"""Runs every sympy proof script of proofs/ (the package paper_repro.proofs; except _common.py) as a subprocess,
-``python -m paper_repro.proofs.<name>``, as the audit and `make proofs` run them.
+"""Runs every sympy proof script of proofs/ (the package paper_repro.proofs; except _common.py) as
+``python -m paper_repro.proofs.<name>`` runs it (as `make proofs` does): its module executed as
+``__main__`` with that command line, its standard output and exit status collected.
 
 Each script must exit 0 with --json and print one JSON object with the agreed fields, and must exit
 non-zero (its checks fail) under the hidden --break flag, which perturbs the identity it proves:
-that shows the checks can fail. All runs are launched at once (threads around subprocesses) to
-keep the module within a few tens of seconds.
+that shows the checks can fail. The 26 runs share one interpreter (``runpy``, as ``python -m``
+executes a module): a fresh interpreter per run spent 16 of its 37 s of CPU importing sympy again.
+That the scripts do not lean on that sharing is checked twice: their only import from the package
+is the shared scaffolding (test_script_proves_from_first_principles), and one script run in a
+fresh interpreter prints what it prints here (test_a_fresh_interpreter_prints_the_same).
 """
 
 from __future__ import annotations
 
+import contextlib
+import io
 import json
-import os
 import re
+import runpy
 import subprocess
 import sys
-from concurrent.futures import ThreadPoolExecutor
+from dataclasses import dataclass
 from pathlib import Path
 
 import pytest
@@ -26,20 +32,47 @@ TIMEOUT_S = 120  # per script; each is designed to take a few seconds
 LABEL = re.compile(r"\b(eq|lem|cor|thm|theorem|lemma|fig):[A-Za-z0-9_]+")
 
 
-def _run(script: Path, args: list[str]) -> subprocess.CompletedProcess:
-    return subprocess.run([sys.executable, "-m", f"paper_repro.proofs.{script.stem}", *args], capture_output=True,
-                          text=True, timeout=TIMEOUT_S)
+@dataclass(frozen=True)
+class Run:
+    """What ``python -m paper_repro.proofs.<name> ARGS`` printed and its exit status."""
+
+    returncode: int
+    stdout: str
+    stderr: str
+
+
+def _run(script: Path, args: list[str]) -> Run:
+    """The script's module executed as ``__main__`` with sys.argv = [name, *args] (``python -m``'s
+    semantics; ``runpy`` restores sys.argv and the module table afterwards)."""
+    out, err = io.StringIO(), io.StringIO()
+    argv = sys.argv
+    sys.argv = [script.stem, *args]
+    try:
+        with contextlib.redirect_stdout(out), contextlib.redirect_stderr(err):
+            runpy.run_module(f"paper_repro.proofs.{script.stem}", run_name="__main__", alter_sys=True)
+        code = 0
+    except SystemExit as exc:  # run() ends with sys.exit(0 or 1)
+        code = exc.code if isinstance(exc.code, int) else (0 if exc.code is None else 1)
+    finally:
+        sys.argv = argv
+    return Run(returncode=code, stdout=out.getvalue(), stderr=err.getvalue())
 
 
 @pytest.fixture(scope="module")
-def runs() -> dict[tuple[str, str], subprocess.CompletedProcess]:
-    jobs = [(s, mode) for s in SCRIPTS for mode in MODES]
-    with ThreadPoolExecutor(max_workers=max(2, os.cpu_count() or 2)) as pool:
-        done = pool.map(lambda job: _run(job[0], MODES[job[1]]), jobs)
-        return {(s.stem, mode): proc for (s, mode), proc in zip(jobs, done)}
+def runs() -> dict[tuple[str, str], Run]:
+    return {(s.stem, mode): _run(s, args) for s in SCRIPTS for mode, args in MODES.items()}
 
 
-def _payload(proc: subprocess.CompletedProcess) -> dict:
+def test_a_fresh_interpreter_prints_the_same(runs):
+    """One script (the shortest) as its own process, ``python -m``: the same JSON and exit status."""
+    script = PROOFS / "lemma_nilpotent_switched.py"
+    proc = subprocess.run([sys.executable, "-m", f"paper_repro.proofs.{script.stem}", "--json"], capture_output=True,
+                          text=True, timeout=TIMEOUT_S)
+    shared = runs[(script.stem, "json")]
+    assert (proc.returncode, json.loads(proc.stdout)) == (shared.returncode, json.loads(shared.stdout)), proc.stderr
+
+
+def _payload(proc: Run) -> dict:
     try:
         return json.loads(proc.stdout)
     except json.JSONDecodeError as exc:

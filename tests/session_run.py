@@ -1,0 +1,39 @@
+"""The session's one ``make figures``, as a process of its own: ``python tests/session_run.py FOLDER``.
+
+Started by tests/conftest.py at the start of the session, so that it runs while the rest of the suite
+does. It writes the figures to FOLDER/figures, AUDIT.md and a copy of README.md (its findings list
+rewritten) to FOLDER, then FOLDER/done; on an error, FOLDER/failed with the traceback (and exit 1).
+Its log (stdout and stderr) is FOLDER/log.txt. The caller holds a lock for it (see conftest.py).
+"""
+
+from __future__ import annotations
+
+import shutil
+import sys
+import traceback
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parent.parent
+
+
+def make_figures(folder: Path) -> None:
+    """``make figures`` into ``folder`` (the figures in folder/figures, AUDIT.md, README.md beside)."""
+    from paper_repro.paper import figures
+
+    folder.mkdir(parents=True, exist_ok=True)
+    shutil.copy(ROOT / "README.md", folder / "README.md")
+    figures.make_all(outdir=folder / "figures", audit_markdown=folder / "AUDIT.md", readme=folder / "README.md")
+
+
+def main(folder: Path) -> int:
+    try:
+        make_figures(folder)
+    except BaseException:  # noqa: BLE001 - reported to the tests that wait for the run, whatever it was
+        (folder / "failed").write_text(traceback.format_exc(), encoding="utf-8")
+        return 1
+    (folder / "done").touch()
+    return 0
+
+
+if __name__ == "__main__":  # guarded: the pool's forkserver imports the main script in its workers
+    sys.exit(main(Path(sys.argv[1])))
