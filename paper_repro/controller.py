@@ -38,7 +38,7 @@ import numpy as np
 
 from paper_repro import kernels, validation
 from paper_repro.errors import ModelError, SolverError
-from paper_repro.hnorm import HomogeneousNorm, as_states
+from paper_repro.hnorm import HomogeneousNorm, as_row, as_states
 from paper_repro.kernels import MAX_ITERATIONS, ModalData
 from paper_repro.solver_norm import SolverNorm
 from paper_repro.tolerances import HNORM_RTOL
@@ -141,9 +141,10 @@ class HomogeneousController:
             self._Kh = Ks
             self._k_tilde = np.array([_k_tilde(K=Ks[i], P=Ps[i]) for i in range(n_modes)])
         self._norms = tuple(norms)
-        # the compiled "proof" law of each mode whose Gd is diagonalizable (kernels.law_rows), else None
-        self._kernels = tuple(_ModeKernel.build(K0=K0s[i], K=Ks[i], norm=norms[i])
-                              if law == "proof" and self._solver is None else None for i in range(n_modes))
+        # the compiled "proof" law of each mode whose Gd is diagonalizable (kernels.law_rows), else None;
+        # in solver coordinates K_s acts on the projection y_s
+        self._kernels = tuple(_ModeKernel.build(K0=K0s[i], K=self._Kh[i], norm=norms[i]) if law == "proof" else None
+                              for i in range(n_modes))
         self._buffers = _Buffers.for_sizes(n=n, m=m)
         self._stacked = _stacked_law(self._kernels, mu=self._mu)
         for arr in (self._K0, self._K, self._P, self._Gd, self._k_tilde):
@@ -307,9 +308,6 @@ class HomogeneousController:
             if self._kernels[j] is not None:
                 J[idx] = self._kernels[j].jacobian(Xj, mu=self._mu)
                 continue
-            if self._solver is not None and self._law == "proof":
-                J[idx] = self._solver_jacobian(Xj, j)
-                continue
             ev = norm.evaluate(Xj)
             s, pi = ev.log_norm, ev.projection
             scale = self._scale(s)[:, None, None]
@@ -333,7 +331,7 @@ class HomogeneousController:
         """u(x) for one finite float64 state (n,) through the compiled law, buffers reused."""
         b = self._buffers
         U = np.empty((1, self._m))
-        kernels.law_rows(x.reshape(1, -1), kernel.data, kernel.gains, self._mu, _NO_GUESS, U, b.log_norm,
+        kernels.law_rows(as_row(x), kernel.data, kernel.gains, self._mu, _NO_GUESS, U, b.log_norm,
                             b.evaluations, b.projection, b.work)
         if b.evaluations[0] >= MAX_ITERATIONS:
             _check_converged(b.evaluations)
@@ -343,25 +341,11 @@ class HomogeneousController:
         """du/dx at one finite nonzero float64 state (n,) through the compiled Jacobian."""
         b = self._buffers
         J = np.empty((1, self._m, self._n))
-        kernels.jacobian_rows(x.reshape(1, -1), kernel.data, kernel.gains, kernel.KV, kernel.GdP, self._mu, J,
+        kernels.jacobian_rows(as_row(x), kernel.data, kernel.gains, kernel.KV, kernel.GdP, self._mu, J,
                                  b.log_norm, b.evaluations, b.projection, b.work, b.rows)
         if b.evaluations[0] >= MAX_ITERATIONS:
             _check_converged(b.evaluations)
         return J[0]
-
-    def _solver_jacobian(self, X: np.ndarray, j: int) -> np.ndarray:
-        """du/dx in solver coordinates: the "proof" formula of :meth:`jacobian` with (K_s, P_s, Gd_s) and
-        y_s = pi in solver coordinates, times T (d_s(-s) T = M D(-s) W^{-1}; paper_repro.solver_norm)."""
-        f, Ks = self._solver[0], self._Kh[j]
-        s, pi, gpi, _ = self._norms[j].solve(X)
-        E = np.exp(-s[:, None] * f.rates)
-        base = ((Ks @ f.M)[None] * E[:, None, :]) @ f.W_inv
-        piP = pi @ f.P
-        row = ((piP @ f.M) * E) @ f.W_inv
-        col = ((1.0 + self._mu) * pi - gpi) @ Ks.T
-        den = np.einsum("ki,ki->k", piP, gpi)
-        inner = base + col[:, :, None] * row[:, None, :] / den[:, None, None]
-        return self._K0[j] + self._scale(s)[:, None, None] * inner
 
     def _scale(self, log_norm: np.ndarray) -> np.ndarray:
         """||x||_d^{1+mu} from ln ||x||_d, with the convention 0 at x = 0 (u(0) = 0) for every mu."""
@@ -439,7 +423,9 @@ def _is_single(x, n: int) -> bool:
 
 @dataclass(frozen=True, eq=False)
 class _ModeKernel:
-    """The arrays of the compiled law (``kernels``) for one mode: the norm's modal data, (K0, K), K V, (Gd, P)."""
+    """The arrays of the compiled law (``kernels``) for one mode: the norm's modal data, (K0, K), K V, (Gd, P),
+    K and (Gd, P) in the coordinates of the norm's projection (``projection_forms``: the solver's for
+    :class:`~paper_repro.solver_norm.SolverNorm`)."""
 
     data: ModalData
     gains: np.ndarray
@@ -453,7 +439,7 @@ class _ModeKernel:
         if data is None:
             return None
         return cls(data=data, gains=np.ascontiguousarray(np.stack([K0, K])), KV=np.ascontiguousarray(K @ data.V),
-                   GdP=np.ascontiguousarray(np.stack([norm.Gd, norm.P])))
+                   GdP=np.ascontiguousarray(np.stack(norm.projection_forms)))
 
     def law(self, X: np.ndarray, *, mu: float, guess: np.ndarray | None = None) -> np.ndarray:
         """u(x_k) (N, m) for X (N, n) C-contiguous and finite."""

@@ -47,7 +47,8 @@ exact certificate. :class:`PrecisionLimitError` remains for an answer whose exac
 Where the norm and the law run: where the rounded user doubles K, P are themselves certified (tried
 first: the chains up to n = 16, the corrected Example 1), on those, with the compiled kernels, which
 are accurate there (the grading above; 1e-14 on the chains); else (the record carries the Krylov
-basis W) on (T, W, P_s, K_s) themselves (:mod:`paper_repro.solver_norm`, numpy, slower), with
+basis W) on (T, W, P_s, K_s) themselves (:mod:`paper_repro.solver_norm`, the same compiled kernels in
+their factored form, with the factor R T W of P in place of its rounded Gram matrix), with
 the user's state in and the user's input out: d_s(-s) T x = (T W) D(-s) W^{-1} x, D(-s) an exact
 diagonal scaling in the Krylov basis, the norm in P_s, u = K0 x + ||x||_d^{1+mu} K_s y_s. Not
 d_s(-s) x_s with the float Gd_s: in X_s = I coordinates Gd_s is far from normal (its eigenvector

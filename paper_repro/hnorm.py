@@ -55,7 +55,7 @@ from paper_repro.dilation import Dilation, ScaledVectors, real_square_matrix
 from paper_repro.errors import ModelError, SolverError
 from paper_repro.tolerances import HNORM_RTOL, IDENTITY_RTOL
 
-__all__ = ["HomogeneousNorm", "NormEvaluation", "gradient", "hnorm", "log_hnorm", "projection"]
+__all__ = ["HomogeneousNorm", "KernelPath", "NormEvaluation", "as_row", "gradient", "hnorm", "log_hnorm", "projection"]
 
 
 _EPS = float(np.finfo(float).eps)
@@ -129,11 +129,7 @@ class HomogeneousNorm:
         self._transposed: Dilation | None = None
         for arr in (self._P, self._Q):
             arr.setflags(write=False)
-        self._modal = None if self._dilation.method == "expm" else _modal_data(self)
-        # the single-point path's buffers (the kernel runs under the GIL: no concurrent use)
-        self._single = (np.empty(1), np.empty(1, dtype=np.int64))
-        self._work, self._lanes = np.empty((1, 3, self.n)), np.empty((5, 1))
-        self._no_projection = np.empty((0, self.n))
+        self._kernel = None if self._dilation.method == "expm" else KernelPath(_modal_data(self))
 
     # ------------------------------------------------------------------ properties
     @property
@@ -164,7 +160,12 @@ class HomogeneousNorm:
     @property
     def modal_data(self) -> kernels.ModalData | None:
         """The compiled kernel's arrays (``kernels.ModalData``), None for a defective Gd."""
-        return self._modal
+        return None if self._kernel is None else self._kernel.data
+
+    @property
+    def projection_forms(self) -> tuple[np.ndarray, np.ndarray]:
+        """(Gd, P) in the coordinates of the projection pi_d(x) this norm returns (the user's here)."""
+        return self.Gd, self._P
 
     def __repr__(self) -> str:
         return f"HomogeneousNorm(n={self.n}, method={self._dilation.method!r}, tol={self._tol:g})"
@@ -196,11 +197,8 @@ class HomogeneousNorm:
         ModelError
             Non-finite or malformed x.
         """
-        if self._modal is not None and type(x) is np.ndarray and x.shape == (self.n,) and x.dtype == np.float64:
-            # the ODE right-hand side's case: skip the general validation
-            if not all(map(math.isfinite, x.tolist())):
-                raise ModelError("x has non-finite entries (NaN or inf)")
-            return float(self._solve_single(x, self._no_projection))
+        if self._kernel is not None and type(x) is np.ndarray and x.shape == (self.n,) and x.dtype == np.float64:
+            return self._kernel.log_single(x)  # the ODE right-hand side's case
         X, single = self._validate(x)
         log_norm = self._solve(X, with_projection=False).log_norm
         return float(log_norm[0]) if single else log_norm
@@ -307,29 +305,13 @@ class HomogeneousNorm:
     def _validate(self, x) -> tuple[np.ndarray, bool]:
         return as_states(x, n=self.n)
 
-    def _solve_single(self, x: np.ndarray, projection: np.ndarray) -> float:
-        """ln ||x||_d of one finite point (n,) through the kernel (modal Gd), pi_d(x) into projection
-        (1, n) unless it is (0, n): the hot path, with buffers kept between calls."""
-        log_norm, evaluations = self._single
-        kernels.solve_rows(x.reshape(1, -1), self._modal, _NO_GUESS, log_norm, evaluations, projection, self._work,
-                           self._lanes)
-        if evaluations[0] >= kernels.MAX_ITERATIONS:
-            _check_converged(evaluations)
-        return log_norm[0]
-
     def _solve(self, X: np.ndarray, *, with_projection: bool, guess=None) -> NormEvaluation:
         """ln ||x_k||_d (N,), pi_d(x_k) (N, n) (or None) and the evaluation counts for X (N, n)."""
-        N = X.shape[0]
-        guesses = _NO_GUESS if guess is None else np.broadcast_to(np.asarray(guess, dtype=float), (N,))
-        if self._modal is not None:
-            log_norm, evaluations = np.empty(N), np.empty(N, dtype=np.int64)
-            proj = np.empty_like(X) if with_projection else np.empty((0, self.n))
-            kernels.solve_rows(np.ascontiguousarray(X), self._modal, np.ascontiguousarray(guesses), log_norm,
-                              evaluations, proj, np.empty((kernels.LANES, 3, self.n)), np.empty((5, kernels.LANES)))
-            _check_converged(evaluations)
-            return NormEvaluation(log_norm=log_norm, projection=proj if with_projection else None,
-                                  evaluations=evaluations)
+        if self._kernel is not None:
+            return self._kernel.solve(X, with_projection=with_projection, guess=guess)
+        guesses = _NO_GUESS if guess is None else np.broadcast_to(np.asarray(guess, dtype=float), (X.shape[0],))
         return _solve_expm(self, X, with_projection=with_projection, guess=guesses)
+
 
 def _validated(Gd, P, tol) -> tuple[np.ndarray, np.ndarray, float]:
     """Gd, P (symmetrized) and tol, checked: shapes, finiteness, P symmetric positive definite."""
@@ -363,6 +345,49 @@ def _check_converged(evaluations: np.ndarray) -> None:
             f"homogeneous norm: the safeguarded iteration did not converge in {kernels.MAX_ITERATIONS} iterations "
             f"for {int(np.count_nonzero(evaluations >= kernels.MAX_ITERATIONS))} points"
         )
+
+
+def as_row(x: np.ndarray) -> np.ndarray:
+    """One state (n,) as a C-contiguous (1, n) row, the layout the kernels are compiled for (a strided
+    view, e.g. from python-control, would be a new specialization, compiled at its first call: 10-20 s)."""
+    return np.ascontiguousarray(x).reshape(1, -1)
+
+
+class KernelPath:
+    """A norm's compiled evaluation (``kernels.solve_rows``) from its ``kernels.ModalData``: one point
+    (:meth:`log_single`, buffers kept between calls, under the GIL) or a batch (:meth:`solve`); used
+    by :class:`HomogeneousNorm` and :class:`paper_repro.solver_norm.SolverNorm`."""
+
+    def __init__(self, data: kernels.ModalData):
+        n = data.V.shape[0]
+        self.data = data
+        self._single = (np.empty(1), np.empty(1, dtype=np.int64))
+        self._work, self._lanes = np.empty((1, 3, n)), np.empty((5, 1))
+        self._no_projection = np.empty((0, n))
+
+    def log_single(self, x: np.ndarray) -> float:
+        """ln ||x||_d of one float64 state (n,); ModelError if it is not finite."""
+        if not all(map(math.isfinite, x.tolist())):
+            raise ModelError("x has non-finite entries (NaN or inf)")
+        log_norm, evaluations = self._single
+        kernels.solve_rows(as_row(x), self.data, _NO_GUESS, log_norm, evaluations, self._no_projection,
+                           self._work, self._lanes)
+        if evaluations[0] >= kernels.MAX_ITERATIONS:
+            _check_converged(evaluations)
+        return float(log_norm[0])
+
+    def solve(self, X: np.ndarray, *, with_projection: bool, guess=None) -> NormEvaluation:
+        """ln ||x_k||_d (N,), the projections (N, n) (or None) and the evaluation counts for finite X (N, n);
+        ``guess``: first iterates, a float or (N,) (NaN: the default)."""
+        N, n = X.shape
+        # a writeable copy: a read-only guess would be another specialization of the kernel
+        guesses = _NO_GUESS if guess is None else np.array(np.broadcast_to(np.asarray(guess, dtype=float), (N,)))
+        log_norm, evaluations = np.empty(N), np.empty(N, dtype=np.int64)
+        proj = np.empty_like(X) if with_projection else np.empty((0, n))
+        kernels.solve_rows(np.ascontiguousarray(X), self.data, guesses, log_norm, evaluations,
+                           proj, np.empty((kernels.LANES, 3, n)), np.empty((5, kernels.LANES)))
+        _check_converged(evaluations)
+        return NormEvaluation(log_norm=log_norm, projection=proj if with_projection else None, evaluations=evaluations)
 
 
 def _modal_data(norm: HomogeneousNorm) -> kernels.ModalData:

@@ -37,7 +37,18 @@ one exponential per block and per evaluation, and no matrix exponential. The blo
 kept in log form and shifted by their maximum before exponentiating, so |x| from 1e-300 to 1e300
 and |s| in the thousands neither overflow nor underflow.
 
-The arrays of one norm are a :class:`ModalData` (built by ``hnorm``); the kernels take it whole.
+Factored form (a real diagonal L only). Where H0 = V^T P V is too ill-conditioned to be rounded
+(solver coordinates, :mod:`paper_repro.solver_norm`: the chain of 20 integrators has a Jacobi-scaled
+cond(P) of 1e22), H holds a factor G with H0 = G^T G instead, H = G[None] (1, n, n), and the forms
+are sums of squares and products of a = G w, b = G L w, c = G L^2 w:
+
+    q0 = |a|^2,   q1 = 2 a.b,   q2 = 2 (a.c + |b|^2),
+
+the same q_k without forming H0. V and V^{-1} are then any pair with d(-s) x = V exp(-s L) V^{-1} x
+in the coordinates where the projection is wanted (solver_norm: V = T W, V^{-1} = W^{-1}).
+
+The arrays of one norm are a :class:`ModalData` (built by ``hnorm`` or ``solver_norm``); the kernels
+take it whole.
 
 The law (``controller``; :func:`law_rows`, :func:`jacobian_rows`, :func:`sampled_march`). For one
 mode with K0, K (m, n), mu, s = ln ||x||_d and pi = pi_d(x) = d(-s) x from :func:`solve_row`:
@@ -100,7 +111,8 @@ class ModalData(NamedTuple):
     Vinv, V: (n, n) V^{-1} and V. blocks: (4, n) rows: the rate (l, or a of a pair, on both of its
     coordinates), the frequency b (on the first coordinate of a pair, else 0), the kind (REAL,
     PAIR_FIRST, PAIR_SECOND) and half the log of the block's diagonal weight of H0 (for the first
-    guess). H: (3, n, n) H0, H1, H2. consts: (4,) a, b (the bracket rates: -F' in [a, b]), tol and
+    guess). H: (3, n, n) H0, H1, H2, or (1, n, n) a factor G of H0 = G^T G (real blocks only: the
+module docstring, "Factored form"). consts: (4,) a, b (the bracket rates: -F' in [a, b]), tol and
     the constant C of :func:`step` (the error after a step delta is <= C |delta|^3).
     """
 
@@ -177,10 +189,25 @@ def _modal(s, work, blocks):
 
 
 @_inline
-def _quadratic_forms(work, row, H):
-    """(v^T H0 v, v^T H1 v, v^T H2 v), v = work[row], for symmetric H (3, n, n)."""
+def _quadratic_forms(work, row, H, blocks):
+    """(v^T H0 v, v^T H1 v, v^T H2 v), v = work[row], for symmetric H (3, n, n); for a factor
+    H = G[None] (1, n, n), H0 = G^T G and real blocks (L = diag(l)): (|a|^2, 2 a.b, 2 (a.c + |b|^2))
+    with a = G v, b = G L v, c = G L^2 v (the module docstring, "Factored form")."""
     n = work.shape[1]
     q0 = q1 = q2 = 0.0
+    if H.shape[0] == 1:
+        for i in range(n):
+            a = b = c = 0.0
+            for j in range(n):
+                gv = H[0, i, j] * work[row, j]
+                lj = blocks[0, j]
+                a += gv
+                b += gv * lj
+                c += gv * lj * lj
+            q0 += a * a
+            q1 += 2.0 * a * b
+            q2 += 2.0 * (a * c + b * b)
+        return q0, q1, q2
     for i in range(n):
         a0 = a1 = a2 = 0.0
         for j in range(i + 1, n):
@@ -199,7 +226,7 @@ def _quadratic_forms(work, row, H):
 def residual(s, log_r, work, blocks, H):
     """(F, F', F'') at s for x = e^{log_r} x^, x^ given by ``_prepare`` in work[0], work[1]."""
     top = _modal(s, work, blocks)
-    q0, q1, q2 = _quadratic_forms(work, 2, H)
+    q0, q1, q2 = _quadratic_forms(work, 2, H, blocks)
     m1, m2 = q1 / q0, q2 / q0
     return log_r + top + 0.5 * math.log(q0), -0.5 * m1, 0.5 * (m2 - m1 * m1)
 
@@ -221,7 +248,7 @@ def _prepare(X, k, Vinv, blocks, H, work):
         for j in range(n):
             acc += Vinv[i, j] * work[2, j]
         work[1, i] = acc
-    q0 = _quadratic_forms(work, 1, H)[0]  # ||x^||_P^2 = z^T H0 z
+    q0 = _quadratic_forms(work, 1, H, blocks)[0]  # ||x^||_P^2 = z^T H0 z
     for i in range(n):
         kind = blocks[2, i]
         if kind == REAL:

@@ -12,11 +12,13 @@ themselves, in the factored form
 W the Krylov basis in which Gd is diagonal (Gd W = W D, D = diag(rates), eq:homogeneous_identities),
 so that d(-s) is an exact diagonal scaling there and the only ill-conditioned operation is one
 product with M (for the chain W is a permutation and M = T up to it). The norm of eq:u is the root
-s* of F(s) = ln ||M D(-s) W^{-1} x||_{P_s} = 0 (``hnorm``), F' and F'' from the vectors
-M D' D(-s) W^{-1} x, with the safeguarded step of ``kernels.step_many`` (the rule of every norm
-path), vectorized over the points: per step three stacked products, no expm, no loop over points.
-pi_d(x) is returned in solver coordinates (y_s = d_s(-s*) T x, ||y_s||_{P_s} = 1), where K_s acts:
-u = K0 x + ||x||_d^{1+mu} K_s y_s.
+s* of F(s) = ln ||R M D(-s) W^{-1} x||_2 = 0 (``hnorm``; P_s = R^T R), computed by the compiled
+kernels of every diagonalizable norm path (``kernels.solve_rows``, ``law_rows``, ``jacobian_rows``,
+``sampled_march``) in their factored form: V = M, V^{-1} = W^{-1}, L = D, and the factor G = R M in
+place of the Gram matrix H0 = M^T P_s M = W^T P W, which is the ill-conditioned user P itself up to
+the basis W and cannot be rounded (``kernels``, "Factored form"). pi_d(x) is returned in solver
+coordinates (y_s = d_s(-s*) T x = M w, ||y_s||_{P_s} = 1), where K_s acts:
+u = K0 x + ||x||_d^{1+mu} K_s y_s, and the law's Jacobian takes (Gd_s, P_s) and K_s M.
 
 Accuracy, measured (not assumed): multiplying by the doubles of T is accurate to ~5e-15 relative on
 the chain of 20 for every dilation e^s = 1e-6..1e6 (T is graded by rows), where a triangular solve
@@ -35,7 +37,8 @@ import scipy.linalg
 
 from paper_repro.dilation import Dilation
 from paper_repro.errors import ModelError
-from paper_repro.hnorm import NormEvaluation, as_states, iterate_in_lockstep
+from paper_repro import kernels
+from paper_repro.hnorm import KernelPath, NormEvaluation, as_states
 from paper_repro.tolerances import HNORM_RTOL
 
 __all__ = ["SolverForm", "SolverNorm", "exact_products"]
@@ -88,8 +91,9 @@ class SolverNorm:
     docstring). The interface of :class:`~paper_repro.hnorm.HomogeneousNorm` that the controller,
     ``simulate`` and the runtime checks use: ``__call__``, ``log``, ``evaluate`` (its projection in
     solver coordinates), ``Gd`` (the user's), ``P`` (the user's, float64, for information only),
-    ``n``, ``tol``, ``rate_bounds``, ``modal_data`` (None: no compiled path), and
-    :meth:`reference_forms` for the checks."""
+    ``n``, ``tol``, ``rate_bounds``, ``modal_data`` (the compiled kernels' factored form),
+    ``projection_forms`` ((Gd_s, P_s): the projection's coordinates), and :meth:`reference_forms`
+    for the checks."""
 
     def __init__(self, *, form: SolverForm, Gd, tol: float = HNORM_RTOL):
         self._form = form
@@ -106,6 +110,16 @@ class SolverNorm:
         self._tol = float(tol)
         self._P_user = form.T.T @ form.P @ form.T
         self._dilation = None
+        G = form.R @ form.M  # P_s-norm of M w = Euclidean norm of G w
+        blocks = np.zeros((4, self.n))
+        blocks[0], blocks[2] = form.rates, kernels.REAL
+        blocks[3] = 0.5 * np.log(np.einsum("ij,ij->j", G, G))  # the first guess's weights, diag(G^T G)
+        data = kernels.ModalData(Vinv=np.ascontiguousarray(form.W_inv), V=np.ascontiguousarray(form.M), blocks=blocks,
+                                 H=np.ascontiguousarray(G[None]), consts=np.array([self._a, self._b, self._tol,
+                                                                                     self._cubic]))
+        for arr in data:
+            arr.setflags(write=False)
+        self._kernel = KernelPath(data)
 
     form = property(lambda self: self._form)
     Gd = property(lambda self: self._Gd)
@@ -113,7 +127,8 @@ class SolverNorm:
     n = property(lambda self: self._Gd.shape[0])
     tol = property(lambda self: self._tol)
     rate_bounds = property(lambda self: (self._a, self._b))
-    modal_data = None
+    modal_data = property(lambda self: self._kernel.data)
+    projection_forms = property(lambda self: (self._form.Gd, self._form.P))
 
     @property
     def dilation(self) -> Dilation:
@@ -131,7 +146,9 @@ class SolverNorm:
         X, single = as_states(x, n=self.n)
         if np.any(~np.any(X, axis=1)):
             raise ModelError("the gradient of ||x||_d is undefined at x = 0")
-        s, pi, gpi, _ = self.solve(X)
+        ev = self._kernel.solve(X, with_projection=True)
+        s, pi = ev.log_norm, ev.projection
+        gpi = pi @ self._form.Gd.T
         piP = pi @ self._form.P
         grad = (np.exp(s) / np.einsum("ki,ki->k", piP, gpi))[:, None] * self._form.solver_row(-s, piP)
         return grad[0] if single else grad
@@ -144,60 +161,18 @@ class SolverNorm:
 
     def log(self, x):
         """ln ||x||_d: a float for x (n,), (N,) for x (N, n); -inf at 0."""
-        ev = self.evaluate(x)
-        return ev.log_norm
+        if type(x) is np.ndarray and x.shape == (self.n,) and x.dtype == np.float64:
+            return self._kernel.log_single(x)  # the ODE right-hand side's case
+        return self.evaluate(x).log_norm
 
     def evaluate(self, x, *, guess=None) -> NormEvaluation:
         """ln ||x||_d and y_s = d_s(-ln ||x||_d) T x (pi_d(x) in solver coordinates, ||y_s||_{P_s} = 1)."""
         X, single = as_states(x, n=self.n)
-        log_norm, proj, _, count = self.solve(X, guess=guess)
+        ev = self._kernel.solve(X, with_projection=True, guess=guess)
         if single:
-            return NormEvaluation(log_norm=float(log_norm[0]), projection=proj[0], evaluations=int(count[0]))
-        return NormEvaluation(log_norm=log_norm, projection=proj, evaluations=count)
-
-    def solve(self, X: np.ndarray, *, guess=None):
-        """(ln ||x_k||_d (N,), y_s (N, n), Gd_s y_s (N, n), evaluations (N,)) for rows X (N, n)."""
-        N, f = X.shape[0], self._form
-        log_norm, evaluations = np.full(N, -np.inf), np.zeros(N, dtype=np.int64)
-        proj, gproj = np.zeros((N, self.n)), np.zeros((N, self.n))
-        Z = X @ f.W_inv.T
-        nonzero = np.flatnonzero(np.any(Z != 0.0, axis=1))
-        if nonzero.size == 0:
-            return log_norm, proj, gproj, evaluations
-        Z = Z[nonzero]
-        with np.errstate(divide="ignore"):
-            lz = np.log(np.abs(Z))
-        sign = np.sign(Z)
-        F0, dF0, _ = self._residual(np.zeros(nonzero.size), lz, sign)
-        s_a, s_b = F0 / self._a, F0 / self._b
-        pad = 1e-12 + 1e-9 * np.abs(s_a)
-        lo, hi = np.minimum(s_a, s_b) - pad, np.maximum(s_a, s_b) + pad
-        s = F0 / -dF0
-        if guess is not None and np.size(guess):
-            g = np.broadcast_to(np.asarray(guess, dtype=float), (N,))[nonzero]
-            s = np.where(np.isfinite(g), g, s)
-        s, count = iterate_in_lockstep(_Rows(self, lz, sign), s=np.clip(s, lo, hi), lo=lo, hi=hi, tol=self._tol,
-                                       cubic=self._cubic, what="homogeneous norm (solver coordinates)")
-        e = lz - s[:, None] * f.rates
-        with np.errstate(over="ignore"):
-            v = sign * np.exp(e)
-        log_norm[nonzero], evaluations[nonzero] = s, count
-        proj[nonzero], gproj[nonzero] = v @ f.M.T, (v * f.rates) @ f.M.T
-        return log_norm, proj, gproj, evaluations
-
-    def _residual(self, s: np.ndarray, lz: np.ndarray, sign: np.ndarray):
-        """F, F', F'' at s for the prepared rows (log |W^{-1} x|, its signs), log-scaled."""
-        f = self._form
-        e = lz - s[:, None] * f.rates
-        top = e.max(axis=1)
-        v = sign * np.exp(e - top[:, None])
-        k = v.shape[0]
-        stacked = (np.vstack([v, v * f.rates, v * f.rates ** 2]) @ f.M.T) @ f.R.T
-        ry, rg, rh = stacked[:k], stacked[k:2 * k], stacked[2 * k:]
-        q0 = np.einsum("ki,ki->k", ry, ry)
-        ypg = np.einsum("ki,ki->k", ry, rg) / q0
-        d2 = (np.einsum("ki,ki->k", rg, rg) + np.einsum("ki,ki->k", ry, rh)) / q0 - 2.0 * ypg * ypg
-        return top + 0.5 * np.log(q0), -ypg, d2
+            return NormEvaluation(log_norm=float(ev.log_norm[0]), projection=ev.projection[0],
+                                  evaluations=int(ev.evaluations[0]))
+        return ev
 
     def reference_forms(self, X: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """(P x (N, n), x^T P x (N,), x^T P Gd x (N,)) for the exact P = T^T P_s T and the user's Gd,
@@ -250,19 +225,3 @@ def exact_products(A, B) -> _Exact:
     """A @ B exactly, for doubles or exact dyadic matrices (:class:`_Exact`)."""
     a, b = _dyadic(A), _dyadic(B)
     return _Exact(ints=a.ints @ b.ints, exponent=a.exponent + b.exponent)
-
-
-class _Rows:
-    """The residual of :meth:`SolverNorm._residual` on a working set of rows (log |W^{-1} x|, signs),
-    in the protocol of :func:`paper_repro.hnorm.iterate_in_lockstep`."""
-
-    __slots__ = ("_norm", "_lz", "_sign")
-
-    def __init__(self, norm, lz: np.ndarray, sign: np.ndarray):
-        self._norm, self._lz, self._sign = norm, lz, sign
-
-    def __call__(self, s: np.ndarray):
-        return self._norm._residual(s, self._lz, self._sign)
-
-    def restrict(self, keep: np.ndarray) -> "_Rows":
-        return _Rows(self._norm, self._lz[keep], self._sign[keep])

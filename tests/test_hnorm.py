@@ -515,3 +515,57 @@ def test_generated_systems_against_bisection(seed, n, m, fraction):
     allowed = TARGET + 2e-13 + 10 * np.finfo(float).eps * max(N.dilation.cond_V, 1.0)
     assert np.all(np.abs(N.log(X) - reference) <= allowed), np.abs(N.log(X) - reference)
     assert np.array_equal(np.array([N.log(x) for x in X]), N.log(X))
+
+
+_FACTORED_RESIDUALS = """
+import json, sys
+import numpy as np
+from paper_repro import kernels
+d = json.load(sys.stdin)
+gram = kernels.ModalData(*(np.array(a) for a in d["gram"]))
+factored = gram._replace(H=np.array(d["G"])[None])
+out = []
+for x in np.array(d["X"]):
+    work = {id(data): np.zeros((3, x.size)) for data in (gram, factored)}
+    for data in (gram, factored):
+        kernels._prepare(x[None], 0, data.Vinv, data.blocks, data.H, work[id(data)])
+    for s in (-3.0, 0.0, 0.4, 5.0):
+        out.append([kernels.residual(s, 0.0, work[id(data)], data.blocks, data.H) for data in (gram, factored)])
+print(json.dumps(out))
+"""
+
+
+def _factored(data):
+    """The norm's ModalData with H = G[None], G the upper Cholesky factor of H0 (H0 = G^T G)."""
+    G = np.linalg.cholesky(data.H[0]).T[None].copy()
+    G.setflags(write=False)  # read-only, as the package's: the specialization the warmup compiled
+    return data._replace(H=G)
+
+
+def test_the_factored_form_computes_the_gram_forms_numbers():
+    """kernels' factored form (H = G[None] with H0 = G^T G: solver_norm's) against the Gram form
+    (H0, H1, H2) of the same norm, on a real spectrum ("eigen"): F, F', F'' at every iterate agree
+    to 1e-13 (the kernels' Python definitions, NUMBA_DISABLE_JIT=1: a wrong q1 or q2 moves F' or F''
+    by O(1)), and the compiled ln ||x||_d over |x| 1e-30..1e30 (1e-15 relative to the largest: rounding
+    only) and projections (1e-13 relative)."""
+    import json
+    import os
+    import subprocess
+    import sys
+
+    from paper_repro import kernels
+    from paper_repro.hnorm import KernelPath
+
+    Gd, P = CASES["eigen"]
+    gram = HomogeneousNorm(Gd=Gd, P=P).modal_data
+    assert np.all(gram.blocks[2] == kernels.REAL)
+    factored = _factored(gram)
+    X = sample_points(4, seed=31, count=40, decades=(-30, 30))
+    data = {"gram": [a.tolist() for a in gram], "G": factored.H[0].tolist(), "X": X[:8].tolist()}
+    out = subprocess.run([sys.executable, "-c", _FACTORED_RESIDUALS], input=json.dumps(data), capture_output=True,
+                         text=True, check=True, env={**os.environ, "NUMBA_DISABLE_JIT": "1"})
+    pairs = np.array(json.loads(out.stdout))  # (points x s, 2, 3)
+    np.testing.assert_allclose(pairs[:, 1], pairs[:, 0], rtol=1e-13, atol=1e-13)
+    a, b = KernelPath(gram).solve(X, with_projection=True), KernelPath(factored).solve(X, with_projection=True)
+    np.testing.assert_allclose(b.log_norm, a.log_norm, rtol=0, atol=1e-15 * np.abs(a.log_norm).max())
+    np.testing.assert_allclose(b.projection, a.projection, rtol=1e-13, atol=1e-13)

@@ -271,6 +271,7 @@ def test_weakened_stopping_rule_is_caught(monkeypatch):
         data = original(norm, Vr, Tr, L, blocks)
         consts = data.consts.copy()
         consts[3] *= 1e-6
+        consts.setflags(write=False)  # as the package's: no new specialization of the kernel to compile
         return data._replace(consts=consts)
 
     monkeypatch.setattr(hnorm_module, "_finish_modal", weakened)
