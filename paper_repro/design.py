@@ -30,7 +30,6 @@ from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any
 
-import control
 import numpy as np
 import scipy.linalg
 
@@ -44,6 +43,9 @@ from .model import Mode, SwitchedLinearSystem, require_controllable
 from .progress import stages
 from .synthesis import GAIN_SLACK, certificate_reason, synthesize
 from .tolerances import IDENTITY_RTOL
+from .lazy import lazy_module
+
+control = lazy_module("control")  # loaded at its first use (paper_repro.lazy: 1.7 s of start-up)
 
 __all__ = ["ModeDesign", "Design", "design", "SCHEMA", "MU_MIN"]
 

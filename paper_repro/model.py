@@ -22,13 +22,15 @@ from fractions import Fraction
 from pathlib import Path
 from typing import Any, Iterable, Mapping, Sequence
 
-import control
 import numpy as np
 import sympy
 import tomli_w
 
 from . import kalman, validation
 from .errors import ModelError
+from .lazy import lazy_module
+
+control = lazy_module("control")  # loaded at its first use (paper_repro.lazy: 1.7 s of start-up)
 
 __all__ = [
     "Mode",

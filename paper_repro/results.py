@@ -7,11 +7,13 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Literal
 
-import control
 import numpy as np
 from numpy.typing import NDArray
 
 from . import outputs, validation
+from .lazy import lazy_module
+
+control = lazy_module("control")  # loaded at its first use (paper_repro.lazy: 1.7 s of start-up)
 
 __all__ = ["StopReason", "COMPLETED", "DIVERGING_GROWTH", "SimulationResult", "BatchResult"]
 

@@ -1,0 +1,39 @@
+"""Modules loaded at their first use instead of at import.
+
+python-control takes about 1.7 s to import (it imports scipy.signal and matplotlib.pyplot), the
+larger part of a command's start-up, and the package needs it only for the controllability
+cross-check of a design (:func:`paper_repro.model.controllability`) and the interop methods
+(``to_statespace``, ``to_nlsys``, ``to_time_response``, ``from_statespace``): ``simulate``,
+``repair``, ``audit`` and a design file's load never call it. :func:`lazy_module` is the standard
+library's recipe (:class:`importlib.util.LazyLoader`): the module object is created at import, as
+by ``import``, and its code runs at the first access to one of its attributes.
+"""
+
+from __future__ import annotations
+
+import importlib.util
+import sys
+import types
+
+__all__ = ["lazy_module"]
+
+
+def lazy_module(name: str) -> types.ModuleType:
+    """The module ``name``: the loaded one if it is loaded, else one whose code runs at the first
+    attribute access (ModuleNotFoundError at once if it is not installed).
+
+    Examples
+    --------
+    >>> lazy_module("json").dumps([1])
+    '[1]'
+    """
+    if name in sys.modules:
+        return sys.modules[name]
+    spec = importlib.util.find_spec(name)
+    if spec is None:
+        raise ModuleNotFoundError(f"No module named {name!r}", name=name)
+    spec.loader = importlib.util.LazyLoader(spec.loader)
+    module = importlib.util.module_from_spec(spec)
+    sys.modules[name] = module
+    spec.loader.exec_module(module)
+    return module
