@@ -1,5 +1,10 @@
 # Every user-facing target bootstraps .venv from requirements.lock (exact versions) first.
 PYTHON ?= python3
+# Bytecode caches on, whatever the environment says: with PYTHONDONTWRITEBYTECODE=1 (set on the machines
+# this project runs on) every process compiles the package's source anew and pytest rewrites every test
+# module in each worker (collection alone: 12 s -> 6 s of CPU; each CLI process ~0.5 s). The caches are
+# __pycache__/ folders (git-ignored); a stale one is detected by its source's time stamp and not used.
+unexport PYTHONDONTWRITEBYTECODE
 VENV   := .venv
 PY     := $(VENV)/bin/python
 STAMP  := $(VENV)/.installed
