@@ -1,8 +1,11 @@
 """The corrected examples (paper_repro.paper.corrected, corrected_runs, audit.corrected) and the certified
 bounds of eq:Vssp / eq:ILF_emode (paper_repro.dwell.certified_*).
 
-The batches are cached per process: after tests/test_audit.py (which runs the whole audit) these
-tests reuse them."""
+The claims are read from the session's audit (tests/conftest.py's ``audit_report``: the fresh
+``make figures`` run of the session, whose audit evaluates every claim): computing them here again
+took ~30 s of CPU in this process's workers, the same numbers the session's run computes. What the
+tests take from the library directly (the corrected designs, the Example 1 batch, the dwell-time
+analysis) they compute here."""
 
 from __future__ import annotations
 
@@ -10,20 +13,22 @@ import numpy as np
 import pytest
 import sympy
 
-from paper_repro.paper import audit, corrected, corrected_runs
+from paper_repro.paper import corrected, corrected_runs
 from paper_repro import dwell
 from paper_repro.errors import ModelError
 
 
-def _claim(claim_id: str):
-    (c,) = audit.run_audit(only=(claim_id,)).claims
-    return c
+@pytest.fixture(scope="module")
+def claim(audit_report):
+    """The session's audit claim of a given id."""
+    by_id = {c.id: c for c in audit_report.claims}
+    return by_id.__getitem__
 
 
-def test_corrected_systems_and_designs_meet_the_hypotheses():
+def test_corrected_systems_and_designs_meet_the_hypotheses(claim):
     for k in (1, 2):
         for name in ("system", "hypotheses"):
-            c = _claim(f"ex{k}.corrected_{name}")
+            c = claim(f"ex{k}.corrected_{name}")
             assert c.verdict == "holds", (c.id, c.evidence)
     cd1, cd2 = corrected.corrected_design(1), corrected.corrected_design(2)
     assert cd1.lyapunov == "common" and cd1.mu == sympy.Rational(-1, 10)
@@ -33,24 +38,24 @@ def test_corrected_systems_and_designs_meet_the_hypotheses():
     assert (cd1.rho == 2.0) or ("instead of the stated 2" in cd1.rule and cd1.rho < 2.0)
 
 
-def test_example1_batch_spans_six_decades_and_meets_theorem1():
+def test_example1_batch_spans_six_decades_and_meets_theorem1(claim):
     b = corrected_runs.ex1_batch()
     r = np.linalg.norm(b.x0, axis=1)
     assert b.x0.shape[0] >= 1000 and np.log10(r.max() / r.min()) >= 5.9
     for name in ("lyapunov_decay", "finite_time_stability"):
-        c = _claim(f"ex1.corrected_{name}")
+        c = claim(f"ex1.corrected_{name}")
         assert c.verdict == "holds" and c.evidence["violations"] == 0, c.evidence
     assert np.all(b.measured - b.h <= b.bound) and not np.any(np.isnan(b.measured))
 
 
-def test_certified_gamma_brackets_the_sampled_one():
+def test_certified_gamma_brackets_the_sampled_one(claim):
     a = corrected.dwell_analysis()
     j = a.jump
     assert j.gamma_attained <= j.gamma_upper <= j.gamma_attained * (1 + 1e-6)
     assert a.sampled_gamma <= j.gamma_upper  # the sampled sup is attained, so below a true upper bound
     n = a.norms
     assert n.c1_lower <= n.c1_attained <= n.c1_lower * (1 + 1e-5) and n.c2_attained <= n.c2_upper
-    assert _claim("ex2.corrected_gamma").verdict == "holds"
+    assert claim("ex2.corrected_gamma").verdict == "holds"
 
 
 def test_certified_ratio_is_an_upper_bound_a_search_cannot_beat():
@@ -66,19 +71,19 @@ def test_certified_ratio_is_an_upper_bound_a_search_cannot_beat():
         dwell.certified_ratio(P1, P2, Gd_exact=sympy.Matrix([[1, 1], [1, 3]]))  # eigenvalues 2 +- sqrt(2)
 
 
-def test_theorem3_checks_on_the_corrected_example2():
-    ilf = _claim("ex2.corrected_ilf_dynamics")
+def test_theorem3_checks_on_the_corrected_example2(claim):
+    ilf = claim("ex2.corrected_ilf_dynamics")
     assert ilf.verdict == "holds", ilf.evidence
     assert all(row["jumps_above_gamma"] == 0 for row in ilf.evidence["per_signal"])
-    sddt = _claim("ex2.corrected_sddt")
+    sddt = claim("ex2.corrected_sddt")
     assert sddt.verdict == "holds" and sddt.evidence["per_signal"][0]["fraction_of_switches_with_increase"] == 0
 
 
-def test_mdt_first_switch_claim_fails_by_the_flow_alone():
+def test_mdt_first_switch_claim_fails_by_the_flow_alone(claim):
     """The proof's 'for any initial conditions and k = 1, V(t1) <= (mu rho tau gamma/(gamma-1))^(-1/mu)'
     cannot hold for large V0: eq:ILF_Dynamics alone allows V(t1) up to (V0^-mu + mu rho tau)^(-1/mu),
     which tends to (mu rho tau)^(-1/mu) > the claimed level as V0 grows; the audit finds runs above it."""
-    c = _claim("ex2.corrected_mdt")
+    c = claim("ex2.corrected_mdt")
     assert c.verdict == "fails" and c.evidence["printed_bound_violations"] == 0
     w = c.evidence["k1_worst"]
     a = corrected.dwell_analysis()
@@ -86,6 +91,6 @@ def test_mdt_first_switch_claim_fails_by_the_flow_alone():
     assert w["claimed_level"] < w["V_at_t1_adaptive"] <= flow_limit
 
 
-def test_adt_at_mu_zero_holds_above_tau_d():
-    c = _claim("ex2.corrected_adt")
+def test_adt_at_mu_zero_holds_above_tau_d(claim):
+    c = claim("ex2.corrected_adt")
     assert c.verdict == "holds" and c.evidence["per_signal"][0]["rate_of_the_bound"] > 0
