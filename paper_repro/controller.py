@@ -37,8 +37,9 @@ from dataclasses import dataclass
 import numpy as np
 
 from paper_repro import kernels, validation
-from paper_repro.errors import ModelError, SolverError
-from paper_repro.hnorm import HomogeneousNorm, as_row, as_states
+from paper_repro.errors import ModelError
+from paper_repro.hnorm import HomogeneousNorm, as_states
+from paper_repro.kernel_path import NO_GUESS, as_row, check_converged, first_guesses, is_single_state
 from paper_repro.kernels import MAX_ITERATIONS, ModalData
 from paper_repro.solver_norm import SolverNorm
 from paper_repro.tolerances import HNORM_RTOL
@@ -46,8 +47,8 @@ from paper_repro.tolerances import HNORM_RTOL
 __all__ = ["LAWS", "HomogeneousController", "gain_from_python_control"]
 
 LAWS = ("proof", "literal")
+_LAW = "homogeneous norm (control law)"  # what a non-converged iteration of the law is reported as
 
-_NO_GUESS = np.empty(0)
 
 
 def gain_from_python_control(K) -> np.ndarray:
@@ -215,7 +216,7 @@ class HomogeneousController:
     def __call__(self, x, sigma) -> np.ndarray:
         """u(x, sigma): x (n,) with sigma an int -> (m,); x (N, n) with sigma an int or (N,) ints
         -> (N, m). u(0) = 0."""
-        if _is_single(x, self._n):
+        if is_single_state(x, self._n):
             kernel = self._kernels[self._mode(sigma)]
             if kernel is not None:  # the ODE right-hand side's case: skip the general validation
                 if not all(map(math.isfinite, x.tolist())):
@@ -243,7 +244,7 @@ class HomogeneousController:
 
     def lyapunov(self, x, sigma):
         """V_sigma(x) = ||x||_{d,sigma}: a float for x (n,), (N,) for x (N, n)."""
-        if _is_single(x, self._n):
+        if is_single_state(x, self._n):
             return self._norms[self._mode(sigma)](x)
         X, modes, single = self._validate(x, sigma)
         V = np.empty(X.shape[0])
@@ -293,7 +294,7 @@ class HomogeneousController:
         "literal": with s_e = ln |x| and xi = d(-s_e) x,
             du/dx = K0 + e^{(1+mu)s} K [d(-s_e) + (1+mu) xi grad s - Gd xi x^T / |x|^2].
         """
-        if _is_single(x, self._n):
+        if is_single_state(x, self._n):
             kernel = self._kernels[self._mode(sigma)]
             xs = x.tolist()
             if kernel is not None and all(map(math.isfinite, xs)) and any(xs):  # the stiff solver's case
@@ -331,10 +332,10 @@ class HomogeneousController:
         """u(x) for one finite float64 state (n,) through the compiled law, buffers reused."""
         b = self._buffers
         U = np.empty((1, self._m))
-        kernels.law_rows(as_row(x), kernel.data, kernel.gains, self._mu, _NO_GUESS, U, b.log_norm,
+        kernels.law_rows(as_row(x), kernel.data, kernel.gains, self._mu, NO_GUESS, U, b.log_norm,
                             b.evaluations, b.projection, b.work)
         if b.evaluations[0] >= MAX_ITERATIONS:
-            _check_converged(b.evaluations)
+            check_converged(b.evaluations, what=_LAW)
         return U[0]
 
     def _jacobian_single(self, x: np.ndarray, kernel: _ModeKernel) -> np.ndarray:
@@ -344,7 +345,7 @@ class HomogeneousController:
         kernels.jacobian_rows(as_row(x), kernel.data, kernel.gains, kernel.KV, kernel.GdP, self._mu, J,
                                  b.log_norm, b.evaluations, b.projection, b.work, b.rows)
         if b.evaluations[0] >= MAX_ITERATIONS:
-            _check_converged(b.evaluations)
+            check_converged(b.evaluations, what=_LAW)
         return J[0]
 
     def _scale(self, log_norm: np.ndarray) -> np.ndarray:
@@ -416,11 +417,6 @@ def _solver_parts(solver, *, n_modes: int, shape: tuple[int, int], Gd: np.ndarra
     return form, Ks
 
 
-def _is_single(x, n: int) -> bool:
-    """x is one float64 state of shape (n,) (the hot path of the ODE right-hand side)."""
-    return type(x) is np.ndarray and x.shape == (n,) and x.dtype == np.float64
-
-
 @dataclass(frozen=True, eq=False)
 class _ModeKernel:
     """The arrays of the compiled law (``kernels``) for one mode: the norm's modal data, (K0, K), K V, (Gd, P),
@@ -446,9 +442,9 @@ class _ModeKernel:
         N, n = X.shape
         U = np.empty((N, self.gains.shape[1]))
         evaluations = np.empty(N, dtype=np.int64)
-        kernels.law_rows(X, self.data, self.gains, mu, _NO_GUESS if guess is None else guess, U, np.empty(N),
+        kernels.law_rows(X, self.data, self.gains, mu, first_guesses(guess, N), U, np.empty(N),
                             evaluations, np.empty((N, n)), np.empty((3, n)))
-        _check_converged(evaluations)
+        check_converged(evaluations, what=_LAW)
         return U
 
     def jacobian(self, X: np.ndarray, *, mu: float) -> np.ndarray:
@@ -459,7 +455,7 @@ class _ModeKernel:
         evaluations = np.empty(N, dtype=np.int64)
         kernels.jacobian_rows(X, self.data, self.gains, self.KV, self.GdP, mu, J, np.empty(N), evaluations,
                                  np.empty((N, n)), np.empty((3, n)), np.empty((m + 3, n)))
-        _check_converged(evaluations)
+        check_converged(evaluations, what=_LAW)
         return J
 
 
@@ -485,11 +481,6 @@ def _stacked_law(modes: tuple[_ModeKernel | None, ...], *, mu: float) -> kernels
     fields = [np.ascontiguousarray(np.stack([getattr(k.data, f) for k in modes])) for f in ModalData._fields]
     gains = np.ascontiguousarray(np.stack([k.gains for k in modes]))
     return kernels.StackedLaw(*fields, gains=gains, mu=np.array([mu]))
-
-
-def _check_converged(evaluations: np.ndarray) -> None:
-    if evaluations.size and int(evaluations.max()) >= MAX_ITERATIONS:
-        raise SolverError(f"homogeneous norm: no convergence in {MAX_ITERATIONS} iterations (control law)")
 
 
 def _log_euclidean(X: np.ndarray) -> np.ndarray:

@@ -44,7 +44,6 @@ from __future__ import annotations
 
 import functools
 import math
-from dataclasses import dataclass
 
 import numpy as np
 import scipy.linalg
@@ -53,37 +52,14 @@ from paper_repro import kernels
 from paper_repro import validation
 from paper_repro.dilation import Dilation, ScaledVectors, real_square_matrix
 from paper_repro.errors import ModelError, SolverError
+from paper_repro.kernel_path import KernelPath, NormEvaluation, first_guesses, is_single_state
 from paper_repro.tolerances import HNORM_RTOL, IDENTITY_RTOL
 
-__all__ = ["HomogeneousNorm", "KernelPath", "NormEvaluation", "as_row", "gradient", "hnorm", "log_hnorm", "projection"]
+__all__ = ["HomogeneousNorm", "NormEvaluation", "gradient", "hnorm", "log_hnorm", "projection"]
 
 
 _EPS = float(np.finfo(float).eps)
 _LOG_MAX = math.log(float(np.finfo(float).max))
-_NO_GUESS = np.empty(0)
-
-
-@dataclass(frozen=True)
-class NormEvaluation:
-    """ln ||x||_d and pi_d(x) from one solve.
-
-    log_norm: float for x (n,), (N,) array for x (N, n); -inf at x = 0.
-    projection: pi_d(x) = d(-ln ||x||_d) x, same shape as x; 0 at x = 0 by convention (the paper
-    defines pi_d on x != 0 only).
-    evaluations: the number of evaluations of F, F', F'' (one per step)
-    each point took, int or (N,) ints; 0 at x = 0.
-    """
-
-    log_norm: float | np.ndarray
-    projection: np.ndarray
-    evaluations: int | np.ndarray
-
-    @property
-    def norm(self) -> float | np.ndarray:
-        """||x||_d = exp(log_norm); inf where ||x||_d exceeds the largest double."""
-        with np.errstate(over="ignore"):
-            value = np.exp(self.log_norm)
-        return float(value) if np.ndim(value) == 0 else value
 
 
 class HomogeneousNorm:
@@ -197,8 +173,8 @@ class HomogeneousNorm:
         ModelError
             Non-finite or malformed x.
         """
-        if self._kernel is not None and type(x) is np.ndarray and x.shape == (self.n,) and x.dtype == np.float64:
-            return self._kernel.log_single(x)  # the ODE right-hand side's case
+        if self._kernel is not None and is_single_state(x, self.n):
+            return self._kernel.log_single(x)
         X, single = self._validate(x)
         log_norm = self._solve(X, with_projection=False).log_norm
         return float(log_norm[0]) if single else log_norm
@@ -236,10 +212,7 @@ class HomogeneousNorm:
         """
         X, single = self._validate(x)
         ev = self._solve(X, with_projection=True, guess=guess)
-        if single:
-            return NormEvaluation(log_norm=float(ev.log_norm[0]), projection=ev.projection[0],
-                                  evaluations=int(ev.evaluations[0]))
-        return ev
+        return ev.first() if single else ev
 
     def point(self, x: list[float]) -> tuple[float, list[float]]:
         """(ln ||x||_d, pi_d(x)) for one point given as a list of n floats.
@@ -309,8 +282,7 @@ class HomogeneousNorm:
         """ln ||x_k||_d (N,), pi_d(x_k) (N, n) (or None) and the evaluation counts for X (N, n)."""
         if self._kernel is not None:
             return self._kernel.solve(X, with_projection=with_projection, guess=guess)
-        guesses = _NO_GUESS if guess is None else np.broadcast_to(np.asarray(guess, dtype=float), (X.shape[0],))
-        return _solve_expm(self, X, with_projection=with_projection, guess=guesses)
+        return _solve_expm(self, X, with_projection=with_projection, guess=first_guesses(guess, X.shape[0]))
 
 
 def _validated(Gd, P, tol) -> tuple[np.ndarray, np.ndarray, float]:
@@ -336,58 +308,6 @@ def _positive_tolerance(tol) -> float:
     if not (math.isfinite(tol) and tol > 0):
         raise ModelError(f"tol must be a positive finite number, got {tol!r}")
     return float(tol)
-
-
-def _check_converged(evaluations: np.ndarray) -> None:
-    """SolverError when the kernel ran out of iterations on some point."""
-    if evaluations.size and int(evaluations.max()) >= kernels.MAX_ITERATIONS:
-        raise SolverError(
-            f"homogeneous norm: the safeguarded iteration did not converge in {kernels.MAX_ITERATIONS} iterations "
-            f"for {int(np.count_nonzero(evaluations >= kernels.MAX_ITERATIONS))} points"
-        )
-
-
-def as_row(x: np.ndarray) -> np.ndarray:
-    """One state (n,) as a C-contiguous (1, n) row, the layout the kernels are compiled for (a strided
-    view, e.g. from python-control, would be a new specialization, compiled at its first call: 10-20 s)."""
-    return np.ascontiguousarray(x).reshape(1, -1)
-
-
-class KernelPath:
-    """A norm's compiled evaluation (``kernels.solve_rows``) from its ``kernels.ModalData``: one point
-    (:meth:`log_single`, buffers kept between calls, under the GIL) or a batch (:meth:`solve`); used
-    by :class:`HomogeneousNorm` and :class:`paper_repro.solver_norm.SolverNorm`."""
-
-    def __init__(self, data: kernels.ModalData):
-        n = data.V.shape[0]
-        self.data = data
-        self._single = (np.empty(1), np.empty(1, dtype=np.int64))
-        self._work, self._lanes = np.empty((1, 3, n)), np.empty((5, 1))
-        self._no_projection = np.empty((0, n))
-
-    def log_single(self, x: np.ndarray) -> float:
-        """ln ||x||_d of one float64 state (n,); ModelError if it is not finite."""
-        if not all(map(math.isfinite, x.tolist())):
-            raise ModelError("x has non-finite entries (NaN or inf)")
-        log_norm, evaluations = self._single
-        kernels.solve_rows(as_row(x), self.data, _NO_GUESS, log_norm, evaluations, self._no_projection,
-                           self._work, self._lanes)
-        if evaluations[0] >= kernels.MAX_ITERATIONS:
-            _check_converged(evaluations)
-        return float(log_norm[0])
-
-    def solve(self, X: np.ndarray, *, with_projection: bool, guess=None) -> NormEvaluation:
-        """ln ||x_k||_d (N,), the projections (N, n) (or None) and the evaluation counts for finite X (N, n);
-        ``guess``: first iterates, a float or (N,) (NaN: the default)."""
-        N, n = X.shape
-        # a writeable copy: a read-only guess would be another specialization of the kernel
-        guesses = _NO_GUESS if guess is None else np.array(np.broadcast_to(np.asarray(guess, dtype=float), (N,)))
-        log_norm, evaluations = np.empty(N), np.empty(N, dtype=np.int64)
-        proj = np.empty_like(X) if with_projection else np.empty((0, n))
-        kernels.solve_rows(np.ascontiguousarray(X), self.data, guesses, log_norm, evaluations,
-                           proj, np.empty((kernels.LANES, 3, n)), np.empty((5, kernels.LANES)))
-        _check_converged(evaluations)
-        return NormEvaluation(log_norm=log_norm, projection=proj if with_projection else None, evaluations=evaluations)
 
 
 def _modal_data(norm: HomogeneousNorm) -> kernels.ModalData:

@@ -38,7 +38,8 @@ import scipy.linalg
 from paper_repro.dilation import Dilation
 from paper_repro.errors import ModelError
 from paper_repro import kernels
-from paper_repro.hnorm import KernelPath, NormEvaluation, as_states
+from paper_repro.hnorm import as_states
+from paper_repro.kernel_path import KernelPath, NormEvaluation, is_single_state
 from paper_repro.tolerances import HNORM_RTOL
 
 __all__ = ["SolverForm", "SolverNorm", "exact_products"]
@@ -161,18 +162,15 @@ class SolverNorm:
 
     def log(self, x):
         """ln ||x||_d: a float for x (n,), (N,) for x (N, n); -inf at 0."""
-        if type(x) is np.ndarray and x.shape == (self.n,) and x.dtype == np.float64:
-            return self._kernel.log_single(x)  # the ODE right-hand side's case
+        if is_single_state(x, self.n):
+            return self._kernel.log_single(x)
         return self.evaluate(x).log_norm
 
     def evaluate(self, x, *, guess=None) -> NormEvaluation:
         """ln ||x||_d and y_s = d_s(-ln ||x||_d) T x (pi_d(x) in solver coordinates, ||y_s||_{P_s} = 1)."""
         X, single = as_states(x, n=self.n)
         ev = self._kernel.solve(X, with_projection=True, guess=guess)
-        if single:
-            return NormEvaluation(log_norm=float(ev.log_norm[0]), projection=ev.projection[0],
-                                  evaluations=int(ev.evaluations[0]))
-        return ev
+        return ev.first() if single else ev
 
     def reference_forms(self, X: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """(P x (N, n), x^T P x (N,), x^T P Gd x (N,)) for the exact P = T^T P_s T and the user's Gd,

@@ -1,0 +1,113 @@
+"""The compiled evaluation of a homogeneous norm (``kernels.solve_rows``) from its ``kernels.ModalData``:
+:class:`KernelPath`, used by :class:`paper_repro.hnorm.HomogeneousNorm` (a diagonalizable Gd) and
+:class:`paper_repro.solver_norm.SolverNorm` (the kernels' factored form); :class:`NormEvaluation`,
+what an evaluation returns; and the conventions every caller of the kernels keeps (the controller's
+law too): one float64 state is the ODE right-hand side's case (:func:`is_single_state`), it goes in
+as a C-contiguous row (:func:`as_row`), first iterates as a writeable copy (:func:`first_guesses`),
+and a point whose iteration did not end is a SolverError (:func:`check_converged`). A strided row or
+a read-only guess would each be another numba specialization, compiled at its first call (10-20 s).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from paper_repro import kernels
+from paper_repro.errors import ModelError, SolverError
+
+__all__ = ["KernelPath", "NO_GUESS", "NormEvaluation", "as_row", "check_converged", "first_guesses", "is_single_state"]
+
+#: No first iterates: the kernels take their own (solve_rows' guess of length 0).
+NO_GUESS = np.empty(0)
+
+
+@dataclass(frozen=True)
+class NormEvaluation:
+    """ln ||x||_d and pi_d(x) from one solve.
+
+    log_norm: float for x (n,), (N,) array for x (N, n); -inf at x = 0.
+    projection: pi_d(x) = d(-ln ||x||_d) x, same shape as x; 0 at x = 0 by convention (the paper
+    defines pi_d on x != 0 only).
+    evaluations: the number of evaluations of F, F', F'' (one per step)
+    each point took, int or (N,) ints; 0 at x = 0.
+    """
+
+    log_norm: float | np.ndarray
+    projection: np.ndarray
+    evaluations: int | np.ndarray
+
+    def first(self) -> "NormEvaluation":
+        """The first point's evaluation, with scalar fields (for x of shape (n,))."""
+        return NormEvaluation(float(self.log_norm[0]), self.projection[0], int(self.evaluations[0]))
+
+    @property
+    def norm(self) -> float | np.ndarray:
+        """||x||_d = exp(log_norm); inf where ||x||_d exceeds the largest double."""
+        with np.errstate(over="ignore"):
+            value = np.exp(self.log_norm)
+        return float(value) if np.ndim(value) == 0 else value
+
+
+def check_converged(evaluations: np.ndarray, *, what: str = "homogeneous norm") -> None:
+    """SolverError naming ``what`` when the kernel ran out of iterations on some point."""
+    if evaluations.size and int(evaluations.max()) >= kernels.MAX_ITERATIONS:
+        raise SolverError(
+            f"{what}: the safeguarded iteration did not converge in {kernels.MAX_ITERATIONS} iterations "
+            f"for {int(np.count_nonzero(evaluations >= kernels.MAX_ITERATIONS))} points"
+        )
+
+
+def is_single_state(x, n: int) -> bool:
+    """x is one float64 state (n,): the ODE right-hand side's case (no general validation there)."""
+    return type(x) is np.ndarray and x.shape == (n,) and x.dtype == np.float64
+
+
+def first_guesses(guess, N: int) -> np.ndarray:
+    """``guess`` (None, a float or (N,); NaN: the default) as a writeable (N,) copy, (0,) for None (a
+    read-only guess is another kernel specialization)."""
+    return NO_GUESS if guess is None else np.array(np.broadcast_to(np.asarray(guess, dtype=float), (N,)))
+
+
+def as_row(x: np.ndarray) -> np.ndarray:
+    """One state (n,) as a C-contiguous (1, n) row, the layout the kernels are compiled for (a strided
+    view, e.g. from python-control, would be a new specialization, compiled at its first call: 10-20 s)."""
+    return np.ascontiguousarray(x).reshape(1, -1)
+
+
+class KernelPath:
+    """A norm's compiled evaluation (``kernels.solve_rows``) from its ``kernels.ModalData``: one point
+    (:meth:`log_single`, buffers kept between calls, under the GIL) or a batch (:meth:`solve`); used
+    by :class:`HomogeneousNorm` and :class:`paper_repro.solver_norm.SolverNorm`."""
+
+    def __init__(self, data: kernels.ModalData):
+        n = data.V.shape[0]
+        self.data = data
+        self._single = (np.empty(1), np.empty(1, dtype=np.int64))
+        self._work, self._lanes = np.empty((1, 3, n)), np.empty((5, 1))
+        self._no_projection = np.empty((0, n))
+
+    def log_single(self, x: np.ndarray) -> float:
+        """ln ||x||_d of one float64 state (n,); ModelError if it is not finite."""
+        if not all(map(math.isfinite, x.tolist())):
+            raise ModelError("x has non-finite entries (NaN or inf)")
+        log_norm, evaluations = self._single
+        kernels.solve_rows(as_row(x), self.data, NO_GUESS, log_norm, evaluations, self._no_projection,
+                           self._work, self._lanes)
+        if evaluations[0] >= kernels.MAX_ITERATIONS:
+            check_converged(evaluations)
+        return float(log_norm[0])
+
+    def solve(self, X: np.ndarray, *, with_projection: bool, guess=None) -> NormEvaluation:
+        """ln ||x_k||_d (N,), the projections (N, n) (or None) and the evaluation counts for finite X (N, n);
+        ``guess``: first iterates, a float or (N,) (NaN: the default)."""
+        N, n = X.shape
+        guesses = first_guesses(guess, N)
+        log_norm, evaluations = np.empty(N), np.empty(N, dtype=np.int64)
+        proj = np.empty_like(X) if with_projection else np.empty((0, n))
+        kernels.solve_rows(np.ascontiguousarray(X), self.data, guesses, log_norm, evaluations,
+                           proj, np.empty((kernels.LANES, 3, n)), np.empty((5, kernels.LANES)))
+        check_converged(evaluations)
+        return NormEvaluation(log_norm=log_norm, projection=proj if with_projection else None, evaluations=evaluations)
