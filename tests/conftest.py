@@ -127,12 +127,15 @@ def _start_session_run(request, tmp_path_factory):
 
 def pytest_sessionfinish(session, exitstatus):
     """A session that stops early kills the run it started; otherwise it waits for it (another
-    worker may be reading it)."""
+    worker may be reading it), at most SESSION_RUN_TIMEOUT_S, as the readers do."""
     for proc in _RUN:
-        if exitstatus == pytest.ExitCode.INTERRUPTED or session.shouldstop or session.shouldfail:
+        stopped = exitstatus == pytest.ExitCode.INTERRUPTED or session.shouldstop or session.shouldfail
+        try:
+            proc.wait(timeout=0 if stopped else SESSION_RUN_TIMEOUT_S)
+        except subprocess.TimeoutExpired:
             with contextlib.suppress(ProcessLookupError):
                 os.killpg(proc.pid, signal.SIGKILL)  # its pool's processes too
-        proc.wait()
+            proc.wait()
 
 
 def _wait_for_run(folder: Path) -> None:
