@@ -39,7 +39,7 @@ import numpy as np
 from paper_repro import kernels, validation
 from paper_repro.errors import ModelError
 from paper_repro.hnorm import HomogeneousNorm, as_states
-from paper_repro.kernel_path import NO_GUESS, as_row, check_converged, first_guesses, is_single_state
+from paper_repro.kernel_path import NO_GUESS, as_row, as_rows, check_converged, first_guesses, is_single_state
 from paper_repro.kernels import MAX_ITERATIONS, ModalData
 from paper_repro.solver_norm import SolverNorm
 from paper_repro.tolerances import HNORM_RTOL
@@ -438,22 +438,22 @@ class _ModeKernel:
                    GdP=np.ascontiguousarray(np.stack(norm.projection_forms)))
 
     def law(self, X: np.ndarray, *, mu: float, guess: np.ndarray | None = None) -> np.ndarray:
-        """u(x_k) (N, m) for X (N, n) C-contiguous and finite."""
+        """u(x_k) (N, m) for X (N, n) finite."""
         N, n = X.shape
         U = np.empty((N, self.gains.shape[1]))
         evaluations = np.empty(N, dtype=np.int64)
-        kernels.law_rows(X, self.data, self.gains, mu, first_guesses(guess, N), U, np.empty(N),
+        kernels.law_rows(as_rows(X), self.data, self.gains, mu, first_guesses(guess, N), U, np.empty(N),
                             evaluations, np.empty((N, n)), np.empty((3, n)))
         check_converged(evaluations, what=_LAW)
         return U
 
     def jacobian(self, X: np.ndarray, *, mu: float) -> np.ndarray:
-        """du/dx at x_k (N, m, n) for X (N, n) C-contiguous, finite and nonzero."""
+        """du/dx at x_k (N, m, n) for X (N, n) finite and nonzero."""
         N, n = X.shape
         m = self.gains.shape[1]
         J = np.empty((N, m, n))
         evaluations = np.empty(N, dtype=np.int64)
-        kernels.jacobian_rows(X, self.data, self.gains, self.KV, self.GdP, mu, J, np.empty(N), evaluations,
+        kernels.jacobian_rows(as_rows(X), self.data, self.gains, self.KV, self.GdP, mu, J, np.empty(N), evaluations,
                                  np.empty((N, n)), np.empty((3, n)), np.empty((m + 3, n)))
         check_converged(evaluations, what=_LAW)
         return J
@@ -480,7 +480,7 @@ def _stacked_law(modes: tuple[_ModeKernel | None, ...], *, mu: float) -> kernels
         return None
     fields = [np.ascontiguousarray(np.stack([getattr(k.data, f) for k in modes])) for f in ModalData._fields]
     gains = np.ascontiguousarray(np.stack([k.gains for k in modes]))
-    return kernels.StackedLaw(*fields, gains=gains, mu=np.array([mu]))
+    return kernels.read_only(kernels.StackedLaw(*fields, gains=gains, mu=np.array([mu])))
 
 
 def _log_euclidean(X: np.ndarray) -> np.ndarray:

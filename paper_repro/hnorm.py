@@ -332,11 +332,8 @@ def _finish_modal(norm: HomogeneousNorm, Vr: np.ndarray, Tr: np.ndarray, L: np.n
     weight[pairs] = 0.5 * (weight[pairs] + weight[np.flatnonzero(pairs) + 1])
     blocks[3] = 0.5 * np.log(weight)
     consts = np.array([norm._a, norm._b, norm.tol, norm._cubic_constant])
-    data = kernels.ModalData(Vinv=np.ascontiguousarray(Tr), V=np.ascontiguousarray(Vr), blocks=blocks, H=H,
-                            consts=consts)
-    for arr in data:
-        arr.setflags(write=False)
-    return data
+    return kernels.read_only(kernels.ModalData(Vinv=np.ascontiguousarray(Tr), V=np.ascontiguousarray(Vr),
+                                               blocks=blocks, H=H, consts=consts))
 
 
 def _solve_expm(norm: HomogeneousNorm, X: np.ndarray, *, with_projection: bool, guess: np.ndarray) -> NormEvaluation:

@@ -2,10 +2,12 @@
 :class:`KernelPath`, used by :class:`paper_repro.hnorm.HomogeneousNorm` (a diagonalizable Gd) and
 :class:`paper_repro.solver_norm.SolverNorm` (the kernels' factored form); :class:`NormEvaluation`,
 what an evaluation returns; and the conventions every caller of the kernels keeps (the controller's
-law too): one float64 state is the ODE right-hand side's case (:func:`is_single_state`), it goes in
-as a C-contiguous row (:func:`as_row`), first iterates as a writeable copy (:func:`first_guesses`),
-and a point whose iteration did not end is a SolverError (:func:`check_converged`). A strided row or
-a read-only guess would each be another numba specialization, compiled at its first call (10-20 s).
+law too): one float64 state is the ODE right-hand side's case (:func:`is_single_state`), states go in
+C-contiguous and writeable (:func:`as_rows`, :func:`as_row`), first iterates as a writeable copy
+(:func:`first_guesses`), the data read-only (``kernels.read_only``), and a point whose iteration did
+not end is a SolverError (:func:`check_converged`). Any other layout (a strided or read-only state, a
+read-only guess, writeable data) would be another numba specialization, compiled at its first call
+(10-20 s): with these conventions each kernel has exactly one.
 """
 
 from __future__ import annotations
@@ -18,7 +20,7 @@ import numpy as np
 from paper_repro import kernels
 from paper_repro.errors import ModelError, SolverError
 
-__all__ = ["KernelPath", "NO_GUESS", "NormEvaluation", "as_row", "check_converged", "first_guesses", "is_single_state"]
+__all__ = ["KernelPath", "NO_GUESS", "NormEvaluation", "as_row", "as_rows", "check_converged", "first_guesses", "is_single_state"]
 
 #: No first iterates: the kernels take their own (solve_rows' guess of length 0).
 NO_GUESS = np.empty(0)
@@ -71,10 +73,16 @@ def first_guesses(guess, N: int) -> np.ndarray:
     return NO_GUESS if guess is None else np.array(np.broadcast_to(np.asarray(guess, dtype=float), (N,)))
 
 
+def as_rows(X: np.ndarray) -> np.ndarray:
+    """States X (N, n) float64 in the layout the kernels are compiled for, C-contiguous and writeable:
+    X itself, or a copy when it is strided (a view from python-control) or read-only."""
+    flags = X.flags
+    return X if flags.c_contiguous and flags.writeable else np.array(X, order="C")
+
+
 def as_row(x: np.ndarray) -> np.ndarray:
-    """One state (n,) as a C-contiguous (1, n) row, the layout the kernels are compiled for (a strided
-    view, e.g. from python-control, would be a new specialization, compiled at its first call: 10-20 s)."""
-    return np.ascontiguousarray(x).reshape(1, -1)
+    """One state (n,) as a (1, n) row in the kernels' layout (:func:`as_rows`)."""
+    return as_rows(x).reshape(1, -1)
 
 
 class KernelPath:
@@ -107,7 +115,7 @@ class KernelPath:
         guesses = first_guesses(guess, N)
         log_norm, evaluations = np.empty(N), np.empty(N, dtype=np.int64)
         proj = np.empty_like(X) if with_projection else np.empty((0, n))
-        kernels.solve_rows(np.ascontiguousarray(X), self.data, guesses, log_norm, evaluations,
+        kernels.solve_rows(as_rows(X), self.data, guesses, log_norm, evaluations,
                            proj, np.empty((kernels.LANES, 3, n)), np.empty((5, kernels.LANES)))
         check_converged(evaluations)
         return NormEvaluation(log_norm=log_norm, projection=proj if with_projection else None, evaluations=evaluations)

@@ -105,6 +105,22 @@ _jit = _compiled()
 _inline = _compiled(inline="always")
 
 
+def read_only(data):
+    """``data`` (a :class:`ModalData` or :class:`StackedLaw`) with every array made read-only, in place.
+
+    The kernels are compiled for read-only data and writeable states (``kernel_path.as_rows``): numba
+    compiles one specialization per layout, so a writeable copy of the data (pickling makes one: see
+    ``__reduce__`` below) or a read-only state would be another, compiled at its first call (10-20 s).
+    """
+    for arr in data:
+        arr.setflags(write=False)
+    return data
+
+
+def _unpickle(cls, fields):
+    return read_only(cls(*fields))
+
+
 class ModalData(NamedTuple):
     """The precomputed arrays of one norm in real modal coordinates (see the module docstring).
 
@@ -121,6 +137,9 @@ module docstring, "Factored form"). consts: (4,) a, b (the bracket rates: -F' in
     blocks: np.ndarray
     H: np.ndarray
     consts: np.ndarray
+
+    def __reduce__(self):  # unpickled arrays are writeable: read-only again (read_only)
+        return _unpickle, (type(self), tuple(self))
 
 
 @_inline
@@ -453,6 +472,9 @@ class StackedLaw(NamedTuple):
     consts: np.ndarray
     gains: np.ndarray
     mu: np.ndarray
+
+    def __reduce__(self):  # unpickled arrays are writeable: read-only again (read_only)
+        return _unpickle, (type(self), tuple(self))
 
 
 @_inline

@@ -118,9 +118,7 @@ class SolverNorm:
         data = kernels.ModalData(Vinv=np.ascontiguousarray(form.W_inv), V=np.ascontiguousarray(form.M), blocks=blocks,
                                  H=np.ascontiguousarray(G[None]), consts=np.array([self._a, self._b, self._tol,
                                                                                      self._cubic]))
-        for arr in data:
-            arr.setflags(write=False)
-        self._kernel = KernelPath(data)
+        self._kernel = KernelPath(kernels.read_only(data))
 
     form = property(lambda self: self._form)
     Gd = property(lambda self: self._Gd)

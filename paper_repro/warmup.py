@@ -2,17 +2,18 @@
 
 The kernels of :mod:`paper_repro.kernels` are compiled on first use and cached by numba next to the
 module (``__pycache__``; the user's cache directory for a read-only install). A fresh checkout pays
-the compilation (about 13 s on 2 cores, ``make bench`` prints it) in whichever command runs first;
+the compilation (``make bench`` prints its cost) in whichever command runs first;
 the Makefile's set-up runs ``python -m paper_repro.warmup`` after installing, so ``make figures``
 and ``make test`` start with a filled cache. Nothing here changes a result: the cached code is the
 code a first use would compile (tests/test_kernels.py checks that results do not depend on the call
 history).
 
 numba compiles one specialization per argument types (dtype, dimensions, layout, writeable or
-read-only), not per size or value, so small synthetic loops reach every specialization the
-package's callers use: no LMI design and nothing of the paper's application is needed, and
-tests/test_kernels.py checks that the examples' designs, as the audit and the figures run them, add
-no specialization to those compiled here.
+read-only), not per size or value, and the callers keep one layout (:mod:`paper_repro.kernel_path`),
+so each kernel has one specialization and small synthetic loops reach all of them: no LMI design and
+nothing of the paper's application is needed. tests/test_kernels.py checks that the examples'
+designs, as the audit and the figures run them, add no specialization to those compiled here, and
+that no kernel has two.
 """
 
 from __future__ import annotations
@@ -51,7 +52,7 @@ _B = [np.array([[0.0], [0.0], [1.0]]), np.array([[0.0], [1.0], [1.0]])]
 
 def _loops(Gd: np.ndarray) -> list[tuple[SwitchedLinearSystem, HomogeneousController]]:
     """The two laws with ``Gd``: eq:u (one P) and eq:u_M (one P_i per mode), and the eq:u_M loop as a
-    worker process receives it (pickled: its arrays writeable)."""
+    worker process receives it (pickled: read-only again, ``kernels.read_only``)."""
     system = SwitchedLinearSystem.from_arrays(modes=[(_A, B) for B in _B])
     K0 = [np.zeros((1, _N))] * 2
     K = [-np.ones((1, _N)), -2.0 * np.ones((1, _N))]
@@ -63,7 +64,7 @@ def _loops(Gd: np.ndarray) -> list[tuple[SwitchedLinearSystem, HomogeneousContro
 
 def _point_paths(controller: HomogeneousController) -> None:
     """The law, its Jacobian and V at single points and batches, writeable and read-only; the norm's batch."""
-    for writeable in (True, False):  # numba compiles one specialization per array layout
+    for writeable in (True, False):  # both layouts of the states reach the one specialization
         x, points = np.ones(_N), np.ones((3, _N))
         x.flags.writeable = points.flags.writeable = writeable
         for sigma in (0, np.zeros(3, dtype=int)):

@@ -16,6 +16,7 @@ import scipy.linalg
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
+from paper_repro import kernels
 from paper_repro.dilation import Dilation
 from paper_repro.errors import ModelError
 from paper_repro.hnorm import (
@@ -537,9 +538,8 @@ print(json.dumps(out))
 
 def _factored(data):
     """The norm's ModalData with H = G[None], G the upper Cholesky factor of H0 (H0 = G^T G)."""
-    G = np.linalg.cholesky(data.H[0]).T[None].copy()
-    G.setflags(write=False)  # read-only, as the package's: the specialization the warmup compiled
-    return data._replace(H=G)
+    # read-only, as the package's: the specialization the warmup compiled
+    return kernels.read_only(data._replace(H=np.linalg.cholesky(data.H[0]).T[None].copy()))
 
 
 def test_the_factored_form_computes_the_gram_forms_numbers():

@@ -250,12 +250,17 @@ for k in (1, 2):
                                omega=omega, record_every=2)
             c.lyapunov(res.x, res.sigma), c(res.x, res.sigma), c(res.x[-1], int(res.sigma[-1]))
 after = signatures()
-print(json.dumps({name: sorted(set(after[name]) - set(before.get(name, ()))) for name in after
-                  if set(after[name]) - set(before.get(name, ()))}))
+print(json.dumps({"missed": {name: sorted(set(after[name]) - set(before.get(name, ()))) for name in after
+                             if set(after[name]) - set(before.get(name, ()))},
+                  "several": {name: sigs for name, sigs in after.items() if len(sigs) > 1}}))
 """
 
 
 def test_the_warmup_compiles_what_the_examples_run():
+    """... and every kernel has one specialization (kernel_path's layout conventions: read-only data,
+    also after a pickle round trip, and writeable C-contiguous states, also from a read-only record)."""
     out = subprocess.run([sys.executable, "-c", _WARMUP_COVERS], capture_output=True, text=True, timeout=600)
     assert out.returncode == 0, out.stderr
-    assert json.loads(out.stdout.splitlines()[-1]) == {}, "specializations the warmup misses: " + out.stdout
+    found = json.loads(out.stdout.splitlines()[-1])
+    assert found["missed"] == {}, "specializations the warmup misses: " + out.stdout
+    assert found["several"] == {}, "kernels with more than one specialization: " + out.stdout

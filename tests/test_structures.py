@@ -27,6 +27,7 @@ import sympy
 from hypothesis import Phase, given, settings
 from hypothesis import strategies as st
 
+from paper_repro import kernels
 from paper_repro.controller import HomogeneousController
 from paper_repro.dilation import Dilation
 from paper_repro.homogeneity import homogenize
@@ -271,8 +272,7 @@ def test_weakened_stopping_rule_is_caught(monkeypatch):
         data = original(norm, Vr, Tr, L, blocks)
         consts = data.consts.copy()
         consts[3] *= 1e-6
-        consts.setflags(write=False)  # as the package's: no new specialization of the kernel to compile
-        return data._replace(consts=consts)
+        return kernels.read_only(data._replace(consts=consts))  # as the package's: no new specialization
 
     monkeypatch.setattr(hnorm_module, "_finish_modal", weakened)
     Gd = _similar(CORES["repeated"], 0, exact=True)
