@@ -7,6 +7,9 @@ cross-check of a design (:func:`paper_repro.model.controllability`) and the inte
 ``repair``, ``audit`` and a design file's load never call it. :func:`lazy_module` is the standard
 library's recipe (:class:`importlib.util.LazyLoader`): the module object is created at import, as
 by ``import``, and its code runs at the first access to one of its attributes.
+
+cvxpy (about 0.6 s, scipy.stats with it) is loaded the same way: only an LMI solve needs it
+(:mod:`paper_repro.synthesis` and two audit modules), not ``simulate``, ``repair`` or a design file's load.
 """
 
 from __future__ import annotations

@@ -78,7 +78,6 @@ import warnings
 from dataclasses import dataclass, replace
 from typing import Sequence
 
-import cvxpy as cp
 import numpy as np
 import scipy.linalg
 
@@ -86,6 +85,7 @@ from . import certificate as _certificate
 from . import validation
 from .homogeneity import fit_degree
 from .errors import HypothesisError, LMIInfeasibleError, ModelError, SolverError
+from .lazy import lazy_module
 # the defaults the CLI's help shows without importing cvxpy: defined in the light tolerances module
 from .tolerances import DEFAULT_COND_BOUND, GAIN_SLACK, IDENTITY_RTOL
 # verify and largest_rho live in paper_repro.verification (no solver); still importable from here
@@ -93,6 +93,8 @@ from .verification import (
     Check, RhoBound, check_shapes, checked_matrix, mode_checks, per_mode_matrices, per_mode_rates, symmetric_part,
     identity_checks, largest_rho, verify,
 )
+
+cp = lazy_module("cvxpy")  # loaded at its first use (paper_repro.lazy): simulate, repair and a design's load never solve
 
 __all__ = ["DEFAULT_MARGIN", "DEFAULT_RHO_RTOL", "LMIDesign", "DilatedSolution", "synthesize",
            "dilate"]
@@ -248,11 +250,6 @@ class _Outcome:
     beta: float = 0.0
 
 
-#: The statuses by which a solver reports the problem infeasible ("infeasible_inaccurate": reported,
-#: with residuals above the solver's tolerance, so not shown).
-_INFEASIBLE = (cp.INFEASIBLE, cp.INFEASIBLE_INACCURATE)
-
-
 def _solve_and_verify(ms: _ModeSet, rho: float, solver: str, reasons: list[str], *, t_cap: float | None = None,
                       reports: list[str] | None = None) -> _Outcome | None:
     """One solver on the full problem (the gain problem with ``t_cap``): an outcome if it proves
@@ -267,7 +264,8 @@ def _solve_and_verify(ms: _ModeSet, rho: float, solver: str, reasons: list[str],
         return _Outcome("infeasible", rho, f"shown by CLARABEL (status {status})")
     if status not in (cp.OPTIMAL, cp.OPTIMAL_INACCURATE) or ms.X.value is None:
         reasons.append(f"{solver}: status {status}")
-        if status in _INFEASIBLE and reports is not None:
+        # "infeasible_inaccurate": reported, with residuals above the solver's tolerance, so not shown
+        if status in (cp.INFEASIBLE, cp.INFEASIBLE_INACCURATE) and reports is not None:
             reports.append(f"{solver} ({status})")
         return None
     Ks, P, X, Ys = ms.design()

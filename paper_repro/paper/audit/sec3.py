@@ -8,18 +8,20 @@ from __future__ import annotations
 
 from typing import Any
 
-import cvxpy as cp
 import numpy as np
 import scipy.linalg
 
 from paper_repro.design import design
 from paper_repro.hnorm import HomogeneousNorm
+from paper_repro.lazy import lazy_module
 from paper_repro.model import SwitchedLinearSystem
 from paper_repro.tolerances import DECAY_RTOL
 from .common import over_readings, per_mode_solutions, sample_states
 from .proofs import proof_claim
 from .registry import Result, claim
 from .testbeds import THM1_MODES
+
+cp = lazy_module("cvxpy")  # loaded at its first use: `audit --only` of another claim needs no solver
 
 # Nothing to import: the module registers its claims when imported; they are reached through the
 # registry (paper_repro.paper.audit.registry.entries), not by name.

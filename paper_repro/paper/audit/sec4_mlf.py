@@ -12,18 +12,20 @@ import math
 import re
 from typing import Any
 
-import cvxpy as cp
 import numpy as np
 import scipy.linalg
 import sympy
 
 from paper_repro.errors import AuditError
+from paper_repro.lazy import lazy_module
 from paper_repro.synthesis import verify
 from .common import DECAY_RTOL, decay_violation
 from .coverage import source_text
 from .proofs import proof_claim
 from .registry import Result, claim
 from .testbeds import DEGREES, testbed
+
+cp = lazy_module("cvxpy")  # loaded at its first use: `audit --only` of another claim needs no solver
 
 # Nothing to import: the module registers its claims when imported; they are reached through the
 # registry (paper_repro.paper.audit.registry.entries), not by name.
