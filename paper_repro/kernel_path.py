@@ -111,11 +111,12 @@ class KernelPath:
     def solve(self, X: np.ndarray, *, with_projection: bool, guess=None) -> NormEvaluation:
         """ln ||x_k||_d (N,), the projections (N, n) (or None) and the evaluation counts for finite X (N, n);
         ``guess``: first iterates, a float or (N,) (NaN: the default)."""
-        N, n = X.shape
+        rows = as_rows(X)
+        N, n = rows.shape
         guesses = first_guesses(guess, N)
         log_norm, evaluations = np.empty(N), np.empty(N, dtype=np.int64)
-        proj = np.empty_like(X) if with_projection else np.empty((0, n))
-        kernels.solve_rows(as_rows(X), self.data, guesses, log_norm, evaluations,
+        proj = np.empty((N, n) if with_projection else (0, n))  # C-contiguous, as the kernel is compiled for
+        kernels.solve_rows(rows, self.data, guesses, log_norm, evaluations,
                            proj, np.empty((kernels.LANES, 3, n)), np.empty((5, kernels.LANES)))
         check_converged(evaluations)
         return NormEvaluation(log_norm=log_norm, projection=proj if with_projection else None, evaluations=evaluations)

@@ -128,7 +128,7 @@ class ModalData(NamedTuple):
     coordinates), the frequency b (on the first coordinate of a pair, else 0), the kind (REAL,
     PAIR_FIRST, PAIR_SECOND) and half the log of the block's diagonal weight of H0 (for the first
     guess). H: (3, n, n) H0, H1, H2, or (1, n, n) a factor G of H0 = G^T G (real blocks only: the
-module docstring, "Factored form"). consts: (4,) a, b (the bracket rates: -F' in [a, b]), tol and
+    module docstring, "Factored form"). consts: (4,) a, b (the bracket rates: -F' in [a, b]), tol and
     the constant C of :func:`step` (the error after a step delta is <= C |delta|^3).
     """
 
