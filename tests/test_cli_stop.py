@@ -7,7 +7,7 @@ in process) and tests/test_cli.py (the console entry).
 
 Each test is one subprocess of the console entry point (``python -m paper_repro.cli``); the stage a
 signal lands in is found from the process itself (``-X importtime`` lines, the design's child
-process), not from a guessed delay.
+process, the interrupted command's own line), not from a guessed delay.
 """
 
 from __future__ import annotations
@@ -120,21 +120,32 @@ def test_ctrl_c_during_the_lmi_solves_stops_the_design_at_once(tmp_path):
 
 
 def test_sigterm_during_integration_writes_the_samples_so_far(design_file, tmp_path):
+    """The signal is sent 1 s after simulate's import, then 1.5 s, 2 s, ... (each a new process) until
+    the process's own line says it landed in the integration: before it (loading and verifying the
+    design, which took over 1 s on a loaded CI machine) the command ends as at import, with no samples
+    to write. Steps of 0.5 s stop the run early in its integration: the samples to write, and so the
+    time to the end, grow with it (13000 rows 2.9 s in, 0.1 s; 158000 rows 17 s in, 1.4 s)."""
     out_csv = tmp_path / "run.csv"
-    # a disturbance keeps the state from settling: the run integrates for about 25 s unless stopped
-    run = Run(["simulate", design_file, "--x0", "1,0,0", "--t-final", "300", "--disturbance", "sin:0.5:10",
-               "--out", out_csv])
-    run.wait_for_import("paper_repro.simulate")
-    time.sleep(1.0)
-    elapsed, out, err = run.stop(signal.SIGTERM)
-    assert run.proc.returncode == EXIT_INTERRUPTED, err
+    for delay in np.arange(1.0, 10.25, 0.5):
+        # a disturbance keeps the state from settling: the run integrates for about 25 s unless stopped
+        run = Run(["simulate", design_file, "--x0", "1,0,0", "--t-final", "300", "--disturbance", "sin:0.5:10",
+                   "--out", out_csv])
+        run.wait_for_import("paper_repro.simulate")
+        time.sleep(delay)
+        elapsed, out, err = run.stop(signal.SIGTERM)
+        assert run.proc.returncode == EXIT_INTERRUPTED, err
+        if err != "paper-repro simulate: interrupted (SIGTERM)\n":
+            break
+        assert out == "" and not out_csv.exists() and elapsed < LATENCY  # before the integration
+    else:
+        pytest.fail(f"the integration had not begun {delay:g} s after simulate's import")
     lines = err.splitlines()
     assert len(lines) == 1 and lines[0].startswith("paper-repro simulate: interrupted (SIGTERM); the run stopped at t = ")
     assert f"the samples so far are in {out_csv} (incomplete)" in lines[0] and "Traceback" not in err
     assert "summary: run DID NOT COMPLETE (interrupted)" in out and elapsed < LATENCY
-    data = np.loadtxt(out_csv, delimiter=",", skiprows=1)
+    data = np.loadtxt(out_csv, delimiter=",", skiprows=1, ndmin=2)
     t_stop = float(lines[0].split("t = ")[1].split()[0])
-    assert data.shape[0] > 2 and 0 < data[-1, 0] == pytest.approx(t_stop, rel=1e-5) and data[-1, 0] < 300
+    assert data.shape[0] >= 1 and data[-1, 0] == pytest.approx(t_stop, rel=1e-5, abs=1e-12) and t_stop < 300
     assert out_csv.read_text().splitlines()[0] == "t,sigma,x1,x2,x3,u1,V"
     assert sorted(p.name for p in tmp_path.iterdir()) == ["run.csv"]
 
