@@ -56,6 +56,9 @@ DIVERGENCE_FACTOR = 1e12
 #: The most ``t_eval`` times a run records: 10^6 samples of t, x, u, V, sigma (n, m <= 12) are
 #: about 200 MB; more is refused up front rather than filling memory.
 MAX_T_EVAL = 10**6
+#: No times (read-only): a step without t_eval points or level crossings.
+_NO_TIMES = np.empty(0)
+_NO_TIMES.flags.writeable = False
 
 
 def _ray_scale(controller: Any, direction: NDArray, level: float, N: int) -> float:
@@ -104,15 +107,14 @@ class _Recorder:
         self.x: list[NDArray] = []
         self.sigma: list[int] = []
 
-    def add(self, t: Any, x: NDArray, sigma: int) -> None:
-        """One sample (t a scalar, x of shape (n,)) or several (t of shape (k,), x of shape (k, n))."""
-        if np.ndim(t) == 0:
-            self.t.append(float(t))
-            self.x.append(np.reshape(x, -1))
-            self.sigma.append(sigma)
-            return
-        t = np.asarray(t, dtype=float)
-        x = np.reshape(x, (t.size, -1))
+    def add(self, t: float, x: NDArray, sigma: int) -> None:
+        """One sample: t a scalar, x of shape (n,)."""
+        self.t.append(float(t))
+        self.x.append(x.reshape(-1))
+        self.sigma.append(sigma)
+
+    def extend(self, t: NDArray, x: NDArray, sigma: int) -> None:
+        """Several samples: t of shape (k,), x of shape (k, n)."""
         self.t.extend(t.tolist())
         self.x.extend(x)
         self.sigma.extend([sigma] * t.size)
@@ -129,11 +131,9 @@ class _Recorder:
         return np.array(self.t, dtype=float), np.array(self.x, dtype=float), np.array(self.sigma, dtype=np.int64)
 
 
-def _t_eval_between(t_eval: NDArray | None, lo: float, hi: float, end: float) -> NDArray | None:
-    """The t_eval points (sorted: _checked_t_eval) in (lo, hi] strictly before the segment end (None:
-    record step ends); by bisection, as this runs once per step."""
-    if t_eval is None:
-        return None
+def _t_eval_between(t_eval: NDArray, lo: float, hi: float, end: float) -> NDArray:
+    """The t_eval points (increasing: _checked_t_eval) in (lo, hi] strictly before the segment end;
+    by bisection, as this runs once per step."""
     i = int(t_eval.searchsorted(lo, side="right"))
     j = min(int(t_eval.searchsorted(hi, side="right")), int(t_eval.searchsorted(end, side="left")))
     return t_eval[i:max(i, j)]
@@ -225,29 +225,28 @@ def _integrate_segment(
         budget.n_steps += 1
         t_new, y_new = solver.t, solver.y
         budget.bar.update(t_new - t_old)
-        size = float(np.max(np.abs(y_new)))  # nan or inf when some entry is not finite
-        if not math.isfinite(size):
+        entries = y_new.tolist()  # n floats: cheaper per step than numpy's reductions
+        if not all(map(math.isfinite, entries)):
             stop, message = "non_finite", f"the state became non-finite at t = {t_new:.6g} (overflow)"
             break
-        if size > budget.max_state:
+        if max(map(abs, entries)) > budget.max_state:
             stop, message = "diverged", (f"|x| exceeded {budget.max_state:.3g} (1e12 max(1, |x0|)) at t = {t_new:.6g}: "
                                          "the closed loop diverges")
             break
         V_new = V_of(y_new)
-        pts = _t_eval_between(t_eval, t_old, t_new, t_end)
-        pts = np.empty(0) if pts is None else pts
-        crossing = levels[(V_old - levels) * (V_new - levels) < 0]
+        pts = _NO_TIMES if t_eval is None else _t_eval_between(t_eval, t_old, t_new, t_end)
+        crossing = levels[(V_old - levels) * (V_new - levels) < 0] if levels.size else _NO_TIMES
         crossed = V_new <= threshold  # V > threshold at t_old (the previous step end or the segment start)
         dense = solver.dense_output() if crossed or crossing.size or pts.size else None
         if crossing.size:
             times = np.unique(np.concatenate([pts, [_located(dense, V_of, L, t_old, t_new) for L in crossing]]))
-        else:  # the common case: no level crossed (pts is sorted; unique only drops a repeated time)
-            times = np.unique(pts) if pts.size > 1 else pts
+        else:  # the common case: no level crossed (pts is increasing, _checked_t_eval)
+            times = pts
         t_s = _located(dense, V_of, threshold, t_old, t_new) if crossed else None
         if times.size:
             times = times[times < t_s] if crossed else (times[times < t_new] if steps_recorded else times)
         if times.size:
-            rec.add(times, dense(times).T, sigma)
+            rec.extend(times, dense(times).T, sigma)
         if crossed:
             x_s = dense(t_s)
             rec.add(t_s, x_s, sigma)
@@ -354,12 +353,12 @@ def _prepare(system, controller, *, x0, t_final, switching, omega, method, rtol,
 
 
 def _checked_t_eval(t_eval: Any, t_final: float) -> NDArray:
-    """The recording times, sorted, within [0, t_final] (a time outside is refused, as scipy's
-    solve_ivp refuses t_eval outside t_span); at most MAX_T_EVAL of them (bounded memory)."""
+    """The recording times, sorted and each once, within [0, t_final] (a time outside is refused, as
+    scipy's solve_ivp refuses t_eval outside t_span); at most MAX_T_EVAL of them (bounded memory)."""
     if np.size(t_eval) > MAX_T_EVAL:
         raise ModelError(f"t_eval has {np.size(t_eval)} times; at most {MAX_T_EVAL} are recorded (each sample keeps "
                          "t, x, u, V and sigma)")
-    t = np.sort(validation.real_vector(t_eval, name="t_eval", bounded=False))
+    t = np.unique(validation.real_vector(t_eval, name="t_eval", bounded=False))
     if t.size and (t[0] < 0 or t[-1] > t_final):
         raise ModelError(f"t_eval: times from {t[0]:g} to {t[-1]:g} are not all within [0, t_final] = [0, {t_final:g}]")
     return t
@@ -398,9 +397,9 @@ def _solver(setup: _Setup, sigma: int, t: float, x: NDArray, t_end: float) -> in
 
 def _hold(setup: _Setup, rec: _Recorder, *, x: NDArray, sigma: int, t_from: float, t_end: float) -> None:
     """Record the settled state x, held (not integrated) on (t_from, t_end]."""
-    pts = _t_eval_between(setup.t_eval, t_from, t_end, t_end)
-    if pts is not None and pts.size:
-        rec.add(pts, np.tile(x, (pts.size, 1)), sigma)
+    pts = _NO_TIMES if setup.t_eval is None else _t_eval_between(setup.t_eval, t_from, t_end, t_end)
+    if pts.size:
+        rec.extend(pts, np.tile(x, (pts.size, 1)), sigma)
     rec.add(t_end, x, sigma)
 
 
@@ -568,7 +567,8 @@ def simulate(
     on_settle : {"stop", "hold"}
         Above, "Settling".
     t_eval : sequence of float, optional
-        Times in [0, t_final] to record instead of every step end.
+        Times in [0, t_final] to record instead of every step end (in any order; a repeated time
+        is recorded once).
     keep_steps : bool
         With ``t_eval``, record every step end as well.
     levels : sequence of float

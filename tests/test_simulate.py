@@ -178,6 +178,11 @@ def test_t_eval_with_switches_and_hold(two_modes):
     after = held.t > held.settled_at
     assert np.all(held.x[after] == held.x[after][0]) and held.switch_times[-1] > held.settled_at
     np.testing.assert_allclose(held.switch_times, 0.4 * np.arange(1, held.switch_times.size + 1), rtol=1e-12)
+    # a time given twice is recorded once, integrated or held (before, a held state was recorded twice)
+    twice = simulate(two_modes["modes"], law, x0=two_modes["x0"], t_final=6.0, t_eval=np.concatenate([t_eval, t_eval[::-1]]),
+                     on_settle="hold", settle_threshold=thr,
+                     switching=StateDependentDwellSwitching(tau=lambda x, s: 0.4, n_modes=2))
+    np.testing.assert_array_equal(twice.t, held.t)
 
 
 def test_switches_exactly_at_table_times(two_modes, tmp_path):
