@@ -358,10 +358,16 @@ def _oriented(v: list, *, is_real: bool) -> list:
 def _checked_powers(S: np.ndarray, h: float) -> tuple[np.ndarray, np.ndarray]:
     """The powers exp(+-2^j h S) = 2^{e[k, j]} M[k, j], j = 0, ..., EXPM_POWERS - 1 (k = 0: +, 1: -),
     at 32 digits (mpmath: expm of +-h S, then squaring) with M rounded to double (largest entry in
-    [1, 2)): returns (M (2, EXPM_POWERS, n, n), e (2, EXPM_POWERS) floats). Checked: ||E+ E- - I||_2
-    <= MODAL_CHECK_FACTOR n eps ||E+||_2 ||E-||_2 for j = 0 (the rounding of both and of the
-    product), else DilationError: the expm path would not be trusted either."""
-    n = S.shape[0]
+    [1, 2)): returns (M (2, EXPM_POWERS, n, n), e (2, EXPM_POWERS) floats), read-only. Checked:
+    ||E+ E- - I||_2 <= MODAL_CHECK_FACTOR n eps ||E+||_2 ||E-||_2 for j = 0 (the rounding of both and
+    of the product), else DilationError: the expm path would not be trusted either. Computed once
+    per (S, h) (cached, as the modal form: 15 ms at n = 3, 0.2 s at n = 10, for each norm built)."""
+    return _cached_powers(np.ascontiguousarray(S, dtype=float).tobytes(), S.shape[0], float(h))
+
+
+@functools.lru_cache(maxsize=64)
+def _cached_powers(key: bytes, n: int, h: float) -> tuple[np.ndarray, np.ndarray]:
+    S = np.frombuffer(key).reshape(n, n)
     M = np.empty((2, EXPM_POWERS, n, n))
     e = np.empty((2, EXPM_POWERS))
     with mpmath.workdps(32):
@@ -379,6 +385,8 @@ def _checked_powers(S: np.ndarray, h: float) -> tuple[np.ndarray, np.ndarray]:
     if not residual <= bound:
         raise DilationError(f"no trusted evaluation of d(s) = exp(s Gd): the expm path's step matrices give "
                             f"||exp(hS) exp(-hS) - I||_2 = {residual:.3g} > {bound:.3g}")
+    M.setflags(write=False)
+    e.setflags(write=False)
     return M, e
 
 
