@@ -105,8 +105,8 @@ def on_sphere(y: np.ndarray, P: np.ndarray) -> np.ndarray:
     array([0.5])
     """
     y = np.asarray(y, dtype=float)
-    zero = ~np.any(y, axis=-1)
-    if np.any(zero):
+    zero = ~y.any(axis=-1)  # the methods, not np.any: this runs once per point of a Powell search
+    if zero.any():
         y = np.where(zero[..., None], np.eye(y.shape[-1])[0], y)
     return y / np.sqrt(np.einsum("...i,ij,...j->...", y, P, y))[..., None]
 
