@@ -131,9 +131,11 @@ class _Recorder:
         return np.array(self.t, dtype=float), np.array(self.x, dtype=float), np.array(self.sigma, dtype=np.int64)
 
 
-def _t_eval_between(t_eval: NDArray, lo: float, hi: float, end: float) -> NDArray:
-    """The t_eval points (increasing: _checked_t_eval) in (lo, hi] strictly before the segment end;
-    by bisection, as this runs once per step."""
+def _t_eval_between(t_eval: NDArray | None, lo: float, hi: float, end: float) -> NDArray:
+    """The t_eval points (increasing: _checked_t_eval) in (lo, hi] strictly before the segment end
+    (none without t_eval: step ends are recorded); by bisection, as this runs once per step."""
+    if t_eval is None:
+        return _NO_TIMES
     i = int(t_eval.searchsorted(lo, side="right"))
     j = min(int(t_eval.searchsorted(hi, side="right")), int(t_eval.searchsorted(end, side="left")))
     return t_eval[i:max(i, j)]
@@ -234,7 +236,7 @@ def _integrate_segment(
                                          "the closed loop diverges")
             break
         V_new = V_of(y_new)
-        pts = _NO_TIMES if t_eval is None else _t_eval_between(t_eval, t_old, t_new, t_end)
+        pts = _t_eval_between(t_eval, t_old, t_new, t_end)
         crossing = levels[(V_old - levels) * (V_new - levels) < 0] if levels.size else _NO_TIMES
         crossed = V_new <= threshold  # V > threshold at t_old (the previous step end or the segment start)
         dense = solver.dense_output() if crossed or crossing.size or pts.size else None
@@ -397,7 +399,7 @@ def _solver(setup: _Setup, sigma: int, t: float, x: NDArray, t_end: float) -> in
 
 def _hold(setup: _Setup, rec: _Recorder, *, x: NDArray, sigma: int, t_from: float, t_end: float) -> None:
     """Record the settled state x, held (not integrated) on (t_from, t_end]."""
-    pts = _NO_TIMES if setup.t_eval is None else _t_eval_between(setup.t_eval, t_from, t_end, t_end)
+    pts = _t_eval_between(setup.t_eval, t_from, t_end, t_end)
     if pts.size:
         rec.extend(pts, np.tile(x, (pts.size, 1)), sigma)
     rec.add(t_end, x, sigma)
