@@ -1,10 +1,11 @@
 """Modules loaded at their first use instead of at import.
 
 python-control takes about 1.7 s to import (it imports scipy.signal and matplotlib.pyplot), the
-larger part of a command's start-up, and the package needs it only for the controllability
-cross-check of a design (:func:`paper_repro.model.controllability`) and the interop methods
-(``to_statespace``, ``to_nlsys``, ``to_time_response``, ``from_statespace``): ``simulate``,
-``repair``, ``audit`` and a design file's load never call it. :func:`lazy_module` is the standard
+larger part of a command's start-up, and the package needs it only for the numeric controllability
+cross-check (:func:`paper_repro.model.controllability`: the audit's reports; a design and a repair
+decide controllability by the exact Kalman rank alone, :func:`paper_repro.model.require_controllable`)
+and the interop methods (``to_statespace``, ``to_nlsys``, ``to_time_response``, ``from_statespace``):
+``design``, ``simulate``, ``repair`` and a design file's load never call it. :func:`lazy_module` is the standard
 library's recipe (:class:`importlib.util.LazyLoader`): the module object is created at import, as
 by ``import``, and its code runs at the first access to one of its attributes.
 

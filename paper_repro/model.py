@@ -37,6 +37,7 @@ __all__ = [
     "SwitchedLinearSystem",
     "ControllabilityReport",
     "controllability",
+    "kalman_decompositions",
     "require_controllable",
 ]
 
@@ -395,9 +396,27 @@ class ControllabilityReport:
         return (self.rank_numeric == self.rank_exact) and ((self.pbh_min_singular > 1e-8) == self.controllable)
 
 
+def kalman_decompositions(system: SwitchedLinearSystem) -> tuple[kalman.KalmanDecomposition, ...]:
+    """The exact Kalman decomposition of every mode (:func:`paper_repro.kalman.kalman_decomposition`
+    of the exact A_i, B_i): controllability decided over the rationals, without the numeric
+    cross-checks of :func:`controllability` (and without importing python-control).
+
+    Parameters
+    ----------
+    system : SwitchedLinearSystem
+
+    Returns
+    -------
+    tuple of KalmanDecomposition
+        One per mode, in order.
+    """
+    return tuple(kalman.kalman_decomposition(A=mode.A_exact, B=mode.B_exact) for mode in system.modes)
+
+
 def controllability(system: SwitchedLinearSystem) -> tuple[ControllabilityReport, ...]:
-    """Controllability of every mode: the exact Kalman rank, cross-checked by python-control's ``ctrb``
-    (numeric rank) and the PBH test (see :class:`ControllabilityReport`).
+    """Controllability of every mode: the exact Kalman rank (:func:`kalman_decompositions`),
+    cross-checked by python-control's ``ctrb`` (numeric rank) and the PBH test (see
+    :class:`ControllabilityReport`).
 
     Parameters
     ----------
@@ -409,7 +428,7 @@ def controllability(system: SwitchedLinearSystem) -> tuple[ControllabilityReport
         One per mode, in order.
     """
     reports = []
-    for i, mode in enumerate(system.modes):
+    for i, (mode, dec) in enumerate(zip(system.modes, kalman_decompositions(system))):
         A, B, n = mode.A, mode.B, system.n
         C = np.asarray(control.ctrb(A, B))
         sv = np.linalg.svd(C, compute_uv=False)
@@ -421,17 +440,18 @@ def controllability(system: SwitchedLinearSystem) -> tuple[ControllabilityReport
             np.linalg.svd(np.hstack([A - lam * np.eye(n), B]), compute_uv=False)[-1] / scale
             for lam in np.linalg.eigvals(A)
         )
-        reports.append(
-            ControllabilityReport(
-                mode=i, n=n, rank_numeric=rank_numeric, tol=float(tol), pbh_min_singular=float(pbh),
-                kalman=kalman.kalman_decomposition(A=mode.A_exact, B=mode.B_exact),
-            )
-        )
+        reports.append(ControllabilityReport(mode=i, n=n, rank_numeric=rank_numeric, tol=float(tol),
+                                             pbh_min_singular=float(pbh), kalman=dec))
     return tuple(reports)
 
 
-def require_controllable(system: SwitchedLinearSystem) -> tuple[ControllabilityReport, ...]:
-    """Check that every mode is controllable (the hypothesis of Theorems 1 and 3).
+def require_controllable(system: SwitchedLinearSystem) -> tuple[kalman.KalmanDecomposition, ...]:
+    """Check that every mode is controllable (the hypothesis of Theorems 1 and 3), exactly.
+
+    Decided by the exact Kalman rank alone (:func:`kalman_decompositions`), which is what
+    :func:`controllability` decides by too; its numeric cross-checks (python-control's ``ctrb``,
+    PBH) are reported there, not needed here (python-control's import alone takes ~1.5 s of a
+    command's start-up).
 
     Parameters
     ----------
@@ -439,8 +459,8 @@ def require_controllable(system: SwitchedLinearSystem) -> tuple[ControllabilityR
 
     Returns
     -------
-    tuple of ControllabilityReport
-        The reports of :func:`controllability`, when every mode is controllable.
+    tuple of KalmanDecomposition
+        The decompositions of :func:`kalman_decompositions`, when every mode is controllable.
 
     Raises
     ------
@@ -448,6 +468,6 @@ def require_controllable(system: SwitchedLinearSystem) -> tuple[ControllabilityR
         Naming the first uncontrollable mode and its uncontrollable eigenvalues
         (:func:`paper_repro.kalman.require_controllable`).
     """
-    reports = controllability(system)
-    kalman.require_controllable([r.kalman for r in reports])
-    return reports
+    decompositions = kalman_decompositions(system)
+    kalman.require_controllable(decompositions)
+    return decompositions

@@ -58,7 +58,7 @@ import sympy
 from .design import design
 from .errors import HypothesisError, ModelError, SolverError
 from .homogeneity import admissible_mu, solve_homogeneity
-from .model import SwitchedLinearSystem, controllability, require_controllable
+from .model import SwitchedLinearSystem, kalman_decompositions, require_controllable
 from .progress import stages
 from .nearest import (MAX_DIGITS, MAX_G0_DIGITS, Exact, Problem, exact_at, float_distance, operator_float, problem,
                       snap)
@@ -354,7 +354,7 @@ def _rebuilt(system: SwitchedLinearSystem, A: Sequence[sympy.Matrix], name: str 
 
 
 def _controllable(system: SwitchedLinearSystem) -> bool:
-    return all(r.controllable for r in controllability(system))
+    return all(dec.controllable for dec in kalman_decompositions(system))
 
 
 def _rounded(answer: Exact, system: SwitchedLinearSystem, name: str) -> tuple[Exact, str | None]:
@@ -395,7 +395,7 @@ def _design_check(system: SwitchedLinearSystem, G0: sympy.Matrix) -> tuple[dict 
 
 def _certificate(system: SwitchedLinearSystem, check_design: bool) -> tuple[RepairCertificate, sympy.Matrix | None]:
     sol = solve_homogeneity(system)
-    kalman = tuple(r.rank_exact for r in controllability(system))
+    kalman = tuple(dec.rank for dec in kalman_decompositions(system))
     design_run, error = (None, "no common G0") if not sol.exists else (
         _design_check(system, sol.exact.G0) if check_design else (None, "not attempted (check_design=False)"))
     cert = RepairCertificate(common_G0_exists=sol.exists, rank_coefficient=sol.exact.rank_coefficient,

@@ -47,6 +47,9 @@ def test_importing_the_library_loads_no_application_module():
         import importlib, sys
         import paper_repro.design, paper_repro.simulate, paper_repro.repair
         first = sorted(m for m in sys.modules if m.startswith(("paper_repro.paper", "paper_repro.proofs", "paper_repro.cli")))
+        from paper_repro.model import SwitchedLinearSystem, require_controllable
+        require_controllable(SwitchedLinearSystem.from_arrays(modes=[([[0, 1], [0, 0]], [[0], [1]])]))
+        print("control.statesp" in sys.modules)  # python-control's code ran (lazy: paper_repro.lazy)
         for m in {library!r}:
             importlib.import_module(m)
         print(first, sorted(m for m in sys.modules if m.startswith(("paper_repro.paper", "paper_repro.proofs",
@@ -54,7 +57,9 @@ def test_importing_the_library_loads_no_application_module():
     """)
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
     assert out.returncode == 0, out.stderr
-    assert out.stdout.split() == ["[]", "[]"], out.stdout
+    # the design's and the repair's controllability gate is exact (model.require_controllable): no
+    # python-control import (~1.5 s of every command's start-up)
+    assert out.stdout.split() == ["False", "[]", "[]"], out.stdout
 
 
 def test_drawing_a_figure_from_given_data_imports_no_cvxpy(tmp_path):
