@@ -10,7 +10,8 @@ Set HYPOTHESIS_PROFILE=thorough for a longer (still deterministic) local run.
 ``fresh_run``: one ``make figures`` of the session (paper_repro.paper.figures.make_all into a temporary
 folder, with AUDIT.md and a copy of README.md beside it), whose files tests/test_fresh.py compares
 with the committed ones, and ``audit_report``: its audit, shared by tests/test_audit.py,
-tests/test_readme.py and tests/test_figures.py. It is the longest single piece of the suite (about
+tests/test_readme.py and tests/test_figures.py (tests/test_proofs.py reads the proofs' outputs the
+audit computed, FOLDER/proofs.json). It is the longest single piece of the suite (about
 70 s on 2 idle cores, its simulations in paper_repro.paper.pool.WORKERS processes), so it starts at
 the session's first test, as a process of its own (tests/session_run.py), and runs while the rest
 of the suite does; the tests that need it are moved to the end of the collection and wait for it.

@@ -2,12 +2,15 @@
 
 Started by tests/conftest.py at the start of the session, so that it runs while the rest of the suite
 does. It writes the figures to FOLDER/figures, AUDIT.md and a copy of README.md (its findings list
-rewritten) to FOLDER, then FOLDER/done; on an error, FOLDER/failed with the traceback (and exit 1).
-Its log (stdout and stderr) is FOLDER/log.txt. The caller holds a lock for it (see conftest.py).
+rewritten) to FOLDER, and FOLDER/proofs.json: the JSON of every proof script of proofs/ as the audit
+computed it (:func:`paper_repro.paper.audit.proofs.run_proof`, read from the run's memo: no proof runs
+twice), for tests/test_proofs.py; then FOLDER/done. On an error, FOLDER/failed with the traceback
+(and exit 1). Its log (stdout and stderr) is FOLDER/log.txt. The caller holds a lock for it (see conftest.py).
 """
 
 from __future__ import annotations
 
+import json
 import shutil
 import sys
 import traceback
@@ -25,9 +28,20 @@ def make_figures(folder: Path) -> None:
     figures.make_all(outdir=folder / "figures", audit_markdown=folder / "AUDIT.md", readme=folder / "README.md")
 
 
+def write_proofs(folder: Path) -> None:
+    """FOLDER/proofs.json: {script: its ``--json`` output with ``exit_code``} for every script of proofs/."""
+    from paper_repro.paper import pool
+    from paper_repro.paper.audit.proofs import run_proof
+
+    scripts = sorted(p.stem for p in (ROOT / "proofs").glob("[!_]*.py"))
+    outputs = {script: pool.result(run_proof, script) for script in scripts}  # the audit's, memoized
+    (folder / "proofs.json").write_text(json.dumps(outputs, indent=1), encoding="utf-8")
+
+
 def main(folder: Path) -> int:
     try:
         make_figures(folder)
+        write_proofs(folder)
     except BaseException:  # noqa: BLE001 - reported to the tests that wait for the run, whatever it was
         (folder / "failed").write_text(traceback.format_exc(), encoding="utf-8")
         return 1

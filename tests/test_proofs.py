@@ -1,14 +1,20 @@
-"""Runs every sympy proof script of proofs/ (the package paper_repro.proofs; except _common.py) as
-``python -m paper_repro.proofs.<name>`` runs it (as `make proofs` does): its module executed as
-``__main__`` with that command line, its standard output and exit status collected.
+"""Every sympy proof script of proofs/ (the package paper_repro.proofs; except _common.py), as
+``python -m paper_repro.proofs.<name>`` runs it (as `make proofs` does).
 
 Each script must exit 0 with --json and print one JSON object with the agreed fields, and must exit
 non-zero (its checks fail) under the hidden --break flag, which perturbs the identity it proves:
-that shows the checks can fail. The 26 runs share one interpreter (``runpy``, as ``python -m``
-executes a module): a fresh interpreter per run spent 16 of its 37 s of CPU importing sympy again.
-That the scripts do not lean on that sharing is checked twice: their only import from the package
-is the shared scaffolding (test_script_proves_from_first_principles), and one script run in a
-fresh interpreter prints what it prints here (test_a_fresh_interpreter_prints_the_same).
+that shows the checks can fail.
+
+- The --json outputs are the ones the session's ``make figures`` computed for its audit
+  (tests/session_run.py writes them, FOLDER/proofs.json: :func:`paper_repro.paper.audit.proofs.run_proof`,
+  the script's ``prove`` and its exit status): running the 13 proofs again here cost ~11 s of CPU
+  for the same outputs. That they are what the command prints is checked on one script
+  (the shortest) run as its own process (test_a_fresh_interpreter_prints_the_same).
+- The --break runs execute each script's module as ``__main__`` with that command line, in one
+  interpreter (``runpy``, as ``python -m`` executes a module; a fresh interpreter per run spent
+  half of its CPU importing sympy again), its standard output and exit status collected. That the
+  scripts do not lean on that sharing is checked twice: their only import from the package is the
+  shared scaffolding (test_script_proves_from_first_principles), and the fresh-interpreter run above.
 """
 
 from __future__ import annotations
@@ -27,7 +33,6 @@ import pytest
 
 PROOFS = Path(__file__).resolve().parent.parent / "proofs"
 SCRIPTS = sorted(p for p in PROOFS.glob("*.py") if not p.name.startswith("_"))
-MODES = {"json": ["--json"], "break": ["--json", "--break"]}
 TIMEOUT_S = 120  # per script; each is designed to take a few seconds
 LABEL = re.compile(r"\b(eq|lem|cor|thm|theorem|lemma|fig):[A-Za-z0-9_]+")
 
@@ -59,17 +64,30 @@ def _run(script: Path, args: list[str]) -> Run:
 
 
 @pytest.fixture(scope="module")
-def runs() -> dict[tuple[str, str], Run]:
-    return {(s.stem, mode): _run(s, args) for s in SCRIPTS for mode, args in MODES.items()}
+def broken_runs() -> dict[str, Run]:
+    """Every script under ``--json --break``, by name."""
+    return {s.stem: _run(s, ["--json", "--break"]) for s in SCRIPTS}
 
 
-def test_a_fresh_interpreter_prints_the_same(runs):
-    """One script (the shortest) as its own process, ``python -m``: the same JSON and exit status."""
+@pytest.fixture(scope="module")
+def proven(fresh_run) -> dict[str, Run]:
+    """Every script's ``--json`` output and exit status, as the session's audit computed them."""
+    outputs = json.loads((fresh_run.folder / "proofs.json").read_text(encoding="utf-8"))
+    return {name: Run(returncode=data.pop("exit_code"), stdout=json.dumps(data), stderr="") for name, data in
+            outputs.items()}
+
+
+def test_a_fresh_interpreter_prints_the_same(proven):
+    """One script (the shortest) as its own process, ``python -m``: the JSON and exit status the audit read."""
     script = PROOFS / "lemma_nilpotent_switched.py"
     proc = subprocess.run([sys.executable, "-m", f"paper_repro.proofs.{script.stem}", "--json"], capture_output=True,
                           text=True, timeout=TIMEOUT_S)
-    shared = runs[(script.stem, "json")]
-    assert (proc.returncode, json.loads(proc.stdout)) == (shared.returncode, json.loads(shared.stdout)), proc.stderr
+    audited = proven[script.stem]
+    assert (proc.returncode, json.loads(proc.stdout)) == (audited.returncode, json.loads(audited.stdout)), proc.stderr
+
+
+def test_the_audit_ran_every_script(proven):
+    assert sorted(proven) == [s.stem for s in SCRIPTS]
 
 
 def _payload(proc: Run) -> dict:
@@ -84,8 +102,8 @@ def test_there_are_proof_scripts():
 
 
 @pytest.mark.parametrize("script", SCRIPTS, ids=lambda p: p.stem)
-def test_script_holds_and_reports_json(runs, script):
-    proc = runs[(script.stem, "json")]
+def test_script_holds_and_reports_json(proven, script):
+    proc = proven[script.stem]
     assert proc.returncode == 0, f"{script.name} exited {proc.returncode}\n{proc.stdout}\n{proc.stderr}"
     data = _payload(proc)
     assert {"name", "statement", "where", "holds", "details", "paper_agrees"} <= set(data)
@@ -105,8 +123,8 @@ def test_script_holds_and_reports_json(runs, script):
 
 
 @pytest.mark.parametrize("script", SCRIPTS, ids=lambda p: p.stem)
-def test_script_fails_on_broken_identity(runs, script):
-    proc = runs[(script.stem, "break")]
+def test_script_fails_on_broken_identity(broken_runs, script):
+    proc = broken_runs[script.stem]
     assert proc.returncode == 1, f"{script.name} --break exited {proc.returncode}\n{proc.stdout}\n{proc.stderr}"
     data = _payload(proc)
     assert data["holds"] is False and data["broken"] is True
