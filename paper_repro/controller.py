@@ -332,7 +332,7 @@ class HomogeneousController:
         """u(x) for one finite float64 state (n,) through the compiled law, buffers reused."""
         b = self._buffers
         U = np.empty((1, self._m))
-        kernels.law_rows(as_row(x), kernel.data, kernel.gains, self._mu, NO_GUESS, U, b.log_norm,
+        kernels.law_rows(as_row(x), kernel.arrays, kernel.gains, self._mu, NO_GUESS, U, b.log_norm,
                             b.evaluations, b.projection, b.work)
         if b.evaluations[0] >= MAX_ITERATIONS:
             check_converged(b.evaluations, what=_LAW)
@@ -342,7 +342,7 @@ class HomogeneousController:
         """du/dx at one finite nonzero float64 state (n,) through the compiled Jacobian."""
         b = self._buffers
         J = np.empty((1, self._m, self._n))
-        kernels.jacobian_rows(as_row(x), kernel.data, kernel.gains, kernel.KV, kernel.GdP, self._mu, J,
+        kernels.jacobian_rows(as_row(x), kernel.arrays, kernel.gains, kernel.KV, kernel.GdP, self._mu, J,
                                  b.log_norm, b.evaluations, b.projection, b.work, b.rows)
         if b.evaluations[0] >= MAX_ITERATIONS:
             check_converged(b.evaluations, what=_LAW)
@@ -424,6 +424,7 @@ class _ModeKernel:
     :class:`~paper_repro.solver_norm.SolverNorm`)."""
 
     data: ModalData
+    arrays: tuple  # kernels.arrays(data): what the kernels take
     gains: np.ndarray
     KV: np.ndarray
     GdP: np.ndarray
@@ -434,7 +435,7 @@ class _ModeKernel:
         data = norm.modal_data
         if data is None:
             return None
-        return cls(data=data, gains=np.ascontiguousarray(np.stack([K0, K])), KV=np.ascontiguousarray(K @ data.V),
+        return cls(data=data, arrays=kernels.arrays(data), gains=np.ascontiguousarray(np.stack([K0, K])), KV=np.ascontiguousarray(K @ data.V),
                    GdP=np.ascontiguousarray(np.stack(norm.projection_forms)))
 
     def law(self, X: np.ndarray, *, mu: float, guess: np.ndarray | None = None) -> np.ndarray:
@@ -442,7 +443,7 @@ class _ModeKernel:
         N, n = X.shape
         U = np.empty((N, self.gains.shape[1]))
         evaluations = np.empty(N, dtype=np.int64)
-        kernels.law_rows(as_rows(X), self.data, self.gains, mu, first_guesses(guess, N), U, np.empty(N),
+        kernels.law_rows(as_rows(X), self.arrays, self.gains, mu, first_guesses(guess, N), U, np.empty(N),
                             evaluations, np.empty((N, n)), np.empty((3, n)))
         check_converged(evaluations, what=_LAW)
         return U
@@ -453,7 +454,7 @@ class _ModeKernel:
         m = self.gains.shape[1]
         J = np.empty((N, m, n))
         evaluations = np.empty(N, dtype=np.int64)
-        kernels.jacobian_rows(as_rows(X), self.data, self.gains, self.KV, self.GdP, mu, J, np.empty(N), evaluations,
+        kernels.jacobian_rows(as_rows(X), self.arrays, self.gains, self.KV, self.GdP, mu, J, np.empty(N), evaluations,
                                  np.empty((N, n)), np.empty((3, n)), np.empty((m + 3, n)))
         check_converged(evaluations, what=_LAW)
         return J

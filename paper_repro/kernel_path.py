@@ -93,6 +93,7 @@ class KernelPath:
     def __init__(self, data: kernels.ModalData):
         n = data.V.shape[0]
         self.data = data
+        self._arrays = kernels.arrays(data)  # what the kernels take (kernels.arrays: 1.7 us less per call)
         self._single = (np.empty(1), np.empty(1, dtype=np.int64))
         self._work, self._lanes = np.empty((1, 3, n)), np.empty((5, 1))
         self._no_projection = np.empty((0, n))
@@ -102,7 +103,7 @@ class KernelPath:
         if not all(map(math.isfinite, x.tolist())):
             raise ModelError("x has non-finite entries (NaN or inf)")
         log_norm, evaluations = self._single
-        kernels.solve_rows(as_row(x), self.data, NO_GUESS, log_norm, evaluations, self._no_projection,
+        kernels.solve_rows(as_row(x), self._arrays, NO_GUESS, log_norm, evaluations, self._no_projection,
                            self._work, self._lanes)
         if evaluations[0] >= kernels.MAX_ITERATIONS:
             check_converged(evaluations)
@@ -116,7 +117,7 @@ class KernelPath:
         guesses = first_guesses(guess, N)
         log_norm, evaluations = np.empty(N), np.empty(N, dtype=np.int64)
         proj = np.empty((N, n) if with_projection else (0, n))  # C-contiguous, as the kernel is compiled for
-        kernels.solve_rows(rows, self.data, guesses, log_norm, evaluations,
+        kernels.solve_rows(rows, self._arrays, guesses, log_norm, evaluations,
                            proj, np.empty((kernels.LANES, 3, n)), np.empty((5, kernels.LANES)))
         check_converged(evaluations)
         return NormEvaluation(log_norm=log_norm, projection=proj if with_projection else None, evaluations=evaluations)

@@ -48,7 +48,9 @@ the same q_k without forming H0. V and V^{-1} are then any pair with d(-s) x = V
 in the coordinates where the projection is wanted (solver_norm: V = T W, V^{-1} = W^{-1}).
 
 The arrays of one norm are a :class:`ModalData` (built by ``hnorm`` or ``solver_norm``); the kernels
-take it whole.
+take them whole, as a plain tuple (``tuple(data)``, :func:`arrays`): numba's dispatcher types a plain
+tuple of arrays in C, a NamedTuple in Python (a call of :func:`law_rows` on one state: 1.1 us of
+dispatch instead of 2.8 us, against ~9 us for a whole right-hand side of the ODE).
 
 The law (``controller``; :func:`law_rows`, :func:`jacobian_rows`, :func:`sampled_march`). For one
 mode with K0, K (m, n), mu, s = ln ||x||_d and pi = pi_d(x) = d(-s) x from :func:`solve_row`:
@@ -70,7 +72,7 @@ from typing import NamedTuple
 import numba
 import numpy as np
 
-__all__ = ["MAX_ITERATIONS", "MarchSamples", "MarchState", "ModalData", "StackedLaw", "apply_modal", "jacobian_rows",
+__all__ = ["MAX_ITERATIONS", "MarchSamples", "MarchState", "ModalData", "StackedLaw", "apply_modal", "arrays", "jacobian_rows",
            "law_rows", "residual", "sampled_march", "solve_row", "solve_rows", "step", "step_many"]
 
 # The iteration takes 1-3 evaluations here; bisection from the widest bracket a double
@@ -115,6 +117,11 @@ def read_only(data):
     for arr in data:
         arr.setflags(write=False)
     return data
+
+
+def arrays(data: "ModalData") -> tuple:
+    """The arrays of ``data`` as the plain tuple the kernels take (see the module docstring)."""
+    return tuple(data)
 
 
 def _unpickle(cls, fields):
@@ -394,7 +401,7 @@ LANES = 8
 @_jit
 def solve_rows(X, data, guess, log_norm, evaluations, projection, work, lanes):
     """ln ||x_k||_d into log_norm (N,) and the evaluation counts into evaluations (N,) for X (N, n)
-    finite; pi_d(x_k) into projection (N, n) unless it is (0, n). ``work``: (P, 3, n) and
+    finite (``data``: :func:`arrays` of the norm's ModalData); pi_d(x_k) into projection (N, n) unless it is (0, n). ``work``: (P, 3, n) and
     ``lanes`` (5, P) scratch for blocks of P points iterated together, each taking the steps of
     :func:`solve_row` (the same numbers).
 
@@ -493,8 +500,9 @@ def _law_row(X, k, K0, K, mu, s, projection, U):
 
 @_jit
 def law_rows(X, data, gains, mu, guess, U, log_norm, evaluations, projection, work):
-    """U[k] = u(x_k) (eq:u) for X (N, n) finite; log_norm, evaluations and projection (N, n) are
-    filled as by :func:`solve_rows` (guess (N,) or (0,)); gains (2, m, n) = (K0, K)."""
+    """U[k] = u(x_k) (eq:u) for X (N, n) finite; ``data``: :func:`arrays` of the norm's ModalData;
+    log_norm, evaluations and projection (N, n) are filled as by :func:`solve_rows` (guess (N,) or
+    (0,)); gains (2, m, n) = (K0, K)."""
     Vinv, V, blocks, H, consts = data
     for k in range(X.shape[0]):
         g = guess[k] if guess.size else math.nan
@@ -507,7 +515,7 @@ def law_rows(X, data, gains, mu, guess, U, log_norm, evaluations, projection, wo
 def jacobian_rows(X, data, gains, KV, GdP, mu, J, log_norm, evaluations, projection, work, rows):
     """J[k] = du/dx at x_k != 0 (the module docstring) for X (N, n) finite and nonzero.
 
-    gains (2, m, n) = (K0, K); KV (m, n) = K V; GdP (2, n, n) = (Gd, P); ``rows`` (m + 3, n)
+    ``data``: :func:`arrays` of the norm's ModalData; gains (2, m, n) = (K0, K); KV (m, n) = K V; GdP (2, n, n) = (Gd, P); ``rows`` (m + 3, n)
     scratch. log_norm, evaluations, projection (N, n) are filled as by :func:`solve_rows`.
     """
     Vinv, V, blocks, H, consts = data
