@@ -19,6 +19,7 @@ Modes are 0-based here; files and the CLI number them from 1 (as the paper does)
 
 from __future__ import annotations
 
+import bisect
 import math
 import time
 from dataclasses import dataclass
@@ -131,14 +132,30 @@ class _Recorder:
         return np.array(self.t, dtype=float), np.array(self.x, dtype=float), np.array(self.sigma, dtype=np.int64)
 
 
-def _t_eval_between(t_eval: NDArray | None, lo: float, hi: float, end: float) -> NDArray:
-    """The t_eval points (increasing: _checked_t_eval) in (lo, hi] strictly before the segment end
-    (none without t_eval: step ends are recorded); by bisection, as this runs once per step."""
-    if t_eval is None:
-        return _NO_TIMES
-    i = int(t_eval.searchsorted(lo, side="right"))
-    j = min(int(t_eval.searchsorted(hi, side="right")), int(t_eval.searchsorted(end, side="left")))
-    return t_eval[i:max(i, j)]
+@dataclass(frozen=True, eq=False)
+class _RecordTimes:
+    """The checked t_eval (increasing, each once: :func:`_checked_t_eval`) and the same times as
+    Python floats, which :meth:`between` bisects (``bisect`` on a list of floats: ~3x faster than
+    ndarray.searchsorted on a scalar, and this runs once per step)."""
+
+    array: NDArray
+    floats: list[float]
+
+    @classmethod
+    def of(cls, times: NDArray) -> _RecordTimes:
+        return cls(array=times, floats=times.tolist())
+
+    def between(self, lo: float, hi: float, end: float) -> NDArray:
+        """The times in (lo, hi] strictly before the segment end."""
+        i = bisect.bisect_right(self.floats, lo)
+        j = min(bisect.bisect_right(self.floats, hi), bisect.bisect_left(self.floats, end))
+        return self.array[i:max(i, j)]
+
+
+def _t_eval_between(t_eval: _RecordTimes | None, lo: float, hi: float, end: float) -> NDArray:
+    """The t_eval points in (lo, hi] strictly before the segment end (none without t_eval: step
+    ends are recorded)."""
+    return _NO_TIMES if t_eval is None else t_eval.between(lo, hi, end)
 
 
 @dataclass
@@ -198,7 +215,8 @@ def _located(dense: Callable, V_of: Callable[[NDArray], float], level: float, t_
 
 def _integrate_segment(
     solver: integrate.OdeSolver, *, sigma: int, t_end: float, V_of: Callable[[NDArray], float], V_start: float,
-    threshold: float, t_eval: NDArray | None, keep_steps: bool, levels: NDArray, rec: _Recorder, budget: _Budget,
+    threshold: float, t_eval: _RecordTimes | None, keep_steps: bool, levels: tuple[float, ...], rec: _Recorder,
+    budget: _Budget,
     method: str,
 ) -> _SegmentEnd:
     """Step ``solver`` to t_end in mode sigma, recording samples (step ends, t_eval points, the
@@ -237,10 +255,10 @@ def _integrate_segment(
             break
         V_new = V_of(y_new)
         pts = _t_eval_between(t_eval, t_old, t_new, t_end)
-        crossing = levels[(V_old - levels) * (V_new - levels) < 0] if levels.size else _NO_TIMES
+        crossing = [L for L in levels if (V_old - L) * (V_new - L) < 0]  # Python floats: once per step
         crossed = V_new <= threshold  # V > threshold at t_old (the previous step end or the segment start)
-        dense = solver.dense_output() if crossed or crossing.size or pts.size else None
-        if crossing.size:
+        dense = solver.dense_output() if crossed or crossing or pts.size else None
+        if crossing:
             times = np.unique(np.concatenate([pts, [_located(dense, V_of, L, t_old, t_new) for L in crossing]]))
         else:  # the common case: no level crossed (pts is increasing, _checked_t_eval)
             times = pts
@@ -280,9 +298,9 @@ class _Setup:
     atol_given: float | NDArray | None
     max_step: float
     max_switches: int
-    t_eval: NDArray | None
+    t_eval: _RecordTimes | None
     keep_steps: bool
-    levels: NDArray
+    levels: tuple[float, ...]
     method: str
     method_reason: str
     jac_kind: str | None
@@ -349,7 +367,8 @@ def _prepare(system, controller, *, x0, t_final, switching, omega, method, rtol,
         max_step=math.inf if max_step == math.inf else validation.real_option(max_step, name="max_step", low=0.0,
                                                                                low_open=True, bounded=False),
         max_switches=validation.integer_option(max_switches, name="max_switches", low=1),
-        t_eval=None if t_eval is None else _checked_t_eval(t_eval, t_final), keep_steps=bool(keep_steps),
+        t_eval=None if t_eval is None else _RecordTimes.of(_checked_t_eval(t_eval, t_final)),
+        keep_steps=bool(keep_steps),
         levels=_checked_levels(levels), method=method, method_reason=reason, jac_kind=jac_kind,
     )
 
@@ -366,12 +385,12 @@ def _checked_t_eval(t_eval: Any, t_final: float) -> NDArray:
     return t
 
 
-def _checked_levels(levels: Any) -> NDArray:
-    """The levels of V whose crossings are recorded: positive and finite, each once."""
+def _checked_levels(levels: Any) -> tuple[float, ...]:
+    """The levels of V whose crossings are recorded: positive and finite, each once, increasing."""
     v = validation.real_vector(levels, name="levels", bounded=False)
     if np.any(v <= 0):
         raise ModelError(f"levels must be positive (values of V = ||x||_d), got {v[v <= 0][0]:g}")
-    return np.unique(v)
+    return tuple(np.unique(v).tolist())
 
 
 def _segment_bounds(setup: _Setup, run: _Run) -> tuple[int, float]:
