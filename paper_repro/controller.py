@@ -435,8 +435,8 @@ class _ModeKernel:
         data = norm.modal_data
         if data is None:
             return None
-        return cls(data=data, arrays=kernels.arrays(data), gains=np.ascontiguousarray(np.stack([K0, K])), KV=np.ascontiguousarray(K @ data.V),
-                   GdP=np.ascontiguousarray(np.stack(norm.projection_forms)))
+        return cls(data=data, arrays=kernels.arrays(data), gains=np.ascontiguousarray(np.stack([K0, K])),
+                   KV=np.ascontiguousarray(K @ data.V), GdP=np.ascontiguousarray(np.stack(norm.projection_forms)))
 
     def law(self, X: np.ndarray, *, mu: float, guess: np.ndarray | None = None) -> np.ndarray:
         """u(x_k) (N, m) for X (N, n) finite."""

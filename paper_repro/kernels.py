@@ -72,8 +72,8 @@ from typing import NamedTuple
 import numba
 import numpy as np
 
-__all__ = ["MAX_ITERATIONS", "MarchSamples", "MarchState", "ModalData", "StackedLaw", "apply_modal", "arrays", "jacobian_rows",
-           "law_rows", "residual", "sampled_march", "solve_row", "solve_rows", "step", "step_many"]
+__all__ = ["MAX_ITERATIONS", "MarchSamples", "MarchState", "ModalData", "StackedLaw", "apply_modal", "arrays",
+           "jacobian_rows", "law_rows", "residual", "sampled_march", "solve_row", "solve_rows", "step", "step_many"]
 
 # The iteration takes 1-3 evaluations here; bisection from the widest bracket a double
 # allows (|s| <= 1e6, width >= tol) needs < 70 halvings. Past this, something is wrong.
@@ -401,9 +401,9 @@ LANES = 8
 @_jit
 def solve_rows(X, data, guess, log_norm, evaluations, projection, work, lanes):
     """ln ||x_k||_d into log_norm (N,) and the evaluation counts into evaluations (N,) for X (N, n)
-    finite (``data``: :func:`arrays` of the norm's ModalData); pi_d(x_k) into projection (N, n) unless it is (0, n). ``work``: (P, 3, n) and
-    ``lanes`` (5, P) scratch for blocks of P points iterated together, each taking the steps of
-    :func:`solve_row` (the same numbers).
+    finite (``data``: :func:`arrays` of the norm's ModalData); pi_d(x_k) into projection (N, n)
+    unless it is (0, n). ``work``: (P, 3, n) and ``lanes`` (5, P) scratch for blocks of P points
+    iterated together, each taking the steps of :func:`solve_row` (the same numbers).
 
     ``guess`` (N,), or (0,) for none: first iterates (e.g. the previous time step's ln ||x||_d;
     NaN: the largest root of the modal blocks taken alone). x_k = 0 gives -inf, 0 evaluations and
@@ -515,8 +515,9 @@ def law_rows(X, data, gains, mu, guess, U, log_norm, evaluations, projection, wo
 def jacobian_rows(X, data, gains, KV, GdP, mu, J, log_norm, evaluations, projection, work, rows):
     """J[k] = du/dx at x_k != 0 (the module docstring) for X (N, n) finite and nonzero.
 
-    ``data``: :func:`arrays` of the norm's ModalData; gains (2, m, n) = (K0, K); KV (m, n) = K V; GdP (2, n, n) = (Gd, P); ``rows`` (m + 3, n)
-    scratch. log_norm, evaluations, projection (N, n) are filled as by :func:`solve_rows`.
+    ``data``: :func:`arrays` of the norm's ModalData; gains (2, m, n) = (K0, K); KV (m, n) = K V;
+    GdP (2, n, n) = (Gd, P); ``rows`` (m + 3, n) scratch. log_norm, evaluations, projection (N, n)
+    are filled as by :func:`solve_rows`.
     """
     Vinv, V, blocks, H, consts = data
     m, n = gains.shape[1], gains.shape[2]

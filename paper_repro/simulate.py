@@ -216,8 +216,7 @@ def _located(dense: Callable, V_of: Callable[[NDArray], float], level: float, t_
 def _integrate_segment(
     solver: integrate.OdeSolver, *, sigma: int, t_end: float, V_of: Callable[[NDArray], float], V_start: float,
     threshold: float, t_eval: _RecordTimes | None, keep_steps: bool, levels: tuple[float, ...], rec: _Recorder,
-    budget: _Budget,
-    method: str,
+    budget: _Budget, method: str,
 ) -> _SegmentEnd:
     """Step ``solver`` to t_end in mode sigma, recording samples (step ends, t_eval points, the
     crossings of ``levels``), watching the settle event and the caps."""
