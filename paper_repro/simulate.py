@@ -57,7 +57,7 @@ DIVERGENCE_FACTOR = 1e12
 #: The most ``t_eval`` times a run records: 10^6 samples of t, x, u, V, sigma (n, m <= 12) are
 #: about 200 MB; more is refused up front rather than filling memory.
 MAX_T_EVAL = 10**6
-#: No times (read-only): a step without t_eval points or level crossings.
+#: No times (read-only): the t_eval points of a step when there is no t_eval.
 _NO_TIMES = np.empty(0)
 _NO_TIMES.flags.writeable = False
 
