@@ -23,7 +23,8 @@ from pathlib import Path
 
 
 def report_and_sleep(path):
-    Path(path).write_text(str(os.getpid()))
+    Path(path + ".part").write_text(str(os.getpid()))
+    os.replace(path + ".part", path)  # whole when it appears: the driver reads it as soon as it exists
     time.sleep(120)
 
 
