@@ -14,9 +14,9 @@ STAMP  := $(VENV)/.installed
 venv: $(STAMP)
 
 # Rebuilt when missing or older than the lock or pyproject; the last step compiles the numba kernels
-# into their cache (paper_repro/warmup.py), once per machine. --no-compile: pip would byte-compile
-# every installed module (sympy's, scipy's and matplotlib's tests among them: 11 of its 23 s); the
-# imports compile what they use, once, into __pycache__/.
+# into their cache (paper_repro/warmup.py, two processes at once), once per machine. --no-compile:
+# pip would byte-compile every installed module (sympy's, scipy's and matplotlib's tests among them:
+# 11 of its 23 s); the imports compile what they use, once, into __pycache__/.
 $(STAMP): requirements.lock pyproject.toml
 	@test -x $(PY) || $(PYTHON) -m venv $(VENV)
 	$(PY) -m pip install --quiet --upgrade pip

@@ -14,11 +14,20 @@ so each kernel has one specialization and small synthetic loops reach all of the
 nothing of the paper's application is needed. tests/test_kernels.py checks that the examples'
 designs, as the audit and the figures run them, add no specialization to those compiled here, and
 that no kernel has two.
+
+numba compiles in one thread, and a kernel that calls another compiles that one too (law_rows,
+jacobian_rows and sampled_march call solve_row: ~6 s for the first of them in a process, 1.5-2.5 s for
+the next). So ``python -m paper_repro.warmup`` first compiles the groups of :data:`_PARTS`, which share
+no compiled callee, in processes of their own at the same time (each group's cache files are its
+own), then runs :func:`compile_kernels`, which loads them and compiles the rest: with an empty
+cache on 2 cores it took 15 s instead of 23 s.
 """
 
 from __future__ import annotations
 
 import pickle
+import subprocess
+import sys
 import time
 
 import numpy as np
@@ -90,6 +99,34 @@ def _loop_paths(system: SwitchedLinearSystem, controller: HomogeneousController)
                        settle_threshold=1e-3, on_settle=on_settle)
 
 
+def _law_part() -> None:
+    """eq:u and its Jacobian at one point: law_rows, jacobian_rows and the solve_row they call."""
+    _, controller = _loops(GENERATORS["diagonal"])[1]
+    controller(np.ones(_N), 0)
+    controller.jacobian(np.ones(_N), 1)
+
+
+def _norm_part() -> None:
+    """||x||_d of a batch for every kind of generator: solve_rows, and step_many (the defective one)."""
+    for Gd in GENERATORS.values():
+        _loops(Gd)[1][1].norms[0].log(np.ones((3, _N)))
+
+
+#: Groups of kernel paths that share no compiled callee, compiled at once by :func:`_compile_in_parallel`.
+_PARTS = {"law": _law_part, "norm": _norm_part}
+
+
+def _compile_in_parallel() -> None:
+    """Each group of :data:`_PARTS` in a process of its own, all at once (``python -m paper_repro.warmup
+    --part NAME``); they fill the cache :func:`compile_kernels` then loads. A process that fails stops
+    the set-up with its exit status (its error is on stderr)."""
+    procs = {name: subprocess.Popen([sys.executable, "-m", "paper_repro.warmup", "--part", name]) for name in _PARTS}
+    codes = {name: p.wait() for name, p in procs.items()}
+    failed = {name: code for name, code in codes.items() if code}
+    if failed:
+        raise SystemExit(f"paper_repro.warmup: compiling the kernel group(s) {failed} failed (exit status)")
+
+
 def compile_kernels() -> float:
     """Call every kernel path on the synthetic loops of :data:`GENERATORS` and return the seconds it took."""
     start = time.perf_counter()
@@ -102,4 +139,11 @@ def compile_kernels() -> float:
 
 
 if __name__ == "__main__":
-    print(f"paper_repro.warmup: numba kernels compiled or loaded from the cache in {compile_kernels():.1f} s")
+    if sys.argv[1:2] == ["--part"]:
+        _PARTS[sys.argv[2]]()
+    else:
+        start = time.perf_counter()
+        _compile_in_parallel()
+        compile_kernels()
+        print(f"paper_repro.warmup: numba kernels compiled or loaded from the cache in "
+              f"{time.perf_counter() - start:.1f} s")
