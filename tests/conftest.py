@@ -11,10 +11,11 @@ Set HYPOTHESIS_PROFILE=thorough for a longer (still deterministic) local run.
 folder, with AUDIT.md and a copy of README.md beside it), whose files tests/test_fresh.py compares
 with the committed ones, and ``audit_report``: its audit, shared by tests/test_audit.py,
 tests/test_readme.py and tests/test_figures.py (tests/test_proofs.py reads the proofs' outputs the
-audit computed, FOLDER/proofs.json). It is the longest single piece of the suite (about
-70 s on 2 idle cores, its simulations in paper_repro.paper.pool.WORKERS processes), so it starts at
-the session's first test, as a process of its own (tests/session_run.py), and runs while the rest
-of the suite does; the tests that need it are moved to the end of the collection and wait for it.
+audit computed, FOLDER/proofs.json). It is the longest single piece of the suite (about 100 s of
+CPU), so it starts at the session's first test, as a process of its own (tests/session_run.py, with
+half the CPUs' worker processes, on 2 cores none), and runs while the rest of the suite does, at a
+higher priority (each worker then lowers its own by TESTS_NICENESS); the tests that need it are moved
+to the end of the collection and wait for it.
 ``make test`` runs the suite in pytest-xdist workers (``-n auto``: two on 2 cores); the first worker
 to reach a test starts the run, under an exclusive ``flock`` that the run's process inherits and
 holds until it exits (killed or not), and every worker reads it back once it can take that lock:
@@ -68,7 +69,12 @@ ROOT = Path(__file__).resolve().parent.parent
 
 #: The fixtures that need the session's run (their tests go last).
 SESSION_RUN = ("fresh_run", "audit_report")
-#: The longest the session's run may take (it takes about 70 s on 2 idle cores; minutes under load).
+#: The niceness each worker adds to its own once the session's run is started: the run, the longest
+#: chain of the suite, gets the CPU first and the tests fill the rest. With the run in one process
+#: (tests/session_run.py), against neither: make test on 2 cores, three interleaved pairs, wall
+#: 116-161 s against 124-163 s, median ratio 0.94.
+TESTS_NICENESS = 5
+#: The longest the session's run may take (about 100 s on one idle core; minutes under load).
 SESSION_RUN_TIMEOUT_S = 1800
 
 
@@ -109,6 +115,13 @@ def _start_session_run(request, tmp_path_factory):
     """Start the session's run in the background at the first test, if a collected test needs it."""
     if not any(_needs_run(item) for item in request.session.items):
         return
+    try:
+        _start_run_once(tmp_path_factory)
+    finally:
+        os.nice(TESTS_NICENESS)  # after the start: the run keeps the caller's priority
+
+
+def _start_run_once(tmp_path_factory) -> None:
     folder = _run_folder(tmp_path_factory)
     folder.mkdir(parents=True, exist_ok=True)
     with open(folder / "lock", "w") as lock:

@@ -6,6 +6,13 @@ rewritten) to FOLDER, and FOLDER/proofs.json: the JSON of every proof script of 
 computed it (:func:`paper_repro.paper.audit.proofs.run_proof`, read from the run's memo: no proof runs
 twice), for tests/test_proofs.py; then FOLDER/done. On an error, FOLDER/failed with the traceback
 (and exit 1). Its log (stdout and stderr) is FOLDER/log.txt. The caller holds a lock for it (see conftest.py).
+
+It computes with half of :data:`paper_repro.paper.pool.WORKERS` worker processes (at least one: on 2
+cores it computes in this process), at a higher scheduling priority than the tests (conftest.py
+lowers theirs): it is the suite's longest chain, and the tests fill the cores around it. On 2 cores,
+worker processes of its own would only add their start-up and contention (~20 s of CPU). Where a
+task ran never changes a result (:mod:`paper_repro.paper.pool`): the committed artifacts, which
+``make figures`` writes with a worker per core, are compared with what this run writes.
 """
 
 from __future__ import annotations
@@ -39,6 +46,9 @@ def write_proofs(folder: Path) -> None:
 
 
 def main(folder: Path) -> int:
+    from paper_repro.paper import pool
+
+    pool.WORKERS = max(1, pool.WORKERS // 2)  # see the module docstring
     try:
         make_figures(folder)
         write_proofs(folder)
