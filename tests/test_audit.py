@@ -253,11 +253,17 @@ def _cli(*args):
 
 
 def test_cli_only(tmp_path):
-    out = _cli("--only", "ex1.modes_controllable", "--json", str(tmp_path / "a.json"))
+    """``audit --only`` (one process for two claims: each start imports the numerics, ~2 s): the claims
+    asked for, in that order, each printed in full and readable (not raw JSON), and only they in --json."""
+    out = _cli("--only", "ex1.modes_controllable", "paper.sddt_dwell_time_formula", "--json", str(tmp_path / "a.json"))
     assert out.returncode == 0, out.stderr
-    assert "ex1.modes_controllable" in out.stdout and "holds" in out.stdout
+    assert "ex1.modes_controllable: holds" in out.stdout
+    for part in ("statement:", "method:", "paper.sddt_dwell_time_formula: fails (consequential, root cause "
+                 "sddt_rho_min)", "finding:", "evidence:", "derived_bound:"):
+        assert part in out.stdout, part
+    assert not out.stdout.lstrip().startswith("{")
     data = json.loads((tmp_path / "a.json").read_text())
-    assert [c["id"] for c in data["claims"]] == ["ex1.modes_controllable"]
+    assert [c["id"] for c in data["claims"]] == ["ex1.modes_controllable", "paper.sddt_dwell_time_formula"]
 
 
 HEAVY = ("cvxpy", "sympy", "matplotlib", "scipy", "control", "numba", "paper_repro.paper.audit")
@@ -468,15 +474,6 @@ def test_errata_cover_every_failing_formula_claim(audit_report):
         assert e.printed != e.corrected and "\\" in e.corrected
     tex = errata.render_latex(items)
     assert tex.count("\\item[") == len(items) and tex.count("\\[") == 2 * len(items)
-
-
-def test_cli_only_prints_the_claim_in_full():
-    out = _cli("--only", "paper.sddt_dwell_time_formula")
-    assert out.returncode == 0, out.stderr
-    for part in ("statement:", "method:", "paper.sddt_dwell_time_formula: fails (consequential, root cause "
-                 "sddt_rho_min)", "finding:", "evidence:", "derived_bound:"):
-        assert part in out.stdout, part
-    assert not out.stdout.lstrip().startswith("{")  # readable, not raw JSON
 
 
 # --- the findings as calibrated: severities, attributions, folds -----------------------------------
