@@ -86,11 +86,14 @@ def _check_instance_hypotheses(Gd: sp.Matrix, P: sp.Matrix) -> bool:
     return is_positive_definite(P) and is_positive_definite(P * Gd + Gd.T * P)
 
 
-def _rational_in_z(expr: sp.Expr, s: sp.Symbol) -> sp.Expr:
-    """Rewrite exp(k s) as z^(-k) (integer spectra make every entry of d(-s) a polynomial in z =
-    e^{-s}) and cancel: an exact normal form of a rational function of x and z, fast to test for 0."""
+def _vanishes(expr: sp.Expr, s: sp.Symbol) -> bool:
+    """Whether ``expr`` is identically 0, exactly: exp(k s) rewritten as z^(-k) (integer spectra make
+    every entry of d(-s) a polynomial in z = e^{-s}), the rational function of x and z put over one
+    denominator, and its numerator expanded (a rational function is 0 iff its numerator is the zero
+    polynomial; no gcd is needed, unlike sympy's cancel)."""
     z = sp.Symbol("z", positive=True)
-    return sp.cancel(expr.replace(lambda e: e.func == sp.exp, lambda e: z ** sp.nsimplify(-e.args[0] / s)))
+    rational = expr.replace(lambda e: e.func == sp.exp, lambda e: z ** sp.nsimplify(-e.args[0] / s))
+    return sp.expand(sp.fraction(sp.together(rational))[0]) == 0
 
 
 def symbolic_instance_checks(broken: bool) -> list[Check]:
@@ -104,9 +107,9 @@ def symbolic_instance_checks(broken: bool) -> list[Check]:
         q = (x.T * D.T * P * Gd * D * x)[0]
         row = x.T * D.T * P * D
         implicit = [-sp.diff(F, xi) / sp.diff(F, s) for xi in x]
-        quotient_ok = all(_rational_in_z(implicit[i] - row[i] / q, s) == 0 for i in range(n))
-        gradient_ok = all(_rational_in_z(printed_gradient(sp.exp(s), row[i], q, broken) - sp.exp(s) * implicit[i], s)
-                          == 0 for i in range(n))
+        quotient_ok = all(_vanishes(implicit[i] - row[i] / q, s) for i in range(n))
+        gradient_ok = all(_vanishes(printed_gradient(sp.exp(s), row[i], q, broken) - sp.exp(s) * implicit[i], s)
+                          for i in range(n))
         hyp = _check_instance_hypotheses(Gd, P)
         ok &= hyp and quotient_ok and gradient_ok
         results[label] = {"P_and_PGd_sym_positive_definite": hyp, "ds_dx_matches": quotient_ok,
