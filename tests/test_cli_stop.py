@@ -102,6 +102,41 @@ def test_sigint_at_import_exits_130_with_one_line(design_file, tmp_path):
     assert elapsed < LATENCY and not (tmp_path / "o.csv").exists()
 
 
+# A signal handled inside a finalizer, where Python ignores the handler's exception (as in the import
+# system's module-lock weakref callback: SIGINT at simulate's import once ran the command to its end).
+_LOST_IN_A_FINALIZER = """
+import os, signal, time
+from paper_repro.cli._interrupt import Interrupted, handling
+
+
+class Finalized:
+    def __del__(self):
+        os.kill(os.getpid(), signal.SIGINT)
+        for _ in range(100000):  # bytecode boundaries: the handler runs in here
+            pass
+
+
+start = time.monotonic()
+try:
+    with handling("probe"):
+        Finalized()
+        while time.monotonic() - start < 10:
+            pass
+    print("ran to its end")
+except Interrupted:
+    print("interrupted", time.monotonic() - start)
+"""
+
+
+def test_an_interrupt_raised_where_python_ignores_it_is_taken_again():
+    """The Interrupted lost in a ``__del__`` (``sys.unraisablehook``) is delivered again at once: the
+    block stops, and nothing is printed (before the fix: "Exception ignored in", and the block ran on)."""
+    out = subprocess.run([sys.executable, "-c", _LOST_IN_A_FINALIZER], capture_output=True, text=True, timeout=60)
+    word, *seconds = out.stdout.split()
+    assert (word, out.stderr) == ("interrupted", ""), out.stdout + out.stderr
+    assert float(seconds[0]) < LATENCY
+
+
 def test_ctrl_c_during_the_lmi_solves_stops_the_design_at_once(tmp_path):
     """Ctrl-C reaches the whole process group: the CLI and its design child, where SCS takes SIGINT for
     itself and CLARABEL's native loop cannot take it at all; before the fix a design ran to its end."""

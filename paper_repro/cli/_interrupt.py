@@ -24,6 +24,13 @@ the synthesis then goes on with its next solve and Python never sees the signal.
 where a signal is taken at once; on one, it kills the child (nothing of it needs saving: the
 parent writes the files, from the answer) and stops.
 
+Python ignores an exception raised where it cannot propagate (a ``__del__``, a weakref callback,
+such as the import system's module locks: it prints "Exception ignored in ..." and goes on). A
+signal handled there would be lost and the command would run to its end (seen once: SIGINT during
+simulate's imports, exit 0). While :func:`handling` is active, ``sys.unraisablehook`` takes an
+:class:`Interrupted` lost that way, prints nothing, and sends the same signal again
+:data:`REDELIVER_S` later, to be taken at the next point where it can propagate.
+
 Forked children (that one, and the worker processes of ``audit`` and ``figures``) drop the
 handlers: they ignore SIGINT (Ctrl-C reaches the whole process group; the parent stops them, so no
 child prints a traceback) and take SIGTERM's default.
@@ -42,13 +49,15 @@ from typing import Any, Callable, Iterator
 
 from ..outputs import discard_pending
 
-__all__ = ["EXIT_INTERRUPTED", "GRACE", "Interrupted", "handling", "in_child", "stop_children", "last_signal",
-           "exit_now"]
+__all__ = ["EXIT_INTERRUPTED", "GRACE", "REDELIVER_S", "Interrupted", "handling", "in_child", "stop_children",
+           "last_signal", "exit_now"]
 
 #: Exit status of an interrupted command (128 + SIGINT, what a shell reports for Ctrl-C), for SIGTERM too.
 EXIT_INTERRUPTED = 130
 #: Seconds the watchdog leaves the main thread to take a signal before it ends the process itself.
 GRACE = 0.5
+#: Seconds after which a signal whose Interrupted was lost (see the module docstring) is sent again.
+REDELIVER_S = 0.01
 SIGNALS = (signal.SIGINT, signal.SIGTERM)
 
 
@@ -71,6 +80,7 @@ class _Handling:
         self.taken = threading.Event()
         self.done = False
         self.signum: int | None = None
+        self.previous_hook = sys.unraisablehook
 
     def handler(self, signum: int, frame) -> None:
         if self.taken.is_set():  # a second Ctrl-C while the first one unwinds: the command is stopping already
@@ -78,6 +88,19 @@ class _Handling:
         self.signum = signum
         self.taken.set()
         raise Interrupted()
+
+    def unraisable(self, unraisable) -> None:
+        """``sys.unraisablehook`` while handling: an Interrupted Python ignored is taken again (the
+        signal sent anew, REDELIVER_S later, from a timer thread); anything else goes to the previous hook."""
+        if isinstance(unraisable.exc_value, Interrupted) and not self.done:
+            self.taken.clear()
+            threading.Timer(REDELIVER_S, self._redeliver, (self.signum,)).start()
+            return
+        self.previous_hook(unraisable)
+
+    def _redeliver(self, signum: int) -> None:
+        if not self.done:
+            os.kill(self.pid, signum)
 
     def watch(self) -> None:
         """The watchdog thread: wakes on every signal; ends the process when the main thread cannot take it."""
@@ -158,6 +181,7 @@ def handling(prog: str) -> Iterator[None]:
     previous_fd = signal.set_wakeup_fd(state.write_fd, warn_on_full_buffer=False)
     for s in SIGNALS:
         signal.signal(s, state.handler)
+    sys.unraisablehook = state.unraisable
     _current = state
     watchdog = threading.Thread(target=state.watch, name="interrupt-watchdog", daemon=True)
     watchdog.start()
@@ -167,6 +191,7 @@ def handling(prog: str) -> Iterator[None]:
         _last = state.signum
         state.done = True
         _current = None
+        sys.unraisablehook = state.previous_hook
         signal.set_wakeup_fd(previous_fd)
         for s, h in previous.items():
             signal.signal(s, h)
