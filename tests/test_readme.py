@@ -92,13 +92,13 @@ def test_design_section_commands_run_as_printed(tmp_path, monkeypatch, capsys):
     assert shell.returncode == 0 and "Traceback" not in shell.stderr, (blocks[1], shell.stdout, shell.stderr)
     monkeypatch.chdir(tmp_path)
     outputs = [(shell.stdout, shell.stderr) if i == 1 else _run_block(block, capsys) for i, block in enumerate(blocks)]
-    for block, (_, stderr) in zip(blocks, outputs):
-        assert "Traceback" not in stderr, (block, stderr)
-    stdout = [o for o, _ in outputs]
+    stdout, stderr = (list(streams) for streams in zip(*outputs))
+    for block, err in zip(blocks, stderr):
+        assert "Traceback" not in err, (block, err)
     assert "exact certificate: certified" in stdout[0]
     # the inadmissible mu: exit status 3 with the admissible interval on one line
     assert "exit status 3" in stdout[1]
-    assert len(outputs[1][1].strip().splitlines()) == 1 and "1/2" in outputs[1][1]
+    assert len(stderr[1].strip().splitlines()) == 1 and "1/2" in stderr[1]
     assert "stop reason: settled" in stdout[2]
     assert re.search(r"\(eq:finite_time_stability\), allowing [^:]* for the integration tolerance: within the bound",
                      stdout[2])
@@ -107,7 +107,7 @@ def test_design_section_commands_run_as_printed(tmp_path, monkeypatch, capsys):
     assert len(summaries) == 2 and "theorem: NOT covered by Theorem 3" in summaries[0]
     assert "theorem: covered by Theorem 3" in summaries[1]
     # no common G0: design exits 3 pointing to repair; the repaired system designs, certified
-    assert "exit status 3" in stdout[4] and "paper-repro repair" in outputs[4][1]
+    assert "exit status 3" in stdout[4] and "paper-repro repair" in stderr[4]
     assert "distance ||(A_1' - A_1, ..., A_N' - A_N)||_F = 1.33434" in stdout[4]
     assert "exact certificate: certified" in stdout[4].split("wrote example1_repaired.toml")[1]
     # the corrected Example 1 at the paper's rho = 2: solved in solver coordinates, certified
