@@ -13,13 +13,18 @@ STAMP  := $(VENV)/.installed
 
 venv: $(STAMP)
 
-# Rebuilt when missing or older than the lock or pyproject; the last step compiles the numba kernels
-# into their cache (paper_repro/warmup.py, two processes at once), once per machine. --no-compile:
-# pip would byte-compile every installed module (sympy's, scipy's and matplotlib's tests among them:
-# 11 of its 23 s); the imports compile what they use, once, into __pycache__/.
+# Rebuilt when missing or older than the lock or pyproject, once per machine.
+# - The venv is made without pip, and the caller's pip (pip >= 22.3: --python) installs the newest
+#   pip into it: 2.5 s, where ensurepip's old pip and its upgrade took 7 s. Without a usable pip of
+#   the caller's, ensurepip and the upgrade. The upgraded pip installs the lock in half the time.
+# - --no-compile: pip would byte-compile every installed module (sympy's, scipy's and matplotlib's
+#   tests among them: 11 of its 23 s); the imports compile what they use, once, into __pycache__/.
+# - The last step compiles the numba kernels into their cache (paper_repro/warmup.py, two processes
+#   at once).
 $(STAMP): requirements.lock pyproject.toml
-	@test -x $(PY) || $(PYTHON) -m venv $(VENV)
-	$(PY) -m pip install --quiet --upgrade pip
+	@$(PY) -m pip --version >/dev/null 2>&1 || { $(PYTHON) -m venv --without-pip $(VENV) && \
+		{ $(PYTHON) -m pip --python $(PY) install --quiet --upgrade pip 2>/dev/null || \
+		  { $(PY) -m ensurepip --default-pip && $(PY) -m pip install --quiet --upgrade pip; }; }; }
 	$(PY) -m pip install --quiet --no-compile -r requirements.lock
 	$(PY) -m pip install --quiet --no-deps --no-build-isolation -e .
 	$(PY) -m paper_repro.warmup
