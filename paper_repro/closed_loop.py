@@ -43,7 +43,10 @@ class Controller(Protocol):
       the gradient of ||x||_d) for the implicit integrators (otherwise they difference f themselves);
     - ``controller.gain(x, sigma)`` -> (N, m, n) for x (N, n): the frozen state-dependent gain
       K_h(x) with u(x) = K_h(x) x, i.e. K_h = K0_sigma + ||x||^{1+mu} K_sigma d(-ln ||x||) for eq:u,
-      needed by the semi-implicit sampled scheme.
+      needed by the semi-implicit sampled scheme;
+    - ``controller.vector_field(A=..., B=..., sigma=...)`` -> f with f(x) = A x + B u(x, sigma) for
+      one state x (n,), or None: the adaptive integrator's right-hand side in one call (otherwise it
+      computes A x + B u itself).
     """
 
     def __call__(self, x: NDArray, sigma: Any) -> NDArray: ...

@@ -31,7 +31,7 @@ mu > -1. For mu = -1, u_h(d(s)x) = u_h(x) for every s: the law is bounded but di
 from __future__ import annotations
 
 import math
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 
 import numpy as np
@@ -48,6 +48,7 @@ __all__ = ["LAWS", "HomogeneousController", "gain_from_python_control"]
 
 LAWS = ("proof", "literal")
 _LAW = "homogeneous norm (control law)"  # what a non-converged iteration of the law is reported as
+_NO_ROWS = np.empty((0, 0))  # kernels.law_rows' F for the law alone
 
 
 
@@ -233,6 +234,57 @@ class HomogeneousController:
                 U[idx] = kernel.law(Xj, mu=self._mu)
         return U[0] if single else U
 
+    def vector_field(self, *, A, B, sigma: int) -> Callable[[np.ndarray], np.ndarray] | None:
+        """x -> A x + B u(x, sigma): the closed loop eq:switched_linear of mode sigma without its
+        disturbance, in one compiled call per state (``kernels.law_rows`` with its plant), for the
+        ODE's right-hand side (:func:`paper_repro.simulate.simulate`); None where the mode's law is
+        not compiled (a defective Gd, the literal reading).
+
+        Parameters
+        ----------
+        A : array_like, shape (n, n)
+        B : array_like, shape (n, m)
+        sigma : int
+            The mode (0-based).
+
+        Returns
+        -------
+        callable or None
+            f(x) -> (n,), a new array, for one state x (n,): ``A @ x + B @ self(x, sigma)`` up to the
+            order of the sums (tests/test_controller.py bounds the difference by their rounding). A
+            non-finite x is a ModelError, as in ``self(x, sigma)``.
+
+        Raises
+        ------
+        ModelError
+            A or B of the wrong shape, sigma not a mode.
+        """
+        kernel = self._kernels[self._mode(sigma)]
+        if kernel is None:
+            return None
+        n, m, mu = self._n, self._m, self._mu
+        plant = kernels.read_only((np.array(A, dtype=float, order="C"), np.array(B, dtype=float, order="C")))
+        if plant[0].shape != (n, n) or plant[1].shape != (n, m):
+            raise ModelError(f"A must be ({n}, {n}) and B ({n}, {m}) for this law, got {plant[0].shape} and "
+                             f"{plant[1].shape}")
+        b, U = self._buffers, np.empty((1, m))
+
+        def field(x: np.ndarray) -> np.ndarray:
+            if not is_single_state(x, n):
+                x = np.asarray(x, dtype=float)
+                if x.shape != (n,):
+                    raise ModelError(f"the vector field takes one state ({n},), got shape {x.shape}")
+            if not all(map(math.isfinite, x.tolist())):
+                raise ModelError("x has non-finite entries (NaN or inf)")
+            F = np.empty((1, n))
+            kernels.law_rows(as_row(x), kernel.arrays, kernel.gains, mu, NO_GUESS, U, b.log_norm, b.evaluations,
+                             b.projection, b.work, plant, F)
+            if b.evaluations[0] >= MAX_ITERATIONS:
+                check_converged(b.evaluations, what=_LAW)
+            return F[0]
+
+        return field
+
     def homogeneous_part(self, x, sigma) -> np.ndarray:
         """u_h = u - K0_sigma x: ||x||_d^{1+mu} K pi_d(x) ("proof") or its literal reading; shapes as
         ``__call__``; 0 at x = 0."""
@@ -333,7 +385,7 @@ class HomogeneousController:
         b = self._buffers
         U = np.empty((1, self._m))
         kernels.law_rows(as_row(x), kernel.arrays, kernel.gains, self._mu, NO_GUESS, U, b.log_norm,
-                            b.evaluations, b.projection, b.work)
+                         b.evaluations, b.projection, b.work, kernels.NO_PLANT, _NO_ROWS)
         if b.evaluations[0] >= MAX_ITERATIONS:
             check_converged(b.evaluations, what=_LAW)
         return U[0]
@@ -444,7 +496,7 @@ class _ModeKernel:
         U = np.empty((N, self.gains.shape[1]))
         evaluations = np.empty(N, dtype=np.int64)
         kernels.law_rows(as_rows(X), self.arrays, self.gains, mu, first_guesses(guess, N), U, np.empty(N),
-                            evaluations, np.empty((N, n)), np.empty((3, n)))
+                         evaluations, np.empty((N, n)), np.empty((3, n)), kernels.NO_PLANT, _NO_ROWS)
         check_converged(evaluations, what=_LAW)
         return U
 

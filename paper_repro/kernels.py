@@ -62,6 +62,10 @@ with g = ((1+mu) I - Gd) pi, h = P pi and E = e^{(1+mu) s} exp(-s L) (:func:`app
 i.e. e^{(1+mu) s} K [I + g h^T / (pi^T P Gd pi)] d(-s), the formula of
 ``controller.HomogeneousController.jacobian`` in modal coordinates: no matrix exponential, and
 the exponents (1 + mu - l) s stay moderate where e^{(1+mu) s} and d(-s) alone would overflow.
+
+The adaptive integrator (``simulate``): its right-hand side A x + B u(x) (eq:switched_linear without
+the disturbance) is :func:`law_rows` given the plant (A, B), in one call; its ``t_eval`` samples within
+an LSODA step are the step's Nordsieck polynomial, :func:`nordsieck_rows` (Horner's rule).
 """
 
 from __future__ import annotations
@@ -72,8 +76,9 @@ from typing import NamedTuple
 import numba
 import numpy as np
 
-__all__ = ["MAX_ITERATIONS", "MarchSamples", "MarchState", "ModalData", "StackedLaw", "apply_modal", "arrays",
-           "jacobian_rows", "law_rows", "residual", "sampled_march", "solve_row", "solve_rows", "step", "step_many"]
+__all__ = ["MAX_ITERATIONS", "MarchSamples", "MarchState", "ModalData", "NO_PLANT", "StackedLaw", "apply_modal",
+           "arrays", "jacobian_rows", "law_rows", "nordsieck_rows", "residual", "sampled_march", "solve_row",
+           "solve_rows", "step", "step_many"]
 
 # The iteration takes 1-3 evaluations here; bisection from the widest bracket a double
 # allows (|s| <= 1e6, width >= tol) needs < 70 halvings. Past this, something is wrong.
@@ -499,16 +504,51 @@ def _law_row(X, k, K0, K, mu, s, projection, U):
 
 
 @_jit
-def law_rows(X, data, gains, mu, guess, U, log_norm, evaluations, projection, work):
+def law_rows(X, data, gains, mu, guess, U, log_norm, evaluations, projection, work, plant, F):
     """U[k] = u(x_k) (eq:u) for X (N, n) finite; ``data``: :func:`arrays` of the norm's ModalData;
     log_norm, evaluations and projection (N, n) are filled as by :func:`solve_rows` (guess (N,) or
-    (0,)); gains (2, m, n) = (K0, K)."""
+    (0,)); gains (2, m, n) = (K0, K).
+
+    With F of N rows, also F[k] = A x_k + B u_k for plant = (A (n, n), B (n, m)): the ODE's right-hand
+    side in one call (numpy's two products and sum of a few entries took longer than the law); F (0, n)
+    and :data:`NO_PLANT`: the law alone."""
     Vinv, V, blocks, H, consts = data
+    A, B = plant
+    closed = F.shape[0] > 0
     for k in range(X.shape[0]):
         g = guess[k] if guess.size else math.nan
         s, count = solve_row(X, k, g, Vinv, V, blocks, H, consts, projection, work)
         log_norm[k], evaluations[k] = s, count
         _law_row(X, k, gains[0], gains[1], mu, s, projection, U)
+        if closed:
+            for i in range(A.shape[0]):
+                ax = 0.0
+                for j in range(A.shape[1]):
+                    ax += A[i, j] * X[k, j]
+                bu = 0.0
+                for j in range(B.shape[1]):
+                    bu += B[i, j] * U[k, j]
+                F[k, i] = ax + bu
+
+
+#: The ``plant`` of :func:`law_rows` for the law alone (read-only, as every plant it is called with).
+NO_PLANT = (np.empty((0, 0)), np.empty((0, 0)))
+read_only(NO_PLANT)
+
+
+@_jit
+def nordsieck_rows(history, t, h, times, out):
+    """out[k] = sum_j history[j] x_k^j, x_k = (times[k] - t) / h, by Horner's rule: the interpolant of
+    one LSODA step (scipy's LsodaDenseOutput: the Nordsieck history, (q + 1, n) for order q, of the
+    step that ended at t with step size h) at the times (K,) of that step; out (K, n)."""
+    q = history.shape[0] - 1
+    for k in range(times.shape[0]):
+        x = (times[k] - t) / h
+        for i in range(history.shape[1]):
+            acc = history[q, i]
+            for j in range(q - 1, -1, -1):
+                acc = acc * x + history[j, i]
+            out[k, i] = acc
 
 
 @_jit

@@ -32,7 +32,7 @@ from scipy import integrate, optimize
 from .closed_loop import (
     Controller, as_system, evaluate_along, settle_thresholds, validated_omega, validated_setup,
 )
-from . import validation
+from . import kernels, validation
 from .errors import ModelError, RunInterrupted
 from .model import SwitchedLinearSystem
 from .progress import progress
@@ -85,14 +85,21 @@ def _auto_atol(controller: Any, *, n: int, N: int, threshold: float, x0: NDArray
 
 def _segment_functions(plant: SwitchedLinearSystem, controller: Any, sigma: int, omega: Callable | None, law_jac):
     """The right-hand side f(t, x) of eq:switched_linear in mode sigma and, given du/dx, its
-    Jacobian A + B du/dx (omega's dependence on x is left out: it only affects Newton's rate)."""
+    Jacobian A + B du/dx (omega's dependence on x is left out: it only affects Newton's rate).
+    A x + B u(x) is the controller's compiled ``vector_field`` where it has one (the Controller
+    protocol, :mod:`paper_repro.closed_loop`), else computed here from ``controller(x, sigma)``."""
     A, B, E = plant.stacked_A[sigma], plant.stacked_B[sigma], plant.stacked_E[sigma]
+    compiled = getattr(controller, "vector_field", None)
+    field = None if compiled is None else compiled(A=A, B=B, sigma=sigma)
+    if field is None:
+        def field(x: NDArray) -> NDArray:
+            return A @ x + B @ controller(x, sigma)
     if omega is None:
         def rhs(t: float, x: NDArray) -> NDArray:
-            return A @ x + B @ controller(x, sigma)
+            return field(x)
     else:
         def rhs(t: float, x: NDArray) -> NDArray:
-            return A @ x + B @ controller(x, sigma) + E @ np.atleast_1d(omega(t, x))
+            return field(x) + E @ np.atleast_1d(omega(t, x))
     jac = None if law_jac is None else (lambda t, x: A + B @ law_jac(x))
     return rhs, jac
 
@@ -213,6 +220,20 @@ def _located(dense: Callable, V_of: Callable[[NDArray], float], level: float, t_
     return max(t, float(np.nextafter(t_old, t_new)))
 
 
+def _interpolated(dense: integrate.DenseOutput, times: NDArray, nordsieck: bool) -> NDArray:
+    """The step's interpolant ``dense`` at times (K,), as rows (K, n). For LSODA (``nordsieck``: the
+    default method) the polynomial of its Nordsieck history (scipy's LsodaDenseOutput: ``yh`` (n, q + 1),
+    ``t``, ``h``) by :func:`paper_repro.kernels.nordsieck_rows`, one compiled call: scipy's own
+    evaluation of the same polynomial took ~10 us of numpy calls per step, more than the step of a
+    reference run without recording. tests/test_simulate.py bounds the difference of the two by
+    their rounding."""
+    if not nordsieck:
+        return dense(times).T
+    out = np.empty((times.size, dense.yh.shape[0]))
+    kernels.nordsieck_rows(np.ascontiguousarray(dense.yh.T), dense.t, dense.h, times, out)
+    return out
+
+
 def _integrate_segment(
     solver: integrate.OdeSolver, *, sigma: int, t_end: float, V_of: Callable[[NDArray], float], V_start: float,
     threshold: float, t_eval: _RecordTimes | None, keep_steps: bool, levels: tuple[float, ...], rec: _Recorder,
@@ -223,6 +244,7 @@ def _integrate_segment(
     stop: StopReason | None = None
     message = ""
     steps_recorded = t_eval is None or keep_steps
+    nordsieck = isinstance(solver, integrate.LSODA)
     V_old = V_start
     while solver.status == "running":
         if budget.n_steps >= budget.max_steps:
@@ -265,7 +287,7 @@ def _integrate_segment(
         if times.size:
             times = times[times < t_s] if crossed else (times[times < t_new] if steps_recorded else times)
         if times.size:
-            rec.extend(times, dense(times).T, sigma)
+            rec.extend(times, _interpolated(dense, times, nordsieck), sigma)
         if crossed:
             x_s = dense(t_s)
             rec.add(t_s, x_s, sigma)

@@ -86,12 +86,14 @@ def _point_paths(controller: HomogeneousController) -> None:
 
 
 def _loop_paths(system: SwitchedLinearSystem, controller: HomogeneousController) -> None:
-    """The integrators on one closed loop: adaptive with and without a disturbance; the sampled batch
-    march with a disturbance, recording, and a settle threshold (continue and hold)."""
+    """The integrators on one closed loop: adaptive with and without a disturbance, recording t_eval
+    samples (the LSODA interpolant); the sampled batch march with a disturbance, recording, and a
+    settle threshold (continue and hold)."""
     signal = PeriodicSwitching(period=0.01, n_modes=system.N)
     omega = lambda t, x: np.array([np.sin(t)])  # noqa: E731
     for w in (None, omega):
-        simulate(system, controller, x0=np.ones(system.n), t_final=0.03, switching=signal, omega=w)
+        simulate(system, controller, x0=np.ones(system.n), t_final=0.03, switching=signal, omega=w,
+                 t_eval=np.linspace(0.0, 0.03, 31))
         simulate_batch(system, controller, x0=np.ones((2, system.n)), t_final=0.01, h=1e-3, switching=signal,
                        omega=w, record_every=2)
     for on_settle in ("continue", "hold"):

@@ -80,7 +80,7 @@ def test_every_kernel_is_in_one_file_and_calls_only_its_kernels():
                        if re.search(r"^\s*(import numba|from numba)", p.read_text(encoding="utf-8"), flags=re.M))
     assert compiling == ["kernels.py"]
     jitted = {name: f for name, f in vars(kernels).items() if is_jitted(f)}
-    assert {"solve_row", "solve_rows", "law_rows", "jacobian_rows", "sampled_march"} <= set(jitted)
+    assert {"solve_row", "solve_rows", "law_rows", "jacobian_rows", "sampled_march", "nordsieck_rows"} <= set(jitted)
     for name, function in jitted.items():
         for ref in function.py_func.__code__.co_names:
             target = function.py_func.__globals__.get(ref)
@@ -219,7 +219,8 @@ def test_results_do_not_depend_on_the_call_history():
 
 # The set-up's warmup (paper_repro.warmup, synthetic loops, no design) against what the application
 # runs: in a fresh process, the examples' printed and re-derived loops (as the audit's worker
-# processes receive them: pickled) through the adaptive integrator, disturbed and not, the sampled
+# processes receive them: pickled) through the adaptive integrator, disturbed and not, recording t_eval
+# samples as the reference runs do, the sampled
 # batch, and the law and V on a run's (read-only) record add no specialization to those the warmup
 # loaded or compiled.
 _WARMUP_COVERS = """
@@ -245,7 +246,8 @@ for k in (1, 2):
         x0, signal = published.example(k).x0.numerals(), scenarios.switching_signal(k)
         for system, c in ((v.system, v.controller), pickle.loads(pickle.dumps((v.system, v.controller)))):
             for omega in (None, scenarios.disturbance(k, v.disturbance_reading)):
-                res = simulate(system, c, x0=x0, t_final=0.05, switching=signal, omega=omega)
+                res = simulate(system, c, x0=x0, t_final=0.05, switching=signal, omega=omega,
+                               t_eval=np.linspace(0.0, 0.05, 51))
                 simulate_batch(system, c, x0=np.stack([x0, -x0]), t_final=0.01, h=1e-3, switching=signal,
                                omega=omega, record_every=2)
             c.lyapunov(res.x, res.sigma), c(res.x, res.sigma), c(res.x[-1], int(res.sigma[-1]))

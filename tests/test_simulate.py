@@ -14,7 +14,7 @@ import control
 import numpy as np
 import pytest
 import scipy.linalg as sl
-from scipy import optimize
+from scipy import integrate, optimize
 
 from paper_repro.errors import ModelError
 from paper_repro.model import SwitchedLinearSystem
@@ -28,7 +28,7 @@ from paper_repro.signals import (
     parse_switching_spec,
     random_switching_signals,
 )
-from paper_repro.simulate import simulate
+from paper_repro.simulate import _interpolated, simulate
 
 
 class LinearLaw:
@@ -136,6 +136,32 @@ def test_t_eval_samples_and_boundaries(one_mode):
                    t_eval=t_eval, rtol=1e-10, atol=1e-13)
     np.testing.assert_array_equal(res.t, t_eval)  # here the only boundaries are 0 and t_final
     assert np.max(np.abs(res.x - exact(one_mode["Acl"], one_mode["x0"], res.t))) < 1e-6
+
+
+def test_lsoda_interpolant_is_scipys_polynomial():
+    """The recorded t_eval samples of an LSODA step (simulate._interpolated: its Nordsieck history by
+    Horner's rule, one compiled call) against scipy's own evaluation (LsodaDenseOutput: powers and a
+    dot product) of the same polynomial, on the 1253 steps of a stiff Van der Pol run (Adams and BDF
+    steps, of orders 1 to 8, the order changing between steps). The two differ by rounding:
+    each is within (q + 1) eps sum_j |yh_j| |x|^j of the exact polynomial (q + 1 products and sums;
+    x^j by a power or by Horner's factors), so the bound is twice that."""
+    def vdp(t, y):
+        return np.array([y[1], 50.0 * (1.0 - y[0] ** 2) * y[1] - y[0]])
+
+    solver = integrate.LSODA(vdp, 0.0, np.array([2.0, 0.0]), 60.0, rtol=1e-10, atol=1e-12)
+    rng = np.random.default_rng(0)
+    orders = set()
+    while solver.status == "running":
+        solver.step()
+        dense = solver.dense_output()
+        q = dense.yh.shape[1] - 1
+        orders.add(q)
+        times = np.sort(rng.uniform(dense.t_min, dense.t_max, size=3))
+        got = _interpolated(dense, times, True)
+        x = (times - dense.t) / dense.h
+        magnitude = np.abs(x[:, None]) ** np.arange(q + 1) @ np.abs(dense.yh).T  # sum_j |yh_j| |x|^j
+        assert np.all(np.abs(got - dense(times).T) <= 2 * (q + 1) * np.finfo(float).eps * magnitude)
+    assert orders >= set(range(1, 9)), orders  # every degree the run meets, as measured
 
 
 def test_t_eval_with_steps_and_located_levels(two_modes):

@@ -198,6 +198,24 @@ def check_fast_paths(Gd: np.ndarray, P: np.ndarray, seed: int, *, expect_fast: b
     law_allowed = LAW_RTOL * allowed / TARGET  # the norm's allowance, through e^{(1+mu) s} and d(-s)
     law_err = np.abs(u_batch - u_ref).max(axis=1) / np.where(scale > 0, scale, 1.0) / law_allowed
     assert np.max(law_err) <= 1.0, f"eq:u off by {np.max(law_err) * LAW_RTOL:.3g} relative ({N.dilation.method})"
+    check_vector_field(ctrl, X[some], u_single, rng)
+
+
+def check_vector_field(ctrl: HomogeneousController, X: np.ndarray, U: np.ndarray, rng) -> None:
+    """The ODE's compiled right-hand side A x + B u(x) (``vector_field``) against numpy's products with
+    the single-point law's u (the same u: the same kernel and inputs): they differ only in the order
+    of the sums, each within (max(n, m) + 1) eps (|A| |x| + |B| |u|) of the exact value per entry (the
+    sums' rounding and the last addition), so by at most 2 (n + m) eps (|A| |x| + |B| |u|). None
+    exactly where the law has no compiled form (a defective Gd)."""
+    n, m = ctrl.n, U.shape[1]
+    A, B = rng.normal(size=(n, n)), rng.normal(size=(n, m))
+    field = ctrl.vector_field(A=A, B=B, sigma=0)
+    assert (field is None) == (ctrl.norms[0].modal_data is None)
+    if field is None:
+        return
+    F = np.array([field(x) for x in X])
+    bound = 2 * (n + m) * np.finfo(float).eps * (np.abs(X) @ np.abs(A).T + np.abs(U) @ np.abs(B).T)
+    assert np.all(np.abs(F - (X @ A.T + U @ B.T)) <= bound)
 
 
 @pytest.mark.parametrize("structure", sorted(CORES))
