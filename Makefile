@@ -13,21 +13,31 @@ STAMP  := $(VENV)/.installed
 
 venv: $(STAMP)
 
+# The distributions `python -m paper_repro.warmup` loads (the library's numerical core; python-control
+# is only found there, paper_repro/lazy.py) and the editable install's build backend: installed
+# first, so that the kernels compile while pip installs the rest (tests/test_kernels.py checks the
+# list against what the warmup loads, and that the lock pins each of them).
+WARMUP_DEPS := control llvmlite mpmath numba numpy scipy setuptools sympy tomli_w tqdm wheel
+
 # Rebuilt when missing or older than the lock or pyproject, once per machine.
 # - The venv is made without pip, and the caller's pip (pip >= 22.3: --python) installs the newest
 #   pip into it: 2.5 s, where ensurepip's old pip and its upgrade took 7 s. Without a usable pip of
 #   the caller's, ensurepip and the upgrade. The upgraded pip installs the lock in half the time.
 # - --no-compile: pip would byte-compile every installed module (sympy's, scipy's and matplotlib's
 #   tests among them: 11 of its 23 s); the imports compile what they use, once, into __pycache__/.
-# - The last step compiles the numba kernels into their cache (paper_repro/warmup.py, two processes
-#   at once).
+# - WARMUP_DEPS at the lock's versions, the package (editable), then the numba kernels compiled into
+#   their cache (paper_repro/warmup.py, two processes at once) while the rest of the lock installs
+#   beside them at a lower priority (pip: one core, mostly while the warmup leaves one idle). Should
+#   the warmup need a distribution of the rest, it fails and runs again once all are installed.
 $(STAMP): requirements.lock pyproject.toml
 	@$(PY) -m pip --version >/dev/null 2>&1 || { $(PYTHON) -m venv --without-pip $(VENV) && \
 		{ $(PYTHON) -m pip --python $(PY) install --quiet --upgrade pip 2>/dev/null || \
 		  { $(PY) -m ensurepip --default-pip && $(PY) -m pip install --quiet --upgrade pip; }; }; }
-	$(PY) -m pip install --quiet --no-compile -r requirements.lock
+	$(PY) -m pip install --quiet --no-compile --no-deps -c requirements.lock $(WARMUP_DEPS)
 	$(PY) -m pip install --quiet --no-deps --no-build-isolation -e .
-	$(PY) -m paper_repro.warmup
+	nice -n 10 $(PY) -m pip install --quiet --no-compile -r requirements.lock & rest=$$!; \
+		$(PY) -m paper_repro.warmup; warm=$$?; wait $$rest || exit 1; \
+		test $$warm -eq 0 || $(PY) -m paper_repro.warmup
 	@touch $(STAMP)
 
 figures: $(STAMP)

@@ -266,3 +266,33 @@ def test_the_warmup_compiles_what_the_examples_run():
     found = json.loads(out.stdout.splitlines()[-1])
     assert found["missed"] == {}, "specializations the warmup misses: " + out.stdout
     assert found["several"] == {}, "kernels with more than one specialization: " + out.stdout
+
+
+# The distributions a process that imports the warmup has loaded (python-control is found there, not
+# imported: paper_repro.lazy), by their names in the metadata.
+_WARMUP_LOADS = """
+import importlib.metadata, json, sys
+import paper_repro.warmup
+top = {name.split(".")[0] for name in list(sys.modules)}
+dists = importlib.metadata.packages_distributions()
+print(json.dumps(sorted({d for t in top for d in dists.get(t, ())})))
+"""
+
+
+def _normalized(name: str) -> str:
+    return re.sub(r"[-_.]+", "-", name).lower()  # PEP 503
+
+
+def test_the_set_up_installs_first_what_the_warmup_loads():
+    """The Makefile installs WARMUP_DEPS, then compiles the kernels while pip installs the rest of the
+    lock: every distribution the warmup loads must be among them (else its first run fails and the
+    set-up runs it again after the rest), and the lock must pin each of them."""
+    root = PACKAGE.parent
+    first = {_normalized(d) for d in re.search(r"^WARMUP_DEPS := (.*)$", (root / "Makefile").read_text(),
+                                                flags=re.M).group(1).split()}
+    out = subprocess.run([sys.executable, "-c", _WARMUP_LOADS], capture_output=True, text=True, timeout=300)
+    assert out.returncode == 0, out.stderr
+    loaded = {_normalized(d) for d in json.loads(out.stdout)} - {"paper-repro"}
+    assert {"numba", "numpy", "scipy", "control"} <= loaded <= first, sorted(loaded - first)
+    pinned = {_normalized(line.split("==")[0]) for line in (root / "requirements.lock").read_text().split()}
+    assert first <= pinned, sorted(first - pinned)
