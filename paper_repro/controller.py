@@ -251,8 +251,8 @@ class HomogeneousController:
         -------
         callable or None
             f(x) -> (n,), a new array, for one state x (n,): ``A @ x + B @ self(x, sigma)`` up to the
-            order of the sums (tests/test_controller.py bounds the difference by their rounding). A
-            non-finite x is a ModelError, as in ``self(x, sigma)``.
+            order of the sums (tests/test_structures.py bounds the difference by their rounding, on
+            every structure of Gd). A non-finite x is a ModelError, as in ``self(x, sigma)``.
 
         Raises
         ------

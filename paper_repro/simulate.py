@@ -224,9 +224,8 @@ def _interpolated(dense: integrate.DenseOutput, times: NDArray, nordsieck: bool)
     """The step's interpolant ``dense`` at times (K,), as rows (K, n). For LSODA (``nordsieck``: the
     default method) the polynomial of its Nordsieck history (scipy's LsodaDenseOutput: ``yh`` (n, q + 1),
     ``t``, ``h``) by :func:`paper_repro.kernels.nordsieck_rows`, one compiled call: scipy's own
-    evaluation of the same polynomial took ~10 us of numpy calls per step, more than the step of a
-    reference run without recording. tests/test_simulate.py bounds the difference of the two by
-    their rounding."""
+    evaluation of the same polynomial took 10-15 us of numpy calls per step (a quarter of a recorded
+    reference run's step). tests/test_simulate.py bounds the difference of the two by their rounding."""
     if not nordsieck:
         return dense(times).T
     out = np.empty((times.size, dense.yh.shape[0]))
