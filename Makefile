@@ -25,17 +25,18 @@ WARMUP_DEPS := control llvmlite mpmath numba numpy scipy setuptools sympy tomli_
 #   the caller's, ensurepip and the upgrade. The upgraded pip installs the lock in half the time.
 # - --no-compile: pip would byte-compile every installed module (sympy's, scipy's and matplotlib's
 #   tests among them: 11 of its 23 s); the imports compile what they use, once, into __pycache__/.
-# - WARMUP_DEPS at the lock's versions, the package (editable), then the numba kernels compiled into
-#   their cache (paper_repro/warmup.py, two processes at once) while the rest of the lock installs
-#   beside them at a lower priority (pip: one core, mostly while the warmup leaves one idle). Should
-#   the warmup need a distribution of the rest, it fails and runs again once all are installed.
+# - WARMUP_DEPS at the lock's versions, then the numba kernels compiled into their cache
+#   (paper_repro/warmup.py, two processes at once; `python -m` here imports the package from this
+#   folder) while the rest of the lock and then the package (editable) install beside them at a
+#   lower priority (pip: one core, mostly while the warmup leaves one idle). Should the warmup need
+#   a distribution of the rest, it fails and runs again once all are installed.
 $(STAMP): requirements.lock pyproject.toml
 	@$(PY) -m pip --version >/dev/null 2>&1 || { $(PYTHON) -m venv --without-pip $(VENV) && \
 		{ $(PYTHON) -m pip --python $(PY) install --quiet --upgrade pip 2>/dev/null || \
 		  { $(PY) -m ensurepip --default-pip && $(PY) -m pip install --quiet --upgrade pip; }; }; }
 	$(PY) -m pip install --quiet --no-compile --no-deps -c requirements.lock $(WARMUP_DEPS)
-	$(PY) -m pip install --quiet --no-deps --no-build-isolation -e .
-	nice -n 10 $(PY) -m pip install --quiet --no-compile -r requirements.lock & rest=$$!; \
+	nice -n 10 sh -c '$(PY) -m pip install --quiet --no-compile -r requirements.lock && \
+		$(PY) -m pip install --quiet --no-deps --no-build-isolation -e .' & rest=$$!; \
 		$(PY) -m paper_repro.warmup; warm=$$?; wait $$rest || exit 1; \
 		test $$warm -eq 0 || $(PY) -m paper_repro.warmup
 	@touch $(STAMP)
