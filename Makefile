@@ -14,10 +14,10 @@ STAMP  := $(VENV)/.installed
 venv: $(STAMP)
 
 # The distributions `python -m paper_repro.warmup` loads (the library's numerical core; python-control
-# is only found there, paper_repro/lazy.py) and the editable install's build backend: installed
-# first, so that the kernels compile while pip installs the rest (tests/test_kernels.py checks the
-# list against what the warmup loads, and that the lock pins each of them).
-WARMUP_DEPS := control llvmlite mpmath numba numpy scipy setuptools sympy tomli_w tqdm wheel
+# is only found there, paper_repro/lazy.py): installed first, so that the kernels compile while pip
+# installs the rest (tests/test_kernels.py checks the list against what the warmup loads, and that
+# the lock pins each of them).
+WARMUP_DEPS := control llvmlite mpmath numba numpy scipy sympy tomli_w tqdm
 
 # Rebuilt when missing or older than the lock or pyproject, once per machine.
 # - The venv is made without pip, and the caller's pip (pip >= 22.3: --python) installs the newest

@@ -268,12 +268,14 @@ def test_the_warmup_compiles_what_the_examples_run():
     assert found["several"] == {}, "kernels with more than one specialization: " + out.stdout
 
 
-# The distributions a process that imports the warmup has loaded (python-control is found there, not
-# imported: paper_repro.lazy), by their names in the metadata.
+# The distributions importing the warmup loads (python-control is found there, not imported:
+# paper_repro.lazy), by their names in the metadata; not what the interpreter's start-up loaded
+# before (setuptools' .pth hook, present once the whole lock is installed).
 _WARMUP_LOADS = """
 import importlib.metadata, json, sys
+before = set(sys.modules)
 import paper_repro.warmup
-top = {name.split(".")[0] for name in list(sys.modules)}
+top = {name.split(".")[0] for name in set(sys.modules) - before}
 dists = importlib.metadata.packages_distributions()
 print(json.dumps(sorted({d for t in top for d in dists.get(t, ())})))
 """
