@@ -220,8 +220,6 @@ class HomogeneousController:
         if is_single_state(x, self._n):
             kernel = self._kernels[self._mode(sigma)]
             if kernel is not None:  # the ODE right-hand side's case: skip the general validation
-                if not all(map(math.isfinite, x.tolist())):
-                    raise ModelError("x has non-finite entries (NaN or inf)")
                 return self._law_single(x, kernel)
         X, modes, single = self._validate(x, sigma)
         U = np.empty((X.shape[0], self._m))
@@ -262,25 +260,19 @@ class HomogeneousController:
         kernel = self._kernels[self._mode(sigma)]
         if kernel is None:
             return None
-        n, m, mu = self._n, self._m, self._mu
+        n, m = self._n, self._m
         plant = kernels.read_only((np.array(A, dtype=float, order="C"), np.array(B, dtype=float, order="C")))
         if plant[0].shape != (n, n) or plant[1].shape != (n, m):
             raise ModelError(f"A must be ({n}, {n}) and B ({n}, {m}) for this law, got {plant[0].shape} and "
                              f"{plant[1].shape}")
-        b, U = self._buffers, np.empty((1, m))
 
         def field(x: np.ndarray) -> np.ndarray:
             if not is_single_state(x, n):
                 x = np.asarray(x, dtype=float)
                 if x.shape != (n,):
                     raise ModelError(f"the vector field takes one state ({n},), got shape {x.shape}")
-            if not all(map(math.isfinite, x.tolist())):
-                raise ModelError("x has non-finite entries (NaN or inf)")
             F = np.empty((1, n))
-            kernels.law_rows(as_row(x), kernel.arrays, kernel.gains, mu, NO_GUESS, U, b.log_norm, b.evaluations,
-                             b.projection, b.work, plant, F)
-            if b.evaluations[0] >= MAX_ITERATIONS:
-                check_converged(b.evaluations, what=_LAW)
+            self._law_single(x, kernel, plant, F)  # positional: this runs per right-hand side
             return F[0]
 
         return field
@@ -380,12 +372,16 @@ class HomogeneousController:
         return J[0] if single else J
 
     # ------------------------------------------------------------------ internals
-    def _law_single(self, x: np.ndarray, kernel: _ModeKernel) -> np.ndarray:
-        """u(x) for one finite float64 state (n,) through the compiled law, buffers reused."""
+    def _law_single(self, x: np.ndarray, kernel: _ModeKernel, plant: tuple = kernels.NO_PLANT,
+                    F: np.ndarray = _NO_ROWS) -> np.ndarray:
+        """u(x) for one float64 state (n,) through the compiled law, buffers reused (ModelError if x
+        is not finite); with ``plant`` (A, B) and F (1, n), also F[0] = A x + B u (``vector_field``)."""
+        if not all(map(math.isfinite, x.tolist())):
+            raise ModelError("x has non-finite entries (NaN or inf)")
         b = self._buffers
         U = np.empty((1, self._m))
         kernels.law_rows(as_row(x), kernel.arrays, kernel.gains, self._mu, NO_GUESS, U, b.log_norm,
-                         b.evaluations, b.projection, b.work, kernels.NO_PLANT, _NO_ROWS)
+                         b.evaluations, b.projection, b.work, plant, F)
         if b.evaluations[0] >= MAX_ITERATIONS:
             check_converged(b.evaluations, what=_LAW)
         return U[0]

@@ -3,8 +3,8 @@
 The kernels of :mod:`paper_repro.kernels` are compiled on first use and cached by numba next to the
 module (``__pycache__``; the user's cache directory for a read-only install). A fresh checkout pays
 the compilation (``make bench`` prints its cost) in whichever command runs first;
-the Makefile's set-up runs ``python -m paper_repro.warmup`` after installing, so ``make figures``
-and ``make test`` start with a filled cache. Nothing here changes a result: the cached code is the
+the Makefile's set-up runs ``python -m paper_repro.warmup`` (beside pip installing what it does not
+load), so ``make figures`` and ``make test`` start with a filled cache. Nothing here changes a result: the cached code is the
 code a first use would compile (tests/test_kernels.py checks that results do not depend on the call
 history).
 
