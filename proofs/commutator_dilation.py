@@ -84,7 +84,8 @@ def instance_checks(rng: random.Random, c: int) -> list[Check]:
     for label, G, mu in (("diagonalizable", G_diag, mu_diag), ("jordan", G_jordan, mu_jordan)):
         (C,) = solve_linear(lambda C: C * G - G * C - c * mu * C, [(G.rows, G.rows)]).sample(rng)
         expG = (G * s).exp()
-        residual = (C * expG - sp.exp(mu * s) * expG * C).applyfunc(sp.simplify)
+        # entries: sums of s^j e^(lam s) (products of exponentials combine), canonical once expanded
+        residual = (C * expG - sp.exp(mu * s) * expG * C).applyfunc(sp.expand)
         this_ok = not C.is_zero_matrix and is_zero_matrix(residual)
         ok &= this_ok
         results[label] = {"mu": str(mu), "G": str(G.tolist()), "C": str(C.tolist()),

@@ -126,7 +126,7 @@ def instance_checks(rng, c: int) -> list[Check]:
         A0m, Gdm = Am + Bm * K0m, sp.eye(n) + mu * G0m
         identity = (A0m * Gdm - (Gdm + mu * sp.eye(n)) * A0m).applyfunc(sp.expand)
         gd_exp = (s * Gdm.subs(mu, MU_EXP)).exp()
-        on_b = (gd_exp * Bm - sp.exp(s) * Bm).applyfunc(sp.simplify)
+        on_b = (gd_exp * Bm - sp.exp(s) * Bm).applyfunc(sp.expand)  # is_zero_matrix decides
         this_ok = is_zero_matrix(identity) and is_zero_matrix(Gdm * Bm - Bm) and is_zero_matrix(on_b)
         ok &= this_ok
         results[label] = {"G0": str(G0m.tolist()), "K0": str(K0m.tolist()), "ok": this_ok}

@@ -51,19 +51,22 @@ def closed_form(sign: int, k: int, power: int, rhos, deltas) -> sp.Expr:
 
 
 def recursion_checks(broken: bool) -> tuple[list[Check], bool]:
-    """Steps 1-2; also whether the printed mu > 0 line (gamma^{-i}) is below the exact one."""
+    """Steps 1-2; also whether the printed mu > 0 line (gamma^{-i}) is below the exact one.
+
+    Both sides are Laurent polynomials in gamma (times V0^{-mu}, rho_i, Delta_i), so ``expand``
+    decides each identity exactly: their difference expands to 0 iff it is the zero polynomial."""
     e = sp.Symbol("e", positive=True)  # gamma = 1 + e
     neg, pos, printed_pos_valid = [], [], []
     for k in range(1, K + 1):
         W, r, d = unrolled(-1, k)
-        neg.append(sp.simplify(W - closed_form(-1, k, 1 if broken else -1, r, d)) == 0)
+        neg.append(sp.expand(W - closed_form(-1, k, 1 if broken else -1, r, d)) == 0)
         W, r, d = unrolled(1, k)
-        pos.append(sp.simplify(W - closed_form(1, k, 1, r, d)) == 0)
+        pos.append(sp.expand(W - closed_form(1, k, 1, r, d)) == 0)
         # exact minus printed = gamma^{1-k} m sum (gamma^i - gamma^-i) rho_i Delta_i: each gamma^i - gamma^-i
         # = gamma^-i ((1 + e)^{2i} - 1) > 0 (a polynomial in e > 0 with positive coefficients)
-        slack = sp.simplify(W - closed_form(1, k, -1, r, d))
+        slack = W - closed_form(1, k, -1, r, d)
         explicit = g ** (1 - k) * m * sum((g ** i - g ** -i) * r[i] * d[i] for i in range(k))
-        printed_pos_valid.append(sp.simplify(slack - explicit) == 0 and all(
+        printed_pos_valid.append(sp.expand(slack - explicit) == 0 and all(
             sp.expand((1 + e) ** (2 * i) - 1).is_positive for i in range(1, k)))
     checks = [Check("mu_negative_recursion_unrolled", all(neg), f"k = 1..{K}: {neg}"),
               Check("mu_positive_recursion_unrolled_gamma_plus_i", all(pos), f"k = 1..{K}: {pos}")]
