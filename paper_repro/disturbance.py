@@ -12,6 +12,7 @@ kappa(r) <= rho - eta. Suprema over the sphere: :mod:`paper_repro.sphere`.
 
 from __future__ import annotations
 
+import functools
 import itertools
 import math
 from collections.abc import Sequence
@@ -126,7 +127,12 @@ class DisturbanceClass:
         """
         if self.kind == "ball":
             return self.bound[0] * np.linalg.norm(a, axis=-1)
-        return np.abs(a) @ np.asarray(self.bound)
+        return np.abs(a) @ self._amplitudes
+
+    @functools.cached_property
+    def _amplitudes(self) -> np.ndarray:
+        """The box's amplitudes as an array, made once: ``support`` runs once per point of a search."""
+        return np.asarray(self.bound)
 
     def extreme(self, M: np.ndarray) -> tuple[float, np.ndarray]:
         """(sup_{omega in W} ||M omega||_2, a maximizing omega) for M (k, p).

@@ -105,7 +105,11 @@ def on_sphere(y: np.ndarray, P: np.ndarray) -> np.ndarray:
     array([0.5])
     """
     y = np.asarray(y, dtype=float)
-    zero = ~y.any(axis=-1)  # the methods, not np.any: this runs once per point of a Powell search
+    if y.ndim == 1:  # one point: a Powell search's evaluation (the same numbers, a third of the calls)
+        if not y.any():
+            y = np.eye(y.size)[0]
+        return y / math.sqrt(np.einsum("...i,ij,...j->...", y, P, y))
+    zero = ~y.any(axis=-1)
     if zero.any():
         y = np.where(zero[..., None], np.eye(y.shape[-1])[0], y)
     return y / np.sqrt(np.einsum("...i,ij,...j->...", y, P, y))[..., None]
