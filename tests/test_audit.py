@@ -247,21 +247,24 @@ def test_over_readings(results, verdict):
 
 
 # --- CLI ------------------------------------------------------------------------------------------
-def _cli(*args):
-    return subprocess.run([sys.executable, "-m", "paper_repro.cli", "audit", *args], capture_output=True, text=True,
-                          cwd=ROOT, timeout=120)
+def test_cli_only(tmp_path, capsys, monkeypatch):
+    """``audit --only``, called in this process (a process of its own would import the numerics again,
+    ~2.5 s of its ~4 s; the CLI as a process: tests/test_wheel.py and test_cli_refuses_bad_input_... below),
+    with the claims computed here (no worker pool in a test worker): the claims asked for, in that order,
+    each printed in full and readable (not raw JSON), and only they in --json."""
+    from paper_repro.cli import main
+    from paper_repro.paper import pool
 
-
-def test_cli_only(tmp_path):
-    """``audit --only`` (one process for two claims: each start imports the numerics, ~2 s): the claims
-    asked for, in that order, each printed in full and readable (not raw JSON), and only they in --json."""
-    out = _cli("--only", "ex1.modes_controllable", "paper.sddt_dwell_time_formula", "--json", str(tmp_path / "a.json"))
-    assert out.returncode == 0, out.stderr
-    assert "ex1.modes_controllable: holds" in out.stdout
+    monkeypatch.setattr(pool, "WORKERS", 1)
+    code = main(["audit", "--only", "ex1.modes_controllable", "paper.sddt_dwell_time_formula", "--json",
+                 str(tmp_path / "a.json")])
+    out = capsys.readouterr()
+    assert code == 0, out.err
+    assert "ex1.modes_controllable: holds" in out.out
     for part in ("statement:", "method:", "paper.sddt_dwell_time_formula: fails (consequential, root cause "
                  "sddt_rho_min)", "finding:", "evidence:", "derived_bound:"):
-        assert part in out.stdout, part
-    assert not out.stdout.lstrip().startswith("{")
+        assert part in out.out, part
+    assert not out.out.lstrip().startswith("{")
     data = json.loads((tmp_path / "a.json").read_text())
     assert [c["id"] for c in data["claims"]] == ["ex1.modes_controllable", "paper.sddt_dwell_time_formula"]
 
