@@ -11,7 +11,8 @@ Set HYPOTHESIS_PROFILE=thorough for a longer (still deterministic) local run.
 folder, with AUDIT.md and a copy of README.md beside it), whose files tests/test_fresh.py compares
 with the committed ones, and ``audit_report``: its audit, shared by tests/test_audit.py,
 tests/test_readme.py and tests/test_figures.py (tests/test_proofs.py reads the proofs' outputs the
-audit computed, FOLDER/proofs.json). It is the longest single piece of the suite (about 100 s of
+audit computed, FOLDER/proofs.json, and tests/test_corrected.py the corrected examples' objects,
+FOLDER/corrected.pickle). It is the longest single piece of the suite (about 100 s of
 CPU), so it starts at the session's first test, as a process of its own (tests/session_run.py, with
 half the CPUs' worker processes, on 2 cores none), and runs while the rest of the suite does, at a
 higher priority (each worker then lowers its own by TESTS_NICENESS); the tests that need it are moved

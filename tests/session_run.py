@@ -4,7 +4,9 @@ Started by tests/conftest.py at the start of the session, so that it runs while 
 does. It writes the figures to FOLDER/figures, AUDIT.md and a copy of README.md (its findings list
 rewritten) to FOLDER, and FOLDER/proofs.json: the JSON of every proof script of proofs/ as the audit
 computed it (:func:`paper_repro.paper.audit.proofs.run_proof`, read from the run's memo: no proof runs
-twice), for tests/test_proofs.py; then FOLDER/done. On an error, FOLDER/failed with the traceback
+twice), for tests/test_proofs.py, and FOLDER/corrected.pickle: the corrected examples' designs, the
+Example 1 batch and the dwell-time analysis the run computed (from its memo too), for
+tests/test_corrected.py (computing them again there took ~6 s of CPU); then FOLDER/done. On an error, FOLDER/failed with the traceback
 (and exit 1). Its log (stdout and stderr) is FOLDER/log.txt. The caller holds a lock for it (see conftest.py).
 
 It computes with half of :data:`paper_repro.paper.pool.WORKERS` worker processes (at least one: on 2
@@ -18,6 +20,7 @@ task ran never changes a result (:mod:`paper_repro.paper.pool`): the committed a
 from __future__ import annotations
 
 import json
+import pickle
 import shutil
 import sys
 import traceback
@@ -45,6 +48,15 @@ def write_proofs(folder: Path) -> None:
     (folder / "proofs.json").write_text(json.dumps(outputs, indent=1), encoding="utf-8")
 
 
+def write_corrected(folder: Path) -> None:
+    """FOLDER/corrected.pickle: {"design": {k: corrected_design(k)}, "ex1_batch": ..., "dwell_analysis": ...}."""
+    from paper_repro.paper import corrected, corrected_runs
+
+    objects = {"design": {k: corrected.corrected_design(k) for k in (1, 2)}, "ex1_batch": corrected_runs.ex1_batch(),
+               "dwell_analysis": corrected.dwell_analysis()}  # the run's, memoized
+    (folder / "corrected.pickle").write_bytes(pickle.dumps(objects))
+
+
 def main(folder: Path) -> int:
     from paper_repro.paper import pool
 
@@ -52,6 +64,7 @@ def main(folder: Path) -> int:
     try:
         make_figures(folder)
         write_proofs(folder)
+        write_corrected(folder)
     except BaseException:  # noqa: BLE001 - reported to the tests that wait for the run, whatever it was
         (folder / "failed").write_text(traceback.format_exc(), encoding="utf-8")
         return 1
