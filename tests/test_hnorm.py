@@ -62,20 +62,31 @@ EXPECTED_METHOD = {"hcs": "eigen", "chain": "diagonal", "eigen": "eigen", "compl
 
 
 def mp_log_hnorm(x: np.ndarray, Gd: np.ndarray, P: np.ndarray, dps: int = 30) -> float:
-    """ln ||x||_d at `dps` digits: mpmath.expm and a bracketed root find, nothing of ours."""
+    """ln ||x||_d at `dps` digits, nothing of ours: the root of F(s) = ln ||e^{-s Gd} x||_P by mpmath.expm
+    and Newton's iteration from s = 0, safeguarded by bisection of the bracket the signs of F found
+    (F decreases: F'(s) = -y^T P Gd y / y^T P y < 0 at y = e^{-s Gd} x, P Gd + Gd^T P > 0), until a step
+    is below 10^(3 - dps) max(1, |s|), or below 1e-18 max(1, |s|) (far below a double's resolution) and
+    no smaller than the one before: F's own rounding then (expm of an ill-conditioned Gd loses digits,
+    F stalled at ~1e-24 there). One expm gives F and F': ~11 per point, where a bracketed
+    Anderson search took ~23 (the same float64 results on 48 points of test_structures and on the
+    points of this module)."""
     with mpmath.workdps(dps):
         G, Pm, v = mpmath.matrix(Gd.tolist()), mpmath.matrix(P.tolist()), mpmath.matrix(x.tolist())
-
-        def F(s):
+        lo, hi, s, tol = -mpmath.inf, mpmath.inf, mpmath.mpf(0), mpmath.mpf(10) ** (3 - dps)
+        last = mpmath.inf
+        for _ in range(400):
             y = mpmath.expm(-s * G) * v
-            return mpmath.log((y.T * Pm * y)[0]) / 2
-
-        lo, hi = mpmath.mpf(-1), mpmath.mpf(1)
-        while F(lo) <= 0:
-            lo *= 2
-        while F(hi) >= 0:
-            hi *= 2
-        return float(mpmath.findroot(F, (lo, hi), solver="anderson"))
+            q = (y.T * Pm * y)[0]
+            F, dF = mpmath.log(q) / 2, -(y.T * Pm * (G * y))[0] / q
+            lo, hi = (s, hi) if F > 0 else (lo, s)
+            new = s - F / dF
+            step, scale = abs(new - s), max(1, abs(new))
+            if step <= tol * scale or (step <= 1e-18 * scale and step >= last):
+                return float(new)
+            last = step
+            # a step moves away from the bound just set, so one it overshoots is finite, and so is the other
+            s = new if lo < new < hi else (lo + hi) / 2
+        raise AssertionError(f"the reference did not converge at x = {x.tolist()}")
 
 
 def sample_points(n: int, seed: int, count: int, decades: tuple[float, float]) -> np.ndarray:
