@@ -105,7 +105,7 @@ def on_sphere(y: np.ndarray, P: np.ndarray) -> np.ndarray:
     array([0.5])
     """
     y = np.asarray(y, dtype=float)
-    if y.ndim == 1:  # one point: a Powell search's evaluation (the same numbers, a third of the calls)
+    if y.ndim == 1:  # one point, a Powell search's evaluation: the same numbers in half the time
         if not y.any():
             y = np.eye(y.size)[0]
         return y / math.sqrt(np.einsum("...i,ij,...j->...", y, P, y))

@@ -6,8 +6,9 @@ rewritten) to FOLDER, and FOLDER/proofs.json: the JSON of every proof script of 
 computed it (:func:`paper_repro.paper.audit.proofs.run_proof`, read from the run's memo: no proof runs
 twice), for tests/test_proofs.py, and FOLDER/corrected.pickle: the corrected examples' designs, the
 Example 1 batch and the dwell-time analysis the run computed (from its memo too), for
-tests/test_corrected.py (computing them again there took ~6 s of CPU); then FOLDER/done. On an error, FOLDER/failed with the traceback
-(and exit 1). Its log (stdout and stderr) is FOLDER/log.txt. The caller holds a lock for it (see conftest.py).
+tests/test_corrected.py (computing them again there took ~6 s of CPU); then FOLDER/done. On an
+error, FOLDER/failed with the traceback (and exit 1). Its log (stdout and stderr) is FOLDER/log.txt.
+The caller holds a lock for it (see conftest.py).
 
 It computes with half of :data:`paper_repro.paper.pool.WORKERS` worker processes (at least one: on 2
 cores it computes in this process), at a higher scheduling priority than the tests (conftest.py
