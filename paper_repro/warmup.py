@@ -4,9 +4,9 @@ The kernels of :mod:`paper_repro.kernels` are compiled on first use and cached b
 module (``__pycache__``; the user's cache directory for a read-only install). A fresh checkout pays
 the compilation (``make bench`` prints its cost) in whichever command runs first;
 the Makefile's set-up runs ``python -m paper_repro.warmup`` (beside pip installing what it does not
-load), so ``make figures`` and ``make test`` start with a filled cache. Nothing here changes a result: the cached code is the
-code a first use would compile (tests/test_kernels.py checks that results do not depend on the call
-history).
+load), so ``make figures`` and ``make test`` start with a filled cache. Nothing here changes a
+result: the cached code is the code a first use would compile (tests/test_kernels.py checks that
+results do not depend on the call history).
 
 numba compiles one specialization per argument types (dtype, dimensions, layout, writeable or
 read-only), not per size or value, and the callers keep one layout (:mod:`paper_repro.kernel_path`),

@@ -80,7 +80,8 @@ def test_every_kernel_is_in_one_file_and_calls_only_its_kernels():
                        if re.search(r"^\s*(import numba|from numba)", p.read_text(encoding="utf-8"), flags=re.M))
     assert compiling == ["kernels.py"]
     jitted = {name: f for name, f in vars(kernels).items() if is_jitted(f)}
-    assert {"solve_row", "solve_rows", "law_rows", "jacobian_rows", "sampled_march", "nordsieck_rows"} <= set(jitted)
+    assert {"solve_row", "solve_rows", "law_rows", "jacobian_rows", "sampled_march",
+            "nordsieck_rows"} <= set(jitted)
     for name, function in jitted.items():
         for ref in function.py_func.__code__.co_names:
             target = function.py_func.__globals__.get(ref)
@@ -219,10 +220,9 @@ def test_results_do_not_depend_on_the_call_history():
 
 # The set-up's warmup (paper_repro.warmup, synthetic loops, no design) against what the application
 # runs: in a fresh process, the examples' printed and re-derived loops (as the audit's worker
-# processes receive them: pickled) through the adaptive integrator, disturbed and not, recording t_eval
-# samples as the reference runs do, the sampled
-# batch, and the law and V on a run's (read-only) record add no specialization to those the warmup
-# loaded or compiled.
+# processes receive them: pickled) through the adaptive integrator, disturbed and not, recording
+# t_eval samples as the reference runs do, the sampled batch, and the law and V on a run's
+# (read-only) record add no specialization to those the warmup loaded or compiled.
 _WARMUP_COVERS = """
 import json, pickle
 import numba

@@ -258,8 +258,8 @@ def _omega_ex1(t: float | np.ndarray) -> np.ndarray:
 def _omega_ex2(t: float | np.ndarray) -> np.ndarray:
     """omega(t) = [0.5 cos(2t), 0.4 sin(5t), 0.4 sin(5t), 0.3 cos(3t)]^T (p = 4)."""
     t = np.asarray(t, dtype=float)
-    parts = [0.5 * np.cos(2 * t), 0.4 * np.sin(5 * t), 0.3 * np.cos(3 * t)]
-    parts.insert(2, parts[1])
+    c2, s5, c3 = 0.5 * np.cos(2 * t), 0.4 * np.sin(5 * t), 0.3 * np.cos(3 * t)
+    parts = [c2, s5, s5, c3]
     # one time (the ODE's right-hand side, once per evaluation): np.stack costs 6 us there, np.array 1
     return np.array(parts) if t.ndim == 0 else np.stack(parts, axis=-1)
 
