@@ -33,7 +33,7 @@ from typing import Any
 import numpy as np
 import scipy.linalg
 
-from . import closed_loop, dwell_requirements, outputs, runtime_checks, validation, verification
+from . import closed_loop, dwell_requirements, input_files, outputs, runtime_checks, validation, verification
 from . import coordinates as _coordinates
 from .controller import HomogeneousController
 from .errors import DesignVerificationError, ModelError, MuNotAdmissibleError
@@ -49,7 +49,7 @@ control = lazy_module("control")  # loaded at its first use (paper_repro.lazy: 1
 
 __all__ = ["ModeDesign", "Design", "design", "SCHEMA", "MU_MIN"]
 
-SCHEMA = validation.DESIGN_SCHEMA
+SCHEMA = input_files.DESIGN_SCHEMA
 #: The theorems cover mu >= -1 (Theorem 1: finite time for mu in [-1, 0)); for mu < -1 the law
 #: eq:u grows like ||x||_d^{1+mu} -> inf as x -> 0.
 MU_MIN = -1.0
@@ -290,12 +290,12 @@ class Design:
         ModelError
             The path cannot be written.
         """
-        validation.output_path(path, name="design file")
+        input_files.output_path(path, name="design file")
         outputs.write_text(path, json.dumps(self.to_json(), indent=1) + "\n", name="design file")
 
     @classmethod
     def from_json(cls, data: Any, *, source: str = "design", verify: bool = True) -> "Design":
-        """A design from its JSON form. The fields are checked (:func:`paper_repro.validation.design_fields`:
+        """A design from its JSON form. The fields are checked (:func:`paper_repro.input_files.design_fields`:
         ModelError, exit 2, naming the field) and, with ``verify`` (default), the design is
         re-verified from its matrices (:func:`reverify`: DesignVerificationError, exit 3, naming the
         first failing check); ``verify=False`` gives an *unverified design* (``reverified`` False).
@@ -320,7 +320,7 @@ class Design:
         DesignVerificationError
             With ``verify``, a failing check (exit 3).
         """
-        f = validation.design_fields(data, source=source)
+        f = input_files.design_fields(data, source=source)
         return cls._from_fields(f, data, source=source, verify=verify)
 
     @classmethod
@@ -348,7 +348,7 @@ class Design:
         DesignVerificationError
             With ``verify``, the file's matrices do not form a valid design (exit 3).
         """
-        f = validation.read_design_file(path)
+        f = input_files.read_design_file(path)
         return cls._from_fields(f, f["json"], source=str(path), verify=verify)
 
     @classmethod

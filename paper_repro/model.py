@@ -26,7 +26,7 @@ import numpy as np
 import sympy
 import tomli_w
 
-from . import kalman, validation
+from . import input_files, kalman, validation
 from .errors import ModelError
 from .lazy import lazy_module
 
@@ -253,7 +253,7 @@ class SwitchedLinearSystem:
         ModelError
             A malformed mapping or matrix (naming the mode and entry).
         """
-        return cls.from_checked(validation.system_mapping(data, source=source))
+        return cls.from_checked(input_files.system_mapping(data, source=source))
 
     @classmethod
     def from_toml(cls, path: str | Path) -> "SwitchedLinearSystem":
@@ -276,11 +276,11 @@ class SwitchedLinearSystem:
         ModelError
             Naming the file, the mode and the entry at fault (unreadable, malformed, too large).
         """
-        return cls.from_checked(validation.read_system_file(path))
+        return cls.from_checked(input_files.read_system_file(path))
 
     @classmethod
     def from_checked(cls, data: Mapping[str, Any]) -> "SwitchedLinearSystem":
-        """From a system file as :func:`paper_repro.validation.read_system_file` returns it (already read
+        """From a system file as :func:`paper_repro.input_files.read_system_file` returns it (already read
         and checked: a file that can be read once only, a pipe, is not read twice).
 
         Parameters

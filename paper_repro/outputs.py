@@ -5,7 +5,7 @@ audit's reports, the figures) is written to a temporary file in the target's own
 disk, and renamed over the target (``os.replace``, atomic within one file system). A run that fails,
 is interrupted (Ctrl-C, SIGTERM) or loses its stdout meanwhile leaves the old file (or none) and no
 temporary file; a reader never sees a partial one. The checks made before any work, a real trial
-write beside the target, are :func:`paper_repro.validation.output_path` and ``output_folder``.
+write beside the target, are :func:`paper_repro.input_files.output_path` and ``output_folder``.
 
 The written file gets the permissions a plain ``open(path, "w")`` would give it: those of the file
 it replaces, else 0o666 less the umask (a temporary file is created 0o600).
@@ -40,18 +40,51 @@ def _mode_for(target: Path) -> int:
     try:
         return stat.S_IMODE(target.stat().st_mode)
     except OSError:
-        umask = os.umask(0)
-        os.umask(umask)
-        return 0o666 & ~umask
+        return 0o666 & ~_umask()
+
+
+def _umask() -> int:
+    """The process's umask, read without changing it where the system shows it (Linux: setting and
+    restoring it would change it for every thread meanwhile); else set and restored."""
+    try:
+        with open("/proc/self/status", encoding="ascii") as status:
+            for line in status:
+                if line.startswith("Umask:"):
+                    return int(line.split()[1], 8)
+    except (OSError, ValueError, IndexError):
+        pass
+    umask = os.umask(0)
+    os.umask(umask)
+    return umask
 
 
 @contextlib.contextmanager
 def atomic_path(path: str | Path, *, name: str = "output", copy: bool = False) -> Iterator[Path]:
     """A temporary path beside ``path`` for a writer that takes a path (``np.savetxt``, a renderer);
-    renamed over ``path`` when the block ends normally, removed when it raises (anything, Ctrl-C too).
-    ``copy``: the temporary file starts as a copy of ``path``, for a writer that edits a file in place
-    (the README's findings list). An OSError of the writing or the rename is a ModelError naming
-    ``name`` and the path."""
+    flushed to disk and renamed over ``path`` (with the permissions ``open(path, "w")`` would give)
+    when the block ends normally, removed when it raises (anything, Ctrl-C too).
+
+    Parameters
+    ----------
+    path : str or Path
+        The target file.
+    name : str, optional
+        What the file is (``"--json"``, ``"design file"``), for the messages (default ``"output"``).
+    copy : bool, optional
+        Start the temporary file as a copy of ``path``, for a writer that edits a file in place (the
+        README's findings list; default False: an empty file).
+
+    Yields
+    ------
+    Path
+        The temporary file (``.NAME.*.tmp`` in the target's folder) to write.
+
+    Raises
+    ------
+    ModelError
+        Naming ``name`` and the path: no file can be created beside it, or an OSError of the copy,
+        the block's writing, the flush or the rename (the temporary file is then removed).
+    """
     target = Path(path)
     try:
         fd, tmp_name = tempfile.mkstemp(dir=target.parent if str(target.parent) else ".",
@@ -80,7 +113,22 @@ def atomic_path(path: str | Path, *, name: str = "output", copy: bool = False) -
 
 
 def write_text(path: str | Path, text: str, *, name: str = "output") -> None:
-    """Write ``text`` (UTF-8) to ``path`` atomically (:func:`atomic_path`)."""
+    """Write ``text`` (UTF-8) to ``path`` atomically (:func:`atomic_path`).
+
+    Parameters
+    ----------
+    path : str or Path
+        The target file.
+    text : str
+        The whole content.
+    name : str, optional
+        What the file is, for the messages (default ``"output"``).
+
+    Raises
+    ------
+    ModelError
+        As :func:`atomic_path`: the file cannot be written (the old one, if any, is kept).
+    """
     with atomic_path(path, name=name) as tmp:
         tmp.write_text(text, encoding="utf-8")
 
@@ -89,8 +137,28 @@ def write_text(path: str | Path, text: str, *, name: str = "output") -> None:
 def staging_folder(folder: str | Path, *, name: str = "output folder") -> Iterator[Path]:
     """A temporary folder inside ``folder`` for a writer of many files (the figures); when the block
     ends normally each file in it is moved to the same place under ``folder`` (``os.replace``: each one
-    atomic), and the temporary folder is removed either way. A failed or interrupted run leaves
-    ``folder`` as it was."""
+    atomic), and the temporary folder is removed either way. A run that fails or is interrupted
+    before the moves leaves ``folder`` as it was.
+
+    Parameters
+    ----------
+    folder : str or Path
+        The target folder; it must exist.
+    name : str, optional
+        What the folder is (``"--outdir"``), for the messages (default ``"output folder"``).
+
+    Yields
+    ------
+    Path
+        The temporary folder (``.staging-*`` inside ``folder``) to write the files in, subfolders
+        allowed.
+
+    Raises
+    ------
+    ModelError
+        Naming ``name`` and the folder: no folder can be created in it, or an OSError of the block's
+        writing or of the moves.
+    """
     folder = Path(folder)
     try:
         staged = Path(tempfile.mkdtemp(dir=folder, prefix=".staging-"))

@@ -10,7 +10,7 @@ from typing import Literal
 import numpy as np
 from numpy.typing import NDArray
 
-from . import outputs, validation
+from . import input_files, outputs
 from .lazy import lazy_module
 
 control = lazy_module("control")  # loaded at its first use (paper_repro.lazy: 1.7 s of start-up)
@@ -128,7 +128,7 @@ class SimulationResult:
         ModelError
             The path cannot be written.
         """
-        validation.output_path(path, name="CSV file")
+        input_files.output_path(path, name="CSV file")
         n, m = self.x.shape[1], self.u.shape[1]
         header = ",".join(["t", "sigma"] + [f"x{i + 1}" for i in range(n)] + [f"u{j + 1}" for j in range(m)] + ["V"])
         data = np.column_stack([self.t, self.sigma + 1, self.x, self.u, self.V])

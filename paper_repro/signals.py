@@ -18,7 +18,7 @@ from typing import Any, Callable
 import numpy as np
 from numpy.typing import NDArray
 
-from . import validation
+from . import input_files, validation
 from .errors import ModelError
 
 __all__ = [
@@ -235,7 +235,7 @@ class SwitchingTable(TimeSwitching):
             An unreadable file, or a bad row or table (naming the file and line; modes are 1..N).
         """
         path = Path(path)
-        text = validation.read_text_file(path, what="switching table")
+        text = input_files.read_text_file(path, what="switching table")
         times, modes, rows = [], [], []
         for lineno, line in enumerate(text.splitlines(), start=1):
             fields = [f.strip() for f in line.split(",")]

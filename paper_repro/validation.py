@@ -1,6 +1,8 @@
-"""The rules every input of the package meets at the boundary: numbers, matrices, states, options,
-files. One set of rules, the same in the library and the CLI; every failure is a
-:class:`~paper_repro.errors.ModelError` (CLI exit 2) naming the argument (``name``) and why.
+"""The rules every input value of the package meets at the boundary: numbers, options, matrices,
+vectors, per-mode arguments, the modes of a system. One set of rules, the same in the library and the
+CLI; every failure is a :class:`~paper_repro.errors.ModelError` (CLI exit 2) naming the argument
+(``name``) and why. The files that hold such values (their size limit, TOML and JSON, the system and
+design files' fields) and the output paths are :mod:`paper_repro.input_files`.
 
 A *real number* is an ``int`` (not ``bool``), a ``float``, a numpy integer or floating scalar, a
 ``fractions.Fraction``, a ``decimal.Decimal``, an exact sympy number, or a string spelling a
@@ -22,15 +24,10 @@ it imports the heavy modules, so that an error answers at once.
 
 from __future__ import annotations
 
-import json
 import math
 import numbers
-import os
-import tempfile
-import tomllib
 from decimal import Decimal, InvalidOperation
 from fractions import Fraction
-from pathlib import Path
 from typing import Any, Mapping, Sequence
 
 import numpy as np
@@ -39,9 +36,7 @@ from .errors import ModelError
 
 __all__ = ["MAGNITUDE_MAX", "MAGNITUDE_MIN", "MAX_FILE_BYTES", "MAX_STATES", "MAX_MODES", "MU_MAX",
            "exact_number", "real_number", "real_option", "degree", "integer_option", "choice",
-           "exact_matrix", "real_matrix", "real_vector", "per_mode_matrices", "per_mode_numbers",
-           "read_text_file", "read_system_file", "read_json_file", "output_path", "output_folder",
-           "DESIGN_SCHEMA", "read_design_file"]
+           "exact_matrix", "real_matrix", "real_vector", "per_mode_matrices", "per_mode_numbers"]
 
 MAGNITUDE_MAX = 1e12
 MAGNITUDE_MIN = 1e-12
@@ -73,7 +68,29 @@ def _is_real_type(value: Any) -> bool:
 
 def exact_number(value: Any, *, name: str, bounded: bool = True) -> Fraction:
     """``value`` as an exact Fraction under the rules of the module docstring. A float is read as
-    the shortest decimal that prints as it (``0.1`` -> 1/10), a Decimal or a string as written."""
+    the shortest decimal that prints as it (``0.1`` -> 1/10), a Decimal or a string as written.
+
+    Parameters
+    ----------
+    value : Any
+        A real number (module docstring).
+    name : str
+        The argument's name in error messages.
+    bounded : bool, optional
+        Check the magnitude (in [MAGNITUDE_MIN, MAGNITUDE_MAX] or 0; default True).
+
+    Returns
+    -------
+    Fraction
+        The value, exactly.
+
+    Raises
+    ------
+    ModelError
+        A bool, a complex, a sympy number that is not rational, another type, a string that is not a
+        decimal or fraction (or divides by 0), a non-finite value, a decimal exponent beyond +-400, or
+        (``bounded``) a magnitude outside the range.
+    """
     if isinstance(value, (bool, np.bool_)):
         raise ModelError(f"{name}: boolean {value!r}; expected a real number")
     if isinstance(value, (complex, np.complexfloating)):
@@ -125,7 +142,27 @@ def _check_magnitude(size: float | Fraction, *, name: str) -> None:
 
 
 def real_number(value: Any, *, name: str, bounded: bool = True) -> float:
-    """``value`` as a finite float under the rules of the module docstring."""
+    """``value`` as a finite float under the rules of the module docstring.
+
+    Parameters
+    ----------
+    value : Any
+        A real number (module docstring); a Fraction or string is read by :func:`exact_number`.
+    name : str
+        The argument's name in error messages.
+    bounded : bool, optional
+        Check the magnitude (in [MAGNITUDE_MIN, MAGNITUDE_MAX] or 0; default True).
+
+    Returns
+    -------
+    float
+        The value.
+
+    Raises
+    ------
+    ModelError
+        As :func:`exact_number`: not a real number, non-finite, or (``bounded``) out of range.
+    """
     if _is_real_type(value) and not isinstance(value, Fraction):
         v = float(value)
         if not math.isfinite(v):
@@ -138,8 +175,32 @@ def real_number(value: Any, *, name: str, bounded: bool = True) -> float:
 
 def real_option(value: Any, *, name: str, low: float | None = None, high: float | None = None,
                 low_open: bool = False, high_open: bool = False, bounded: bool = True) -> float:
-    """A real number in the interval given by ``low``/``high`` (closed unless ``*_open``); the message
-    names the option and the admissible range."""
+    """A real number in the interval given by ``low``/``high`` (closed unless ``*_open``).
+
+    Parameters
+    ----------
+    value : Any
+        A real number (:func:`real_number`).
+    name : str
+        The option's name in error messages.
+    low, high : float or None, optional
+        The interval's ends; None: unbounded on that side (default None).
+    low_open, high_open : bool, optional
+        Exclude that end (default False: closed).
+    bounded : bool, optional
+        Check the magnitude (in [MAGNITUDE_MIN, MAGNITUDE_MAX] or 0; default True).
+
+    Returns
+    -------
+    float
+        The value.
+
+    Raises
+    ------
+    ModelError
+        As :func:`real_number`, or a value outside the interval (the message gives the admissible
+        range).
+    """
     v = real_number(value, name=name, bounded=bounded)
     too_low = low is not None and (v <= low if low_open else v < low)
     too_high = high is not None and (v >= high if high_open else v > high)
@@ -157,8 +218,26 @@ def _range_text(low, high, low_open: bool, high_open: bool) -> str:
 
 
 def degree(value: Any, *, name: str) -> float:
-    """A homogeneity degree mu (a real number) with |mu| <= MU_MAX; the message gives the reason.
-    (mu >= -1, the theorems' hypothesis, is the design's check: a HypothesisError, exit 3.)"""
+    """A homogeneity degree mu (a real number) with |mu| <= MU_MAX. (mu >= -1, the theorems'
+    hypothesis, is the design's check: a HypothesisError, exit 3.)
+
+    Parameters
+    ----------
+    value : Any
+        A real number (:func:`real_number`, magnitude checked).
+    name : str
+        The argument's name in error messages.
+
+    Returns
+    -------
+    float
+        mu.
+
+    Raises
+    ------
+    ModelError
+        As :func:`real_number`, or |mu| > MU_MAX (the message gives the reason: a float64 limit).
+    """
     mu = real_number(value, name=name)
     if abs(mu) > MU_MAX:
         raise ModelError(f"{name} = {mu:g}: |mu| > {MU_MAX:g} is beyond what the package computes in float64 (V^mu "
@@ -167,7 +246,29 @@ def degree(value: Any, *, name: str) -> float:
 
 
 def integer_option(value: Any, *, name: str, low: int = 0, high: int | None = None) -> int:
-    """An integer (int or numpy integer, not bool) in [low, high]."""
+    """An integer (int or numpy integer, not bool) in [low, high].
+
+    Parameters
+    ----------
+    value : Any
+        The value.
+    name : str
+        The argument's name in error messages.
+    low : int, optional
+        The least value admitted (default 0).
+    high : int or None, optional
+        The largest value admitted; None: no upper limit (default).
+
+    Returns
+    -------
+    int
+        The value.
+
+    Raises
+    ------
+    ModelError
+        Not an integer (a bool, a float, a string), or outside [low, high].
+    """
     if isinstance(value, (bool, np.bool_)) or not isinstance(value, numbers.Integral):
         raise ModelError(f"{name} must be an integer, got {value!r}")
     v = int(value)
@@ -177,7 +278,27 @@ def integer_option(value: Any, *, name: str, low: int = 0, high: int | None = No
 
 
 def choice(value: Any, *, name: str, choices: Sequence[str]) -> str:
-    """One of ``choices`` (strings)."""
+    """One of ``choices`` (strings).
+
+    Parameters
+    ----------
+    value : Any
+        The value.
+    name : str
+        The argument's name in error messages.
+    choices : sequence of str
+        The admitted values.
+
+    Returns
+    -------
+    str
+        ``value``.
+
+    Raises
+    ------
+    ModelError
+        Not a string, or not one of ``choices`` (the message lists them).
+    """
     if not isinstance(value, str) or value not in choices:
         raise ModelError(f"{name} must be one of {', '.join(map(repr, choices))}, got {value!r}")
     return value
@@ -211,14 +332,58 @@ def _rows(value: Any, *, name: str) -> list[list[Any]]:
 
 
 def exact_matrix(value: Any, *, name: str, bounded: bool = True) -> list[list[Fraction]]:
-    """A real matrix read exactly (entries as :func:`exact_number`); entry (i, j) is named 1-based."""
+    """A real matrix read exactly (entries as :func:`exact_number`).
+
+    Parameters
+    ----------
+    value : matrix
+        A real matrix (module docstring): a 2-D array, a nested list, a sympy matrix.
+    name : str
+        The argument's name in error messages; entry (i, j) is named ``name[i,j]``, 1-based.
+    bounded : bool, optional
+        Check each entry's magnitude (in [MAGNITUDE_MIN, MAGNITUDE_MAX] or 0; default True).
+
+    Returns
+    -------
+    list of list of Fraction
+        The rows.
+
+    Raises
+    ------
+    ModelError
+        Not a non-empty 2-D matrix (rows of unequal or zero length, a bool or complex array), or an
+        entry that :func:`exact_number` refuses.
+    """
     return [[exact_number(v, name=f"{name}[{i + 1},{j + 1}]", bounded=bounded) for j, v in enumerate(r)]
             for i, r in enumerate(_rows(value, name=name))]
 
 
 def real_matrix(value: Any, *, name: str, shape: tuple[int | None, int | None] | None = None,
                 bounded: bool = True) -> np.ndarray:
-    """A real matrix as a float64 array; ``shape`` (entries None: any) is checked when given."""
+    """A real matrix as a float64 array.
+
+    Parameters
+    ----------
+    value : matrix
+        A real matrix (module docstring); a numeric numpy array is converted at once.
+    name : str
+        The argument's name in error messages; entry (i, j) is named ``name[i,j]``, 1-based.
+    shape : tuple of (int or None), optional
+        The expected (rows, columns), None entries: any (default None: not checked).
+    bounded : bool, optional
+        Check the entries' magnitudes (in [MAGNITUDE_MIN, MAGNITUDE_MAX] or 0; default True).
+
+    Returns
+    -------
+    ndarray, shape (rows, columns)
+        The matrix, float64.
+
+    Raises
+    ------
+    ModelError
+        Not a non-empty 2-D real matrix (a bool or complex array, ragged rows), a non-finite or
+        (``bounded``) out-of-range entry, or a shape other than ``shape``.
+    """
     arr = np.asarray(value) if isinstance(value, np.ndarray) else None
     if arr is not None and arr.dtype.kind in "iuf" and arr.ndim == 2 and arr.size:
         M = arr.astype(float)
@@ -241,7 +406,30 @@ def real_matrix(value: Any, *, name: str, shape: tuple[int | None, int | None] |
 
 
 def real_vector(value: Any, *, name: str, size: int | None = None, bounded: bool = True) -> np.ndarray:
-    """A real vector (1-D) as a float64 array of ``size`` entries when given."""
+    """A real vector (1-D) as a float64 array.
+
+    Parameters
+    ----------
+    value : vector
+        A 1-D numeric array, or a sequence of real numbers (not a string).
+    name : str
+        The argument's name in error messages; entry k is named ``name[k]``, 1-based.
+    size : int or None, optional
+        The expected number of entries, n (default None: not checked).
+    bounded : bool, optional
+        Check the magnitude (in [MAGNITUDE_MIN, MAGNITUDE_MAX] or 0; default True).
+
+    Returns
+    -------
+    ndarray, shape (size,)
+        The vector, float64.
+
+    Raises
+    ------
+    ModelError
+        An array that is not 1-D, a bool or complex array, not a sequence, a non-finite or
+        (``bounded``) out-of-range entry, or a length other than ``size``.
+    """
     if isinstance(value, np.ndarray) and value.dtype.kind in "iuf":
         v = value.astype(float)
         if v.ndim != 1:
@@ -254,8 +442,7 @@ def real_vector(value: Any, *, name: str, size: int | None = None, bounded: bool
                     _check_magnitude(abs(x), name=f"{name}[{k + 1}]")
     else:
         if isinstance(value, np.ndarray) and value.dtype.kind in "bc":
-            _rows(value.reshape(1, -1), name=name)  # the same messages as for matrices
-            value = np.real(value)
+            _rows(value.reshape(1, -1), name=name)  # raises, with the same messages as for matrices
         if isinstance(value, (str, bytes)) or not isinstance(value, (Sequence, np.ndarray)):
             raise ModelError(f"{name}: expected a vector of real numbers, got {type(value).__name__}")
         v = np.array([real_number(x, name=f"{name}[{k + 1}]", bounded=bounded) for k, x in enumerate(value)],
@@ -349,7 +536,18 @@ def written_half_unit(value: Any) -> Fraction:
     printed from a double, e.g. ``1.2169327745300265``, is within half an ulp of the double, which
     is within half an ulp of the number: one ulp in all). 0 for an entry written exactly (an
     integer, a fraction "p/q", an exact sympy number): it is never rounded
-    (:func:`paper_repro.homogeneity.solve_homogeneity`)."""
+    (:func:`paper_repro.homogeneity.solve_homogeneity`).
+
+    Parameters
+    ----------
+    value : Any
+        A matrix entry as given (str, Decimal, float, int, Fraction, sympy number).
+
+    Returns
+    -------
+    Fraction
+        The half unit, >= 0 (0 also for a non-finite value or a decimal exponent beyond +-400).
+    """
     if isinstance(value, str):
         text = value.strip()
         if "/" in text or ("." not in text and "e" not in text.lower()):
@@ -367,9 +565,28 @@ def written_half_unit(value: Any) -> Fraction:
 
 
 def system_mode(entry: Any, *, index: int) -> tuple[list, list, list | None, list, list]:
-    """(A, B, E or None, half units of A, half units of B) of mode ``index`` (0-based; messages say
-    ``mode index+1``) read exactly (:func:`exact_matrix`), shapes checked: A square, B and E with n
-    rows; the half units (:func:`written_half_unit`) say which entries were written as decimals."""
+    """One mode of eq:switched_linear read exactly (:func:`exact_matrix`), shapes checked: A square,
+    B and E with n rows; the half units (:func:`written_half_unit`) say which entries were written as
+    decimals.
+
+    Parameters
+    ----------
+    entry : mapping or tuple
+        ``{A, B[, E]}`` or ``(A, B[, E])``, each a real matrix.
+    index : int
+        The mode's index, 0-based (messages say ``mode index+1``).
+
+    Returns
+    -------
+    tuple
+        (A, B, E or None, half units of A, half units of B), each a list of rows of Fractions.
+
+    Raises
+    ------
+    ModelError
+        An unknown or missing key, not a mapping or 2- or 3-tuple, an entry :func:`exact_matrix`
+        refuses, A not square, or B or E without n rows.
+    """
     label = f"mode {index + 1}"
     if isinstance(entry, Mapping):
         unknown = sorted(set(entry) - set(_MODE_KEYS))
@@ -395,10 +612,26 @@ def system_mode(entry: Any, *, index: int) -> tuple[list, list, list | None, lis
     return A, B, E, halves[0], halves[1]
 
 
-def system_modes(modes: Any) -> list[tuple[list, list, list | None]]:
-    """The modes of eq:switched_linear, read exactly and checked: a non-empty sequence of mappings
-    {A, B[, E]} or tuples (A, B[, E]) of equal sizes, at most MAX_STATES states and MAX_MODES modes.
-    Returns per mode (A, B, E) as lists of rows of Fractions (E None when not given: E = B)."""
+def system_modes(modes: Any) -> list[tuple[list, list, list | None, list, list]]:
+    """The modes of eq:switched_linear, read exactly and checked (:func:`system_mode`), of equal sizes.
+
+    Parameters
+    ----------
+    modes : sequence
+        A non-empty sequence of mappings {A, B[, E]} or tuples (A, B[, E]).
+
+    Returns
+    -------
+    list of tuple
+        Per mode :func:`system_mode`'s (A, B, E, half units of A, half units of B), lists of rows of
+        Fractions (E None when not given: E = B).
+
+    Raises
+    ------
+    ModelError
+        Not a sequence, no modes, more than MAX_MODES modes or MAX_STATES states, a mode that
+        :func:`system_mode` refuses, or a matrix whose size differs from mode 1's.
+    """
     if isinstance(modes, (str, bytes)) or not isinstance(modes, Sequence):
         raise ModelError("modes must be a sequence of (A, B[, E]) tuples or {A, B[, E]} mappings")
     if len(modes) == 0:
@@ -418,261 +651,3 @@ def system_modes(modes: Any) -> list[tuple[list, list, list | None]]:
             if (len(a), len(a[0])) != (len(b), len(b[0])):
                 raise ModelError(f"mode {i}: {key} is {len(b)}x{len(b[0])} but mode 1 has {len(a)}x{len(a[0])}")
     return out
-
-
-def _read_bytes(path: str | Path, *, what: str) -> bytes:
-    """At most MAX_FILE_BYTES of ``path``, refused beyond that before anything is parsed. The cap is
-    on what is read, not on the size the file system reports: a device or a pipe (/dev/zero, whose
-    size is 0) is read up to one byte past the cap, then refused."""
-    path = Path(path)
-    try:
-        if path.is_dir():
-            raise ModelError(f"cannot read {what} {path}: it is a directory")
-        with open(path, "rb") as f:
-            data = f.read(MAX_FILE_BYTES + 1)
-    except OSError as exc:
-        raise ModelError(f"cannot read {what} {path}: {exc.strerror or exc}") from None
-    if len(data) > MAX_FILE_BYTES:
-        raise ModelError(f"{what} {path} has more than {MAX_FILE_BYTES} bytes; at most {MAX_FILE_BYTES // 2**20} MiB "
-                         "(paper_repro.validation.MAX_FILE_BYTES) are read, a larger input is refused unparsed")
-    return data
-
-
-def read_text_file(path: str | Path, *, what: str) -> str:
-    """The UTF-8 text of an input file (size-capped: :data:`MAX_FILE_BYTES`; a leading byte-order mark,
-    which some editors write, is dropped); ModelError naming ``what`` and the path."""
-    try:
-        return _read_bytes(path, what=what).decode("utf-8-sig")
-    except UnicodeDecodeError as exc:
-        raise ModelError(f"cannot read {what} {path}: not UTF-8 text ({exc.reason} at byte {exc.start})") from None
-
-
-def read_system_file(path: str | Path) -> dict[str, Any]:
-    """Read and check a system file (TOML: optional ``name``, ``[[modes]]`` with A, B, optional E).
-    Returns {"name": str | None, "modes": [(A, B, E), ...]} with exact entries (:func:`system_modes`);
-    every error names the file and the entry."""
-    text = read_text_file(path, what="system file")
-    try:
-        data = tomllib.loads(text, parse_float=Decimal)
-    except tomllib.TOMLDecodeError as exc:
-        raise ModelError(f"{path}: not valid TOML: {exc}") from None
-    except RecursionError:
-        raise ModelError(f"{path}: arrays nested too deeply for a system file (matrices nest two levels)") from None
-    return system_mapping(data, source=str(path))
-
-
-def system_mapping(data: Any, *, source: str) -> dict[str, Any]:
-    """The parsed system file format (keys ``name``, ``modes``, and ``repaired_from``, the system
-    file ``paper-repro repair`` made it from) checked as :func:`read_system_file`."""
-    if not isinstance(data, Mapping):
-        raise ModelError(f"{source}: expected a table with keys 'name' and 'modes'")
-    unknown = sorted(set(data) - {"name", "modes", "repaired_from"})
-    if unknown:
-        raise ModelError(f"{source}: unknown key(s) {unknown}; expected 'name', 'repaired_from' and [[modes]]")
-    if "modes" not in data:
-        raise ModelError(f"{source}: missing [[modes]] (each with A, B and optionally E)")
-    name, repaired_from = data.get("name"), data.get("repaired_from")
-    for key, value in (("name", name), ("repaired_from", repaired_from)):
-        if value is not None and not isinstance(value, str):
-            raise ModelError(f"{source}: '{key}' must be a string")
-    modes = data["modes"]
-    if not isinstance(modes, list) or not all(isinstance(m, Mapping) for m in modes):
-        raise ModelError(f"{source}: 'modes' must be an array of tables ([[modes]])")
-    try:
-        return {"name": name, "repaired_from": repaired_from, "modes": system_modes(modes)}
-    except ModelError as exc:
-        raise ModelError(f"{source}: {exc}") from None
-
-
-def _no_constants(token: str) -> float:
-    raise ValueError("a non-finite constant is not a number a design file can hold")
-
-
-def read_json_file(path: str | Path, *, what: str) -> Any:
-    """Parse a JSON input file (size-capped; NaN and Infinity refused)."""
-    text = read_text_file(path, what=what)
-    try:
-        return json.loads(text, parse_constant=_no_constants)
-    except ValueError as exc:
-        raise ModelError(f"{path}: not valid JSON: {exc}") from None
-    except RecursionError:
-        raise ModelError(f"{path}: arrays or objects nested too deeply for a {what}") from None
-
-
-# --- output paths ---------------------------------------------------------------------------------
-def _trial_write(folder: Path, *, what: str) -> None:
-    """Create and remove a file in ``folder``: what the atomic write (:mod:`paper_repro.outputs`) will
-    do there. ``os.access`` is no such trial: it says yes to root on a read-only mount or an
-    immutable folder."""
-    try:
-        fd, name = tempfile.mkstemp(dir=folder, prefix=".paper-repro-trial.", suffix=".tmp")
-    except OSError as exc:
-        raise ModelError(f"{what}: cannot create a file in {folder}: {exc.strerror or exc}") from None
-    os.close(fd)
-    os.unlink(name)
-
-
-def _same_file(a: Path, b: Path) -> bool:
-    try:
-        return os.path.samefile(a, b)
-    except OSError:  # one of them does not exist (yet): compare the paths themselves
-        return a.resolve() == b.resolve()
-
-
-def output_path(path: str | Path, *, name: str, inputs: Sequence[str | Path] = ()) -> Path:
-    """Check, before any computation, that ``path`` can be written by a real trial: a file is created
-    and removed in its folder, and an existing target is opened for appending (nothing written).
-    Refused, with a ModelError naming the option: a directory; an existing target that is not a
-    regular file (a device such as /dev/full, a FIFO: the atomic write would replace it); a missing
-    or unwritable folder; a target that names one of ``inputs`` (the command's input files), which
-    the write would destroy."""
-    p = Path(path)
-    if str(path) == "" or p.is_dir():
-        raise ModelError(f"{name} {str(path)!r}: is a directory, not a file path")
-    for source in inputs:
-        if source is not None and _same_file(p, Path(source)):
-            raise ModelError(f"{name} {p}: names an input of the command ({source}); give another path")
-    if p.exists() and not p.is_file():
-        raise ModelError(f"{name} {p}: not a regular file (a device, FIFO or socket); outputs are written to a "
-                         "temporary file renamed over the path, so give a file path")
-    parent = p.parent if str(p.parent) else Path(".")
-    if not parent.is_dir():
-        raise ModelError(f"{name} {p}: the folder {parent} does not exist")
-    _trial_write(parent, what=f"{name} {p}")
-    if p.exists():
-        try:
-            with open(p, "ab"):
-                pass
-        except OSError as exc:
-            raise ModelError(f"{name} {p}: not writable: {exc.strerror or exc}") from None
-    return p
-
-
-def output_folder(path: str | Path, *, name: str) -> Path:
-    """Check, before any computation, that ``path`` is a folder that can be written, or can be created
-    as one: its nearest existing ancestor is a folder where a trial file can be created and removed.
-    ModelError naming the option otherwise."""
-    p = Path(path)
-    if str(path) == "":
-        raise ModelError(f"{name}: an empty path is not a folder")
-    existing = next(q for q in (p, *p.parents) if q.exists() or q == Path(q.anchor or "."))
-    if not existing.is_dir():
-        raise ModelError(f"{name} {p}: {existing} is a file, not a folder")
-    _trial_write(existing, what=f"{name} {p}")
-    return p
-
-
-# --- design files ---------------------------------------------------------------------------------
-DESIGN_SCHEMA = "paper-repro/design/1"
-_LYAPUNOV = ("common", "multiple")
-_DILATION = ("common", "per-mode")
-
-
-def design_fields(data: Any, *, source: str) -> dict[str, Any]:
-    """The fields of a design file (schema paper-repro/design/1) checked for type, shape and
-    finiteness: ``mu``, ``rho``, ``lyapunov``, ``dilation``, ``name``, ``n``, ``m``, per mode the
-    matrices A, B, E, G0, Gd, Y0, K0, A0, K, P as float arrays, and under ``"extras"`` the optional
-    entries of a design run's report (``checks``, ``notes``, ``scaling``, ``solver``, ``certified``, ...). Whether they form a valid design is
-    :meth:`paper_repro.design.Design.load`'s re-verification; this is the part that needs no
-    computation (and answers at once in the CLI)."""
-    if not isinstance(data, dict):
-        raise ModelError(f"{source}: not a design file (a JSON object with \"schema\": \"{DESIGN_SCHEMA}\")")
-    schema = data.get("schema")
-    if schema != DESIGN_SCHEMA:
-        if isinstance(schema, str) and schema.startswith("paper-repro/design/"):
-            raise ModelError(f"{source}: design file schema {schema!r} found; this version of paper-repro reads "
-                             f"{DESIGN_SCHEMA!r} only")
-        raise ModelError(f"{source}: not a design file (expected \"schema\": \"{DESIGN_SCHEMA}\", found {schema!r})")
-
-    def field(key: str, parent: Mapping = data, where: str = "") -> Any:
-        if not isinstance(parent, Mapping) or key not in parent:
-            raise ModelError(f"{source}: missing field {where}{key!r}")
-        return parent[key]
-
-    system = field("system")
-    n = integer_option(field("n", system, "system."), name=f"{source}: system.n", low=1, high=MAX_STATES)
-    m = integer_option(field("m", system, "system."), name=f"{source}: system.m", low=1, high=n)
-    n_modes = integer_option(field("modes", system, "system."), name=f"{source}: system.modes", low=1, high=MAX_MODES)
-    name = system.get("name") if isinstance(system, Mapping) else None
-    if name is not None and not isinstance(name, str):
-        raise ModelError(f"{source}: system.name must be a string or null")
-    lyapunov = choice(data.get("lyapunov", "common"), name=f"{source}: lyapunov", choices=_LYAPUNOV)
-    dilation = choice(data.get("dilation", "common"), name=f"{source}: dilation", choices=_DILATION)
-    mu = degree(field("mu"), name=f"{source}: mu")
-    modes = field("modes")
-    if not isinstance(modes, list) or not 1 <= len(modes) <= MAX_MODES:
-        raise ModelError(f"{source}: modes must be a list of 1 to {MAX_MODES} mode entries")
-    if len(modes) != n_modes:
-        raise ModelError(f"{source}: system.modes = {n_modes} but the file has {len(modes)} mode entries")
-    shapes = {"A": (n, n), "B": (n, m), "E": (n, None), "G0": (n, n), "Gd": (n, n), "Y0": (m, n), "K0": (m, n),
-              "A0": (n, n), "K": (m, n), "P": (n, n)}
-    out_modes = []
-    for i, entry in enumerate(modes):
-        mode = {}
-        for key, shape in shapes.items():
-            where = f"{source}: modes[{i + 1}].{key}"
-            value = field(key, data, "") if key in ("G0", "Gd") and dilation == "common" else field(
-                key, entry, f"modes[{i + 1}].")
-            label = where if key not in ("G0", "Gd") or dilation != "common" else f"{source}: {key}"
-            # computed matrices hold rounding-level entries (1e-17 for an exact 0): only the upper magnitude bound
-            mode[key] = real_matrix(value, name=label, shape=shape, bounded=False)
-            # a design solved in solver coordinates keeps its float work there (paper_repro.coordinates): the
-            # user's K, P are then as large as the problem makes them (1e27 for a 16-chain), used in exact arithmetic
-            graded = key in ("K", "P") and data.get("coordinates") is not None
-            if mode[key].size and not graded and np.max(np.abs(mode[key])) > MAGNITUDE_MAX:
-                raise ModelError(f"{label}: an entry of magnitude {np.max(np.abs(mode[key])):.3g} > {MAGNITUDE_MAX:g}: "
-                                 "more than a design's computations can hold without overflow")
-        out_modes.append(mode)
-    rho = field("rho")
-    N = len(out_modes)
-    if lyapunov == "common" and not isinstance(rho, list):
-        rhos = [real_option(rho, name=f"{source}: rho", low=0.0, low_open=True)] * N
-    elif isinstance(rho, list) and len(rho) == N:
-        rhos = [real_option(r, name=f"{source}: rho[{k + 1}]", low=0.0, low_open=True)
-                for k, r in enumerate(rho)]
-    else:
-        raise ModelError(f"{source}: rho must be a number (lyapunov common) or a list of {N} numbers")
-    return {"name": name, "n": n, "m": m, "mu": mu, "rho": rho if not isinstance(rho, list) else rhos,
-            "rhos": rhos, "lyapunov": lyapunov, "dilation": dilation, "modes": out_modes,
-            "extras": _design_extras(data, source=source)}
-
-
-def _design_extras(data: Mapping, *, source: str) -> dict[str, Any]:
-    """The optional entries a design file carries beside its matrices (what its design run
-    reported), each of its type; absent ones get their defaults."""
-
-    def typed(key: str, default: Any, kinds: tuple, what: str) -> Any:
-        value = data.get(key, default)
-        if not isinstance(value, kinds) or (isinstance(value, bool) and bool not in kinds):
-            raise ModelError(f"{source}: {key} must be {what}, got {type(value).__name__}")
-        return value
-
-    checks = typed("checks", {}, (dict,), "an object of checks")
-    for k, c in checks.items():
-        if not isinstance(c, dict) or not isinstance(c.get("holds"), bool):
-            raise ModelError(f"{source}: checks.{k} must be an object with a boolean \"holds\"")
-    notes = typed("notes", [], (list,), "a list of strings")
-    if not all(isinstance(x, str) for x in notes):
-        raise ModelError(f"{source}: notes must be a list of strings")
-    bracket = typed("rho_bracket", None, (list, type(None)), "null or a list [low, high]")
-    if bracket and len(bracket) != 2:
-        raise ModelError(f"{source}: rho_bracket must be null or a list [low, high], got {len(bracket)} entries")
-    cond = data.get("cond_bound")
-    return {
-        "checks": checks, "notes": tuple(notes),
-        "rho_bracket": tuple(real_number(v, name=f"{source}: rho_bracket", bounded=False) for v in bracket)
-        if bracket else None,
-        "cond_bound": None if cond is None else real_option(cond, name=f"{source}: cond_bound", low=1.0, bounded=False),
-        "scaling": typed("scaling", "", (str,), "a string"), "solver": typed("solver", "", (str,), "a string"),
-        "certified": typed("certified", None, (bool, type(None)), "true, false or null"),
-        "certificate_note": typed("certificate_note", None, (str, type(None)), "a string or null"),
-    }
-
-
-def read_design_file(path: str | Path) -> dict[str, Any]:
-    """Read a design file and check its fields (:func:`design_fields`); the parsed JSON is kept
-    under ``"json"`` for the optional entries."""
-    data = read_json_file(path, what="design file")
-    fields = design_fields(data, source=str(path))
-    fields["json"] = data
-    return fields

@@ -149,6 +149,18 @@ def test_writes_are_atomic_complete_or_none(tmp_path, files, monkeypatch):
     assert stat.S_IMODE((tmp_path / "r.csv").stat().st_mode) == 0o666 & ~umask  # as open(path, "w") would make it
 
 
+def test_a_new_file_follows_the_umask_which_is_read_not_changed(tmp_path):
+    """A new output gets 0o666 & ~umask, the umask read without setting it (setting and restoring it
+    would change it for the pool's threads meanwhile)."""
+    old = os.umask(0o027)
+    try:
+        assert outputs._umask() == 0o027 and os.umask(0o027) == 0o027
+        outputs.write_text(tmp_path / "a.txt", "x")
+        assert stat.S_IMODE((tmp_path / "a.txt").stat().st_mode) == 0o640
+    finally:
+        os.umask(old)
+
+
 def test_a_closed_stdout_does_not_cancel_the_files(files, tmp_path, monkeypatch):
     """`... --json d.json | head -1`, the reader gone before the first line (a real pipe, its read end
     closed): exit 141, and the file is complete (it is written before the report is printed)."""

@@ -1,7 +1,7 @@
 """What the command modules share: the argparse class with exit code 2, matrix formatting, and
 the reading of option values under the rules of :mod:`paper_repro.validation` (messages name the
 option as typed, e.g. ``--cond-bound``), the exact controllability check of a system file. Light:
-numpy, the package's errors, validation and kalman only."""
+numpy, the package's errors, validation, input_files and kalman only."""
 
 from __future__ import annotations
 
@@ -10,7 +10,7 @@ from typing import Sequence
 
 import numpy as np
 
-from .. import kalman, validation
+from .. import input_files, kalman, validation
 from ..errors import ModelError
 
 
@@ -79,13 +79,13 @@ def number(text: str | None, *, option: str, **bounds) -> float | None:
 
 def output(path: str | None, *, option: str, inputs: Sequence[str | None] = ()) -> None:
     """Refuse, before any computation, an output path that cannot be written (a real trial write) or
-    that names one of the command's ``inputs`` (:func:`paper_repro.validation.output_path`)."""
+    that names one of the command's ``inputs`` (:func:`paper_repro.input_files.output_path`)."""
     if path is not None:
-        validation.output_path(path, name=option, inputs=[i for i in inputs if i is not None])
+        input_files.output_path(path, name=option, inputs=[i for i in inputs if i is not None])
 
 
 def require_controllable(system: dict) -> None:
-    """Refuse a checked system file (:func:`paper_repro.validation.read_system_file`) with an
+    """Refuse a checked system file (:func:`paper_repro.input_files.read_system_file`) with an
     uncontrollable mode (:func:`paper_repro.kalman.require_controllable`: exact and light, so the
     error answers before sympy and python-control load)."""
     kalman.require_controllable([kalman.kalman_decomposition(A=mode[0], B=mode[1]) for mode in system["modes"]])

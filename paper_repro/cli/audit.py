@@ -9,7 +9,7 @@ from __future__ import annotations
 import argparse
 import difflib
 
-from .. import validation
+from .. import input_files
 from ..errors import ModelError
 from ..outputs import atomic_path
 from ._common import output
@@ -55,7 +55,7 @@ def run(args: argparse.Namespace) -> int:
     output(args.json, option="--json")
     output(args.markdown, option="--markdown", inputs=[args.json])
     if args.readme:
-        validation.read_text_file(args.readme, what="--readme file")  # it must exist: its list is rewritten
+        input_files.read_text_file(args.readme, what="--readme file")  # it must exist: its list is rewritten
         output(args.readme, option="--readme", inputs=[args.json, args.markdown])
     from ..paper import audit
 

@@ -6,7 +6,7 @@ from __future__ import annotations
 import argparse
 from dataclasses import replace
 
-from .. import tolerances, validation
+from .. import input_files, tolerances, validation
 from ..errors import ModelError, MuNotAdmissibleError
 from ._common import LIMITS, fmt_matrix, number, output, require_controllable
 from ._interrupt import in_child
@@ -67,7 +67,7 @@ def add_parser(subparsers) -> argparse.ArgumentParser:
 def _checked(args: argparse.Namespace) -> dict:
     """Every option and the system file checked before the heavy imports (a bad input answers at once)."""
     output(args.json, option="--json", inputs=[args.system])
-    system = validation.read_system_file(args.system)  # read once (a pipe such as <(cat f.toml) is read once)
+    system = input_files.read_system_file(args.system)  # read once (a pipe such as <(cat f.toml) is read once)
     mu = validation.real_number(args.mu, name="--mu")
     if mu < -1:
         raise MuNotAdmissibleError(f"--mu {mu:g} < -1: the theorems cover mu >= -1 only (for mu < -1 the law eq:u is "

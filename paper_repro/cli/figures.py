@@ -5,7 +5,7 @@ from __future__ import annotations
 import argparse
 import contextlib
 
-from .. import validation
+from .. import input_files
 from ..errors import ModelError
 from ..outputs import atomic_path, staging_folder
 from ._common import output
@@ -27,9 +27,9 @@ def add_parser(subparsers) -> argparse.ArgumentParser:
 def run(args: argparse.Namespace) -> int:
     output(args.audit_markdown, option="--audit-markdown")
     if args.readme:
-        validation.read_text_file(args.readme, what="--readme file")  # it must exist: its list is rewritten
+        input_files.read_text_file(args.readme, what="--readme file")  # it must exist: its list is rewritten
         output(args.readme, option="--readme", inputs=[args.audit_markdown])
-    outdir = validation.output_folder(args.outdir, name="--outdir")
+    outdir = input_files.output_folder(args.outdir, name="--outdir")
     try:  # created now (make_all would), so that a folder that cannot be made fails before the work
         outdir.mkdir(parents=True, exist_ok=True)
     except OSError as exc:

@@ -10,7 +10,7 @@ from dataclasses import replace
 
 import numpy as np
 
-from .. import outputs, validation
+from .. import input_files, outputs
 from ._common import LIMITS, fmt_matrix, output, require_controllable
 from ._interrupt import in_child
 
@@ -41,7 +41,7 @@ def _changes(rep) -> list[str]:
 
 def run(args: argparse.Namespace) -> int:
     output(args.out, option="--out", inputs=[args.system])
-    checked = validation.read_system_file(args.system)  # read once (a pipe is read once)
+    checked = input_files.read_system_file(args.system)  # read once (a pipe is read once)
     require_controllable(checked)  # repair needs it: refused before heavy imports
     from ..model import SwitchedLinearSystem
     from ..repair import repair

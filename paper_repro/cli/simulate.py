@@ -13,7 +13,7 @@ import argparse
 
 import numpy as np
 
-from .. import validation
+from .. import input_files
 from ..errors import IncompleteRunError, ModelError, RunInterrupted
 from ..signals import DEFAULT_MAX_STEPS, DEFAULT_MAX_SWITCHES, parse_disturbance_spec, parse_switching_spec
 from ..tolerances import DECAY_RTOL, SIMULATE_RTOL
@@ -57,7 +57,7 @@ def _checked(args: argparse.Namespace) -> dict:
     """Every option and the design file's fields checked before the heavy imports."""
     table = args.switching[len("table:"):] if args.switching.startswith("table:") else None
     output(args.out, option="--out", inputs=[args.design, args.plant, table])
-    fields = validation.read_design_file(args.design)
+    fields = input_files.read_design_file(args.design)
     x0 = floats(args.x0, what="--x0")
     if x0.size != fields["n"]:
         raise ModelError(f"--x0 has {x0.size} entries but the design has n = {fields['n']} states")
@@ -69,7 +69,7 @@ def _checked(args: argparse.Namespace) -> dict:
         raise ModelError(f"--switching {args.switching} over --t-final {t_final:g} needs up to {needed:.3g} segments; "
                          f"the simulation allows {DEFAULT_MAX_SWITCHES}")
     p = fields["modes"][0]["E"].shape[1]
-    plant = None if args.plant is None else validation.read_system_file(args.plant)
+    plant = None if args.plant is None else input_files.read_system_file(args.plant)
     if plant is not None:
         _check_plant(plant, fields, path=args.plant)
     omega = None if args.disturbance is None else parse_disturbance_spec(args.disturbance, p=p)
