@@ -155,7 +155,43 @@ def _labels(prefix: str, k: int) -> list[str]:
 def controller_nlsys(controller: Any, *, n: int, m: int, n_modes: int, name: str | None = None):
     """The control law as a static ``control.NonlinearIOSystem``: inputs ``x[0..n-1]`` (the plant's
     state) and ``sigma`` (the active mode, 0-based as in the library; a float input, so it must be
-    within 1e-9 of an integer in 0..N-1), outputs ``u[0..m-1]`` = controller(x, sigma); no states."""
+    within 1e-9 of an integer in 0..N-1), outputs ``u[0..m-1]`` = controller(x, sigma); no states.
+
+    Parameters
+    ----------
+    controller : Controller
+        The law u = controller(x, sigma), called on one state x (n,) with an int sigma (its sizes are
+        checked where it exposes them: ``n``, ``m``, ``n_modes``; its answers are not checked here).
+    n, m : int
+        State and input sizes (the number of ``x`` inputs and ``u`` outputs).
+    n_modes : int
+        N: the accepted ``sigma`` inputs are 0..N-1.
+    name : str or None, optional
+        The system's name (default None: python-control's generated one).
+
+    Returns
+    -------
+    control.NonlinearIOSystem
+        The static system (n + 1 inputs, m outputs); its output function raises ModelError for a
+        ``sigma`` input that is not a mode index.
+
+    Raises
+    ------
+    ModelError
+        ``controller`` not callable; ``n``, ``m`` or ``n_modes`` not an integer >= 1, or other than
+        the controller's own ``n``, ``m``, ``n_modes`` where it exposes them (a
+        :class:`~paper_repro.controller.HomogeneousController` does).
+    """
+    n, m = validation.integer_option(n, name="n", low=1), validation.integer_option(m, name="m", low=1)
+    n_modes = validation.integer_option(n_modes, name="n_modes", low=1)
+    if not callable(controller):
+        raise ModelError(f"controller must be callable as controller(x, sigma), got {type(controller).__name__}")
+    for key, value in (("n", n), ("m", m), ("n_modes", n_modes)):
+        own = getattr(controller, key, None)
+        if isinstance(own, (int, np.integer)) and not isinstance(own, bool) and own != value:
+            raise ModelError(f"{key} = {value} does not match the controller's {key} = {own} "
+                             "(controller/system size mismatch)")
+
     def output(t, _state, inputs, params):
         s = float(inputs[n])
         sigma = round(s)
@@ -173,7 +209,30 @@ def closed_loop_nlsys(plant: SwitchedLinearSystem, controller: Any, signal: Any,
     omega, through E), outputs ``x[0..n-1]`` and ``u[0..m-1]``; sigma(t) from the time-based
     ``signal`` (:class:`ModeClock`; None for a one-mode system). An integrator that does not know the
     switching instants (solve_ivp) steps across them, so its accuracy there is its step control's,
-    not :func:`paper_repro.simulate.simulate`'s, which integrates each segment apart."""
+    not :func:`paper_repro.simulate.simulate`'s, which integrates each segment apart.
+
+    Parameters
+    ----------
+    plant : SwitchedLinearSystem
+        The modes (A_i, B_i, E_i), through ``stacked_A``, ``stacked_B``, ``stacked_E``.
+    controller : Controller
+        The law u = controller(x, sigma), called on one state x (n,) with the active 0-based mode.
+    signal : TimeSwitching or None
+        The time-based switching signal for ``plant.N`` modes (None only when N = 1).
+    name : str or None, optional
+        The system's name (default None: python-control's generated one).
+
+    Returns
+    -------
+    control.NonlinearIOSystem
+        n states, p inputs, n + m outputs; its functions raise ModelError when asked at t < 0 or a
+        non-finite t.
+
+    Raises
+    ------
+    ModelError
+        ``signal`` None for N > 1, not a switching signal, for another number of modes, or state-dependent.
+    """
     clock = ModeClock(signal, n_modes=plant.N)
     A, B, E = plant.stacked_A, plant.stacked_B, plant.stacked_E
 

@@ -54,7 +54,23 @@ _NO_ROWS = np.empty((0, 0))  # kernels.law_rows' F for the law alone
 
 def gain_from_python_control(K) -> np.ndarray:
     """Convert a gain of python-control (``control.lqr`` / ``control.place``: u = -K x) to this
-    package's sign convention u = +K x (eq:u, docs/contracts.md "Conventions"): returns -K as float."""
+    package's sign convention u = +K x (eq:u, docs/contracts.md "Conventions").
+
+    Parameters
+    ----------
+    K : array_like, shape (m, n)
+        python-control's gain (u = -K x): a 2-D real matrix with finite entries (no magnitude limit).
+
+    Returns
+    -------
+    ndarray, shape (m, n)
+        -K as float64.
+
+    Raises
+    ------
+    ModelError
+        K not a non-empty 2-D real matrix (e.g. 1-D, boolean or complex) or with non-finite entries.
+    """
     return -validation.real_matrix(K, name="K", bounded=False)
 
 

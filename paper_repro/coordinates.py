@@ -158,8 +158,25 @@ def _matvec(A: list[list[Fraction]], v: list[Fraction]) -> list[Fraction]:
 
 def krylov_basis(A0, B) -> tuple[list[list[Fraction]], list[int]]:
     """The exact Krylov basis of (A0, B): columns A0^k b_j in the order k = 0, 1, ..., j = 1..m,
-    each kept if independent of those before (exact elimination); returns (W as rows, the k of each
-    column). ModelError if they do not span R^n (an uncontrollable pair)."""
+    each kept if independent of those before (exact elimination).
+
+    Parameters
+    ----------
+    A0 : sympy Matrix or nested sequence of exact numbers, shape (n, n)
+        A0_i of eq:A0_def, exact (read as Fractions).
+    B : sympy Matrix or nested sequence of exact numbers, shape (n, m)
+        The input matrix, exact.
+
+    Returns
+    -------
+    tuple of (list of list of Fraction, list of int)
+        W as n rows of n Fractions (its columns the kept A0^k b_j), and the level k of each column.
+
+    Raises
+    ------
+    ModelError
+        The Krylov vectors do not span R^n (an uncontrollable pair).
+    """
     A, Bm = _fractions(A0), _fractions(B)
     n, m = len(A), len(Bm[0])
     columns, levels, echelon = [], [], []  # echelon: (pivot index, reduced vector)
@@ -219,9 +236,33 @@ def _rough_solution(H: mpmath.matrix, C: mpmath.matrix, *, digits: int) -> mpmat
 
 
 def solver_coordinates(*, A0: Sequence, B: Sequence, Gd, rho: float) -> SolverCoordinates:
-    """The coordinates of the module docstring for modes sharing one X. ``A0``, ``B``: per mode the
-    exact data (sympy matrices or nested exact numbers, eq:A0_def); ``Gd`` exact (eq:Gh_def);
-    ``rho`` > 0 the rate the rough solution is built for (1 when rho is to be maximized)."""
+    """The coordinates of the module docstring for modes sharing one X, built from the Krylov basis of
+    (A0_1, B_1) at DIGITS_PER_STATE n + DIGITS_BASE mpmath digits.
+
+    Parameters
+    ----------
+    A0 : sequence of N exact matrices, shape (n, n)
+        Per mode A0_i of eq:A0_def (sympy matrices or nested exact numbers).
+    B : sequence of N exact matrices, shape (n, m)
+        Per mode B_i, exact.
+    Gd : exact matrix, shape (n, n)
+        The generator of eq:Gh_def.
+    rho : float
+        The rate (> 0) the rough solution is built for (1 when rho is to be maximized).
+
+    Returns
+    -------
+    SolverCoordinates
+        T (the doubles nearest to L^{-1} W^{-1}), the solver-coordinate A0, B, Gd, cond_T, the digits and W.
+
+    Raises
+    ------
+    ModelError
+        ``rho`` is not a real number > 0, or (A0_1, B_1) is not controllable (:func:`krylov_basis`).
+    SolverError
+        The float64 rough Lyapunov solution (mu = 0, non-triangular case) is not positive definite.
+    """
+    rho = validation.real_option(rho, name="rho", low=0.0, low_open=True, bounded=False)
     n = len(_fractions(Gd))
     digits = DIGITS_PER_STATE * n + DIGITS_BASE
     W, _ = krylov_basis(A0[0], B[0])
@@ -369,21 +410,58 @@ def _cond_user(coords: SolverCoordinates, P_s: np.ndarray) -> float:
         return float((max(S) / min(S)) ** 2)
 
 
+def _exact_data(h) -> tuple[tuple, tuple, object]:
+    """(A0_i, B_i, Gd) of the homogenization ``h``, exact; ModelError naming ``h`` when they are
+    missing: a Homogenization built without them (the dataclass's defaults, ``dataclasses.replace``;
+    :func:`paper_repro.homogeneity.homogenize` always fills them, reading mu exactly)."""
+    A0, Gd = getattr(h, "A0_exact", None), getattr(h, "Gd_exact", None)
+    B = getattr(getattr(h, "solution", None), "B_exact", None)
+    missing = [key for key, v in (("A0_exact", A0), ("Gd_exact", Gd), ("solution.B_exact", B)) if v is None]
+    if missing:
+        raise ModelError(f"h has no exact data ({', '.join('h.' + k for k in missing)} None): the solver coordinates "
+                         "and the exact certificate need the exact A0_i, B_i and Gd of an exact mu; build h with "
+                         "paper_repro.homogeneity.homogenize, which reads mu exactly")
+    return A0, B, Gd
+
+
 def solve_in_solver_coordinates(h, *, rho, certify: bool, coords: SolverCoordinates | None = None, **options):
     """Theorem 1 (common Lyapunov function) for the homogenization ``h``
     (:class:`~paper_repro.homogeneity.Homogenization`, its exact A0_i, B_i, Gd) in the solver
-    coordinates of :func:`solver_coordinates`, built for ``rho`` (1 when ``rho`` is None and
-    ``options`` asks ``maximize_rho``); ``options`` go to :func:`paper_repro.synthesis.synthesize`.
+    coordinates of :func:`solver_coordinates`. The certificate is tried on the user's doubles first:
+    where they pass, they run the norm and the law (the record's ``W`` is None: the compiled kernels);
+    else it is on the exact K_s T, T^T P_s T and the record carries ``W``, so that the norm and the law
+    run in solver coordinates (also without ``certify``: nothing then says the doubles would do).
 
-    Returns the :class:`~paper_repro.synthesis.LMIDesign` in the user's coordinates: K_i, P the
-    user's doubles (K_s T, T^T P_s T rounded once), X, Y the solver's (solver coordinates), the
-    float checks those of the solver coordinates (where they are meaningful: module docstring), the
-    exact certificate in the user's coordinates, and ``coordinates`` the :class:`Record`. The
-    certificate is tried on the user's doubles first: where they pass, they run the norm and the law
-    (the record's ``W`` is None: the compiled kernels); else it is on the exact K_s T, T^T P_s T and
-    the record carries ``W``, so that the norm and the law run in solver coordinates (also without
-    ``certify``: nothing then says the doubles would do). Raises PrecisionLimitError when the exact
-    matrices fail, besides the errors of ``synthesize``."""
+    Parameters
+    ----------
+    h : Homogenization
+        :class:`~paper_repro.homogeneity.Homogenization` with exact A0_i, B_i, Gd (exact mu).
+    rho : float or None
+        The rate; None with ``maximize_rho=True`` in ``options`` (the coordinates are then built for 1).
+    certify : bool
+        Attach the exact certificate in the user's coordinates.
+    coords : SolverCoordinates, optional
+        Coordinates already built (default None: :func:`coordinates_for` of ``h`` and ``rho``).
+    **options
+        Passed to :func:`paper_repro.synthesis.synthesize` (``maximize_rho``, ``cond_bound``, ...).
+
+    Returns
+    -------
+    LMIDesign
+        In the user's coordinates: K_i, P the user's doubles (K_s T, T^T P_s T rounded once), X, Y the
+        solver's, the float checks those of the solver coordinates (where they are meaningful: module
+        docstring), the exact certificate in the user's coordinates, ``coordinates`` the :class:`Record`.
+
+    Raises
+    ------
+    PrecisionLimitError
+        With ``certify``, the exact K_s T, T^T P_s T fail the certificate.
+    ModelError
+        ``h`` without its exact data (``h.A0_exact`` None: mu not exact), or as below.
+    ModelError, HypothesisError, LMIInfeasibleError, SolverError
+        Those of :func:`solver_coordinates` and :func:`paper_repro.synthesis.synthesize`.
+    """
+    _exact_data(h)  # before the solve: the certificate needs them after it
     coords = coords or coordinates_for(h, rho=rho)
     lmi = synthesize(A0=list(coords.A0), B=list(coords.B), Gd=coords.Gd, rho=rho, lyapunov="common", certify=False,
                      **options)
@@ -419,15 +497,59 @@ def solve_in_solver_coordinates(h, *, rho, certify: bool, coords: SolverCoordina
 
 def certify_user(h, *, K, P, rho) -> _certificate.Certificate:
     """The exact certificate of the user-coordinate doubles K_i (per mode), P (common) against the exact
-    data of the homogenization ``h`` (A0_i, B_i, Gd, mu): Theorem 1's LMIs in the user's coordinates."""
-    return _certificate.certify(A0=[_exact_objects(M) for M in h.A0_exact],
-                                B=[_exact_objects(M) for M in h.solution.B_exact], Gd=_exact_objects(h.Gd_exact),
-                                K=list(K), P=[P] * len(K), rho=rho, mu=exact_rational(h.mu))
+    data of the homogenization ``h`` (A0_i, B_i, Gd, mu): Theorem 1's LMIs in the user's coordinates.
+
+    Parameters
+    ----------
+    h : Homogenization
+        Its exact A0_i, B_i, Gd and mu are the data (mu exact: ``A0_exact`` not None).
+    K : sequence of N matrices, shape (m, n)
+        The gains, doubles or exact (object arrays of Fractions).
+    P : matrix, shape (n, n)
+        The common Lyapunov matrix, doubles or exact.
+    rho : number
+        The rate (> 0).
+
+    Returns
+    -------
+    Certificate
+        :func:`paper_repro.certificate.certify` of (K_i, P) at ``rho``.
+
+    Raises
+    ------
+    ModelError
+        ``h`` without its exact data (``h.A0_exact`` None: mu not exact); malformed data, shapes that
+        do not fit, or a rate that is not > 0 (from ``certify``).
+    """
+    A0, B, Gd = _exact_data(h)
+    return _certificate.certify(A0=[_exact_objects(M) for M in A0], B=[_exact_objects(M) for M in B],
+                                Gd=_exact_objects(Gd), K=list(K), P=[P] * len(K), rho=rho, mu=exact_rational(h.mu))
 
 
 def coordinates_for(h, *, rho) -> SolverCoordinates:
-    """:func:`solver_coordinates` of the homogenization ``h`` (built for rho, or 1 when None)."""
-    return solver_coordinates(A0=h.A0_exact, B=h.solution.B_exact, Gd=h.Gd_exact, rho=1.0 if rho is None else rho)
+    """:func:`solver_coordinates` of the homogenization ``h``.
+
+    Parameters
+    ----------
+    h : Homogenization
+        Its exact A0_i, B_i and Gd (mu exact: ``A0_exact`` not None).
+    rho : float or None
+        The rate the rough solution is built for; None builds for 1.
+
+    Returns
+    -------
+    SolverCoordinates
+        As :func:`solver_coordinates`.
+
+    Raises
+    ------
+    ModelError
+        ``h`` without its exact data (``h.A0_exact`` None: mu not exact), or as below.
+    ModelError, SolverError
+        As :func:`solver_coordinates` (``rho`` not > 0 included).
+    """
+    A0, B, Gd = _exact_data(h)
+    return solver_coordinates(A0=A0, B=B, Gd=Gd, rho=1.0 if rho is None else rho)
 
 
 def synthesize_common(h, *, B, lyapunov: str, choice: str, rho, maximize_rho: bool, certify: bool, **options):
@@ -446,6 +568,37 @@ def synthesize_common(h, *, B, lyapunov: str, choice: str, rho, maximize_rho: bo
       coordinates directly, sparing the user coordinates' failed solves and their bisection for a
       feasible rho (at n = 20: 9.5 s of 10 s, measured by make bench). Either way the answer is
       verified and certified; the rule only decides where to look first.
+
+    Parameters
+    ----------
+    h : Homogenization
+        The homogenization (its A0_i, Gd; exact data for the solver coordinates).
+    B : sequence of N ndarrays, shape (n, m)
+        The user's B_i (the user-coordinate synthesis; the solver coordinates use ``h``'s exact B_i).
+    lyapunov : {"common", "multiple"}
+        Theorem 1 or Theorem 3 (:func:`paper_repro.synthesis.synthesize`).
+    choice : {"auto", "user", "solver"}
+        Where to solve (CHOICES).
+    rho : float or None
+        The rate (None with ``maximize_rho``).
+    maximize_rho : bool
+        Bisect for the largest feasible rho.
+    certify : bool
+        Attach the exact certificate.
+    **options
+        Passed to :func:`paper_repro.synthesis.synthesize` (``cond_bound``: default DEFAULT_COND_BOUND, ...).
+
+    Returns
+    -------
+    LMIDesign
+        The design of :func:`paper_repro.synthesis.synthesize` or :func:`solve_in_solver_coordinates`.
+
+    Raises
+    ------
+    ModelError
+        ``choice`` not in CHOICES, or ``"solver"`` with ``lyapunov="multiple"``; bad input of ``synthesize``.
+    HypothesisError, LMIInfeasibleError, SolverError, PrecisionLimitError
+        Those of the synthesis tried; under ``"auto"`` the user-coordinate error when the fallback fails too.
     """
     validation.choice(choice, name="coordinates", choices=CHOICES)
 

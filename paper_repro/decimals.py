@@ -37,12 +37,36 @@ class RoundedEntry:
 
 
 def rounding_text(entries: Sequence[RoundedEntry]) -> str:
+    """The changed entries for a message: the first six, "; "-separated, then "; ..." when there are more.
+
+    Parameters
+    ----------
+    entries : sequence of RoundedEntry
+        The entries :func:`rounded_data` changed.
+
+    Returns
+    -------
+    str
+        One "mode i M[r,c] written -> value" item per entry shown (1-based numbers).
+    """
     return "; ".join(str(e) for e in entries[:6]) + ("; ..." if len(entries) > 6 else "")
 
 
 def simplest_within(x: sympy.Rational, half_unit: sympy.Rational) -> sympy.Rational:
     """The first continued-fraction convergent p/q of x with |x - p/q| <= half_unit (x itself when
     half_unit = 0): the simplest reading of a decimal x written to that precision.
+
+    Parameters
+    ----------
+    x : sympy.Rational
+        The decimal as written, exactly (anything ``sympy.Rational`` accepts).
+    half_unit : sympy.Rational
+        The tolerance, >= 0 (half a unit of the last written digit).
+
+    Returns
+    -------
+    sympy.Rational
+        The convergent; x itself when no earlier convergent is within ``half_unit``.
 
     >>> simplest_within(sympy.Rational("1.3846153846153846"), sympy.Rational(1, 2 * 10**16))
     18/13
@@ -64,7 +88,24 @@ def simplest_within(x: sympy.Rational, half_unit: sympy.Rational) -> sympy.Ratio
 
 def rounded_data(system, modes: Sequence[int]):
     """(A_i, B_i) of ``modes`` with every decimal entry at :func:`simplest_within` its written
-    precision, and the entries that changed."""
+    precision, and the entries that changed.
+
+    Parameters
+    ----------
+    system : SwitchedLinearSystem
+        The system read from its data (exact matrices ``A_exact``, ``B_exact`` and, for decimal
+        entries, ``A_half_unit``, ``B_half_unit``).
+    modes : sequence of int
+        The modes (0-based) to read.
+
+    Returns
+    -------
+    As, Bs : list of sympy.Matrix
+        The A_i and B_i of ``modes``, in that order; entries without a written precision (half unit 0
+        or no half-unit matrix) as they are.
+    changed : tuple of RoundedEntry
+        The entries whose value changed (mode 0-based, entry 1-based).
+    """
     As, Bs, changed = [], [], []
     for i in modes:
         md = system.modes[i]

@@ -109,19 +109,58 @@ EXPM_TAYLOR_DEGREE = 18
 
 
 def real_square_matrix(M, *, name: str) -> np.ndarray:
-    """Validate a real, finite, square, non-empty matrix (:func:`paper_repro.validation.real_matrix`)
-    and return it as float64 (ModelError)."""
-    shape = np.shape(M)
-    if len(shape) != 2 or shape[0] != shape[1] or shape[0] == 0:
+    """Validate a real, finite, square, non-empty matrix (:func:`paper_repro.validation.real_matrix`,
+    unbounded magnitudes) and return it as float64.
+
+    Parameters
+    ----------
+    M : array_like, shape (n, n)
+        The matrix.
+    name : str
+        Its name in the error message.
+
+    Returns
+    -------
+    ndarray, shape (n, n)
+        M as float64.
+
+    Raises
+    ------
+    ModelError
+        M is not a non-empty square matrix (ragged rows included), or has non-real or non-finite
+        entries.
+    """
+    try:
+        shape = np.shape(M)
+    except ValueError:  # a ragged nesting: real_matrix refuses it, naming the rows' lengths
+        shape = None
+    if shape is not None and (len(shape) != 2 or shape[0] != shape[1] or shape[0] == 0):
         raise ModelError(f"{name} must be a non-empty square matrix, got shape {shape}")
-    return validation.real_matrix(M, name=name, bounded=False)
+    A = validation.real_matrix(M, name=name, bounded=False)
+    if A.shape[0] != A.shape[1]:
+        raise ModelError(f"{name} must be a non-empty square matrix, got shape {A.shape}")
+    return A
 
 
 def is_anti_hurwitz(M) -> bool:
     """True when every eigenvalue of the square matrix M has a positive real part.
 
-    This is the condition for exp(s M) to be a dilation (paper, Sec. III-B). Raises ModelError for
-    a non-square, non-finite or complex input.
+    This is the condition for exp(s M) to be a dilation (paper, Sec. III-B).
+
+    Parameters
+    ----------
+    M : array_like, shape (n, n)
+        A real finite square matrix.
+
+    Returns
+    -------
+    bool
+        min Re eig(M) > 0 (LAPACK eigenvalues, float64).
+
+    Raises
+    ------
+    ModelError
+        M is non-square, empty, non-finite or complex.
     """
     arr = real_square_matrix(M, name="M")
     return bool(np.min(np.linalg.eigvals(arr).real) > 0.0)
@@ -237,9 +276,25 @@ class ModalForm:
 def modal_form(Gd) -> tuple[ModalForm | None, str | None]:
     """The real modal form of Gd (module docstring) and why it may not be used (None if it may).
 
-    (None, reason) when no real block-diagonal basis could be formed at all (e.g. a complex
-    eigenvalue without its conjugate); (form, reason) when the form fails its self-check; computed
-    once per generator (cached: 32-digit eigen-decompositions cost seconds at n = 30).
+    Computed once per generator (cached: 32-digit eigen-decompositions cost seconds at n = 30); an
+    exactly diagonal Gd gives V = I directly.
+
+    Parameters
+    ----------
+    Gd : array_like, shape (n, n)
+        A real finite square matrix.
+
+    Returns
+    -------
+    tuple of (ModalForm or None, str or None)
+        (form, None) when the form passes its self-check; (form, reason) when it fails it; (None,
+        reason) when no real block-diagonal basis could be formed at all (e.g. a complex eigenvalue
+        without its conjugate) or cond_2(V) > EIGEN_COND_MAX.
+
+    Raises
+    ------
+    ModelError
+        Gd is not a non-empty real finite square matrix.
     """
     G = real_square_matrix(Gd, name="Gd")
     if not np.any(G - np.diag(np.diag(G))):

@@ -109,7 +109,30 @@ class DwellRequirements:
 
 
 def for_design(*, Ps: Sequence[np.ndarray], Gd: np.ndarray, mu: float, rho: Sequence[float]) -> DwellRequirements:
-    """The requirements of the module docstring for the norms induced by ``Ps`` (common ``Gd``)."""
+    """The requirements of the module docstring for the norms induced by ``Ps`` (common ``Gd``).
+
+    Parameters
+    ----------
+    Ps : sequence of N ndarrays, shape (n, n)
+        The P_i of the multiple Lyapunov functions V_i = ||.||_{d,i}.
+    Gd : ndarray, shape (n, n)
+        The common dilation generator (eq:Gh_def).
+    mu : float
+        The homogeneity degree: which requirements apply (module docstring).
+    rho : sequence of float
+        The per-mode decay rates rho_i (> 0); rho_min = min rho_i.
+
+    Returns
+    -------
+    DwellRequirements
+        gamma and ratio_sup from :func:`paper_repro.dwell.jump_bound` (sampled, default search: a lower
+        estimate), c1, c2 relative to the Euclidean-induced norm, or to mode 1's when Gd + Gd^T is not > 0.
+
+    Raises
+    ------
+    ModelError
+        No P_i, a P_i that does not define a homogeneous norm with Gd, or a rho_i <= 0.
+    """
     jb = dwell.jump_bound(Ps, Gd=Gd, mu=mu)
     rho_min = float(np.min(rho))
     try:
@@ -141,7 +164,26 @@ class Coverage:
 
 
 def common_coverage(*, lyapunov: str, dilation: str) -> Coverage:
-    """Coverage of a design that needs no dwell time (Theorem 1) or has no theorem (per-mode dilation)."""
+    """Coverage of a design that needs no dwell time (Theorem 1) or has no theorem (per-mode dilation).
+
+    Parameters
+    ----------
+    lyapunov : str
+        The design's Lyapunov function: "common" (Theorem 1) or another value (multiple).
+    dilation : str
+        The design's dilation: "common", or another value (per-mode: not covered).
+
+    Returns
+    -------
+    Coverage
+        Certain in both cases: covered for a common Lyapunov function and dilation, not covered for a
+        per-mode dilation.
+
+    Raises
+    ------
+    ModelError
+        A multiple-Lyapunov design with a common dilation (use :func:`signal_coverage`).
+    """
     if dilation != "common":
         return Coverage(False, True, "NOT covered: a per-mode dilation is beyond the paper's theorems", ())
     if lyapunov == "common":
@@ -151,11 +193,49 @@ def common_coverage(*, lyapunov: str, dilation: str) -> Coverage:
 
 def signal_coverage(req: DwellRequirements, *, switch_times: Sequence[float], t_end: float, V0: float,
                     norm_at_switches: Sequence[float] | None = None) -> Coverage:
-    """Check the switching of a run against ``req``: ``switch_times`` the switches that took place,
-    ``t_end`` the end of the run, ``V0`` = V_{sigma_0}(x0), ``norm_at_switches`` ||x(t_k)||_d at t_0 = 0
-    and at each switch (the reference norm of ``req``), for cor:sddt. The dwell of the last segment is
-    cut by the end of the run and does not count."""
-    starts = np.concatenate(([0.0], np.asarray(switch_times, dtype=float)))
+    """Check the switching of a run against ``req``. The dwell of the last segment is cut by the end of
+    the run and does not count.
+
+    Parameters
+    ----------
+    req : DwellRequirements
+        The design's requirements (:func:`for_design`).
+    switch_times : sequence of float
+        The switches that took place, in seconds, finite, strictly increasing, after t_0 = 0.
+    t_end : float
+        The end of the run, in seconds, >= 0 and >= the last switch (the average dwell is t_end /
+        number of switches).
+    V0 : float
+        V_{sigma_0}(x0), for eq:cdt_FTS.
+    norm_at_switches : sequence of float or None, optional
+        ||x(t_k)||_d >= 0 (the reference norm of ``req``) at t_0 = 0 and at each switch (one more
+        than ``switch_times``), for cor:sddt (default None: that check is skipped). cor:sddt is
+        reported in ``details`` but does not decide ``covered``.
+
+    Returns
+    -------
+    Coverage
+        Covered when every applicable requirement holds (covered and certain when no switch took place);
+        a covered verdict is certain only for a certified gamma.
+
+    Raises
+    ------
+    ModelError
+        ``switch_times`` not a vector of finite numbers, strictly increasing and > 0; ``t_end`` not a
+        number >= 0 or before the last switch; ``norm_at_switches`` not ``len(switch_times) + 1``
+        finite numbers >= 0.
+    """
+    starts = np.concatenate(([0.0], _checked_switch_times(switch_times)))
+    t_end = validation.real_option(t_end, name="t_end", low=0.0, bounded=False)
+    if t_end < starts[-1]:
+        raise ModelError(f"t_end = {t_end:g} is before the last switch at {starts[-1]:g}: the run ends after its switches")
+    if norm_at_switches is not None:
+        norm_at_switches = validation.real_vector(norm_at_switches, name="norm_at_switches", bounded=False)
+        if norm_at_switches.shape != starts.shape:
+            raise ModelError(f"norm_at_switches has {norm_at_switches.size} entries; expected {starts.size}: one at "
+                             f"t_0 = 0 and one at each of the {starts.size - 1} switches")
+        if np.any(norm_at_switches < 0):
+            raise ModelError("norm_at_switches has negative entries; a homogeneous norm is >= 0")
     dwells = np.diff(starts)
     certain = req.gamma_kind == "certified"
     if dwells.size == 0:
@@ -189,6 +269,19 @@ def signal_coverage(req: DwellRequirements, *, switch_times: Sequence[float], t_
     summary = (f"covered by Theorem 3{qual}" if covered else
                "NOT covered by Theorem 3: the switching is faster than its dwell time; this run does not test the theorem")
     return Coverage(covered, certain or not covered, summary, tuple(details))
+
+
+def _checked_switch_times(switch_times) -> np.ndarray:
+    """``switch_times`` as a float vector, finite, > 0 and strictly increasing (ModelError naming it)."""
+    times = validation.real_vector(switch_times, name="switch_times", bounded=False)
+    if times.size and times[0] <= 0:
+        raise ModelError(f"switch_times must be after t_0 = 0, got a first switch at {times[0]:g}")
+    steps = np.diff(times)
+    if np.any(steps <= 0):
+        k = int(np.argmax(steps <= 0))
+        raise ModelError(f"switch_times must be strictly increasing: switch {k + 2} at {times[k + 1]:g} is not after "
+                         f"switch {k + 1} at {times[k]:g}")
+    return times
 
 
 def recomputed_differs(stored: DwellRequirements, fresh: DwellRequirements) -> str | None:

@@ -75,6 +75,9 @@ class RunInterrupted(KeyboardInterrupt):
         super().__init__(result.message)
         self.result = result
 
+    def __reduce__(self):  # pickled as its result (BaseException's default would pass the message)
+        return type(self), (self.result,)
+
 
 class SolverError(PaperReproError):
     """A numerical solver failed, or its answer did not pass verification."""

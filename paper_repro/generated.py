@@ -20,13 +20,43 @@ from __future__ import annotations
 
 import numpy as np
 
+from . import validation
 from .model import SwitchedLinearSystem
 
 __all__ = ["chain", "random_mimo", "feedback_equivalent", "brunovsky"]
 
 
 def brunovsky(n: int, m: int) -> tuple[np.ndarray, np.ndarray]:
-    """(A_c, B_c) (n, n), (n, m): m chains of integrators of lengths differing by at most one."""
+    """(A_c, B_c): m chains of integrators of lengths differing by at most one (the longer ones first).
+
+    Parameters
+    ----------
+    n : int
+        Number of states, >= 1 (>= m for m chains of length >= 1).
+    m : int
+        Number of inputs (chains), 1 <= m <= n.
+
+    Returns
+    -------
+    A_c : ndarray of int, shape (n, n)
+        Ones on the superdiagonal inside each chain.
+    B_c : ndarray of int, shape (n, m)
+        A one in the last row of chain k, column k.
+
+    Raises
+    ------
+    ModelError
+        ``n`` or ``m`` is not an integer, n < 1, or m outside [1, n] (more chains than states would
+        leave a chain empty).
+
+    Examples
+    --------
+    >>> A, B = brunovsky(3, 2)
+    >>> A.tolist(), B.tolist()
+    ([[0, 1, 0], [0, 0, 0], [0, 0, 0]], [[0, 0], [1, 0], [0, 1]])
+    """
+    n = validation.integer_option(n, name="n", low=1)
+    m = validation.integer_option(m, name="m", low=1, high=n)
     lengths = [n // m + (1 if k < n % m else 0) for k in range(m)]
     A, B = np.zeros((n, n), dtype=int), np.zeros((n, m), dtype=int)
     start = 0
@@ -58,18 +88,83 @@ def _modes(As, B, name: str) -> SwitchedLinearSystem:
 
 
 def chain(n: int) -> SwitchedLinearSystem:
-    """The chain of n integrators (one mode, one input)."""
+    """The chain of n integrators (one mode, one input).
+
+    Parameters
+    ----------
+    n : int
+        Number of states, >= 1.
+
+    Returns
+    -------
+    SwitchedLinearSystem
+        One mode (A, B) = :func:`brunovsky` (n, 1), named "chain of n integrators".
+
+    Raises
+    ------
+    ModelError
+        ``n`` is not an integer >= 1 (:func:`brunovsky`), or n > MAX_STATES (the model's limit,
+        :func:`paper_repro.validation.system_modes`).
+    """
     A, B = brunovsky(n, 1)
     return _modes([A], B, f"chain of {n} integrators")
 
 
 def random_mimo(n: int, m: int, *, seed: int) -> SwitchedLinearSystem:
-    """One random controllable mode with n states and m inputs (module docstring)."""
+    """One random controllable mode with n states and m inputs (module docstring).
+
+    Parameters
+    ----------
+    n : int
+        Number of states, >= 1.
+    m : int
+        Number of inputs, 1 <= m <= n.
+    seed : int
+        Seed of ``numpy.random.default_rng`` (>= 0).
+
+    Returns
+    -------
+    SwitchedLinearSystem
+        :func:`feedback_equivalent` with N = 1, named "random MIMO n=.. m=.. seed=..".
+
+    Raises
+    ------
+    ModelError
+        As :func:`feedback_equivalent`.
+    """
     return feedback_equivalent(n, m, 1, seed=seed, name=f"random MIMO n={n} m={m} seed={seed}")
 
 
 def feedback_equivalent(n: int, m: int, N: int, *, seed: int, name: str | None = None) -> SwitchedLinearSystem:
-    """N modes feedback-equivalent to one Brunovsky pair, in random integer coordinates (module docstring)."""
+    """N modes feedback-equivalent to one Brunovsky pair, in random integer coordinates (module docstring).
+
+    Parameters
+    ----------
+    n : int
+        Number of states, >= 1.
+    m : int
+        Number of inputs, 1 <= m <= n.
+    N : int
+        Number of modes, >= 1.
+    seed : int
+        Seed of ``numpy.random.default_rng`` (>= 0): S and the F_i.
+    name : str or None, optional
+        The system's name (default None: "N feedback-equivalent modes n=.. m=.. seed=..").
+
+    Returns
+    -------
+    SwitchedLinearSystem
+        N modes (A_i, B) with integer entries, B = S B_c common to every mode.
+
+    Raises
+    ------
+    ModelError
+        ``n``, ``m``, ``N`` or ``seed`` is not an integer, n < 1, m outside [1, n] (:func:`brunovsky`),
+        N < 1 (a system with no modes), seed < 0, or n > MAX_STATES or N > MAX_MODES (the model's
+        limits, :func:`paper_repro.validation.system_modes`).
+    """
+    N = validation.integer_option(N, name="N", low=1)
+    seed = validation.integer_option(seed, name="seed", low=0)
     rng = np.random.default_rng(seed)
     Ac, Bc = brunovsky(n, m)
     S, S_inv = _unimodular(n, rng)

@@ -215,6 +215,16 @@ def require_controllable(decompositions: Sequence[KalmanDecomposition]) -> None:
     """Raise :class:`~paper_repro.errors.UncontrollableModeError` naming the first mode (1-based)
     whose pair is not controllable, its Kalman rank and its uncontrollable eigenvalues.
 
+    Parameters
+    ----------
+    decompositions : sequence of KalmanDecomposition
+        One per mode, in mode order (:func:`kalman_decomposition`).
+
+    Raises
+    ------
+    UncontrollableModeError
+        Some mode's Kalman rank is < n (the first such mode is named).
+
     Examples
     --------
     >>> require_controllable([kalman_decomposition(A=[[1, 0], [0, -3]], B=[[1], [0]])])

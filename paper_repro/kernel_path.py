@@ -54,7 +54,20 @@ class NormEvaluation:
 
 
 def check_converged(evaluations: np.ndarray, *, what: str = "homogeneous norm") -> None:
-    """SolverError naming ``what`` when the kernel ran out of iterations on some point."""
+    """SolverError naming ``what`` when the kernel ran out of iterations on some point.
+
+    Parameters
+    ----------
+    evaluations : ndarray of int, shape (N,)
+        The kernel's evaluation counts per point.
+    what : str, optional
+        What was evaluated, for the message (default "homogeneous norm").
+
+    Raises
+    ------
+    SolverError
+        Some count is >= kernels.MAX_ITERATIONS.
+    """
     if evaluations.size and int(evaluations.max()) >= kernels.MAX_ITERATIONS:
         raise SolverError(
             f"{what}: the safeguarded iteration did not converge in {kernels.MAX_ITERATIONS} iterations "
@@ -63,25 +76,88 @@ def check_converged(evaluations: np.ndarray, *, what: str = "homogeneous norm") 
 
 
 def is_single_state(x, n: int) -> bool:
-    """x is one float64 state (n,): the ODE right-hand side's case (no general validation there)."""
+    """x is one float64 state (n,): the ODE right-hand side's case (no general validation there).
+
+    Parameters
+    ----------
+    x : object
+        The candidate state.
+    n : int
+        The state dimension.
+
+    Returns
+    -------
+    bool
+        ``x`` is exactly an ndarray (no subclass) of dtype float64 and shape (n,).
+    """
     return type(x) is np.ndarray and x.shape == (n,) and x.dtype == np.float64
 
 
 def first_guesses(guess, N: int) -> np.ndarray:
-    """``guess`` (None, a float or (N,); NaN: the default) as a writeable (N,) copy, (0,) for None (a
-    read-only guess is another kernel specialization)."""
-    return NO_GUESS if guess is None else np.array(np.broadcast_to(np.asarray(guess, dtype=float), (N,)))
+    """``guess`` as a writeable copy (a read-only guess is another kernel specialization).
+
+    Parameters
+    ----------
+    guess : None, float or array_like, shape (N,)
+        First iterates of ln ||x||_d; NaN entries: the kernel's default.
+    N : int
+        The number of points.
+
+    Returns
+    -------
+    ndarray, shape (N,) or (0,)
+        A float64 (N,) copy, or NO_GUESS (shape (0,)) for None.
+
+    Raises
+    ------
+    ModelError
+        ``guess`` is not real numbers, or does not broadcast to (N,) (a sequence of another length
+        than one per point).
+    """
+    if guess is None:
+        return NO_GUESS
+    try:
+        values = np.asarray(guess, dtype=float)
+    except (TypeError, ValueError):
+        raise ModelError(f"guess: expected a number or {N} real numbers (one per point), got "
+                         f"{type(guess).__name__}") from None
+    try:
+        return np.array(np.broadcast_to(values, (N,)))
+    except ValueError:
+        raise ModelError(f"guess has shape {values.shape}; expected a number or shape ({N},): one first "
+                         f"iterate per point") from None
 
 
 def as_rows(X: np.ndarray) -> np.ndarray:
-    """States X (N, n) float64 in the layout the kernels are compiled for, C-contiguous and writeable:
-    X itself, or a copy when it is strided (a view from python-control) or read-only."""
+    """States X (N, n) float64 in the layout the kernels are compiled for, C-contiguous and writeable.
+
+    Parameters
+    ----------
+    X : ndarray, shape (N, n)
+        float64 states (not converted: the caller validates).
+
+    Returns
+    -------
+    ndarray, shape (N, n)
+        X itself, or a C-contiguous copy when it is strided (a view from python-control) or read-only.
+    """
     flags = X.flags
     return X if flags.c_contiguous and flags.writeable else np.array(X, order="C")
 
 
 def as_row(x: np.ndarray) -> np.ndarray:
-    """One state (n,) as a (1, n) row in the kernels' layout (:func:`as_rows`)."""
+    """One state (n,) as a (1, n) row in the kernels' layout (:func:`as_rows`).
+
+    Parameters
+    ----------
+    x : ndarray, shape (n,)
+        A float64 state.
+
+    Returns
+    -------
+    ndarray, shape (1, n)
+        A view of x, or of its C-contiguous writeable copy.
+    """
     return as_rows(x).reshape(1, -1)
 
 

@@ -1,41 +1,36 @@
 """The compiled kernels (numba): the homogeneous norm's iteration and the control law eq:u / eq:u_M.
 
-One module on purpose. numba's cache (``cache=True``: compiled on first use, later processes
-load the machine code; benchmarks/RESULTS.md gives both costs) keys each cached function on the
-content of the file that defines it, and a compiled caller contains the code of the compiled
-functions it calls. With the law in another file than the norm's iteration, a change of the
-iteration left the law's cached code running the old one (the law and the norm then disagreed in
-the last bits, and which of them a process loaded first decided the numbers it computed). Every
-kernel lives here and calls only kernels of this file (tests/test_kernels.py checks both), so a
-change of any kernel invalidates all of them. The cache is the package's ``__pycache__``, or the
-user's cache directory (numba's own fallbacks) when the package directory is read-only; with no
-writable directory the kernels are compiled in every process.
+One module on purpose. numba's cache (``cache=True``: compiled on first use, later processes load the machine code;
+benchmarks/RESULTS.md gives both costs) keys each cached function on the content of the file that defines it, and a
+compiled caller contains the code of the compiled functions it calls. With the law in another file than the norm's
+iteration, a change of the iteration left the law's cached code running the old one (the law and the norm then disagreed
+in the last bits, and which of them a process loaded first decided the numbers it computed). Every kernel lives here and
+calls only kernels of this file (tests/test_kernels.py checks both), so a change of any kernel invalidates all of them.
+The cache is the package's ``__pycache__``, or the user's cache directory (numba's own fallbacks) when the package
+directory is read-only; with no writable directory the kernels are compiled in every process.
 
 The norm. ``hnorm.HomogeneousNorm`` solves F(s) = ln ||d(-s) x||_P = 0 for s* = ln ||x||_d (see
 its module docstring for the bracket and the stopping rule):
 
 - :func:`step`: the rule that takes one step from F, F', F'' at s (the only copy of the rule);
-- :func:`residual` and :func:`solve_row`: F, F', F'' in real modal coordinates and the whole
-  iteration for one point (its parts ``_begin``, ``residual`` + :func:`step`, ``_finish``), called
-  by the control law, its Jacobian and the batch integrator; :func:`solve_rows` (one point or a
-  batch) takes the same steps on blocks of LANES points interleaved, so all of them compute the
-  same numbers;
+- :func:`residual` and :func:`solve_row`: F, F', F'' in real modal coordinates and the whole iteration for one point
+  (its parts ``_begin``, ``residual`` + :func:`step`, ``_finish``), called by the control law, its Jacobian and the
+  batch integrator; :func:`solve_rows` (one point or a batch) takes the same steps on blocks of LANES points
+  interleaved, so all of them compute the same numbers;
 - :func:`step_many`: :func:`step` on arrays, for the vectorized expm path (defective Gd), whose
   residual is numpy (stacked scipy expm).
 
-Real modal form (every diagonalizable Gd, real or complex spectrum). Gd V = V L with V real and L
-block diagonal: a 1x1 block l for a real eigenvalue, a 2x2 block [[a, b], [-b, a]] for the pair
-a +- i b (columns Re v, Im v of the eigenvector of a + i b). With z = V^{-1} x,
-d(-s) x = V w(s), w(s) = exp(-s L) z: per 1x1 block w = e^{-s l} z, per 2x2 block
-w = e^{-s a} R(s b) z with the rotation R(t) = [[cos t, -sin t], [sin t, cos t]]. Then
+Real modal form (every diagonalizable Gd, real or complex spectrum). Gd V = V L with V real and L block diagonal: a
+1x1 block l for a real eigenvalue, a 2x2 block [[a, b], [-b, a]] for the pair a +- i b (columns Re v, Im v of the
+eigenvector of a + i b). With z = V^{-1} x, d(-s) x = V w(s), w(s) = exp(-s L) z: per 1x1 block w = e^{-s l} z, per
+2x2 block w = e^{-s a} R(s b) z with the rotation R(t) = [[cos t, -sin t], [sin t, cos t]]. Then
 q0 = ||d(-s)x||_P^2 = w^T H0 w, q0' = -q1, q1' = -q2 with
 
     H0 = V^T P V,   H1 = L^T H0 + H0 L,   H2 = L^T H1 + H1 L,   q_k = w^T H_k w,
 
-so F = ln r + ln(q0)/2, F' = -q1/(2 q0), F'' = (q2/q0 - (q1/q0)^2)/2 for x = r x^, max|x^_i| = 1:
-one exponential per block and per evaluation, and no matrix exponential. The block magnitudes are
-kept in log form and shifted by their maximum before exponentiating, so |x| from 1e-300 to 1e300
-and |s| in the thousands neither overflow nor underflow.
+so F = ln r + ln(q0)/2, F' = -q1/(2 q0), F'' = (q2/q0 - (q1/q0)^2)/2 for x = r x^, max|x^_i| = 1: one exponential per
+block and per evaluation, and no matrix exponential. The block magnitudes are kept in log form and shifted by their
+maximum before exponentiating, so |x| from 1e-300 to 1e300 and |s| in the thousands neither overflow nor underflow.
 
 Factored form (a real diagonal L only). Where H0 = V^T P V is too ill-conditioned to be rounded
 (solver coordinates, :mod:`paper_repro.solver_norm`: the chain of 20 integrators has a Jacobi-scaled
@@ -58,10 +53,9 @@ mode with K0, K (m, n), mu, s = ln ||x||_d and pi = pi_d(x) = d(-s) x from :func
     u(x)  = K0 x + e^{(1+mu) s} K pi                                    (u(0) = K0 0 = 0),
     du/dx = K0 + [K V E + (K g)(h^T V E) / (h^T Gd pi)] V^{-1},   x != 0,
 
-with g = ((1+mu) I - Gd) pi, h = P pi and E = e^{(1+mu) s} exp(-s L) (:func:`apply_modal`),
-i.e. e^{(1+mu) s} K [I + g h^T / (pi^T P Gd pi)] d(-s), the formula of
-``controller.HomogeneousController.jacobian`` in modal coordinates: no matrix exponential, and
-the exponents (1 + mu - l) s stay moderate where e^{(1+mu) s} and d(-s) alone would overflow.
+with g = ((1+mu) I - Gd) pi, h = P pi and E = e^{(1+mu) s} exp(-s L) (:func:`apply_modal`), i.e. e^{(1+mu) s} K
+[I + g h^T / (pi^T P Gd pi)] d(-s), the formula of ``controller.HomogeneousController.jacobian`` in modal coordinates:
+no matrix exponential, and the exponents (1 + mu - l) s stay moderate where e^{(1+mu) s} and d(-s) alone would overflow.
 
 The adaptive integrator (``simulate``): its right-hand side A x + B u(x) (eq:switched_linear without
 the disturbance) is :func:`law_rows` given the plant (A, B), in one call; its ``t_eval`` samples within
@@ -125,7 +119,17 @@ def read_only(data):
 
 
 def arrays(data: "ModalData") -> tuple:
-    """The arrays of ``data`` as the plain tuple the kernels take (see the module docstring)."""
+    """The arrays of ``data`` as the plain tuple the kernels take (see the module docstring).
+
+    Parameters
+    ----------
+    data : ModalData
+
+    Returns
+    -------
+    tuple of 5 ndarrays
+        (Vinv, V, blocks, H, consts): the arrays of ``data`` themselves, not copies.
+    """
     return tuple(data)
 
 
@@ -136,12 +140,11 @@ def _unpickle(cls, fields):
 class ModalData(NamedTuple):
     """The precomputed arrays of one norm in real modal coordinates (see the module docstring).
 
-    Vinv, V: (n, n) V^{-1} and V. blocks: (4, n) rows: the rate (l, or a of a pair, on both of its
-    coordinates), the frequency b (on the first coordinate of a pair, else 0), the kind (REAL,
-    PAIR_FIRST, PAIR_SECOND) and half the log of the block's diagonal weight of H0 (for the first
-    guess). H: (3, n, n) H0, H1, H2, or (1, n, n) a factor G of H0 = G^T G (real blocks only: the
-    module docstring, "Factored form"). consts: (4,) a, b (the bracket rates: -F' in [a, b]), tol and
-    the constant C of :func:`step` (the error after a step delta is <= C |delta|^3).
+    Vinv, V: (n, n) V^{-1} and V. blocks: (4, n) rows: the rate (l, or a of a pair, on both of its coordinates), the
+    frequency b (on the first coordinate of a pair, else 0), the kind (REAL, PAIR_FIRST, PAIR_SECOND) and half the log
+    of the block's diagonal weight of H0 (for the first guess). H: (3, n, n) H0, H1, H2, or (1, n, n) a factor G of
+    H0 = G^T G (real blocks only: the module docstring, "Factored form"). consts: (4,) a, b (the bracket rates:
+    -F' in [a, b]), tol and the constant C of :func:`step` (the error after a step delta is <= C |delta|^3).
     """
 
     Vinv: np.ndarray
@@ -158,16 +161,14 @@ class ModalData(NamedTuple):
 def step(s, F, dF, d2F, lo, hi, last, tol, cubic_constant):
     """One safeguarded step for a decreasing F with F(lo) > 0 >= F(hi): (s, lo, hi, last, done).
 
-    The bracket is updated with the sign of F(s). The step is the root delta, nearest 0, of the
-    local quadratic model F + F' delta + F'' delta^2 / 2, i.e. -2 F / (F' - sqrt(F'^2 - 2 F F''))
-    (F' < 0; third order, like Halley's), when it is real and stays in the bracket, else Newton's
-    -F / F' when that does, else the midpoint. By Taylor's remainder |F(s + delta)| <= M3 |delta|^3 / 6
-    with M3 >= |F'''|, and |F'| >= a, so the error after the step is <= C |delta|^3 with
-    C = ``cubic_constant`` = M3 / (6 a): with thr = tol + 4 ulp(s), the point is done when
-    C |delta|^3 <= thr, without a confirming evaluation. A step not under half the previous one
-    ``last`` is replaced by the midpoint (rtsafe's rule: ends cycles across a wide bracket). The
-    point is also done when its step or half the bracket is <= thr (rounding noise in F, about
-    u |s| max|l|, can exceed tol for |s| in the hundreds).
+    The bracket is updated with the sign of F(s). The step is the root delta, nearest 0, of the local quadratic model
+    F + F' delta + F'' delta^2 / 2, i.e. -2 F / (F' - sqrt(F'^2 - 2 F F'')) (F' < 0; third order, like Halley's), when
+    it is real and stays in the bracket, else Newton's -F / F' when that does, else the midpoint. By Taylor's remainder
+    |F(s + delta)| <= M3 |delta|^3 / 6 with M3 >= |F'''|, and |F'| >= a, so the error after the step is <= C |delta|^3
+    with C = ``cubic_constant`` = M3 / (6 a): with thr = tol + 4 ulp(s), the point is done when C |delta|^3 <= thr,
+    without a confirming evaluation. A step not under half the previous one ``last`` is replaced by the midpoint
+    (rtsafe's rule: ends cycles across a wide bracket). The point is also done when its step or half the bracket
+    is <= thr (rounding noise in F, about u |s| max|l|, can exceed tol for |s| in the hundreds).
     """
     if F > 0.0:
         lo = s
@@ -505,9 +506,8 @@ def _law_row(X, k, K0, K, mu, s, projection, U):
 
 @_jit
 def law_rows(X, data, gains, mu, guess, U, log_norm, evaluations, projection, work, plant, F):
-    """U[k] = u(x_k) (eq:u) for X (N, n) finite; ``data``: :func:`arrays` of the norm's ModalData;
-    log_norm, evaluations and projection (N, n) are filled as by :func:`solve_rows` (guess (N,) or
-    (0,)); gains (2, m, n) = (K0, K).
+    """U[k] = u(x_k) (eq:u) for X (N, n) finite; ``data``: :func:`arrays` of the norm's ModalData; log_norm, evaluations
+    and projection (N, n) are filled as by :func:`solve_rows` (guess (N,) or (0,)); gains (2, m, n) = (K0, K).
 
     With F of N rows, also F[k] = A x_k + B u_k for plant = (A (n, n), B (n, m)): the ODE's right-hand
     side in one call (numpy's two products and sum of a few entries took longer than the law); F (0, n)

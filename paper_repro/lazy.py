@@ -24,7 +24,22 @@ __all__ = ["lazy_module"]
 
 def lazy_module(name: str) -> types.ModuleType:
     """The module ``name``: the loaded one if it is loaded, else one whose code runs at the first
-    attribute access (ModuleNotFoundError at once if it is not installed).
+    attribute access.
+
+    Parameters
+    ----------
+    name : str
+        The module's absolute dotted name (e.g. "control", "cvxpy").
+
+    Returns
+    -------
+    module
+        ``sys.modules[name]``: the module itself when already loaded, else a lazy module entered there.
+
+    Raises
+    ------
+    ModuleNotFoundError
+        At once, when ``name`` is not installed.
 
     Examples
     --------

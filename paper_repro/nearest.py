@@ -60,7 +60,22 @@ def _left_null_exact(B: sympy.Matrix) -> DomainMatrix:
 
 
 def operator_float(G0: np.ndarray, W: np.ndarray, support: np.ndarray) -> np.ndarray:
-    """T(G0) restricted to the columns ``support`` of vec A' (row-major)."""
+    """T(G0) restricted to the columns ``support`` of vec A' (row-major).
+
+    Parameters
+    ----------
+    G0 : ndarray, shape (n, n)
+        The generator candidate.
+    W : ndarray, shape (r, n)
+        Rows spanning the left null space of B_i.
+    support : ndarray of int
+        Indices into the row-major vec A' (length n^2) kept.
+
+    Returns
+    -------
+    ndarray, shape (r n, len(support))
+        W (x) (G0 - I)^T - (W G0) (x) I, its columns ``support``.
+    """
     n = G0.shape[0]
     T = np.kron(W, (G0 - np.eye(n)).T) - np.kron(W @ G0, np.eye(n))
     return T[:, support]
@@ -95,6 +110,21 @@ class Problem:
 
 
 def problem(system: SwitchedLinearSystem, keep_zeros: bool) -> Problem:
+    """The data of the nearest-A_i' problem for ``system``, in floating point and exactly.
+
+    Parameters
+    ----------
+    system : SwitchedLinearSystem
+        The A_i, B_i (float and exact).
+    keep_zeros : bool
+        Restrict the support to the entries nonzero in some A_i; else all n^2 entries.
+
+    Returns
+    -------
+    Problem
+        The A_i, W_i (left null spaces of B_i: orthonormal rows by SVD, RANK_RTOL; exact over QQ), the
+        support, Wall (left null space of [B_1 ... B_N]) and the independent columns of the B_i, exact.
+    """
     n = system.n
     nonzero = np.any([A.ravel() != 0 for A in system.A], axis=0) if keep_zeros else np.ones(n * n, bool)
     Bs = sympy.Matrix.hstack(*[md.B_exact for md in system.modes])
@@ -107,7 +137,20 @@ def problem(system: SwitchedLinearSystem, keep_zeros: bool) -> Problem:
 
 
 def float_distance(G0: np.ndarray, data: Problem) -> float:
-    """sqrt(f(G0)) in floating point (kernel by SVD, RANK_RTOL)."""
+    """sqrt(f(G0)) in floating point (kernel by SVD, RANK_RTOL).
+
+    Parameters
+    ----------
+    G0 : ndarray, shape (n, n)
+        The generator candidate.
+    data : Problem
+        From :func:`problem`.
+
+    Returns
+    -------
+    float
+        sqrt(sum_i ||A_i - A_i'||_F^2), A_i' the projection of A_i onto ker T_i(G0) within the support.
+    """
     total = 0.0
     for A, W in zip(data.A, data.W):
         T = operator_float(G0, W, data.support)
@@ -198,6 +241,21 @@ def _onto_constraint(G0: sympy.Matrix, data: Problem) -> sympy.Matrix:
 
 
 def exact_at(G0: sympy.Matrix, data: Problem) -> Exact:
+    """The exact nearest A_i' for the rational ``G0``, over QQ.
+
+    Parameters
+    ----------
+    G0 : sympy.Matrix, shape (n, n)
+        Rational entries.
+    data : Problem
+        From :func:`problem`.
+
+    Returns
+    -------
+    Exact
+        ``G0``, the A_i' (the orthogonal projections onto ker T_i(G0) within the support) and the
+        exact squared distance ``d2``.
+    """
     A, d2 = _exact_projection(G0, data)
     return Exact(G0=G0, A=A, d2=d2)
 
@@ -244,7 +302,27 @@ def snap(G0: np.ndarray, data: Problem, *, target: float, scale: float,
     G0's similarity class (:func:`_similar_readings`); else the closest one tried. Returns the
     answer and how G0 was read. Readings whose floating-point distance already exceeds ``ceiling``
     (the best exact answer so far) or the best reading tried, or whose G0 has more than
-    MAX_G0_DIGITS digits, are not computed exactly."""
+    MAX_G0_DIGITS digits, are not computed exactly; answers with more than MAX_DIGITS digits are skipped.
+
+    Parameters
+    ----------
+    G0 : ndarray, shape (n, n)
+        The floating-point G0 found.
+    data : Problem
+        From :func:`problem`.
+    target : float
+        The floating-point distance to match (:func:`float_distance` of G0).
+    scale : float
+        The scale of the tolerance SNAP_RTOL * max(target, scale).
+    ceiling : float, optional
+        The best exact distance so far (default inf: no ceiling).
+
+    Returns
+    -------
+    tuple of (Exact or None, str)
+        The reading accepted (else the closest tried; None when no reading was computed exactly) and how
+        G0 was read (with the number of readings skipped for their digits).
+    """
     seen: dict[tuple, Exact] = {}
     best: tuple[Exact, str] | None = None
     readings = [(f"entries with denominators <= {d}", lambda d=d: _onto_constraint(_rational_matrix(G0, d), data))

@@ -142,9 +142,26 @@ def _reconstructed(X: list[int], modulus: int) -> list[Fraction] | None:
 
 
 def unique_solution(rows: Sequence[dict], rhs: Sequence, n_unknowns: int) -> list[Fraction] | None:
-    """The exact solution z (a list of Fractions) of the equations ``rows`` (sparse dicts column ->
-    rational coefficient) = ``rhs``, when M has full column rank and the system is consistent, proven
-    as the module docstring says; None otherwise (the caller then eliminates over QQ)."""
+    """The exact solution z of the equations ``rows`` = ``rhs``, when M has full column rank and the
+    system is consistent, proven as the module docstring says.
+
+    Parameters
+    ----------
+    rows : sequence of dict
+        Row r of M, sparse: column index (0 .. n_unknowns - 1) -> rational coefficient (anything
+        ``Fraction`` accepts).
+    rhs : sequence
+        b_r per row, rational (as ``Fraction`` accepts).
+    n_unknowns : int
+        C, the number of unknowns (columns of M).
+
+    Returns
+    -------
+    list of Fraction or None
+        z (length C) with M z = b checked exactly; None when there are fewer rows than unknowns, a scaled
+        integer entry reaches ENTRY_MAX, M_S is singular mod PRIME, the system is inconsistent, or no
+        reconstruction checks within MAX_STEPS lifts (the caller then eliminates over QQ).
+    """
     data = _integer_rows(rows, rhs, n_unknowns)
     if data is None or len(rows) < n_unknowns:
         return None

@@ -32,13 +32,25 @@ _quiet = False
 
 
 def set_quiet(quiet: bool) -> None:
-    """Silence (or allow) every progress bar of this process."""
+    """Silence (or allow) every progress bar of this process.
+
+    Parameters
+    ----------
+    quiet : bool
+        True: no bar from now on (:func:`enabled` is False); False: bars on a terminal again.
+    """
     global _quiet
     _quiet = bool(quiet)
 
 
 def enabled() -> bool:
-    """Whether a bar would be drawn now: not quiet and stderr is a terminal."""
+    """Whether a bar would be drawn now.
+
+    Returns
+    -------
+    bool
+        True when not quiet (:func:`set_quiet`) and ``sys.stderr.isatty()`` is true.
+    """
     isatty = getattr(sys.stderr, "isatty", None)
     return not _quiet and callable(isatty) and bool(isatty())
 
@@ -50,7 +62,25 @@ REAL_FORMAT = "{desc}: {percentage:3.0f}%|{bar}| {n:.3g}/{total:.3g} {unit} [{el
 
 def progress(*, total: float | None, desc: str, unit: str = "it", **kwargs: Any) -> tqdm:
     """A tqdm bar on stderr (``disable``d when :func:`enabled` is False), appearing after DELAY s. A
-    float ``total`` (a time) is shown rounded (:data:`REAL_FORMAT`); an int one (stages) as tqdm does."""
+    float ``total`` (a time) is shown rounded (:data:`REAL_FORMAT`); an int one (stages) as tqdm does.
+
+    Parameters
+    ----------
+    total : float, int or None
+        The count at completion (e.g. t_final in seconds); None: unknown.
+    desc : str
+        The bar's label.
+    unit : str, optional
+        The unit of the count (default "it").
+    **kwargs
+        Further tqdm arguments (e.g. ``bar_format``), except those set here (``file``, ``delay``,
+        ``disable``, ``leave``, ``dynamic_ncols``).
+
+    Returns
+    -------
+    tqdm
+        The bar (on stderr, not left after closing); usable as a context manager.
+    """
     if isinstance(total, float):
         kwargs.setdefault("bar_format", REAL_FORMAT)
     return tqdm(total=total, desc=desc, unit=unit, file=sys.stderr, delay=DELAY, disable=not enabled(),
@@ -70,7 +100,20 @@ def stages(*, total: int, desc: str) -> Iterator[Callable[[str], None]]:
     ``name``; the block's end ends the last. A stage can be one long call that never returns to the
     bar (an LMI solve, an exact rank), so a thread redraws the bar every HEARTBEAT seconds once DELAY
     seconds have passed: the stage's name and the elapsed time show while it runs. Silent off a
-    terminal and when quiet, as :func:`progress`."""
+    terminal and when quiet, as :func:`progress`.
+
+    Parameters
+    ----------
+    total : int
+        The number of stages.
+    desc : str
+        The bar's label (also names the redraw thread).
+
+    Yields
+    ------
+    callable
+        ``stage(name: str) -> None``: ends the current stage and starts ``name`` (shown as the bar's postfix).
+    """
     with progress(total=total, desc=desc, unit="stage", bar_format=STAGES_FORMAT) as bar:
         started, done, start = [False], threading.Event(), time.monotonic()
 

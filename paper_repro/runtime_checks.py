@@ -46,8 +46,8 @@ __all__ = ["POINTS", "RuntimeCheck", "runtime_checks"]
 POINTS = 200
 #: The images y = d(s) x: s = SCALES * ln(10), i.e. ||y||_d = 10^-6, ..., 10^6.
 SCALES = (-6, -4, -2, 2, 4, 6)
-#: The single-point path is checked at every point when the mode's law is compiled, else at this
-#: many (the expm path's single point costs ~2 ms).
+#: The single-point path is checked at every point when the mode's law is compiled, else at about
+#: this many, spread over the sphere and every image (the expm path's single point costs ~2 ms).
 SINGLE_POINTS_UNCOMPILED = 20
 
 _EPS = float(np.finfo(float).eps)
@@ -69,10 +69,25 @@ class RuntimeCheck:
 
 
 def runtime_checks(*, controller, modes, rho, seed: int = 0) -> dict[str, RuntimeCheck]:
-    """The runtime checks of the module docstring for ``controller`` (a
-    :class:`~paper_repro.controller.HomogeneousController`, the object ``simulate`` runs) and the
-    plant ``modes`` (sequence of objects with ``A`` (n, n), ``B`` (n, m)); ``rho``: one number or
-    one per mode. Returns name -> :class:`RuntimeCheck`, three per mode."""
+    """The runtime checks of the module docstring for ``controller``, per mode.
+
+    Parameters
+    ----------
+    controller : HomogeneousController
+        :class:`~paper_repro.controller.HomogeneousController`, the object ``simulate`` runs.
+    modes : sequence of plant modes
+        Per mode an object with ``A`` (n, n) and ``B`` (n, m).
+    rho : float or sequence of float
+        The rate (1/s): one number or one per mode.
+    seed : int, optional
+        Seed of the random sphere directions, ``seed + j`` for mode j (0-based; default 0).
+
+    Returns
+    -------
+    dict of str to RuntimeCheck
+        ``mode{k}.runtime_norm_sphere``, ``mode{k}.runtime_norm_homogeneity``, ``mode{k}.runtime_decay``
+        for every mode k (1-based).
+    """
     rhos = np.broadcast_to(np.asarray(rho, dtype=float), (controller.n_modes,))
     out: dict[str, RuntimeCheck] = {}
     images: dict[bytes, tuple] = {}  # the 32-digit d(+-s) per distinct Gd
@@ -139,7 +154,7 @@ def _mode_checks(controller, j: int, plant, rho: float, x: np.ndarray, ln_V_x: n
     dilation_error = np.concatenate([np.zeros(len(x))] + [
         n * _EPS * (np.abs(x) @ np.abs(D).T).max(axis=1) / np.abs(x @ D.T).max(axis=1) for _, D, _ in images])
     allowed_norm = IDENTITY_RTOL + 16.0 * _EPS * kappa + 4.0 * kappa * dilation_error
-    single = slice(None) if controller.stacked_law is not None else slice(0, SINGLE_POINTS_UNCOMPILED)
+    single = slice(None) if controller.stacked_law is not None else _spread_rows(len(x), len(Dinv))
     ln_V = _both_paths(lambda Z: np.log(controller.lyapunov(Z, j)), lambda z: math.log(controller.lyapunov(z, j)),
                        Y, single)
     error = np.abs(ln_V - S[:, None] - ln_V_x[base][:, None]).max(axis=1)
@@ -166,7 +181,14 @@ def _mode_checks(controller, j: int, plant, rho: float, x: np.ndarray, ln_V_x: n
     }
 
 
-def _both_paths(batch, single, Y: np.ndarray, rows: slice) -> np.ndarray:
+def _spread_rows(points: int, blocks: int) -> np.ndarray:
+    """About SINGLE_POINTS_UNCOMPILED rows of the stacked states, the first ones of every block (the
+    sphere and each image d(s)x), so the single-point path meets every scale."""
+    per = -(-SINGLE_POINTS_UNCOMPILED // blocks)
+    return (np.arange(blocks)[:, None] * points + np.arange(min(per, points))).ravel()
+
+
+def _both_paths(batch, single, Y: np.ndarray, rows: slice | np.ndarray) -> np.ndarray:
     """(len(Y), 2, ...) the batch path's values and the single-point path's (NaN-free: the single
     path's rows outside ``rows`` repeat the batch values)."""
     b = np.asarray(batch(Y), dtype=float)

@@ -218,6 +218,19 @@ def _dyadic(A) -> _Exact:
 
 
 def exact_products(A, B) -> _Exact:
-    """A @ B exactly, for doubles or exact dyadic matrices (:class:`_Exact`)."""
+    """A @ B exactly, for doubles or exact dyadic matrices (:class:`_Exact`).
+
+    Parameters
+    ----------
+    A : array_like of float, shape (N, k), or _Exact
+        Doubles (read exactly as dyadic rationals) or an exact dyadic matrix.
+    B : array_like of float, shape (k, n), or _Exact
+        The same.
+
+    Returns
+    -------
+    _Exact
+        The exact product: an object array of Python ints, shape (N, n), times 2^exponent.
+    """
     a, b = _dyadic(A), _dyadic(B)
     return _Exact(ints=a.ints @ b.ints, exponent=a.exponent + b.exponent)

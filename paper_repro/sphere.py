@@ -15,6 +15,7 @@ import numpy as np
 import scipy.linalg
 import scipy.optimize
 
+from paper_repro import validation
 from paper_repro.errors import ModelError
 
 __all__ = ["Refined", "SearchReport", "SphereSup", "on_sphere", "refine", "sphere_samples",
@@ -97,6 +98,18 @@ def on_sphere(y: np.ndarray, P: np.ndarray) -> np.ndarray:
     """y / ||y||_P along the last axis. y = 0 has no direction: it maps to e_1 / ||e_1||_P, a point
     of the sphere, so a search that steps on 0 (Powell in one dimension does) still evaluates one.
 
+    Parameters
+    ----------
+    y : array_like, shape (n,) or (..., n)
+        One point or points along the last axis.
+    P : ndarray, shape (n, n)
+        Symmetric positive definite.
+
+    Returns
+    -------
+    ndarray, shape of y
+        The points scaled to z^T P z = 1 (float64).
+
     Examples
     --------
     >>> on_sphere(np.array([3.0, 4.0]), np.eye(2))
@@ -173,7 +186,7 @@ def sphere_sup(f, P: np.ndarray, *, n_samples: int, n_starts: int, seed: int, la
     P : ndarray, shape (n, n)
         Symmetric positive definite.
     n_samples, n_starts, seed : int
-        Samples, refinement starts and the seed.
+        Samples (>= 1), refinement starts (>= 1; at most n_samples are used) and the seed.
     label : str
         What is searched, for the report.
     f_point : callable, optional
@@ -186,7 +199,7 @@ def sphere_sup(f, P: np.ndarray, *, n_samples: int, n_starts: int, seed: int, la
     Raises
     ------
     ModelError
-        n_samples is not a positive integer.
+        n_samples or n_starts is not a positive integer.
 
     Examples
     --------
@@ -194,6 +207,7 @@ def sphere_sup(f, P: np.ndarray, *, n_samples: int, n_starts: int, seed: int, la
     >>> round(s.value, 8)  # max x1 on 4 x1^2 + x2^2 = 1
     0.5
     """
+    n_starts = validation.integer_option(n_starts, name="n_starts", low=1)
     if f_point is None:
         def f_point(z):
             return float(f(z[None, :])[0])

@@ -130,7 +130,14 @@ def _compile_in_parallel() -> None:
 
 
 def compile_kernels() -> float:
-    """Call every kernel path on the synthetic loops of :data:`GENERATORS` and return the seconds it took."""
+    """Call every kernel path on the synthetic loops of :data:`GENERATORS` (the closed-loop integrators
+    for every generator but the defective one).
+
+    Returns
+    -------
+    float
+        The wall-clock seconds it took (``time.perf_counter``).
+    """
     start = time.perf_counter()
     for kind, Gd in GENERATORS.items():
         for system, controller in _loops(Gd):

@@ -13,6 +13,7 @@ process, the interrupted command's own line), not from a guessed delay.
 from __future__ import annotations
 
 import os
+import pickle
 import signal
 import subprocess
 import sys
@@ -24,7 +25,8 @@ import numpy as np
 import pytest
 
 from paper_repro.cli import EXIT_INTERRUPTED, main
-from paper_repro.cli._interrupt import GRACE
+from paper_repro.cli._interrupt import GRACE, in_child
+from paper_repro.errors import RunInterrupted
 from test_cli import TWO_CHAINS  # the two chains of tests/test_cli.py
 
 
@@ -202,3 +204,31 @@ def test_the_watchdog_stops_a_main_thread_held_in_native_code():
     assert proc.returncode == EXIT_INTERRUPTED and out == ""  # the matmul never returned
     assert err == "probe: interrupted (SIGINT) during a native computation; nothing was written\n"
     assert GRACE <= elapsed < GRACE + LATENCY
+
+
+class _TwoArguments(Exception):
+    """Pickles, but does not unpickle: BaseException pickles its args (one message), __init__ takes two."""
+
+    def __init__(self, a, b):
+        super().__init__(f"{a} and {b}")
+
+
+def _raise_two_arguments():
+    raise _TwoArguments(1, 2)
+
+
+def test_a_child_exception_that_does_not_unpickle_comes_back_readable():
+    """design and repair compute in a child (in_child): an exception that pickles but cannot be
+    unpickled reaches the parent as a RuntimeError naming it, not as unpickling's own error."""
+    with pytest.raises(RuntimeError, match=r"_TwoArguments: 1 and 2 \(not picklable"):
+        in_child(_raise_two_arguments)
+
+
+def test_run_interrupted_pickles_with_its_result():
+    """RunInterrupted(result) round-trips through pickle (its __init__ takes the result, not a message)."""
+    back = pickle.loads(pickle.dumps(RunInterrupted(_PickledResult())))
+    assert isinstance(back, RunInterrupted) and back.result.message == "stopped at t = 1" and str(back) == back.result.message
+
+
+class _PickledResult:
+    message = "stopped at t = 1"

@@ -92,6 +92,22 @@ def test_planted_wrong_law_is_refused(monkeypatch):
         design(MIMO4, mu=-0.5, rho=1.0)
 
 
+def test_single_point_path_is_checked_off_the_sphere_when_uncompiled(monkeypatch):
+    """Without a compiled law (a defective Gd, the literal reading) the single-point path is checked
+    at a few points only; they include images d(s)x, so a single-point norm wrong only away from the
+    sphere (1% high where V > 10) is refused."""
+    original = HomogeneousController.lyapunov
+
+    def wrong_off_sphere(self, x, sigma):
+        v = original(self, x, sigma)
+        return v * 1.01 if np.ndim(x) == 1 and v > 10 else v
+
+    monkeypatch.setattr(HomogeneousController, "stacked_law", property(lambda self: None))
+    monkeypatch.setattr(HomogeneousController, "lyapunov", wrong_off_sphere)
+    with pytest.raises(DesignVerificationError, match=r"mode1\.runtime_norm_homogeneity = .* at x = \["):
+        design(MIMO4, mu=-0.5, rho=1.0)
+
+
 def test_design_file_with_wrong_kernel_is_refused_on_load(tmp_path, monkeypatch):
     """Loading re-verifies through the runtime objects too."""
     path = tmp_path / "d.json"

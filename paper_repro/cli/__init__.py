@@ -47,6 +47,14 @@ EPILOG = ("exit codes: 0 success; 2 bad input; 3 a hypothesis of the paper's the
 
 
 def build_parser() -> argparse.ArgumentParser:
+    """The ``paper-repro`` parser: ``--version`` and one subcommand per entry of :data:`COMMANDS`
+    (its module's ``add_parser``), each with ``--quiet`` and the exit codes in its epilog.
+
+    Returns
+    -------
+    argparse.ArgumentParser
+        A :class:`paper_repro.cli._common.Parser` (one-line errors, exit status 2); a command is required.
+    """
     from ..progress import DELAY
     from ._common import Parser  # numpy: imported once the interrupt handlers are set (main)
 
@@ -78,7 +86,24 @@ def main(argv: Sequence[str] | None = None) -> int:
     """Run one command; its exit status. ``argv`` None: the program's own arguments (the console script,
     ``python -m paper_repro.cli``), and an interrupted command then ends the process at once
     (:func:`paper_repro.cli._interrupt.exit_now`: the interpreter's teardown with the solvers loaded
-    takes ~0.6 s); with ``argv`` given (in-process callers), it returns 130."""
+    takes ~0.6 s); with ``argv`` given (in-process callers), it returns 130.
+
+    Parameters
+    ----------
+    argv : sequence of str or None, optional
+        The arguments after the program name (default None: ``sys.argv[1:]``).
+
+    Returns
+    -------
+    int
+        The exit status of the module docstring: 0, 2, 3 or 4 from the command or its
+        :class:`~paper_repro.errors.PaperReproError`, 1 unexpected, 130 interrupted, 141 stdout closed.
+
+    Raises
+    ------
+    SystemExit
+        From the parser: status 0 for ``--help`` / ``--version``, 2 for an invalid option or argument.
+    """
     program = argv is None
     argv = sys.argv[1:] if argv is None else list(argv)
     prog = "paper-repro" + (f" {argv[0]}" if argv and argv[0] in COMMANDS else "")

@@ -125,7 +125,13 @@ _last: int | None = None
 
 def last_signal() -> str:
     """The name of the signal that interrupted the running (or else the last) command: SIGINT if none
-    was recorded (a KeyboardInterrupt raised by other means)."""
+    was recorded (a KeyboardInterrupt raised by other means).
+
+    Returns
+    -------
+    str
+        "SIGINT" or "SIGTERM" (the ``signal.Signals`` name).
+    """
     signum = _current.signum if _current is not None else _last
     return signal.Signals(signum).name if signum is not None else "SIGINT"
 
@@ -144,7 +150,13 @@ def stop_children() -> None:
 def exit_now(*, flush: bool = True) -> None:
     """End the process with EXIT_INTERRUPTED at once, after flushing stdout and stderr (``flush``): no
     interpreter teardown (the worker processes are stopped and every file is complete or removed by
-    then). The watchdog does not flush: the main thread, stopped anywhere, may hold a stream's lock."""
+    then). The watchdog does not flush: the main thread, stopped anywhere, may hold a stream's lock.
+
+    Parameters
+    ----------
+    flush : bool, optional
+        Flush ``sys.stdout`` and ``sys.stderr`` first, ignoring their errors (default True).
+    """
     for stream in (sys.stdout, sys.stderr) if flush else ():
         with contextlib.suppress(Exception):  # a closed pipe: nothing more can be said there
             stream.flush()
@@ -171,7 +183,18 @@ os.register_at_fork(after_in_child=_in_child)
 def handling(prog: str) -> Iterator[None]:
     """SIGINT and SIGTERM raise :class:`Interrupted` inside the block, with the watchdog of the
     module docstring; the previous handlers are restored after it. Outside the main thread (where
-    handlers cannot be set) the block runs unchanged."""
+    handlers cannot be set) the block runs unchanged, and so does a block nested in another.
+
+    Parameters
+    ----------
+    prog : str
+        The program name that starts the watchdog's line ("paper-repro design", ...).
+
+    Yields
+    ------
+    None
+        Nothing: the handlers are active inside the block.
+    """
     global _current, _last
     if threading.current_thread() is not threading.main_thread() or _current is not None:
         yield
@@ -207,7 +230,28 @@ def in_child(fn: Callable[..., Any], /, *args: Any, **kwargs: Any) -> Any:
     on a pipe, so SIGINT and SIGTERM are taken at once (:class:`Interrupted` from :func:`handling`):
     the child is killed and reaped before the exception goes on. The child's stdout is os.devnull
     (a solver's own messages, e.g. SCS's "Failure:interrupted", stay out of the command's output);
-    its stderr is this process's (progress bars)."""
+    its stderr is this process's (progress bars).
+
+    Parameters
+    ----------
+    fn : callable
+        The computation (run in a fork: it need not be picklable, its value and exception must be).
+    *args, **kwargs
+        Its arguments.
+
+    Returns
+    -------
+    object
+        ``fn(*args, **kwargs)``.
+
+    Raises
+    ------
+    BaseException
+        The exception ``fn`` raised in the child (as a RuntimeError naming it if it or the value cannot be
+        pickled); Interrupted on SIGINT or SIGTERM here.
+    RuntimeError
+        The child ended without an answer (its exit code in the message).
+    """
     ctx = multiprocessing.get_context("fork")
     receive, send = ctx.Pipe(duplex=False)
     child = ctx.Process(target=_child_main, args=(send, fn, args, kwargs), name=f"paper-repro {fn.__name__}")
@@ -217,7 +261,7 @@ def in_child(fn: Callable[..., Any], /, *args: Any, **kwargs: Any) -> Any:
         while not receive.poll(0.2):  # the timeout only notices a child that died without answering
             if not child.is_alive() and not receive.poll():
                 raise RuntimeError(f"the {fn.__name__} process ended without an answer (exit code {child.exitcode})")
-        ok, value = receive.recv()
+        ok, value = pickle.loads(receive.recv_bytes())
     except BaseException:
         child.kill()
         raise
@@ -235,7 +279,9 @@ def _child_main(send, fn: Callable[..., Any], args: tuple, kwargs: dict) -> None
         answer = (True, fn(*args, **kwargs))
     except BaseException as exc:  # noqa: BLE001  (every outcome goes back to the parent, which decides)
         answer = (False, exc)
-    try:
-        send.send(answer)
-    except (pickle.PicklingError, TypeError, AttributeError) as exc:
-        send.send((False, RuntimeError(f"{type(answer[1]).__name__}: {answer[1]} (not picklable: {exc})")))
+    try:  # unpickled here too: an exception can pickle and still fail to unpickle (its __init__'s arguments)
+        data = pickle.dumps(answer)
+        pickle.loads(data)
+    except Exception as exc:  # noqa: BLE001  (whatever pickle raises, the parent gets a readable error)
+        data = pickle.dumps((False, RuntimeError(f"{type(answer[1]).__name__}: {answer[1]} (not picklable: {exc})")))
+    send.send_bytes(data)
