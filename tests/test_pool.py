@@ -93,6 +93,22 @@ def test_one_memo_per_process():
     assert pool.future(len, unhashable) is not pool.future(len, [1, 2])
 
 
+def test_an_interrupt_is_not_memoized():
+    """Ctrl-C inside a task computed here reaches the caller and is forgotten: the next call computes
+    the task again (an exception of the task itself stays memoized, as above)."""
+    calls = []
+
+    def f(x):
+        calls.append(x)
+        if len(calls) == 1:
+            raise KeyboardInterrupt
+        return x + 1
+
+    with pytest.raises(KeyboardInterrupt):
+        pool.result(f, 7)
+    assert pool.result(f, 7) == 8 and calls == [7, 7]
+
+
 def test_start_method_is_pinned_and_workers_follow_the_affinity():
     import multiprocessing
 

@@ -28,7 +28,18 @@ DECORATORS = {"claim": False, "proof_claim": False, "example_claim": True}
 
 def order(ids: list[str]) -> list[str]:
     """``ids`` (in registration order) in the audit's order: ``ex1.*``, ``ex2.*``, then the rest,
-    each group in registration order."""
+    each group in registration order.
+
+    Parameters
+    ----------
+    ids : list of str
+        Claim ids, the group being the part before the first dot.
+
+    Returns
+    -------
+    list of str
+        A new list (a stable sort).
+    """
     group = {f"ex{k}": i for i, k in enumerate(EXAMPLES)}
     return sorted(ids, key=lambda i: group.get(i.split(".", 1)[0], len(group)))  # stable
 
@@ -58,7 +69,18 @@ def _registered(tree: ast.Module) -> list[str]:
 
 @functools.cache
 def scan() -> tuple[str, ...]:
-    """Every claim id, in the audit's order (what ``paper_repro.paper.audit.claim_ids()`` returns)."""
+    """Every claim id, in the audit's order (what ``paper_repro.paper.audit.claim_ids()`` returns).
+
+    Returns
+    -------
+    tuple of str
+        Read (once per process) from the sources of the audit's ``CLAIM_MODULES``, without importing them.
+
+    Raises
+    ------
+    LookupError
+        The audit's ``__init__.py`` does not assign ``CLAIM_MODULES`` a literal.
+    """
     folder = _audit_folder()
     modules = _constant(ast.parse((folder / "__init__.py").read_text(encoding="utf-8")), "CLAIM_MODULES")
     ids: list[str] = []

@@ -50,7 +50,23 @@ __all__ = ["CorrectedDesign", "DwellAnalysis", "adt_design", "corrected_design",
 
 
 def corrected_system(k: int) -> Repair:
-    """The repaired Example k (the nearest system with a common G0, module docstring)."""
+    """The repaired Example k (the nearest system with a common G0, module docstring).
+
+    Parameters
+    ----------
+    k : int
+        The example, 1 or 2.
+
+    Returns
+    -------
+    Repair
+        :func:`paper_repro.repair.repair` of the printed system (first disturbance reading); computed once.
+
+    Raises
+    ------
+    ModelError
+        k is not 1 or 2.
+    """
     return _corrected(k).repair
 
 
@@ -79,7 +95,7 @@ class CorrectedDesign:
         return float(np.min(self.rho))
 
 
-def _mu(k: int, system, mu_stated: sympy.Rational, G0: sympy.Matrix) -> tuple[sympy.Rational, str]:
+def _mu(mu_stated: sympy.Rational, G0: sympy.Matrix) -> tuple[sympy.Rational, str]:
     """The stated mu when admissible; else the largest mu with Re eig(I + mu G0) >= MIN_GD_EIG."""
     interval = admissible_mu(G0)
     if interval.contains(float(mu_stated)):
@@ -97,14 +113,29 @@ def _designed(system, *, mu: sympy.Rational, rho: float, lyapunov: str) -> tuple
         return design(system, mu=float(mu), rho=rho, lyapunov=lyapunov), f"rho = {rho:g} as stated"
     except LMIInfeasibleError as exc:
         d = design(system, mu=float(mu), maximize_rho=True, lyapunov=lyapunov)
-        lo, hi = d.rho_bracket if d.rho_bracket and np.ndim(d.rho_bracket[0]) == 0 else (d.rho, None)
         shown = ", ".join(f"{r:.4g}" for r in np.atleast_1d(d.rho))
         return d, (f"rho = {shown} instead of the stated {rho:g}, the largest shown feasible at the synthesis "
                    f"defaults (cond(X) <= {d.cond_bound:g}); at rho = {rho:g}: {str(exc).split(';')[0]}")
 
 
 def corrected_design(k: int) -> CorrectedDesign:
-    """The design of the corrected Example k (module docstring for the rule)."""
+    """The design of the corrected Example k (module docstring for the rule).
+
+    Parameters
+    ----------
+    k : int
+        The example, 1 or 2.
+
+    Returns
+    -------
+    CorrectedDesign
+        Theorem 1 (one P) for k = 1, Theorem 3 (P_i per mode) for k = 2; computed once.
+
+    Raises
+    ------
+    ModelError
+        k is not 1 or 2.
+    """
     return _corrected(k).design
 
 
@@ -124,7 +155,7 @@ def _compute_corrected(k: int) -> _Corrected:
     mu_stated, rho_stated = sympy.Rational(ex.mu.numerals_exact()), sympy.Rational(ex.rho.numerals_exact())
     lyapunov, theorem = ("common", "Theorem 1 (theorem:free_disturbances, eq:u)") if k == 1 else \
         ("multiple", "Theorem 3 (theorem:free_disturbances_MLF, eq:u_M)")
-    mu, mu_rule = _mu(k, rep.system, mu_stated, rep.G0)
+    mu, mu_rule = _mu(mu_stated, rep.G0)
     d, rho_rule = _designed(rep.system, mu=mu, rho=float(rho_stated), lyapunov=lyapunov)
     h = homogenize(rep.system, mu=float(mu))
     return _Corrected(repair=rep, design=CorrectedDesign(
@@ -135,7 +166,13 @@ def _compute_corrected(k: int) -> _Corrected:
 def adt_design() -> tuple[Design, dwell.CertifiedJumpBound]:
     """eq:ADT is stated for mu = 0: a Theorem 3 design of the corrected Example 2 at mu = 0 (rho = 1 per
     mode as stated) and the certified sup V_j/V_i of its P_i (the gamma of the usual average dwell-time
-    argument; the printed eq:Vssp gives gamma = 1 at mu = 0, audit paper.adt_gamma_at_mu_zero)."""
+    argument; the printed eq:Vssp gives gamma = 1 at mu = 0, audit paper.adt_gamma_at_mu_zero).
+
+    Returns
+    -------
+    tuple of (Design, dwell.CertifiedJumpBound)
+        The design and the certified bound (computed once).
+    """
     return pool.result(_compute_adt_design, corrected_system(2))
 
 
@@ -167,7 +204,13 @@ class DwellAnalysis:
 
 
 def dwell_analysis() -> DwellAnalysis:
-    """gamma, c1, c2 and the cor:sddt coefficient of the corrected Example 2 (certified)."""
+    """gamma, c1, c2 and the cor:sddt coefficient of the corrected Example 2 (certified).
+
+    Returns
+    -------
+    DwellAnalysis
+        Computed once, from :func:`corrected_design` (2).
+    """
     return pool.result(_compute_dwell_analysis, corrected_design(2))
 
 
@@ -187,7 +230,20 @@ def _compute_dwell_analysis(cd: CorrectedDesign) -> DwellAnalysis:
 
 
 def sddt_dwell(norm_x, analysis: DwellAnalysis | None = None) -> np.ndarray:
-    """cor:sddt's required dwell b ||x(t_k)||_d^{-mu} at the reference norms ``norm_x`` (certified b)."""
+    """cor:sddt's required dwell b ||x(t_k)||_d^{-mu} at the reference norms ``norm_x`` (certified b).
+
+    Parameters
+    ----------
+    norm_x : float or array_like
+        Reference norms ||x(t_k)||_d >= 0.
+    analysis : DwellAnalysis, optional
+        Default None: :func:`dwell_analysis`.
+
+    Returns
+    -------
+    ndarray
+        The dwell times (s), of the shape of ``norm_x``; inf where ``norm_x`` = 0 (mu > 0).
+    """
     a = analysis or dwell_analysis()
     with np.errstate(divide="ignore"):
         return a.sddt_coefficient * np.asarray(norm_x, dtype=float) ** (-a.mu)
@@ -195,7 +251,20 @@ def sddt_dwell(norm_x, analysis: DwellAnalysis | None = None) -> np.ndarray:
 
 def mdt_level(tau: float, analysis: DwellAnalysis | None = None) -> float:
     """The compact set of Theorem 3 for mu > 0 under a minimum dwell time tau (eq:mdt): the proof's
-    V <= (mu rho_min tau gamma / (gamma - 1))^{-1/mu}, with the certified gamma (the largest set)."""
+    V <= (mu rho_min tau gamma / (gamma - 1))^{-1/mu}, with the certified gamma (the largest set).
+
+    Parameters
+    ----------
+    tau : float
+        The minimum dwell time (s), > 0.
+    analysis : DwellAnalysis, optional
+        Default None: :func:`dwell_analysis`.
+
+    Returns
+    -------
+    float
+        The level of V; inf when the certified gamma is <= 1.
+    """
     a = analysis or dwell_analysis()
     g = a.jump.gamma_upper
     return math.inf if g <= 1 else (a.mu * a.rho_min * tau * g / (g - 1)) ** (-1 / a.mu)

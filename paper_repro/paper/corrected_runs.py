@@ -36,6 +36,7 @@ import numpy as np
 
 from paper_repro import bounds
 from paper_repro.closed_loop import lyapunov_grouped
+from paper_repro.errors import ModelError
 from paper_repro.hnorm import HomogeneousNorm
 from paper_repro.sampled import simulate_batch, zoh_matrices
 from paper_repro.signals import SwitchingTable, random_switching_signals
@@ -75,7 +76,21 @@ RICHARDSON_SAFETY = 2.0
 
 
 def initial_states(n: int, setup: Setup = SETUP) -> np.ndarray:
-    """(n_runs, n): directions uniform on the unit sphere, magnitudes log-uniform over ``decades``."""
+    """(n_runs, n): directions uniform on the unit sphere, magnitudes log-uniform over ``decades``.
+
+    Parameters
+    ----------
+    n : int
+        The state dimension.
+    setup : Setup, optional
+        The batches' numbers (default SETUP).
+
+    Returns
+    -------
+    ndarray, shape (setup.n_runs, n)
+        x0 = r u per row, u uniform on the Euclidean unit sphere, log10 r uniform on ``setup.decades``
+        (``numpy.random.default_rng(setup.seed)``).
+    """
     rng = np.random.default_rng(setup.seed)
     Y = rng.standard_normal((setup.n_runs, n))
     r = 10.0 ** rng.uniform(*setup.decades, setup.n_runs)
@@ -102,7 +117,18 @@ class Ex1Batch:
 
 def ex1_batch(setup: Setup = SETUP) -> Ex1Batch:
     """The Example 1 batch (module docstring); computed once (pool.result: started by
-    :func:`prefetch`, else here)."""
+    :func:`prefetch`, else here).
+
+    Parameters
+    ----------
+    setup : Setup, optional
+        The batches' numbers (default SETUP).
+
+    Returns
+    -------
+    Ex1Batch
+        ``setup.n_runs`` runs over 1.1 times the largest settling bound of the batch.
+    """
     return pool.result(_ex1_batch, corrected.corrected_design(1), setup)
 
 
@@ -226,10 +252,34 @@ def _sddt_steps(x, ref_norm, margin, h, unit, analysis) -> np.ndarray:
     return (np.ceil(np.minimum(tau, 1e9) / (h * unit)) * unit).astype(np.int64)
 
 
+def _batch_name(name: str, names: tuple[str, ...]) -> None:
+    if name not in names:
+        raise ModelError(f"Example 2 batch {name!r}: not one of {', '.join(names)}")
+
+
 def ex2_adt_batch(name: str, setup: Setup = SETUP) -> Ex2Batch:
     """The corrected Example 2 at mu = 0 (:func:`paper_repro.paper.corrected.adt_design`): ``name`` "adt", periodic
     switching with dwell ``adt_factor`` times tau_d = ln(gamma)/rho_min (eq:ADT, gamma = the certified
-    sup V_j/V_i), or "fast", periodic switching every ex2_fast_period (below tau_d); computed once (pool.result)."""
+    sup V_j/V_i), or "fast", periodic switching every ex2_fast_period (below tau_d); computed once (pool.result).
+
+    Parameters
+    ----------
+    name : str
+        "adt" or "fast".
+    setup : Setup, optional
+        The batches' numbers (default SETUP).
+
+    Returns
+    -------
+    Ex2Batch
+        ``setup.ex2_runs`` runs over ``setup.ex2_horizon`` at step h (no ``V_coarse``, ``ref_coarse``).
+
+    Raises
+    ------
+    ModelError
+        Another name.
+    """
+    _batch_name(name, ("adt", "fast"))
     return pool.result(_ex2_adt_batch, name, corrected.adt_design(), setup)
 
 
@@ -275,7 +325,26 @@ def _replayed(t, sigma) -> list[SwitchingTable]:
 
 def ex2_batch(name: str, setup: Setup = SETUP) -> Ex2Batch:
     """One Example 2 batch: ``name`` "mdt", "sddt" or "fast" (module docstring), integrated at h/2 with the
-    h run beside it for the integration-error allowance; computed once (pool.result)."""
+    h run beside it for the integration-error allowance; computed once (pool.result).
+
+    Parameters
+    ----------
+    name : str
+        "mdt", "sddt" or "fast".
+    setup : Setup, optional
+        The batches' numbers (default SETUP).
+
+    Returns
+    -------
+    Ex2Batch
+        ``setup.ex2_runs`` runs over ``setup.ex2_horizon``, with ``V_coarse`` and ``ref_coarse`` from the h run.
+
+    Raises
+    ------
+    ModelError
+        Another name.
+    """
+    _batch_name(name, ("mdt", "sddt", "fast"))
     return pool.result(_ex2_batch, name, corrected.corrected_design(2), corrected.dwell_analysis(), setup)
 
 
@@ -315,7 +384,24 @@ def _ex2_batch(name: str, cd: corrected.CorrectedDesign, analysis: corrected.Dwe
 def replay(name: str, run: int, t_final: float, setup: Setup = SETUP):
     """Run ``run`` of the Example 2 batch ``name`` again with the adaptive integrator
     (:func:`paper_repro.simulate.simulate`, rtol REPLAY_RTOL) under the same switching, to ``t_final``:
-    what decides a violation the sampled-data batch flags."""
+    what decides a violation the sampled-data batch flags.
+
+    Parameters
+    ----------
+    name : str
+        The batch, as for :func:`ex2_batch`.
+    run : int
+        The run's index in the batch.
+    t_final : float
+        The horizon (s).
+    setup : Setup, optional
+        The batches' numbers (default SETUP).
+
+    Returns
+    -------
+    SimulationResult
+        At atol 1e-4 REPLAY_RTOL |x0|; cached per arguments.
+    """
     b = ex2_batch(name, setup)
     cd = corrected.corrected_design(2)
     system, ctrl = loop(cd)
@@ -330,7 +416,18 @@ def replay(name: str, run: int, t_final: float, setup: Setup = SETUP):
 @functools.cache
 def loop(cd: corrected.CorrectedDesign):
     """(system, controller) of a corrected design, built once per process (a controller precomputes
-    its dilations' eigenpairs: the batches and every replay share it)."""
+    its dilations' eigenpairs: the batches and every replay share it).
+
+    Parameters
+    ----------
+    cd : corrected.CorrectedDesign
+        The corrected design (:func:`paper_repro.paper.corrected.corrected_design`).
+
+    Returns
+    -------
+    tuple of (SwitchedLinearSystem, HomogeneousController)
+        Cached per design object.
+    """
     return cd.design.system(), cd.design.controller()
 
 

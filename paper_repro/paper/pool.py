@@ -97,7 +97,12 @@ def _mark_worker() -> None:
 
 
 def parallel() -> bool:
-    """Whether :func:`start` hands work to worker processes (False inside a worker, or with WORKERS = 1)."""
+    """Whether :func:`start` hands work to worker processes (False inside a worker, or with WORKERS = 1).
+
+    Returns
+    -------
+    bool
+    """
     return WORKERS > 1 and not _IN_WORKER
 
 
@@ -194,11 +199,16 @@ def _memo_key(fn: Callable, args: tuple, key: tuple | None) -> Hashable:
     return fn, tuple(_key_part(a) for a in (args if key is None else key))
 
 
-def _compute(target: concurrent.futures.Future, fn: Callable, args: tuple) -> None:
+def _compute(target: concurrent.futures.Future, fn: Callable, args: tuple, memo: Hashable) -> None:
     try:
         target.set_result(fn(*args))
-    except BaseException as exc:  # kept for .result(), which raises it, as the pool's future would
+    except Exception as exc:  # kept for .result(), which raises it, as the pool's future would
         target.set_exception(exc)
+    except BaseException as exc:  # an interrupt is not the task's outcome: forgotten, so a later call computes it
+        with _LOCK:
+            _MEMO.pop(memo, None)
+        target.set_exception(exc)  # whoever already waits on it wakes
+        raise
 
 
 def _enqueue(fn: Callable, args: tuple, priority: int) -> concurrent.futures.Future:
@@ -215,7 +225,25 @@ def _enqueue(fn: Callable, args: tuple, priority: int) -> concurrent.futures.Fut
 def start(fn: Callable, *args: Any, priority: int = PRIORITY_RUNS, key: tuple | None = None
           ) -> concurrent.futures.Future:
     """``fn(*args)`` in a worker process, once per (fn, args) (or (fn, ``key``)) in this process, queued
-    by ``priority``; computed here at once when not :func:`parallel`. The memoized Future."""
+    by ``priority``; computed here at once when not :func:`parallel`.
+
+    Parameters
+    ----------
+    fn : callable
+        A module-level function (picklable, as are ``args``).
+    *args
+        Its positional arguments.
+    priority : int, optional
+        Queue order, lower first (default PRIORITY_RUNS); ignored when computed here or already started.
+    key : tuple, optional
+        The memo key in place of ``args`` (default None: ``args``; unhashable items count by identity).
+
+    Returns
+    -------
+    concurrent.futures.Future
+        The memoized Future (the same one to every caller); it holds ``fn``'s exception if it raised, or
+        a :class:`WorkerError` if a worker died.
+    """
     if not parallel():
         return future(fn, *args, key=key)
     memo = _memo_key(fn, args, key)
@@ -227,24 +255,83 @@ def start(fn: Callable, *args: Any, priority: int = PRIORITY_RUNS, key: tuple | 
 
 def future(fn: Callable, *args: Any, key: tuple | None = None) -> concurrent.futures.Future:
     """The memoized Future of ``fn(*args)`` (as :func:`start`): the task started earlier, or, when
-    nobody started it, computed here now (in this thread: ``fn`` may start or wait for other tasks)."""
+    nobody started it, computed here now (in this thread: ``fn`` may start or wait for other tasks).
+
+    Parameters
+    ----------
+    fn : callable
+        The task's function (as given to :func:`start`).
+    *args
+        Its positional arguments.
+    key : tuple, optional
+        The memo key in place of ``args`` (default None: ``args``; unhashable items count by identity).
+
+    Returns
+    -------
+    concurrent.futures.Future
+        The memoized Future; when computed here, already done (holding the value or ``fn``'s exception).
+    """
     memo = _memo_key(fn, args, key)
     with _LOCK:
         known = _MEMO.get(memo)
         if known is not None:
             return known
         here = _MEMO[memo] = concurrent.futures.Future()
-    _compute(here, fn, args)
+    _compute(here, fn, args, memo)
     return here
 
 
 def result(fn: Callable, *args: Any, key: tuple | None = None) -> Any:
-    """The value of :func:`future` ``fn(*args)`` (waits for a started task; computes it here otherwise)."""
+    """The value of :func:`future` ``fn(*args)`` (waits for a started task; computes it here otherwise).
+
+    Parameters
+    ----------
+    fn : callable
+        The task's function (as given to :func:`start`).
+    *args
+        Its positional arguments.
+    key : tuple, optional
+        The memo key in place of ``args`` (default None: ``args``; unhashable items count by identity).
+
+    Returns
+    -------
+    object
+        What ``fn(*args)`` returned.
+
+    Raises
+    ------
+    WorkerError
+        The worker process running the task (or another of its pool) died.
+    Exception
+        Whatever ``fn(*args)`` raised, re-raised here.
+    """
     return future(fn, *args, key=key).result()
 
 
 def map_tasks(fn: Callable, items: Iterable[Any], *, priority: int = PRIORITY_CLAIMS) -> list[Any]:
-    """``[fn(item) for item in items]``, in the worker processes when :func:`parallel` (not memoized); in order."""
+    """``[fn(item) for item in items]``, in the worker processes when :func:`parallel` (not memoized); in order.
+
+    Parameters
+    ----------
+    fn : callable
+        A module-level function of one argument (picklable, as are the items).
+    items : iterable
+        The arguments; with fewer than two, or when not :func:`parallel`, computed here.
+    priority : int, optional
+        Queue order, lower first (default PRIORITY_CLAIMS).
+
+    Returns
+    -------
+    list
+        ``fn(item)`` per item, in the order of ``items``.
+
+    Raises
+    ------
+    WorkerError
+        A worker process died while running or holding one of the tasks.
+    Exception
+        The first (in item order) of the exceptions ``fn`` raised, re-raised here.
+    """
     items = list(items)
     if not (parallel() and len(items) > 1):
         return [fn(item) for item in items]

@@ -115,6 +115,21 @@ def signal_family(n_modes: int) -> tuple[Signal, ...]:
     """The declared family for Sec. V's unpublished fig:signal1: each mode alone, periodic with every
     period of ``PERIODS``, random with minimum dwell ``RANDOM_MIN_DWELL`` for every seed of ``RANDOM_SEEDS``.
 
+    Parameters
+    ----------
+    n_modes : int
+        The number of modes N.
+
+    Returns
+    -------
+    tuple of Signal
+        N + len(PERIODS) + len(RANDOM_SEEDS) signals, in this order (cached per ``n_modes``).
+
+    Raises
+    ------
+    ModelError
+        ``n_modes`` < 1.
+
     Examples
     --------
     >>> [s.name for s in signal_family(2)][:3]
@@ -133,7 +148,25 @@ def signal_family(n_modes: int) -> tuple[Signal, ...]:
 
 def dwell_family(n_modes: int, tau: float) -> tuple[Signal, ...]:
     """Signals meeting a minimum dwell time tau (the hypothesis of eq:mdt, eq:cdt_FTS): each mode alone,
-    periodic with periods tau and 2 tau, random with minimum dwell tau for every seed of ``RANDOM_SEEDS``."""
+    periodic with periods tau and 2 tau, random with minimum dwell tau for every seed of ``RANDOM_SEEDS``.
+
+    Parameters
+    ----------
+    n_modes : int
+        The number of modes N.
+    tau : float
+        The minimum dwell time (s), > 0.
+
+    Returns
+    -------
+    tuple of Signal
+        N + 2 + len(RANDOM_SEEDS) signals, in this order.
+
+    Raises
+    ------
+    ModelError
+        ``n_modes`` < 1 or tau <= 0.
+    """
     out = [Signal(f"mode {i + 1} only", SwitchingTable(times=[0.0], modes=[i], n_modes=n_modes), float("inf"))
            for i in range(n_modes)]
     out += [Signal(f"periodic {c:g} tau = {c * tau:.4g} s", PeriodicSwitching(period=c * tau, n_modes=n_modes),
@@ -144,18 +177,68 @@ def dwell_family(n_modes: int, tau: float) -> tuple[Signal, ...]:
 
 
 def switching_signal(k: int) -> PeriodicSwitching:
-    """The member of the family the figures draw: periodic, SWITCHING_PERIOD s per mode."""
+    """The member of the family the figures draw: periodic, SWITCHING_PERIOD s per mode.
+
+    Parameters
+    ----------
+    k : int
+        The example, 1 or 2.
+
+    Returns
+    -------
+    PeriodicSwitching
+        The member of ``signal_family(N)`` with period SWITCHING_PERIOD, starting in mode 0.
+
+    Raises
+    ------
+    ModelError
+        k is not 1 or 2.
+    """
     return next(s.switching for s in signal_family(published.example(k).N) if s.min_dwell == SWITCHING_PERIOD
                 and isinstance(s.switching, PeriodicSwitching))
 
 
 def figure_schedule(k: int) -> Schedule:
-    """The figures' signal (:func:`switching_signal`) on Example k's horizon: what they shade and draw."""
+    """The figures' signal (:func:`switching_signal`) on Example k's horizon: what they shade and draw.
+
+    Parameters
+    ----------
+    k : int
+        The example, 1 or 2.
+
+    Returns
+    -------
+    Schedule
+        The signal on [0, HORIZON[k]).
+
+    Raises
+    ------
+    ModelError
+        k is not 1 or 2.
+    """
     return switching_signal(k).schedule(HORIZON[k])
 
 
 def disturbance(k: int, reading: str | None = None) -> Callable[[float, np.ndarray], np.ndarray]:
-    """omega(t, x) of Example k under the named reading (it depends on t only)."""
+    """omega(t, x) of Example k under the named reading (it depends on t only).
+
+    Parameters
+    ----------
+    k : int
+        The example, 1 or 2.
+    reading : str, optional
+        A name of ``published.example(k).disturbance_readings``; None (default) when the example has one.
+
+    Returns
+    -------
+    callable
+        ``omega(t, x)``, an ndarray of shape (p,) for a scalar t (x is ignored).
+
+    Raises
+    ------
+    ModelError
+        k is not 1 or 2, or the reading is unknown (or missing where the example has several).
+    """
     w = published.example(k).disturbance(reading).omega
     return lambda t, x: w(t)
 
@@ -190,7 +273,24 @@ def published_variants(k: int) -> tuple[Variant, ...]:
     """The printed design of Example k under every combination of readings; the first is primary.
 
     Variants that differ only in the disturbance reading, or whose K0 readings coincide, share one
-    controller object (their undisturbed runs are then computed once)."""
+    controller object (their undisturbed runs are then computed once).
+
+    Parameters
+    ----------
+    k : int
+        The example, 1 or 2.
+
+    Returns
+    -------
+    tuple of Variant
+        One per (disturbance, K0, prefactor) reading, in that nesting order, named
+        ``ex{k}.published.<K0>[.<prefactor>].<disturbance>``; cached per k.
+
+    Raises
+    ------
+    ModelError
+        k is not 1 or 2.
+    """
     ex = published.example(k)
     mu = float(ex.mu.numerals_exact())
     rho = float(ex.rho.numerals_exact())
@@ -245,7 +345,23 @@ def _nearest_mu(system: SwitchedLinearSystem, mu: float) -> float:
 
 @functools.cache
 def rederived(k: int) -> Rederived:
-    """The re-derived design of Example k (see the module docstring for the rule)."""
+    """The re-derived design of Example k (see the module docstring for the rule).
+
+    Parameters
+    ----------
+    k : int
+        The example, 1 or 2.
+
+    Returns
+    -------
+    Rederived
+        The design, its mu and rho, the rule that chose them and whether the paper covers it; cached per k.
+
+    Raises
+    ------
+    ModelError
+        k is not 1 or 2.
+    """
     ex = published.example(k)
     system = published.example_system(k, disturbance_reading=ex.disturbance_readings[0].name)
     mu_stated, rho = float(ex.mu.numerals_exact()), float(ex.rho.numerals_exact())
@@ -267,6 +383,23 @@ def rederived(k: int) -> Rederived:
 
 @functools.cache
 def rederived_variant(k: int) -> Variant:
+    """The re-derived design of Example k (:func:`rederived`) as a closed loop to simulate.
+
+    Parameters
+    ----------
+    k : int
+        The example, 1 or 2.
+
+    Returns
+    -------
+    Variant
+        Named ``ex{k}.rederived``, with the system under the example's first disturbance reading; cached per k.
+
+    Raises
+    ------
+    ModelError
+        k is not 1 or 2.
+    """
     r = rederived(k)
     ex = published.example(k)
     dist = ex.disturbance_readings[0].name
@@ -279,6 +412,18 @@ def rederived_variant(k: int) -> Variant:
 def step_cap(signal, horizon: float) -> int:
     """MAX_STEPS + STEPS_PER_SEGMENT x (switching segments of ``signal`` on [0, horizon)).
 
+    Parameters
+    ----------
+    signal : TimeSwitching or StateDependentDwellSwitching
+        The switching signal; one that is not a TimeSwitching counts as one segment.
+    horizon : float
+        The horizon (s).
+
+    Returns
+    -------
+    int
+        The step cap (``simulate``'s ``max_steps``).
+
     Examples
     --------
     >>> step_cap(PeriodicSwitching(period=0.01, n_modes=2), 10.0)
@@ -289,20 +434,68 @@ def step_cap(signal, horizon: float) -> int:
 
 
 def initial_level(controller, x0: np.ndarray, signal) -> float:
-    """V0 = V_{sigma(0)}(x0), the Lyapunov function of the signal's first mode at x0."""
+    """V0 = V_{sigma(0)}(x0), the Lyapunov function of the signal's first mode at x0.
+
+    Parameters
+    ----------
+    controller : HomogeneousController
+        The closed loop's controller (its ``lyapunov(x, mode)``).
+    x0 : ndarray, shape (n,)
+        The initial state.
+    signal : TimeSwitching or StateDependentDwellSwitching
+        The switching signal (its first mode: ``mode(0)``, else its schedule's first mode).
+
+    Returns
+    -------
+    float
+    """
     first = signal.mode(0) if hasattr(signal, "mode") else int(signal.schedule(1.0).modes[0])
     return float(controller.lyapunov(x0, first))
 
 
 def settle_level(controller, x0: np.ndarray, signal) -> float:
-    """SETTLE_FRACTION V0 (``initial_level``)."""
+    """SETTLE_FRACTION V0 (``initial_level``).
+
+    Parameters
+    ----------
+    controller : HomogeneousController
+        The closed loop's controller (its ``lyapunov(x, mode)``).
+    x0 : ndarray, shape (n,)
+        The initial state.
+    signal : TimeSwitching or StateDependentDwellSwitching
+        The switching signal (its first mode: ``mode(0)``, else its schedule's first mode).
+
+    Returns
+    -------
+    float
+        The settle threshold (units of V).
+    """
     return SETTLE_FRACTION * initial_level(controller, x0, signal)
 
 
 def record_options(controller, x0: np.ndarray, signal, horizon: float, *, times: tuple[float, ...] = ()) -> dict:
     """simulate's recording options of a reference run: besides the step ends, RECORD_POINTS times on
     [0, horizon], the starts of the RESIDUAL_WINDOWS and ``times``; the located crossings of f V0 for
-    every floor f and of NFXTS_LEVELS."""
+    every floor f and of NFXTS_LEVELS.
+
+    Parameters
+    ----------
+    controller : HomogeneousController
+        The closed loop's controller (its ``lyapunov(x, mode)``).
+    x0 : ndarray, shape (n,)
+        The initial state.
+    signal : TimeSwitching or StateDependentDwellSwitching
+        The switching signal (its first mode: ``mode(0)``, else its schedule's first mode).
+    horizon : float
+        The run's horizon (s).
+    times : tuple of float, optional
+        Further times to record (default none).
+
+    Returns
+    -------
+    dict
+        The keyword arguments ``t_eval`` (sorted, unique), ``keep_steps`` (True) and ``levels``.
+    """
     V0 = initial_level(controller, x0, signal)
     grid = np.linspace(0.0, horizon, RECORD_POINTS)
     return dict(t_eval=np.union1d(grid, [(1 - w) * horizon for w in RESIDUAL_WINDOWS] + list(times)), keep_steps=True,
@@ -332,7 +525,15 @@ def _run_task(v: Variant, signal: TimeSwitching, disturbed: bool) -> tuple[Calla
 
 def prefetch(runs, *, priority: int = pool.PRIORITY_RUNS) -> None:
     """Start the runs ``(variant, signal, disturbed)`` in the worker processes (each once, queued by
-    ``priority``, :mod:`.pool`); ``run`` then waits for its result."""
+    ``priority``, :mod:`.pool`); ``run`` then waits for its result.
+
+    Parameters
+    ----------
+    runs : iterable of (Variant, TimeSwitching, bool)
+        The variant, the signal and whether the run is disturbed.
+    priority : int, optional
+        Queue order, lower first (default pool.PRIORITY_RUNS).
+    """
     for v, signal, disturbed in runs:
         fn, args, key = _run_task(v, signal, disturbed)
         pool.start(fn, *args, priority=priority, key=key)
@@ -343,12 +544,44 @@ def _simulate_kwargs(kwargs: dict) -> SimulationResult:
 
 
 def simulate_many(jobs: list[dict]) -> list[SimulationResult]:
-    """``simulate(**job)`` for every job (picklable keyword arguments), in the worker processes; in order."""
+    """``simulate(**job)`` for every job (picklable keyword arguments), in the worker processes; in order.
+
+    Parameters
+    ----------
+    jobs : list of dict
+        Keyword arguments of :func:`paper_repro.simulate.simulate`, one dict per run (not memoized).
+
+    Returns
+    -------
+    list of SimulationResult
+        One per job, in the order of ``jobs``.
+
+    Raises
+    ------
+    ModelError
+        A job's arguments are invalid (:func:`paper_repro.simulate.simulate`).
+    """
     return pool.map_tasks(_simulate_kwargs, jobs)
 
 
 def future(variant: Variant, *, disturbed: bool = True, signal: TimeSwitching | None = None) -> concurrent.futures.Future:
-    """The Future of :func:`run` (the run started by ``prefetch``, or computed here now)."""
+    """The Future of :func:`run` (the run started by ``prefetch``, or computed here now).
+
+    Parameters
+    ----------
+    variant : Variant
+        The closed loop (:func:`published_variants`, :func:`rederived_variant`).
+    disturbed : bool, optional
+        With the example's disturbance under the variant's reading (default True); else undisturbed, stopping
+        at SETTLE_FRACTION V0.
+    signal : TimeSwitching, optional
+        The switching signal (default None: :func:`switching_signal` of the variant's example).
+
+    Returns
+    -------
+    concurrent.futures.Future
+        Of the SimulationResult (memoized by the controller object, the signal and, when disturbed, the reading).
+    """
     signal = switching_signal(variant.example) if signal is None else signal
     fn, args, key = _run_task(variant, signal, disturbed)
     return pool.future(fn, *args, key=key)
@@ -356,5 +589,26 @@ def future(variant: Variant, *, disturbed: bool = True, signal: TimeSwitching | 
 
 def run(variant: Variant, *, disturbed: bool = True, signal: TimeSwitching | None = None) -> SimulationResult:
     """Simulate ``variant`` from the example's x0 over its horizon under ``signal`` (default: the
-    figures' periodic signal), with the example's disturbance when ``disturbed``; cached."""
+    figures' periodic signal), with the example's disturbance when ``disturbed``; cached.
+
+    Parameters
+    ----------
+    variant : Variant
+        The closed loop (:func:`published_variants`, :func:`rederived_variant`).
+    disturbed : bool, optional
+        With the example's disturbance under the variant's reading (default True); else undisturbed, stopping
+        at SETTLE_FRACTION V0.
+    signal : TimeSwitching, optional
+        The switching signal (default None: :func:`switching_signal` of the variant's example).
+
+    Returns
+    -------
+    SimulationResult
+        Recorded as :func:`record_options` says, at rtol RTOL, with the step cap :func:`step_cap`.
+
+    Raises
+    ------
+    WorkerError
+        The worker process running it died (:mod:`.pool`).
+    """
     return future(variant, disturbed=disturbed, signal=signal).result()

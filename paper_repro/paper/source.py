@@ -55,6 +55,11 @@ class Statement:
 def source_path():
     """The packaged source as an importlib.resources Traversable (a path on a normal install).
 
+    Returns
+    -------
+    importlib.resources.abc.Traversable
+        ``paper_repro/paper/data/`` + :data:`SOURCE_NAME` (not checked to exist).
+
     Examples
     --------
     >>> source_path().name
@@ -120,6 +125,12 @@ def _index() -> dict[str, Statement]:
 
 def labels() -> tuple[str, ...]:
     """Every ``\\label`` of the source, in the order they appear.
+
+    Returns
+    -------
+    tuple of str
+        The label names, by the line of their ``\\label`` (one entry per name: a repeated label counts once,
+        at its last occurrence).
 
     Examples
     --------

@@ -36,12 +36,25 @@ class Label:
 
 
 def source_text() -> str:
-    """The paper's LaTeX source (shipped with the package, paper_repro/paper/data/)."""
+    """The paper's LaTeX source (shipped with the package, paper_repro/paper/data/).
+
+    Returns
+    -------
+    str
+        The source's text (:func:`paper_repro.paper.source.read_source`).
+    """
     return source.read_source()
 
 
 def source_labels() -> tuple[Label, ...]:
-    """Every ``\\label`` of the source in order, with its kind and line."""
+    """Every ``\\label`` of the source in order, with its kind and line.
+
+    Returns
+    -------
+    tuple of Label
+        In source order; kind is the innermost environment if it is a theorem, lemma, corollary,
+        definition, remark or figure, else "equation".
+    """
     out = []
     for name in source.labels():
         st = source.where(name)
@@ -51,6 +64,16 @@ def source_labels() -> tuple[Label, ...]:
 
 def labels_in(text: str) -> tuple[str, ...]:
     """The labels a claim's ``where`` names.
+
+    Parameters
+    ----------
+    text : str
+        A claim's ``where`` (or any text).
+
+    Returns
+    -------
+    tuple of str
+        The matches of :data:`LABEL_PATTERN`, in order, duplicates removed.
 
     Examples
     --------
@@ -63,8 +86,22 @@ def labels_in(text: str) -> tuple[str, ...]:
 def coverage(claims: dict[str, tuple[str, ...]]) -> list[dict]:
     """One entry per source label: ``{"label", "kind", "line", "claims", "note"}``.
 
-    ``claims`` maps each claim id to the labels it covers. Raises AuditError when a claim names a
-    label the source does not have, or a label of the source has no note."""
+    Parameters
+    ----------
+    claims : dict of str to tuple of str
+        Each claim id to the labels it covers.
+
+    Returns
+    -------
+    list of dict
+        In source order: the label's name, kind, 1-based line, the ids of the claims covering it (in the
+        order of ``claims``) and its note from :data:`NOTES`.
+
+    Raises
+    ------
+    AuditError
+        A claim names a label the source does not have, or a label of the source has no note.
+    """
     labels = source_labels()
     names = {lab.name for lab in labels}
     unknown = sorted({lab for covered in claims.values() for lab in covered} - names)

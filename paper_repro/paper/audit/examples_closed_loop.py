@@ -43,6 +43,16 @@ def _signals(k: int) -> tuple[scenarios.Signal, ...]:
 def common_verdict(words: list[str]) -> str:
     """The common verdict of signals (or readings) when all agree, else ambiguous.
 
+    Parameters
+    ----------
+    words : list of str
+        Verdict words, one per signal (or reading).
+
+    Returns
+    -------
+    str
+        The shared word, or "ambiguous" when they differ or ``words`` is empty.
+
     Examples
     --------
     >>> common_verdict(["fails", "fails"]), common_verdict(["holds", "fails"])

@@ -26,12 +26,34 @@ ETA_FRACTION = 0.5
 
 # --- the text of the claims, per example ------------------------------------------------------------
 def theorem_name(k: int) -> str:
-    """The theorem whose law Example k uses (Theorem 1: eq:u, Theorem 3: eq:u_M)."""
+    """The theorem whose law Example k uses (Theorem 1: eq:u, Theorem 3: eq:u_M).
+
+    Parameters
+    ----------
+    k : int
+        The example, 1 or 2.
+
+    Returns
+    -------
+    str
+        "Theorem 1" when the example's control law is eq:u, else "Theorem 3".
+    """
     return "Theorem 1" if published.example(k).control_law == "eq:u" else "Theorem 3"
 
 
 def lmi_label(k: int) -> str:
-    """The LMI label of that theorem."""
+    """The LMI label of that theorem.
+
+    Parameters
+    ----------
+    k : int
+        The example, 1 or 2.
+
+    Returns
+    -------
+    str
+        "eq:homogeneous_identitiesf" when the example's control law is eq:u, else "eq:MLF_LMI".
+    """
     return "eq:homogeneous_identitiesf" if published.example(k).control_law == "eq:u" else "eq:MLF_LMI"
 
 

@@ -48,7 +48,19 @@ def _solves(A: sympy.Matrix, B: sympy.Matrix, M0: sympy.Matrix, M1: sympy.Matrix
 
 
 def gd_relations(k: int) -> list[tuple[str, sympy.Matrix, sympy.Matrix | None, str]]:
-    """(name, M0, M1, meaning of theta) for every relation of the module docstring, Example k's printed Gd."""
+    """(name, M0, M1, meaning of theta) for every relation of the module docstring, Example k's printed Gd.
+
+    Parameters
+    ----------
+    k : int
+        The example, 1 or 2.
+
+    Returns
+    -------
+    list of tuple (str, sympy.Matrix, sympy.Matrix or None, str)
+        The candidate G0 = M0 + theta M1 (M1 None: no free theta, meaning ""), exact, with mu the stated
+        degree; the seven relations for the printed Gd, then for Gd^T when Gd is not symmetric.
+    """
     ex = published.example(k)
     mu = mu_stated(k)
     I = sympy.eye(ex.n)

@@ -212,7 +212,20 @@ FOLDED: dict[str, tuple[str, ...]] = {
 
 def check_kind(claim_id: str, kind: str) -> None:
     """Raise ValueError when ``kind`` is not a kind of :data:`KINDS`, or disagrees with the id's naming
-    rule (``exK.corrected_*`` are the corrected examples' claims, and only they)."""
+    rule (``exK.corrected_*`` are the corrected examples' claims, and only they).
+
+    Parameters
+    ----------
+    claim_id : str
+        The claim's id (named in the message).
+    kind : str
+        Its declared kind.
+
+    Raises
+    ------
+    ValueError
+        ``kind`` not in :data:`KINDS`, or ``.corrected_`` in the id without kind "corrected" or the reverse.
+    """
     if kind not in KINDS:
         raise ValueError(f"claim {claim_id}: kind {kind!r} is not one of {KINDS}")
     if (".corrected_" in claim_id) != (kind == "corrected"):
@@ -220,7 +233,20 @@ def check_kind(claim_id: str, kind: str) -> None:
 
 
 def check_root_causes(claim_id: str, causes: tuple[str, ...]) -> None:
-    """Raise ValueError when ``causes`` names an id that is not a root cause of :data:`ROOT_CAUSES`."""
+    """Raise ValueError when ``causes`` names an id that is not a root cause of :data:`ROOT_CAUSES`.
+
+    Parameters
+    ----------
+    claim_id : str
+        The claim's id (named in the message).
+    causes : tuple of str
+        Its declared root-cause ids.
+
+    Raises
+    ------
+    ValueError
+        Some id of ``causes`` is not a key of :data:`ROOT_CAUSES` (a folded id of :data:`FOLDED` included).
+    """
     unknown = [c for c in causes if c not in ROOT_CAUSES]
     if unknown:
         raise ValueError(f"claim {claim_id}: unknown root cause(s) {unknown}; declare them in findings.ROOT_CAUSES")

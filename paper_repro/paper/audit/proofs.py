@@ -33,7 +33,18 @@ PROOF_PACKAGE = "paper_repro.proofs"
 
 
 def proof_command(script: str) -> str:
-    """The shell command that runs the proof ``script`` (what a claim's ``reproduce`` says)."""
+    """The shell command that runs the proof ``script`` (what a claim's ``reproduce`` says).
+
+    Parameters
+    ----------
+    script : str
+        The script's module name in :data:`PROOF_PACKAGE`, e.g. ``"disturbance_bounds"``.
+
+    Returns
+    -------
+    str
+        ``"python -m paper_repro.proofs.<script>"``.
+    """
     return f"python -m {PROOF_PACKAGE}.{script}"
 
 
@@ -44,6 +55,16 @@ def _started(script: str):
 def run_proof(script: str) -> dict[str, Any]:
     """Run the proof ``paper_repro.proofs.<script>``: the JSON its ``--json`` prints (``prove(broken=False)``,
     ``Report.to_json``), with the ``exit_code`` its command would exit with (0 iff the checks hold).
+
+    Parameters
+    ----------
+    script : str
+        The script's module name in :data:`PROOF_PACKAGE`.
+
+    Returns
+    -------
+    dict
+        The JSON object (``holds``, ``details``, ...), round-tripped through ``json``, plus ``exit_code`` (int, 0 or 1).
 
     Raises
     ------
@@ -94,7 +115,41 @@ def proof_claim(id: str, script: str, *, where: str, statement: str, compare: tu
     """Decorator: register a claim backed by ``proofs/<script>.py`` (``paper_repro.proofs.<script>``).
 
     The decorated function takes no argument; its body is replaced by the proof's verdict (the
-    function exists so that the claim is a named object of its module, with its docstring)."""
+    function exists so that the claim is a named object of its module, with its docstring).
+
+    Parameters
+    ----------
+    id : str
+        The claim id (e.g. ``"paper.lemma_nilpotent"``).
+    script : str
+        The proof's module name in :data:`PROOF_PACKAGE`; started early (the claim's ``prepare``).
+    where : str
+        The paper's labels, as for :func:`~.registry.claim`.
+    statement : str
+        The statement in words.
+    compare : tuple of str, optional
+        Keys of the printed formulas to compare with the derived ones (default (): the verdict is whether
+        the proof went through); a key the proof does not report raises AuditError when the claim runs.
+    covers : tuple of str, optional
+        Labels checked besides those named in ``where`` (default ()).
+    root_cause : str, tuple of str or None, optional
+        Root cause id(s) of a failure (default None).
+    kind : str, optional
+        One of findings.KINDS (default "paper").
+
+    Returns
+    -------
+    callable
+        The decorator; it registers the claim (method text built from ``script`` and ``compare``) and returns
+        the check, wrapping the function (:func:`functools.wraps`).
+
+    Raises
+    ------
+    ValueError
+        When applied: a bad ``kind`` or an unknown root cause (:func:`~.registry.claim`).
+    AuditError
+        When applied: ``id`` is already registered.
+    """
     method = (f"sympy proof {proof_command(script)} (run with --json; exit 0 when the proof machinery verified it)"
               + (f"; compared with the printed formula(s) {', '.join(compare)}" if compare else ""))
 

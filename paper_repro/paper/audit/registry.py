@@ -150,7 +150,20 @@ class AuditReport:
 
 
 def clean(obj: Any) -> Any:
-    """Evidence as plain JSON, floats to 6 significant digits (stable across runs and machines)."""
+    """Evidence as plain JSON, floats to 6 significant digits (stable across runs and machines).
+
+    Parameters
+    ----------
+    obj : object
+        Evidence: dicts, lists, tuples, ndarrays, numbers, sympy objects, strings, None.
+
+    Returns
+    -------
+    object
+        Dict keys as str, sequences and ndarrays as lists, numpy scalars as Python ones, non-finite floats as
+        "inf", "-inf" or "nan", a complex as [re, im] (its real part when im = 0), sympy objects and any
+        other object as str.
+    """
     if isinstance(obj, dict):
         return {str(k): clean(v) for k, v in obj.items()}
     if isinstance(obj, (list, tuple)):
@@ -223,7 +236,39 @@ def claim(id: str, *, where: str, statement: str, method: str, kind: str = "pape
           prepare: Callable[[], object] | None = None, root_cause: Causes = None, self_contained: bool = False):
     """Decorator: register ``fn()`` (returning a :class:`Result`) as the claim ``id`` of ``kind``, with
     the ``root_cause`` (an id or a tuple of ids) its failure would have; ``self_contained``: its
-    check needs nothing another claim computes (:class:`Entry`)."""
+    check needs nothing another claim computes (:class:`Entry`).
+
+    Parameters
+    ----------
+    id : str
+        The claim id (``paper.*``).
+    where : str
+        The paper's place; the labels it names are covered (:func:`~.coverage.labels_in`).
+    statement, method : str
+        The statement in words and how it is checked.
+    kind : str, optional
+        One of findings.KINDS (default "paper").
+    covers : tuple of str, optional
+        Labels checked besides those named in ``where`` (default ()).
+    prepare : callable, optional
+        Called with no argument before any check runs (default None).
+    root_cause : str, tuple of str or None, optional
+        Root cause id(s) of findings.ROOT_CAUSES, the first the principal one (default None).
+    self_contained : bool, optional
+        Default False.
+
+    Returns
+    -------
+    callable
+        The decorator: it registers the function and returns it unchanged.
+
+    Raises
+    ------
+    ValueError
+        When applied: ``kind`` or a root cause is bad (findings.check_kind, findings.check_root_causes).
+    AuditError
+        When applied: ``id`` is already registered.
+    """
 
     def register(fn):
         _register(Entry(id=id, where=where, statement=statement, method=method, check=fn, kind=kind,
@@ -244,7 +289,38 @@ def example_claim(name: str, *, where: Text, statement: Text, method: Text, kind
 
     ``where``, ``statement`` and ``method`` are strings or functions of the example number;
     ``prepare`` and ``root_cause`` (or a fixed root cause) too; ``kind`` and ``self_contained`` as
-    for :func:`claim`."""
+    for :func:`claim`.
+
+    Parameters
+    ----------
+    name : str
+        The id without its ``exK.`` prefix.
+    where, statement, method : str or callable
+        A string, or a function of k returning one.
+    kind : str, optional
+        One of findings.KINDS (default "paper").
+    covers : tuple of str, optional
+        Labels checked besides those named in ``where`` (default ()).
+    prepare : callable, optional
+        Called with k before any check runs (default None).
+    root_cause : str, tuple of str, None or callable, optional
+        Root cause id(s), or a function of k returning them (default None).
+    self_contained : bool, optional
+        Default False.
+
+    Returns
+    -------
+    callable
+        The decorator: it registers one claim per example of claim_ids.EXAMPLES (check ``fn(k)``) and returns
+        the function unchanged.
+
+    Raises
+    ------
+    ValueError
+        When applied: ``kind`` or a root cause is bad (findings.check_kind, findings.check_root_causes).
+    AuditError
+        When applied: an id is already registered.
+    """
 
     def text(t: Text, k: int) -> str:
         return t(k) if callable(t) else t
@@ -268,16 +344,42 @@ def _ordered() -> list[Entry]:
 
 
 def entries() -> list[Entry]:
-    """Every registered claim, in the audit's order (:func:`paper_repro.paper.claim_ids.order`)."""
+    """Every registered claim, in the audit's order (:func:`paper_repro.paper.claim_ids.order`).
+
+    Returns
+    -------
+    list of Entry
+    """
     return _ordered()
 
 
 def claim_ids() -> tuple[str, ...]:
+    """The ids of every registered claim, in the audit's order (as :func:`entries`).
+
+    Returns
+    -------
+    tuple of str
+    """
     return tuple(e.id for e in _ordered())
 
 
 def entry(claim_id: str) -> Entry:
-    """The registered claim ``claim_id`` (its text and its check function)."""
+    """The registered claim ``claim_id`` (its text and its check function).
+
+    Parameters
+    ----------
+    claim_id : str
+        E.g. ``"ex1.modes_controllable"``.
+
+    Returns
+    -------
+    Entry
+
+    Raises
+    ------
+    ModelError
+        No claim has that id.
+    """
     for e in _REGISTRY:
         if e.id == claim_id:
             return e

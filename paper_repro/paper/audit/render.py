@@ -27,7 +27,17 @@ README_END = "<!-- end of audit findings -->"
 
 
 def render_table(report: AuditReport) -> str:
-    """One line per claim (id, kind, verdict, severity, where) and the counts per kind and verdict."""
+    """One line per claim (id, kind, verdict, severity, where) and the counts per kind and verdict.
+
+    Parameters
+    ----------
+    report : AuditReport
+
+    Returns
+    -------
+    str
+        A header line, one aligned line per claim, then one counts line per kind that has claims.
+    """
     width = max(len(c.id) for c in report.claims) if report.claims else 10
     lines = [f"{'claim':{width}s}  {'kind':10s}  {'verdict':13s}  {'severity':13s}  where"]
     lines += [f"{c.id:{width}s}  {c.kind:10s}  {c.verdict:13s}  {c.severity or '':13s}  {c.where}" for c in report.claims]
@@ -76,7 +86,17 @@ def _inline(v: Any) -> str:
 
 
 def render_claim(c: Claim) -> str:
-    """One claim in full, readable: statement, method, verdict, severity, root cause, evidence."""
+    """One claim in full, readable: statement, method, verdict, severity, root cause, evidence.
+
+    Parameters
+    ----------
+    c : Claim
+
+    Returns
+    -------
+    str
+        Labelled lines, then the cleaned evidence as indented ``key: value`` lines.
+    """
     causes = ", ".join(c.root_causes)
     lines = [f"{c.id}: {c.verdict}" + (f" ({c.severity}, root cause {causes})" if c.root_causes else ""),
              f"  kind:       {c.kind}", f"  where:      {c.where}", f"  statement:  {c.statement}",
@@ -98,7 +118,17 @@ def _claim_ref(c: Claim) -> str:
 
 
 def headline(report: AuditReport) -> str:
-    """How much of the paper holds: the ``paper`` claims per verdict, their root causes counted once."""
+    """How much of the paper holds: the ``paper`` claims per verdict, their root causes counted once.
+
+    Parameters
+    ----------
+    report : AuditReport
+
+    Returns
+    -------
+    str
+        One Markdown sentence, counts in bold, the root causes per severity.
+    """
     h = report.headline()
     bad = h["fails"] + h["ambiguous"]
     return (f"Of the paper's {h['claims']} checked claims, **{h['holds']}** hold, **{h['fails']}** fail, "
@@ -120,7 +150,18 @@ def _other_kinds(report: AuditReport) -> str:
 
 
 def referee_summary(report: AuditReport) -> list[str]:
-    """The opening of AUDIT.md: the headline counts, the other kinds, coverage, the ranked root causes."""
+    """The opening of AUDIT.md: the headline counts, the other kinds, coverage, the ranked root causes.
+
+    Parameters
+    ----------
+    report : AuditReport
+        Coverage is reported only when ``report.coverage`` is not None.
+
+    Returns
+    -------
+    list of str
+        Markdown lines, ending with an empty line.
+    """
     out = ["## Referee's summary", "", headline(report) + f" ({_SEVERITY_MEANING}.)"]
     others = _other_kinds(report)
     if others:
@@ -139,7 +180,17 @@ def referee_summary(report: AuditReport) -> list[str]:
 
 def readme_findings(report: AuditReport) -> str:
     """The README's headline list: the headline counts, then one item per root cause, ranked, with its
-    claims' verdicts."""
+    claims' verdicts.
+
+    Parameters
+    ----------
+    report : AuditReport
+
+    Returns
+    -------
+    str
+        The block from :data:`README_BEGIN` to :data:`README_END` inclusive.
+    """
     lines = [README_BEGIN, "", headline(report), ""]
     for cause in report.root_causes():
         ids = ", ".join(f"`{c.id}`" + ("" if c.kind == "paper" else f" ({c.kind})") + f": **{c.verdict}**"
@@ -150,12 +201,24 @@ def readme_findings(report: AuditReport) -> str:
 
 
 def update_readme(report: AuditReport, path: str | Path) -> None:
-    """Replace the block between README_BEGIN and README_END of ``path`` with :func:`readme_findings`."""
-    text = Path(path).read_text()
+    """Replace the block between README_BEGIN and README_END of ``path`` with :func:`readme_findings`.
+
+    Parameters
+    ----------
+    report : AuditReport
+    path : str or Path
+        The README, rewritten in place (markers included, text outside them kept).
+
+    Raises
+    ------
+    ModelError
+        ``path`` lacks either marker, or README_END comes before README_BEGIN.
+    """
+    text = Path(path).read_text(encoding="utf-8")
     start, end = text.find(README_BEGIN), text.find(README_END)
     if start < 0 or end < start:
         raise ModelError(f"{path} has no block {README_BEGIN!r} ... {README_END!r} to rewrite")
-    Path(path).write_text(text[:start] + readme_findings(report) + text[end + len(README_END):])
+    Path(path).write_text(text[:start] + readme_findings(report) + text[end + len(README_END):], encoding="utf-8")
 
 
 def _coverage_section(report: AuditReport) -> list[str]:
@@ -184,7 +247,18 @@ def _markdown_evidence(c: Claim) -> list[str]:
 
 
 def render_markdown(report: AuditReport) -> str:
-    """AUDIT.md: the referee's summary, the table of claims, each claim in detail, the coverage."""
+    """AUDIT.md: the referee's summary, the table of claims, each claim in detail, the coverage.
+
+    Parameters
+    ----------
+    report : AuditReport
+        The coverage section is written only when ``report.coverage`` is not None.
+
+    Returns
+    -------
+    str
+        The Markdown text.
+    """
     out = ["# Audit of the paper's claims", "",
            "Generated by `make figures` (with the figures) or `make audit` (`paper-repro audit --json "
            "figures/audit.json --markdown AUDIT.md --readme README.md`); "
@@ -208,9 +282,25 @@ def render_markdown(report: AuditReport) -> str:
 
 
 def write_json(report: AuditReport, path: str | Path) -> None:
+    """Write ``report.to_json()`` to ``path`` (figures/audit.json), indented by 1, newline-terminated.
+
+    Parameters
+    ----------
+    report : AuditReport
+    path : str or Path
+        The file, overwritten; its parent directories are created.
+    """
     Path(path).parent.mkdir(parents=True, exist_ok=True)
-    Path(path).write_text(json.dumps(report.to_json(), indent=1) + "\n")
+    Path(path).write_text(json.dumps(report.to_json(), indent=1) + "\n", encoding="utf-8")
 
 
 def write_markdown(report: AuditReport, path: str | Path) -> None:
-    Path(path).write_text(render_markdown(report))
+    """Write :func:`render_markdown` of ``report`` to ``path`` (AUDIT.md).
+
+    Parameters
+    ----------
+    report : AuditReport
+    path : str or Path
+        The file, overwritten (its directory must exist).
+    """
+    Path(path).write_text(render_markdown(report), encoding="utf-8")

@@ -30,7 +30,13 @@ def prepare(only: tuple[str, ...] | None = None) -> None:
     """Start what the claims (all, or the ids in ``only``) compute early: their ``prepare`` (reference
     runs, proofs), then the checks of the self-contained claims, in the worker processes. Called by
     :func:`run_audit`; ``make figures`` calls it first, so that the workers compute while the figures
-    are drawn. Idempotent: every task starts once."""
+    are drawn. Idempotent: every task starts once.
+
+    Parameters
+    ----------
+    only : tuple of str, optional
+        Claim ids to prepare (default None: every registered claim; ids not registered are ignored).
+    """
     selected = _selected(only)
     for e in selected:
         if e.prepare is not None:
@@ -58,12 +64,23 @@ def _evaluate(e: Entry) -> Claim:
 def run_audit(*, only: tuple[str, ...] | None = None) -> AuditReport:
     """Run the registered checks (all, or the ids in ``only``) and return their verdicts.
 
+    Parameters
+    ----------
+    only : tuple of str, optional
+        Claim ids to run (default None, or empty: all).
+
+    Returns
+    -------
+    AuditReport
+        The claims in the audit's order; with ``coverage`` (one entry per source label) only for a full run.
+
     Raises
     ------
     ModelError
         When ``only`` names an id that is not registered.
     AuditError
-        When a check returns no valid verdict, or a proof script it needs is missing.
+        When a check returns no valid verdict, fails or is ambiguous without a declared root cause, or
+        a proof script it needs is missing.
     WorkerError
         When a worker process died while computing what a check needs (:mod:`..pool`).
     """

@@ -74,6 +74,8 @@ def thm2020_generator() -> Result:
 THM2020_DEGREES, THM2020_NORMALIZED = (-2.0, -1.0, -0.5, 0.5, 1.0, 2.0, 4.0), 0.5
 #: The scaling exponent of the homogeneity check f(d(s) x) = e^{mu s} d(s) f(x) and its tolerance.
 THM2020_S, THM2020_RTOL = 0.7, 1e-8
+#: The strictness of thm:2020's condition on L: a value counts as negative below -THM2020_L_MARGIN.
+THM2020_L_MARGIN = 1e-9
 
 
 def _thm2020_case(mu: float) -> dict[str, Any]:
@@ -145,7 +147,8 @@ def thm2020_any_degree() -> Result:
               "(gamma + 1) I = G0 - I for every gamma. (a): lambda_max of its symmetric part at the minimum-norm G0, "
               "and its minimum over the family (convex in the free coefficients; cvxpy); (b): the largest real part "
               "of its eigenvalues (the same on the whole family: ex2.stated_mu_admissible). Verdict per reading: "
-              "holds if some solution meets it (below -1e-9); over readings as for the other claims.")
+              f"holds if some solution meets it (below -{THM2020_L_MARGIN:g}); over readings as for the other "
+              "claims.")
 def thm2020_L_condition() -> Result:
     sol = per_mode_solutions(2)[0]
     G0 = np.array(sol.exact.G0.tolist(), float)
@@ -158,8 +161,8 @@ def thm2020_L_condition() -> Result:
     hurwitz = float(np.max(np.linalg.eigvals(G0 - np.eye(G0.shape[0])).real))
     ev = {"system": "Example 2, mode 1 alone", "G0_min_norm": G0, "L_symmetric": bool(np.allclose(G0, G0.T)),
           "a_symmetric_part": {"lambda_max_at_min_norm_G0": sym_min_norm, "min_over_family": float(problem.value),
-                               "met_by_some_L": bool(problem.value < -1e-9)},
-          "b_hurwitz": {"max_real_eigenvalue": hurwitz, "met_by_every_L": hurwitz < -1e-9},
+                               "met_by_some_L": bool(problem.value < -THM2020_L_MARGIN)},
+          "b_hurwitz": {"max_real_eigenvalue": hurwitz, "met_by_every_L": hurwitz < -THM2020_L_MARGIN},
           "note": "the condition does not depend on gamma; K0's formula needs only L - (gamma + 1) I invertible, "
                   "which the proof of Theorem 1 shows for every solution"}
     return Result(over_readings({"a": ev["a_symmetric_part"]["met_by_some_L"], "b": ev["b_hurwitz"]["met_by_every_L"]}),

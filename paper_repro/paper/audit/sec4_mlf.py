@@ -88,6 +88,11 @@ ADT_MODES = (([[0, 1], [0, 0]], [[0], [1]]), ([[0, -2], [0, 0]], [[0], [1]]))
 ADT_GAINS = ([[-3.25, -3.0]], [[1.625, -3.0]])
 ADT_RHO = 1.0
 ADT_SWITCHING_PERIOD = 1e-3  # s per mode: tau_d = 1e-3 s in eq:ADT
+#: A period map's spectral radius above 1 + ADT_GROWTH_MARGIN means growth (far above the rounding
+#: of a 2x2 expm).
+ADT_GROWTH_MARGIN = 1e-9
+#: eq:Vssp as printed at mu = 0 reads 1 <= gamma: the counterexample takes gamma = 1 + ADT_GAMMA_EXCESS.
+ADT_GAMMA_EXCESS = 1e-6
 #: The standard average dwell time is checked on periodic signals with these multiples of its bound.
 ADT_DWELL_FACTORS = (1.01, 1.5, 2.0, 4.0)
 #: Dwell times below that bound, for contrast (the condition is sufficient, not necessary).
@@ -107,9 +112,10 @@ ADT_GAMMA_RTOL, ADT_LMI_MARGIN = 1e-4, 1e-6
                f"eq:MLF_LMI at mu = 0, Gd = I, rho = {ADT_RHO:g} verified by synthesis.verify with P_i from the "
                "bisection below); the closed loops are linear (eq:u_M is u = K_i x at mu = 0), so under periodic "
                f"switching with {ADT_SWITCHING_PERIOD:g} s per mode (tau_d = {ADT_SWITCHING_PERIOD:g} s > "
-               "ln(gamma)/rho_min for gamma = 1 + 1e-6) the state after k periods is M^k x0, M = expm(A_cl2 h) "
-               "expm(A_cl1 h): a spectral radius of M above 1 + 1e-9 (far above the rounding of a 2x2 expm) means "
-               "growth. Verdict: fails if it grows. The standard reading, for the severity: V_i = ||x||_{P_i} at "
+               f"ln(gamma)/rho_min for gamma = 1 + {ADT_GAMMA_EXCESS:g}) the state after k periods is M^k x0, "
+               f"M = expm(A_cl2 h) expm(A_cl1 h): a spectral radius of M above 1 + {ADT_GROWTH_MARGIN:g} (far above the "
+               "rounding of a 2x2 expm) means growth. Verdict: fails if it grows. The standard reading, for the "
+               "severity: V_i = ||x||_{P_i} at "
                "mu = 0 and gamma = max sup V_j/V_i = max sqrt(lambda_max(P_i^{-1} P_j)); the least such gamma over "
                "the P_i meeting eq:MLF_LMI at rho (bisection on gamma^2 of the LMIs P_j <= gamma^2 P_i, cvxpy/"
                f"clarabel, relative width {ADT_GAMMA_RTOL:g}), its tau_d = ln(gamma)/rho_min, and the period-map "
@@ -166,15 +172,16 @@ def _adt_counterexample() -> Result:
           "each_mode_hurwitz": [bool(np.max(np.linalg.eigvals(A).real) < 0) for A in A_cl],
           "lmi_eq_MLF_LMI_at_rho": {"rho": ADT_RHO, "holds": lmi_ok,
                                     **{k: {"value": c.value, "tolerance": c.tolerance} for k, c in checks.items()}},
-          "gamma_eq_Vssp_at_mu_0": "1 + 1e-6 (eq:Vssp reads 1 <= gamma at mu = 0: any gamma > 1 meets it)",
-          "tau_d_required_printed": math.log(1 + 1e-6) / ADT_RHO, "tau_d_of_signal": ADT_SWITCHING_PERIOD,
+          "gamma_eq_Vssp_at_mu_0": f"1 + {ADT_GAMMA_EXCESS:g} (eq:Vssp reads 1 <= gamma at mu = 0: any gamma > 1 "
+                                   "meets it)",
+          "tau_d_required_printed": math.log(1 + ADT_GAMMA_EXCESS) / ADT_RHO, "tau_d_of_signal": ADT_SWITCHING_PERIOD,
           "period_map_spectral_radius": radius, "growth_rate_per_s": math.log(radius) / (2 * ADT_SWITCHING_PERIOD),
           "standard_reading": {
               "gamma_least": gamma, "tau_d_required": tau_d,
               "period_map_spectral_radius_at_dwell": standard,
               "stable_at_every_dwell_above_tau_d": all(r < 1 for r in standard.values()),
               "period_map_spectral_radius_below_tau_d": {f"{h:g} s": _period_radius(A_cl, h) for h in ADT_SHORT_DWELLS}}}
-    grows = radius > 1 + 1e-9
+    grows = radius > 1 + ADT_GROWTH_MARGIN
     ev["consequence"] = ("the switched closed loop grows under a signal that meets eq:ADT as printed; with the standard "
                          "gamma the signal violates eq:ADT, and every periodic signal tested above its tau_d is stable"
                          if grows else "no growth found")

@@ -56,7 +56,28 @@ class Testbed:
 
 @functools.cache
 def testbed(lyapunov: str, mu: float, rho: float = RHO) -> Testbed:
-    """The design of THM1_MODES (lyapunov="common") or THM3_MODES ("multiple") at degree mu and rate rho."""
+    """The design of THM1_MODES (lyapunov="common") or THM3_MODES ("multiple") at degree mu and rate rho.
+
+    Parameters
+    ----------
+    lyapunov : {"common", "multiple"}
+        The design's Lyapunov structure; any value but "common" uses THM3_MODES.
+    mu : float
+        The degree, e.g. one of :data:`DEGREES`.
+    rho : float, optional
+        The rate (default :data:`RHO`).
+
+    Returns
+    -------
+    Testbed
+        The certified design (E_i = B_i), its controller, gamma (eq:Vssp) and c1, c2 (eq:ILF_emode, reference
+        mode 1's norm) on 2048 samples; cached per arguments.
+
+    Raises
+    ------
+    HypothesisError
+        The design fails at (mu, rho) (:func:`paper_repro.design.design`).
+    """
     modes = THM1_MODES if lyapunov == "common" else THM3_MODES
     system = SwitchedLinearSystem.from_arrays(modes=[(A, B, B) for A, B in modes])
     d = design(system, mu=mu, rho=rho, lyapunov=lyapunov, certify=True)
@@ -70,7 +91,19 @@ def testbed(lyapunov: str, mu: float, rho: float = RHO) -> Testbed:
 
 
 def unit_state(bed: Testbed, level: float = 1.0) -> np.ndarray:
-    """x0 = d(ln level) e1 / ||e1||_{P_1}: mode 1's norm V_1(x0) = level."""
+    """x0 = d(ln level) e1 / ||e1||_{P_1}: mode 1's norm V_1(x0) = level.
+
+    Parameters
+    ----------
+    bed : Testbed
+    level : float, optional
+        The value of V_1(x0) (default 1.0), > 0.
+
+    Returns
+    -------
+    ndarray, shape (2,)
+        The state x0.
+    """
     norm = bed.controller.norms[0]
     z = np.array([1.0, 0.0]) / np.sqrt(norm.P[0, 0])
     return norm.dilation.apply(np.log(level), z)

@@ -58,6 +58,15 @@ class RunVerdict:
 def verdict_word(holds: bool | None | str) -> str:
     """holds / fails / not-checkable (None) / ambiguous (a verdict that changed with our threshold).
 
+    Parameters
+    ----------
+    holds : bool, None or str
+        A :class:`RunVerdict`'s ``holds``; a string is returned as it is.
+
+    Returns
+    -------
+    str
+
     Examples
     --------
     >>> [verdict_word(v) for v in (True, False, None, "ambiguous")]
@@ -75,6 +84,16 @@ def for_every_signal(words: list[str]) -> str:
     """A universal statement over signals: fails if one fails, holds if all hold, not-checkable if
     none was decided, else ambiguous.
 
+    Parameters
+    ----------
+    words : list of str
+        One verdict word per signal.
+
+    Returns
+    -------
+    str
+        "fails", "holds", "not-checkable" (also for an empty list) or "ambiguous".
+
     Examples
     --------
     >>> for_every_signal(["holds", "fails", "not-checkable"]), for_every_signal(["holds", "not-checkable"])
@@ -89,26 +108,88 @@ def for_every_signal(words: list[str]) -> str:
 
 def record(res) -> tuple[np.ndarray, np.ndarray]:
     """(t, V) of a run with each switching instant once, by the package's one rule for upper bounds
-    (decay.merge_switch_instants: the instant keeps its larger V)."""
+    (decay.merge_switch_instants: the instant keeps its larger V).
+
+    Parameters
+    ----------
+    res : SimulationResult
+        The run (:class:`paper_repro.results.SimulationResult`).
+
+    Returns
+    -------
+    tuple of (ndarray, ndarray)
+        The times and V, one sample per distinct time.
+
+    Raises
+    ------
+    ModelError
+        Bad samples (:func:`paper_repro.decay.merge_switch_instants`).
+    """
     return merge_switch_instants(res.t, res.V, sigma=res.sigma)
 
 
 def record_right_continuous(res) -> tuple[np.ndarray, np.ndarray]:
     """(t, V) with each switching instant once, keeping the new mode's V: sigma is right-continuous, so
-    that is V_sigma(t)(x(t)) at the instant; used where a level is reached (a run may settle there)."""
+    that is V_sigma(t)(x(t)) at the instant; used where a level is reached (a run may settle there).
+
+    Parameters
+    ----------
+    res : SimulationResult
+        The run (:class:`paper_repro.results.SimulationResult`).
+
+    Returns
+    -------
+    tuple of (ndarray, ndarray)
+        The times and V, the last sample of each repeated time kept.
+    """
     keep = np.concatenate([res.t[1:] > res.t[:-1], [True]])
     return res.t[keep], res.V[keep]
 
 
 def facts(res) -> dict[str, Any]:
     """How the run went: end time, stop reason, whether a cap stopped it, the integrator and its
-    accepted steps (a diagnostic: another CPU's last bits move it by a few %)."""
+    accepted steps (a diagnostic: another CPU's last bits move it by a few %).
+
+    Parameters
+    ----------
+    res : SimulationResult
+        The run (:class:`paper_repro.results.SimulationResult`).
+
+    Returns
+    -------
+    dict
+        ``t_end`` (to SIM_DIGITS), ``stop_reason``, ``capped`` (bool), ``method``, ``n_steps``.
+    """
     return {"t_end": sim(res.t[-1]), "stop_reason": res.stop_reason, "capped": res.stop_reason in _CAPS,
             "method": res.method, "n_steps": res.n_steps}
 
 
 def finite_time(res, *, mu: float, rho: float, bound_applies: bool) -> RunVerdict:
-    """mu < 0: the first time V <= f V0 for every floor f; see the module docstring."""
+    """mu < 0: the first time V <= f V0 for every floor f; see the module docstring.
+
+    Parameters
+    ----------
+    res : SimulationResult
+        The run (:class:`paper_repro.results.SimulationResult`).
+    mu : float
+        The degree.
+    rho : float
+        The decay rate (the least over the modes for a mode-dependent design).
+    bound_applies : bool
+        Whether eq:finite_time_stability's bound binds this run; without it a run that never
+        reaches a floor is not decided (None) rather than failing.
+
+    Returns
+    -------
+    RunVerdict
+        Per floor True if reached (within FLOOR_RTOL), False if not though the bound passed within an
+        uncapped record, else None; combined ("ambiguous" when the floors disagree).
+
+    Raises
+    ------
+    ModelError
+        Bad mu or rho (:func:`paper_repro.bounds.settling_time`).
+    """
     t, V = record_right_continuous(res)
     V0 = float(V[0])
     bound = float(settling_time(V0, mu=mu, rho=rho))
@@ -127,7 +208,23 @@ def finite_time(res, *, mu: float, rho: float, bound_applies: bool) -> RunVerdic
 
 
 def fixed_time_envelope(res, *, mu: float, rho: float) -> RunVerdict:
-    """mu > 0: V(t) <= (1 + ENVELOPE_RTOL) (mu rho t)^{-1/mu} at every sample t > 0."""
+    """mu > 0: V(t) <= (1 + ENVELOPE_RTOL) (mu rho t)^{-1/mu} at every sample t > 0.
+
+    Parameters
+    ----------
+    res : SimulationResult
+        The run (:class:`paper_repro.results.SimulationResult`).
+    mu : float
+        The degree.
+    rho : float
+        The decay rate (the least over the modes for a mode-dependent design).
+
+    Returns
+    -------
+    RunVerdict
+        False where the envelope is exceeded (with its time), True when it is not on an uncapped record,
+        None when it is not on a capped one.
+    """
     t, V = record(res)
     pos = t > 0
     env = (mu * rho * t[pos]) ** (-1.0 / mu)
@@ -142,7 +239,23 @@ def fixed_time_envelope(res, *, mu: float, rho: float) -> RunVerdict:
 
 
 def at_origin_under_disturbance(res, *, horizon: float, V0: float) -> RunVerdict:
-    """max V over the last fraction w of the horizon <= f V0, for every floor f and window w."""
+    """max V over the last fraction w of the horizon <= f V0, for every floor f and window w.
+
+    Parameters
+    ----------
+    res : SimulationResult
+        The run (:class:`paper_repro.results.SimulationResult`).
+    horizon : float
+        The run's intended end time, in seconds.
+    V0 : float
+        The reference level (the undisturbed run's initial V).
+
+    Returns
+    -------
+    RunVerdict
+        None when the run ended before ``horizon``; otherwise the common verdict of every (floor, window)
+        pair ("ambiguous" when they differ).
+    """
     ev: dict[str, Any] = facts(res)
     if res.t[-1] < horizon:
         return RunVerdict(None, {**ev, "note": "the run ended before the horizon: no residual"})
@@ -156,7 +269,28 @@ def at_origin_under_disturbance(res, *, horizon: float, V0: float) -> RunVerdict
 
 
 def settling_bound(res, *, mu: float, rho: float) -> RunVerdict:
-    """mu < 0: check_settling at every floor (time to f V0 against (f V0)^{-mu} - V0^{-mu})/(mu rho))."""
+    """mu < 0: check_settling at every floor (time to f V0 against (f V0)^{-mu} - V0^{-mu})/(mu rho)).
+
+    Parameters
+    ----------
+    res : SimulationResult
+        The run (:class:`paper_repro.results.SimulationResult`).
+    mu : float
+        The degree.
+    rho : float
+        The decay rate (the least over the modes for a mode-dependent design).
+
+    Returns
+    -------
+    RunVerdict
+        Per floor :func:`paper_repro.decay.check_settling`'s verdict (None instead of False for a capped run that
+        never reached the floor); combined ("ambiguous" when the floors disagree).
+
+    Raises
+    ------
+    ModelError
+        Bad samples or parameters (:func:`paper_repro.decay.check_settling`).
+    """
     t, V = record_right_continuous(res)
     V0 = float(V[0])
     ev: dict[str, Any] = {**facts(res), "V0": sim(V0), "bound_to_zero": sim(float(settling_time(V0, mu=mu, rho=rho)))}
@@ -171,7 +305,28 @@ def settling_bound(res, *, mu: float, rho: float) -> RunVerdict:
 
 
 def printed_nfxts(res, *, mu: float, rho: float) -> RunVerdict:
-    """mu > 0: for each r of scenarios.NFXTS_LEVELS, V <= r on the record from t = 1/(mu rho) on."""
+    """mu > 0: for each r of scenarios.NFXTS_LEVELS, V <= r on the record from t = 1/(mu rho) on.
+
+    Parameters
+    ----------
+    res : SimulationResult
+        The run (:class:`paper_repro.results.SimulationResult`).
+    mu : float
+        The degree.
+    rho : float
+        The decay rate (the least over the modes for a mode-dependent design).
+
+    Returns
+    -------
+    RunVerdict
+        False if some level fails, else None if the record ends before 1/(mu rho), else True; the evidence
+        per level also has the measured time V stays below r and the derived uniform time.
+
+    Raises
+    ------
+    ModelError
+        mu <= 0 or bad rho (:func:`paper_repro.bounds.printed_nfxts_time`).
+    """
     t, V = record(res)
     t_right, V_right = record_right_continuous(res)  # V stays below r from a switch on when the new mode's V is
     printed = float(printed_nfxts_time(mu=mu, rho=rho))
@@ -192,7 +347,27 @@ def printed_nfxts(res, *, mu: float, rho: float) -> RunVerdict:
 
 def segment_decay(res, *, mu: float, rho: float) -> dict[str, Any]:
     """eq:lyapunov_decay restarted at each switch (decay.check_decay with sigma): the per-mode
-    statement eq:ILF_Dynamics, all a mode-dependent V_sigma can give."""
+    statement eq:ILF_Dynamics, all a mode-dependent V_sigma can give.
+
+    Parameters
+    ----------
+    res : SimulationResult
+        The run (:class:`paper_repro.results.SimulationResult`).
+    mu : float
+        The degree.
+    rho : float
+        The decay rate (the least over the modes for a mode-dependent design).
+
+    Returns
+    -------
+    dict
+        ``segments``, ``holds_on_every_segment``, ``max_excess``, ``rtol``, ``atol`` and, when it fails, ``at_time``.
+
+    Raises
+    ------
+    ModelError
+        Bad samples or parameters (:func:`paper_repro.decay.check_decay`).
+    """
     c = check_decay(res.t, res.V, mu=mu, rho=rho, sigma=res.sigma)
     out = {"segments": c.n_segments, "holds_on_every_segment": c.holds, "max_excess": sim(c.max_excess),
            "rtol": c.rtol, "atol": c.atol}

@@ -32,7 +32,23 @@ PAPER_LABELS = {1: "fig:Fig3", 2: "fig:Fig4"}
 
 
 def run(k: int) -> SimulationResult:
-    """The figure run of the corrected Example k (module docstring); computed once (pool.result)."""
+    """The figure run of the corrected Example k (module docstring); computed once (pool.result).
+
+    Parameters
+    ----------
+    k : int
+        The example, 1 (periodic stand-in for fig:signal1) or 2 (cor:sddt's state-dependent dwell time).
+
+    Returns
+    -------
+    SimulationResult
+        The adaptive run from the paper's x0 over scenarios.HORIZON[k], without disturbance.
+
+    Raises
+    ------
+    ModelError
+        k is not 1 or 2.
+    """
     analysis = corrected.dwell_analysis() if k == 2 else None
     return pool.result(_run, k, corrected.corrected_design(k), analysis)
 
@@ -152,5 +168,17 @@ def _files(*, outdir: Path) -> list[Artifact]:
 
 
 def render(*, outdir: Path) -> list[Artifact]:
-    """Every artifact of the corrected variant into ``outdir``."""
+    """Every artifact of the corrected variant into ``outdir``.
+
+    Parameters
+    ----------
+    outdir : Path
+        Output directory (must exist).
+
+    Returns
+    -------
+    list of Artifact
+        ex{1,2}_corrected.toml, ex{1,2}_corrected_design.json, then fig3_corrected, fig4_corrected and
+        montecarlo_corrected (PNG, PDF).
+    """
     return _files(outdir=outdir) + _figure(1, outdir=outdir) + _figure(2, outdir=outdir) + _montecarlo(outdir=outdir)

@@ -54,6 +54,7 @@ def decay_summary(res: SimulationResult, *, mu: float, rho: float) -> DecaySumma
     Returns
     -------
     DecaySummary
+        Both checks, and the settling bound of eq:finite_time_stability from V(0) when mu < 0 (else None).
 
     Examples
     --------
@@ -118,11 +119,12 @@ def figure_lyapunov(*, k: int, outdir: Path) -> list[Artifact]:
     k : int
         The example, 1 or 2.
     outdir : Path
-        Output directory.
+        Output directory (must exist).
 
     Returns
     -------
     list of Artifact
+        The PNG and the PDF.
 
     Examples
     --------
@@ -150,6 +152,16 @@ def prefetch() -> None:
 
 def render(*, outdir: Path) -> list[Artifact]:
     """The family's artifacts: lyapunov_ex1, lyapunov_ex2 (PNG, PDF).
+
+    Parameters
+    ----------
+    outdir : Path
+        Output directory (must exist).
+
+    Returns
+    -------
+    list of Artifact
+        The PNG and PDF of lyapunov_ex1, then of lyapunov_ex2.
 
     Examples
     --------

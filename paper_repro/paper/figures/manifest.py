@@ -22,12 +22,14 @@ def manifest_entries(artifacts: Sequence[Artifact], *, outdir: Path) -> list[dic
     Parameters
     ----------
     artifacts : sequence of Artifact
+        The files written.
     outdir : Path
         Where the files are.
 
     Returns
     -------
     list of dict
+        One per artifact, sorted by file; a tuple paper_label becomes a list.
 
     Examples
     --------
@@ -50,10 +52,12 @@ def readme_text(artifacts: Sequence[Artifact]) -> str:
     Parameters
     ----------
     artifacts : sequence of Artifact
+        The files written; those sharing a stem (``f.png``, ``f.pdf``) get one section, from the first by name.
 
     Returns
     -------
     str
+        The Markdown text.
 
     Examples
     --------

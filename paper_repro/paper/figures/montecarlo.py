@@ -95,11 +95,14 @@ def figure_montecarlo(*, outdir: Path, setup: MonteCarloSetup = MONTE_CARLO) -> 
     Parameters
     ----------
     outdir : Path
-    setup : MonteCarloSetup
+        Output directory (must exist).
+    setup : MonteCarloSetup, optional
+        The runs' set-up (default MONTE_CARLO).
 
     Returns
     -------
     list of Artifact
+        The PNG and the PDF.
 
     Examples
     --------
@@ -143,6 +146,16 @@ def figure_montecarlo(*, outdir: Path, setup: MonteCarloSetup = MONTE_CARLO) -> 
 
 def render(*, outdir: Path) -> list[Artifact]:
     """The family's artifacts: montecarlo_settling (PNG, PDF).
+
+    Parameters
+    ----------
+    outdir : Path
+        Output directory (must exist).
+
+    Returns
+    -------
+    list of Artifact
+        The PNG and the PDF (:func:`figure_montecarlo` with ``MONTE_CARLO``).
 
     Examples
     --------

@@ -39,6 +39,7 @@ def states_inputs_figure(*, schedule: Schedule, columns: Sequence[Column]):
     Returns
     -------
     matplotlib.figure.Figure
+        Axes in 2 rows (states, inputs) and one column per entry of ``columns``.
 
     Examples
     --------
@@ -91,11 +92,14 @@ def log_curves_figure(*, schedule: Schedule, curves: Sequence[Curve], ylabel: st
     schedule : Schedule
         The switching signal to shade, on the horizon [0, schedule.t_final] drawn.
     curves : sequence of Curve
+        The curves, drawn in order (at least one with ``sets_ylim`` and a positive sample).
     ylabel, title : str
+        The y label and the axes' title.
 
     Returns
     -------
     matplotlib.figure.Figure
+        One axes.
 
     Examples
     --------

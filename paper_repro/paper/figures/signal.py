@@ -20,6 +20,7 @@ def draw_signal():
     Returns
     -------
     matplotlib.figure.Figure
+        Two axes, Example 1 above Example 2.
 
     Examples
     --------
@@ -49,10 +50,12 @@ def figure_signal(*, outdir: Path) -> list[Artifact]:
     Parameters
     ----------
     outdir : Path
+        Output directory (must exist).
 
     Returns
     -------
     list of Artifact
+        The PNG and the PDF.
 
     Examples
     --------
@@ -72,6 +75,16 @@ def figure_signal(*, outdir: Path) -> list[Artifact]:
 
 def render(*, outdir: Path) -> list[Artifact]:
     """The family's artifacts: fig_signal1 (PNG, PDF).
+
+    Parameters
+    ----------
+    outdir : Path
+        Output directory (must exist).
+
+    Returns
+    -------
+    list of Artifact
+        The PNG and the PDF (:func:`figure_signal`).
 
     Examples
     --------

@@ -49,10 +49,12 @@ def figure_states_inputs(*, k: int, outdir: Path) -> list[Artifact]:
     k : int
         The example, 1 or 2.
     outdir : Path
+        Output directory (must exist).
 
     Returns
     -------
     list of Artifact
+        The PNG and PDF of fig{3,4}_published, fig{3,4}_rederived and fig{3,4}_readings, in this order.
 
     Examples
     --------
@@ -117,6 +119,16 @@ def prefetch() -> None:
 
 def render(*, outdir: Path) -> list[Artifact]:
     """The family's artifacts: fig3_* and fig4_* (published, rederived, readings; PNG, PDF).
+
+    Parameters
+    ----------
+    outdir : Path
+        Output directory (must exist).
+
+    Returns
+    -------
+    list of Artifact
+        Those of :func:`figure_states_inputs` for k = 1, then for k = 2.
 
     Examples
     --------

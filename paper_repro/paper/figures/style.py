@@ -44,6 +44,16 @@ class Artifact:
 def tex_power(x: float) -> str:
     """A power of ten as LaTeX math text.
 
+    Parameters
+    ----------
+    x : float
+        The number, written with one significant digit (``f"{x:.0e}"``); a mantissa of 1 is left out.
+
+    Returns
+    -------
+    str
+        ``m\\cdot 10^{e}``, or ``10^{e}`` when m = 1 (no ``$`` delimiters).
+
     Examples
     --------
     >>> tex_power(1e-6), tex_power(2e-3)
@@ -55,6 +65,17 @@ def tex_power(x: float) -> str:
 
 def num(x: float, digits: int) -> str:
     """``x`` to ``digits`` significant digits, with -0 printed as 0 (the tables' number format).
+
+    Parameters
+    ----------
+    x : float
+        The number (converted with ``float``).
+    digits : int
+        Significant digits (the ``g`` format: trailing zeros dropped, exponent notation for large or small x).
+
+    Returns
+    -------
+    str
 
     Examples
     --------
@@ -68,6 +89,15 @@ def num(x: float, digits: int) -> str:
 def plain(latex: str) -> str:
     """Printed LaTeX as plain text: ^T for transposes, no \\left, \\right or backslashes, spaces collapsed.
 
+    Parameters
+    ----------
+    latex : str
+        LaTeX as the paper prints it.
+
+    Returns
+    -------
+    str
+
     Examples
     --------
     >>> plain(r"0.8 \\sin(10 t) x^\\top")
@@ -79,6 +109,13 @@ def plain(latex: str) -> str:
 def shade_modes(ax, schedule: Schedule) -> None:
     """Shade the intervals of ``schedule`` where subsystem 2 (mode index 1, or any mode > 0) is active,
     labelling the first span for the legend.
+
+    Parameters
+    ----------
+    ax : matplotlib.axes.Axes
+        The axes to shade (``axvspan`` with the style ``SHADE``).
+    schedule : Schedule
+        The switching signal: its ``times``, ``modes`` and ``t_final`` (the end of the last span).
 
     Examples
     --------
@@ -104,12 +141,15 @@ def save(fig, *, outdir: Path, stem: str, caption: str, paper_label: str | None,
     Parameters
     ----------
     fig : matplotlib.figure.Figure
+        The figure to write (closed afterwards).
     outdir : Path
+        Output directory (must exist).
     stem, caption : str
+        File name without extension; the manifest's caption.
     paper_label, variant : str or None
         The manifest fields.
-    readings : sequence of str
-        What the artifact assumes.
+    readings : sequence of str, optional
+        What the artifact assumes (default none).
 
     Returns
     -------

@@ -128,6 +128,8 @@ def table_matrices() -> Table:
     Returns
     -------
     Table
+        Stem ``table_matrices``: per example, the printed designs (one per K0 / prefactor reading, the first
+        disturbance reading only) then the re-derived one.
 
     Examples
     --------
@@ -161,6 +163,16 @@ def table_matrices() -> Table:
 def audit_summary_rows(report=None) -> tuple[tuple[str, str, str], ...]:
     """(id, verdict, where) of every audited claim, from ``report`` (an audit.AuditReport) or a fresh run.
 
+    Parameters
+    ----------
+    report : audit.AuditReport, optional
+        Anything with ``claims`` carrying ``id``, ``verdict`` and ``where``; None (default): ``audit.run_audit()``.
+
+    Returns
+    -------
+    tuple of (str, str, str)
+        One row per claim, in the report's order.
+
     Examples
     --------
     >>> from types import SimpleNamespace
@@ -176,10 +188,12 @@ def table_audit_summary(rows: Sequence[tuple[str, str, str]]) -> Table:
     Parameters
     ----------
     rows : sequence of (id, verdict, where)
+        As :func:`audit_summary_rows` gives them.
 
     Returns
     -------
     Table
+        Stem ``table_audit_summary``; the note counts the verdicts in order of first appearance.
 
     Examples
     --------
@@ -200,8 +214,9 @@ def make_tables(*, outdir: str | Path, audit_rows: Sequence[tuple[str, str, str]
     Parameters
     ----------
     outdir : str or Path
+        Output directory, created if missing.
     audit_rows : sequence of (id, verdict, where), optional
-        Default: a fresh audit run.
+        The rows of table_audit_summary (default: :func:`audit_summary_rows` of a fresh audit run).
 
     Returns
     -------

@@ -22,6 +22,16 @@ published = scenarios.published_variants  # cached there: the same objects, so s
 def reading_tags(v: scenarios.Variant) -> str:
     """The reading tags of a variant's name, as the captions show them.
 
+    Parameters
+    ----------
+    v : scenarios.Variant
+        A published or re-derived variant.
+
+    Returns
+    -------
+    str
+        The name's components after the second dot, joined by ", "; "rederived" when there are none.
+
     Examples
     --------
     >>> v = published(1)[0]  # Example 1's printed design, primary readings
@@ -33,6 +43,22 @@ def reading_tags(v: scenarios.Variant) -> str:
 
 def setup_text(k: int, *, disturbed: bool) -> str:
     """The simulation set-up of Example k as the captions state it (x0, disturbance, switching, horizon, rtol).
+
+    Parameters
+    ----------
+    k : int
+        The example, 1 or 2.
+    disturbed : bool
+        Whether the runs have the paper's disturbance (else "no disturbance").
+
+    Returns
+    -------
+    str
+
+    Raises
+    ------
+    ModelError
+        k is not 1 or 2 (:func:`paper_repro.paper.published.example`).
 
     Examples
     --------
@@ -76,6 +102,17 @@ class Outcome:
 def variant_A0(v: scenarios.Variant, i: int) -> np.ndarray:
     """A0_i = A_i + B_i K0_i (eq:A0_def) of a variant's mode i.
 
+    Parameters
+    ----------
+    v : scenarios.Variant
+        A published or re-derived variant.
+    i : int
+        The mode, 0-based.
+
+    Returns
+    -------
+    ndarray, shape (n, n)
+
     Examples
     --------
     >>> v = published(1)[0]  # Example 1's printed design, primary readings
@@ -88,6 +125,16 @@ def variant_A0(v: scenarios.Variant, i: int) -> np.ndarray:
 def variant_largest_rho(v: scenarios.Variant) -> list[float]:
     """Per mode, the largest rho for which the LMI block holds with the variant's K_i, P_i, Gd_i
     (verification.largest_rho).
+
+    Parameters
+    ----------
+    v : scenarios.Variant
+        A published or re-derived variant.
+
+    Returns
+    -------
+    list of float
+        One rho per mode, in mode order.
 
     Examples
     --------
@@ -102,6 +149,17 @@ def variant_largest_rho(v: scenarios.Variant) -> list[float]:
 
 def rho_text(v: scenarios.Variant) -> str:
     """The caption's sentence on the LMI margin: the largest rho per mode against the stated rho.
+
+    Parameters
+    ----------
+    v : scenarios.Variant
+        A published or re-derived variant.
+
+    Returns
+    -------
+    str
+        The largest rho per mode (:func:`variant_largest_rho`, 4 significant digits) and whether every one
+        is >= the variant's rho (a scalar rho applies to every mode).
 
     Examples
     --------
