@@ -1,8 +1,13 @@
 """Every committed file that ``make figures`` writes is what a fresh run writes.
 
 The session's run (tests/conftest.py, ``fresh_run``: paper_repro.paper.figures.make_all into a
-temporary folder) against the committed files, each kind by its rule (tests/compare.py states the
-tolerances and why):
+temporary folder) against the committed files. Where the run's environment is the one that wrote
+figures/ (figures/environment.json: interpreter, C library, CPU, the numerical distributions'
+versions; :mod:`paper_repro.paper.figures.environment`), every file must be the same bytes: there a
+fresh run reproduces each of them byte for byte, so any difference is a stale or planted file, however
+small. Elsewhere (another CPU may round differently) each kind by its rule (tests/compare.py states
+the tolerances and why), and environment.json entry by entry, those the machine decides aside
+(figures.environment.MACHINE_KEYS; the others are pinned by requirements.lock):
 
 - the images (PNG, PDF): the same bytes. They are reproducible for the pinned matplotlib/freetype
   (requirements.lock; written without time stamps: docs/contracts.md), so a re-render's hash is the
@@ -17,8 +22,7 @@ tolerances and why):
   committed file it names (whose content the rules above check);
 - figures/ holds exactly the files the run writes: none missing, none left over.
 
-On the machine that wrote figures/ every file is reproduced byte for byte; the tolerances only let
-another CPU's last bits through.
+The tolerances only let another environment's last bits through.
 """
 
 from __future__ import annotations
@@ -32,6 +36,7 @@ import pytest
 
 from compare import SOLVER, audit_mismatches, json_mismatches, text_differences
 from paper_repro.paper.audit import AuditReport, render
+from paper_repro.paper.figures.environment import ENVIRONMENT_FILE, MACHINE_KEYS
 
 ROOT = Path(__file__).resolve().parent.parent
 FIGURES = ROOT / "figures"
@@ -85,12 +90,28 @@ def test_figures_holds_exactly_what_the_run_writes(fresh_run):
                                  f"left over: {sorted(set(COMMITTED) - set(written))} (run `make figures`)"
 
 
+def same_environment(fresh_run) -> bool:
+    """Whether the session's run ran in the environment that wrote figures/ (the same environment.json)."""
+    committed = FIGURES / ENVIRONMENT_FILE
+    return committed.is_file() and committed.read_bytes() == (fresh_run.figures / ENVIRONMENT_FILE).read_bytes()
+
+
 @pytest.mark.parametrize("name", COMMITTED)
 def test_committed_artifact_is_what_a_fresh_run_writes(fresh_run, name):
     fresh = fresh_run.figures / name
     assert fresh.is_file(), f"make figures no longer writes figures/{name}"
-    found = differences(name, FIGURES / name, fresh)
-    assert not found, f"figures/{name} is stale (run `make figures`): " + "; ".join(found[:8])
+    if same_environment(fresh_run):
+        found = [] if (FIGURES / name).read_bytes() == fresh.read_bytes() else \
+            differences(name, FIGURES / name, fresh) or ["bytes differ, every number within its tolerance"]
+        where = f"in the environment that wrote figures/ ({ENVIRONMENT_FILE}) a fresh run writes it byte for byte"
+    elif name == ENVIRONMENT_FILE:  # another machine: only its own entries may differ
+        old, new = (json.loads(p.read_text()) for p in (FIGURES / name, fresh))
+        found = [f"{k}: {old.get(k)!r} committed, {new.get(k)!r} here" for k in sorted(set(old) | set(new))
+                 if old.get(k) != new.get(k) and (k not in MACHINE_KEYS or k not in old or k not in new)]
+        where = "another machine"
+    else:
+        found, where = differences(name, FIGURES / name, fresh), f"another environment than {ENVIRONMENT_FILE}'s"
+    assert not found, f"figures/{name} is stale (run `make figures`; {where}): " + "; ".join(found[:8])
 
 
 def test_audit_md_is_what_the_committed_audit_renders(fresh_run):

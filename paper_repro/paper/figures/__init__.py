@@ -25,7 +25,8 @@ The families (each ``render(*, outdir) -> list[Artifact]``):
 - :mod:`.corrected`: the corrected variant (the repaired systems, their designs, fig3_corrected,
   fig4_corrected, montecarlo_corrected; :mod:`paper_repro.paper.corrected`);
 - :mod:`.tables`: ``table_matrices`` and ``table_audit_summary`` (Markdown, CSV, LaTeX fragment);
-- :mod:`.manifest`: figures/README.md and MANIFEST.json. Shared style and writer: :mod:`.style`,
+- :mod:`.manifest`: figures/README.md and MANIFEST.json; :mod:`.environment`: environment.json, the
+  environment that wrote the files. Shared style and writer: :mod:`.style`,
   :mod:`.plots`, :mod:`.variants`.
 
 To add a family: a module with a ``render(*, outdir)`` returning its artifacts, and one entry in
@@ -39,9 +40,10 @@ Every number in a caption or table is computed when this package runs. Determini
 tables are byte-identical across runs (numbers printed to fixed significant digits); PNG and PDF are
 written without time stamps or version strings (:data:`.style.SAVEFIG_METADATA`), which makes
 their bytes (and the manifest's sha256) reproducible for a fixed matplotlib/freetype
-(requirements.lock). The audit's work runs in the worker processes while the figures are drawn
-(:func:`make_all`); every simulation is computed once, whoever asks first. The package never selects
-a matplotlib backend: the CLI and the Makefile do (Agg).
+(requirements.lock): in the environment of environment.json a fresh run writes every file byte for
+byte. The audit's work runs in the worker processes while the figures are drawn (:func:`make_all`);
+every simulation is computed once, whoever asks first. The package never selects a matplotlib
+backend: the CLI and the Makefile do (Agg).
 """
 
 from __future__ import annotations

@@ -12,6 +12,7 @@ from paper_repro.progress import progress
 from .. import audit
 from ..audit import errata, letter
 from . import corrected, lyapunov, montecarlo, signal, states
+from .environment import write_environment
 from .manifest import manifest_entries, readme_text
 from .montecarlo import MONTE_CARLO
 from .style import COMMAND, STYLE, Artifact
@@ -77,7 +78,8 @@ def _write_audit(report: audit.AuditReport, *, outdir: Path, audit_markdown: str
 
 def make_all(*, outdir: str | Path = "figures", audit_markdown: str | Path | None = None,
              readme: str | Path | None = None) -> list[dict]:
-    """Every artifact, figures/README.md and MANIFEST.json into ``outdir``; returns the manifest entries.
+    """Every artifact, figures/README.md, environment.json (:mod:`.environment`) and MANIFEST.json into
+    ``outdir``; returns the manifest entries.
 
     The audit's work starts first, in the worker processes (audit.prepare: the reference runs, the
     proofs, the self-contained claims), with the figures' own runs ahead of it (states.prefetch); the
@@ -120,6 +122,7 @@ def make_all(*, outdir: str | Path = "figures", audit_markdown: str | Path | Non
         if readme is not None:
             audit.update_readme(report, readme)
         bar.update()
+    artifacts.append(write_environment(outdir=outdir))
     (outdir / "README.md").write_text(readme_text(artifacts), encoding="utf-8")
     artifacts.append(Artifact(file="README.md", paper_label=None, variant=None,
                               caption="What each artifact shows, its variant and the readings it assumes."))
