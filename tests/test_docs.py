@@ -4,7 +4,9 @@
   targets, `paper-repro` commands with their options, `python -m` modules);
 - docs/contracts.md: every command and option of the CLI, every exit code, every key of a design
   file, every module and package of paper_repro/ (the layout);
-- docs/labels.md: every \\label of the source, with its line and environment.
+- docs/labels.md: every \\label of the source, with its line and environment;
+- the docstrings: every public function (named in its module's ``__all__``) has the numpydoc
+  sections its signature needs (Parameters, Returns or Yields).
 Each scanner is also run on a made-up text it must reject, so the checks can fail.
 """
 
@@ -12,13 +14,18 @@ from __future__ import annotations
 
 import argparse
 import fnmatch
+import importlib
 import importlib.util
+import inspect
+import pkgutil
+import types
 import re
 import shlex
 from pathlib import Path
 
 import pytest
 
+import paper_repro
 from paper_repro.paper import source
 from paper_repro.cli import COMMANDS, EXIT_BROKEN_PIPE, EXIT_INTERRUPTED, build_parser
 from paper_repro.design import design
@@ -163,3 +170,42 @@ def test_labels_table_has_every_label_with_its_line():
         s = source.where(label)
         expected = s.environment if s.number is None else f"{s.environment.capitalize()} {s.number}"
         assert (env, line) == (expected, s.line), label
+
+
+def _numpydoc_gaps(module) -> list[str]:
+    """The public functions of ``module`` (named in ``__all__``, defined there) without the numpydoc
+    sections their signature needs: Parameters when they take any, Returns (or Yields) unless they
+    are annotated to return None. Cached functions count (unwrapped); numba's compiled kernels
+    (paper_repro.kernels, ``py_func``) do not: they write into arrays their callers allocate, and
+    their docstrings state that layout in prose."""
+    out = []
+    for name in getattr(module, "__all__", ()):
+        obj = getattr(module, name)
+        fn = inspect.unwrap(obj)
+        if hasattr(obj, "py_func") or not inspect.isfunction(fn) or fn.__module__ != module.__name__:
+            continue
+        doc, sig = inspect.getdoc(fn) or "", inspect.signature(fn)
+        if any(p.kind not in (p.VAR_POSITIONAL, p.VAR_KEYWORD) for p in sig.parameters.values()) and \
+                not re.search(r"^Parameters\n-{3,}$", doc, re.M):
+            out.append(f"{module.__name__}.{name}: no Parameters section")
+        if sig.return_annotation not in (None, "None") and not re.search(r"^(Returns|Yields)\n-{3,}$", doc, re.M):
+            out.append(f"{module.__name__}.{name}: no Returns section")
+    return out
+
+
+def test_every_public_function_has_its_numpydoc_sections():
+    names = [m.name for m in pkgutil.walk_packages(paper_repro.__path__, "paper_repro.")
+             if not m.name.startswith("paper_repro.proofs") and not m.name.endswith("__main__")]
+    gaps = [g for name in names for g in _numpydoc_gaps(importlib.import_module(name))]
+    assert not gaps, gaps
+
+
+def test_the_numpydoc_scanner_rejects_a_bare_docstring():
+    module = types.ModuleType("made_up")
+
+    def f(x: int) -> int:
+        """Twice x."""
+        return 2 * x
+
+    f.__module__, module.f, module.__all__ = "made_up", f, ["f"]
+    assert _numpydoc_gaps(module) == ["made_up.f: no Parameters section", "made_up.f: no Returns section"]
