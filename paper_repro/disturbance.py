@@ -27,7 +27,7 @@ from paper_repro.errors import ModelError, SolverError
 from paper_repro.hnorm import HomogeneousNorm
 from paper_repro.sphere import SearchReport, on_sphere, refine, sphere_samples, sphere_sup, top_indices
 from paper_repro.tolerances import IDENTITY_RTOL
-from paper_repro.validation import real_number
+from paper_repro.validation import integer_option, real_number
 
 __all__ = ["DisturbanceClass", "KappaEverywhere", "KappaResult", "UltimateBound", "disturbance_ratio",
            "kappa_everywhere", "kappa_outside", "ultimate_bound"]
@@ -330,7 +330,7 @@ def kappa_outside(r: float, *, Gd, P, E, mu: float, disturbances: DisturbanceCla
     Raises
     ------
     ModelError
-        r <= 0, an unknown method or bad matrices.
+        r <= 0, n_starts < 1, an unknown method or bad matrices.
 
     Examples
     --------
@@ -344,6 +344,7 @@ def kappa_outside(r: float, *, Gd, P, E, mu: float, disturbances: DisturbanceCla
         raise ModelError(f"r must be > 0 (for the whole space use kappa_everywhere), got {r}")
     if method not in ("auto", "grid"):
         raise ModelError(f"method must be 'auto' or 'grid', got {method!r}")
+    n_starts = integer_option(n_starts, name="n_starts", low=1)
     R = _Ratio(Gd=Gd, P=P, E=E, mu=mu, disturbances=disturbances)
     s0 = math.log(r)
     c = R.scaling_exponent

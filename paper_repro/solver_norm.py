@@ -29,7 +29,6 @@ are computed exactly (integer arithmetic on the doubles of x, T, P_s), sharing n
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -190,10 +189,11 @@ class _Exact:
     exponent: int
 
     def to_float(self) -> np.ndarray:
+        """The nearest doubles (Python's int true division and int-to-float rounding are correct)."""
+        e = self.exponent
         out = np.empty(self.ints.shape)
         for idx, v in np.ndenumerate(self.ints):
-            shift = max(abs(v).bit_length() - 64, 0)
-            out[idx] = math.ldexp(float(v >> shift), shift + self.exponent)
+            out[idx] = float(v << e) if e >= 0 else v / (1 << -e)
         return out
 
     def row_dots(self, other) -> "_Exact":

@@ -75,7 +75,7 @@ def sphere_samples(P: np.ndarray, n_samples: int, seed: int) -> np.ndarray:
     Raises
     ------
     ModelError
-        n_samples is not a positive integer.
+        n_samples is not a positive integer, or seed not an integer >= 0.
     numpy.linalg.LinAlgError
         P is not positive definite.
 
@@ -86,8 +86,8 @@ def sphere_samples(P: np.ndarray, n_samples: int, seed: int) -> np.ndarray:
     >>> np.allclose(np.einsum("ki,ij,kj->k", Z, P, Z), 1.0)
     True
     """
-    if not (isinstance(n_samples, int) and n_samples >= 1):
-        raise ModelError(f"n_samples must be a positive integer, got {n_samples!r}")
+    n_samples = validation.integer_option(n_samples, name="n_samples", low=1)
+    seed = validation.integer_option(seed, name="seed", low=0)
     L = np.linalg.cholesky(P)
     y = np.random.default_rng(seed).standard_normal((n_samples, P.shape[0]))
     y /= np.linalg.norm(y, axis=1, keepdims=True)

@@ -17,7 +17,7 @@ import numpy as np
 import pytest
 import sympy
 
-from paper_repro import coordinates, generated, validation
+from paper_repro import coordinates, generated, solver_norm, validation
 from paper_repro.design import Design, design
 from paper_repro.errors import DesignVerificationError, ModelError
 from paper_repro.homogeneity import homogenize
@@ -194,3 +194,14 @@ def test_the_chain_of_20_design_file_round_trips_and_a_tampered_transform_is_ref
     path.write_text(json.dumps(data))
     with pytest.raises(DesignVerificationError, match="coordinates_"):
         Design.load(path)
+
+
+def test_the_exact_forms_are_rounded_once_to_the_nearest_double():
+    """solver_norm's exact dyadic values go to float64 correctly rounded: 2^64 + 2^11 + 1 is nearer
+    2^64 + 2^12 than 2^64 (truncating to 64 bits first, then rounding, gave 2^64); and with a
+    negative exponent, as a quotient."""
+    v = 2 ** 64 + 2 ** 11 + 1
+    exact = solver_norm._Exact(ints=np.array([v, -v, 3], dtype=object), exponent=0)
+    assert exact.to_float().tolist() == [2.0 ** 64 + 2.0 ** 12, -(2.0 ** 64 + 2.0 ** 12), 3.0]
+    scaled = solver_norm._Exact(ints=np.array([v, -3], dtype=object), exponent=-70)
+    assert scaled.to_float().tolist() == [(2.0 ** 64 + 2.0 ** 12) / 2.0 ** 70, -3 / 2.0 ** 70]

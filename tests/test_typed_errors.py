@@ -14,11 +14,12 @@ import pytest
 from paper_repro import coordinates, dilation, generated
 from paper_repro.closed_loop import controller_nlsys
 from paper_repro.controller import HomogeneousController
+from paper_repro.disturbance import DisturbanceClass, kappa_outside
 from paper_repro.dwell_requirements import DwellRequirements, signal_coverage
 from paper_repro.errors import ModelError
 from paper_repro.homogeneity import homogenize
 from paper_repro.kernel_path import first_guesses
-from paper_repro.sphere import sphere_sup
+from paper_repro.sphere import sphere_samples, sphere_sup
 
 
 # --- 1. generated: brunovsky and the generators built on it ----------------------------------------
@@ -149,3 +150,19 @@ def test_controller_nlsys_checks_the_sizes(chain_controller, sizes, match):
 def test_controller_nlsys_refuses_a_controller_that_is_not_callable():
     with pytest.raises(ModelError, match=r"^controller must be callable"):
         controller_nlsys(None, n=2, m=1, n_modes=1)
+
+
+@pytest.mark.parametrize("kwargs, match", [
+    ({"n_samples": True, "seed": 0}, r"^n_samples must be"),  # a bool counted as one sample
+    ({"n_samples": np.int64(4), "seed": -1}, r"^seed must be"),  # numpy's own ValueError before
+])
+def test_sphere_samples_checks_its_count_and_seed(kwargs, match):
+    with pytest.raises(ModelError, match=match):
+        sphere_samples(np.eye(2), **kwargs)
+
+
+def test_kappa_outside_checks_n_starts_on_the_grid_path():
+    """method="grid" does not go through sphere_sup: n_starts is checked before either path."""
+    with pytest.raises(ModelError, match=r"^n_starts must be"):
+        kappa_outside(1.0, Gd=np.diag([2.0, 1.0]), P=np.eye(2), E=np.array([[0.0], [1.0]]), mu=-0.5,
+                      disturbances=DisturbanceClass.ball(0.1), n_samples=16, n_starts=0, method="grid")
