@@ -46,8 +46,8 @@ def brunovsky(n: int, m: int) -> tuple[np.ndarray, np.ndarray]:
     Raises
     ------
     ModelError
-        ``n`` or ``m`` is not an integer, n < 1, or m outside [1, n] (more chains than states would
-        leave a chain empty).
+        ``n`` or ``m`` is not an integer, n < 1, m outside [1, n] (more chains than states would
+        leave a chain empty), or n > MAX_STATES (:func:`paper_repro.validation.supported_size`).
 
     Examples
     --------
@@ -57,6 +57,7 @@ def brunovsky(n: int, m: int) -> tuple[np.ndarray, np.ndarray]:
     """
     n = validation.integer_option(n, name="n", low=1)
     m = validation.integer_option(m, name="m", low=1, high=n)
+    validation.supported_size(n=n)  # before the arrays: chain(10**5) would allocate n x n
     lengths = [n // m + (1 if k < n % m else 0) for k in range(m)]
     A, B = np.zeros((n, n), dtype=int), np.zeros((n, m), dtype=int)
     start = 0
@@ -161,9 +162,10 @@ def feedback_equivalent(n: int, m: int, N: int, *, seed: int, name: str | None =
     ModelError
         ``n``, ``m``, ``N`` or ``seed`` is not an integer, n < 1, m outside [1, n] (:func:`brunovsky`),
         N < 1 (a system with no modes), seed < 0, or n > MAX_STATES or N > MAX_MODES (the model's
-        limits, :func:`paper_repro.validation.system_modes`).
+        limits, :func:`paper_repro.validation.supported_size`), checked before anything is built.
     """
     N = validation.integer_option(N, name="N", low=1)
+    validation.supported_size(N=N)
     seed = validation.integer_option(seed, name="seed", low=0)
     rng = np.random.default_rng(seed)
     Ac, Bc = brunovsky(n, m)

@@ -36,7 +36,7 @@ from .errors import ModelError
 
 __all__ = ["MAGNITUDE_MAX", "MAGNITUDE_MIN", "MAX_FILE_BYTES", "MAX_STATES", "MAX_MODES", "MU_MAX",
            "exact_number", "real_number", "real_option", "degree", "integer_option", "choice",
-           "exact_matrix", "real_matrix", "real_vector", "per_mode_matrices", "per_mode_numbers"]
+           "exact_matrix", "real_matrix", "real_vector", "per_mode_matrices", "per_mode_numbers", "supported_size"]
 
 MAGNITUDE_MAX = 1e12
 MAGNITUDE_MIN = 1e-12
@@ -612,6 +612,27 @@ def system_mode(entry: Any, *, index: int) -> tuple[list, list, list | None, lis
     return A, B, E, halves[0], halves[1]
 
 
+def supported_size(*, n: int | None = None, N: int | None = None) -> None:
+    """Refuse a system beyond the sizes the package supports (MAX_STATES states, MAX_MODES modes).
+
+    Parameters
+    ----------
+    n, N : int or None, optional
+        The number of states and of modes (None: not checked).
+
+    Raises
+    ------
+    ModelError
+        n > MAX_STATES or N > MAX_MODES, naming the limit and why it is there.
+    """
+    if N is not None and N > MAX_MODES:
+        raise ModelError(f"the system has {N} modes; at most {MAX_MODES} are supported (the largest N make "
+                         "bench designs and certifies; the exact homogenization grows with N n (n + m) equations)")
+    if n is not None and n > MAX_STATES:
+        raise ModelError(f"the system has n = {n} states; at most {MAX_STATES} are supported (the largest n make bench "
+                         "designs and certifies; the exact homogenization and certificate grow as n^4 and beyond)")
+
+
 def system_modes(modes: Any) -> list[tuple[list, list, list | None, list, list]]:
     """The modes of eq:switched_linear, read exactly and checked (:func:`system_mode`), of equal sizes.
 
@@ -636,14 +657,9 @@ def system_modes(modes: Any) -> list[tuple[list, list, list | None, list, list]]
         raise ModelError("modes must be a sequence of (A, B[, E]) tuples or {A, B[, E]} mappings")
     if len(modes) == 0:
         raise ModelError("the system has no modes")
-    if len(modes) > MAX_MODES:
-        raise ModelError(f"the system has {len(modes)} modes; at most {MAX_MODES} are supported (the largest N make "
-                         "bench designs and certifies; the exact homogenization grows with N n (n + m) equations)")
+    supported_size(N=len(modes))
     out = [system_mode(entry, index=i) for i, entry in enumerate(modes)]
-    n = len(out[0][0])
-    if n > MAX_STATES:
-        raise ModelError(f"the system has n = {n} states; at most {MAX_STATES} are supported (the largest n make bench "
-                         "designs and certifies; the exact homogenization and certificate grow as n^4 and beyond)")
+    supported_size(n=len(out[0][0]))
     first = out[0]
     for i, mode in enumerate(out[1:], start=2):
         for key, a, b in zip(_MODE_KEYS, first, mode):

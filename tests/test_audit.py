@@ -17,6 +17,7 @@ import pytest
 
 from paper_repro.paper import audit, published, scenarios
 from paper_repro.paper.audit import trajectories
+from paper_repro.paper.audit.examples_closed_loop import common_verdict
 
 from compare import RESIDUAL_KEYS, SIMULATED, SOLVER_RTOL, Rule, audit_mismatches, is_number, json_mismatches
 from paper_repro.paper.audit.findings import ROOT_CAUSES
@@ -241,9 +242,16 @@ def test_envelope_and_disturbed_criteria_can_fail():
 @pytest.mark.parametrize("results, verdict", [
     ({"a": True, "b": True}, "holds"), ({"a": False, "b": False}, "fails"),
     ({"a": True, "b": False}, "ambiguous"), ({"a": None}, "not-checkable"), ({"a": None, "b": False}, "ambiguous"),
+    ({}, "not-checkable"),
 ])
 def test_over_readings(results, verdict):
     assert audit.over_readings(results) == verdict
+
+
+def test_no_evidence_is_not_checkable_whichever_combiner():
+    """The three ways verdicts are combined (over readings, over signals, a common word) agree that
+    no evidence at all decides nothing."""
+    assert audit.over_readings({}) == common_verdict([]) == trajectories.for_every_signal([]) == "not-checkable"
 
 
 # --- CLI ------------------------------------------------------------------------------------------

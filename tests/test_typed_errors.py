@@ -34,6 +34,8 @@ from paper_repro.sphere import sphere_samples, sphere_sup
     (lambda: generated.feedback_equivalent(3, 1, 1.5, seed=0), r"^N must be an integer"),  # was TypeError
     (lambda: generated.feedback_equivalent(3, 1, 1, seed=-1), r"^seed must be"),  # was numpy's ValueError
     (lambda: generated.random_mimo(3, 1, seed=1.5), r"^seed must be an integer"),  # was TypeError
+    (lambda: generated.chain(10 ** 5), r"n = 100000 states; at most 30"),  # was an n x n array first
+    (lambda: generated.feedback_equivalent(3, 1, 10 ** 6, seed=0), r"10+ modes; at most 50"),  # N matrices first
 ])
 def test_generated_sizes_and_seed_are_checked(call, match):
     with pytest.raises(ModelError, match=match):

@@ -177,15 +177,15 @@ def over_readings(results: dict[str, bool | None]) -> str:
     Returns
     -------
     str
-        "holds", "fails", "not-checkable" or "ambiguous" (also for an empty ``results``).
+        "holds", "fails", "not-checkable" (also for an empty ``results``) or "ambiguous".
     """
     values = set(results.values())
+    if values <= {None}:  # no reading, or none decided
+        return "not-checkable"
     if values == {True}:
         return "holds"
     if values == {False}:
         return "fails"
-    if values == {None}:
-        return "not-checkable"
     return "ambiguous"
 
 

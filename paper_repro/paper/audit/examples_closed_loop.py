@@ -41,7 +41,7 @@ def _signals(k: int) -> tuple[scenarios.Signal, ...]:
 
 
 def common_verdict(words: list[str]) -> str:
-    """The common verdict of signals (or readings) when all agree, else ambiguous.
+    """The common verdict of signals (or readings) when all agree, else ambiguous; not-checkable for none.
 
     Parameters
     ----------
@@ -51,14 +51,16 @@ def common_verdict(words: list[str]) -> str:
     Returns
     -------
     str
-        The shared word, or "ambiguous" when they differ or ``words`` is empty.
+        The shared word, "ambiguous" when they differ, "not-checkable" when ``words`` is empty.
 
     Examples
     --------
-    >>> common_verdict(["fails", "fails"]), common_verdict(["holds", "fails"])
-    ('fails', 'ambiguous')
+    >>> common_verdict(["fails", "fails"]), common_verdict(["holds", "fails"]), common_verdict([])
+    ('fails', 'ambiguous', 'not-checkable')
     """
-    return words[0] if words and len(set(words)) == 1 else "ambiguous"
+    if not words:
+        return "not-checkable"
+    return words[0] if len(set(words)) == 1 else "ambiguous"
 
 
 def _both(a, b):
