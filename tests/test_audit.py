@@ -237,6 +237,9 @@ def test_envelope_and_disturbed_criteria_can_fail():
         is True
     capped = _Run(t[:100], np.full(100, 1e-2), stop_reason="max_steps")
     assert trajectories.at_origin_under_disturbance(capped, horizon=5.0, V0=1.0).holds is None
+    # at the smallest floor to the integrator's accuracy: at it, as every floor test counts it (FLOOR_RTOL)
+    at_floor = _Run(t, np.full(t.size, min(scenarios.FLOOR_FRACTIONS) * (1 + trajectories.FLOOR_RTOL / 10)))
+    assert trajectories.at_origin_under_disturbance(at_floor, horizon=5.0, V0=1.0).holds is True
 
 
 @pytest.mark.parametrize("results, verdict", [

@@ -239,7 +239,7 @@ def fixed_time_envelope(res, *, mu: float, rho: float) -> RunVerdict:
 
 
 def at_origin_under_disturbance(res, *, horizon: float, V0: float) -> RunVerdict:
-    """max V over the last fraction w of the horizon <= f V0, for every floor f and window w.
+    """max V over the last fraction w of the horizon <= f V0 (within FLOOR_RTOL), for every floor f and window w.
 
     Parameters
     ----------
@@ -263,7 +263,7 @@ def at_origin_under_disturbance(res, *, horizon: float, V0: float) -> RunVerdict
     for w in scenarios.RESIDUAL_WINDOWS:
         level = float(res.V[res.t >= (1 - w) * horizon].max())
         ev[f"max_V_last_{w:.0%}_over_V0"] = sim(level / V0)
-        values += [level <= f * V0 for f in scenarios.FLOOR_FRACTIONS]
+        values += [level <= f * V0 * (1 + FLOOR_RTOL) for f in scenarios.FLOOR_FRACTIONS]  # as every floor test
     ev["final_norm_x"] = sim(float(np.linalg.norm(res.x[-1])))
     return RunVerdict(_common(values), ev)
 
