@@ -39,14 +39,18 @@ MAX_STEPS = 4000
 #: Try a reconstruction every this many steps (each costs C extended Euclids).
 CHECK_EVERY = 8
 _SPLIT = 2**16
-#: |entries| of the integer rows below 2^30: M x with 16-bit halves of x then sums C < 2^11 terms of
-#: < 2^46 each, within int64.
-ENTRY_MAX = 2**30
+#: |entries| of the integer rows below 2^30 and fewer than 2^17 unknowns: M x with the 16-bit halves
+#: of x (< 2^16) sums fewer than 2^17 terms of < 2^46 each, below 2^63 (int64). MAX_STATES and MAX_MODES
+#: keep the unknowns n^2 + N m n below 46 000.
+ENTRY_MAX, UNKNOWNS_MAX = 2**30, 2**17
 
 
 def _integer_rows(rows: Sequence[dict], rhs: Sequence, n_unknowns: int) -> tuple[np.ndarray, np.ndarray] | None:
     """Each equation scaled by the lcm of its denominators: an int64 matrix and right-hand side, or
-    None when an entry reaches ENTRY_MAX (the int64 products of :func:`_times` would overflow)."""
+    None when an entry reaches ENTRY_MAX or the unknowns UNKNOWNS_MAX (the int64 sums of :func:`_times`
+    could overflow)."""
+    if n_unknowns >= UNKNOWNS_MAX:
+        return None
     R = len(rows)
     M, b = np.zeros((R, n_unknowns), dtype=np.int64), []
     for r, row in enumerate(rows):
@@ -104,7 +108,8 @@ def _solve_lu_mod_p(LU: np.ndarray, inv_diag: list[int], r: np.ndarray) -> np.nd
 
 
 def _times(M: np.ndarray, x: np.ndarray) -> np.ndarray:
-    """M x exactly for int64 M (|entries| < 2^40) and 0 <= x < 2^31, as Python ints (split in 16-bit halves)."""
+    """M x exactly for int64 M (|entries| < ENTRY_MAX, fewer than UNKNOWNS_MAX columns) and 0 <= x < 2^31,
+    as Python ints (x split in 16-bit halves)."""
     hi, lo = x // _SPLIT, x % _SPLIT
     return (M @ hi).astype(object) * _SPLIT + (M @ lo).astype(object)
 

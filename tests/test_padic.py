@@ -84,3 +84,15 @@ def test_the_homogenization_kernel_is_a_basis_of_the_solutions_of_the_homogeneou
     K = DomainMatrix.from_Matrix(sympy.Matrix([[*G0, *[v for Y in Y0 for v in Y]] for G0, Y0 in ex.free_directions]))
     K = K.convert_to(QQ)
     assert (M * K.transpose()).is_zero_matrix and K.rank() == nullity
+
+
+@pytest.mark.parametrize("sign", [1, -1])
+def test_the_int64_products_are_exact_at_the_bounds(sign):
+    """M x at the largest entries (ENTRY_MAX - 1), residues (2^31 - 1, both 16-bit halves full) and
+    column count (UNKNOWNS_MAX - 1) that _integer_rows lets through: each int64 sum stays below 2^63,
+    so the result is Python's exact one; one more column is refused (left to the elimination)."""
+    C = padic.UNKNOWNS_MAX - 1
+    M = np.full((1, C), sign * (padic.ENTRY_MAX - 1), dtype=np.int64)
+    x = np.full(C, 2**31 - 1, dtype=np.int64)
+    assert padic._times(M, x).tolist() == [sign * (padic.ENTRY_MAX - 1) * (2**31 - 1) * C]
+    assert padic._integer_rows([{0: 1}], [1], padic.UNKNOWNS_MAX) is None
