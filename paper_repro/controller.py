@@ -31,7 +31,7 @@ mu > -1. For mu = -1, u_h(d(s)x) = u_h(x) for every s: the law is bounded but di
 from __future__ import annotations
 
 import math
-from collections.abc import Callable, Sequence
+from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np

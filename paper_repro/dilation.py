@@ -136,10 +136,7 @@ def real_square_matrix(M, *, name: str) -> np.ndarray:
         shape = None
     if shape is not None and (len(shape) != 2 or shape[0] != shape[1] or shape[0] == 0):
         raise ModelError(f"{name} must be a non-empty square matrix, got shape {shape}")
-    A = validation.real_matrix(M, name=name, bounded=False)
-    if A.shape[0] != A.shape[1]:
-        raise ModelError(f"{name} must be a non-empty square matrix, got shape {A.shape}")
-    return A
+    return validation.real_matrix(M, name=name, bounded=False)
 
 
 def is_anti_hurwitz(M) -> bool:

@@ -258,7 +258,7 @@ def signal_coverage(req: DwellRequirements, *, switch_times: Sequence[float], t_
         details.append(f"eq:mdt (mu > 0): shortest dwell {tau:.6g} s > 0: convergence to V <= {level:.4g} "
                        "(a compact set, not to 0)")
     if req.sddt_coefficient is not None and norm_at_switches is not None:
-        v = np.asarray(norm_at_switches, dtype=float)[: dwells.size]
+        v = norm_at_switches[: dwells.size]
         need = req.sddt_coefficient * v ** (-req.mu)
         bad = np.nonzero(dwells <= need)[0]
         details.append("cor:sddt: every dwell exceeds tau(x(t_k))" if not bad.size else

@@ -104,8 +104,8 @@ def chain(n: int) -> SwitchedLinearSystem:
     Raises
     ------
     ModelError
-        ``n`` is not an integer >= 1 (:func:`brunovsky`), or n > MAX_STATES (the model's limit,
-        :func:`paper_repro.validation.system_modes`).
+        ``n`` is not an integer >= 1, or n > MAX_STATES (the model's limit,
+        :func:`paper_repro.validation.supported_size`), both from :func:`brunovsky`.
     """
     A, B = brunovsky(n, 1)
     return _modes([A], B, f"chain of {n} integrators")

@@ -164,8 +164,8 @@ def unique_solution(rows: Sequence[dict], rhs: Sequence, n_unknowns: int) -> lis
     -------
     list of Fraction or None
         z (length C) with M z = b checked exactly; None when there are fewer rows than unknowns, a scaled
-        integer entry reaches ENTRY_MAX, M_S is singular mod PRIME, the system is inconsistent, or no
-        reconstruction checks within MAX_STEPS lifts (the caller then eliminates over QQ).
+        integer entry reaches ENTRY_MAX, C reaches UNKNOWNS_MAX, M_S is singular mod PRIME, the system is
+        inconsistent, or no reconstruction checks within MAX_STEPS lifts (the caller then eliminates over QQ).
     """
     data = _integer_rows(rows, rhs, n_unknowns)
     if data is None or len(rows) < n_unknowns:

@@ -16,7 +16,6 @@ import scipy.linalg
 import scipy.optimize
 
 from paper_repro import validation
-from paper_repro.errors import ModelError
 
 __all__ = ["Refined", "SearchReport", "SphereSup", "on_sphere", "refine", "sphere_samples",
            "sphere_sup"]
